@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.25)
+project(mecanum VERSION 0.1.0 LANGUAGES CXX)
+
+# Host code: C++20, warnings are errors everywhere.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(MECANUM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MECANUM_BENCH "Build the Google Benchmark suites" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Werror)
+if(MECANUM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+
+add_subdirectory(src)
+add_subdirectory(apps)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()
+if(MECANUM_BENCH AND NOT MECANUM_SANITIZE)
+  add_subdirectory(bench)
+endif()

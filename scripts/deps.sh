@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Installs the Debian packages mecanum needs to build, test and benchmark.
+# Idempotent: packages already installed are left alone, and `apt-get update`
+# runs only when something is missing. Why each package is needed: docs/dependencies.md.
+set -euo pipefail
+
+packages=(
+  build-essential   # g++ 12, make
+  cmake             # >= 3.25, presets
+  ninja-build       # fast parallel builds
+  pkg-config        # locates cairo
+  libgtest-dev      # unit and property tests
+  libgmock-dev      # GoogleTest's matchers
+  libbenchmark-dev  # make bench
+  nlohmann-json3-dev  # JSON output of the CLI
+  libyaml-cpp-dev   # scene files
+  libcli11-dev      # command-line parsing
+  libfmt-dev        # formatting of output lines
+  libcairo2-dev     # SVG/PNG plots
+  clang-format      # style check (make format-check)
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+
+if [ "$(id -u)" -ne 0 ]; then
+  echo "deps.sh: missing Debian packages: ${missing[*]}" >&2
+  echo "deps.sh: run as root (or: sudo apt-get install ${missing[*]})" >&2
+  exit 1
+fi
+
+echo "deps.sh: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}"

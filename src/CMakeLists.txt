@@ -1,0 +1,19 @@
+# One library per module; dependencies follow the data flow (docs/architecture.md).
+
+add_library(mecanum_core INTERFACE)
+target_include_directories(mecanum_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+
+# The firmware's portable core (C++14, no STL) is compiled into the host as well.
+add_library(mecanum_fw_core INTERFACE)
+target_include_directories(mecanum_fw_core INTERFACE ${PROJECT_SOURCE_DIR}/firmware/core)
+
+add_library(mecanum_kinematics STATIC kinematics/mecanum.cpp)
+target_link_libraries(mecanum_kinematics PUBLIC mecanum_core mecanum_fw_core)
+
+add_library(mecanum_control STATIC
+  control/legacy_convention.cpp
+  control/pose_controller.cpp)
+target_link_libraries(mecanum_control PUBLIC mecanum_kinematics PRIVATE fmt::fmt)
+
+add_subdirectory(trajectory)
+add_subdirectory(report)

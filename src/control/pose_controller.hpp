@@ -1,0 +1,38 @@
+#pragma once
+// Pose controller: the outer loop of the cascade (the thesis' "Lageregelung").
+//
+//   v_world = v_ref + kp * (p_ref - p)            feed-forward + P on position
+//   omega   = omega_ref + kphi * wrap(phi_ref - phi)
+//   body    = R(-phi) * v_world                   into the vehicle frame
+//   command = saturate(body)                      uniform, keeps the direction
+//
+// The thesis added world-frame feed-forward to vehicle-frame corrections
+// without rotating them; here both are summed in the world frame and rotated
+// once. Pure function: no clock, no I/O.
+
+#include "core/pose2.hpp"
+#include "core/twist2.hpp"
+#include "kinematics/mecanum.hpp"
+
+namespace mecanum {
+
+struct PoseControllerGains {
+  double kp = 1.2;    ///< 1/s, position error -> velocity
+  double kphi = 0.7;  ///< 1/s, heading error -> turn rate
+};
+
+/// Where the vehicle should be now and how it should be moving (world frame).
+struct Reference {
+  Pose2 pose;
+  Twist2 velocity;  ///< world-frame vx, vy (mm/s) and omega (rad/s)
+};
+
+struct PoseCommand {
+  Twist2 body;              ///< vehicle-frame command after saturation
+  double saturation = 1.0;  ///< factor applied by the kinematic saturation (1 = none)
+};
+
+PoseCommand pose_control(const PoseControllerGains& gains, const MecanumConfig& kinematics,
+                         const Reference& ref, const Pose2& measured);
+
+}  // namespace mecanum

@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test binary per module keeps link times short and failures local.
+function(mecanum_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+endfunction()
+
+mecanum_test(test_core SOURCES test_angle.cpp test_frames.cpp LIBS mecanum_core)
+mecanum_test(test_kinematics SOURCES test_mecanum.cpp LIBS mecanum_kinematics)
+mecanum_test(test_control
+  SOURCES test_legacy_convention.cpp test_marker_mount.cpp test_pose_controller.cpp
+  LIBS mecanum_control)
+
+# The firmware core must stay C++14 without the standard library: compile it so.
+add_library(fw_core_cxx14_check OBJECT fw_core_cxx14_check.cpp)
+set_target_properties(fw_core_cxx14_check PROPERTIES CXX_STANDARD 14)
+target_compile_options(fw_core_cxx14_check PRIVATE -nostdinc++)
+target_link_libraries(fw_core_cxx14_check PRIVATE mecanum_fw_core)
