@@ -20,3 +20,6 @@ add_library(fw_core_cxx14_check OBJECT fw_core_cxx14_check.cpp)
 set_target_properties(fw_core_cxx14_check PROPERTIES CXX_STANDARD 14)
 target_compile_options(fw_core_cxx14_check PRIVATE -nostdinc++)
 target_link_libraries(fw_core_cxx14_check PRIVATE mecanum_fw_core)
+mecanum_test(test_trajectory
+  SOURCES test_profile1d.cpp test_trajectory.cpp test_multipoint.cpp
+  LIBS mecanum_trajectory)

@@ -1,0 +1,192 @@
+#include "trajectory/profile1d.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace mecanum {
+namespace {
+
+bool jerk_limited(const AxisLimits& lim) { return lim.j > 0.0; }
+
+/// Appends the fastest ramp from v0 to v1 (either direction) to b.
+void append_ramp(MotionProfile::Builder& b, double v0, double v1, const AxisLimits& lim) {
+  const double dv = std::abs(v1 - v0), s = v1 >= v0 ? 1.0 : -1.0;
+  if (dv <= 0.0) return;
+  if (!jerk_limited(lim)) {
+    b.phase(dv / lim.a, s * lim.a);
+    return;
+  }
+  const double tj_full = lim.a / lim.j;
+  if (dv >= lim.a * tj_full) {  // reaches the acceleration limit: jerk, plateau, jerk
+    b.phase(tj_full, 0.0, s * lim.j);
+    b.phase(dv / lim.a - tj_full, s * lim.a);
+    b.phase(tj_full, s * lim.a, -s * lim.j);
+  } else {  // triangular acceleration
+    const double tj = std::sqrt(dv / lim.j);
+    b.phase(tj, 0.0, s * lim.j);
+    b.phase(tj, s * lim.j * tj, -s * lim.j);
+  }
+}
+
+/// Builds ramp v0 -> vp, cruise at vp, ramp vp -> v1 over `distance`.
+MotionProfile build(double sign, double distance, double v0, double vp, double v1,
+                    const AxisLimits& lim) {
+  MotionProfile::Builder b(sign);
+  b.start_velocity(v0);
+  append_ramp(b, v0, vp, lim);
+  const double cruise = distance - ramp_distance(v0, vp, lim) - ramp_distance(vp, v1, lim);
+  if (vp > 0.0) b.cruise(std::max(0.0, cruise) / vp);
+  append_ramp(b, vp, v1, lim);
+  return b.finish({sign * distance, sign * v1, 0.0});
+}
+
+/// Peak speed of the time-optimal rest-to-rest motion over d >= 0 (closed form).
+double rest_to_rest_peak(double d, const AxisLimits& lim) {
+  if (!jerk_limited(lim)) return std::min(lim.v, std::sqrt(d * lim.a));
+  if (2.0 * ramp_distance(0.0, lim.v, lim) <= d) return lim.v;
+  const double a = lim.a, j = lim.j;
+  // Plateau case: d = vp (vp / a + a / j).
+  const double vp = 0.5 * a * (-a / j + std::sqrt(a * a / (j * j) + 4.0 * d / a));
+  if (vp >= a * a / j) return vp;
+  return std::cbrt(d * d * j / 4.0);  // triangular acceleration: d = 2 vp sqrt(vp / j)
+}
+
+/// Cruise speed v <= peak of the rest-to-rest motion over d that lasts T:
+/// T(v) = ramp_time(0, v) + d / v, strictly decreasing in v on (0, peak].
+double rest_to_rest_speed_for(double d, double T, double peak, const AxisLimits& lim) {
+  const double a = lim.a;
+  if (!jerk_limited(lim)) {  // v / a + d / v = T, stable root
+    const double disc = std::max(0.0, T * T - 4.0 * d / a);
+    return std::min(peak, 2.0 * d / (T + std::sqrt(disc)));
+  }
+  const double j = lim.j, vj = a * a / j;
+  if (peak >= vj) {  // try the plateau branch: v / a + a / j + d / v = T
+    const double c = T - a / j;
+    const double disc = c * c - 4.0 * d / a;
+    if (c > 0.0 && disc >= 0.0) {
+      const double v = 2.0 * d / (c + std::sqrt(disc));
+      if (v >= vj) return std::min(v, peak);
+    }
+  }
+  // Triangular branch: f(v) = 2 sqrt(v / j) + d / v - T on (0, min(peak, vj)].
+  double lo = 0.0, hi = std::min(peak, vj);
+  double v = hi;
+  for (int it = 0; it < 100; ++it) {  // safeguarded Newton, bounded
+    const double f = 2.0 * std::sqrt(v / j) + d / v - T;
+    if (std::abs(f) <= 1e-13 * T) break;
+    if (f > 0.0) lo = v; else hi = v;  // f decreasing: f > 0 means v too small
+    const double df = 1.0 / std::sqrt(v * j) - d / (v * v);
+    double next = v - f / df;
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    v = next;
+  }
+  return v;
+}
+
+}  // namespace
+
+std::string Limits::validate() const {
+  auto bad = [](double x) { return !std::isfinite(x) || x <= 0.0; };
+  if (bad(v)) return fmt::format("velocity limit must be > 0 mm/s (got {})", v);
+  if (bad(a)) return fmt::format("acceleration limit must be > 0 mm/s^2 (got {})", a);
+  if (bad(omega)) return fmt::format("angular velocity limit must be > 0 rad/s (got {})", omega);
+  if (bad(alpha)) return fmt::format("angular acceleration limit must be > 0 rad/s^2 (got {})", alpha);
+  if (!std::isfinite(jerk) || jerk < 0.0)
+    return fmt::format("jerk limit must be >= 0 mm/s^3, 0 = off (got {})", jerk);
+  return {};
+}
+
+double ramp_time(double v0, double v1, const AxisLimits& lim) {
+  const double dv = std::abs(v1 - v0);
+  if (!jerk_limited(lim)) return dv / lim.a;
+  return dv >= lim.a * lim.a / lim.j ? dv / lim.a + lim.a / lim.j : 2.0 * std::sqrt(dv / lim.j);
+}
+
+double ramp_distance(double v0, double v1, const AxisLimits& lim) {
+  // The acceleration of a ramp is symmetric in time, so its mean speed is (v0 + v1) / 2.
+  return 0.5 * (v0 + v1) * ramp_time(v0, v1, lim);
+}
+
+double reachable_speed(double v0, double distance, const AxisLimits& lim) {
+  if (ramp_distance(v0, lim.v, lim) <= distance) return lim.v;
+  if (!jerk_limited(lim)) return std::sqrt(v0 * v0 + 2.0 * lim.a * distance);
+  double lo = v0, hi = lim.v;
+  for (int it = 0; it < 80 && hi - lo > 1e-12 * lim.v; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (ramp_distance(v0, mid, lim) <= distance ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+double rest_to_rest_duration(double delta, const AxisLimits& lim) {
+  const double d = std::abs(delta);
+  if (d == 0.0) return 0.0;
+  const double vp = rest_to_rest_peak(d, lim);
+  return 2.0 * ramp_time(0.0, vp, lim) + (d - 2.0 * ramp_distance(0.0, vp, lim)) / vp;
+}
+
+MotionProfile rest_to_rest(double delta, const AxisLimits& lim) {
+  const double d = std::abs(delta);
+  if (d == 0.0) return MotionProfile::rest();
+  return build(delta < 0 ? -1.0 : 1.0, d, 0.0, rest_to_rest_peak(d, lim), 0.0, lim);
+}
+
+Result<MotionProfile> rest_to_rest_in(double delta, double duration, const AxisLimits& lim) {
+  using R = Result<MotionProfile>;
+  const double d = std::abs(delta);
+  if (d == 0.0) return R::ok(MotionProfile::rest(std::max(0.0, duration)));
+  const double t_opt = rest_to_rest_duration(d, lim);
+  if (!(duration >= t_opt * (1.0 - 1e-12)))
+    return R::fail(fmt::format("{} cannot be covered in {} s: the limits need at least {} s", d,
+                               duration, t_opt));
+  const double peak = rest_to_rest_peak(d, lim);
+  const double v = duration <= t_opt ? peak : rest_to_rest_speed_for(d, duration, peak, lim);
+  MotionProfile::Builder b(delta < 0 ? -1.0 : 1.0);
+  append_ramp(b, 0.0, v, lim);
+  // Cruise fills the rest of the duration exactly, so the end time is `duration`.
+  b.cruise(duration - 2.0 * ramp_time(0.0, v, lim));
+  append_ramp(b, v, 0.0, lim);
+  return R::ok(b.finish({delta, 0.0, 0.0}));
+}
+
+Result<MotionProfile> time_optimal_profile(double distance, double v0, double v1,
+                                           const AxisLimits& lim) {
+  using R = Result<MotionProfile>;
+  const double tol = 1e-9 * std::max(1.0, lim.v);
+  if (!(distance >= 0.0) || !std::isfinite(distance))
+    return R::fail(fmt::format("distance must be finite and >= 0 (got {})", distance));
+  if (!(v0 >= 0.0 && v0 <= lim.v + tol && v1 >= 0.0 && v1 <= lim.v + tol))
+    return R::fail(fmt::format("boundary speeds {} and {} must lie in [0, {}]", v0, v1, lim.v));
+  v0 = std::min(v0, lim.v);
+  v1 = std::min(v1, lim.v);
+  const double needed = ramp_distance(v0, v1, lim);
+  if (distance < needed - 1e-9 * std::max(1.0, needed))
+    return R::fail(fmt::format(
+        "end speed {} unreachable from {} within {} (the limits need at least {})", v1, v0,
+        distance, needed));
+  double vp;
+  if (!jerk_limited(lim)) {
+    vp = std::clamp(std::sqrt(lim.a * distance + 0.5 * (v0 * v0 + v1 * v1)), std::max(v0, v1),
+                    lim.v);
+  } else {
+    auto fits = [&](double v) {
+      return ramp_distance(v0, v, lim) + ramp_distance(v, v1, lim) <= distance;
+    };
+    double lo = std::max(v0, v1), hi = lim.v;
+    if (fits(hi)) {
+      lo = hi;
+    } else {
+      for (int it = 0; it < 80 && hi - lo > 1e-12 * lim.v; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (fits(mid) ? lo : hi) = mid;
+      }
+    }
+    vp = lo;
+  }
+  if (vp <= 0.0) return R::ok(MotionProfile::rest());
+  return R::ok(build(1.0, distance, v0, vp, v1, lim));
+}
+
+}  // namespace mecanum

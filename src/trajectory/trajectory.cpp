@@ -1,0 +1,174 @@
+#include "trajectory/trajectory.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "core/angle.hpp"
+#include "trajectory/profile1d.hpp"
+
+namespace mecanum {
+namespace {
+
+bool finite(const Pose2& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.phi);
+}
+
+/// One piece of the speed problem: a line, or a slice of a blend arc.
+struct Piece {
+  double length;
+  double kappa;  ///< |curvature|, 0 on lines
+  double cap;    ///< speed limit on the piece
+};
+
+/// Arcs are cut into slices of at most this angle; within a slice the
+/// tangential acceleration is constant and chosen so that tangential and
+/// centripetal acceleration together stay within a (a discretised friction
+/// circle; 32 slices per half turn keep the time within 1 % of the continuum).
+constexpr double kArcSlice = kPi / 32;
+
+/// Highest speed at the far end of an arc slice entered at v0, with constant
+/// tangential acceleration (v^2 - v0^2) / (2 ds) and centripetal kappa v^2
+/// whose vector sum stays <= a at the (faster) far end. Closed form: the
+/// larger root of a quadratic in x = v^2.
+double slice_reachable(double v0, const Piece& p, double a) {
+  const double x0 = v0 * v0, ds = p.length;
+  const double q = 1.0 / (4.0 * ds * ds);
+  const double A = q + p.kappa * p.kappa, B = -2.0 * q * x0, C = q * x0 * x0 - a * a;
+  const double disc = std::max(0.0, B * B - 4.0 * A * C);
+  return std::sqrt(std::max(x0, (-B + std::sqrt(disc)) / (2.0 * A)));
+}
+
+/// Arc length over time for a path of lines and blend arcs: time-optimal 1-D
+/// profiles on the lines, constant tangential acceleration on each arc slice,
+/// junction speeds from a forward and a backward pass (each junction gets the
+/// highest speed from which every neighbour is still feasible — the standard
+/// time-optimal scheme for a chain of segments with speed caps).
+Result<MotionProfile> profile_along(const Path& path, const AxisLimits& lim) {
+  using R = Result<MotionProfile>;
+  std::vector<Piece> pieces;
+  std::vector<bool> stop_before;  // the path must be at rest where piece i starts
+  for (std::size_t i = 0; i < path.elements().size(); ++i) {
+    const PathElement& e = path.elements()[i];
+    if (e.kind == PathElement::Kind::kLine) {
+      pieces.push_back({e.length, 0.0, lim.v});
+      stop_before.push_back(path.stops_before(i));
+      continue;
+    }
+    const double cap = std::min(lim.v, std::sqrt(lim.a * e.radius));  // centripetal <= a
+    const int slices = std::max(1, static_cast<int>(std::ceil(e.length / e.radius / kArcSlice)));
+    for (int k = 0; k < slices; ++k) {
+      pieces.push_back({e.length / slices, 1.0 / e.radius, cap});
+      stop_before.push_back(false);
+    }
+  }
+  const std::size_t n = pieces.size();
+  std::vector<double> junction(n + 1, 0.0);  // speed where piece i starts; [n] = end
+  for (std::size_t i = 1; i < n; ++i) {
+    junction[i] = stop_before[i] ? 0.0 : std::min(pieces[i - 1].cap, pieces[i].cap);
+  }
+  auto reach = [&](double v0, const Piece& p) {
+    return p.kappa > 0.0 ? slice_reachable(v0, p, lim.a) : reachable_speed(v0, p.length, lim);
+  };
+  for (std::size_t i = 0; i < n; ++i) junction[i + 1] = std::min(junction[i + 1], reach(junction[i], pieces[i]));
+  for (std::size_t i = n; i-- > 0;) junction[i] = std::min(junction[i], reach(junction[i + 1], pieces[i]));
+
+  MotionProfile::Builder b;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v0 = junction[i], v1 = junction[i + 1];
+    if (pieces[i].kappa > 0.0) {
+      if (!(v0 + v1 > 0.0)) return R::fail("internal: blend arc at zero speed");
+      b.phase(2.0 * pieces[i].length / (v0 + v1), (v1 * v1 - v0 * v0) / (2.0 * pieces[i].length));
+      continue;
+    }
+    auto seg = time_optimal_profile(pieces[i].length, v0, v1, lim);
+    if (!seg) return R::fail("internal: infeasible line after the speed pass: " + seg.error());
+    b.append(*seg);
+  }
+  return R::ok(b.finish({path.length(), 0.0, 0.0}));
+}
+
+}  // namespace
+
+Result<Trajectory> plan_trajectory(const TrajectoryRequest& req) {
+  using R = Result<Trajectory>;
+  if (const std::string e = req.limits.validate(); !e.empty()) return R::fail(e);
+  if (!finite(req.from)) return R::fail("start pose is not finite");
+  if (!finite(req.to)) return R::fail("goal pose is not finite");
+  if (req.limits.jerk > 0.0 && !req.via.empty())
+    return R::fail("jerk-limited motion through via points is not supported yet");
+
+  std::vector<Vec2> points;
+  points.reserve(req.via.size() + 2);
+  points.push_back(req.from.position());
+  points.insert(points.end(), req.via.begin(), req.via.end());
+  points.push_back(req.to.position());
+  auto path = Path::through(points, req.blend_radius);
+  if (!path) return R::fail(path.error());
+
+  Trajectory traj;
+  traj.path_ = std::move(*path);
+  traj.phi0_ = req.from.phi;
+  const AxisLimits lin = req.limits.translation(), rot = req.limits.rotation();
+  const double dphi = angle_diff(req.to.phi, req.from.phi);
+  const double length = traj.path_.length();
+  const bool straight = traj.path_.elements().size() <= 1;
+
+  if (straight) {
+    traj.t_translation_ = rest_to_rest_duration(length, lin);
+  } else {
+    auto s = profile_along(traj.path_, lin);
+    if (!s) return R::fail(s.error());
+    traj.s_ = std::move(*s);
+    traj.t_translation_ = traj.s_.duration();
+  }
+  traj.t_rotation_ = rest_to_rest_duration(dphi, rot);
+  traj.duration_ = std::max(traj.t_translation_, traj.t_rotation_);
+
+  if (straight) {
+    auto s = rest_to_rest_in(length, traj.duration_, lin);
+    if (!s) return R::fail(s.error());
+    traj.s_ = std::move(*s);
+  } else if (traj.t_translation_ < traj.duration_) {
+    // Rotation is the bottleneck: run the whole path uniformly slower.
+    traj.s_ = traj.s_.slowed_by(traj.duration_ / traj.t_translation_);
+  }
+  auto h = rest_to_rest_in(dphi, traj.duration_, rot);
+  if (!h) return R::fail(h.error());
+  traj.heading_ = std::move(*h);
+  return R::ok(std::move(traj));
+}
+
+TrajectoryState Trajectory::at(double t) const {
+  // At and after the end both parts report their exact end state together.
+  const bool done = !(t < duration_);
+  const AxisState s = done ? s_.end() : s_.at(t);
+  const AxisState h = done ? heading_.end() : heading_.at(t);
+  TrajectoryState out;
+  out.path_position = s.p;
+  out.pose.phi = phi0_ + h.p;
+  out.velocity.omega = h.v;
+  out.acceleration.omega = h.a;
+  const auto& el = path_.elements();
+  if (el.empty()) {
+    out.pose.x = path_.start().x;
+    out.pose.y = path_.start().y;
+    return out;
+  }
+  const PathElement& e = el[el.size() == 1 ? 0 : path_.element_at(s.p)];
+  const Vec2 p = s.p >= path_.length() ? path_.end() : e.point_at(s.p - e.s0);
+  const Vec2 u = e.tangent_at(std::clamp(s.p - e.s0, 0.0, e.length));
+  const Vec2 n{-u.y, u.x};
+  const Vec2 v = u * s.v;
+  const Vec2 a = u * s.a + n * (e.curvature() * s.v * s.v);
+  out.pose.x = p.x;
+  out.pose.y = p.y;
+  out.velocity.vx = v.x;
+  out.velocity.vy = v.y;
+  out.acceleration.vx = a.x;
+  out.acceleration.vy = a.y;
+  return out;
+}
+
+}  // namespace mecanum
