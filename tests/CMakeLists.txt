@@ -21,5 +21,5 @@ set_target_properties(fw_core_cxx14_check PROPERTIES CXX_STANDARD 14)
 target_compile_options(fw_core_cxx14_check PRIVATE -nostdinc++)
 target_link_libraries(fw_core_cxx14_check PRIVATE mecanum_fw_core)
 mecanum_test(test_trajectory
-  SOURCES test_profile1d.cpp test_trajectory.cpp test_multipoint.cpp
+  SOURCES test_profile1d.cpp test_trajectory.cpp test_multipoint.cpp test_jerk_limited.cpp
   LIBS mecanum_trajectory)

@@ -20,7 +20,7 @@ double numeric_min_time(const Path& path, double v, double a, int n = 200000) {
   for (int i = 0; i <= n; ++i) {
     const double s = std::min(L, i * ds);
     const auto& e = path.elements()[path.element_at(s)];
-    kappa[i] = std::abs(e.curvature());
+    kappa[i] = std::abs(e.curvature_at(s - e.s0));
     cap[i] = kappa[i] > 0 ? std::min(v, std::sqrt(a / kappa[i])) : v;
   }
   for (std::size_t k = 1; k < path.elements().size(); ++k) {

@@ -8,19 +8,75 @@
 #include "core/units.hpp"
 
 namespace mecanum {
+namespace {
+
+Vec2 left_of(Vec2 u) { return {-u.y, u.x}; }
+
+}  // namespace
+
+Vec2 clothoid_point(double kappa_rate, double tau) {
+  // x = tau * sum (-1)^n th^(2n) / ((2n)! (4n+1)),  y = tau * sum (-1)^n th^(2n+1) / ((2n+1)! (4n+3))
+  // with th = kappa_rate * tau^2 / 2, the heading reached at tau.
+  const double th = 0.5 * kappa_rate * tau * tau;
+  double x = 0.0, y = 0.0, term = 1.0;  // term = th^k / k!
+  for (int k = 0; k < 30; ++k) {
+    const double sign = (k / 2) % 2 == 0 ? 1.0 : -1.0;
+    if (k % 2 == 0) x += sign * term / (2 * k + 1);
+    else y += sign * term / (2 * k + 1);
+    term *= th / (k + 1);
+    if (term < 1e-17) break;
+  }
+  return {tau * x, tau * y};
+}
 
 Vec2 PathElement::point_at(double ds) const {
-  if (kind == Kind::kLine) return start + dir * ds;
-  // Rotate the start radius vector about the centre by the travelled angle.
-  return centre + rotate(start - centre, turn * ds / radius);
+  switch (kind) {
+    case Kind::kLine: return start + dir * ds;
+    case Kind::kArc: return centre + rotate(start - centre, turn * ds / radius);
+    case Kind::kClothoid: {
+      const double tau = leaving ? length - ds : ds;
+      const Vec2 q = clothoid_point(kappa_rate, tau);
+      const double side = leaving ? -turn : turn;  // leaving is traced back from its end
+      return anchor + anchor_dir * q.x + left_of(anchor_dir) * (side * q.y);
+    }
+  }
+  return start;
 }
 
 Vec2 PathElement::tangent_at(double ds) const {
-  if (kind == Kind::kLine) return dir;
-  return rotate(dir, turn * ds / radius);
+  switch (kind) {
+    case Kind::kLine: return dir;
+    case Kind::kArc: return rotate(dir, turn * ds / radius);
+    case Kind::kClothoid: {
+      const double tau = leaving ? length - ds : ds;
+      const double th = 0.5 * kappa_rate * tau * tau;
+      const double side = leaving ? -turn : turn;
+      const Vec2 t = anchor_dir * std::cos(th) + left_of(anchor_dir) * (side * std::sin(th));
+      return leaving ? -t : t;
+    }
+  }
+  return dir;
 }
 
-Result<Path> Path::through(std::span<const Vec2> points, double blend_radius) {
+double PathElement::curvature_at(double ds) const {
+  switch (kind) {
+    case Kind::kLine: return 0.0;
+    case Kind::kArc: return turn / radius;
+    case Kind::kClothoid: return turn * kappa_rate * (leaving ? length - ds : ds);
+  }
+  return 0.0;
+}
+
+double PathElement::max_curvature() const {
+  switch (kind) {
+    case Kind::kLine: return 0.0;
+    case Kind::kArc: return 1.0 / radius;
+    case Kind::kClothoid: return kappa_rate * length;
+  }
+  return 0.0;
+}
+
+Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, BlendShape shape) {
   using R = Result<Path>;
   if (points.empty()) return R::fail("a path needs at least one point");
   if (!(blend_radius >= 0.0) || !std::isfinite(blend_radius))
@@ -36,14 +92,15 @@ Result<Path> Path::through(std::span<const Vec2> points, double blend_radius) {
   const std::size_t n = pts.size();
   if (n == 1) return R::ok(std::move(path));
 
-  // Per interior corner k (1..n-2): tangent length and arc radius (0 = sharp).
   std::vector<double> seg_len(n - 1);
   std::vector<Vec2> seg_dir(n - 1);
   for (std::size_t i = 0; i + 1 < n; ++i) {
     seg_len[i] = (pts[i + 1] - pts[i]).norm();
     seg_dir[i] = (pts[i + 1] - pts[i]) / seg_len[i];
   }
-  std::vector<double> tangent(n, 0.0), radius(n, 0.0), turn_angle(n, 0.0);
+  // Per interior corner k: signed turning angle, footprint (distance from the
+  // corner where the blend starts and ends), sharp = stop there.
+  std::vector<double> turn_angle(n, 0.0), footprint(n, 0.0);
   std::vector<bool> sharp(n, false);
   constexpr double kMaxTurn = kPi * (179.0 / 180.0);
   for (std::size_t k = 1; k + 1 < n; ++k) {
@@ -55,42 +112,60 @@ Result<Path> Path::through(std::span<const Vec2> points, double blend_radius) {
       sharp[k] = true;
       continue;
     }
-    const double t_half = std::tan(std::abs(delta) / 2);
     const double t_max = 0.5 * std::min(seg_len[k - 1], seg_len[k]);
-    radius[k] = std::min(blend_radius, t_max / t_half);
-    tangent[k] = radius[k] * t_half;
+    footprint[k] = std::min(blend_radius * std::tan(std::abs(delta) / 2), t_max);
   }
 
-  double s = 0.0;
+  auto push = [&](PathElement e, bool stop_before) {
+    e.s0 = path.length_;
+    path.length_ += e.length;
+    path.elements_.push_back(e);
+    path.stop_before_.push_back(stop_before);
+  };
   for (std::size_t i = 0; i + 1 < n; ++i) {
-    // Line from the end of corner i's arc to the start of corner i+1's arc.
-    const double len = seg_len[i] - tangent[i] - tangent[i + 1];
     PathElement line;
-    line.kind = PathElement::Kind::kLine;
-    line.s0 = s;
-    line.length = std::max(0.0, len);
-    line.start = pts[i] + seg_dir[i] * tangent[i];
+    line.length = std::max(0.0, seg_len[i] - footprint[i] - footprint[i + 1]);
+    line.start = pts[i] + seg_dir[i] * footprint[i];
     line.dir = seg_dir[i];
-    path.stop_before_.push_back(i > 0 && sharp[i]);
-    path.elements_.push_back(line);
-    s += line.length;
+    push(line, i > 0 && sharp[i]);
+
     const std::size_t k = i + 1;
-    if (k + 1 < n && radius[k] > 0.0) {
+    if (k + 1 >= n || footprint[k] <= 0.0) continue;
+    const double delta = std::abs(turn_angle[k]), turn = turn_angle[k] > 0 ? 1.0 : -1.0;
+    const Vec2 a = pts[k] - seg_dir[i] * footprint[k], b = pts[k] + seg_dir[k] * footprint[k];
+    if (shape == BlendShape::kArc) {
       PathElement arc;
       arc.kind = PathElement::Kind::kArc;
-      arc.s0 = s;
-      arc.radius = radius[k];
-      arc.turn = turn_angle[k] > 0 ? 1.0 : -1.0;
-      arc.length = radius[k] * std::abs(turn_angle[k]);
-      arc.start = pts[k] - seg_dir[i] * tangent[k];
+      arc.radius = footprint[k] / std::tan(delta / 2);
+      arc.turn = turn;
+      arc.length = arc.radius * delta;
+      arc.start = a;
       arc.dir = seg_dir[i];
-      arc.centre = arc.start + Vec2{-arc.dir.y, arc.dir.x} * (arc.turn * arc.radius);
-      path.stop_before_.push_back(false);
-      path.elements_.push_back(arc);
-      s += arc.length;
+      arc.centre = a + left_of(arc.dir) * (turn * arc.radius);
+      push(arc, false);
+      continue;
     }
+    // Clothoid pair: each half turns delta / 2 over length lc with curvature
+    // rate c = delta / lc^2; the shape scales with lc, so solve lc from the
+    // footprint: footprint = x(lc) + y(lc) tan(delta / 2) (symmetry about the bisector).
+    const Vec2 unit = clothoid_point(delta, 1.0);  // lc = 1 mm
+    const double lc = footprint[k] / (unit.x + unit.y * std::tan(delta / 2));
+    PathElement in;
+    in.kind = PathElement::Kind::kClothoid;
+    in.turn = turn;
+    in.length = lc;
+    in.kappa_rate = delta / (lc * lc);
+    in.anchor = in.start = a;
+    in.anchor_dir = in.dir = seg_dir[i];
+    push(in, false);
+    PathElement out = in;
+    out.leaving = true;
+    out.anchor = b;
+    out.anchor_dir = -seg_dir[k];
+    out.start = in.point_at(lc);
+    out.dir = in.tangent_at(lc);
+    push(out, false);
   }
-  path.length_ = s;
   return R::ok(std::move(path));
 }
 

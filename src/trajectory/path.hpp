@@ -1,7 +1,16 @@
 #pragma once
 // Geometric path in the plane, parametrised by arc length s (mm): straight
-// lines joined by circular blend arcs that are tangent to both lines, so the
-// direction of travel is continuous wherever the path does not stop.
+// lines through the given points, each corner replaced by a blend that is
+// tangent to both lines, so the direction of travel is continuous wherever
+// the path does not stop.
+//
+// Two blend shapes share one footprint (the blend leaves and rejoins the lines
+// at the same distance from the corner):
+//  - kArc: a circular arc (curvature jumps at its ends; fine for trapezoidal
+//    profiles, whose acceleration may jump);
+//  - kClothoid: a symmetric pair of clothoids (curvature grows linearly to a
+//    peak and back), so the centripetal acceleration ramps up continuously and
+//    the jerk stays bounded — used for jerk-limited trajectories.
 
 #include <span>
 #include <vector>
@@ -11,29 +20,43 @@
 
 namespace mecanum {
 
+enum class BlendShape { kArc, kClothoid };
+
 struct PathElement {
-  enum class Kind { kLine, kArc };
+  enum class Kind { kLine, kArc, kClothoid };
   Kind kind = Kind::kLine;
   double s0 = 0.0;      ///< arc length at the element's start
   double length = 0.0;  ///< mm
   Vec2 start;           ///< first point
-  Vec2 dir;             ///< line: unit direction; arc: unit tangent at the start
-  Vec2 centre;          ///< arc only
-  double radius = 0.0;  ///< arc only, mm
-  double turn = 0.0;    ///< arc only: +1 counter-clockwise, -1 clockwise
+  Vec2 dir;             ///< unit tangent at the start
+  double turn = 0.0;    ///< arc, clothoid: +1 counter-clockwise, -1 clockwise
+  // Arc:
+  Vec2 centre;
+  double radius = 0.0;
+  // Clothoid: |curvature| = kappa_rate * (distance from its straight end).
+  double kappa_rate = 0.0;  ///< 1/mm^2
+  bool leaving = false;     ///< false: curvature 0 -> peak; true: peak -> 0
+  Vec2 anchor;              ///< the clothoid's zero-curvature end
+  Vec2 anchor_dir;          ///< unit direction from the anchor into the clothoid
+
   [[nodiscard]] Vec2 point_at(double ds) const;
   [[nodiscard]] Vec2 tangent_at(double ds) const;
-  [[nodiscard]] double curvature() const { return kind == Kind::kArc ? turn / radius : 0.0; }
+  /// Signed curvature (1/mm, > 0 turning left) at distance ds into the element.
+  [[nodiscard]] double curvature_at(double ds) const;
+  /// Largest |curvature| on the element.
+  [[nodiscard]] double max_curvature() const;
 };
 
 class Path {
  public:
-  /// Straight lines through `points` with each interior corner replaced by an
-  /// arc of radius `blend_radius` (mm; 0 = sharp corners, the vehicle stops
-  /// there). A radius is reduced where the arc would use more than half of an
-  /// adjacent line; corners turning by more than ~179 degrees become stops.
-  /// Consecutive duplicate points are dropped.
-  static Result<Path> through(std::span<const Vec2> points, double blend_radius);
+  /// Lines through `points`; each interior corner is blended with the given
+  /// shape. `blend_radius` (mm) is the arc radius, and sets the footprint of a
+  /// clothoid blend; 0 = sharp corners, where the vehicle stops. A blend is made
+  /// smaller where it would use more than half of an adjacent line; corners
+  /// turning by more than 179 degrees become stops. Consecutive duplicate
+  /// points are dropped.
+  static Result<Path> through(std::span<const Vec2> points, double blend_radius,
+                              BlendShape shape = BlendShape::kArc);
 
   [[nodiscard]] double length() const { return length_; }
   [[nodiscard]] const std::vector<PathElement>& elements() const { return elements_; }
@@ -42,8 +65,10 @@ class Path {
   [[nodiscard]] Vec2 point_at(double s) const;
   [[nodiscard]] Vec2 start() const { return start_; }
   [[nodiscard]] Vec2 end() const { return end_; }
-  /// True where the path must stop between element i-1 and element i (sharp corner).
-  [[nodiscard]] bool stops_before(std::size_t i) const { return i < stop_before_.size() && stop_before_[i]; }
+  /// True where the path must be at rest at the start of element i (a sharp corner).
+  [[nodiscard]] bool stops_before(std::size_t i) const {
+    return i < stop_before_.size() && stop_before_[i];
+  }
 
  private:
   std::vector<PathElement> elements_;
@@ -51,5 +76,11 @@ class Path {
   double length_ = 0.0;
   Vec2 start_, end_;
 };
+
+/// Point (x along, y to the left) at arc length tau on a clothoid that starts
+/// at the origin heading along +x with curvature kappa_rate * s (Fresnel
+/// integrals by their power series; accurate to ~1e-12 relative for turning
+/// angles up to pi/2).
+Vec2 clothoid_point(double kappa_rate, double tau);
 
 }  // namespace mecanum

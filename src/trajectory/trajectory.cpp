@@ -17,8 +17,14 @@ bool finite(const Pose2& p) {
 
 /// One piece of the speed problem: a line, or a slice of a blend arc.
 struct Piece {
+  enum class Kind {
+    kLine,      ///< free 1-D profile
+    kSlice,     ///< arc slice: constant tangential acceleration within the friction circle
+    kConstant,  ///< clothoid blend: constant speed (jerk-limited mode)
+  };
+  Kind kind;
   double length;
-  double kappa;  ///< |curvature|, 0 on lines
+  double kappa;  ///< |curvature| (arc slices)
   double cap;    ///< speed limit on the piece
 };
 
@@ -51,16 +57,30 @@ Result<MotionProfile> profile_along(const Path& path, const AxisLimits& lim) {
   std::vector<bool> stop_before;  // the path must be at rest where piece i starts
   for (std::size_t i = 0; i < path.elements().size(); ++i) {
     const PathElement& e = path.elements()[i];
-    if (e.kind == PathElement::Kind::kLine) {
-      pieces.push_back({e.length, 0.0, lim.v});
-      stop_before.push_back(path.stops_before(i));
-      continue;
-    }
-    const double cap = std::min(lim.v, std::sqrt(lim.a * e.radius));  // centripetal <= a
-    const int slices = std::max(1, static_cast<int>(std::ceil(e.length / e.radius / kArcSlice)));
-    for (int k = 0; k < slices; ++k) {
-      pieces.push_back({e.length / slices, 1.0 / e.radius, cap});
-      stop_before.push_back(false);
+    switch (e.kind) {
+      case PathElement::Kind::kLine:
+        pieces.push_back({Piece::Kind::kLine, e.length, 0.0, lim.v});
+        stop_before.push_back(path.stops_before(i));
+        break;
+      case PathElement::Kind::kArc: {
+        const double cap = std::min(lim.v, std::sqrt(lim.a * e.radius));  // centripetal <= a
+        const int slices = std::max(1, static_cast<int>(std::ceil(e.length / e.radius / kArcSlice)));
+        for (int k = 0; k < slices; ++k) {
+          pieces.push_back({Piece::Kind::kSlice, e.length / slices, 1.0 / e.radius, cap});
+          stop_before.push_back(false);
+        }
+        break;
+      }
+      case PathElement::Kind::kClothoid: {
+        // At constant speed v the acceleration is kappa v^2 (<= a) and the jerk
+        // vector is v^3 (kappa' n - kappa^2 t), |jerk| = v^3 sqrt(kappa'^2 + kappa^4) <= j.
+        const double k = e.max_curvature(), c = e.kappa_rate;
+        const double cap = std::min({lim.v, std::sqrt(lim.a / k),
+                                     std::cbrt(lim.j / std::sqrt(c * c + k * k * k * k))});
+        pieces.push_back({Piece::Kind::kConstant, e.length, k, cap});
+        stop_before.push_back(false);
+        break;
+      }
     }
   }
   const std::size_t n = pieces.size();
@@ -69,7 +89,12 @@ Result<MotionProfile> profile_along(const Path& path, const AxisLimits& lim) {
     junction[i] = stop_before[i] ? 0.0 : std::min(pieces[i - 1].cap, pieces[i].cap);
   }
   auto reach = [&](double v0, const Piece& p) {
-    return p.kappa > 0.0 ? slice_reachable(v0, p, lim.a) : reachable_speed(v0, p.length, lim);
+    switch (p.kind) {
+      case Piece::Kind::kSlice: return slice_reachable(v0, p, lim.a);
+      case Piece::Kind::kConstant: return v0;
+      case Piece::Kind::kLine: break;
+    }
+    return reachable_speed(v0, p.length, lim);
   };
   for (std::size_t i = 0; i < n; ++i) junction[i + 1] = std::min(junction[i + 1], reach(junction[i], pieces[i]));
   for (std::size_t i = n; i-- > 0;) junction[i] = std::min(junction[i], reach(junction[i + 1], pieces[i]));
@@ -77,8 +102,8 @@ Result<MotionProfile> profile_along(const Path& path, const AxisLimits& lim) {
   MotionProfile::Builder b;
   for (std::size_t i = 0; i < n; ++i) {
     const double v0 = junction[i], v1 = junction[i + 1];
-    if (pieces[i].kappa > 0.0) {
-      if (!(v0 + v1 > 0.0)) return R::fail("internal: blend arc at zero speed");
+    if (pieces[i].kind != Piece::Kind::kLine) {
+      if (!(v0 + v1 > 0.0)) return R::fail("internal: blend at zero speed");
       b.phase(2.0 * pieces[i].length / (v0 + v1), (v1 * v1 - v0 * v0) / (2.0 * pieces[i].length));
       continue;
     }
@@ -96,15 +121,14 @@ Result<Trajectory> plan_trajectory(const TrajectoryRequest& req) {
   if (const std::string e = req.limits.validate(); !e.empty()) return R::fail(e);
   if (!finite(req.from)) return R::fail("start pose is not finite");
   if (!finite(req.to)) return R::fail("goal pose is not finite");
-  if (req.limits.jerk > 0.0 && !req.via.empty())
-    return R::fail("jerk-limited motion through via points is not supported yet");
 
   std::vector<Vec2> points;
   points.reserve(req.via.size() + 2);
   points.push_back(req.from.position());
   points.insert(points.end(), req.via.begin(), req.via.end());
   points.push_back(req.to.position());
-  auto path = Path::through(points, req.blend_radius);
+  auto path = Path::through(points, req.blend_radius,
+                            req.limits.jerk > 0.0 ? BlendShape::kClothoid : BlendShape::kArc);
   if (!path) return R::fail(path.error());
 
   Trajectory traj;
@@ -157,11 +181,12 @@ TrajectoryState Trajectory::at(double t) const {
     return out;
   }
   const PathElement& e = el[el.size() == 1 ? 0 : path_.element_at(s.p)];
-  const Vec2 p = s.p >= path_.length() ? path_.end() : e.point_at(s.p - e.s0);
-  const Vec2 u = e.tangent_at(std::clamp(s.p - e.s0, 0.0, e.length));
+  const double ds = std::clamp(s.p - e.s0, 0.0, e.length);
+  const Vec2 p = s.p >= path_.length() ? path_.end() : e.point_at(ds);
+  const Vec2 u = e.tangent_at(ds);
   const Vec2 n{-u.y, u.x};
   const Vec2 v = u * s.v;
-  const Vec2 a = u * s.a + n * (e.curvature() * s.v * s.v);
+  const Vec2 a = u * s.a + n * (e.curvature_at(ds) * s.v * s.v);
   out.pose.x = p.x;
   out.pose.y = p.y;
   out.velocity.vx = v.x;
