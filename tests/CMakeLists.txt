@@ -23,3 +23,6 @@ target_link_libraries(fw_core_cxx14_check PRIVATE mecanum_fw_core)
 mecanum_test(test_trajectory
   SOURCES test_profile1d.cpp test_trajectory.cpp test_multipoint.cpp test_jerk_limited.cpp
   LIBS mecanum_trajectory)
+
+add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:mecanum>)
+set_tests_properties(cli PROPERTIES TIMEOUT 120 LABELS cli)

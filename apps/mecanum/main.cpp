@@ -1,6 +1,40 @@
+// mecanum: one program, one subcommand per job (see README.md, "CLI").
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <exception>
+#include <vector>
+
+#include "cli_util.hpp"
+#include "commands.hpp"
+
 int main(int argc, char** argv) {
-  CLI::App app{"mecanum"};
-  CLI11_PARSE(app, argc, argv);
-  return 0;
+  using namespace mecanum::cli;
+  CLI::App app{"mecanum - motion control for omnidirectional (Mecanum) vehicles"};
+  app.require_subcommand(1);
+  std::vector<Command> commands{add_traj(app), add_kinematics(app), add_legacy(app), add_demo(app)};
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "mecanum: %s\n(see mecanum --help)\n", e.what());
+    return 2;
+  }
+  for (const auto& c : commands) {
+    if (!c.app->parsed()) continue;
+    try {
+      return c.run();
+    } catch (const UsageError& e) {
+      std::fprintf(stderr, "mecanum %s: %s\n", c.app->get_name().c_str(), e.what());
+      return 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "mecanum %s: internal error: %s\n", c.app->get_name().c_str(), e.what());
+      return 1;
+    }
+  }
+  return 2;
 }

@@ -1,1 +1,3 @@
-
+add_library(mecanum_report STATIC plot.cpp)
+target_include_directories(mecanum_report PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(mecanum_report PUBLIC mecanum_core PRIVATE PkgConfig::CAIRO fmt::fmt)

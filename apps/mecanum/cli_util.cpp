@@ -1,0 +1,55 @@
+#include "cli_util.hpp"
+
+#include <charconv>
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace mecanum::cli {
+
+std::vector<double> parse_numbers(const std::string& text, std::size_t count, const std::string& what) {
+  std::vector<double> out;
+  std::size_t pos = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', pos);
+    std::string_view field(text.data() + pos, (comma == std::string::npos ? text.size() : comma) - pos);
+    while (!field.empty() && field.front() == ' ') field.remove_prefix(1);
+    while (!field.empty() && field.back() == ' ') field.remove_suffix(1);
+    if (!field.empty() && field.front() == '+') field.remove_prefix(1);
+    double v = 0.0;
+    const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), v);
+    if (field.empty() || ec != std::errc{} || end != field.data() + field.size() || !std::isfinite(v))
+      throw UsageError(fmt::format("{}: '{}' is not a finite number (expected {} comma-separated values)",
+                                   what, std::string(field), count));
+    out.push_back(v);
+    if (comma == std::string::npos) break;
+    pos = comma + 1;
+  }
+  if (out.size() != count)
+    throw UsageError(fmt::format("{}: expected {} comma-separated values, got {} in '{}'", what,
+                                 count, out.size(), text));
+  return out;
+}
+
+Pose2 parse_pose(const std::string& text, const std::string& what) {
+  const auto v = parse_numbers(text, 3, what + " X,Y,PHI");
+  return {v[0], v[1], v[2]};
+}
+
+Vec2 parse_point(const std::string& text, const std::string& what) {
+  const auto v = parse_numbers(text, 2, what + " X,Y");
+  return {v[0], v[1]};
+}
+
+Twist2 parse_twist(const std::string& text, const std::string& what) {
+  const auto v = parse_numbers(text, 3, what + " VX,VY,OMEGA");
+  return {v[0], v[1], v[2]};
+}
+
+void require_positive(double value, const std::string& what, bool allow_zero) {
+  if (!std::isfinite(value) || value < 0.0 || (!allow_zero && value == 0.0))
+    throw UsageError(fmt::format("{} must be a finite number {} 0 (got {})", what,
+                                 allow_zero ? ">=" : ">", value));
+}
+
+}  // namespace mecanum::cli

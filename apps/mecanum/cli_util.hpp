@@ -1,0 +1,28 @@
+#pragma once
+// Helpers shared by the subcommands: argument parsing with clear errors.
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/pose2.hpp"
+#include "core/twist2.hpp"
+
+namespace mecanum::cli {
+
+/// Bad command-line input: main prints "mecanum <cmd>: <what>" and exits 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Parses "a,b,c,..." into exactly `count` finite numbers; `what` names the option.
+std::vector<double> parse_numbers(const std::string& text, std::size_t count, const std::string& what);
+
+Pose2 parse_pose(const std::string& text, const std::string& what);    ///< "X,Y,PHI"
+Vec2 parse_point(const std::string& text, const std::string& what);    ///< "X,Y"
+Twist2 parse_twist(const std::string& text, const std::string& what);  ///< "VX,VY,OMEGA"
+
+/// Throws UsageError unless value is finite and > 0 (or >= 0 with allow_zero).
+void require_positive(double value, const std::string& what, bool allow_zero = false);
+
+}  // namespace mecanum::cli
