@@ -36,7 +36,7 @@ demo: build
 	@./build/bin/mecanum demo
 
 bench: build
-	@./build/bin/mecanum-bench --benchmark_min_time=0.2 $(BENCH_ARGS)
+	@./build/bin/mecanum-bench --benchmark_min_time=0.3 --benchmark_repetitions=5 --benchmark_report_aggregates_only=true $(BENCH_ARGS)
 
 format: deps
 	@clang-format -i $(SOURCES)

@@ -51,7 +51,9 @@ TEST(JerkLimited, PointToPointIsOptimalAndSynchronous) {
   for (int i = 0; i < 2000; ++i) {
     Limits lim;
     lim.jerk = Limits::kDefaultJerk;
-    if (i % 2) lim = {50 + 400 * u(rng), 50 + 400 * u(rng), 0.5 + 4 * u(rng), 0.5 + 4 * u(rng), 100 + 3000 * u(rng)};
+    if (i % 2)
+      lim = {50 + 400 * u(rng), 50 + 400 * u(rng), 0.5 + 4 * u(rng), 0.5 + 4 * u(rng),
+             100 + 3000 * u(rng)};
     const Pose2 from{pos(rng), pos(rng), ang(rng)};
     Pose2 to{pos(rng), pos(rng), ang(rng)};
     if (i % 9 == 0) to = {from.x + 2 * u(rng), from.y - u(rng), to.phi};
@@ -59,12 +61,14 @@ TEST(JerkLimited, PointToPointIsOptimalAndSynchronous) {
     ASSERT_TRUE(tr) << tr.error();
     const double len = (to.position() - from.position()).norm();
     const AxisLimits rot = lim.rotation();
-    const double t_opt = std::max(scurve_optimum(len, lim.v, lim.a, lim.jerk),
-                                  scurve_optimum(angle_diff(to.phi, from.phi), rot.v, rot.a, rot.j));
+    const double t_opt =
+        std::max(scurve_optimum(len, lim.v, lim.a, lim.jerk),
+                 scurve_optimum(angle_diff(to.phi, from.phi), rot.v, rot.a, rot.j));
     ASSERT_NEAR(tr->duration(), t_opt, 1e-9 * t_opt) << i;
     ASSERT_NEAR(tr->path_profile().duration(), tr->duration(), 1e-9 * tr->duration());
     ASSERT_NEAR(tr->heading_profile().duration(), tr->duration(), 1e-9 * tr->duration());
-    for (const auto& seg : tr->path_profile().segments()) ASSERT_LE(std::abs(seg.j), lim.jerk * (1 + 1e-9));
+    for (const auto& seg : tr->path_profile().segments())
+      ASSERT_LE(std::abs(seg.j), lim.jerk * (1 + 1e-9));
     expect_jerk_limited(*tr, lim, 2000, "ptp");
     // Straight: every sample on the line.
     const Vec2 d = to.position() - from.position();
@@ -119,7 +123,7 @@ TEST(JerkLimited, ClothoidPathIsContinuousInPositionTangentAndCurvature) {
 }
 
 TEST(JerkLimited, ClothoidSeriesMatchesNumericFresnel) {
-  const double c = 1e-4;  // 1/mm^2
+  const double c = 1e-4;                            // 1/mm^2
   for (double tau : {10.0, 100.0, 150.0, 177.0}) {  // heading up to ~pi/2
     double x = 0, y = 0;
     const int n = 200000;

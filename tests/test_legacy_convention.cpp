@@ -93,9 +93,9 @@ TEST(Legacy, DecodedLineDrivesTheVendorWheelsLikeSetCarMove) {
 }
 
 TEST(Legacy, ParserRejectsBadLines) {
-  for (const char* bad : {"", "200", "200:1.5", "200:1.5:0:1", "abc:1:0", "200:x:0", "200:1.5:",
-                          ":1.5:0", "256:0:0", "-1:0:0", "200:nan:0", "200:1:inf", "20 0:1:0",
-                          "200:1.5:0.0junk", "2.5:1:0", "200::0"}) {
+  for (const char* bad :
+       {"", "200", "200:1.5", "200:1.5:0:1", "abc:1:0", "200:x:0", "200:1.5:", ":1.5:0", "256:0:0",
+        "-1:0:0", "200:nan:0", "200:1:inf", "20 0:1:0", "200:1.5:0.0junk", "2.5:1:0", "200::0"}) {
     const auto r = parse_legacy_line(bad);
     EXPECT_FALSE(r) << "accepted '" << bad << "'";
     EXPECT_FALSE(r.error().empty());

@@ -14,8 +14,8 @@ TEST(MarkerMount, ThesisSetUpIsIdentity) {
 
 TEST(MarkerMount, HeadingAndPositionOffsets) {
   MarkerMount m;
-  m.heading_offset = kPi / 2;          // marker axis points to the vehicle's left
-  m.large_marker_offset = {-80, 0};    // large marker 80 mm behind the centre
+  m.heading_offset = kPi / 2;        // marker axis points to the vehicle's left
+  m.large_marker_offset = {-80, 0};  // large marker 80 mm behind the centre
   // Vehicle at the origin facing world +x: marker axis points to world +y.
   const Pose2 body{-80, 0, kPi / 2};
   const Pose2 v = vehicle_pose_from_body(m, body);

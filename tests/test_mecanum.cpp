@@ -102,7 +102,7 @@ TEST(Mecanum, SaturationLeavesFeasibleTwistsAlone) {
   const Twist2 t{200, -100, 0.5};  // peak wheel 200 + 100 + 150 = 450 < 600
   EXPECT_EQ(saturate(cfg, t), t);
   EXPECT_EQ(saturation_scale(cfg, {400, 100, 1.0 / 3.0}), 1.0);  // exactly 600
-  EXPECT_EQ(saturation_scale(cfg, {NAN, 0, 0}), 0.0);             // garbage stops
+  EXPECT_EQ(saturation_scale(cfg, {NAN, 0, 0}), 0.0);            // garbage stops
 }
 
 TEST(Mecanum, ReproducesVendorSetCarMove) {
@@ -114,10 +114,9 @@ TEST(Mecanum, ReproducesVendorSetCarMove) {
   struct Case {
     double s, rad, w;
   };
-  const Case cases[] = {{200, kPi / 2, 0},     {200, 0, 0},       {150, kPi, 0},
-                        {100, 3 * kPi / 2, 0}, {255, kPi / 4, 0}, {120, 5 * kPi / 4, 0},
-                        {0, 0, 0.5},           {0, 0, -1.2},      {180, 1.5783, 0.3},
-                        {90, 2.5, -0.7}};
+  const Case cases[] = {
+      {200, kPi / 2, 0},     {200, 0, 0}, {150, kPi, 0}, {100, 3 * kPi / 2, 0}, {255, kPi / 4, 0},
+      {120, 5 * kPi / 4, 0}, {0, 0, 0.5}, {0, 0, -1.2},  {180, 1.5783, 0.3},    {90, 2.5, -0.7}};
   for (const auto& c : cases) {
     const double W = 300;
     const double ss = c.s * std::sin(c.rad), sc = c.s * std::cos(c.rad);

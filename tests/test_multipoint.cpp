@@ -35,9 +35,11 @@ double numeric_min_time(const Path& path, double v, double a, int n = 200000) {
   };
   vel = cap;
   for (int i = 0; i < n; ++i)
-    vel[i + 1] = std::min(vel[i + 1], std::sqrt(vel[i] * vel[i] + 2 * tangential(vel[i], kappa[i]) * ds));
+    vel[i + 1] =
+        std::min(vel[i + 1], std::sqrt(vel[i] * vel[i] + 2 * tangential(vel[i], kappa[i]) * ds));
   for (int i = n; i > 0; --i)
-    vel[i - 1] = std::min(vel[i - 1], std::sqrt(vel[i] * vel[i] + 2 * tangential(vel[i], kappa[i]) * ds));
+    vel[i - 1] =
+        std::min(vel[i - 1], std::sqrt(vel[i] * vel[i] + 2 * tangential(vel[i], kappa[i]) * ds));
   double t = 0;
   for (int i = 0; i < n; ++i) t += 2 * ds / (vel[i] + vel[i + 1]);
   return t;
@@ -61,7 +63,8 @@ TEST(Multipoint, BlendsKeepVelocityContinuousAndLimitsHold) {
     r.to = {pos(rng), pos(rng), ang(rng)};
     r.via = random_polyline(rng, 1 + i % 6);
     r.blend_radius = i % 5 == 0 ? 0.0 : 20 + 400 * u(rng);
-    if (i % 4 == 1) r.limits = {50 + 400 * u(rng), 50 + 400 * u(rng), 0.3 + 3 * u(rng), 0.3 + 3 * u(rng)};
+    if (i % 4 == 1)
+      r.limits = {50 + 400 * u(rng), 50 + 400 * u(rng), 0.3 + 3 * u(rng), 0.3 + 3 * u(rng)};
     auto tr = plan_trajectory(r);
     ASSERT_TRUE(tr) << tr.error();
     const double T = tr->duration();
@@ -75,9 +78,11 @@ TEST(Multipoint, BlendsKeepVelocityContinuousAndLimitsHold) {
       ASSERT_LE(std::abs(s.velocity.omega), r.limits.omega * (1 + 1e-9));
       ASSERT_LE(std::abs(s.acceleration.omega), r.limits.alpha * (1 + 1e-9));
       // Continuity: the velocity vector (not only the speed) changes at most a * dt.
-      ASSERT_LE((s.velocity.linear() - prev.velocity.linear()).norm(), r.limits.a * dt * (1 + 1e-6) + 1e-9)
+      ASSERT_LE((s.velocity.linear() - prev.velocity.linear()).norm(),
+                r.limits.a * dt * (1 + 1e-6) + 1e-9)
           << "case " << i << " t=" << k * dt;
-      ASSERT_LE((s.pose.position() - prev.pose.position()).norm(), r.limits.v * dt * (1 + 1e-6) + 1e-9);
+      ASSERT_LE((s.pose.position() - prev.pose.position()).norm(),
+                r.limits.v * dt * (1 + 1e-6) + 1e-9);
       prev = s;
     }
     const TrajectoryState end = tr->at(T);
@@ -97,13 +102,15 @@ TEST(Multipoint, NoStopAtBlendedViaPoints) {
   ASSERT_TRUE(tr);
   double min_speed_mid = 1e9;
   for (int k = 100; k <= 900; ++k) {
-    min_speed_mid = std::min(min_speed_mid, tr->at(tr->duration() * k / 1000).velocity.linear().norm());
+    min_speed_mid =
+        std::min(min_speed_mid, tr->at(tr->duration() * k / 1000).velocity.linear().norm());
   }
   EXPECT_GT(min_speed_mid, 100.0);  // sqrt(150 * 150) = 150 mm/s in the blends
   // The path passes the corner at the blend arc's distance R (1/cos(45) - 1).
   double closest = 1e9;
   for (int k = 0; k <= 10000; ++k) {
-    closest = std::min(closest, (tr->at(tr->duration() * k / 10000).pose.position() - Vec2{1000, 0}).norm());
+    closest = std::min(closest,
+                       (tr->at(tr->duration() * k / 10000).pose.position() - Vec2{1000, 0}).norm());
   }
   EXPECT_NEAR(closest, 150 * (std::sqrt(2.0) - 1), 0.5);
 }

@@ -70,8 +70,8 @@ TEST(Profile1D, RandomRestToRestRespectLimitsAndEndExactly) {
     const AxisLimits lim{lv(rng), la(rng), jerk ? lj(rng) : 0.0};
     const double d = i % 7 == 0 ? small(rng) : dist(rng);
     const MotionProfile p = rest_to_rest(d, lim);
-    const double expect = jerk ? scurve_optimum(d, lim.v, lim.a, lim.j)
-                               : trapezoid_optimum(d, lim.v, lim.a);
+    const double expect =
+        jerk ? scurve_optimum(d, lim.v, lim.a, lim.j) : trapezoid_optimum(d, lim.v, lim.a);
     ASSERT_NEAR(p.duration(), expect, 1e-9 * expect + 1e-12) << i;
     ASSERT_NEAR(rest_to_rest_duration(d, lim), expect, 1e-9 * expect + 1e-12);
     const Check c = scan(p);

@@ -51,7 +51,8 @@ TEST(Trajectory, PointToPointPropertiesOverRandomCases) {
   int rotation_bound = 0, translation_bound = 0;
   for (int i = 0; i < 3000; ++i) {
     Limits lim;
-    if (i % 3 == 1) lim = {50 + 500 * u(rng), 50 + 500 * u(rng), 0.5 + 5 * u(rng), 0.5 + 5 * u(rng)};
+    if (i % 3 == 1)
+      lim = {50 + 500 * u(rng), 50 + 500 * u(rng), 0.5 + 5 * u(rng), 0.5 + 5 * u(rng)};
     Pose2 from{pos(rng), pos(rng), ang(rng)}, to{pos(rng), pos(rng), ang(rng)};
     if (i % 11 == 0) to = {from.x, from.y, to.phi};               // pure rotation
     if (i % 13 == 0) to = {to.x, to.y, from.phi + 2 * kPi};       // no net rotation

@@ -7,20 +7,24 @@
 
 namespace mecanum::cli {
 
-std::vector<double> parse_numbers(const std::string& text, std::size_t count, const std::string& what) {
+std::vector<double> parse_numbers(const std::string& text, std::size_t count,
+                                  const std::string& what) {
   std::vector<double> out;
   std::size_t pos = 0;
   while (true) {
     const std::size_t comma = text.find(',', pos);
-    std::string_view field(text.data() + pos, (comma == std::string::npos ? text.size() : comma) - pos);
+    std::string_view field(text.data() + pos,
+                           (comma == std::string::npos ? text.size() : comma) - pos);
     while (!field.empty() && field.front() == ' ') field.remove_prefix(1);
     while (!field.empty() && field.back() == ' ') field.remove_suffix(1);
     if (!field.empty() && field.front() == '+') field.remove_prefix(1);
     double v = 0.0;
     const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), v);
-    if (field.empty() || ec != std::errc{} || end != field.data() + field.size() || !std::isfinite(v))
-      throw UsageError(fmt::format("{}: '{}' is not a finite number (expected {} comma-separated values)",
-                                   what, std::string(field), count));
+    if (field.empty() || ec != std::errc{} || end != field.data() + field.size() ||
+        !std::isfinite(v))
+      throw UsageError(
+          fmt::format("{}: '{}' is not a finite number (expected {} comma-separated values)", what,
+                      std::string(field), count));
     out.push_back(v);
     if (comma == std::string::npos) break;
     pos = comma + 1;

@@ -16,7 +16,8 @@ struct UsageError : std::runtime_error {
 };
 
 /// Parses "a,b,c,..." into exactly `count` finite numbers; `what` names the option.
-std::vector<double> parse_numbers(const std::string& text, std::size_t count, const std::string& what);
+std::vector<double> parse_numbers(const std::string& text, std::size_t count,
+                                  const std::string& what);
 
 Pose2 parse_pose(const std::string& text, const std::string& what);    ///< "X,Y,PHI"
 Vec2 parse_point(const std::string& text, const std::string& what);    ///< "X,Y"

@@ -1,6 +1,6 @@
 // mecanum legacy: body twist <-> the thesis line SPEED:RAD:OMEGA.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <memory>
 
@@ -28,8 +28,9 @@ int run_legacy(const LegacyOptions& o) {
   const auto cmd = parse_legacy_line(o.line, conv.max_speed);
   if (!cmd) throw UsageError("--line: " + cmd.error());
   const Twist2 t = decode_legacy(conv, *cmd);
-  fmt::print("vx {:.3f} mm/s  vy {:.3f} mm/s  omega {:.4f} rad/s (vehicle frame: x forward, y left)\n",
-             t.vx, t.vy, t.omega);
+  fmt::print(
+      "vx {:.3f} mm/s  vy {:.3f} mm/s  omega {:.4f} rad/s (vehicle frame: x forward, y left)\n",
+      t.vx, t.vy, t.omega);
   return 0;
 }
 
@@ -37,7 +38,8 @@ int run_legacy(const LegacyOptions& o) {
 
 Command add_legacy(CLI::App& parent) {
   auto o = std::make_shared<LegacyOptions>();
-  auto* app = parent.add_subcommand("legacy", "Convert between a body twist and the thesis line SPEED:RAD:OMEGA");
+  auto* app = parent.add_subcommand(
+      "legacy", "Convert between a body twist and the thesis line SPEED:RAD:OMEGA");
   app->add_option("--twist", o->twist, "body twist VX,VY,OMEGA to encode");
   app->add_option("--line", o->line, "legacy line to decode, e.g. 200:1.5708:0.0000");
   app->add_flag("--thesis", o->thesis, "the thesis host's convention (lateral axis mirrored)");

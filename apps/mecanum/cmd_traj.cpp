@@ -1,6 +1,6 @@
 // mecanum traj: sample a synchronous trajectory (point-to-point or through via points).
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -71,15 +71,20 @@ int run_traj(const TrajOptions& o) {
     out = "t,x,y,phi,vx,vy,omega\n";
     for (double t : times) {
       const auto s = tr->at(t);
-      out += fmt::format("{:.6f},{:.6f},{:.6f},{:.9f},{:.6f},{:.6f},{:.9f}\n", t, s.pose.x, s.pose.y,
-                         s.pose.phi, s.velocity.vx, s.velocity.vy, s.velocity.omega);
+      out += fmt::format("{:.6f},{:.6f},{:.6f},{:.9f},{:.6f},{:.6f},{:.9f}\n", t, s.pose.x,
+                         s.pose.y, s.pose.phi, s.velocity.vx, s.velocity.vy, s.velocity.omega);
     }
   } else {
     nlohmann::json samples = nlohmann::json::array();
     for (double t : times) {
       const auto s = tr->at(t);
-      samples.push_back({{"t", t}, {"x", s.pose.x}, {"y", s.pose.y}, {"phi", s.pose.phi},
-                         {"vx", s.velocity.vx}, {"vy", s.velocity.vy}, {"omega", s.velocity.omega}});
+      samples.push_back({{"t", t},
+                         {"x", s.pose.x},
+                         {"y", s.pose.y},
+                         {"phi", s.pose.phi},
+                         {"vx", s.velocity.vx},
+                         {"vy", s.velocity.vy},
+                         {"omega", s.velocity.omega}});
     }
     out = nlohmann::json{{"duration", tr->duration()}, {"samples", samples}}.dump() + "\n";
   }
@@ -115,16 +120,21 @@ Command add_traj(CLI::App& parent) {
   app->add_option("--to", o->to, "goal pose X,Y,PHI (mm, mm, rad)")->required();
   app->add_option("--via", o->via, "via point X,Y (repeatable; heading is free there)");
   app->add_option("--vmax", o->limits.v, "path speed limit, mm/s")->capture_default_str();
-  app->add_option("--amax", o->limits.a, "acceleration limit (incl. centripetal), mm/s^2")->capture_default_str();
+  app->add_option("--amax", o->limits.a, "acceleration limit (incl. centripetal), mm/s^2")
+      ->capture_default_str();
   app->add_option("--wmax", o->limits.omega, "turn rate limit, rad/s")->capture_default_str();
-  app->add_option("--alphamax", o->limits.alpha, "angular acceleration limit, rad/s^2")->capture_default_str();
+  app->add_option("--alphamax", o->limits.alpha, "angular acceleration limit, rad/s^2")
+      ->capture_default_str();
   app->add_option("--jmax", o->limits.jerk,
                   fmt::format("jerk limit, mm/s^3; 0 = trapezoidal, e.g. {} for a smooth S-curve",
                               Limits::kDefaultJerk))
       ->capture_default_str();
-  app->add_option("--blend", o->blend, "blend radius at via points, mm (0 = stop at each)")->capture_default_str();
+  app->add_option("--blend", o->blend, "blend radius at via points, mm (0 = stop at each)")
+      ->capture_default_str();
   app->add_option("--dt", o->dt, "sample period, s")->capture_default_str();
-  app->add_option("--format", o->format, "output format")->check(CLI::IsMember({"csv", "json"}))->capture_default_str();
+  app->add_option("--format", o->format, "output format")
+      ->check(CLI::IsMember({"csv", "json"}))
+      ->capture_default_str();
   app->add_option("--plot", o->plot, "also draw path and profiles to FILE (.svg or .png)");
   return {app, [o] { return run_traj(*o); }};
 }

@@ -1,6 +1,6 @@
 // mecanum: one program, one subcommand per job (see README.md, "CLI").
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <exception>

@@ -27,9 +27,9 @@ static const uint8_t kWheelCount = 4;
 
 template <typename Real>
 struct MecanumGeometry {
-  Real half_base;    ///< mm, half the distance between front and rear axle (la)
-  Real half_span;    ///< mm, half the distance between left and right wheels (lb)
-  Real wheel_limit;  ///< mm/s, largest surface speed a wheel may be asked for
+  Real half_base;                      ///< mm, half the distance between front and rear axle (la)
+  Real half_span;                      ///< mm, half the distance between left and right wheels (lb)
+  Real wheel_limit;                    ///< mm/s, largest surface speed a wheel may be asked for
   uint8_t channel_wheel[kWheelCount];  ///< channel i drives this geometric wheel
   int8_t channel_sign[kWheelCount];    ///< +1, or -1 where a channel is mirrored
 };
@@ -58,8 +58,8 @@ void mecanum_inverse(const MecanumGeometry<Real>& g, Real vx, Real vy, Real omeg
 /// pseudo-inverse is J^T scaled per column); a wheel set that no rigid motion
 /// explains (slip) gives the twist with the smallest squared wheel residual.
 template <typename Real>
-void mecanum_forward(const MecanumGeometry<Real>& g, const Real in[kWheelCount], Real& vx,
-                     Real& vy, Real& omega) {
+void mecanum_forward(const MecanumGeometry<Real>& g, const Real in[kWheelCount], Real& vx, Real& vy,
+                     Real& omega) {
   const Real l = g.half_base + g.half_span;
   Real sx = 0, sy = 0, sw = 0;
   for (uint8_t i = 0; i < kWheelCount; ++i) {

@@ -17,7 +17,9 @@ inline double wrap_angle(double a) {
 }
 
 /// Shortest signed rotation that takes `from` to `to`, in (-pi, pi].
-inline double angle_diff(double to, double from) { return wrap_angle(to - from); }
+inline double angle_diff(double to, double from) {
+  return wrap_angle(to - from);
+}
 
 /// Wraps an angle to [0, 2 pi).
 inline double wrap_angle_positive(double a) {

@@ -11,10 +11,14 @@
 namespace mecanum {
 
 /// A direction (velocity, offset) given in world components, expressed in the vehicle frame.
-inline Vec2 world_to_vehicle_dir(const Pose2& p, Vec2 w) { return rotate(w, -p.phi); }
+inline Vec2 world_to_vehicle_dir(const Pose2& p, Vec2 w) {
+  return rotate(w, -p.phi);
+}
 
 /// A direction given in vehicle components, expressed in the world frame.
-inline Vec2 vehicle_to_world_dir(const Pose2& p, Vec2 v) { return rotate(v, p.phi); }
+inline Vec2 vehicle_to_world_dir(const Pose2& p, Vec2 v) {
+  return rotate(v, p.phi);
+}
 
 /// A world point, expressed in the vehicle frame (relative to the vehicle centre).
 inline Vec2 world_to_vehicle_point(const Pose2& p, Vec2 w) {

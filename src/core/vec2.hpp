@@ -22,11 +22,15 @@ struct Vec2 {
   /// z component of the 3-D cross product: > 0 when `o` is counter-clockwise of *this.
   [[nodiscard]] constexpr double cross(Vec2 o) const { return x * o.y - y * o.x; }
   [[nodiscard]] constexpr double norm_sq() const { return x * x + y * y; }
-  [[nodiscard]] double norm() const { return std::hypot(x, y); }
+  // sqrt(x^2 + y^2) rather than std::hypot: lengths here are mm-scale, far
+  // from overflow, and hypot costs several times more on hot paths.
+  [[nodiscard]] double norm() const { return std::sqrt(x * x + y * y); }
   [[nodiscard]] double angle() const { return std::atan2(y, x); }
 };
 
-constexpr Vec2 operator*(double s, Vec2 v) { return v * s; }
+constexpr Vec2 operator*(double s, Vec2 v) {
+  return v * s;
+}
 
 /// Rotates v counter-clockwise by angle a (rad).
 inline Vec2 rotate(Vec2 v, double a) {

@@ -13,7 +13,8 @@ namespace mecanum::plot {
 namespace {
 
 struct Range {
-  double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+  double lo = std::numeric_limits<double>::infinity(),
+         hi = -std::numeric_limits<double>::infinity();
   void add(double v) {
     if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
   }
@@ -28,7 +29,9 @@ double nice_step(double span, int target) {
   return (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * mag;
 }
 
-void set_color(cairo_t* cr, const Rgba& c) { cairo_set_source_rgba(cr, c.r, c.g, c.b, c.a); }
+void set_color(cairo_t* cr, const Rgba& c) {
+  cairo_set_source_rgba(cr, c.r, c.g, c.b, c.a);
+}
 
 void text(cairo_t* cr, double x, double y, const std::string& s, double size, double align_x,
           double align_y, bool bold = false, bool vertical = false) {
@@ -61,7 +64,8 @@ void draw_chart(cairo_t* cr, const Chart& c, double x0, double y0, double w, dou
     }
   }
   for (const auto& k : c.circles) {
-    rx.add(k.centre.x - k.r), rx.add(k.centre.x + k.r), ry.add(k.centre.y - k.r), ry.add(k.centre.y + k.r);
+    rx.add(k.centre.x - k.r), rx.add(k.centre.x + k.r), ry.add(k.centre.y - k.r),
+        ry.add(k.centre.y + k.r);
   }
   for (const auto& p : c.polygons)
     for (const auto& q : p.points) rx.add(q.x), ry.add(q.y);
@@ -143,8 +147,10 @@ void draw_chart(cairo_t* cr, const Chart& c, double x0, double y0, double w, dou
         pen = false;
         continue;
       }
-      if (pen) cairo_line_to(cr, X(s.x[i]), Y(s.y[i]));
-      else cairo_move_to(cr, X(s.x[i]), Y(s.y[i]));
+      if (pen)
+        cairo_line_to(cr, X(s.x[i]), Y(s.y[i]));
+      else
+        cairo_move_to(cr, X(s.x[i]), Y(s.y[i]));
       pen = true;
     }
     cairo_stroke(cr);
@@ -174,7 +180,8 @@ void draw_chart(cairo_t* cr, const Chart& c, double x0, double y0, double w, dou
     if (s.label.empty()) continue;
     set_color(cr, s.color);
     cairo_set_line_width(cr, 2.5);
-    cairo_move_to(cr, px + pw - 130, ly + 5), cairo_line_to(cr, px + pw - 110, ly + 5), cairo_stroke(cr);
+    cairo_move_to(cr, px + pw - 130, ly + 5), cairo_line_to(cr, px + pw - 110, ly + 5),
+        cairo_stroke(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
     text(cr, px + pw - 104, ly + 5, s.label, 10, 0, 0.5);
     ly += 15;
@@ -198,9 +205,10 @@ Result<bool> save(const std::string& path, const std::vector<Chart>& charts, int
   columns = std::max(1, columns);
   const int rows = std::max<int>(1, (static_cast<int>(charts.size()) + columns - 1) / columns);
   const double W = cell_w * columns, H = cell_h * rows;
-  cairo_surface_t* surface = svg ? cairo_svg_surface_create(path.c_str(), W, H)
-                                 : cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(W),
-                                                              static_cast<int>(H));
+  cairo_surface_t* surface =
+      svg ? cairo_svg_surface_create(path.c_str(), W, H)
+          : cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(W),
+                                       static_cast<int>(H));
   if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {
     cairo_surface_destroy(surface);
     return R::fail(fmt::format("cannot create '{}'", path));

@@ -23,7 +23,7 @@ struct Series {
   Series() = default;
   explicit Series(std::string label_, Rgba color_ = palette(0))
       : label(std::move(label_)), color(color_) {}
-  std::string label;  ///< empty: not in the legend
+  std::string label;         ///< empty: not in the legend
   std::vector<double> x, y;  ///< a NaN in either breaks the line
   Rgba color = palette(0);
   double width = 1.5;

@@ -10,24 +10,6 @@ MotionProfile MotionProfile::rest(double duration) {
   return p;
 }
 
-AxisState MotionProfile::at(double t) const {
-  if (segments_.empty() || !(t < duration_)) return end_;  // also NaN: never extrapolate
-  if (t < 0.0) t = 0.0;
-  // Few segments: a linear scan beats binary search up to ~16.
-  std::size_t i = 0;
-  if (segments_.size() <= 16) {
-    while (i + 1 < segments_.size() && segments_[i + 1].t0 <= t) ++i;
-  } else {
-    auto it = std::upper_bound(segments_.begin(), segments_.end(), t,
-                               [](double x, const Segment& s) { return x < s.t0; });
-    i = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, it - segments_.begin() - 1));
-  }
-  const Segment& s = segments_[i];
-  const double dt = t - s.t0;
-  return {s.p0 + dt * (s.v0 + dt * (s.a0 / 2 + dt * s.j / 6)), s.v0 + dt * (s.a0 + dt * s.j / 2),
-          s.a0 + dt * s.j};
-}
-
 MotionProfile MotionProfile::slowed_by(double f) const {
   MotionProfile out = *this;
   for (auto& s : out.segments_) {
@@ -61,8 +43,8 @@ MotionProfile::Builder& MotionProfile::Builder::phase(double dt, double a0, doub
 
 MotionProfile::Builder& MotionProfile::Builder::append(const MotionProfile& p) {
   for (const Segment& seg : p.segments_) {
-    segs_.push_back({t_ + seg.t0, s_.p + sign_ * seg.p0, sign_ * seg.v0, sign_ * seg.a0,
-                     sign_ * seg.j});
+    segs_.push_back(
+        {t_ + seg.t0, s_.p + sign_ * seg.p0, sign_ * seg.v0, sign_ * seg.a0, sign_ * seg.j});
   }
   t_ += p.duration_;
   s_ = {s_.p + sign_ * p.end_.p, sign_ * p.end_.v, sign_ * p.end_.a};

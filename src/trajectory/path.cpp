@@ -10,70 +10,44 @@
 namespace mecanum {
 namespace {
 
-Vec2 left_of(Vec2 u) { return {-u.y, u.x}; }
+Vec2 left_of(Vec2 u) {
+  return {-u.y, u.x};
+}
 
 }  // namespace
 
 Vec2 clothoid_point(double kappa_rate, double tau) {
-  // x = tau * sum (-1)^n th^(2n) / ((2n)! (4n+1)),  y = tau * sum (-1)^n th^(2n+1) / ((2n+1)! (4n+3))
-  // with th = kappa_rate * tau^2 / 2, the heading reached at tau.
+  // x = tau * sum (-1)^n th^(2n) / ((2n)! (4n+1)),  y = tau * sum (-1)^n th^(2n+1) / ((2n+1)!
+  // (4n+3)) with th = kappa_rate * tau^2 / 2, the heading reached at tau.
   const double th = 0.5 * kappa_rate * tau * tau;
   double x = 0.0, y = 0.0, term = 1.0;  // term = th^k / k!
   for (int k = 0; k < 30; ++k) {
     const double sign = (k / 2) % 2 == 0 ? 1.0 : -1.0;
-    if (k % 2 == 0) x += sign * term / (2 * k + 1);
-    else y += sign * term / (2 * k + 1);
+    if (k % 2 == 0)
+      x += sign * term / (2 * k + 1);
+    else
+      y += sign * term / (2 * k + 1);
     term *= th / (k + 1);
     if (term < 1e-17) break;
   }
   return {tau * x, tau * y};
 }
 
-Vec2 PathElement::point_at(double ds) const {
-  switch (kind) {
-    case Kind::kLine: return start + dir * ds;
-    case Kind::kArc: return centre + rotate(start - centre, turn * ds / radius);
-    case Kind::kClothoid: {
-      const double tau = leaving ? length - ds : ds;
-      const Vec2 q = clothoid_point(kappa_rate, tau);
-      const double side = leaving ? -turn : turn;  // leaving is traced back from its end
-      return anchor + anchor_dir * q.x + left_of(anchor_dir) * (side * q.y);
-    }
-  }
-  return start;
+Vec2 PathElement::curved_point_at(double ds) const {
+  if (kind == Kind::kArc) return centre + rotate(start - centre, turn * ds / radius);
+  const double tau = leaving ? length - ds : ds;
+  const Vec2 q = clothoid_point(kappa_rate, tau);
+  const double side = leaving ? -turn : turn;  // a leaving clothoid is traced back from its end
+  return anchor + anchor_dir * q.x + left_of(anchor_dir) * (side * q.y);
 }
 
-Vec2 PathElement::tangent_at(double ds) const {
-  switch (kind) {
-    case Kind::kLine: return dir;
-    case Kind::kArc: return rotate(dir, turn * ds / radius);
-    case Kind::kClothoid: {
-      const double tau = leaving ? length - ds : ds;
-      const double th = 0.5 * kappa_rate * tau * tau;
-      const double side = leaving ? -turn : turn;
-      const Vec2 t = anchor_dir * std::cos(th) + left_of(anchor_dir) * (side * std::sin(th));
-      return leaving ? -t : t;
-    }
-  }
-  return dir;
-}
-
-double PathElement::curvature_at(double ds) const {
-  switch (kind) {
-    case Kind::kLine: return 0.0;
-    case Kind::kArc: return turn / radius;
-    case Kind::kClothoid: return turn * kappa_rate * (leaving ? length - ds : ds);
-  }
-  return 0.0;
-}
-
-double PathElement::max_curvature() const {
-  switch (kind) {
-    case Kind::kLine: return 0.0;
-    case Kind::kArc: return 1.0 / radius;
-    case Kind::kClothoid: return kappa_rate * length;
-  }
-  return 0.0;
+Vec2 PathElement::curved_tangent_at(double ds) const {
+  if (kind == Kind::kArc) return rotate(dir, turn * ds / radius);
+  const double tau = leaving ? length - ds : ds;
+  const double th = 0.5 * kappa_rate * tau * tau;
+  const double side = leaving ? -turn : turn;
+  const Vec2 t = anchor_dir * std::cos(th) + left_of(anchor_dir) * (side * std::sin(th));
+  return leaving ? -t : t;
 }
 
 Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, BlendShape shape) {
@@ -81,12 +55,25 @@ Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, Bl
   if (points.empty()) return R::fail("a path needs at least one point");
   if (!(blend_radius >= 0.0) || !std::isfinite(blend_radius))
     return R::fail(fmt::format("blend radius must be >= 0 mm (got {})", blend_radius));
+  Path path;
+  if (points.size() == 2 && (points[1] - points[0]).norm() > 1e-9 && std::isfinite(points[0].x) &&
+      std::isfinite(points[0].y) && std::isfinite(points[1].x) && std::isfinite(points[1].y)) {
+    // Point-to-point: one straight line, without the corner machinery.
+    PathElement line;
+    line.length = (points[1] - points[0]).norm();
+    line.start = points[0];
+    line.dir = (points[1] - points[0]) / line.length;
+    path.elements_.push_back(line);
+    path.length_ = line.length;
+    path.start_ = points[0];
+    path.end_ = points[1];
+    return R::ok(std::move(path));
+  }
   std::vector<Vec2> pts;
   for (const Vec2& p : points) {
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) return R::fail("path point is not finite");
     if (pts.empty() || (p - pts.back()).norm() > 1e-9) pts.push_back(p);
   }
-  Path path;
   path.start_ = pts.front();
   path.end_ = pts.back();
   const std::size_t n = pts.size();
@@ -118,9 +105,9 @@ Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, Bl
 
   auto push = [&](PathElement e, bool stop_before) {
     e.s0 = path.length_;
+    e.stop_before = stop_before;
     path.length_ += e.length;
     path.elements_.push_back(e);
-    path.stop_before_.push_back(stop_before);
   };
   for (std::size_t i = 0; i + 1 < n; ++i) {
     PathElement line;

@@ -34,17 +34,46 @@ struct PathElement {
   Vec2 centre;
   double radius = 0.0;
   // Clothoid: |curvature| = kappa_rate * (distance from its straight end).
-  double kappa_rate = 0.0;  ///< 1/mm^2
-  bool leaving = false;     ///< false: curvature 0 -> peak; true: peak -> 0
-  Vec2 anchor;              ///< the clothoid's zero-curvature end
-  Vec2 anchor_dir;          ///< unit direction from the anchor into the clothoid
+  double kappa_rate = 0.0;   ///< 1/mm^2
+  bool leaving = false;      ///< false: curvature 0 -> peak; true: peak -> 0
+  Vec2 anchor;               ///< the clothoid's zero-curvature end
+  Vec2 anchor_dir;           ///< unit direction from the anchor into the clothoid
+  bool stop_before = false;  ///< the path is at rest where this element starts (sharp corner)
 
-  [[nodiscard]] Vec2 point_at(double ds) const;
-  [[nodiscard]] Vec2 tangent_at(double ds) const;
+  [[nodiscard]] Vec2 point_at(double ds) const {
+    return kind == Kind::kLine ? start + dir * ds : curved_point_at(ds);
+  }
+  [[nodiscard]] Vec2 tangent_at(double ds) const {
+    return kind == Kind::kLine ? dir : curved_tangent_at(ds);
+  }
   /// Signed curvature (1/mm, > 0 turning left) at distance ds into the element.
-  [[nodiscard]] double curvature_at(double ds) const;
+  [[nodiscard]] double curvature_at(double ds) const {
+    switch (kind) {
+      case Kind::kLine:
+        return 0.0;
+      case Kind::kArc:
+        return turn / radius;
+      case Kind::kClothoid:
+        return turn * kappa_rate * (leaving ? length - ds : ds);
+    }
+    return 0.0;
+  }
   /// Largest |curvature| on the element.
-  [[nodiscard]] double max_curvature() const;
+  [[nodiscard]] double max_curvature() const {
+    switch (kind) {
+      case Kind::kLine:
+        return 0.0;
+      case Kind::kArc:
+        return 1.0 / radius;
+      case Kind::kClothoid:
+        return kappa_rate * length;
+    }
+    return 0.0;
+  }
+
+ private:
+  [[nodiscard]] Vec2 curved_point_at(double ds) const;
+  [[nodiscard]] Vec2 curved_tangent_at(double ds) const;
 };
 
 class Path {
@@ -67,12 +96,11 @@ class Path {
   [[nodiscard]] Vec2 end() const { return end_; }
   /// True where the path must be at rest at the start of element i (a sharp corner).
   [[nodiscard]] bool stops_before(std::size_t i) const {
-    return i < stop_before_.size() && stop_before_[i];
+    return i < elements_.size() && elements_[i].stop_before;
   }
 
  private:
   std::vector<PathElement> elements_;
-  std::vector<bool> stop_before_;
   double length_ = 0.0;
   Vec2 start_, end_;
 };

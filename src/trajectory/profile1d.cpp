@@ -8,7 +8,9 @@
 namespace mecanum {
 namespace {
 
-bool jerk_limited(const AxisLimits& lim) { return lim.j > 0.0; }
+bool jerk_limited(const AxisLimits& lim) {
+  return lim.j > 0.0;
+}
 
 /// Appends the fastest ramp from v0 to v1 (either direction) to b.
 void append_ramp(MotionProfile::Builder& b, double v0, double v1, const AxisLimits& lim) {
@@ -76,7 +78,10 @@ double rest_to_rest_speed_for(double d, double T, double peak, const AxisLimits&
   for (int it = 0; it < 100; ++it) {  // safeguarded Newton, bounded
     const double f = 2.0 * std::sqrt(v / j) + d / v - T;
     if (std::abs(f) <= 1e-13 * T) break;
-    if (f > 0.0) lo = v; else hi = v;  // f decreasing: f > 0 means v too small
+    if (f > 0.0)
+      lo = v;
+    else
+      hi = v;  // f decreasing: f > 0 means v too small
     const double df = 1.0 / std::sqrt(v * j) - d / (v * v);
     double next = v - f / df;
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
@@ -92,7 +97,8 @@ std::string Limits::validate() const {
   if (bad(v)) return fmt::format("velocity limit must be > 0 mm/s (got {})", v);
   if (bad(a)) return fmt::format("acceleration limit must be > 0 mm/s^2 (got {})", a);
   if (bad(omega)) return fmt::format("angular velocity limit must be > 0 rad/s (got {})", omega);
-  if (bad(alpha)) return fmt::format("angular acceleration limit must be > 0 rad/s^2 (got {})", alpha);
+  if (bad(alpha))
+    return fmt::format("angular acceleration limit must be > 0 rad/s^2 (got {})", alpha);
   if (!std::isfinite(jerk) || jerk < 0.0)
     return fmt::format("jerk limit must be >= 0 mm/s^3, 0 = off (got {})", jerk);
   return {};
@@ -163,9 +169,9 @@ Result<MotionProfile> time_optimal_profile(double distance, double v0, double v1
   v1 = std::min(v1, lim.v);
   const double needed = ramp_distance(v0, v1, lim);
   if (distance < needed - 1e-9 * std::max(1.0, needed))
-    return R::fail(fmt::format(
-        "end speed {} unreachable from {} within {} (the limits need at least {})", v1, v0,
-        distance, needed));
+    return R::fail(
+        fmt::format("end speed {} unreachable from {} within {} (the limits need at least {})", v1,
+                    v0, distance, needed));
   double vp;
   if (!jerk_limited(lim)) {
     vp = std::clamp(std::sqrt(lim.a * distance + 0.5 * (v0 * v0 + v1 * v1)), std::max(v0, v1),

@@ -64,7 +64,8 @@ Result<MotionProfile> profile_along(const Path& path, const AxisLimits& lim) {
         break;
       case PathElement::Kind::kArc: {
         const double cap = std::min(lim.v, std::sqrt(lim.a * e.radius));  // centripetal <= a
-        const int slices = std::max(1, static_cast<int>(std::ceil(e.length / e.radius / kArcSlice)));
+        const int slices =
+            std::max(1, static_cast<int>(std::ceil(e.length / e.radius / kArcSlice)));
         for (int k = 0; k < slices; ++k) {
           pieces.push_back({Piece::Kind::kSlice, e.length / slices, 1.0 / e.radius, cap});
           stop_before.push_back(false);
@@ -75,8 +76,8 @@ Result<MotionProfile> profile_along(const Path& path, const AxisLimits& lim) {
         // At constant speed v the acceleration is kappa v^2 (<= a) and the jerk
         // vector is v^3 (kappa' n - kappa^2 t), |jerk| = v^3 sqrt(kappa'^2 + kappa^4) <= j.
         const double k = e.max_curvature(), c = e.kappa_rate;
-        const double cap = std::min({lim.v, std::sqrt(lim.a / k),
-                                     std::cbrt(lim.j / std::sqrt(c * c + k * k * k * k))});
+        const double cap = std::min(
+            {lim.v, std::sqrt(lim.a / k), std::cbrt(lim.j / std::sqrt(c * c + k * k * k * k))});
         pieces.push_back({Piece::Kind::kConstant, e.length, k, cap});
         stop_before.push_back(false);
         break;
@@ -90,14 +91,19 @@ Result<MotionProfile> profile_along(const Path& path, const AxisLimits& lim) {
   }
   auto reach = [&](double v0, const Piece& p) {
     switch (p.kind) {
-      case Piece::Kind::kSlice: return slice_reachable(v0, p, lim.a);
-      case Piece::Kind::kConstant: return v0;
-      case Piece::Kind::kLine: break;
+      case Piece::Kind::kSlice:
+        return slice_reachable(v0, p, lim.a);
+      case Piece::Kind::kConstant:
+        return v0;
+      case Piece::Kind::kLine:
+        break;
     }
     return reachable_speed(v0, p.length, lim);
   };
-  for (std::size_t i = 0; i < n; ++i) junction[i + 1] = std::min(junction[i + 1], reach(junction[i], pieces[i]));
-  for (std::size_t i = n; i-- > 0;) junction[i] = std::min(junction[i], reach(junction[i + 1], pieces[i]));
+  for (std::size_t i = 0; i < n; ++i)
+    junction[i + 1] = std::min(junction[i + 1], reach(junction[i], pieces[i]));
+  for (std::size_t i = n; i-- > 0;)
+    junction[i] = std::min(junction[i], reach(junction[i + 1], pieces[i]));
 
   MotionProfile::Builder b;
   for (std::size_t i = 0; i < n; ++i) {
@@ -122,13 +128,17 @@ Result<Trajectory> plan_trajectory(const TrajectoryRequest& req) {
   if (!finite(req.from)) return R::fail("start pose is not finite");
   if (!finite(req.to)) return R::fail("goal pose is not finite");
 
+  const BlendShape shape = req.limits.jerk > 0.0 ? BlendShape::kClothoid : BlendShape::kArc;
   std::vector<Vec2> points;
-  points.reserve(req.via.size() + 2);
-  points.push_back(req.from.position());
-  points.insert(points.end(), req.via.begin(), req.via.end());
-  points.push_back(req.to.position());
-  auto path = Path::through(points, req.blend_radius,
-                            req.limits.jerk > 0.0 ? BlendShape::kClothoid : BlendShape::kArc);
+  if (!req.via.empty()) {
+    points.reserve(req.via.size() + 2);
+    points.push_back(req.from.position());
+    points.insert(points.end(), req.via.begin(), req.via.end());
+    points.push_back(req.to.position());
+  }
+  const Vec2 ends[2] = {req.from.position(), req.to.position()};
+  auto path = req.via.empty() ? Path::through(ends, req.blend_radius, shape)
+                              : Path::through(points, req.blend_radius, shape);
   if (!path) return R::fail(path.error());
 
   Trajectory traj;
@@ -182,11 +192,17 @@ TrajectoryState Trajectory::at(double t) const {
   }
   const PathElement& e = el[el.size() == 1 ? 0 : path_.element_at(s.p)];
   const double ds = std::clamp(s.p - e.s0, 0.0, e.length);
+  // The exact goal at the end of the path (no rounding from start + dir * length).
   const Vec2 p = s.p >= path_.length() ? path_.end() : e.point_at(ds);
-  const Vec2 u = e.tangent_at(ds);
-  const Vec2 n{-u.y, u.x};
-  const Vec2 v = u * s.v;
-  const Vec2 a = u * s.a + n * (e.curvature_at(ds) * s.v * s.v);
+  Vec2 v, a;
+  if (e.kind == PathElement::Kind::kLine) {
+    v = e.dir * s.v;
+    a = e.dir * s.a;
+  } else {
+    const Vec2 u = e.tangent_at(ds);
+    v = u * s.v;
+    a = u * s.a + Vec2{-u.y, u.x} * (e.curvature_at(ds) * s.v * s.v);  // + centripetal
+  }
   out.pose.x = p.x;
   out.pose.y = p.y;
   out.velocity.vx = v.x;

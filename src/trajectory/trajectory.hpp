@@ -33,9 +33,9 @@ namespace mecanum {
 
 /// World-frame state of the reference at one instant.
 struct TrajectoryState {
-  Pose2 pose;            ///< phi is unwrapped along the motion (continuous)
-  Twist2 velocity;       ///< mm/s, rad/s
-  Twist2 acceleration;   ///< mm/s^2, rad/s^2
+  Pose2 pose;                  ///< phi is unwrapped along the motion (continuous)
+  Twist2 velocity;             ///< mm/s, rad/s
+  Twist2 acceleration;         ///< mm/s^2, rad/s^2
   double path_position = 0.0;  ///< arc length travelled, mm
 };
 
