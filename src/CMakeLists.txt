@@ -16,4 +16,5 @@ add_library(mecanum_control STATIC
 target_link_libraries(mecanum_control PUBLIC mecanum_kinematics PRIVATE fmt::fmt)
 
 add_subdirectory(trajectory)
+add_subdirectory(planning)
 add_subdirectory(report)

@@ -2,9 +2,10 @@ add_executable(mecanum
   main.cpp
   cli_util.cpp
   cmd_traj.cpp
+  cmd_plan.cpp
   cmd_kinematics.cpp
   cmd_legacy.cpp
   cmd_demo.cpp)
 target_link_libraries(mecanum PRIVATE
-  mecanum_control mecanum_trajectory mecanum_report
+  mecanum_control mecanum_trajectory mecanum_planning mecanum_report
   CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)

@@ -16,6 +16,7 @@ struct Command {
 };
 
 Command add_traj(CLI::App& parent);
+Command add_plan(CLI::App& parent);
 Command add_kinematics(CLI::App& parent);
 Command add_legacy(CLI::App& parent);
 Command add_demo(CLI::App& parent);

@@ -1,3 +1,3 @@
-add_library(mecanum_report STATIC plot.cpp)
+add_library(mecanum_report STATIC plot.cpp scene_chart.cpp)
 target_include_directories(mecanum_report PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(mecanum_report PUBLIC mecanum_core PRIVATE PkgConfig::CAIRO fmt::fmt)
+target_link_libraries(mecanum_report PUBLIC mecanum_core mecanum_planning PRIVATE PkgConfig::CAIRO fmt::fmt)

@@ -1,0 +1,76 @@
+#include "planning/planner.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "planning/rrt.hpp"
+#include "planning/rrt_connect.hpp"
+#include "planning/rrt_star.hpp"
+#include "planning/smoothing.hpp"
+#include "planning/visibility.hpp"
+
+namespace mecanum {
+
+std::unique_ptr<Planner> make_planner(std::string_view name) {
+  if (name == "rrt") return std::make_unique<RrtPlanner>();
+  if (name == "rrt-connect") return std::make_unique<RrtConnectPlanner>();
+  if (name == "rrt-star") return std::make_unique<RrtStarPlanner>();
+  if (name == "visibility") return std::make_unique<VisibilityPlanner>();
+  return nullptr;
+}
+
+std::vector<std::string> planner_names() { return {"rrt", "rrt-connect", "rrt-star", "visibility"}; }
+
+double path_length(const std::vector<Vec2>& path) {
+  double l = 0;
+  for (std::size_t i = 1; i < path.size(); ++i) l += (path[i] - path[i - 1]).norm();
+  return l;
+}
+
+PlanResult plan(const PlanningProblem& pb, const PlannerOptions& o) {
+  PlanResult out;
+  out.planner = o.planner;
+  const auto planner = make_planner(o.planner);
+  if (!planner || pb.space == nullptr) {
+    out.status = PlanStatus::kInvalidInput;
+    out.message = planner ? "no configuration space given"
+                          : fmt::format("unknown planner '{}' (rrt, rrt-connect, rrt-star, visibility)", o.planner);
+    return out;
+  }
+  if (!(o.step > 0) || !std::isfinite(o.step) || !(o.max_time > 0) || !(o.goal_bias >= 0 && o.goal_bias <= 1)) {
+    out.status = PlanStatus::kInvalidInput;
+    out.message = "planner options out of range (step > 0, max_time > 0, 0 <= goal_bias <= 1)";
+    return out;
+  }
+  if (const auto why = pb.space->explain(pb.start); !why.empty()) {
+    out.status = PlanStatus::kInvalidStart;
+    out.message = "start " + why;
+    return out;
+  }
+  if (const auto why = pb.space->explain(pb.goal); !why.empty()) {
+    out.status = PlanStatus::kInvalidGoal;
+    out.message = "goal " + why;
+    return out;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  planner->solve(pb, o, out);
+  const auto t1 = std::chrono::steady_clock::now();
+  const double solve_us = std::chrono::duration<double, std::micro>(t1 - t0).count();
+  if (out.time_us == 0.0) out.time_us = solve_us;  // planners that stop at their first solution
+  if (out.ok()) {
+    out.raw_length = path_length(out.path);
+    const bool sampling = o.planner != "visibility";
+    if (sampling && o.smooth) {
+      out.path = smooth_path(*pb.space, std::move(out.path), {o.seed, o.smoothing_iterations});
+    }
+    out.length = path_length(out.path);
+  }
+  const auto t2 = std::chrono::steady_clock::now();
+  out.smoothing_us = std::chrono::duration<double, std::micro>(t2 - t1).count();
+  out.total_time_us = std::chrono::duration<double, std::micro>(t2 - t0).count();
+  return out;
+}
+
+}  // namespace mecanum

@@ -1,0 +1,79 @@
+#pragma once
+// Path planners behind one interface (OMPL's split: the problem definition is
+// apart from the algorithm).
+//
+//   ConfigurationSpace space(scene);
+//   PlanResult r = plan({&space, start, goal}, {.planner = "rrt-connect", .seed = 7});
+//
+// Every planner is seeded (same seed, same inputs -> same path unless the wall
+// time budget cuts the search) and bounded by iterations and wall time; none
+// can loop forever.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/vec2.hpp"
+#include "planning/cspace.hpp"
+
+namespace mecanum {
+
+struct PlanningProblem {
+  const ConfigurationSpace* space = nullptr;
+  Vec2 start, goal;
+};
+
+struct PlannerOptions {
+  std::string planner = "rrt-connect";  ///< rrt | rrt-connect | rrt-star | visibility
+  std::uint64_t seed = 1;
+  std::size_t max_iterations = 200000;  ///< tree extensions (sampling planners)
+  double max_time = 1.0;                ///< s of wall time, every planner
+  double step = 150.0;                  ///< mm, extension range (the thesis' step)
+  double goal_bias = 0.05;              ///< rrt-star: fraction of samples at the goal
+  bool smooth = true;                   ///< shortcut the sampling planners' paths
+  std::size_t smoothing_iterations = 200;  ///< random shortcut attempts after the greedy pass
+  bool keep_tree = false;               ///< return the tree's edges (for plots)
+};
+
+enum class PlanStatus { kOk, kInvalidStart, kInvalidGoal, kNoPath, kInvalidInput };
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::kNoPath;
+  std::string message;     ///< why, when not ok
+  std::string planner;
+  std::vector<Vec2> path;  ///< start ... goal; every segment free
+  double length = 0.0;     ///< mm, of `path`
+  double raw_length = 0.0;  ///< mm, before smoothing
+  double optimal_length = 0.0;  ///< visibility only: exact length with arcs
+  std::size_t iterations = 0;
+  double time_us = 0.0;          ///< to the first solution
+  double smoothing_us = 0.0;     ///< spent smoothing
+  double total_time_us = 0.0;    ///< everything (anytime planners use their budget)
+  std::vector<std::pair<Vec2, Vec2>> tree;  ///< edges, when keep_tree
+  [[nodiscard]] bool ok() const { return status == PlanStatus::kOk; }
+};
+
+class Planner {
+ public:
+  virtual ~Planner() = default;
+  [[nodiscard]] virtual std::string_view name() const = 0;
+  /// Start and goal are already known to be free; `out` has its status set to
+  /// kOk with a path, or kNoPath with a message.
+  virtual void solve(const PlanningProblem& problem, const PlannerOptions& options,
+                     PlanResult& out) const = 0;
+};
+
+/// The planner of that name, or nullptr.
+std::unique_ptr<Planner> make_planner(std::string_view name);
+/// Names accepted by make_planner.
+std::vector<std::string> planner_names();
+
+/// Validates start and goal, runs the planner, smooths (sampling planners).
+PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options);
+
+/// Sum of segment lengths.
+double path_length(const std::vector<Vec2>& path);
+
+}  // namespace mecanum

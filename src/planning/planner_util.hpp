@@ -1,0 +1,77 @@
+#pragma once
+// Pieces shared by the sampling planners (internal to planning/).
+
+#include <chrono>
+#include <random>
+#include <vector>
+
+#include "planning/kdtree.hpp"
+#include "planning/planner.hpp"
+
+namespace mecanum::detail {
+
+/// Wall-time budget, read every 32 calls to keep the clock off the hot path.
+class Deadline {
+ public:
+  explicit Deadline(double seconds)
+      : start_(std::chrono::steady_clock::now()),
+        end_(start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                          std::chrono::duration<double>(seconds))) {}
+  bool expired() {
+    if ((++calls_ & 31u) != 0) return false;
+    return std::chrono::steady_clock::now() >= end_;
+  }
+  [[nodiscard]] double elapsed_us() const {
+    return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_, end_;
+  unsigned calls_ = 0;
+};
+
+/// Uniform samples in the workspace box.
+class Sampler {
+ public:
+  Sampler(const Workspace& ws, std::uint64_t seed)
+      : rng_(seed), x_(ws.xmin, ws.xmax), y_(ws.ymin, ws.ymax), u_(0.0, 1.0) {}
+  Vec2 sample() { return {x_(rng_), y_(rng_)}; }
+  double uniform() { return u_(rng_); }
+  std::mt19937_64& rng() { return rng_; }
+
+ private:
+  std::mt19937_64 rng_;
+  std::uniform_real_distribution<double> x_, y_, u_;
+};
+
+/// A tree of configurations: positions in a k-d tree, parent links beside it.
+struct Tree {
+  KdTree2 index;
+  std::vector<std::int64_t> parent;
+  std::size_t add(Vec2 p, std::int64_t par) {
+    parent.push_back(par);
+    return index.insert(p);
+  }
+  [[nodiscard]] Vec2 at(std::size_t i) const { return index.point(i); }
+  /// Root ... node i.
+  [[nodiscard]] std::vector<Vec2> chain(std::size_t i) const {
+    std::vector<Vec2> out;
+    for (auto k = static_cast<std::int64_t>(i); k >= 0; k = parent[static_cast<std::size_t>(k)])
+      out.push_back(at(static_cast<std::size_t>(k)));
+    return {out.rbegin(), out.rend()};
+  }
+  void edges(std::vector<std::pair<Vec2, Vec2>>& out) const {
+    for (std::size_t i = 0; i < parent.size(); ++i)
+      if (parent[i] >= 0) out.emplace_back(at(static_cast<std::size_t>(parent[i])), at(i));
+  }
+};
+
+/// The point `step` from `from` towards `to`, or `to` itself when closer.
+inline Vec2 steer(Vec2 from, Vec2 to, double step, bool& reached) {
+  const Vec2 d = to - from;
+  const double len = d.norm();
+  reached = len <= step;
+  return reached ? to : from + d * (step / len);
+}
+
+}  // namespace mecanum::detail

@@ -1,0 +1,200 @@
+#include "planning/scene.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+
+namespace mecanum {
+namespace {
+
+/// Thrown inside the parser with the key path; caught at the top.
+struct SceneError {
+  std::string path, reason;
+};
+
+[[noreturn]] void fail(const std::string& path, const std::string& reason) {
+  throw SceneError{path, reason};
+}
+
+std::string join(const std::string& parent, const std::string& key) {
+  return parent.empty() ? key : parent + "." + key;
+}
+
+YAML::Node require(const YAML::Node& map, const std::string& parent, const std::string& key) {
+  const YAML::Node n = map[key];
+  if (!n) fail(join(parent, key), "missing");
+  return n;
+}
+
+double number(const YAML::Node& n, const std::string& path) {
+  if (!n.IsScalar()) fail(path, "must be a number");
+  double v = 0;
+  try {
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(path, fmt::format("must be a number, got '{}'", n.Scalar()));
+  }
+  if (!std::isfinite(v)) fail(path, "must be finite");
+  return v;
+}
+
+double number_key(const YAML::Node& map, const std::string& parent, const std::string& key) {
+  return number(require(map, parent, key), join(parent, key));
+}
+
+double optional_number(const YAML::Node& map, const std::string& parent, const std::string& key,
+                       double fallback) {
+  return map[key] ? number(map[key], join(parent, key)) : fallback;
+}
+
+void require_map(const YAML::Node& n, const std::string& path) {
+  if (!n.IsMap()) fail(path.empty() ? "(top level)" : path, "must be a mapping {key: value}");
+}
+
+/// Rejects keys not in `known` (typos would otherwise be silently ignored).
+void only_keys(const YAML::Node& map, const std::string& parent, std::set<std::string> known) {
+  for (const auto& kv : map) {
+    const std::string k = kv.first.as<std::string>();
+    if (!known.count(k)) fail(join(parent, k), "unknown key");
+  }
+}
+
+Pose2 pose(const YAML::Node& map, const std::string& path) {
+  require_map(map, path);
+  only_keys(map, path, {"x", "y", "phi"});
+  return {number_key(map, path, "x"), number_key(map, path, "y"),
+          optional_number(map, path, "phi", 0.0)};
+}
+
+/// Twice the signed area; > 0 counter-clockwise.
+double signed_area2(const std::vector<Vec2>& p) {
+  double a = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) a += p[i].cross(p[(i + 1) % p.size()]);
+  return a;
+}
+
+bool segments_cross(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+  const double d1 = (b - a).cross(c - a), d2 = (b - a).cross(d - a);
+  const double d3 = (d - c).cross(a - c), d4 = (d - c).cross(b - c);
+  return ((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0)) && d1 != 0 && d2 != 0 && d3 != 0 &&
+         d4 != 0;
+}
+
+PolygonObstacle polygon(const YAML::Node& n, const std::string& path) {
+  const YAML::Node pts = require(n, path, "points");
+  const std::string pp = join(path, "points");
+  if (!pts.IsSequence()) fail(pp, "must be a list of [x, y] pairs");
+  PolygonObstacle poly;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const std::string ip = fmt::format("{}[{}]", pp, i);
+    if (!pts[i].IsSequence() || pts[i].size() != 2) fail(ip, "must be a pair [x, y]");
+    poly.points.push_back({number(pts[i][0], ip + "[0]"), number(pts[i][1], ip + "[1]")});
+  }
+  if (poly.points.size() < 3) fail(pp, fmt::format("needs at least 3 points, has {}", poly.points.size()));
+  if (std::abs(signed_area2(poly.points)) < 1e-9) fail(pp, "has zero area");
+  const std::size_t m = poly.points.size();
+  for (std::size_t i = 0; i < m; ++i) {
+    if ((poly.points[i] - poly.points[(i + 1) % m]).norm() < 1e-9)
+      fail(fmt::format("{}[{}]", pp, (i + 1) % m), "repeats the previous point");
+    for (std::size_t j = i + 2; j < m; ++j) {
+      if (i == 0 && j == m - 1) continue;  // adjacent through the closing edge
+      if (segments_cross(poly.points[i], poly.points[(i + 1) % m], poly.points[j],
+                         poly.points[(j + 1) % m]))
+        fail(pp, fmt::format("edges {} and {} cross: the polygon must be simple", i, j));
+    }
+  }
+  return poly;
+}
+
+Scene parse(const YAML::Node& root) {
+  require_map(root, "");
+  only_keys(root, "", {"name", "description", "workspace", "vehicle_radius", "obstacles", "start",
+                       "goal", "limits", "safety_margin", "blend_radius", "tracker", "vehicle"});
+  Scene s;
+  if (root["name"]) s.name = root["name"].as<std::string>();
+  const YAML::Node ws = require(root, "", "workspace");
+  require_map(ws, "workspace");
+  only_keys(ws, "workspace", {"xmin", "xmax", "ymin", "ymax"});
+  s.workspace = {number_key(ws, "workspace", "xmin"), number_key(ws, "workspace", "xmax"),
+                 number_key(ws, "workspace", "ymin"), number_key(ws, "workspace", "ymax")};
+  if (!(s.workspace.xmin < s.workspace.xmax)) fail("workspace", "xmin must be < xmax");
+  if (!(s.workspace.ymin < s.workspace.ymax)) fail("workspace", "ymin must be < ymax");
+
+  s.vehicle_radius = number_key(root, "", "vehicle_radius");
+  if (s.vehicle_radius < 0) fail("vehicle_radius", "must be >= 0 mm");
+  s.safety_margin = optional_number(root, "", "safety_margin", 0.0);
+  if (s.safety_margin < 0) fail("safety_margin", "must be >= 0 mm");
+  s.blend_radius = optional_number(root, "", "blend_radius", s.blend_radius);
+  if (s.blend_radius < 0) fail("blend_radius", "must be >= 0 mm");
+
+  const YAML::Node obs = require(root, "", "obstacles");
+  if (!obs.IsSequence() && !(obs.IsNull())) fail("obstacles", "must be a list");
+  for (std::size_t i = 0; obs.IsSequence() && i < obs.size(); ++i) {
+    const std::string p = fmt::format("obstacles[{}]", i);
+    const YAML::Node o = obs[i];
+    require_map(o, p);
+    const YAML::Node type = require(o, p, "type");
+    const std::string t = type.IsScalar() ? type.Scalar() : "";
+    if (t == "circle") {
+      only_keys(o, p, {"type", "x", "y", "r", "name"});
+      CircleObstacle c{{number_key(o, p, "x"), number_key(o, p, "y")}, number_key(o, p, "r")};
+      if (c.r < 0) fail(p + ".r", "must be >= 0 mm");
+      s.obstacles.emplace_back(c);
+    } else if (t == "polygon") {
+      only_keys(o, p, {"type", "points", "name"});
+      s.obstacles.emplace_back(polygon(o, p));
+    } else {
+      fail(p + ".type", fmt::format("must be 'circle' or 'polygon', got '{}'", t));
+    }
+  }
+  s.start = pose(require(root, "", "start"), "start");
+  s.goal = pose(require(root, "", "goal"), "goal");
+  if (const YAML::Node lim = root["limits"]) {
+    require_map(lim, "limits");
+    only_keys(lim, "limits", {"v", "a", "omega", "alpha", "jerk"});
+    s.limits.v = optional_number(lim, "limits", "v", s.limits.v);
+    s.limits.a = optional_number(lim, "limits", "a", s.limits.a);
+    s.limits.omega = optional_number(lim, "limits", "omega", s.limits.omega);
+    s.limits.alpha = optional_number(lim, "limits", "alpha", s.limits.alpha);
+    s.limits.jerk = optional_number(lim, "limits", "jerk", s.limits.jerk);
+    if (const std::string e = s.limits.validate(); !e.empty()) fail("limits", e);
+  }
+  return s;
+}
+
+}  // namespace
+
+Result<Scene> parse_scene(const std::string& yaml_text, const std::string& origin) {
+  using R = Result<Scene>;
+  try {
+    Scene s = parse(YAML::Load(yaml_text));
+    if (s.name.empty()) s.name = origin;
+    return R::ok(std::move(s));
+  } catch (const SceneError& e) {
+    return R::fail(fmt::format("{}: {}: {}", origin, e.path, e.reason));
+  } catch (const YAML::Exception& e) {
+    return R::fail(fmt::format("{}: not valid YAML: {}", origin, e.what()));
+  }
+}
+
+Result<Scene> load_scene(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Result<Scene>::fail(fmt::format("cannot open scene file '{}'", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string name = path;
+  if (const auto slash = name.find_last_of('/'); slash != std::string::npos) name = name.substr(slash + 1);
+  if (name.ends_with(".yaml")) name.resize(name.size() - 5);
+  auto scene = parse_scene(ss.str(), path);
+  if (!scene) return scene;
+  Scene out = *scene;
+  if (out.name == path) out.name = name;  // no `name` key: the file's stem
+  return Result<Scene>::ok(std::move(out));
+}
+
+}  // namespace mecanum

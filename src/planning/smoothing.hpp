@@ -1,0 +1,30 @@
+#pragma once
+// Path shortening for sampling planners' zig-zag paths. Every step keeps the
+// path collision-free (each new segment is tested exactly), so the result is
+// as safe as the input and never longer.
+//
+// Clearance: shortcuts pull the path tight against the inflated obstacles, so
+// the clearance of a smoothed path is what the configuration space leaves:
+// plan with `safety_margin` (it inflates every obstacle further) to keep the
+// vehicle that much away from them.
+
+#include <cstdint>
+#include <vector>
+
+#include "core/vec2.hpp"
+#include "planning/cspace.hpp"
+
+namespace mecanum {
+
+struct SmoothingOptions {
+  std::uint64_t seed = 1;
+  std::size_t random_shortcuts = 200;  ///< attempts between random points on the path
+};
+
+/// 1. greedy: from each vertex jump to the farthest vertex it sees;
+/// 2. random shortcuts between points anywhere on the path (seeded);
+/// 3. drop vertices whose neighbours see each other.
+std::vector<Vec2> smooth_path(const ConfigurationSpace& space, std::vector<Vec2> path,
+                              const SmoothingOptions& options);
+
+}  // namespace mecanum
