@@ -26,3 +26,7 @@ mecanum_test(test_trajectory
 
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:mecanum>)
 set_tests_properties(cli PROPERTIES TIMEOUT 120 LABELS cli)
+mecanum_test(test_planning
+  SOURCES test_scene.cpp test_cspace.cpp test_planners.cpp
+  LIBS mecanum_planning)
+target_compile_definitions(test_planning PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

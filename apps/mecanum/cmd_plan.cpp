@@ -1,6 +1,6 @@
 // mecanum plan: find a collision-free path through a scene.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -39,7 +39,8 @@ int run_plan(PlanOptionsCli o) {
     throw UsageError(r.message);
   }
   if (!o.plot.empty()) {
-    plot::Chart c = plot::scene_chart(*scene, space, fmt::format("{}: {} (seed {})", scene->name, r.planner, o.planner.seed));
+    plot::Chart c = plot::scene_chart(
+        *scene, space, fmt::format("{}: {} (seed {})", scene->name, r.planner, o.planner.seed));
     plot::Series tree("tree", plot::Rgba{0.6, 0.6, 0.6, 0.7});
     tree.width = 0.6;
     for (const auto& [a, b] : r.tree) {
@@ -47,7 +48,9 @@ int run_plan(PlanOptionsCli o) {
       tree.y.insert(tree.y.end(), {a.y, b.y, NAN});
     }
     c.series.insert(c.series.begin(), tree);
-    if (r.ok()) c.series.push_back(plot::polyline(fmt::format("path {:.0f} mm", r.length), r.path, plot::palette(0), 2.5));
+    if (r.ok())
+      c.series.push_back(
+          plot::polyline(fmt::format("path {:.0f} mm", r.length), r.path, plot::palette(0), 2.5));
     if (auto w = plot::save(o.plot, {c}, 1, 900, 700); !w) throw UsageError(w.error());
     std::fprintf(stderr, "plot written to %s\n", o.plot.c_str());
   }
@@ -84,7 +87,8 @@ Command add_plan(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--seed", o->planner.seed, "random seed")->capture_default_str();
   app->add_option("--max-time", o->planner.max_time, "wall-time budget, s")->capture_default_str();
-  app->add_option("--max-iterations", o->planner.max_iterations, "iteration budget")->capture_default_str();
+  app->add_option("--max-iterations", o->planner.max_iterations, "iteration budget")
+      ->capture_default_str();
   app->add_flag("--no-smooth", o->no_smooth, "return the sampling planner's raw path");
   app->add_option("--plot", o->plot, "draw scene, tree and path to FILE (.svg or .png)");
   return {app, [o] { return run_plan(*o); }};

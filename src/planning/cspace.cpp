@@ -80,7 +80,8 @@ bool ConfigurationSpace::segment_free(Vec2 a, Vec2 b) const {
 double ConfigurationSpace::clearance(Vec2 p) const {
   double best = std::numeric_limits<double>::infinity();
   for (const auto& c : circles_) best = std::min(best, (p - c.centre).norm() - c.radius);
-  for (const auto& poly : polygons_) best = std::min(best, polygon_distance(p, poly.points) - inflation_);
+  for (const auto& poly : polygons_)
+    best = std::min(best, polygon_distance(p, poly.points) - inflation_);
   return best;
 }
 
@@ -95,10 +96,14 @@ double ConfigurationSpace::segment_clearance(Vec2 a, Vec2 b) const {
 
 std::string ConfigurationSpace::explain(Vec2 p) const {
   if (!std::isfinite(p.x) || !std::isfinite(p.y)) return "is not a finite position";
-  if (p.x < ws_.xmin) return fmt::format("is outside the workspace by {:.1f} mm (x < xmin)", ws_.xmin - p.x);
-  if (p.x > ws_.xmax) return fmt::format("is outside the workspace by {:.1f} mm (x > xmax)", p.x - ws_.xmax);
-  if (p.y < ws_.ymin) return fmt::format("is outside the workspace by {:.1f} mm (y < ymin)", ws_.ymin - p.y);
-  if (p.y > ws_.ymax) return fmt::format("is outside the workspace by {:.1f} mm (y > ymax)", p.y - ws_.ymax);
+  if (p.x < ws_.xmin)
+    return fmt::format("is outside the workspace by {:.1f} mm (x < xmin)", ws_.xmin - p.x);
+  if (p.x > ws_.xmax)
+    return fmt::format("is outside the workspace by {:.1f} mm (x > xmax)", p.x - ws_.xmax);
+  if (p.y < ws_.ymin)
+    return fmt::format("is outside the workspace by {:.1f} mm (y < ymin)", ws_.ymin - p.y);
+  if (p.y > ws_.ymax)
+    return fmt::format("is outside the workspace by {:.1f} mm (y > ymax)", p.y - ws_.ymax);
   for (std::size_t i = 0; i < circles_.size(); ++i) {
     const double d = (p - circles_[i].centre).norm();
     if (d <= circles_[i].radius)
@@ -108,8 +113,8 @@ std::string ConfigurationSpace::explain(Vec2 p) const {
   for (std::size_t i = 0; i < polygons_.size(); ++i) {
     const double d = polygon_distance(p, polygons_[i].points);
     if (d <= inflation_)
-      return fmt::format("is inside obstacle {} (polygon, inflated) by {:.1f} mm", polygon_index_[i],
-                         inflation_ - d);
+      return fmt::format("is inside obstacle {} (polygon, inflated) by {:.1f} mm",
+                         polygon_index_[i], inflation_ - d);
   }
   return {};
 }

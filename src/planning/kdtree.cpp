@@ -4,7 +4,9 @@
 
 namespace mecanum {
 namespace {
-double coord(Vec2 p, int axis) { return axis == 0 ? p.x : p.y; }
+double coord(Vec2 p, int axis) {
+  return axis == 0 ? p.x : p.y;
+}
 }  // namespace
 
 std::size_t KdTree2::insert(Vec2 p) {

@@ -21,7 +21,9 @@ std::unique_ptr<Planner> make_planner(std::string_view name) {
   return nullptr;
 }
 
-std::vector<std::string> planner_names() { return {"rrt", "rrt-connect", "rrt-star", "visibility"}; }
+std::vector<std::string> planner_names() {
+  return {"rrt", "rrt-connect", "rrt-star", "visibility"};
+}
 
 double path_length(const std::vector<Vec2>& path) {
   double l = 0;
@@ -35,11 +37,14 @@ PlanResult plan(const PlanningProblem& pb, const PlannerOptions& o) {
   const auto planner = make_planner(o.planner);
   if (!planner || pb.space == nullptr) {
     out.status = PlanStatus::kInvalidInput;
-    out.message = planner ? "no configuration space given"
-                          : fmt::format("unknown planner '{}' (rrt, rrt-connect, rrt-star, visibility)", o.planner);
+    out.message = planner
+                      ? "no configuration space given"
+                      : fmt::format("unknown planner '{}' (rrt, rrt-connect, rrt-star, visibility)",
+                                    o.planner);
     return out;
   }
-  if (!(o.step > 0) || !std::isfinite(o.step) || !(o.max_time > 0) || !(o.goal_bias >= 0 && o.goal_bias <= 1)) {
+  if (!(o.step > 0) || !std::isfinite(o.step) || !(o.max_time > 0) ||
+      !(o.goal_bias >= 0 && o.goal_bias <= 1)) {
     out.status = PlanStatus::kInvalidInput;
     out.message = "planner options out of range (step > 0, max_time > 0, 0 <= goal_bias <= 1)";
     return out;
@@ -54,22 +59,39 @@ PlanResult plan(const PlanningProblem& pb, const PlannerOptions& o) {
     out.message = "goal " + why;
     return out;
   }
-  const auto t0 = std::chrono::steady_clock::now();
+  using Clock = std::chrono::steady_clock;
+  auto us = [](Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); };
+  const auto t0 = Clock::now();
   planner->solve(pb, o, out);
-  const auto t1 = std::chrono::steady_clock::now();
-  const double solve_us = std::chrono::duration<double, std::micro>(t1 - t0).count();
-  if (out.time_us == 0.0) out.time_us = solve_us;  // planners that stop at their first solution
-  if (out.ok()) {
+  const auto t1 = Clock::now();
+  if (out.time_us == 0.0) out.time_us = us(t1 - t0);  // planners that stop at their first solution
+  const bool sampling = o.planner != "visibility";
+  if (out.ok() && sampling && o.smooth) {
     out.raw_length = path_length(out.path);
-    const bool sampling = o.planner != "visibility";
-    if (sampling && o.smooth) {
-      out.path = smooth_path(*pb.space, std::move(out.path), {o.seed, o.smoothing_iterations});
+    const SmoothingOptions so{o.seed, o.smoothing_iterations};
+    std::vector<Vec2> best = shortcut_path(*pb.space, std::move(out.path), so);
+    const bool restartable = o.planner == "rrt" || o.planner == "rrt-connect";
+    const auto budget_end =
+        t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.max_time));
+    for (std::size_t k = 1; restartable && k < o.attempts && Clock::now() < budget_end; ++k) {
+      PlannerOptions ok = o;
+      ok.seed = o.seed + 0x9E3779B97F4A7C15ull * k;  // decorrelated seeds, still deterministic
+      ok.keep_tree = false;
+      PlanResult r;
+      planner->solve(pb, ok, r);
+      out.iterations += r.iterations;
+      if (!r.ok()) continue;
+      auto cand = shortcut_path(*pb.space, std::move(r.path), {ok.seed, o.smoothing_iterations});
+      if (path_length(cand) < path_length(best)) best = std::move(cand);
     }
-    out.length = path_length(out.path);
+    out.path = tighten_path(*pb.space, std::move(best), so);
+  } else if (out.ok()) {
+    out.raw_length = path_length(out.path);
   }
-  const auto t2 = std::chrono::steady_clock::now();
-  out.smoothing_us = std::chrono::duration<double, std::micro>(t2 - t1).count();
-  out.total_time_us = std::chrono::duration<double, std::micro>(t2 - t0).count();
+  if (out.ok()) out.length = path_length(out.path);
+  const auto t2 = Clock::now();
+  out.smoothing_us = us(t2 - t1);
+  out.total_time_us = us(t2 - t0);
   return out;
 }
 

@@ -32,25 +32,30 @@ struct PlannerOptions {
   double max_time = 1.0;                ///< s of wall time, every planner
   double step = 150.0;                  ///< mm, extension range (the thesis' step)
   double goal_bias = 0.05;              ///< rrt-star: fraction of samples at the goal
-  bool smooth = true;                   ///< shortcut the sampling planners' paths
+  bool smooth = true;                   ///< shorten the sampling planners' paths
+  /// rrt and rrt-connect with smoothing: independent seeded searches whose
+  /// shortcut paths compete; the shortest is tightened and returned. Several
+  /// attempts let the result escape a bad homotopy class (the wrong side of
+  /// an obstacle), which no shortcutting can switch.
+  std::size_t attempts = 8;
   std::size_t smoothing_iterations = 200;  ///< random shortcut attempts after the greedy pass
-  bool keep_tree = false;               ///< return the tree's edges (for plots)
+  bool keep_tree = false;                  ///< return the tree's edges (for plots)
 };
 
 enum class PlanStatus { kOk, kInvalidStart, kInvalidGoal, kNoPath, kInvalidInput };
 
 struct PlanResult {
   PlanStatus status = PlanStatus::kNoPath;
-  std::string message;     ///< why, when not ok
+  std::string message;  ///< why, when not ok
   std::string planner;
-  std::vector<Vec2> path;  ///< start ... goal; every segment free
-  double length = 0.0;     ///< mm, of `path`
-  double raw_length = 0.0;  ///< mm, before smoothing
+  std::vector<Vec2> path;       ///< start ... goal; every segment free
+  double length = 0.0;          ///< mm, of `path`
+  double raw_length = 0.0;      ///< mm, before smoothing
   double optimal_length = 0.0;  ///< visibility only: exact length with arcs
   std::size_t iterations = 0;
-  double time_us = 0.0;          ///< to the first solution
-  double smoothing_us = 0.0;     ///< spent smoothing
-  double total_time_us = 0.0;    ///< everything (anytime planners use their budget)
+  double time_us = 0.0;                     ///< to the first solution
+  double smoothing_us = 0.0;                ///< spent smoothing
+  double total_time_us = 0.0;               ///< everything (anytime planners use their budget)
   std::vector<std::pair<Vec2, Vec2>> tree;  ///< edges, when keep_tree
   [[nodiscard]] bool ok() const { return status == PlanStatus::kOk; }
 };

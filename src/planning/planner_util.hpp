@@ -22,7 +22,8 @@ class Deadline {
     return std::chrono::steady_clock::now() >= end_;
   }
   [[nodiscard]] double elapsed_us() const {
-    return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start_).count();
+    return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start_)
+        .count();
   }
 
  private:

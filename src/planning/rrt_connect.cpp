@@ -50,7 +50,10 @@ void RrtConnectPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
     // from_b ends at the shared point; drop it, reverse the rest onto from_a.
     std::vector<Vec2>& head = a == 0 ? from_a : from_b;
     std::vector<Vec2>& tail = a == 0 ? from_b : from_a;
-    if (a == 0) tail.pop_back(); else head.pop_back();
+    if (a == 0)
+      tail.pop_back();
+    else
+      head.pop_back();
     out.path = head;
     out.path.insert(out.path.end(), tail.rbegin(), tail.rend());
     out.status = PlanStatus::kOk;

@@ -95,7 +95,8 @@ PolygonObstacle polygon(const YAML::Node& n, const std::string& path) {
     if (!pts[i].IsSequence() || pts[i].size() != 2) fail(ip, "must be a pair [x, y]");
     poly.points.push_back({number(pts[i][0], ip + "[0]"), number(pts[i][1], ip + "[1]")});
   }
-  if (poly.points.size() < 3) fail(pp, fmt::format("needs at least 3 points, has {}", poly.points.size()));
+  if (poly.points.size() < 3)
+    fail(pp, fmt::format("needs at least 3 points, has {}", poly.points.size()));
   if (std::abs(signed_area2(poly.points)) < 1e-9) fail(pp, "has zero area");
   const std::size_t m = poly.points.size();
   for (std::size_t i = 0; i < m; ++i) {
@@ -113,8 +114,9 @@ PolygonObstacle polygon(const YAML::Node& n, const std::string& path) {
 
 Scene parse(const YAML::Node& root) {
   require_map(root, "");
-  only_keys(root, "", {"name", "description", "workspace", "vehicle_radius", "obstacles", "start",
-                       "goal", "limits", "safety_margin", "blend_radius", "tracker", "vehicle"});
+  only_keys(root, "",
+            {"name", "description", "workspace", "vehicle_radius", "obstacles", "start", "goal",
+             "limits", "safety_margin", "blend_radius", "tracker", "vehicle"});
   Scene s;
   if (root["name"]) s.name = root["name"].as<std::string>();
   const YAML::Node ws = require(root, "", "workspace");
@@ -188,7 +190,8 @@ Result<Scene> load_scene(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   std::string name = path;
-  if (const auto slash = name.find_last_of('/'); slash != std::string::npos) name = name.substr(slash + 1);
+  if (const auto slash = name.find_last_of('/'); slash != std::string::npos)
+    name = name.substr(slash + 1);
   if (name.ends_with(".yaml")) name.resize(name.size() - 5);
   auto scene = parse_scene(ss.str(), path);
   if (!scene) return scene;

@@ -37,7 +37,7 @@ struct Scene {
   double safety_margin = 0;   ///< mm of clearance beyond the inflation
   std::vector<Obstacle> obstacles;
   Pose2 start, goal;
-  Limits limits;  ///< `limits` key, defaults of the trajectory module when absent
+  Limits limits;                ///< `limits` key, defaults of the trajectory module when absent
   double blend_radius = 100.0;  ///< optional `blend_radius` key, mm
 };
 

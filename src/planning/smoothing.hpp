@@ -19,12 +19,21 @@ namespace mecanum {
 struct SmoothingOptions {
   std::uint64_t seed = 1;
   std::size_t random_shortcuts = 200;  ///< attempts between random points on the path
+  int corner_passes = 12;              ///< corner-cutting passes (each bounded)
 };
 
 /// 1. greedy: from each vertex jump to the farthest vertex it sees;
 /// 2. random shortcuts between points anywhere on the path (seeded);
-/// 3. drop vertices whose neighbours see each other.
+/// 3. drop vertices whose neighbours see each other;
+/// 4. cut corners as deep as free space allows (repeated, bounded passes).
 std::vector<Vec2> smooth_path(const ConfigurationSpace& space, std::vector<Vec2> path,
                               const SmoothingOptions& options);
+
+/// Steps 1-3 only: cheap, fixes the homotopy class of the result.
+std::vector<Vec2> shortcut_path(const ConfigurationSpace& space, std::vector<Vec2> path,
+                                const SmoothingOptions& options);
+/// Step 4 only.
+std::vector<Vec2> tighten_path(const ConfigurationSpace& space, std::vector<Vec2> path,
+                               const SmoothingOptions& options);
 
 }  // namespace mecanum

@@ -29,15 +29,19 @@ struct Edge {
   bool ccw;      ///< arc direction from this node to `to`
 };
 
-Vec2 on_disc(const Disc& d, double a) { return d.c + Vec2{std::cos(a), std::sin(a)} * d.r; }
+Vec2 on_disc(const Disc& d, double a) {
+  return d.c + Vec2{std::cos(a), std::sin(a)} * d.r;
+}
 
 /// Polyline from angle a0 to a0 + sweep (signed) on disc d: points on lines
 /// tangent to the circle, so every point lies on or outside it.
 void arc_polyline(const Disc& d, double a0, double sweep, std::vector<Vec2>& out) {
-  const int n = std::max(1, static_cast<int>(std::ceil(std::abs(sweep) / VisibilityPlanner::kArcStep)));
+  const int n =
+      std::max(1, static_cast<int>(std::ceil(std::abs(sweep) / VisibilityPlanner::kArcStep)));
   const double h = sweep / n;
   const double outer = d.r / std::cos(h / 2);  // vertex of two tangents h apart
-  for (int k = 0; k < n; ++k) out.push_back(d.c + Vec2{std::cos(a0 + (k + 0.5) * h), std::sin(a0 + (k + 0.5) * h)} * outer);
+  for (int k = 0; k < n; ++k)
+    out.push_back(d.c + Vec2{std::cos(a0 + (k + 0.5) * h), std::sin(a0 + (k + 0.5) * h)} * outer);
   out.push_back(on_disc(d, a0 + sweep));
 }
 
@@ -68,7 +72,8 @@ void VisibilityPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
     return static_cast<int>(nodes.size() - 1);
   };
   auto link = [&](int a, int b) {
-    const double len = (nodes[static_cast<std::size_t>(a)].p - nodes[static_cast<std::size_t>(b)].p).norm();
+    const double len =
+        (nodes[static_cast<std::size_t>(a)].p - nodes[static_cast<std::size_t>(b)].p).norm();
     adj[static_cast<std::size_t>(a)].push_back({b, len, -1, false});
     adj[static_cast<std::size_t>(b)].push_back({a, len, -1, false});
   };
@@ -174,7 +179,8 @@ void VisibilityPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
   if (o.keep_tree) {
     for (std::size_t u = 0; u < n; ++u)
       for (const Edge& e : adj[u])
-        if (e.arc_disc < 0 && static_cast<std::size_t>(e.to) > u) out.tree.emplace_back(nodes[u].p, nodes[static_cast<std::size_t>(e.to)].p);
+        if (e.arc_disc < 0 && static_cast<std::size_t>(e.to) > u)
+          out.tree.emplace_back(nodes[u].p, nodes[static_cast<std::size_t>(e.to)].p);
   }
   if (!std::isfinite(dist[1])) {
     out.message = timed_out ? "visibility ran out of time building its graph"
@@ -188,7 +194,8 @@ void VisibilityPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
   out.path = {pb.start};
   for (std::size_t k = 1; k < chain.size(); ++k) {
     const int u = chain[k - 1], v = chain[k];
-    const Edge& e = adj[static_cast<std::size_t>(u)][static_cast<std::size_t>(prev_edge[static_cast<std::size_t>(v)])];
+    const Edge& e = adj[static_cast<std::size_t>(u)]
+                       [static_cast<std::size_t>(prev_edge[static_cast<std::size_t>(v)])];
     if (e.arc_disc < 0) {
       out.path.push_back(nodes[static_cast<std::size_t>(v)].p);
       continue;

@@ -21,7 +21,7 @@ namespace mecanum {
 /// arcs (6.3e-4 for 5 degrees) plus kEpsilon per radian turned.
 class VisibilityPlanner final : public Planner {
  public:
-  static constexpr double kEpsilon = 1e-3;     ///< mm added to every circle
+  static constexpr double kEpsilon = 1e-3;          ///< mm added to every circle
   static constexpr double kArcStep = 0.0872664626;  ///< rad (5 degrees)
   [[nodiscard]] std::string_view name() const override { return "visibility"; }
   void solve(const PlanningProblem& problem, const PlannerOptions& options,

@@ -114,26 +114,32 @@ void draw_chart(cairo_t* cr, const Chart& c, double x0, double y0, double w, dou
   cairo_save(cr);
   cairo_rectangle(cr, px, py, pw, ph);
   cairo_clip(cr);
-  for (const auto& p : c.polygons) {
-    if (p.points.empty()) continue;
-    cairo_move_to(cr, X(p.points[0].x), Y(p.points[0].y));
-    for (const auto& q : p.points) cairo_line_to(cr, X(q.x), Y(q.y));
-    cairo_close_path(cr);
-    set_color(cr, p.fill);
-    cairo_fill_preserve(cr);
-    set_color(cr, p.stroke);
-    cairo_set_line_width(cr, 1);
-    cairo_stroke(cr);
-  }
   const double scale = pw / (rx.hi - rx.lo);
-  for (const auto& k : c.circles) {
-    cairo_new_sub_path(cr);
-    cairo_arc(cr, X(k.centre.x), Y(k.centre.y), k.r * scale, 0, 2 * M_PI);
-    set_color(cr, k.fill);
-    cairo_fill_preserve(cr);
-    set_color(cr, k.stroke);
-    cairo_set_line_width(cr, 1);
-    cairo_stroke(cr);
+  int top_layer = 0;
+  for (const auto& p : c.polygons) top_layer = std::max(top_layer, p.layer);
+  for (const auto& k : c.circles) top_layer = std::max(top_layer, k.layer);
+  for (int layer = 0; layer <= top_layer; ++layer) {
+    for (const auto& p : c.polygons) {
+      if (p.points.empty() || p.layer != layer) continue;
+      cairo_move_to(cr, X(p.points[0].x), Y(p.points[0].y));
+      for (const auto& q : p.points) cairo_line_to(cr, X(q.x), Y(q.y));
+      cairo_close_path(cr);
+      set_color(cr, p.fill);
+      cairo_fill_preserve(cr);
+      set_color(cr, p.stroke);
+      cairo_set_line_width(cr, 1);
+      cairo_stroke(cr);
+    }
+    for (const auto& k : c.circles) {
+      if (k.layer != layer) continue;
+      cairo_new_sub_path(cr);
+      cairo_arc(cr, X(k.centre.x), Y(k.centre.y), k.r * scale, 0, 2 * M_PI);
+      set_color(cr, k.fill);
+      cairo_fill_preserve(cr);
+      set_color(cr, k.stroke);
+      cairo_set_line_width(cr, 1);
+      cairo_stroke(cr);
+    }
   }
   for (const auto& s : c.series) {
     set_color(cr, s.color);

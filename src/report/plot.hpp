@@ -35,11 +35,13 @@ struct Circle {
   Vec2 centre;
   double r;
   Rgba fill, stroke;
+  int layer = 0;  ///< higher layers are drawn on top
 };
 
 struct Polygon {
   std::vector<Vec2> points;
   Rgba fill, stroke;
+  int layer = 0;
 };
 
 struct Chart {

@@ -25,8 +25,10 @@ Chart scene_chart(const Scene& scene, const ConfigurationSpace& cs, const std::s
     c.polygons.push_back({p.points, inflated, none});
   }
   for (const auto& o : scene.obstacles) {
-    if (const auto* k = std::get_if<CircleObstacle>(&o)) c.circles.push_back({k->centre, k->r, physical, physical});
-    else c.polygons.push_back({std::get<PolygonObstacle>(o).points, physical, physical});
+    if (const auto* k = std::get_if<CircleObstacle>(&o))
+      c.circles.push_back({k->centre, k->r, physical, physical, 1});
+    else
+      c.polygons.push_back({std::get<PolygonObstacle>(o).points, physical, physical, 1});
   }
   Series border("", Rgba{0.2, 0.2, 0.2, 1});
   border.x = {w.xmin, w.xmax, w.xmax, w.xmin, w.xmin};

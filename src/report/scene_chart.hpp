@@ -11,6 +11,7 @@ namespace mecanum::plot {
 Chart scene_chart(const Scene& scene, const ConfigurationSpace& space, const std::string& title);
 
 /// Appends a polyline as a series.
-Series polyline(const std::string& label, const std::vector<Vec2>& pts, Rgba color, double width = 2.0);
+Series polyline(const std::string& label, const std::vector<Vec2>& pts, Rgba color,
+                double width = 2.0);
 
 }  // namespace mecanum::plot
