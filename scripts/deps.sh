@@ -18,6 +18,8 @@ packages=(
   libfmt-dev        # formatting of output lines
   libcairo2-dev     # SVG/PNG plots
   clang-format      # style check (make format-check)
+  libompl-dev       # benchmark peer only (bench/compare_planners.cpp), never linked by the product
+  libboost-serialization-dev libboost-filesystem-dev libboost-system-dev  # OMPL's CMake config links these
 )
 
 missing=()

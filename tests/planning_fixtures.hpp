@@ -24,7 +24,9 @@ inline double seg_point_dist(Vec2 a, Vec2 b, Vec2 p) {
 }
 
 inline bool proper_cross(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
-  auto s = [](Vec2 p, Vec2 q, Vec2 r) { return (q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x); };
+  auto s = [](Vec2 p, Vec2 q, Vec2 r) {
+    return (q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x);
+  };
   return (s(a, b, c) > 0) != (s(a, b, d) > 0) && (s(c, d, a) > 0) != (s(c, d, b) > 0);
 }
 
@@ -37,7 +39,8 @@ inline bool inside_winding(Vec2 p, const std::vector<Vec2>& poly) {
   return std::abs(total) > kPi;
 }
 
-/// Clearance of the segment against the scene (obstacle distance - inflation); workspace not included.
+/// Clearance of the segment against the scene (obstacle distance - inflation); workspace not
+/// included.
 inline double segment_clearance_oracle(const Scene& s, Vec2 a, Vec2 b) {
   const double infl = s.vehicle_radius + s.safety_margin;
   double best = 1e300;
@@ -84,7 +87,8 @@ enum class SceneKind { kOpen, kNarrow, kBlocked };
 /// the hall with one gap a few mm wider than the vehicle; kBlocked: no gap.
 inline Scene random_scene(std::uint64_t seed, SceneKind kind) {
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> ux(-1500, 1500), uy(-1000, 1000), ur(60, 250), uv(100, 300);
+  std::uniform_real_distribution<double> ux(-1500, 1500), uy(-1000, 1000), ur(60, 250),
+      uv(100, 300);
   Scene s;
   s.name = "random-" + std::to_string(seed);
   s.workspace = {-1500, 1500, -1000, 1000};
@@ -106,8 +110,10 @@ inline Scene random_scene(std::uint64_t seed, SceneKind kind) {
     }
   }
   const int circles = static_cast<int>(rng() % 6), polys = static_cast<int>(rng() % 3);
-  for (int i = 0; i < circles; ++i) s.obstacles.emplace_back(CircleObstacle{{ux(rng), uy(rng)}, ur(rng)});
-  for (int i = 0; i < polys; ++i) s.obstacles.emplace_back(random_polygon(rng, {ux(rng), uy(rng)}, 1.5 * ur(rng)));
+  for (int i = 0; i < circles; ++i)
+    s.obstacles.emplace_back(CircleObstacle{{ux(rng), uy(rng)}, ur(rng)});
+  for (int i = 0; i < polys; ++i)
+    s.obstacles.emplace_back(random_polygon(rng, {ux(rng), uy(rng)}, 1.5 * ur(rng)));
   const ConfigurationSpace cs(s);
   auto free_point = [&](double xlo, double xhi) {
     std::uniform_real_distribution<double> x(xlo, xhi);

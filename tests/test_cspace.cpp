@@ -22,14 +22,15 @@ Scene one(Obstacle o, double radius = 100) {
 TEST(CSpace, CircleInflationIsExactAndTouchingCollides) {
   const Scene s = one(CircleObstacle{{0, 0}, 150});
   const ConfigurationSpace cs(s);
-  EXPECT_FALSE(cs.point_free({250, 0}));          // exactly on the inflated boundary
+  EXPECT_FALSE(cs.point_free({250, 0}));  // exactly on the inflated boundary
   EXPECT_TRUE(cs.point_free({250.000001, 0}));
   EXPECT_FALSE(cs.segment_free({-500, 250}, {500, 250}));  // tangent line touches
   EXPECT_TRUE(cs.segment_free({-500, 250.001}, {500, 250.001}));
   EXPECT_NEAR(cs.clearance({400, 0}), 150, 1e-12);
   EXPECT_FALSE(cs.point_free({1000.1, 0}));  // workspace
   EXPECT_TRUE(cs.point_free({1000, 999}));
-  EXPECT_NE(cs.explain({100, 0}).find("inside obstacle 0 (circle, inflated) by 150.0 mm"), std::string::npos);
+  EXPECT_NE(cs.explain({100, 0}).find("inside obstacle 0 (circle, inflated) by 150.0 mm"),
+            std::string::npos);
   EXPECT_NE(cs.explain({1200, 0}).find("outside the workspace by 200.0 mm"), std::string::npos);
   EXPECT_EQ(cs.explain({600, 0}), "");
 }
@@ -38,16 +39,17 @@ TEST(CSpace, PolygonMinkowskiSumWithDisc) {
   // Square [0,100]^2 inflated by 50: rounded corners of radius 50.
   const Scene s = one(PolygonObstacle{{{0, 0}, {100, 0}, {100, 100}, {0, 100}}}, 50);
   const ConfigurationSpace cs(s);
-  EXPECT_FALSE(cs.point_free({50, 50}));       // inside
-  EXPECT_FALSE(cs.point_free({150, 50}));      // on the offset edge
+  EXPECT_FALSE(cs.point_free({50, 50}));   // inside
+  EXPECT_FALSE(cs.point_free({150, 50}));  // on the offset edge
   EXPECT_TRUE(cs.point_free({150.001, 50}));
   const double d = 50 / std::sqrt(2.0);
-  EXPECT_FALSE(cs.point_free({100 + d, 100 + d}));           // on the corner arc
-  EXPECT_TRUE(cs.point_free({100 + d + 0.01, 100 + d + 0.01}));  // just past it: rounded, not square
-  EXPECT_TRUE(cs.point_free({149, 149}));                     // inside the square offset, outside the arc
-  EXPECT_FALSE(cs.segment_free({-200, 50}, {300, 50}));       // crosses the polygon
+  EXPECT_FALSE(cs.point_free({100 + d, 100 + d}));  // on the corner arc
+  EXPECT_TRUE(
+      cs.point_free({100 + d + 0.01, 100 + d + 0.01}));  // just past it: rounded, not square
+  EXPECT_TRUE(cs.point_free({149, 149}));  // inside the square offset, outside the arc
+  EXPECT_FALSE(cs.segment_free({-200, 50}, {300, 50}));  // crosses the polygon
   EXPECT_TRUE(cs.segment_free({-200, 150.01}, {300, 150.01}));
-  EXPECT_FALSE(cs.segment_free({40, 40}, {60, 60}));          // entirely inside
+  EXPECT_FALSE(cs.segment_free({40, 40}, {60, 60}));  // entirely inside
 }
 
 TEST(CSpace, AgreesWithTheIndependentOracleOnRandomSegments) {
@@ -57,7 +59,8 @@ TEST(CSpace, AgreesWithTheIndependentOracleOnRandomSegments) {
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> x(-1500, 1500), y(-1000, 1000);
     for (int i = 0; i < 2000; ++i) {
-      const Vec2 a{x(rng), y(rng)}, b = i % 3 ? Vec2{x(rng), y(rng)} : a + Vec2{x(rng), y(rng)} * 0.05;
+      const Vec2 a{x(rng), y(rng)},
+          b = i % 3 ? Vec2{x(rng), y(rng)} : a + Vec2{x(rng), y(rng)} * 0.05;
       const double oracle = segment_clearance_oracle(s, a, b);
       if (std::abs(oracle) < 1e-6) continue;  // on the boundary: either answer is fine
       const bool inside = inside_box(s.workspace, a) && inside_box(s.workspace, b);
@@ -77,6 +80,12 @@ TEST(KdTree, NearestAndRadiusMatchBruteForce) {
   for (int i = 0; i < 20000; ++i) {
     pts.push_back({u(rng), u(rng)});
     EXPECT_EQ(tree.insert(pts.back()), static_cast<std::size_t>(i));
+    if (i < 300) {  // small trees take the linear-scan path: same answers
+      const Vec2 p{u(rng), u(rng)};
+      double best = 1e300;
+      for (const auto& x : pts) best = std::min(best, (x - p).norm_sq());
+      ASSERT_EQ((pts[tree.nearest(p)] - p).norm_sq(), best);
+    }
   }
   for (int q = 0; q < 500; ++q) {
     const Vec2 p{u(rng), u(rng)};

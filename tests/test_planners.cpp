@@ -19,7 +19,8 @@ void expect_valid_path(const Scene& s, const PlanResult& r, const std::string& w
     ASSERT_TRUE(inside_box(s.workspace, r.path[i])) << what << " vertex " << i;
     if (i == 0) continue;
     const double c = segment_clearance_oracle(s, r.path[i - 1], r.path[i]);
-    ASSERT_GT(c, 0.0) << what << " segment " << i << " cuts an inflated obstacle by " << -c << " mm";
+    ASSERT_GT(c, 0.0) << what << " segment " << i << " cuts an inflated obstacle by " << -c
+                      << " mm";
   }
   EXPECT_NEAR(r.length, path_length(r.path), 1e-6);
 }
@@ -41,7 +42,8 @@ TEST(Planners, PathsAreValidOnRandomOpenScenes) {
     const Scene s = random_scene(seed, SceneKind::kOpen);
     if (!std::isfinite(s.start.x) || !std::isfinite(s.goal.x)) continue;
     const ConfigurationSpace cs(s);
-    const PlanResult exact = plan({&cs, s.start.position(), s.goal.position()}, budget("visibility", seed));
+    const PlanResult exact =
+        plan({&cs, s.start.position(), s.goal.position()}, budget("visibility", seed));
     if (!exact.ok()) {  // obstacles may have closed the hall: then nobody may find a path
       for (const char* p : {"rrt", "rrt-connect"}) {
         const auto r = plan({&cs, s.start.position(), s.goal.position()}, budget(p, seed));
@@ -68,7 +70,8 @@ TEST(Planners, NarrowPassagesAreFound) {
     const Scene s = random_scene(seed, SceneKind::kNarrow);
     if (!std::isfinite(s.start.x) || !std::isfinite(s.goal.x)) continue;
     const ConfigurationSpace cs(s);
-    const auto exact = plan({&cs, s.start.position(), s.goal.position()}, budget("visibility", seed));
+    const auto exact =
+        plan({&cs, s.start.position(), s.goal.position()}, budget("visibility", seed));
     if (!exact.ok()) continue;  // random clutter closed the gap
     expect_valid_path(s, exact, "visibility narrow " + std::to_string(seed));
     auto o = budget("rrt-connect", seed);
@@ -141,10 +144,13 @@ TEST(Planners, InvalidStartAndGoalAreNamedWithDepth) {
   const ConfigurationSpace cs(s);
   auto r = plan({&cs, {-1100, 0}, {800, 0}}, {});
   EXPECT_EQ(r.status, PlanStatus::kInvalidStart);
-  EXPECT_NE(r.message.find("start is outside the workspace by 100.0 mm"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("start is outside the workspace by 100.0 mm"), std::string::npos)
+      << r.message;
   r = plan({&cs, {-800, 0}, {250, 0}}, {});
   EXPECT_EQ(r.status, PlanStatus::kInvalidGoal);
-  EXPECT_NE(r.message.find("goal is inside obstacle 0 (circle, inflated) by 50.0 mm"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("goal is inside obstacle 0 (circle, inflated) by 50.0 mm"),
+            std::string::npos)
+      << r.message;
   PlannerOptions bad;
   bad.planner = "a-star";
   EXPECT_EQ(plan({&cs, {-800, 0}, {800, 0}}, bad).status, PlanStatus::kInvalidInput);
@@ -167,7 +173,8 @@ double brute_force_shortest(const Scene& s, int per_circle) {
     for (const Vec2& v : p.points)
       for (int k = 0; k < per_circle; ++k) {
         const double a = kTwoPi * k / per_circle;
-        pts.push_back(v + Vec2{std::cos(a), std::sin(a)} * ((cs.inflation() + grow) / std::cos(kPi / per_circle)));
+        pts.push_back(v + Vec2{std::cos(a), std::sin(a)} *
+                              ((cs.inflation() + grow) / std::cos(kPi / per_circle)));
       }
   std::vector<Vec2> nodes;
   for (const Vec2& p : pts)
@@ -207,8 +214,9 @@ TEST(Visibility, MatchesBruteForceOnSmallScenes) {
       continue;
     }
     expect_valid_path(s, r, "visibility " + std::to_string(seed));
-    EXPECT_LE(r.optimal_length, brute + 1e-6) << seed;           // exact <= any feasible path
-    EXPECT_LE(brute, r.optimal_length * 1.002 + 0.5) << seed;    // and the dense graph converges to it
+    EXPECT_LE(r.optimal_length, brute + 1e-6) << seed;  // exact <= any feasible path
+    EXPECT_LE(brute, r.optimal_length * 1.002 + 0.5)
+        << seed;  // and the dense graph converges to it
     EXPECT_LE(r.length, r.optimal_length * 1.001 + 0.1) << seed;  // polyline error bound
     ++compared;
   }

@@ -61,15 +61,21 @@ TEST(Scene, RejectsBadScenesWithKeyPathAndReason) {
   const Case cases[] = {
       {replace(g, "vehicle_radius: 275\n", ""), "vehicle_radius: missing"},
       {replace(g, "vehicle_radius: 275", "vehicle_radius: -1"), "vehicle_radius: must be >= 0"},
-      {replace(g, "vehicle_radius: 275", "vehicle_radius: big"), "vehicle_radius: must be a number"},
+      {replace(g, "vehicle_radius: 275", "vehicle_radius: big"),
+       "vehicle_radius: must be a number"},
       {replace(g, "xmin: -2000", "xmin: 3000"), "workspace: xmin must be < xmax"},
       {replace(g, "ymax: 1500", "ymax: -1500"), "workspace: ymin must be < ymax"},
       {replace(g, "r: 150", "r: -5"), "obstacles[0].r: must be >= 0"},
-      {replace(g, "type: circle", "type: blob"), "obstacles[0].type: must be 'circle' or 'polygon'"},
-      {replace(g, "[[-100, 500], [300, 500], [300, 700]]", "[]"), "obstacles[1].points: needs at least 3 points"},
-      {replace(g, "[[-100, 500], [300, 500], [300, 700]]", "[[0, 0], [1, 1], [2, 2]]"), "obstacles[1].points: has zero area"},
-      {replace(g, "[[-100, 500], [300, 500], [300, 700]]", "[[0, 0], [4, 2], [4, 0], [0, 3]]"), "must be simple"},
-      {replace(g, "[[-100, 500], [300, 500], [300, 700]]", "[[0, 0], [2], [2, 0]]"), "obstacles[1].points[1]: must be a pair"},
+      {replace(g, "type: circle", "type: blob"),
+       "obstacles[0].type: must be 'circle' or 'polygon'"},
+      {replace(g, "[[-100, 500], [300, 500], [300, 700]]", "[]"),
+       "obstacles[1].points: needs at least 3 points"},
+      {replace(g, "[[-100, 500], [300, 500], [300, 700]]", "[[0, 0], [1, 1], [2, 2]]"),
+       "obstacles[1].points: has zero area"},
+      {replace(g, "[[-100, 500], [300, 500], [300, 700]]", "[[0, 0], [4, 2], [4, 0], [0, 3]]"),
+       "must be simple"},
+      {replace(g, "[[-100, 500], [300, 500], [300, 700]]", "[[0, 0], [2], [2, 0]]"),
+       "obstacles[1].points[1]: must be a pair"},
       {replace(g, "goal:  {x: 1500, y: 1000, phi: 1.57}", "goal: {x: 1500}"), "goal.y: missing"},
       {replace(g, "start: {x: -1500", "start: {z: 1, x: -1500"), "start.z: unknown key"},
       {replace(g, "limits: {v: 200", "limits: {v: 0"), "limits: velocity limit must be > 0"},
@@ -82,7 +88,8 @@ TEST(Scene, RejectsBadScenesWithKeyPathAndReason) {
   for (const auto& c : cases) {
     const auto s = parse_scene(c.text, "s.yaml");
     ASSERT_FALSE(s) << "accepted a scene that should fail with: " << c.expect;
-    EXPECT_NE(s.error().find(c.expect), std::string::npos) << s.error() << "\n  expected: " << c.expect;
+    EXPECT_NE(s.error().find(c.expect), std::string::npos)
+        << s.error() << "\n  expected: " << c.expect;
     EXPECT_EQ(s.error().rfind("s.yaml:", 0), 0u) << s.error();
   }
 }

@@ -1,5 +1,6 @@
 #include "planning/cspace.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -53,12 +54,62 @@ ConfigurationSpace::ConfigurationSpace(const Scene& scene, double extra)
       polygon_index_.push_back(i);
     }
   }
+  // Grid only where it pays: enough circles to make brute force the cost.
+  if (circles_.size() >= 8) {
+    grid_.cell = 250.0;
+    grid_.nx = std::max(1, static_cast<int>(std::ceil((ws_.xmax - ws_.xmin) / grid_.cell)));
+    grid_.ny = std::max(1, static_cast<int>(std::ceil((ws_.ymax - ws_.ymin) / grid_.cell)));
+    if (static_cast<long>(grid_.nx) * grid_.ny > 1'000'000) {  // huge halls: coarser cells
+      grid_.cell *= std::sqrt(static_cast<double>(grid_.nx) * grid_.ny / 1e6);
+      grid_.nx = static_cast<int>(std::ceil((ws_.xmax - ws_.xmin) / grid_.cell));
+      grid_.ny = static_cast<int>(std::ceil((ws_.ymax - ws_.ymin) / grid_.cell));
+    }
+    grid_.cells.resize(static_cast<std::size_t>(grid_.nx) * static_cast<std::size_t>(grid_.ny));
+    auto cell_of = [&](double v, double lo, int n) {
+      return std::clamp(static_cast<int>(std::floor((v - lo) / grid_.cell)), 0, n - 1);
+    };
+    for (std::uint32_t i = 0; i < circles_.size(); ++i) {
+      const Circle& c = circles_[i];
+      // Cells are clamped at the border, so a disc reaching outside the
+      // workspace is listed in the border cells (queries clamp the same way).
+      for (int y = cell_of(c.centre.y - c.radius, ws_.ymin, grid_.ny);
+           y <= cell_of(c.centre.y + c.radius, ws_.ymin, grid_.ny); ++y)
+        for (int x = cell_of(c.centre.x - c.radius, ws_.xmin, grid_.nx);
+             x <= cell_of(c.centre.x + c.radius, ws_.xmin, grid_.nx); ++x)
+          grid_.cells[static_cast<std::size_t>(y * grid_.nx + x)].push_back(i);
+    }
+  }
+}
+
+bool ConfigurationSpace::circles_clear(Vec2 a, Vec2 b) const {
+  auto test = [&](const Circle& c) {
+    return geom::point_segment_dist_sq(c.centre, a, b) > c.radius * c.radius;
+  };
+  if (grid_.nx > 0) {
+    const int x0 =
+        std::clamp(static_cast<int>((std::min(a.x, b.x) - ws_.xmin) / grid_.cell), 0, grid_.nx - 1);
+    const int x1 =
+        std::clamp(static_cast<int>((std::max(a.x, b.x) - ws_.xmin) / grid_.cell), 0, grid_.nx - 1);
+    const int y0 =
+        std::clamp(static_cast<int>((std::min(a.y, b.y) - ws_.ymin) / grid_.cell), 0, grid_.ny - 1);
+    const int y1 =
+        std::clamp(static_cast<int>((std::max(a.y, b.y) - ws_.ymin) / grid_.cell), 0, grid_.ny - 1);
+    if ((x1 - x0 + 1) * (y1 - y0 + 1) <= 9) {  // a short segment: the cells it may touch
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x)
+          for (std::uint32_t i : grid_.cells[static_cast<std::size_t>(y * grid_.nx + x)])
+            if (!test(circles_[i])) return false;
+      return true;
+    }
+  }
+  for (const auto& c : circles_)
+    if (!test(c)) return false;
+  return true;
 }
 
 bool ConfigurationSpace::point_free(Vec2 p) const {
   if (!in_workspace(p)) return false;
-  for (const auto& c : circles_)
-    if ((p - c.centre).norm_sq() <= c.radius * c.radius) return false;
+  if (!circles_clear(p, p)) return false;
   for (const auto& poly : polygons_) {
     if (!boxes_overlap(p, p, poly.lo, poly.hi)) continue;
     if (polygon_distance(p, poly.points) <= inflation_) return false;
@@ -68,8 +119,7 @@ bool ConfigurationSpace::point_free(Vec2 p) const {
 
 bool ConfigurationSpace::segment_free(Vec2 a, Vec2 b) const {
   if (!in_workspace(a) || !in_workspace(b)) return false;
-  for (const auto& c : circles_)
-    if (geom::point_segment_dist_sq(c.centre, a, b) <= c.radius * c.radius) return false;
+  if (!circles_clear(a, b)) return false;
   for (const auto& poly : polygons_) {
     if (!boxes_overlap(a, b, poly.lo, poly.hi)) continue;
     if (segment_polygon_distance(a, b, poly.points) <= inflation_) return false;

@@ -6,6 +6,7 @@
 // disc of radius `inflation` (distance to the polygon <= inflation). Touching
 // counts as collision, so every accepted configuration has clearance > 0.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,17 @@ class ConfigurationSpace {
   [[nodiscard]] std::string explain(Vec2 p) const;
 
  private:
+  /// Broad phase for circles: a uniform grid; each cell lists the circles
+  /// whose inflated disc overlaps it. Short segments (the planners' steps)
+  /// test only the circles of the few cells they touch.
+  struct Grid {
+    double cell = 0;
+    int nx = 0, ny = 0;
+    std::vector<std::vector<std::uint32_t>> cells;
+  };
+  [[nodiscard]] bool circles_clear(Vec2 a, Vec2 b) const;
+
+  Grid grid_;
   Workspace ws_;
   double inflation_;
   std::vector<Circle> circles_;

@@ -30,6 +30,15 @@ std::size_t KdTree2::insert(Vec2 p) {
 }
 
 std::size_t KdTree2::nearest(Vec2 q) const {
+  if (nodes_.size() <= kLinearScan) {  // small trees: a straight scan has no overhead
+    std::size_t best = 0;
+    double best_d2 = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < nodes_.size(); ++i) {
+      const double d2 = (nodes_[i].p - q).norm_sq();
+      if (d2 < best_d2) best_d2 = d2, best = i;
+    }
+    return best;
+  }
   // Depth-first with pruning: visit the near side first, the far side only if
   // the splitting line is closer than the best distance so far.
   std::size_t best = 0;

@@ -24,6 +24,7 @@ class KdTree2 {
   [[nodiscard]] bool empty() const { return nodes_.empty(); }
 
  private:
+  static constexpr std::size_t kLinearScan = 96;  ///< below this size nearest() scans
   struct Node {
     Vec2 p;
     std::int32_t child[2] = {-1, -1};

@@ -47,6 +47,11 @@ class Sampler {
 
 /// A tree of configurations: positions in a k-d tree, parent links beside it.
 struct Tree {
+  Tree() {
+    // Typical first solutions need a few hundred nodes: no regrowth on the hot path.
+    index.reserve(2048);
+    parent.reserve(2048);
+  }
   KdTree2 index;
   std::vector<std::int64_t> parent;
   std::size_t add(Vec2 p, std::int64_t par) {
