@@ -7,8 +7,8 @@
 // motion validator call our exact ConfigurationSpace (point and whole-segment
 // tests), so only the algorithms differ. OMPL: RealVectorStateSpace(2), range
 // 150 mm, default goal bias, solve() wall time; simplifyMax for smoothing.
-#include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/rrt/RRT.h>
@@ -59,7 +59,8 @@ class ExactMotionValidator : public ob::MotionValidator {
     const auto* rb = b->as<ob::RealVectorStateSpace::StateType>();
     return cs_.segment_free({ra->values[0], ra->values[1]}, {rb->values[0], rb->values[1]});
   }
-  bool checkMotion(const ob::State* a, const ob::State* b, std::pair<ob::State*, double>& last) const override {
+  bool checkMotion(const ob::State* a, const ob::State* b,
+                   std::pair<ob::State*, double>& last) const override {
     if (checkMotion(a, b)) return true;
     si_->copyState(last.first, a);  // conservative: no partial progress reported
     last.second = 0.0;
@@ -79,7 +80,8 @@ std::vector<Vec2> to_path(const og::PathGeometric& p) {
   return out;
 }
 
-Stats run_ompl(const std::string& name, const Scene& scene, const ConfigurationSpace& cs, int runs) {
+Stats run_ompl(const std::string& name, const Scene& scene, const ConfigurationSpace& cs,
+               int runs) {
   Stats st;
   st.planner = "OMPL " + name;
   auto space = std::make_shared<ob::RealVectorStateSpace>(2);
@@ -93,9 +95,11 @@ Stats run_ompl(const std::string& name, const Scene& scene, const ConfigurationS
       const auto* r = s->as<ob::RealVectorStateSpace::StateType>();
       return cs.point_free({r->values[0], r->values[1]});
     });
-    ss.getSpaceInformation()->setMotionValidator(std::make_shared<ExactMotionValidator>(ss.getSpaceInformation(), cs));
+    ss.getSpaceInformation()->setMotionValidator(
+        std::make_shared<ExactMotionValidator>(ss.getSpaceInformation(), cs));
     ob::ScopedState<> start(space), goal(space);
-    start[0] = scene.start.x, start[1] = scene.start.y, goal[0] = scene.goal.x, goal[1] = scene.goal.y;
+    start[0] = scene.start.x, start[1] = scene.start.y, goal[0] = scene.goal.x,
+    goal[1] = scene.goal.y;
     ss.setStartAndGoalStates(start, goal);
     if (name == "RRT") {
       auto p = std::make_shared<og::RRT>(ss.getSpaceInformation());
@@ -110,7 +114,8 @@ Stats run_ompl(const std::string& name, const Scene& scene, const ConfigurationS
       p->setRange(150);
       ss.setPlanner(p);
       auto obj = std::make_shared<ob::PathLengthOptimizationObjective>(ss.getSpaceInformation());
-      obj->setCostThreshold(ob::Cost(std::numeric_limits<double>::infinity()));  // stop at the first
+      obj->setCostThreshold(
+          ob::Cost(std::numeric_limits<double>::infinity()));  // stop at the first
       ss.setOptimizationObjective(obj);
     }
     ss.setup();
@@ -118,9 +123,10 @@ Stats run_ompl(const std::string& name, const Scene& scene, const ConfigurationS
     // per call, whose start-up cost would dominate these sub-millisecond runs.
     const auto t0 = std::chrono::steady_clock::now();
     const auto deadline = t0 + std::chrono::seconds(1);
-    const ob::PlannerStatus solved =
-        ss.solve(ob::PlannerTerminationCondition([&] { return std::chrono::steady_clock::now() > deadline; }));
-    const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    const ob::PlannerStatus solved = ss.solve(ob::PlannerTerminationCondition(
+        [&] { return std::chrono::steady_clock::now() > deadline; }));
+    const double us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     ++st.runs;
     if (solved != ob::PlannerStatus::EXACT_SOLUTION) continue;
     ++st.ok;
@@ -130,7 +136,8 @@ Stats run_ompl(const std::string& name, const Scene& scene, const ConfigurationS
     og::PathSimplifier simp(ss.getSpaceInformation());
     const auto s0 = std::chrono::steady_clock::now();
     simp.simplifyMax(path);
-    st.smooth_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - s0).count());
+    st.smooth_us.push_back(
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - s0).count());
     st.smooth.push_back(path.length());
     if (!valid(cs, to_path(path))) ++st.invalid;
   }
@@ -138,7 +145,7 @@ Stats run_ompl(const std::string& name, const Scene& scene, const ConfigurationS
 }
 
 Stats run_ours(const std::string& name, const ConfigurationSpace& cs, const Scene& scene, int runs,
-                double budget) {
+               double budget) {
   Stats st;
   st.planner = name;
   for (int run = 0; run < runs; ++run) {
@@ -161,11 +168,13 @@ Stats run_ours(const std::string& name, const ConfigurationSpace& cs, const Scen
 
 void print_row(const std::string& scene, const Stats& s, double opt) {
   const double raw = percentile(s.raw, 0.5), sm = percentile(s.smooth, 0.5);
-  const auto within = std::count_if(s.smooth.begin(), s.smooth.end(), [&](double l) { return l <= 1.03 * opt; });
-  std::printf("| %s | %s | %.1f | %.0f | %.0f | %.0f (%.3f) | %.0f (%.3f) | %.0f | %.0f | %d |\n", scene.c_str(),
-              s.planner.c_str(), 100.0 * s.ok / std::max(1, s.runs), percentile(s.time_us, 0.5),
-              percentile(s.time_us, 0.95), raw, raw / opt, sm, sm / opt,
-              s.smooth.empty() ? 0.0 : 100.0 * within / s.smooth.size(), percentile(s.smooth_us, 0.5), s.invalid);
+  const auto within =
+      std::count_if(s.smooth.begin(), s.smooth.end(), [&](double l) { return l <= 1.03 * opt; });
+  std::printf("| %s | %s | %.1f | %.0f | %.0f | %.0f (%.3f) | %.0f (%.3f) | %.0f | %.0f | %d |\n",
+              scene.c_str(), s.planner.c_str(), 100.0 * s.ok / std::max(1, s.runs),
+              percentile(s.time_us, 0.5), percentile(s.time_us, 0.95), raw, raw / opt, sm, sm / opt,
+              s.smooth.empty() ? 0.0 : 100.0 * within / s.smooth.size(),
+              percentile(s.smooth_us, 0.5), s.invalid);
 }
 
 }  // namespace
@@ -174,12 +183,17 @@ int main(int argc, char** argv) {
   const int runs = argc > 1 ? std::max(1, std::atoi(argv[1])) : 200;
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
   ompl::RNG::setSeed(1);
-  std::printf("%d seeded runs per planner and scene; times are wall time on this machine.\n\n", runs);
-  std::printf("| scene | planner | success %% | first sol. median µs | p95 µs | raw len median mm (/opt) | smoothed len median mm (/opt) | %% smoothed ≤1.03·opt | smoothing median µs | invalid paths |\n");
+  std::printf("%d seeded runs per planner and scene; times are wall time on this machine.\n\n",
+              runs);
+  std::printf(
+      "| scene | planner | success %% | first sol. median µs | p95 µs | raw len median mm (/opt) | "
+      "smoothed len median mm (/opt) | %% smoothed ≤1.03·opt | smoothing median µs | invalid paths "
+      "|\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<std::string> ratios;
   for (const char* name : {"ompl-lab", "ompl-clutter", "ompl-narrow"}) {
-    const auto scene = load_scene(std::string(MECANUM_SOURCE_DIR) + "/bench/scenes/" + name + ".yaml");
+    const auto scene =
+        load_scene(std::string(MECANUM_SOURCE_DIR) + "/bench/scenes/" + name + ".yaml");
     if (!scene) {
       std::fprintf(stderr, "%s\n", scene.error().c_str());
       return 1;
@@ -189,17 +203,22 @@ int main(int argc, char** argv) {
     Stats vis = run_ours("visibility", cs, *scene, runs, 1.0);
     PlannerOptions vo;
     vo.planner = "visibility";
-    const double opt = plan({&cs, scene->start.position(), scene->goal.position()}, vo).optimal_length;
+    const double opt =
+        plan({&cs, scene->start.position(), scene->goal.position()}, vo).optimal_length;
     print_row(short_name, vis, opt);
-    const Stats ours[] = {run_ours("rrt", cs, *scene, runs, 1.0), run_ours("rrt-connect", cs, *scene, runs, 1.0),
+    const Stats ours[] = {run_ours("rrt", cs, *scene, runs, 1.0),
+                          run_ours("rrt-connect", cs, *scene, runs, 1.0),
                           run_ours("rrt-star", cs, *scene, std::max(1, runs / 4), 0.1)};
-    // rrt-star is anytime: its lengths are after its 0.1 s budget, its time is to the first solution.
+    // rrt-star is anytime: its lengths are after its 0.1 s budget, its time is to the first
+    // solution.
     for (const auto& s : ours) print_row(short_name, s, opt);
-    const Stats peers[] = {run_ompl("RRT", *scene, cs, runs), run_ompl("RRTConnect", *scene, cs, runs),
+    const Stats peers[] = {run_ompl("RRT", *scene, cs, runs),
+                           run_ompl("RRTConnect", *scene, cs, runs),
                            run_ompl("RRTstar", *scene, cs, runs)};
     for (const auto& s : peers) print_row(short_name, s, opt);
-    ratios.push_back(std::string(short_name) + ": rrt-connect / OMPL RRTConnect median first-solution time = " +
-                     std::to_string(percentile(ours[1].time_us, 0.5) / percentile(peers[1].time_us, 0.5)));
+    ratios.push_back(
+        std::string(short_name) + ": rrt-connect / OMPL RRTConnect median first-solution time = " +
+        std::to_string(percentile(ours[1].time_us, 0.5) / percentile(peers[1].time_us, 0.5)));
   }
   std::printf("\n");
   for (const auto& r : ratios) std::printf("- %s\n", r.c_str());

@@ -12,4 +12,4 @@ obstacles:
 start: {x: -1600, y: -1100, phi: 0}
 goal: {x: 1500, y: -1100, phi: 1.5708}
 limits: {v: 200, a: 150, omega: 3.0, alpha: 2.5}
-blend_radius: 120
+blend_radius: 1500

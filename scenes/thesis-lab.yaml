@@ -10,4 +10,5 @@ obstacles:
 start: {x: -400, y: -200, phi: 0}
 goal: {x: 400, y: -200, phi: 1.5708}
 limits: {v: 150, a: 100, omega: 3.0, alpha: 2.5}
-blend_radius: 60
+blend_radius: 1000
+safety_margin: 10

@@ -4,6 +4,7 @@ name: warehouse
 workspace: {xmin: -4000, xmax: 4000, ymin: -3000, ymax: 3000}
 vehicle_radius: 275
 safety_margin: 50
+blend_radius: 1500
 obstacles:
   - {type: polygon, name: rack A, points: [[-2500, -2000], [-2000, -2000], [-2000, 1500], [-2500, 1500]]}
   - {type: polygon, name: rack B, points: [[-800, -1500], [-300, -1500], [-300, 3000], [-800, 3000]]}

@@ -9,3 +9,4 @@ add_executable(mecanum
 target_link_libraries(mecanum PRIVATE
   mecanum_control mecanum_trajectory mecanum_planning mecanum_report
   CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+target_compile_definitions(mecanum PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -20,7 +20,7 @@ struct TrajOptions {
   std::string from, to, format = "csv", plot;
   std::vector<std::string> via;
   Limits limits;
-  double blend = 100.0, dt = 0.01;
+  double blend = 100.0, blend_tol = 0.0, dt = 0.01;
 };
 
 constexpr double kMaxSamples = 2e7;  // bounds the output of a tiny --dt
@@ -57,6 +57,8 @@ int run_traj(const TrajOptions& o) {
   for (const auto& v : o.via) req.via.push_back(parse_point(v, "--via"));
   req.limits = o.limits;
   req.blend_radius = o.blend;
+  req.blend_tolerance = o.blend_tol;
+  require_positive(o.blend_tol, "--blend-tol", true);
   require_positive(o.dt, "--dt");
   require_positive(o.blend, "--blend", true);
   if (const auto e = req.limits.validate(); !e.empty()) throw UsageError(e);
@@ -130,6 +132,9 @@ Command add_traj(CLI::App& parent) {
                               Limits::kDefaultJerk))
       ->capture_default_str();
   app->add_option("--blend", o->blend, "blend radius at via points, mm (0 = stop at each)")
+      ->capture_default_str();
+  app->add_option("--blend-tol", o->blend_tol,
+                  "max. distance of a blend from its corner, mm (0 = off)")
       ->capture_default_str();
   app->add_option("--dt", o->dt, "sample period, s")->capture_default_str();
   app->add_option("--format", o->format, "output format")

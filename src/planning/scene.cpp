@@ -116,7 +116,7 @@ Scene parse(const YAML::Node& root) {
   require_map(root, "");
   only_keys(root, "",
             {"name", "description", "workspace", "vehicle_radius", "obstacles", "start", "goal",
-             "limits", "safety_margin", "blend_radius", "tracker", "vehicle"});
+             "limits", "safety_margin", "blend_radius", "blend_tolerance", "tracker", "vehicle"});
   Scene s;
   if (root["name"]) s.name = root["name"].as<std::string>();
   const YAML::Node ws = require(root, "", "workspace");
@@ -133,6 +133,10 @@ Scene parse(const YAML::Node& root) {
   if (s.safety_margin < 0) fail("safety_margin", "must be >= 0 mm");
   s.blend_radius = optional_number(root, "", "blend_radius", s.blend_radius);
   if (s.blend_radius < 0) fail("blend_radius", "must be >= 0 mm");
+  // Default: blends may leave the planned path by half the safety margin, so
+  // the trajectory keeps at least half the margin from the inflated obstacles.
+  s.blend_tolerance = optional_number(root, "", "blend_tolerance", 0.5 * s.safety_margin);
+  if (s.blend_tolerance < 0) fail("blend_tolerance", "must be >= 0 mm");
 
   const YAML::Node obs = require(root, "", "obstacles");
   if (!obs.IsSequence() && !(obs.IsNull())) fail("obstacles", "must be a list");

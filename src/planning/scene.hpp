@@ -37,8 +37,9 @@ struct Scene {
   double safety_margin = 0;   ///< mm of clearance beyond the inflation
   std::vector<Obstacle> obstacles;
   Pose2 start, goal;
-  Limits limits;                ///< `limits` key, defaults of the trajectory module when absent
-  double blend_radius = 100.0;  ///< optional `blend_radius` key, mm
+  Limits limits;                 ///< `limits` key, defaults of the trajectory module when absent
+  double blend_radius = 100.0;   ///< optional `blend_radius` key, mm
+  double blend_tolerance = 0.0;  ///< optional `blend_tolerance` key, mm; default safety_margin / 2
 };
 
 /// Parses a scene from YAML text; `origin` names the source in messages.

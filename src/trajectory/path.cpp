@@ -50,11 +50,14 @@ Vec2 PathElement::curved_tangent_at(double ds) const {
   return leaving ? -t : t;
 }
 
-Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, BlendShape shape) {
+Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, BlendShape shape,
+                           double tolerance) {
   using R = Result<Path>;
   if (points.empty()) return R::fail("a path needs at least one point");
   if (!(blend_radius >= 0.0) || !std::isfinite(blend_radius))
     return R::fail(fmt::format("blend radius must be >= 0 mm (got {})", blend_radius));
+  if (!(tolerance >= 0.0) || !std::isfinite(tolerance))
+    return R::fail(fmt::format("blend tolerance must be >= 0 mm (got {})", tolerance));
   Path path;
   if (points.size() == 2 && (points[1] - points[0]).norm() > 1e-9 && std::isfinite(points[0].x) &&
       std::isfinite(points[0].y) && std::isfinite(points[1].x) && std::isfinite(points[1].y)) {
@@ -100,7 +103,10 @@ Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, Bl
       continue;
     }
     const double t_max = 0.5 * std::min(seg_len[k - 1], seg_len[k]);
-    footprint[k] = std::min(blend_radius * std::tan(std::abs(delta) / 2), t_max);
+    double radius = blend_radius;
+    if (tolerance > 0.0)
+      radius = std::min(radius, tolerance / (1.0 / std::cos(std::abs(delta) / 2) - 1.0));
+    footprint[k] = std::min(radius * std::tan(std::abs(delta) / 2), t_max);
   }
 
   auto push = [&](PathElement e, bool stop_before) {

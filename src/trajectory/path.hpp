@@ -80,12 +80,16 @@ class Path {
  public:
   /// Lines through `points`; each interior corner is blended with the given
   /// shape. `blend_radius` (mm) is the arc radius, and sets the footprint of a
-  /// clothoid blend; 0 = sharp corners, where the vehicle stops. A blend is made
+  /// clothoid blend; 0 = sharp corners, where the vehicle stops. With
+  /// `tolerance` > 0 (mm) each corner's radius is also limited so that the
+  /// blend passes the corner point at most that far away: R (1/cos(d/2) - 1)
+  /// <= tolerance for a turn by d, so gentle corners get large, fast blends
+  /// and sharp ones stay close to the planned path. A blend is made
   /// smaller where it would use more than half of an adjacent line; corners
   /// turning by more than 179 degrees become stops. Consecutive duplicate
   /// points are dropped.
   static Result<Path> through(std::span<const Vec2> points, double blend_radius,
-                              BlendShape shape = BlendShape::kArc);
+                              BlendShape shape = BlendShape::kArc, double tolerance = 0.0);
 
   [[nodiscard]] double length() const { return length_; }
   [[nodiscard]] const std::vector<PathElement>& elements() const { return elements_; }

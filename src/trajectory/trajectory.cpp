@@ -137,8 +137,8 @@ Result<Trajectory> plan_trajectory(const TrajectoryRequest& req) {
     points.push_back(req.to.position());
   }
   const Vec2 ends[2] = {req.from.position(), req.to.position()};
-  auto path = req.via.empty() ? Path::through(ends, req.blend_radius, shape)
-                              : Path::through(points, req.blend_radius, shape);
+  auto path = req.via.empty() ? Path::through(ends, req.blend_radius, shape, req.blend_tolerance)
+                              : Path::through(points, req.blend_radius, shape, req.blend_tolerance);
   if (!path) return R::fail(path.error());
 
   Trajectory traj;

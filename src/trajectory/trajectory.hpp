@@ -44,7 +44,8 @@ struct TrajectoryRequest {
   std::vector<Vec2> via;  ///< optional via points (x, y); heading is free there
   Pose2 to;
   Limits limits;
-  double blend_radius = 100.0;  ///< mm, corner arcs at via points (0 = stop at each)
+  double blend_radius = 100.0;   ///< mm, corner arcs at via points (0 = stop at each)
+  double blend_tolerance = 0.0;  ///< mm, > 0: no blend passes its corner farther than this
 };
 
 class Trajectory {

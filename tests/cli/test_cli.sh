@@ -60,5 +60,39 @@ check legacy-bad 2 "$bin" legacy --line 300:1:0
 check kinematics 0 "$bin" kinematics --twist 100,0,0 --vendor
 check kinematics-bad 2 "$bin" kinematics --twist 1,2
 
+# plan: JSON on success, exit 2 on bad input, 3 (and status no_path) when blocked.
+src=$(cd "$(dirname "$0")/../.." && pwd)
+check plan-ok 0 "$bin" plan --scene "$src/scenes/demo-hall.yaml" --planner rrt-connect --seed 3
+grep -q '"status":"ok"' "$tmp/out" && grep -q '"path":\[\[' "$tmp/out" && pass=$((pass + 1)) \
+  || { echo "FAIL plan-ok JSON: $(head -c 200 "$tmp/out")"; fail=$((fail + 1)); }
+check plan-visibility-plot 0 "$bin" plan --scene "$src/scenes/warehouse.yaml" --planner visibility --plot "$tmp/plan.png"
+[ -s "$tmp/plan.png" ] && pass=$((pass + 1)) || { echo "FAIL plan plot"; fail=$((fail + 1)); }
+cat >"$tmp/blocked.yaml" <<'YAML'
+workspace: {xmin: -1000, xmax: 1000, ymin: -500, ymax: 500}
+vehicle_radius: 200
+obstacles:
+  - {type: polygon, points: [[-50, -600], [50, -600], [50, 600], [-50, 600]]}
+start: {x: -800, y: 0}
+goal: {x: 800, y: 0}
+YAML
+check plan-no-path 3 "$bin" plan --scene "$tmp/blocked.yaml" --planner rrt --max-time 0.2
+grep -q '"status":"no_path"' "$tmp/out" && pass=$((pass + 1)) || { echo "FAIL no_path JSON"; fail=$((fail + 1)); }
+sed 's/x: 800, y: 0/x: 0, y: 0/' "$tmp/blocked.yaml" >"$tmp/bad-goal.yaml"
+check plan-goal-in-obstacle 2 "$bin" plan --scene "$tmp/bad-goal.yaml"
+grep -q "goal is inside obstacle 0" "$tmp/err" && pass=$((pass + 1)) || { echo "FAIL goal message: $(cat "$tmp/err")"; fail=$((fail + 1)); }
+echo "workspace: {xmin: 1}" >"$tmp/broken.yaml"
+check plan-bad-scene 2 "$bin" plan --scene "$tmp/broken.yaml"
+grep -q "workspace.xmax: missing" "$tmp/err" && pass=$((pass + 1)) || { echo "FAIL scene message: $(cat "$tmp/err")"; fail=$((fail + 1)); }
+check plan-missing-scene 2 "$bin" plan --scene "$tmp/nope.yaml"
+check plan-bad-planner 2 "$bin" plan --scene "$src/scenes/demo-hall.yaml" --planner dijkstra
+
+# demo: drives the demo scene to the goal and writes the report.
+check demo 0 "$bin" demo --report "$tmp/report"
+for f in metrics.json log.csv plan.svg plan.png run.svg run.png; do
+  [ -s "$tmp/report/$f" ] && pass=$((pass + 1)) || { echo "FAIL demo report: no $f"; fail=$((fail + 1)); }
+done
+grep -q '"reached": true' "$tmp/report/metrics.json" && pass=$((pass + 1)) || { echo "FAIL demo not reached"; fail=$((fail + 1)); }
+expect_line demo-log-header "$tmp/report/log.csv" 1 "t,x_true,y_true,phi_true,x_est,y_est,phi_est,x_ref,y_ref,phi_ref,vx_cmd,vy_cmd,omega_cmd"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
