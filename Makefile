@@ -37,6 +37,7 @@ demo: build
 
 bench: build
 	@./build/bin/mecanum-bench --benchmark_min_time=0.3 --benchmark_repetitions=5 --benchmark_report_aggregates_only=true $(BENCH_ARGS)
+	@if [ -x build/bin/mecanum-compare-planners ]; then ./build/bin/mecanum-compare-planners 200; fi
 
 format: deps
 	@clang-format -i $(SOURCES)

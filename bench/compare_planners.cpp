@@ -145,14 +145,16 @@ Stats run_ompl(const std::string& name, const Scene& scene, const ConfigurationS
 }
 
 Stats run_ours(const std::string& name, const ConfigurationSpace& cs, const Scene& scene, int runs,
-               double budget) {
+               double budget, std::size_t attempts = PlannerOptions{}.attempts) {
   Stats st;
   st.planner = name;
+  if (attempts != PlannerOptions{}.attempts) st.planner += " (" + std::to_string(attempts) + " attempt)";
   for (int run = 0; run < runs; ++run) {
     PlannerOptions o;
     o.planner = name;
     o.seed = static_cast<std::uint64_t>(run) + 1;
     o.max_time = budget;
+    o.attempts = attempts;
     const PlanResult r = plan({&cs, scene.start.position(), scene.goal.position()}, o);
     ++st.runs;
     if (!r.ok()) continue;
@@ -208,6 +210,7 @@ int main(int argc, char** argv) {
     print_row(short_name, vis, opt);
     const Stats ours[] = {run_ours("rrt", cs, *scene, runs, 1.0),
                           run_ours("rrt-connect", cs, *scene, runs, 1.0),
+                          run_ours("rrt-connect", cs, *scene, runs, 1.0, 1),
                           run_ours("rrt-star", cs, *scene, std::max(1, runs / 4), 0.1)};
     // rrt-star is anytime: its lengths are after its 0.1 s budget, its time is to the first
     // solution.
