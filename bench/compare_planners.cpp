@@ -148,7 +148,8 @@ Stats run_ours(const std::string& name, const ConfigurationSpace& cs, const Scen
                double budget, std::size_t attempts = PlannerOptions{}.attempts) {
   Stats st;
   st.planner = name;
-  if (attempts != PlannerOptions{}.attempts) st.planner += " (" + std::to_string(attempts) + " attempt)";
+  if (attempts != PlannerOptions{}.attempts)
+    st.planner += " (" + std::to_string(attempts) + " attempt)";
   for (int run = 0; run < runs; ++run) {
     PlannerOptions o;
     o.planner = name;

@@ -12,8 +12,9 @@
 
 namespace mecanum {
 
-RunMetrics evaluate_run(const std::vector<LogSample>& log, const Trajectory& traj, const Pose2& goal,
-                        const ConfigurationSpace& space, double pos_tol, double head_tol) {
+RunMetrics evaluate_run(const std::vector<LogSample>& log, const Trajectory& traj,
+                        const Pose2& goal, const ConfigurationSpace& space, double pos_tol,
+                        double head_tol) {
   RunMetrics m;
   m.planned_duration_s = traj.duration();
   if (log.empty()) return m;
@@ -64,13 +65,16 @@ nlohmann::json to_json(const RunMetrics& m) {
           {"tracker_outliers", m.tracker_outliers}};
 }
 
-std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.4f}", v) : ""; }
+std::string num(double v) {
+  return std::isfinite(v) ? fmt::format("{:.4f}", v) : "";
+}
 
 }  // namespace
 
-Result<bool> write_run_report(const std::string& dir, const Scene& scene, const ConfigurationSpace& space,
-                              const std::vector<Vec2>& planned, const Trajectory& traj,
-                              const std::vector<LogSample>& log, const RunMetrics& m) {
+Result<bool> write_run_report(const std::string& dir, const Scene& scene,
+                              const ConfigurationSpace& space, const std::vector<Vec2>& planned,
+                              const Trajectory& traj, const std::vector<LogSample>& log,
+                              const RunMetrics& m) {
   using R = Result<bool>;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -82,20 +86,25 @@ Result<bool> write_run_report(const std::string& dir, const Scene& scene, const 
   }
   {
     std::ofstream f(dir + "/log.csv");
-    f << "t,x_true,y_true,phi_true,x_est,y_est,phi_est,x_ref,y_ref,phi_ref,vx_cmd,vy_cmd,omega_cmd\n";
+    f << "t,x_true,y_true,phi_true,x_est,y_est,phi_est,x_ref,y_ref,phi_ref,vx_cmd,vy_cmd,omega_"
+         "cmd\n";
     for (const auto& s : log) {
-      f << fmt::format("{:.4f},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.t, num(s.truth.x), num(s.truth.y),
-                       num(s.truth.phi), num(s.estimate.x), num(s.estimate.y), num(s.estimate.phi),
-                       num(s.reference.x), num(s.reference.y), num(s.reference.phi), num(s.command.vx),
-                       num(s.command.vy), num(s.command.omega));
+      f << fmt::format("{:.4f},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.t, num(s.truth.x),
+                       num(s.truth.y), num(s.truth.phi), num(s.estimate.x), num(s.estimate.y),
+                       num(s.estimate.phi), num(s.reference.x), num(s.reference.y),
+                       num(s.reference.phi), num(s.command.vx), num(s.command.vy),
+                       num(s.command.omega));
     }
     if (!f) return R::fail("cannot write " + dir + "/log.csv");
   }
   // Plan view: planned path (polyline), trajectory (blended), driven path.
-  plot::Chart view = plot::scene_chart(scene, space, fmt::format("{}: planned and driven path", scene.name));
+  plot::Chart view =
+      plot::scene_chart(scene, space, fmt::format("{}: planned and driven path", scene.name));
   std::vector<Vec2> ref, driven;
-  for (int k = 0; k <= 2000; ++k) ref.push_back(traj.at(traj.duration() * k / 2000).pose.position());
-  for (const auto& s : log) driven.push_back((std::isfinite(s.truth.x) ? s.truth : s.estimate).position());
+  for (int k = 0; k <= 2000; ++k)
+    ref.push_back(traj.at(traj.duration() * k / 2000).pose.position());
+  for (const auto& s : log)
+    driven.push_back((std::isfinite(s.truth.x) ? s.truth : s.estimate).position());
   auto planned_series = plot::polyline("planned path", planned, plot::palette(5), 1.2);
   planned_series.dashed = true;
   view.series.push_back(planned_series);
@@ -104,7 +113,8 @@ Result<bool> write_run_report(const std::string& dir, const Scene& scene, const 
   for (const char* ext : {".svg", ".png"})
     if (auto r = plot::save(dir + "/plan" + ext, {view}, 1, 900, 700); !r) return r;
 
-  plot::Chart pose("Pose", "t [s]", "mm"), vel("Command (vehicle frame)", "t [s]", "mm/s, rad/s x 100"),
+  plot::Chart pose("Pose", "t [s]", "mm"),
+      vel("Command (vehicle frame)", "t [s]", "mm/s, rad/s x 100"),
       err("Tracking error", "t [s]", "mm");
   plot::Series x("x", plot::palette(0)), y("y", plot::palette(1)), xr("x ref", plot::palette(0)),
       yr("y ref", plot::palette(1)), vx("vx", plot::palette(0)), vy("vy", plot::palette(1)),
@@ -113,8 +123,10 @@ Result<bool> write_run_report(const std::string& dir, const Scene& scene, const 
   for (const auto& s : log) {
     const Pose2& p = std::isfinite(s.truth.x) ? s.truth : s.estimate;
     for (auto* ser : {&x, &y, &xr, &yr, &vx, &vy, &w, &e}) ser->x.push_back(s.t);
-    x.y.push_back(p.x), y.y.push_back(p.y), xr.y.push_back(s.reference.x), yr.y.push_back(s.reference.y);
-    vx.y.push_back(s.command.vx), vy.y.push_back(s.command.vy), w.y.push_back(100 * s.command.omega);
+    x.y.push_back(p.x), y.y.push_back(p.y), xr.y.push_back(s.reference.x),
+        yr.y.push_back(s.reference.y);
+    vx.y.push_back(s.command.vx), vy.y.push_back(s.command.vy),
+        w.y.push_back(100 * s.command.omega);
     e.y.push_back((p.position() - s.reference.position()).norm());
   }
   pose.series = {xr, yr, x, y};

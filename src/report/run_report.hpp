@@ -18,10 +18,10 @@ namespace mecanum {
 /// One control tick.
 struct LogSample {
   double t = 0;
-  Pose2 truth;      ///< NaN when unknown (real hardware)
-  Pose2 estimate;   ///< what the controller used
+  Pose2 truth;     ///< NaN when unknown (real hardware)
+  Pose2 estimate;  ///< what the controller used
   Pose2 reference;
-  Twist2 command;   ///< vehicle frame
+  Twist2 command;  ///< vehicle frame
 };
 
 struct RunMetrics {
@@ -36,13 +36,14 @@ struct RunMetrics {
 };
 
 /// Computes the tracking metrics of a log against its trajectory and scene.
-RunMetrics evaluate_run(const std::vector<LogSample>& log, const Trajectory& traj, const Pose2& goal,
-                        const ConfigurationSpace& vehicle_space, double position_tolerance_mm,
-                        double heading_tolerance_rad);
+RunMetrics evaluate_run(const std::vector<LogSample>& log, const Trajectory& traj,
+                        const Pose2& goal, const ConfigurationSpace& vehicle_space,
+                        double position_tolerance_mm, double heading_tolerance_rad);
 
 /// Writes metrics.json, log.csv, plan.svg/.png (scene, planned and driven path)
 /// and run.svg/.png (pose, command and tracking error over time) into dir (created).
-Result<bool> write_run_report(const std::string& dir, const Scene& scene, const ConfigurationSpace& space,
+Result<bool> write_run_report(const std::string& dir, const Scene& scene,
+                              const ConfigurationSpace& space,
                               const std::vector<Vec2>& planned_path, const Trajectory& traj,
                               const std::vector<LogSample>& log, const RunMetrics& metrics);
 
