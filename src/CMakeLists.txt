@@ -3,9 +3,14 @@
 add_library(mecanum_core INTERFACE)
 target_include_directories(mecanum_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 
-# The firmware's portable core (C++14, no STL) is compiled into the host as well.
-add_library(mecanum_fw_core INTERFACE)
-target_include_directories(mecanum_fw_core INTERFACE ${PROJECT_SOURCE_DIR}/firmware/core)
+# The firmware's portable core (C++14, no STL) is compiled into the host as
+# well, in its own dialect, so host tests and the simulator run the real logic.
+add_library(mecanum_fw_core STATIC
+  ${PROJECT_SOURCE_DIR}/firmware/core/protocol.cpp
+  ${PROJECT_SOURCE_DIR}/firmware/core/settings.cpp
+  ${PROJECT_SOURCE_DIR}/firmware/core/vehicle_core.cpp)
+set_target_properties(mecanum_fw_core PROPERTIES CXX_STANDARD 14)
+target_include_directories(mecanum_fw_core PUBLIC ${PROJECT_SOURCE_DIR}/firmware/core)
 
 add_library(mecanum_kinematics STATIC kinematics/mecanum.cpp)
 target_link_libraries(mecanum_kinematics PUBLIC mecanum_core mecanum_fw_core)

@@ -30,3 +30,7 @@ mecanum_test(test_planning
   SOURCES test_scene.cpp test_cspace.cpp test_planners.cpp
   LIBS mecanum_planning)
 target_compile_definitions(test_planning PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+mecanum_test(test_firmware_core
+  SOURCES firmware/test_fw_protocol.cpp firmware/test_fw_vehicle.cpp
+  LIBS mecanum_fw_core)

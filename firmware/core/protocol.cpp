@@ -1,0 +1,161 @@
+#include "protocol.h"
+
+namespace mecanum_fw {
+namespace {
+
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+void skip_spaces(const char*& p, const char* end) {
+  while (p < end && (*p == ' ' || *p == '\t')) ++p;
+}
+int hex_value(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  return -1;
+}
+
+/// n numbers separated by `sep` (' ' also skips runs of blanks), nothing after.
+bool parse_fields(const char* p, const char* end, char sep, float* out, uint8_t n) {
+  for (uint8_t i = 0; i < n; ++i) {
+    skip_spaces(p, end);
+    if (i > 0 && sep != ' ') {
+      if (p >= end || *p != sep) return false;
+      ++p;
+      skip_spaces(p, end);
+    }
+    if (!parse_number(p, end, out[i])) return false;
+  }
+  skip_spaces(p, end);
+  return p == end;
+}
+
+}  // namespace
+
+bool parse_number(const char*& p, const char* end, float& out) {
+  const char* q = p;
+  bool neg = false;
+  if (q < end && (*q == '+' || *q == '-')) neg = *q++ == '-';
+  float v = 0;
+  uint8_t digits = 0;
+  while (q < end && is_digit(*q)) {
+    if (++digits > 9) return false;  // beyond float precision: refuse rather than round silently
+    v = v * 10 + static_cast<float>(*q++ - '0');
+  }
+  if (q < end && *q == '.') {
+    ++q;
+    float scale = 0.1f;
+    while (q < end && is_digit(*q)) {
+      if (++digits > 12) return false;
+      v += scale * static_cast<float>(*q++ - '0');
+      scale *= 0.1f;
+    }
+  }
+  if (digits == 0) return false;
+  out = neg ? -v : v;
+  p = q;
+  return true;
+}
+
+uint8_t format_number(char* buf, float v, uint8_t decimals) {
+  if (!(v == v) || v > 1e9f || v < -1e9f) {
+    buf[0] = 'n', buf[1] = 'a', buf[2] = 'n', buf[3] = 0;
+    return 3;
+  }
+  uint8_t n = 0;
+  if (v < 0) buf[n++] = '-', v = -v;
+  float round = 0.5f;
+  for (uint8_t i = 0; i < decimals; ++i) round *= 0.1f;
+  v += round;
+  uint32_t whole = static_cast<uint32_t>(v);
+  float frac = v - static_cast<float>(whole);
+  char tmp[10];
+  uint8_t t = 0;
+  do {
+    tmp[t++] = static_cast<char>('0' + whole % 10);
+    whole /= 10;
+  } while (whole && t < sizeof tmp);
+  while (t) buf[n++] = tmp[--t];
+  if (decimals) {
+    buf[n++] = '.';
+    for (uint8_t i = 0; i < decimals; ++i) {
+      frac *= 10;
+      const uint8_t d = static_cast<uint8_t>(frac);
+      buf[n++] = static_cast<char>('0' + (d > 9 ? 9 : d));
+      frac -= d;
+    }
+  }
+  buf[n] = 0;
+  return n;
+}
+
+uint8_t line_checksum(const char* s, uint8_t len) {
+  uint8_t x = 0;
+  for (uint8_t i = 0; i < len; ++i) x ^= static_cast<uint8_t>(s[i]);
+  return x;
+}
+
+uint8_t parse_line(const char* line, uint8_t len, Command& out) {
+  out.type = CommandType::kNone;
+  out.a = out.b = out.c = 0;
+  out.setting = 0;
+  if (len > 0 && line[len - 1] == '\r') --len;
+  // Optional checksum: "<payload>*HH".
+  for (uint8_t i = 0; i < len; ++i) {
+    if (line[i] != '*') continue;
+    if (len - i != 3) return kErrChecksum;
+    const int hi = hex_value(line[i + 1]), lo = hex_value(line[i + 2]);
+    if (hi < 0 || lo < 0 || line_checksum(line, i) != static_cast<uint8_t>(hi * 16 + lo)) return kErrChecksum;
+    len = i;
+    break;
+  }
+  const char* p = line;
+  const char* end = line + len;
+  skip_spaces(p, end);
+  while (end > p && (end[-1] == ' ' || end[-1] == '\t')) --end;
+  if (p == end) return 0;  // empty line
+
+  const char c0 = *p;
+  if (is_digit(c0) || c0 == '-' || c0 == '+' || c0 == '.') {
+    // Legacy SPEED:RAD:OMEGA. SPEED must be a whole number 0..255.
+    float f[3];
+    if (!parse_fields(p, end, ':', f, 3)) return kErrBadNumber;
+    if (f[0] != static_cast<float>(static_cast<int32_t>(f[0]))) return kErrBadNumber;
+    if (f[0] < 0 || f[0] > 255 || f[1] < -100 || f[1] > 100 || f[2] < -100 || f[2] > 100) return kErrOutOfRange;
+    out.type = CommandType::kLegacy;
+    out.a = f[0], out.b = f[1], out.c = f[2];
+    return 0;
+  }
+  ++p;
+  if (c0 == 'V' || c0 == 'v') {
+    float f[3];
+    if (!parse_fields(p, end, ' ', f, 3)) return kErrBadNumber;
+    for (uint8_t i = 0; i < 2; ++i)
+      if (f[i] < -5000 || f[i] > 5000) return kErrOutOfRange;
+    if (f[2] < -100 || f[2] > 100) return kErrOutOfRange;
+    out.type = CommandType::kVelocity;
+    out.a = f[0], out.b = f[1], out.c = f[2];
+    return 0;
+  }
+  if ((c0 == 'S' || c0 == 's') && p == end) return out.type = CommandType::kStop, 0;
+  if (c0 == '?' && p == end) return out.type = CommandType::kStatus, 0;
+  if (c0 != '$') return kErrUnknownCommand;
+  const uint8_t rest = static_cast<uint8_t>(end - p);
+  if (rest == 1 && (*p == 'X' || *p == 'x')) return out.type = CommandType::kUnlock, 0;
+  if (rest == 1 && *p == '$') return out.type = CommandType::kListSettings, 0;
+  if (rest == 1 && (*p == 'I' || *p == 'i')) return out.type = CommandType::kVersion, 0;
+  if (rest == 3 && p[0] == 'R' && p[1] == 'S' && p[2] == 'T') return out.type = CommandType::kDefaults, 0;
+  // $N=value
+  uint8_t id = 0, digits = 0;
+  while (p < end && is_digit(*p) && digits < 3) id = static_cast<uint8_t>(id * 10 + (*p++ - '0')), ++digits;
+  if (digits == 0) return kErrUnknownCommand;
+  if (p >= end || *p != '=') return kErrBadNumber;
+  ++p;
+  float value;
+  if (!parse_number(p, end, value) || p != end) return kErrBadNumber;
+  out.type = CommandType::kSetSetting;
+  out.setting = id;
+  out.a = value;
+  return 0;
+}
+
+}  // namespace mecanum_fw

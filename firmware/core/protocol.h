@@ -1,0 +1,59 @@
+#pragma once
+// The vehicle's line protocol (docs/protocol.md): parsing of one line into a
+// command, and the number formatting used in replies. Pure functions, no I/O,
+// no heap: the same code runs on the AVR, in the simulator and in host tests,
+// so the host's protocol client and the firmware cannot drift apart.
+
+#include <stdint.h>
+
+namespace mecanum_fw {
+
+static const uint8_t kMaxLine = 63;  ///< characters before the newline
+
+/// Reply codes of `error:N`.
+enum ErrorCode : uint8_t {
+  kErrUnknownCommand = 1,  ///< first character names no command
+  kErrBadNumber = 2,       ///< a field is not a number, or fields are missing or extra
+  kErrOutOfRange = 3,      ///< a number outside its range (e.g. SPEED > 255)
+  kErrLineTooLong = 4,     ///< more than kMaxLine characters; the line was dropped
+  kErrChecksum = 5,        ///< `*HH` present and wrong
+  kErrAlarm = 6,           ///< motion refused: the alarm is latched (send $X)
+  kErrUnknownSetting = 7,  ///< $N with N not a setting
+  kErrSettingRejected = 8, ///< value outside the setting's range or inconsistent
+  kErrBadCharacter = 9,    ///< a byte outside printable ASCII; the line was dropped
+};
+
+enum class CommandType : uint8_t {
+  kNone,          ///< empty line: ignored, no reply
+  kLegacy,        ///< SPEED:RAD:OMEGA (the thesis' line)
+  kVelocity,      ///< V vx vy omega (vehicle frame)
+  kStop,          ///< S: controlled stop (ramped), not latched
+  kStatus,        ///< ? as a line (same as the real-time '?')
+  kUnlock,        ///< $X
+  kListSettings,  ///< $$
+  kSetSetting,    ///< $N=value
+  kVersion,       ///< $I
+  kDefaults,      ///< $RST: restore factory settings
+};
+
+struct Command {
+  CommandType type;
+  float a, b, c;   ///< legacy: speed, rad, omega; velocity: vx, vy, omega; setting: value in a
+  uint8_t setting; ///< $N
+};
+
+/// Parses one line (without the newline; a trailing '\r' is ignored).
+/// Returns 0 and fills `out`, or an ErrorCode.
+uint8_t parse_line(const char* line, uint8_t len, Command& out);
+
+/// Parses a decimal number [+-]digits[.digits] from [p, end); advances p.
+bool parse_number(const char*& p, const char* end, float& out);
+
+/// Writes v with `decimals` digits after the point into buf (NUL-terminated);
+/// returns the length. buf needs 16 bytes. Non-finite values print as "nan".
+uint8_t format_number(char* buf, float v, uint8_t decimals);
+
+/// XOR of the bytes, as used by the optional `*HH` line checksum.
+uint8_t line_checksum(const char* s, uint8_t len);
+
+}  // namespace mecanum_fw
