@@ -25,6 +25,9 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 add_subdirectory(src)
 add_subdirectory(apps)
+if(NOT MECANUM_SANITIZE)
+  add_subdirectory(firmware)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

@@ -4,6 +4,7 @@
 #   make test    - the whole suite: release build + ASan/UBSan build
 #   make build   - release build only (build/bin/mecanum)
 #   make bench   - Google Benchmark suites
+#   make firmware - build/firmware/mecanum-fw.elf/.hex;  make flash PORT=/dev/ttyUSB0
 #   make format  - apply clang-format;  make format-check - verify it
 
 SHELL := /bin/bash
@@ -11,7 +12,10 @@ SHELL := /bin/bash
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 SOURCES = $(shell git ls-files '*.cpp' '*.hpp' '*.h' 2>/dev/null)
 
-.PHONY: deps build build-asan test test-release test-asan demo bench format format-check clean
+PORT ?= /dev/ttyUSB0
+FLASH_BAUD ?= 115200
+
+.PHONY: deps build build-asan test test-release test-asan demo bench firmware flash format format-check clean
 
 deps:
 	@bash scripts/deps.sh
@@ -31,6 +35,14 @@ test-asan: build-asan
 	@ctest --preset debug-asan
 
 test: format-check test-release test-asan
+
+firmware: deps
+	@cmake --preset release >/dev/null
+	@cmake --build --preset release --target firmware
+
+# Arduino bootloader: 115200 baud on an Uno-style board, 57600 on older ones (FLASH_BAUD=57600).
+flash: firmware
+	avrdude -p atmega328p -c arduino -P $(PORT) -b $(FLASH_BAUD) -D -U flash:w:build/firmware/mecanum-fw.hex:i
 
 demo: build
 	@./build/bin/mecanum demo

@@ -18,6 +18,9 @@ packages=(
   libfmt-dev        # formatting of output lines
   libcairo2-dev     # SVG/PNG plots
   clang-format      # style check (make format-check)
+  gcc-avr avr-libc  # vehicle firmware (ATmega328P)
+  avrdude           # make flash
+  simavr libsimavr-dev libelf-dev  # firmware tests: the real ELF in a simulated ATmega328P
   libompl-dev       # benchmark peer only (bench/compare_planners.cpp), never linked by the product
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev  # OMPL's CMake config links these
 )

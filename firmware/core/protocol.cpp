@@ -3,7 +3,9 @@
 namespace mecanum_fw {
 namespace {
 
-bool is_digit(char c) { return c >= '0' && c <= '9'; }
+bool is_digit(char c) {
+  return c >= '0' && c <= '9';
+}
 void skip_spaces(const char*& p, const char* end) {
   while (p < end && (*p == ' ' || *p == '\t')) ++p;
 }
@@ -104,7 +106,8 @@ uint8_t parse_line(const char* line, uint8_t len, Command& out) {
     if (line[i] != '*') continue;
     if (len - i != 3) return kErrChecksum;
     const int hi = hex_value(line[i + 1]), lo = hex_value(line[i + 2]);
-    if (hi < 0 || lo < 0 || line_checksum(line, i) != static_cast<uint8_t>(hi * 16 + lo)) return kErrChecksum;
+    if (hi < 0 || lo < 0 || line_checksum(line, i) != static_cast<uint8_t>(hi * 16 + lo))
+      return kErrChecksum;
     len = i;
     break;
   }
@@ -120,7 +123,8 @@ uint8_t parse_line(const char* line, uint8_t len, Command& out) {
     float f[3];
     if (!parse_fields(p, end, ':', f, 3)) return kErrBadNumber;
     if (f[0] != static_cast<float>(static_cast<int32_t>(f[0]))) return kErrBadNumber;
-    if (f[0] < 0 || f[0] > 255 || f[1] < -100 || f[1] > 100 || f[2] < -100 || f[2] > 100) return kErrOutOfRange;
+    if (f[0] < 0 || f[0] > 255 || f[1] < -100 || f[1] > 100 || f[2] < -100 || f[2] > 100)
+      return kErrOutOfRange;
     out.type = CommandType::kLegacy;
     out.a = f[0], out.b = f[1], out.c = f[2];
     return 0;
@@ -143,10 +147,12 @@ uint8_t parse_line(const char* line, uint8_t len, Command& out) {
   if (rest == 1 && (*p == 'X' || *p == 'x')) return out.type = CommandType::kUnlock, 0;
   if (rest == 1 && *p == '$') return out.type = CommandType::kListSettings, 0;
   if (rest == 1 && (*p == 'I' || *p == 'i')) return out.type = CommandType::kVersion, 0;
-  if (rest == 3 && p[0] == 'R' && p[1] == 'S' && p[2] == 'T') return out.type = CommandType::kDefaults, 0;
+  if (rest == 3 && p[0] == 'R' && p[1] == 'S' && p[2] == 'T')
+    return out.type = CommandType::kDefaults, 0;
   // $N=value
   uint8_t id = 0, digits = 0;
-  while (p < end && is_digit(*p) && digits < 3) id = static_cast<uint8_t>(id * 10 + (*p++ - '0')), ++digits;
+  while (p < end && is_digit(*p) && digits < 3)
+    id = static_cast<uint8_t>(id * 10 + (*p++ - '0')), ++digits;
   if (digits == 0) return kErrUnknownCommand;
   if (p >= end || *p != '=') return kErrBadNumber;
   ++p;

@@ -12,15 +12,15 @@ static const uint8_t kMaxLine = 63;  ///< characters before the newline
 
 /// Reply codes of `error:N`.
 enum ErrorCode : uint8_t {
-  kErrUnknownCommand = 1,  ///< first character names no command
-  kErrBadNumber = 2,       ///< a field is not a number, or fields are missing or extra
-  kErrOutOfRange = 3,      ///< a number outside its range (e.g. SPEED > 255)
-  kErrLineTooLong = 4,     ///< more than kMaxLine characters; the line was dropped
-  kErrChecksum = 5,        ///< `*HH` present and wrong
-  kErrAlarm = 6,           ///< motion refused: the alarm is latched (send $X)
-  kErrUnknownSetting = 7,  ///< $N with N not a setting
-  kErrSettingRejected = 8, ///< value outside the setting's range or inconsistent
-  kErrBadCharacter = 9,    ///< a byte outside printable ASCII; the line was dropped
+  kErrUnknownCommand = 1,   ///< first character names no command
+  kErrBadNumber = 2,        ///< a field is not a number, or fields are missing or extra
+  kErrOutOfRange = 3,       ///< a number outside its range (e.g. SPEED > 255)
+  kErrLineTooLong = 4,      ///< more than kMaxLine characters; the line was dropped
+  kErrChecksum = 5,         ///< `*HH` present and wrong
+  kErrAlarm = 6,            ///< motion refused: the alarm is latched (send $X)
+  kErrUnknownSetting = 7,   ///< $N with N not a setting
+  kErrSettingRejected = 8,  ///< value outside the setting's range or inconsistent
+  kErrBadCharacter = 9,     ///< a byte outside printable ASCII; the line was dropped
 };
 
 enum class CommandType : uint8_t {
@@ -38,8 +38,8 @@ enum class CommandType : uint8_t {
 
 struct Command {
   CommandType type;
-  float a, b, c;   ///< legacy: speed, rad, omega; velocity: vx, vy, omega; setting: value in a
-  uint8_t setting; ///< $N
+  float a, b, c;    ///< legacy: speed, rad, omega; velocity: vx, vy, omega; setting: value in a
+  uint8_t setting;  ///< $N
 };
 
 /// Parses one line (without the newline; a trailing '\r' is ignored).

@@ -4,21 +4,50 @@ namespace mecanum_fw {
 namespace {
 
 float* field(Settings& s, uint8_t id) {
-  float* const f[kSettingCount] = {&s.kp,          &s.ki,         &s.wheel_diameter, &s.counts_per_rev,
-                                   &s.wheel_limit, &s.half_base,  &s.half_span,      &s.accel,
-                                   &s.alpha,       &s.stop_decel, &s.timeout_ms,     &s.telemetry_ms,
-                                   &s.max_pwm,     &s.channel_order, &s.channel_signs};
+  float* const f[kSettingCount] = {
+      &s.kp,         &s.ki,           &s.wheel_diameter, &s.counts_per_rev, &s.wheel_limit,
+      &s.half_base,  &s.half_span,    &s.accel,          &s.alpha,          &s.stop_decel,
+      &s.timeout_ms, &s.telemetry_ms, &s.max_pwm,        &s.channel_order,  &s.channel_signs};
   return id < kSettingCount ? f[id] : 0;
 }
 
 }  // namespace
 
 SettingInfo setting_info(uint8_t id) {
-  static const SettingInfo kInfo[kSettingCount] = {
-      {0.0f, 10.0f},     {0.0f, 1000.0f},   {10.0f, 1000.0f}, {1.0f, 100000.0f}, {1.0f, 5000.0f},
-      {1.0f, 2000.0f},   {1.0f, 2000.0f},   {1.0f, 20000.0f}, {0.01f, 100.0f},   {10.0f, 50000.0f},
-      {50.0f, 10000.0f}, {0.0f, 10000.0f},  {0.0f, 255.0f},   {0.0f, 3333.0f},   {0.0f, 15.0f}};
-  return id < kSettingCount ? kInfo[id] : SettingInfo{0, 0};
+  // A switch, not a table: on the AVR a const table would sit in scarce RAM.
+  switch (id) {
+    case 0:
+      return {0.0f, 10.0f};  // kp
+    case 1:
+      return {0.0f, 1000.0f};  // ki
+    case 2:
+      return {10.0f, 1000.0f};  // wheel diameter
+    case 3:
+      return {1.0f, 100000.0f};  // counts per revolution
+    case 4:
+      return {1.0f, 5000.0f};  // wheel limit
+    case 5:
+    case 6:
+      return {1.0f, 2000.0f};  // half base, half span
+    case 7:
+      return {1.0f, 20000.0f};  // accel
+    case 8:
+      return {0.01f, 100.0f};  // alpha
+    case 9:
+      return {10.0f, 50000.0f};  // stop decel
+    case 10:
+      return {50.0f, 10000.0f};  // timeout
+    case 11:
+      return {0.0f, 10000.0f};  // telemetry period
+    case 12:
+      return {0.0f, 255.0f};  // max pwm
+    case 13:
+      return {0.0f, 3333.0f};  // channel order
+    case 14:
+      return {0.0f, 15.0f};  // channel signs
+    default:
+      return {0.0f, 0.0f};
+  }
 }
 
 void settings_defaults(Settings& s) {
@@ -76,7 +105,9 @@ uint16_t crc16(const uint8_t* data, uint16_t n) {
   uint16_t crc = 0xFFFF;
   for (uint16_t i = 0; i < n; ++i) {
     crc ^= static_cast<uint16_t>(data[i]) << 8;
-    for (uint8_t b = 0; b < 8; ++b) crc = crc & 0x8000 ? static_cast<uint16_t>((crc << 1) ^ 0x1021) : static_cast<uint16_t>(crc << 1);
+    for (uint8_t b = 0; b < 8; ++b)
+      crc = crc & 0x8000 ? static_cast<uint16_t>((crc << 1) ^ 0x1021)
+                         : static_cast<uint16_t>(crc << 1);
   }
   return crc;
 }

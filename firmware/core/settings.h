@@ -15,21 +15,22 @@ namespace mecanum_fw {
 static const uint16_t kSettingsVersion = 1;
 
 struct Settings {
-  float kp;                 ///< $0  PWM per mm/s
-  float ki;                 ///< $1  PWM per mm (per mm/s and s)
-  float wheel_diameter;     ///< $2  mm
-  float counts_per_rev;     ///< $3  encoder counts per wheel revolution (12 CPR x 4 edges x 64)
-  float wheel_limit;        ///< $4  mm/s, largest wheel surface speed commanded
-  float half_base;          ///< $5  mm (la)
-  float half_span;          ///< $6  mm (lb)
-  float accel;              ///< $7  mm/s^2, ramp of the commanded translation
-  float alpha;              ///< $8  rad/s^2, ramp of the commanded rotation
-  float stop_decel;         ///< $9  mm/s^2, deceleration of watchdog stops
-  float timeout_ms;         ///< $10 ms without a motion command before the vehicle stops
-  float telemetry_ms;       ///< $11 ms between telemetry reports, 0 = off
-  float max_pwm;            ///< $12 PWM limit 0..255
-  float channel_order;      ///< $13 wheel per channel as 4 digits (0 FL, 1 FR, 2 RL, 3 RR), e.g. 231 = 0231
-  float channel_signs;      ///< $14 mirrored channels as a bit mask (bit i = channel i reversed)
+  float kp;              ///< $0  PWM per mm/s
+  float ki;              ///< $1  PWM per mm (per mm/s and s)
+  float wheel_diameter;  ///< $2  mm
+  float counts_per_rev;  ///< $3  encoder counts per wheel revolution (12 CPR x 4 edges x 64)
+  float wheel_limit;     ///< $4  mm/s, largest wheel surface speed commanded
+  float half_base;       ///< $5  mm (la)
+  float half_span;       ///< $6  mm (lb)
+  float accel;           ///< $7  mm/s^2, ramp of the commanded translation
+  float alpha;           ///< $8  rad/s^2, ramp of the commanded rotation
+  float stop_decel;      ///< $9  mm/s^2, deceleration of watchdog stops
+  float timeout_ms;      ///< $10 ms without a motion command before the vehicle stops
+  float telemetry_ms;    ///< $11 ms between telemetry reports, 0 = off
+  float max_pwm;         ///< $12 PWM limit 0..255
+  float channel_order;   ///< $13 wheel per channel as 4 digits (0 FL, 1 FR, 2 RL, 3 RR), e.g. 231 =
+                         ///< 0231
+  float channel_signs;   ///< $14 mirrored channels as a bit mask (bit i = channel i reversed)
 };
 
 static const uint8_t kSettingCount = 15;

@@ -20,10 +20,14 @@ void write_error(Sink& out, uint8_t code) {
 
 const char* state_name(State s) {
   switch (s) {
-    case State::kIdle: return "Idle";
-    case State::kRun: return "Run";
-    case State::kTimeout: return "Timeout";
-    case State::kAlarm: return "Alarm";
+    case State::kIdle:
+      return "Idle";
+    case State::kRun:
+      return "Run";
+    case State::kTimeout:
+      return "Timeout";
+    case State::kAlarm:
+      return "Alarm";
   }
   return "?";
 }
@@ -74,8 +78,10 @@ void VehicleCore::receive(char c, uint32_t now_ms, Sink& out) {
     } else {
       Command cmd;
       const uint8_t err = parse_line(line_, line_len_, cmd);
-      if (err) write_error(out, err);
-      else if (cmd.type != CommandType::kNone) execute(cmd, now_ms, out);
+      if (err)
+        write_error(out, err);
+      else if (cmd.type != CommandType::kNone)
+        execute(cmd, now_ms, out);
     }
     line_len_ = 0;
     dropped_ = 0;
@@ -112,12 +118,16 @@ void VehicleCore::execute(const Command& cmd, uint32_t now_ms, Sink& out) {
       set_motion(speed * sinf(cmd.b), -speed * cosf(cmd.b), cmd.c, now_ms);
       break;
     }
-    case CommandType::kVelocity: set_motion(cmd.a, cmd.b, cmd.c, now_ms); break;
+    case CommandType::kVelocity:
+      set_motion(cmd.a, cmd.b, cmd.c, now_ms);
+      break;
     case CommandType::kStop:
       target_ = BodyTwist{0, 0, 0};
       state_ = State::kIdle;
       break;
-    case CommandType::kStatus: report_status(out); return;  // '?' as a line: no ok
+    case CommandType::kStatus:
+      report_status(out);
+      return;  // '?' as a line: no ok
     case CommandType::kUnlock:
       if (state_ == State::kAlarm) state_ = State::kIdle;
       break;
@@ -146,7 +156,8 @@ void VehicleCore::execute(const Command& cmd, uint32_t now_ms, Sink& out) {
       apply_settings();
       settings_changed_ = true;
       break;
-    case CommandType::kNone: return;
+    case CommandType::kNone:
+      return;
   }
   out.line("ok");
 }
@@ -156,9 +167,10 @@ void VehicleCore::tick(uint32_t now_ms, const int32_t counts[4], int16_t pwm[4],
   const float mm_per_count = 3.14159265f * settings_.wheel_diameter / settings_.counts_per_rev;
   for (uint8_t i = 0; i < 4; ++i) {
     counts_[i] = counts[i];
-    const int32_t delta = have_counts_ ? static_cast<int32_t>(static_cast<uint32_t>(counts[i]) -
-                                                              static_cast<uint32_t>(last_counts_[i]))
-                                       : 0;
+    const int32_t delta = have_counts_
+                              ? static_cast<int32_t>(static_cast<uint32_t>(counts[i]) -
+                                                     static_cast<uint32_t>(last_counts_[i]))
+                              : 0;
     wheel_speed_[i] = static_cast<float>(delta) * mm_per_count / dt;  // a stalled wheel reads 0
     last_counts_[i] = counts[i];
   }
@@ -183,10 +195,13 @@ void VehicleCore::tick(uint32_t now_ms, const int32_t counts[4], int16_t pwm[4],
       pi_[i].reset();
     }
   } else {
-    const float scale = mecanum_saturation_scale(geometry_, current_.vx, current_.vy, current_.omega);
+    const float scale =
+        mecanum_saturation_scale(geometry_, current_.vx, current_.vy, current_.omega);
     float setpoint[4];
-    mecanum_inverse(geometry_, current_.vx * scale, current_.vy * scale, current_.omega * scale, setpoint);
-    for (uint8_t i = 0; i < 4; ++i) pwm[i] = static_cast<int16_t>(lroundf(pi_[i].update(setpoint[i], wheel_speed_[i])));
+    mecanum_inverse(geometry_, current_.vx * scale, current_.vy * scale, current_.omega * scale,
+                    setpoint);
+    for (uint8_t i = 0; i < 4; ++i)
+      pwm[i] = static_cast<int16_t>(lroundf(pi_[i].update(setpoint[i], wheel_speed_[i])));
   }
 
   // Odometry from the measured wheels (least squares), midpoint heading.
@@ -199,7 +214,8 @@ void VehicleCore::tick(uint32_t now_ms, const int32_t counts[4], int16_t pwm[4],
   if (odom_phi_ > 3.14159265f) odom_phi_ -= 6.28318531f;
   if (odom_phi_ <= -3.14159265f) odom_phi_ += 6.28318531f;
 
-  if (settings_.telemetry_ms > 0 && elapsed(now_ms, last_telemetry_ms_, settings_.telemetry_ms - 1)) {
+  if (settings_.telemetry_ms > 0 &&
+      elapsed(now_ms, last_telemetry_ms_, settings_.telemetry_ms - 1)) {
     last_telemetry_ms_ = now_ms;
     report_status(out);
   }
@@ -209,7 +225,8 @@ void VehicleCore::report_status(Sink& out) const {
   out.write("<");
   out.write(state_name(state_));
   out.write("|V:");
-  write_number(out, current_.vx, 1), out.write(","), write_number(out, current_.vy, 1), out.write(",");
+  write_number(out, current_.vx, 1), out.write(","), write_number(out, current_.vy, 1),
+      out.write(",");
   write_number(out, current_.omega, 3);
   out.write("|W:");
   for (uint8_t i = 0; i < 4; ++i) {

@@ -26,8 +26,10 @@ class WheelPi {
     const float p = kp_ * e;
     float candidate = integral_ + ki_ * e * dt_;
     const float upper = out_max_ - p, lower = -out_max_ - p;
-    if (candidate > upper) candidate = upper > integral_ ? upper : (integral_ < candidate ? integral_ : candidate);
-    if (candidate < lower) candidate = lower < integral_ ? lower : (integral_ > candidate ? integral_ : candidate);
+    if (candidate > upper)
+      candidate = upper > integral_ ? upper : (integral_ < candidate ? integral_ : candidate);
+    if (candidate < lower)
+      candidate = lower < integral_ ? lower : (integral_ > candidate ? integral_ : candidate);
     integral_ = candidate;
     float out = kp_ * e + integral_;
     if (out > out_max_) out = out_max_;

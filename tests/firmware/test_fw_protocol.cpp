@@ -9,7 +9,9 @@
 using namespace mecanum_fw;
 
 namespace {
-uint8_t parse(const std::string& s, Command& c) { return parse_line(s.data(), static_cast<uint8_t>(s.size()), c); }
+uint8_t parse(const std::string& s, Command& c) {
+  return parse_line(s.data(), static_cast<uint8_t>(s.size()), c);
+}
 std::string with_checksum(const std::string& s) {
   char buf[4];
   std::snprintf(buf, sizeof buf, "%02X", line_checksum(s.data(), static_cast<uint8_t>(s.size())));

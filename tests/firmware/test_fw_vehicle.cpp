@@ -38,7 +38,8 @@ TEST(FwVehicle, LegacyLineDrivesForwardAndThePiLoopSettles) {
   EXPECT_EQ(b.core.state(), State::kRun);
   // Vendor wiring: channels 1, 2 forward (+), channels 3, 4 mirrored (-), all near 200 mm/s.
   const float* w = b.core.wheel_speed();
-  for (int i = 0; i < 4; ++i) EXPECT_NEAR(std::abs(w[i]), 200.0f, 15.0f) << i;  // 1 count = 10 mm/s per tick
+  for (int i = 0; i < 4; ++i)
+    EXPECT_NEAR(std::abs(w[i]), 200.0f, 15.0f) << i;  // 1 count = 10 mm/s per tick
   EXPECT_GT(b.pwm[0], 0);
   EXPECT_GT(b.pwm[1], 0);
   EXPECT_LT(b.pwm[2], 0);
@@ -125,7 +126,8 @@ TEST(FwVehicle, BadLinesNeverChangeTheMotion) {
   b.out.take();
   const BodyTwist before = b.core.commanded();
   const char* bad[] = {"V 100 20\n", "256:0:0\n", "hello\n", "V 1 2 3*00\n", "$77=1\n", "$4=-5\n"};
-  const char* replies[] = {"error:2\r\n", "error:3\r\n", "error:1\r\n", "error:5\r\n", "error:7\r\n", "error:8\r\n"};
+  const char* replies[] = {"error:2\r\n", "error:3\r\n", "error:1\r\n",
+                           "error:5\r\n", "error:7\r\n", "error:8\r\n"};
   for (int i = 0; i < 6; ++i) {
     b.send(bad[i]);
     EXPECT_EQ(b.out.take(), replies[i]) << bad[i];
@@ -184,7 +186,9 @@ TEST(FwVehicle, TelemetryAtItsPeriod) {
   b.out.take();
   b.run(1.0);
   std::size_t n = 0;
-  for (std::size_t p = b.out.text.find("<Idle"); p != std::string::npos; p = b.out.text.find("<Idle", p + 1)) ++n;
+  for (std::size_t p = b.out.text.find("<Idle"); p != std::string::npos;
+       p = b.out.text.find("<Idle", p + 1))
+    ++n;
   EXPECT_EQ(n, 10u);
 }
 
@@ -204,5 +208,6 @@ TEST(FwSettings, DefaultsAreTheVendorWiringAndCrcDetectsChanges) {
   const uint16_t c1 = crc16(reinterpret_cast<const uint8_t*>(&s), sizeof s);
   s.kp += 0.001f;
   EXPECT_NE(crc16(reinterpret_cast<const uint8_t*>(&s), sizeof s), c1);
-  EXPECT_EQ(crc16(reinterpret_cast<const uint8_t*>("123456789"), 9), 0x29B1);  // CCITT-FALSE check value
+  EXPECT_EQ(crc16(reinterpret_cast<const uint8_t*>("123456789"), 9),
+            0x29B1);  // CCITT-FALSE check value
 }
