@@ -34,3 +34,16 @@ target_compile_definitions(test_planning PRIVATE MECANUM_SOURCE_DIR="${PROJECT_S
 mecanum_test(test_firmware_core
   SOURCES firmware/test_fw_protocol.cpp firmware/test_fw_vehicle.cpp
   LIBS mecanum_fw_core)
+
+# The real firmware ELF in simavr (needs the firmware target and libsimavr).
+find_package(PkgConfig)
+pkg_check_modules(SIMAVR QUIET IMPORTED_TARGET simavr)
+if(SIMAVR_FOUND AND MECANUM_FIRMWARE_ELF)
+  add_executable(test_firmware_simavr firmware/test_fw_simavr.cpp)
+  target_link_libraries(test_firmware_simavr PRIVATE PkgConfig::SIMAVR elf GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_firmware_simavr PRIVATE MECANUM_FIRMWARE_ELF="${MECANUM_FIRMWARE_ELF}")
+  add_dependencies(test_firmware_simavr firmware)
+  gtest_discover_tests(test_firmware_simavr DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS simavr)
+else()
+  message(STATUS "simavr or the firmware is missing: firmware simulation tests are not built")
+endif()

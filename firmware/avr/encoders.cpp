@@ -5,31 +5,50 @@
 
 namespace {
 
-// delta[(old << 2) | new]: +1 / -1 for a valid step, 0 for none or a skipped state.
-const int8_t kStep[16] = {0, 1, -1, 0, -1, 0, 0, 1, 1, 0, 0, -1, 0, -1, 1, 0};
-
-volatile int16_t count16[4];
+// 8-bit edge counters: cheap to update in the ISR; the main loop reads them
+// every 10 ms, when at most ~60 edges (600 mm/s) have passed, so wrap-around
+// is resolved by the signed 8-bit difference.
+volatile uint8_t count1, count2, count3, count4;
 volatile uint8_t last_d, last_c;  // previous pin states (PIND, PINC)
-int16_t seen16[4];
+uint8_t seen[4];
 int32_t total[4];
 
 }  // namespace
 
+// Quadrature x4 without a table: for a single-bit change old -> new the step is
+// +1 when new A differs from old B, else -1 (A leads B going forward:
+// 00 -> 01 -> 11 -> 10, A = bit 0, B = bit 1 of each pair).
+
 // Motor 1 on PD4/PD5.
 ISR(PCINT2_vect) {
-  const uint8_t now = static_cast<uint8_t>((PIND >> 4) & 3);
-  count16[0] = static_cast<int16_t>(count16[0] + kStep[(last_d << 2) | now]);
+  const uint8_t now = PIND;
+  const uint8_t changed = static_cast<uint8_t>(now ^ last_d);
+  const uint8_t fwd = static_cast<uint8_t>(now ^ (last_d >> 1));
   last_d = now;
+  if (changed & 0x30) {
+    if (fwd & 0x10) ++count1;
+    else --count1;
+  }
 }
 
 // Motors 2..4 on PC0/1, PC2/3, PC4/5: one port read serves all three.
 ISR(PCINT1_vect) {
   const uint8_t now = PINC;
-  const uint8_t old = last_c;
+  const uint8_t changed = static_cast<uint8_t>(now ^ last_c);
+  const uint8_t fwd = static_cast<uint8_t>(now ^ (last_c >> 1));
   last_c = now;
-  count16[1] = static_cast<int16_t>(count16[1] + kStep[((old & 3) << 2) | (now & 3)]);
-  count16[2] = static_cast<int16_t>(count16[2] + kStep[(old & 0x0C) | ((now >> 2) & 3)]);
-  count16[3] = static_cast<int16_t>(count16[3] + kStep[((old >> 2) & 0x0C) | ((now >> 4) & 3)]);
+  if (changed & 0x03) {
+    if (fwd & 0x01) ++count2;
+    else --count2;
+  }
+  if (changed & 0x0C) {
+    if (fwd & 0x04) ++count3;
+    else --count3;
+  }
+  if (changed & 0x30) {
+    if (fwd & 0x10) ++count4;
+    else --count4;
+  }
 }
 
 namespace encoders {
@@ -39,7 +58,7 @@ void init() {
   DDRC &= static_cast<uint8_t>(~0x3F);
   PORTD |= _BV(PD4) | _BV(PD5);  // pull-ups for open-collector encoders
   PORTC |= 0x3F;
-  last_d = static_cast<uint8_t>((PIND >> 4) & 3);
+  last_d = PIND;
   last_c = PINC;
   PCMSK2 = _BV(PCINT20) | _BV(PCINT21);
   PCMSK1 = 0x3F;  // PCINT8..13
@@ -47,13 +66,11 @@ void init() {
 }
 
 void read(int32_t counts[4]) {
-  int16_t now[4];
-  cli();  // one consistent snapshot; the ISRs wait at most a few cycles
-  for (uint8_t i = 0; i < 4; ++i) now[i] = count16[i];
-  sei();
+  // Single-byte reads are atomic on the AVR: no interrupt lock needed.
+  const uint8_t now[4] = {count1, count2, count3, count4};
   for (uint8_t i = 0; i < 4; ++i) {
-    total[i] += static_cast<int16_t>(now[i] - seen16[i]);  // wraps correctly while < 32768 per tick
-    seen16[i] = now[i];
+    total[i] += static_cast<int8_t>(static_cast<uint8_t>(now[i] - seen[i]));
+    seen[i] = now[i];
     counts[i] = total[i];
   }
 }

@@ -1,8 +1,7 @@
 #pragma once
 // Quadrature decoding of the four encoders in pin-change interrupts: every
-// edge of A and B counts (x4), decoded by a 16-entry table indexed by the
-// previous and the new AB state. ISR counters are 16 bit (cheap to update);
-// the main loop extends them to 32 bit every control tick.
+// edge of A and B counts (x4). ISR counters are 8 bit (cheap to update); the
+// main loop extends them to 32 bit every control tick.
 #include <stdint.h>
 
 namespace encoders {

@@ -1,0 +1,159 @@
+#pragma once
+// simavr harness: the real firmware ELF in a simulated ATmega328P at 16 MHz,
+// its UART wired to byte queues (honouring simavr's XON/XOFF), its PWM read
+// from the timer registers (simavr does not toggle pins in phase-correct PWM),
+// and a motor/encoder model that turns PWM into quadrature edges, so the
+// firmware's own PI loop closes.
+
+extern "C" {
+#include <avr_ioport.h>
+#include <avr_uart.h>
+#include <sim_avr.h>
+#include <sim_elf.h>
+}
+
+#include <cmath>
+#include <cstring>
+#include <deque>
+#include <stdexcept>
+#include <string>
+
+namespace avrsim {
+
+class Firmware {
+ public:
+  static constexpr double kHz = 16e6;
+
+  explicit Firmware(const char* elf_path) {
+    std::memset(&fw_, 0, sizeof fw_);
+    if (elf_read_firmware(elf_path, &fw_) != 0) throw std::runtime_error(std::string("cannot read ") + elf_path);
+    avr_ = avr_make_mcu_by_name("atmega328p");
+    if (!avr_) throw std::runtime_error("simavr has no atmega328p");
+    avr_init(avr_);
+    avr_->frequency = static_cast<uint32_t>(kHz);
+    avr_load_firmware(avr_, &fw_);
+    uint32_t flags = 0;
+    avr_ioctl(avr_, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
+    flags &= ~AVR_UART_FLAG_STDIO;  // replies go to our queue, not the console
+    avr_ioctl(avr_, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
+    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT), on_output, this);
+    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON), on_xon, this);
+    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF), on_xoff, this);
+    uart_in_ = avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
+  }
+  ~Firmware() { avr_terminate(avr_); }
+  Firmware(const Firmware&) = delete;
+  Firmware& operator=(const Firmware&) = delete;
+
+  avr_t* avr() { return avr_; }
+  const elf_firmware_t& elf() const { return fw_; }
+  double time_ms() const { return static_cast<double>(avr_->cycle) / kHz * 1e3; }
+  uint8_t reg(uint16_t addr) const { return avr_->data[addr]; }
+
+  void send(const std::string& s) { rx_.insert(rx_.end(), s.begin(), s.end()); }
+  std::string take_output() {
+    std::string t;
+    t.swap(out_);
+    return t;
+  }
+  const std::string& output() const { return out_; }
+
+  /// Signed PWM duty per channel from OCR registers and direction pins.
+  void pwm(int duty[4]) const {
+    const uint8_t portb = reg(0x25), portd = reg(0x2B);
+    const uint8_t ocr2b = reg(0xB4), ocr2a = reg(0xB3), ocr1a = reg(0x88), ocr1b = reg(0x8A);
+    duty[0] = (portd & (1 << 2)) ? ocr2b : -ocr2b;
+    duty[1] = (portb & (1 << 4)) ? ocr2a : -ocr2a;
+    duty[2] = (portb & (1 << 0)) ? ocr1a : -ocr1a;
+    duty[3] = (portd & (1 << 7)) ? ocr1b : -ocr1b;
+  }
+
+  /// Motor model on/off: wheels follow PWM with a first-order lag and produce
+  /// quadrature edges on the encoder pins (PWM 255 = 654 mm/s).
+  bool motors = false;
+  double counts_per_mm = 3072.0 / (3.14159265358979 * 100.0), tau_s = 0.05, max_speed = 654.0;
+  double wheel_speed[4] = {0, 0, 0, 0};
+
+  /// Runs for `ms` of simulated time, feeding UART bytes and encoder edges.
+  void run_ms(double ms) {
+    const avr_cycle_count_t end = avr_->cycle + static_cast<avr_cycle_count_t>(ms * kHz / 1e3);
+    while (avr_->cycle < end) step_block(end);
+  }
+
+  /// Executes single instructions until pc == target (byte address) or the limit.
+  bool run_until_pc(uint32_t target, avr_cycle_count_t limit) {
+    const avr_cycle_count_t end = avr_->cycle + limit;
+    while (avr_->cycle < end) {
+      if (avr_->pc == target) return true;
+      feed_uart();
+      if (avr_run(avr_) == cpu_Crashed) throw std::runtime_error("firmware crashed");
+    }
+    return false;
+  }
+
+  /// Sets encoder pins directly (port 'C' or 'D', bit) for ISR measurements.
+  void set_pin(char port, int bit, int level) {
+    avr_raise_irq(avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(port), bit), level);
+  }
+
+  uint16_t word_at(uint32_t byte_addr) const { return static_cast<uint16_t>(avr_->flash[byte_addr] | (avr_->flash[byte_addr + 1] << 8)); }
+
+  /// Byte address of the first symbol whose (mangled) name contains `part`.
+  uint32_t symbol(const char* part) const {
+    for (uint32_t i = 0; i < fw_.symbolcount; ++i)
+      if (std::strstr(fw_.symbol[i]->symbol, part)) return fw_.symbol[i]->addr;
+    throw std::runtime_error(std::string("no symbol ") + part);
+  }
+
+ private:
+  static void on_output(avr_irq_t*, uint32_t value, void* p) { static_cast<Firmware*>(p)->out_ += static_cast<char>(value); }
+  static void on_xon(avr_irq_t*, uint32_t, void* p) { static_cast<Firmware*>(p)->xon_ = true; }
+  static void on_xoff(avr_irq_t*, uint32_t, void* p) { static_cast<Firmware*>(p)->xon_ = false; }
+
+  void feed_uart() {
+    if (xon_ && !rx_.empty()) {
+      const uint8_t c = rx_.front();
+      rx_.pop_front();
+      avr_raise_irq(uart_in_, c);
+    }
+  }
+
+  // Runs about 0.1 ms, then updates the motor model and the encoder pins.
+  void step_block(avr_cycle_count_t end) {
+    const avr_cycle_count_t block = std::min<avr_cycle_count_t>(end, avr_->cycle + 1600);
+    while (avr_->cycle < block) {
+      feed_uart();
+      if (avr_run(avr_) == cpu_Crashed) throw std::runtime_error("firmware crashed");
+    }
+    if (!motors) return;
+    int duty[4];
+    pwm(duty);
+    const double dt = 1600 / kHz;
+    static const char port[4] = {'D', 'C', 'C', 'C'};
+    static const int bit_a[4] = {4, 0, 2, 4};
+    for (int i = 0; i < 4; ++i) {
+      wheel_speed[i] += (duty[i] / 255.0 * max_speed - wheel_speed[i]) * (1 - std::exp(-dt / tau_s));
+      position_[i] += wheel_speed[i] * dt * counts_per_mm;
+      const long q = static_cast<long>(std::floor(position_[i]));
+      // Gray code of the count: 00 01 11 10 (A = bit 0, B = bit 1).
+      static const int a_of[4] = {0, 1, 1, 0}, b_of[4] = {0, 0, 1, 1};
+      const int phase = static_cast<int>(((q % 4) + 4) % 4);
+      if (phase != phase_[i]) {
+        set_pin(port[i], bit_a[i], a_of[phase]);
+        set_pin(port[i], bit_a[i] + 1, b_of[phase]);
+        phase_[i] = phase;
+      }
+    }
+  }
+
+  elf_firmware_t fw_;
+  avr_t* avr_ = nullptr;
+  avr_irq_t* uart_in_ = nullptr;
+  std::deque<uint8_t> rx_;
+  std::string out_;
+  bool xon_ = false;
+  double position_[4] = {0, 0, 0, 0};
+  int phase_[4] = {0, 0, 0, 0};
+};
+
+}  // namespace avrsim
