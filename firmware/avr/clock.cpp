@@ -7,14 +7,16 @@ namespace {
 volatile uint32_t ms;
 }
 
-ISR(TIMER0_COMPA_vect) { ++ms; }
+ISR(TIMER0_COMPA_vect) {
+  ++ms;
+}
 
 namespace clock {
 
 void init() {
-  TCCR0A = _BV(WGM01);              // CTC
-  TCCR0B = _BV(CS01) | _BV(CS00);   // clk/64: 250 kHz
-  OCR0A = 249;                      // 250 counts = 1 ms
+  TCCR0A = _BV(WGM01);             // CTC
+  TCCR0B = _BV(CS01) | _BV(CS00);  // clk/64: 250 kHz
+  OCR0A = 249;                     // 250 counts = 1 ms
   TIMSK0 = _BV(OCIE0A);
 }
 

@@ -26,8 +26,10 @@ ISR(PCINT2_vect) {
   const uint8_t fwd = static_cast<uint8_t>(now ^ (last_d >> 1));
   last_d = now;
   if (changed & 0x30) {
-    if (fwd & 0x10) ++count1;
-    else --count1;
+    if (fwd & 0x10)
+      ++count1;
+    else
+      --count1;
   }
 }
 
@@ -38,16 +40,22 @@ ISR(PCINT1_vect) {
   const uint8_t fwd = static_cast<uint8_t>(now ^ (last_c >> 1));
   last_c = now;
   if (changed & 0x03) {
-    if (fwd & 0x01) ++count2;
-    else --count2;
+    if (fwd & 0x01)
+      ++count2;
+    else
+      --count2;
   }
   if (changed & 0x0C) {
-    if (fwd & 0x04) ++count3;
-    else --count3;
+    if (fwd & 0x04)
+      ++count3;
+    else
+      --count3;
   }
   if (changed & 0x30) {
-    if (fwd & 0x10) ++count4;
-    else --count4;
+    if (fwd & 0x10)
+      ++count4;
+    else
+      --count4;
   }
 }
 

@@ -54,7 +54,8 @@ int main() {
     const uint32_t now = clock::millis();
     if (static_cast<int32_t>(now - next_tick) < 0) continue;
     next_tick += mecanum_fw::kTickMs;
-    if (static_cast<int32_t>(now - next_tick) > 0) next_tick = now + mecanum_fw::kTickMs;  // overrun: resync
+    if (static_cast<int32_t>(now - next_tick) > 0)
+      next_tick = now + mecanum_fw::kTickMs;  // overrun: resync
     int32_t counts[4];
     int16_t pwm[4];
     encoders::read(counts);

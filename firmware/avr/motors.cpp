@@ -24,8 +24,10 @@ uint8_t magnitude(int16_t d) {
   return d > 255 ? 255 : static_cast<uint8_t>(d);
 }
 void dir(volatile uint8_t& port, uint8_t bit, bool positive) {
-  if (positive) port |= _BV(bit);
-  else port &= static_cast<uint8_t>(~_BV(bit));
+  if (positive)
+    port |= _BV(bit);
+  else
+    port &= static_cast<uint8_t>(~_BV(bit));
 }
 }  // namespace
 

@@ -39,7 +39,7 @@ namespace uart {
 void init() {
   UCSR0A = _BV(U2X0);
   UBRR0H = 0;
-  UBRR0L = 34;  // 16 MHz / (8 * (34 + 1)) = 57143 baud
+  UBRR0L = 34;                         // 16 MHz / (8 * (34 + 1)) = 57143 baud
   UCSR0C = _BV(UCSZ01) | _BV(UCSZ00);  // 8N1
   UCSR0B = _BV(RXEN0) | _BV(TXEN0) | _BV(RXCIE0);
 }

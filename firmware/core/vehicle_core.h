@@ -1,9 +1,13 @@
 #pragma once
 // The vehicle's brain, independent of the hardware: bytes in, PWM out.
+// The wheel loop runs in fixed point (the ATmega328P has no FPU: four float
+// PI loops alone would cost more than the 3000-cycle tick budget); floats are
+// used where time does not matter: commands, settings, odometry, reports.
 //
 //   receive(byte)  -> line assembly, real-time '!' and '?', command execution, replies
-//   tick(counts)   -> every kTickMs: speed measurement, command watchdog, ramps,
-//                     kinematics with saturation, wheel PI, odometry, telemetry
+//   tick(counts)   -> every kTickMs: speed measurement, command watchdog, ramps
+//                     (acceleration limits, no steps into the motors), kinematics,
+//                     wheel PI; then odometry and telemetry
 //
 // The AVR main loop feeds it from the UART and the encoder ISRs and writes
 // its PWM to the timers; the simulator and the host tests drive the very same
@@ -15,7 +19,6 @@
 
 #include "mecanum_kinematics.h"
 #include "protocol.h"
-#include "ramp.h"
 #include "settings.h"
 #include "wheel_pi.h"
 
@@ -39,6 +42,10 @@ class Sink {
 
 enum class State : uint8_t { kIdle, kRun, kTimeout, kAlarm };
 
+struct BodyTwist {
+  float vx, vy, omega;  ///< mm/s, mm/s, rad/s in the vehicle frame
+};
+
 class VehicleCore {
  public:
   /// Starts with `s` (from EEPROM or defaults), at rest.
@@ -57,9 +64,11 @@ class VehicleCore {
     settings_changed_ = false;
     return c;
   }
-  const BodyTwist& commanded() const { return target_; }
-  const BodyTwist& ramped() const { return current_; }
-  const float* wheel_speed() const { return wheel_speed_; }  ///< measured, mm/s per channel
+  /// Commanded twist after saturation, and the ramped twist the wheels follow (mm/s, rad/s).
+  BodyTwist commanded() const { return to_body(target_); }
+  BodyTwist ramped() const { return to_body(current_); }
+  /// Measured wheel surface speeds, mm/s per channel (a stalled wheel reads 0).
+  const float* wheel_speed() const { return wheel_speed_; }
   float odom_x() const { return odom_x_; }
   float odom_y() const { return odom_y_; }
   float odom_phi() const { return odom_phi_; }
@@ -67,19 +76,37 @@ class VehicleCore {
   void report_status(Sink& out) const;
 
  private:
+  /// A twist in the wheel loop's units: Q8 encoder counts per tick; w is the
+  /// rotation's contribution to a wheel, L * omega, in the same unit.
+  struct FixedTwist {
+    int32_t vx, vy, w;
+  };
+
   void execute(const Command& cmd, uint32_t now_ms, Sink& out);
   void set_motion(float vx, float vy, float omega, uint32_t now_ms);
+  /// Sets the target (saturated) and the per-tick ramp step towards it.
+  void set_target(float vx, float vy, float omega, bool stopping);
   void apply_settings();
+  /// The time-critical part of tick(): speeds, watchdog, ramp, kinematics, PI.
+  void control(uint32_t now_ms, const int32_t counts[4], int16_t pwm[4], Sink& out);
+  /// Odometry from the measured wheels (float, after the control part).
+  void integrate_odometry();
+  BodyTwist to_body(const FixedTwist& t) const;
 
   Settings settings_;
   MecanumGeometry<float> geometry_;
-  WheelPi pi_[4];
   State state_ = State::kIdle;
-  BodyTwist target_{0, 0, 0}, current_{0, 0, 0};
+  FixedTwist target_{0, 0, 0}, current_{0, 0, 0}, step_{0, 0, 0};
+  // Fixed-point wheel loop (set by apply_settings): mm/s -> Q8 counts/tick,
+  // PI gains in Q16 PWM per Q8 count/tick, integrals in Q16 PWM.
+  float q_per_mmps_ = 0;
+  WheelPi pi_[4];
+  int16_t delta_[4] = {0, 0, 0, 0};
+  float cos_phi_ = 1, sin_phi_ = 0;
   uint32_t last_motion_ms_ = 0, last_telemetry_ms_ = 0;
   int32_t last_counts_[4] = {0, 0, 0, 0}, counts_[4] = {0, 0, 0, 0};
   bool have_counts_ = false;
-  float wheel_speed_[4] = {0, 0, 0, 0};
+  float wheel_speed_[4] = {0, 0, 0, 0};  // mm/s, refreshed after each control part
   float odom_x_ = 0, odom_y_ = 0, odom_phi_ = 0;
   char line_[kMaxLine + 1];
   uint8_t line_len_ = 0;

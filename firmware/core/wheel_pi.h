@@ -1,5 +1,8 @@
 #pragma once
-// Per-wheel PI speed controller (one per motor), run every sample period.
+// Per-wheel PI speed controller in fixed point (the AVR has no FPU).
+//
+// Units: setpoint and measurement in Q8 encoder counts per tick; gains in
+// Q16 PWM per Q8 unit (so e * gain is Q16 PWM); the integral in Q16 PWM.
 // Anti-windup by clamping: the integral never grows past what brings the
 // output to its limit, so a blocked wheel does not wind it up. A wheel asked
 // to rest and at rest gets exactly PWM 0 (no creeping from a stale integral).
@@ -10,37 +13,36 @@ namespace mecanum_fw {
 
 class WheelPi {
  public:
-  void configure(float kp, float ki, float dt, float out_max) {
-    kp_ = kp, ki_ = ki, dt_ = dt, out_max_ = out_max;
+  void configure(int32_t gain_p, int32_t gain_i, int16_t max_pwm) {
+    gain_p_ = gain_p, gain_i_ = gain_i, max_q16_ = static_cast<int32_t>(max_pwm) << 16;
   }
   void reset() { integral_ = 0; }
-  /// Setpoint and measurement in mm/s; returns the PWM duty -out_max..out_max.
-  float update(float setpoint, float measured) {
-    const float e = setpoint - measured;
-    if (setpoint == 0.0f && measured == 0.0f) {
+  /// Returns the PWM duty, -max_pwm..max_pwm.
+  int16_t update(int32_t setpoint, int32_t measured) {
+    if (setpoint == 0 && measured == 0) {
       integral_ = 0;
       return 0;
     }
-    // Clamping anti-windup: the integral may move towards the output limits
-    // only as far as makes the output reach them, never beyond.
-    const float p = kp_ * e;
-    float candidate = integral_ + ki_ * e * dt_;
-    const float upper = out_max_ - p, lower = -out_max_ - p;
+    const int32_t e = setpoint - measured;
+    const int32_t p = e * gain_p_;
+    int32_t candidate = integral_ + e * gain_i_;
+    const int32_t upper = max_q16_ - p, lower = -max_q16_ - p;
     if (candidate > upper)
       candidate = upper > integral_ ? upper : (integral_ < candidate ? integral_ : candidate);
     if (candidate < lower)
       candidate = lower < integral_ ? lower : (integral_ > candidate ? integral_ : candidate);
     integral_ = candidate;
-    float out = kp_ * e + integral_;
-    if (out > out_max_) out = out_max_;
-    if (out < -out_max_) out = -out_max_;
-    return out;
+    int32_t u = p + integral_;
+    if (u > max_q16_) u = max_q16_;
+    if (u < -max_q16_) u = -max_q16_;
+    // Round to nearest PWM step (symmetric for negative values).
+    return static_cast<int16_t>(u >= 0 ? (u + 0x8000) >> 16 : -((-u + 0x8000) >> 16));
   }
-  float integral() const { return integral_; }
+  int32_t integral() const { return integral_; }
 
  private:
-  float kp_ = 0, ki_ = 0, dt_ = 0.01f, out_max_ = 255;
-  float integral_ = 0;
+  int32_t gain_p_ = 0, gain_i_ = 0, max_q16_ = 255L << 16;
+  int32_t integral_ = 0;
 };
 
 }  // namespace mecanum_fw

@@ -26,7 +26,8 @@ class Firmware {
 
   explicit Firmware(const char* elf_path) {
     std::memset(&fw_, 0, sizeof fw_);
-    if (elf_read_firmware(elf_path, &fw_) != 0) throw std::runtime_error(std::string("cannot read ") + elf_path);
+    if (elf_read_firmware(elf_path, &fw_) != 0)
+      throw std::runtime_error(std::string("cannot read ") + elf_path);
     avr_ = avr_make_mcu_by_name("atmega328p");
     if (!avr_) throw std::runtime_error("simavr has no atmega328p");
     avr_init(avr_);
@@ -36,9 +37,12 @@ class Firmware {
     avr_ioctl(avr_, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
     flags &= ~AVR_UART_FLAG_STDIO;  // replies go to our queue, not the console
     avr_ioctl(avr_, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
-    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT), on_output, this);
-    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON), on_xon, this);
-    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF), on_xoff, this);
+    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
+                            on_output, this);
+    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON),
+                            on_xon, this);
+    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF),
+                            on_xoff, this);
     uart_in_ = avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
   }
   ~Firmware() { avr_terminate(avr_); }
@@ -96,7 +100,9 @@ class Firmware {
     avr_raise_irq(avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(port), bit), level);
   }
 
-  uint16_t word_at(uint32_t byte_addr) const { return static_cast<uint16_t>(avr_->flash[byte_addr] | (avr_->flash[byte_addr + 1] << 8)); }
+  uint16_t word_at(uint32_t byte_addr) const {
+    return static_cast<uint16_t>(avr_->flash[byte_addr] | (avr_->flash[byte_addr + 1] << 8));
+  }
 
   /// Byte address of the first symbol whose (mangled) name contains `part`.
   uint32_t symbol(const char* part) const {
@@ -106,7 +112,9 @@ class Firmware {
   }
 
  private:
-  static void on_output(avr_irq_t*, uint32_t value, void* p) { static_cast<Firmware*>(p)->out_ += static_cast<char>(value); }
+  static void on_output(avr_irq_t*, uint32_t value, void* p) {
+    static_cast<Firmware*>(p)->out_ += static_cast<char>(value);
+  }
   static void on_xon(avr_irq_t*, uint32_t, void* p) { static_cast<Firmware*>(p)->xon_ = true; }
   static void on_xoff(avr_irq_t*, uint32_t, void* p) { static_cast<Firmware*>(p)->xon_ = false; }
 
@@ -132,7 +140,8 @@ class Firmware {
     static const char port[4] = {'D', 'C', 'C', 'C'};
     static const int bit_a[4] = {4, 0, 2, 4};
     for (int i = 0; i < 4; ++i) {
-      wheel_speed[i] += (duty[i] / 255.0 * max_speed - wheel_speed[i]) * (1 - std::exp(-dt / tau_s));
+      wheel_speed[i] +=
+          (duty[i] / 255.0 * max_speed - wheel_speed[i]) * (1 - std::exp(-dt / tau_s));
       position_[i] += wheel_speed[i] * dt * counts_per_mm;
       const long q = static_cast<long>(std::floor(position_[i]));
       // Gray code of the count: 00 01 11 10 (A = bit 0, B = bit 1).

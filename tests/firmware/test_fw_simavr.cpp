@@ -57,7 +57,8 @@ TEST(FwSimavr, LegacyLineDrivesAllFourMotorsForwardAndThePiLoopSettles) {
   EXPECT_GT(duty[1], 0);
   EXPECT_LT(duty[2], 0);
   EXPECT_LT(duty[3], 0);
-  for (int i = 0; i < 4; ++i) EXPECT_NEAR(std::abs(f->wheel_speed[i]), 200.0, 12.0) << "wheel " << i;
+  for (int i = 0; i < 4; ++i)
+    EXPECT_NEAR(std::abs(f->wheel_speed[i]), 200.0, 12.0) << "wheel " << i;
   // The firmware's own measurement agrees (status report W: field).
   f->take_output();
   f->send("?");
@@ -67,7 +68,8 @@ TEST(FwSimavr, LegacyLineDrivesAllFourMotorsForwardAndThePiLoopSettles) {
   float w[4];
   const auto p = status.find("|W:");
   ASSERT_NE(p, std::string::npos) << status;
-  ASSERT_EQ(std::sscanf(status.c_str() + p, "|W:%f,%f,%f,%f", &w[0], &w[1], &w[2], &w[3]), 4) << status;
+  ASSERT_EQ(std::sscanf(status.c_str() + p, "|W:%f,%f,%f,%f", &w[0], &w[1], &w[2], &w[3]), 4)
+      << status;
   for (float v : w) EXPECT_NEAR(std::abs(v), 200.0f, 25.0f) << status;
 }
 
@@ -148,7 +150,7 @@ TEST(FwSimavr, CycleBudgetsOfEncoderIsrAndControlTick) {
   f->motors = true;
   f->send("V 300 100 0.5\n");
   f->run_ms(200);
-  const uint32_t tick = f->symbol("VehicleCore4tick");
+  const uint32_t tick = f->symbol("VehicleCore7control");
   long worst = 0;
   for (int n = 0; n < 5; ++n) {
     ASSERT_TRUE(f->run_until_pc(tick, 16000 * 20)) << "tick not reached";
@@ -159,6 +161,21 @@ TEST(FwSimavr, CycleBudgetsOfEncoderIsrAndControlTick) {
     worst = std::max(worst, static_cast<long>(f->avr()->cycle - start));
   }
   RecordProperty("control_tick_cycles", static_cast<int>(worst));
-  std::printf("control tick (VehicleCore::tick, worst of 5, incl. interrupts): %ld cycles\n", worst);
+  std::printf("control tick (VehicleCore::control, worst of 5, incl. interrupts): %ld cycles\n",
+              worst);
   EXPECT_LE(worst, 3000);
+
+  // The whole 10 ms slot's work (control + float odometry + telemetry check), for the record.
+  const uint32_t whole = f->symbol("VehicleCore4tick");
+  ASSERT_TRUE(f->run_until_pc(whole, 16000 * 20));
+  const uint16_t sp = static_cast<uint16_t>(f->reg(0x5D) | (f->reg(0x5E) << 8));
+  const uint32_t ret = static_cast<uint32_t>((f->reg(sp + 1) << 8) | f->reg(sp + 2)) * 2;
+  const auto start = f->avr()->cycle;
+  ASSERT_TRUE(f->run_until_pc(ret, 200000));
+  const long all = static_cast<long>(f->avr()->cycle - start);
+  RecordProperty("whole_tick_cycles", static_cast<int>(all));
+  std::printf(
+      "whole tick (control + odometry + telemetry check): %ld cycles = %.2f ms of the 10 ms slot\n",
+      all, all / 16000.0);
+  EXPECT_LT(all, 16000 * 5);  // well inside the 10 ms slot
 }

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "fw_harness.hpp"
 #include "mecanum_kinematics.h"
 
@@ -7,24 +9,33 @@ using namespace mecanum_fw;
 using fwtest::Bench;
 
 TEST(FwWheelPi, StepResponseAndAntiWindup) {
+  // Gains as the core derives them from the defaults: q = 25.03 Q8 counts/tick per mm/s.
+  Settings st;
+  settings_defaults(st);
+  const double q = st.counts_per_rev / (3.14159265 * st.wheel_diameter) * 0.01 * 256;
+  const int32_t gp = static_cast<int32_t>(std::lround(st.kp / q * 65536));
+  const int32_t gi = static_cast<int32_t>(std::lround(st.ki * 0.01 / q * 65536));
   WheelPi pi;
-  pi.configure(0.1363f, 6.82f, 0.01f, 255);
-  // Open-loop view: a constant error grows the output linearly (integral) on top of kp * e.
-  const float first = pi.update(100, 0);
-  EXPECT_NEAR(first, 0.1363f * 100 + 6.82f * 100 * 0.01f, 1e-3f);
-  const float second = pi.update(100, 0);
-  EXPECT_NEAR(second - first, 6.82f * 100 * 0.01f, 1e-3f);
+  pi.configure(gp, gi, 255);
+  const int32_t e100 = static_cast<int32_t>(std::lround(100 * q));  // 100 mm/s error
+  // Step: kp * e plus one tick of integral, in PWM (0.1363 * 100 + 6.82 * 100 * 0.01 = 20.45).
+  EXPECT_NEAR(pi.update(e100, 0), 20.45, 0.6);
+  const int16_t second = pi.update(e100, 0);
+  EXPECT_NEAR(second, 20.45 + 6.82, 0.6);
   // Blocked wheel for 5 s: the output saturates and the integral stops growing.
-  for (int i = 0; i < 500; ++i) pi.update(400, 0);
-  EXPECT_FLOAT_EQ(pi.update(400, 0), 255);
-  EXPECT_LE(pi.integral(), 255.0f);
+  for (int i = 0; i < 500; ++i) pi.update(4 * e100, 0);
+  EXPECT_EQ(pi.update(4 * e100, 0), 255);
+  EXPECT_LE(pi.integral(), 255L << 16);
   // Released and at speed: the output falls back at once (no wound-up integral to unload).
-  const float after = pi.update(400, 400);
-  EXPECT_LE(after, 255.0f);
-  EXPECT_LT(pi.update(400, 450), after);
+  const int16_t after = pi.update(4 * e100, 4 * e100);
+  EXPECT_LE(after, 255);
+  EXPECT_LT(pi.update(4 * e100, 5 * e100), after);
   // Asked to rest and at rest: exactly zero, integral cleared.
-  EXPECT_EQ(pi.update(0, 0), 0.0f);
-  EXPECT_EQ(pi.integral(), 0.0f);
+  EXPECT_EQ(pi.update(0, 0), 0);
+  EXPECT_EQ(pi.integral(), 0);
+  // Symmetric for reverse motion.
+  pi.reset();
+  EXPECT_NEAR(pi.update(-e100, 0), -20.45, 0.6);
 }
 
 TEST(FwVehicle, LegacyLineDrivesForwardAndThePiLoopSettles) {
@@ -53,10 +64,16 @@ TEST(FwVehicle, RampsLimitTheCommandedAcceleration) {
   Bench b;
   b.send("V 400 0 0\n");
   b.tick();
-  // First tick: at most accel * dt = 800 * 0.01 = 8 mm/s.
-  EXPECT_NEAR(b.core.ramped().vx, 8.0f, 1e-4f);
+  // First tick: at most accel * dt = 800 * 0.01 = 8 mm/s (+ one Q8 unit, 0.04 mm/s).
+  EXPECT_NEAR(b.core.ramped().vx, 8.0f, 0.05f);
+  EXPECT_NEAR(b.core.ramped().vy, 0.0f, 0.05f);
   b.run(0.2);
-  EXPECT_NEAR(b.core.ramped().vx, 8.0f * 21, 1e-2f);
+  EXPECT_NEAR(b.core.ramped().vx, 8.0f * 21, 1.0f);
+  for (int k = 0; k < 4; ++k) {  // keep the link alive
+    b.send("V 400 0 0\n");
+    b.run(0.25);
+  }
+  EXPECT_NEAR(b.core.ramped().vx, 400.0f, 0.05f);  // arrives exactly at the target
 }
 
 TEST(FwVehicle, WatchdogStopsWithinTimeoutPlus300ms) {
@@ -115,9 +132,9 @@ TEST(FwVehicle, ByteByByteDeliveryWithTicksBetween) {
     b.tick();
   }
   EXPECT_EQ(b.out.take(), "ok\r\n");
-  EXPECT_FLOAT_EQ(b.core.commanded().vx, 150);
-  EXPECT_FLOAT_EQ(b.core.commanded().vy, -50);
-  EXPECT_FLOAT_EQ(b.core.commanded().omega, 0.2f);
+  EXPECT_NEAR(b.core.commanded().vx, 150, 0.05);
+  EXPECT_NEAR(b.core.commanded().vy, -50, 0.05);
+  EXPECT_NEAR(b.core.commanded().omega, 0.2f, 1e-3);
 }
 
 TEST(FwVehicle, BadLinesNeverChangeTheMotion) {
