@@ -18,6 +18,7 @@ packages=(
   libfmt-dev        # formatting of output lines
   libcairo2-dev     # SVG/PNG plots
   clang-format      # style check (make format-check)
+  clang libclang-rt-14-dev  # libFuzzer target of the firmware protocol
   gcc-avr avr-libc  # vehicle firmware (ATmega328P)
   avrdude           # make flash
   simavr libsimavr-dev libelf-dev  # firmware tests: the real ELF in a simulated ATmega328P

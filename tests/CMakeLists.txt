@@ -47,3 +47,25 @@ if(SIMAVR_FOUND AND MECANUM_FIRMWARE_ELF)
 else()
   message(STATUS "simavr or the firmware is missing: firmware simulation tests are not built")
 endif()
+
+# libFuzzer target for the firmware's protocol (clang only), run for a bounded
+# time in make test. Built with clang directly: the rest of the project is g++.
+find_program(CLANGXX clang++)
+if(CLANGXX AND NOT MECANUM_SANITIZE)
+  set(FUZZ_BIN ${CMAKE_BINARY_DIR}/bin/fuzz_fw_protocol)
+  file(GLOB FUZZ_CORE CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/firmware/core/*.cpp)
+  file(GLOB FUZZ_CORE_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/firmware/core/*.h)
+  add_custom_command(
+    OUTPUT ${FUZZ_BIN}
+    COMMAND ${CLANGXX} -std=c++14 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+            -I${PROJECT_SOURCE_DIR}/firmware/core ${CMAKE_CURRENT_SOURCE_DIR}/firmware/fuzz_protocol.cpp
+            ${FUZZ_CORE} -o ${FUZZ_BIN}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/fuzz_protocol.cpp ${FUZZ_CORE} ${FUZZ_CORE_HEADERS}
+    COMMENT "Building the firmware protocol fuzzer (clang, libFuzzer)"
+    VERBATIM)
+  add_custom_target(fuzz_fw_protocol ALL DEPENDS ${FUZZ_BIN})
+  add_test(NAME fuzz_fw_protocol
+    COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
+            sh -c "mkdir -p ${CMAKE_BINARY_DIR}/fuzz-corpus && exec ${FUZZ_BIN} -max_total_time=20 -max_len=256 -print_final_stats=1 -artifact_prefix=${CMAKE_BINARY_DIR}/fuzz- ${CMAKE_BINARY_DIR}/fuzz-corpus ${CMAKE_CURRENT_SOURCE_DIR}/firmware/fuzz_seeds")
+  set_tests_properties(fuzz_fw_protocol PROPERTIES TIMEOUT 120 LABELS fuzz)
+endif()

@@ -261,7 +261,7 @@ void VehicleCore::control(uint32_t now_ms, const int32_t counts[4], int16_t pwm[
     const bool left = wheel == kFrontLeft || wheel == kRearLeft;    // - L w
     int32_t sp = (cross ? minus : plus) + (left ? -current_.w : current_.w);
     if (geometry_.channel_sign[i] < 0) sp = -sp;
-    pwm[i] = pi_[i].update(sp, static_cast<int32_t>(delta_[i]) << 8);
+    pwm[i] = pi_[i].update(sp, static_cast<int32_t>(delta_[i]) * 256);
   }
 }
 

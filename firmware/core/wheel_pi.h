@@ -14,7 +14,12 @@ namespace mecanum_fw {
 class WheelPi {
  public:
   void configure(int32_t gain_p, int32_t gain_i, int16_t max_pwm) {
-    gain_p_ = gain_p, gain_i_ = gain_i, max_q16_ = static_cast<int32_t>(max_pwm) << 16;
+    gain_p_ = gain_p, gain_i_ = gain_i, max_q16_ = static_cast<int32_t>(max_pwm) * 65536;
+    // Errors beyond this saturate the output anyway; clamping them keeps
+    // e * gain inside int32 for every setting the ranges allow.
+    const int32_t g = gain_p > gain_i ? gain_p : gain_i;
+    e_limit_ = (0x7FFFFFFF / 4) / (g > 1 ? g : 1);
+    if (e_limit_ < 1) e_limit_ = 1;
   }
   void reset() { integral_ = 0; }
   /// Returns the PWM duty, -max_pwm..max_pwm.
@@ -23,7 +28,9 @@ class WheelPi {
       integral_ = 0;
       return 0;
     }
-    const int32_t e = setpoint - measured;
+    int32_t e = setpoint - measured;
+    if (e > e_limit_) e = e_limit_;
+    if (e < -e_limit_) e = -e_limit_;
     const int32_t p = e * gain_p_;
     int32_t candidate = integral_ + e * gain_i_;
     const int32_t upper = max_q16_ - p, lower = -max_q16_ - p;
@@ -41,7 +48,7 @@ class WheelPi {
   int32_t integral() const { return integral_; }
 
  private:
-  int32_t gain_p_ = 0, gain_i_ = 0, max_q16_ = 255L << 16;
+  int32_t gain_p_ = 0, gain_i_ = 0, max_q16_ = 255L * 65536, e_limit_ = 0x7FFFFFFF / 4;
   int32_t integral_ = 0;
 };
 
