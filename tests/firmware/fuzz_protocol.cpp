@@ -12,7 +12,10 @@
 namespace {
 struct NullSink : mecanum_fw::Sink {
   std::string last;
-  void write(const char* s) override { last += s; if (last.size() > 4096) last.clear(); }
+  void write(const char* s) override {
+    last += s;
+    if (last.size() > 4096) last.clear();
+  }
 };
 }  // namespace
 
@@ -29,7 +32,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   for (size_t i = 0; i < size; ++i) {
     out.last.clear();
     core.receive(static_cast<char>(data[i]), now, out);
-    if (out.last.find("ok") != std::string::npos && core.state() == mecanum_fw::State::kRun) accepted_motion = true;
+    if (out.last.find("ok") != std::string::npos && core.state() == mecanum_fw::State::kRun)
+      accepted_motion = true;
     if (i % 7 == 0) {
       now += mecanum_fw::kTickMs;
       counts[i % 4] += static_cast<int8_t>(data[i]);  // arbitrary encoder motion

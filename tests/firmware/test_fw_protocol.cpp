@@ -62,6 +62,7 @@ TEST(FwProtocol, ChecksumIsOptionalAndChecked) {
   EXPECT_EQ(parse("V 100 0 0*", c), kErrChecksum);
   EXPECT_EQ(parse("V 100 0 0*G1", c), kErrChecksum);
   EXPECT_EQ(parse(with_checksum("200:1.5708:0"), c), 0);
+  EXPECT_EQ(parse("V 100 0 0*47", c), 0);  // the example in docs/protocol.md
 }
 
 TEST(FwProtocol, EveryErrorCode) {
