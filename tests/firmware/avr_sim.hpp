@@ -6,6 +6,7 @@
 // firmware's own PI loop closes.
 
 extern "C" {
+#include <avr_eeprom.h>
 #include <avr_ioport.h>
 #include <avr_uart.h>
 #include <sim_avr.h>

@@ -40,6 +40,10 @@ TEST(FwSimavr, PwmTimersRunAt31kHzPhaseCorrect) {
   int duty[4];
   f->pwm(duty);
   for (int d : duty) EXPECT_EQ(d, 0);  // at rest after reset
+  // The hardware watchdog is armed (WDE) with the 250 ms period (WDP2) against a hung loop.
+  const uint8_t wdtcsr = f->reg(0x60);
+  EXPECT_TRUE(wdtcsr & 0x08) << int(wdtcsr);
+  EXPECT_EQ(wdtcsr & 0x27, 0x04) << int(wdtcsr);
 }
 
 TEST(FwSimavr, LegacyLineDrivesAllFourMotorsForwardAndThePiLoopSettles) {
@@ -178,4 +182,49 @@ TEST(FwSimavr, CycleBudgetsOfEncoderIsrAndControlTick) {
       "whole tick (control + odometry + telemetry check): %ld cycles = %.2f ms of the 10 ms slot\n",
       all, all / 16000.0);
   EXPECT_LT(all, 16000 * 5);  // well inside the 10 ms slot
+}
+
+TEST(FwSimavr, SettingsPersistInEepromAndInvalidEepromLoadsDefaults) {
+  Firmware f(MECANUM_FIRMWARE_ELF);
+  f.run_ms(30);
+  EXPECT_NE(f.output().find("[MSG:defaults loaded]"), std::string::npos)
+      << f.output();  // blank EEPROM
+  f.take_output();
+  f.send("$10=300\n");
+  f.run_ms(300);  // EEPROM writes take ~3.4 ms per changed byte
+  EXPECT_NE(f.take_output().find("ok"), std::string::npos);
+  avr_reset(f.avr());
+  f.run_ms(30);
+  EXPECT_EQ(f.output().find("defaults loaded"), std::string::npos) << f.output();
+  f.take_output();
+  f.send("$$\n");
+  f.run_ms(100);
+  EXPECT_NE(f.take_output().find("$10=300.0000"), std::string::npos);
+  // Corrupt one stored byte: the CRC no longer matches, so the defaults come back.
+  uint8_t byte = 0;
+  avr_eeprom_desc_t d{&byte, 6, 1};
+  avr_ioctl(f.avr(), AVR_IOCTL_EEPROM_GET, &d);
+  byte ^= 0x5A;
+  avr_ioctl(f.avr(), AVR_IOCTL_EEPROM_SET, &d);
+  avr_reset(f.avr());
+  f.run_ms(30);
+  EXPECT_NE(f.output().find("[MSG:defaults loaded]"), std::string::npos) << f.output();
+  f.take_output();
+  f.send("$$\n");
+  f.run_ms(100);
+  EXPECT_NE(f.take_output().find("$10=500.0000"), std::string::npos);
+}
+
+TEST(FwSimavr, HeartbeatLedBlinksAt1Hz) {
+  auto f = booted();
+  int toggles = 0;
+  bool last = f->reg(0x25) & (1 << 5);
+  for (int k = 0; k < 250; ++k) {  // 2.5 s
+    f->run_ms(10);
+    const bool now = f->reg(0x25) & (1 << 5);
+    toggles += now != last;
+    last = now;
+  }
+  EXPECT_GE(toggles, 4);  // every 0.5 s
+  EXPECT_LE(toggles, 6);
 }
