@@ -23,3 +23,4 @@ target_link_libraries(mecanum_control PUBLIC mecanum_kinematics PRIVATE fmt::fmt
 add_subdirectory(trajectory)
 add_subdirectory(planning)
 add_subdirectory(report)
+add_subdirectory(sim)

@@ -69,3 +69,5 @@ if(CLANGXX AND NOT MECANUM_SANITIZE)
             sh -c "mkdir -p ${CMAKE_BINARY_DIR}/fuzz-corpus && exec ${FUZZ_BIN} -max_total_time=20 -max_len=256 -print_final_stats=1 -artifact_prefix=${CMAKE_BINARY_DIR}/fuzz- ${CMAKE_BINARY_DIR}/fuzz-corpus ${CMAKE_CURRENT_SOURCE_DIR}/firmware/fuzz_seeds")
   set_tests_properties(fuzz_fw_protocol PROPERTIES TIMEOUT 120 LABELS fuzz)
 endif()
+
+mecanum_test(test_sim SOURCES test_sim.cpp LIBS mecanum_sim)

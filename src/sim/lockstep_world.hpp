@@ -1,0 +1,59 @@
+#pragma once
+// The whole simulated lab in one process, stepped in simulated time: vehicle
+// (firmware core + physics), tracker and the two directions of the radio
+// link. No sockets, no sleeping; bit-for-bit repeatable for a seed. The
+// real-time server (mecanum sim-world) wraps the same models.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "planning/cspace.hpp"
+#include "planning/scene.hpp"
+#include "sim/link_model.hpp"
+#include "sim/tracker_model.hpp"
+#include "sim/vehicle_model.hpp"
+
+namespace mecanum::sim {
+
+struct WorldConfig {
+  std::uint64_t seed = 1;
+  bool ideal = false;  ///< no noise, no latency, no slip: every model ideal
+  VehicleModelConfig vehicle;
+  TrackerNoise tracker;
+  LinkConfig link;
+  MarkerMount mount;
+  /// The configuration with every effect off (--ideal).
+  static WorldConfig ideal_world(std::uint64_t seed = 1);
+};
+
+class LockstepWorld {
+ public:
+  /// The vehicle stands at the scene's start; collisions are checked against
+  /// the obstacles inflated by the vehicle radius (the safety margin is the
+  /// planner's business, not physics).
+  LockstepWorld(const Scene& scene, const WorldConfig& cfg);
+
+  /// Bytes the host writes to the vehicle's serial port now.
+  void host_write(const std::string& bytes);
+  /// Bytes that have arrived at the host by now.
+  std::string host_read();
+  /// Advances simulated time by `seconds` (whole physics steps).
+  void advance(double seconds);
+
+  [[nodiscard]] double now() const { return vehicle_.time(); }
+  [[nodiscard]] const VehicleModel& vehicle() const { return vehicle_; }
+  [[nodiscard]] std::optional<TrackerSample> tracker() const { return tracker_.latest(now()); }
+  [[nodiscard]] const Scene& scene() const { return scene_; }
+  void set_link(const LinkConfig& uplink) { to_vehicle_.set_config(uplink); }
+
+ private:
+  Scene scene_;
+  ConfigurationSpace space_;
+  VehicleModel vehicle_;
+  TrackerModel tracker_;
+  LinkModel to_vehicle_, to_host_;
+  std::string host_inbox_;
+};
+
+}  // namespace mecanum::sim
