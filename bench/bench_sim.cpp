@@ -23,8 +23,8 @@ void BM_LockstepTenSimulatedSeconds(benchmark::State& state) {
     }
   }
   // 10 simulated seconds per iteration: the real-time factor is 10 s / time per iteration.
-  state.counters["realtime_factor"] =
-      benchmark::Counter(10.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["realtime_factor"] = benchmark::Counter(
+      10.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_LockstepTenSimulatedSeconds)->Unit(benchmark::kMillisecond);
 

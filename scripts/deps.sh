@@ -17,6 +17,7 @@ packages=(
   libcli11-dev      # command-line parsing
   libfmt-dev        # formatting of output lines
   libcairo2-dev     # SVG/PNG plots
+  libcpp-httplib-dev  # the simulated tracker's HTTP API (and, later, the tracker client)
   clang-format      # style check (make format-check)
   clang libclang-rt-14-dev  # libFuzzer target of the firmware protocol
   gcc-avr avr-libc  # vehicle firmware (ATmega328P)

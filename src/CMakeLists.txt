@@ -23,4 +23,5 @@ target_link_libraries(mecanum_control PUBLIC mecanum_kinematics PRIVATE fmt::fmt
 add_subdirectory(trajectory)
 add_subdirectory(planning)
 add_subdirectory(report)
+add_subdirectory(io)
 add_subdirectory(sim)

@@ -72,7 +72,8 @@ TEST(SimVehicle, CollisionStopsAndNamesTheObstacle) {
   LockstepWorld w(s, WorldConfig::ideal_world());
   drive(w, "V 200 0 0\n", 6.0);
   ASSERT_TRUE(w.vehicle().collided());
-  EXPECT_NE(w.vehicle().collision().find("obstacle 0"), std::string::npos) << w.vehicle().collision();
+  EXPECT_NE(w.vehicle().collision().find("obstacle 0"), std::string::npos)
+      << w.vehicle().collision();
   EXPECT_LE(w.vehicle().pose().x, 800 - 100 - 275 + 1e-6);
   EXPECT_GT(w.vehicle().pose().x, 800 - 100 - 275 - 5);
 }
@@ -131,7 +132,8 @@ TEST(SimTracker, NoiseStatisticsMatchTheirSettings) {
   const int total = found + dropped;
   ASSERT_GT(total, samples * 0.99);
   const double mean = sx / clean, sigma = std::sqrt(sxx / clean - mean * mean);
-  const double mean_phi = sphi / clean, sigma_phi = std::sqrt(sphiphi / clean - mean_phi * mean_phi);
+  const double mean_phi = sphi / clean,
+               sigma_phi = std::sqrt(sphiphi / clean - mean_phi * mean_phi);
   EXPECT_NEAR(mean, 0.0, 0.02);
   EXPECT_NEAR(sigma, 1.0, 0.02);
   EXPECT_NEAR(mean_phi, 0.0, 1e-4);

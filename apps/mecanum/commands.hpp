@@ -20,5 +20,6 @@ Command add_plan(CLI::App& parent);
 Command add_kinematics(CLI::App& parent);
 Command add_legacy(CLI::App& parent);
 Command add_demo(CLI::App& parent);
+Command add_sim_world(CLI::App& parent);
 
 }  // namespace mecanum::cli

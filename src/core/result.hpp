@@ -19,6 +19,8 @@ class Result {
   const T& value() const& { return value_.value(); }
   const T& operator*() const& { return value_.value(); }
   const T* operator->() const { return &value_.value(); }
+  /// Moves the value out (for move-only values).
+  T take() && { return std::move(value_.value()); }
   /// Why there is no value (empty when there is one).
   [[nodiscard]] const std::string& error() const { return error_; }
 

@@ -236,4 +236,29 @@ Result<bool> save(const std::string& path, const std::vector<Chart>& charts, int
   return R::ok(true);
 }
 
+Result<std::string> render_png(const std::vector<Chart>& charts, int columns, double cell_w,
+                               double cell_h) {
+  using R = Result<std::string>;
+  columns = std::max(1, columns);
+  const int rows = std::max<int>(1, (static_cast<int>(charts.size()) + columns - 1) / columns);
+  cairo_surface_t* surface = cairo_image_surface_create(
+      CAIRO_FORMAT_ARGB32, static_cast<int>(cell_w * columns), static_cast<int>(cell_h * rows));
+  cairo_t* cr = cairo_create(surface);
+  cairo_set_source_rgb(cr, 0.97, 0.97, 0.97);
+  cairo_paint(cr);
+  for (std::size_t i = 0; i < charts.size(); ++i)
+    draw_chart(cr, charts[i], cell_w * (i % columns), cell_h * (i / columns), cell_w, cell_h);
+  cairo_destroy(cr);
+  std::string png;
+  const auto sink = [](void* closure, const unsigned char* data, unsigned int length) {
+    static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+    return CAIRO_STATUS_SUCCESS;
+  };
+  const cairo_status_t status = cairo_surface_write_to_png_stream(surface, sink, &png);
+  cairo_surface_destroy(surface);
+  if (status != CAIRO_STATUS_SUCCESS)
+    return R::fail(std::string("PNG encoding failed: ") + cairo_status_to_string(status));
+  return R::ok(std::move(png));
+}
+
 }  // namespace mecanum::plot

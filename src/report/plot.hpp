@@ -62,4 +62,8 @@ struct Chart {
 Result<bool> save(const std::string& path, const std::vector<Chart>& charts, int columns = 1,
                   double cell_w = 640, double cell_h = 400);
 
+/// The same rendering as a PNG in memory (for servers).
+Result<std::string> render_png(const std::vector<Chart>& charts, int columns = 1,
+                               double cell_w = 640, double cell_h = 400);
+
 }  // namespace mecanum::plot

@@ -2,6 +2,12 @@ add_library(mecanum_sim STATIC
   vehicle_model.cpp
   tracker_model.cpp
   link_model.cpp
-  lockstep_world.cpp)
+  lockstep_world.cpp
+  tracker_api.cpp)
 target_include_directories(mecanum_sim PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(mecanum_sim PUBLIC mecanum_fw_core mecanum_kinematics mecanum_control mecanum_planning PRIVATE fmt::fmt)
+target_link_libraries(mecanum_sim PUBLIC mecanum_fw_core mecanum_kinematics mecanum_control mecanum_planning PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+
+# The real-time server: the same models behind HTTP and a pty.
+add_library(mecanum_sim_server STATIC sim_world_server.cpp)
+target_include_directories(mecanum_sim_server PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(mecanum_sim_server PUBLIC mecanum_sim mecanum_io PRIVATE mecanum_report fmt::fmt)

@@ -13,8 +13,8 @@ namespace mecanum::sim {
 struct LinkConfig {
   double baud = 57600;
   double latency_min = 0.010, latency_max = 0.030;  ///< s
-  double loss = 0.0;        ///< probability a byte is lost
-  double corruption = 0.0;  ///< probability a byte has one bit flipped
+  double loss = 0.0;                                ///< probability a byte is lost
+  double corruption = 0.0;                          ///< probability a byte has one bit flipped
   static LinkConfig ideal() { return {57600, 0.0, 0.0, 0.0, 0.0}; }
 };
 

@@ -17,10 +17,10 @@ namespace mecanum::sim {
 struct TrackerNoise {
   double rate_hz = 100.0;
   double latency_s = 0.020;
-  double sigma_position = 1.0;  ///< mm, per axis
-  double sigma_heading = 0.005;  ///< rad
-  double dropout = 0.01;        ///< probability that a sample finds no body
-  double outlier = 0.005;       ///< probability of a spurious jump
+  double sigma_position = 1.0;                     ///< mm, per axis
+  double sigma_heading = 0.005;                    ///< rad
+  double dropout = 0.01;                           ///< probability that a sample finds no body
+  double outlier = 0.005;                          ///< probability of a spurious jump
   double outlier_min = 50.0, outlier_max = 300.0;  ///< mm, jump size
   static TrackerNoise ideal() { return {100.0, 0.0, 0.0, 0.0, 0.0, 0.0, 50.0, 300.0}; }
 };

@@ -8,13 +8,15 @@
 
 namespace mecanum::sim {
 
-VehicleModel::VehicleModel(const VehicleModelConfig& cfg, const ConfigurationSpace* space, const Pose2& start)
+VehicleModel::VehicleModel(const VehicleModelConfig& cfg, const ConfigurationSpace* space,
+                           const Pose2& start)
     : cfg_(cfg), space_(space), rng_(cfg.seed), pose_(start) {
   mecanum_fw::Settings s;
   mecanum_fw::settings_defaults(s);
   s.counts_per_rev = static_cast<float>(cfg.counts_per_rev);
   core_.begin(s, 0);
-  steps_per_tick_ = std::max(1, static_cast<int>(std::lround(mecanum_fw::kTickMs * 1e-3 / cfg.physics_dt)));
+  steps_per_tick_ =
+      std::max(1, static_cast<int>(std::lround(mecanum_fw::kTickMs * 1e-3 / cfg.physics_dt)));
 }
 
 void VehicleModel::receive(char c) {

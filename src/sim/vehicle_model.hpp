@@ -18,14 +18,14 @@ namespace mecanum::sim {
 
 struct VehicleModelConfig {
   MecanumConfig geometry = MecanumConfig::nexus_vendor();
-  double motor_tau = 0.05;          ///< s, first-order time constant of a wheel
-  double max_wheel_speed = 628.3;   ///< mm/s at PWM 255 (120 rpm at the wheel, 100 mm wheels)
-  double counts_per_rev = 3072;     ///< 12 CPR x 4 edges x 64:1
-  double slip_sigma = 0.02;         ///< relative random slip of the body motion (seeded)
+  double motor_tau = 0.05;            ///< s, first-order time constant of a wheel
+  double max_wheel_speed = 628.3;     ///< mm/s at PWM 255 (120 rpm at the wheel, 100 mm wheels)
+  double counts_per_rev = 3072;       ///< 12 CPR x 4 edges x 64:1
+  double slip_sigma = 0.02;           ///< relative random slip of the body motion (seeded)
   double sideways_efficiency = 0.92;  ///< share of the lateral wheel motion that moves the body
-  double physics_dt = 0.001;        ///< s
+  double physics_dt = 0.001;          ///< s
   std::uint64_t seed = 1;
-  bool ideal = false;               ///< no slip, no sideways loss
+  bool ideal = false;  ///< no slip, no sideways loss
 };
 
 class VehicleModel {
@@ -63,7 +63,7 @@ class VehicleModel {
   std::normal_distribution<double> unit_{0.0, 1.0};
   Pose2 pose_;
   Twist2 twist_;
-  WheelSpeeds wheel_{};      ///< channel surface speeds, mm/s
+  WheelSpeeds wheel_{};               ///< channel surface speeds, mm/s
   double encoder_[4] = {0, 0, 0, 0};  ///< fractional counts
   int16_t pwm_[4] = {0, 0, 0, 0};
   std::uint64_t steps_ = 0;

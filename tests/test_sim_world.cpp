@@ -1,0 +1,189 @@
+// The simulated lab through its real interfaces: HTTP on 127.0.0.1 (an
+// ephemeral port) and a real pty, with the server running in real time.
+#include <gtest/gtest.h>
+
+#include <cairo.h>
+#include <fcntl.h>
+#include <httplib.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/sim_world_server.hpp"
+
+using namespace mecanum;
+using nlohmann::json;
+
+namespace {
+
+Scene hall() {
+  Scene s;
+  s.name = "test-hall";
+  s.workspace = {-2000, 2000, -1500, 1500};
+  s.vehicle_radius = 275;
+  s.obstacles = {CircleObstacle{{1200, 800}, 200}};
+  s.start = {-1000, -500, 0.0};
+  s.goal = {1000, 0, 0};
+  return s;
+}
+
+struct Serial {
+  int fd;
+  explicit Serial(const std::string& path) : fd(::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK)) {
+    termios t{};
+    tcgetattr(fd, &t);
+    cfmakeraw(&t);
+    tcsetattr(fd, TCSANOW, &t);
+  }
+  ~Serial() { ::close(fd); }
+  void write(const std::string& s) const { ASSERT_EQ(::write(fd, s.data(), s.size()), static_cast<ssize_t>(s.size())); }
+  std::string read() const {
+    std::string out;
+    char buf[512];
+    for (ssize_t n; (n = ::read(fd, buf, sizeof buf)) > 0;) out.append(buf, static_cast<std::size_t>(n));
+    return out;
+  }
+};
+
+void sleep_ms(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
+
+class SimWorldTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    sim::SimWorldOptions o;
+    o.port = 0;
+    o.world = sim::WorldConfig::ideal_world(5);
+    auto s = sim::SimWorldServer::start(hall(), o);
+    ASSERT_TRUE(s) << s.error();
+    server = std::move(s).take();
+    client = std::make_unique<httplib::Client>("127.0.0.1", server->port());
+    client->set_connection_timeout(2, 0);
+    client->set_read_timeout(2, 0);
+    sleep_ms(50);  // the first tracker frame
+  }
+  json get_json(const std::string& target, int want_status = 200) {
+    auto r = client->Get(target.c_str());
+    EXPECT_TRUE(r) << target;
+    if (!r) return {};
+    EXPECT_EQ(r->status, want_status) << target << ": " << r->body;
+    EXPECT_EQ(r->get_header_value("Content-Type"), "application/json") << target;
+    return json::parse(r->body);
+  }
+  std::unique_ptr<sim::SimWorldServer> server;
+  std::unique_ptr<httplib::Client> client;
+};
+
+}  // namespace
+
+TEST_F(SimWorldTest, EveryTrackerEndpointHasTheDocumentedShape) {
+  auto index = client->Get("/index.html");
+  ASSERT_TRUE(index);
+  EXPECT_EQ(index->status, 200);
+  EXPECT_NE(index->body.find("/data?markers"), std::string::npos);
+
+  const json cams = get_json("/cameras");
+  ASSERT_TRUE(cams["cameras"].is_array());
+  EXPECT_EQ(cams["cameras"][0]["fps"], 100);
+
+  for (const char* h : {"/data?homography=-2", "/data?homography=-1"}) {
+    const json j = get_json(h);
+    ASSERT_EQ(j["homography"].size(), 3u);
+    EXPECT_TRUE(j["calibrated"].get<bool>());
+  }
+  get_json("/data?homography=5", 400);
+
+  const json markers = get_json("/data?markers");
+  ASSERT_EQ(markers["markers"].size(), 6u);  // 4 calibration markers + the vehicle's pair
+  for (const auto& m : markers["markers"]) {
+    EXPECT_TRUE(m["nr"].is_number_integer());
+    EXPECT_TRUE(m["x"].is_number() && m["y"].is_number() && m["r"].is_number());
+  }
+  EXPECT_DOUBLE_EQ(markers["markers"][0]["x"].get<double>(), -525.0);
+
+  const json bodies = get_json("/data?bodies");
+  ASSERT_EQ(bodies["bodies"].size(), 1u);
+  EXPECT_NEAR(bodies["bodies"][0]["dist"].get<double>(), 53.0, 1e-9);
+  EXPECT_TRUE(bodies["bodies"][0]["marker1"].contains("nr"));
+
+  for (const char* q : {"/data?body=53", "/data?body=53$5", "/data?body=50$4"}) {
+    const json b = get_json(q);
+    EXPECT_NEAR(b["x"].get<double>(), -1000.0, 1e-6) << q;  // ideal tracker, vehicle at rest at the start
+    EXPECT_NEAR(b["y"].get<double>(), -500.0, 1e-6);
+    EXPECT_NEAR(b["phi"].get<double>(), 0.0, 1e-9);
+  }
+  EXPECT_TRUE(get_json("/data?body=80$5", 404).contains("error"));
+  EXPECT_TRUE(get_json("/data?body=abc", 400).contains("error"));
+  EXPECT_TRUE(get_json("/data?nonsense", 400).contains("error"));
+  EXPECT_TRUE(get_json("/nope", 404).contains("error"));
+}
+
+TEST_F(SimWorldTest, ImagePngDecodesWithTheSceneInIt) {
+  auto r = client->Get("/image.png");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200);
+  EXPECT_EQ(r->get_header_value("Content-Type"), "image/png");
+  struct Reader {
+    const std::string* data;
+    std::size_t pos = 0;
+  } reader{&r->body};
+  cairo_surface_t* img = cairo_image_surface_create_from_png_stream(
+      [](void* c, unsigned char* out, unsigned int len) {
+        auto* rd = static_cast<Reader*>(c);
+        if (rd->pos + len > rd->data->size()) return CAIRO_STATUS_READ_ERROR;
+        std::memcpy(out, rd->data->data() + rd->pos, len);
+        rd->pos += len;
+        return CAIRO_STATUS_SUCCESS;
+      },
+      &reader);
+  ASSERT_EQ(cairo_surface_status(img), CAIRO_STATUS_SUCCESS);
+  EXPECT_EQ(cairo_image_surface_get_width(img), 832);
+  EXPECT_EQ(cairo_image_surface_get_height(img), 640);
+  cairo_surface_flush(img);
+  const unsigned char* px = cairo_image_surface_get_data(img);
+  const int stride = cairo_image_surface_get_stride(img);
+  auto rgb = [&](int x, int y) {
+    const uint32_t v = *reinterpret_cast<const uint32_t*>(px + y * stride + 4 * x);
+    return std::array<int, 3>{static_cast<int>((v >> 16) & 255), static_cast<int>((v >> 8) & 255), static_cast<int>(v & 255)};
+  };
+  EXPECT_EQ(rgb(2, 2), (std::array<int, 3>{248, 248, 248}));  // page background (0.97 grey)
+  int obstacle = 0, vehicle = 0;
+  for (int y = 0; y < 640; y += 2)
+    for (int x = 0; x < 832; x += 2) {
+      const auto c = rgb(x, y);
+      obstacle += c[0] == 115 && c[1] == 51 && c[2] == 51;          // the physical obstacle's fill
+      vehicle += c[2] > 200 && c[0] < 220 && c[0] > 150 && c[1] > 180;  // the vehicle's light blue disc
+    }
+  EXPECT_GT(obstacle, 50);
+  EXPECT_GT(vehicle, 50);
+  cairo_surface_destroy(img);
+}
+
+TEST_F(SimWorldTest, SerialClientDrivesTheVehicleAndTheWatchdogStopsIt) {
+  Serial port(server->serial_path());
+  ASSERT_GE(port.fd, 0);
+  std::string replies;
+  for (int k = 0; k < 10; ++k) {  // 1 s forward at 200 mm/s, extended command
+    port.write("V 200 0 0\n");
+    sleep_ms(100);
+    replies += port.read();
+  }
+  EXPECT_GE(std::count(replies.begin(), replies.end(), 'k'), 9) << replies;  // "ok" per line
+  const json moved = get_json("/data?body=53");
+  EXPECT_GT(moved["x"].get<double>(), -1000.0 + 80.0);  // real time: generous bound
+  EXPECT_NEAR(moved["y"].get<double>(), -500.0, 2.0);
+  for (int k = 0; k < 10; ++k) {  // then to the left with the thesis' legacy line
+    port.write("200:3.1416:0.0000\n");
+    sleep_ms(100);
+  }
+  const json left = get_json("/data?body=53");
+  EXPECT_GT(left["y"].get<double>(), -500.0 + 80.0);
+  sleep_ms(1200);  // silence: stopped after 500 ms + 300 ms
+  const double x1 = get_json("/data?body=53")["x"].get<double>();
+  sleep_ms(300);
+  EXPECT_NEAR(get_json("/data?body=53")["x"].get<double>(), x1, 0.5);
+  EXPECT_NE(port.read().find("[MSG:link timeout, stopping]"), std::string::npos);
+}
