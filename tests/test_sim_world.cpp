@@ -33,23 +33,29 @@ Scene hall() {
 
 struct Serial {
   int fd;
-  explicit Serial(const std::string& path) : fd(::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK)) {
+  explicit Serial(const std::string& path)
+      : fd(::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK)) {
     termios t{};
     tcgetattr(fd, &t);
     cfmakeraw(&t);
     tcsetattr(fd, TCSANOW, &t);
   }
   ~Serial() { ::close(fd); }
-  void write(const std::string& s) const { ASSERT_EQ(::write(fd, s.data(), s.size()), static_cast<ssize_t>(s.size())); }
+  void write(const std::string& s) const {
+    ASSERT_EQ(::write(fd, s.data(), s.size()), static_cast<ssize_t>(s.size()));
+  }
   std::string read() const {
     std::string out;
     char buf[512];
-    for (ssize_t n; (n = ::read(fd, buf, sizeof buf)) > 0;) out.append(buf, static_cast<std::size_t>(n));
+    for (ssize_t n; (n = ::read(fd, buf, sizeof buf)) > 0;)
+      out.append(buf, static_cast<std::size_t>(n));
     return out;
   }
 };
 
-void sleep_ms(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
+void sleep_ms(int ms) {
+  std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+}
 
 class SimWorldTest : public ::testing::Test {
  protected:
@@ -111,7 +117,8 @@ TEST_F(SimWorldTest, EveryTrackerEndpointHasTheDocumentedShape) {
 
   for (const char* q : {"/data?body=53", "/data?body=53$5", "/data?body=50$4"}) {
     const json b = get_json(q);
-    EXPECT_NEAR(b["x"].get<double>(), -1000.0, 1e-6) << q;  // ideal tracker, vehicle at rest at the start
+    EXPECT_NEAR(b["x"].get<double>(), -1000.0, 1e-6)
+        << q;  // ideal tracker, vehicle at rest at the start
     EXPECT_NEAR(b["y"].get<double>(), -500.0, 1e-6);
     EXPECT_NEAR(b["phi"].get<double>(), 0.0, 1e-9);
   }
@@ -147,15 +154,17 @@ TEST_F(SimWorldTest, ImagePngDecodesWithTheSceneInIt) {
   const int stride = cairo_image_surface_get_stride(img);
   auto rgb = [&](int x, int y) {
     const uint32_t v = *reinterpret_cast<const uint32_t*>(px + y * stride + 4 * x);
-    return std::array<int, 3>{static_cast<int>((v >> 16) & 255), static_cast<int>((v >> 8) & 255), static_cast<int>(v & 255)};
+    return std::array<int, 3>{static_cast<int>((v >> 16) & 255), static_cast<int>((v >> 8) & 255),
+                              static_cast<int>(v & 255)};
   };
   EXPECT_EQ(rgb(2, 2), (std::array<int, 3>{248, 248, 248}));  // page background (0.97 grey)
   int obstacle = 0, vehicle = 0;
   for (int y = 0; y < 640; y += 2)
     for (int x = 0; x < 832; x += 2) {
       const auto c = rgb(x, y);
-      obstacle += c[0] == 115 && c[1] == 51 && c[2] == 51;          // the physical obstacle's fill
-      vehicle += c[2] > 200 && c[0] < 220 && c[0] > 150 && c[1] > 180;  // the vehicle's light blue disc
+      obstacle += c[0] == 115 && c[1] == 51 && c[2] == 51;  // the physical obstacle's fill
+      vehicle +=
+          c[2] > 200 && c[0] < 220 && c[0] > 150 && c[1] > 180;  // the vehicle's light blue disc
     }
   EXPECT_GT(obstacle, 50);
   EXPECT_GT(vehicle, 50);

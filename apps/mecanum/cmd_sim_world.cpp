@@ -1,7 +1,7 @@
 // mecanum sim-world: the whole simulated lab as one process, behind the
 // hardware's interfaces (2dTracker HTTP API, firmware protocol on a pty).
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <csignal>
@@ -17,7 +17,9 @@ namespace mecanum::cli {
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
+void on_signal(int) {
+  g_stop = 1;
+}
 
 struct SimWorldCli {
   std::string scene, link;
@@ -30,7 +32,8 @@ struct SimWorldCli {
 int run_sim_world(const SimWorldCli& o) {
   const auto scene = load_scene(o.scene);
   if (!scene) throw UsageError(scene.error());
-  if (o.port < 0 || o.port > 65535) throw UsageError(fmt::format("--port {} is not a TCP port", o.port));
+  if (o.port < 0 || o.port > 65535)
+    throw UsageError(fmt::format("--port {} is not a TCP port", o.port));
   require_positive(o.duration, "--duration", true);
   sim::SimWorldOptions opt;
   opt.port = o.port;
@@ -45,19 +48,23 @@ int run_sim_world(const SimWorldCli& o) {
   const auto& s = *server;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  fmt::print("sim-world: scene '{}', vehicle at ({:.0f}, {:.0f}, {:.3f}), seed {}{}\n", scene->name, scene->start.x,
-             scene->start.y, scene->start.phi, o.seed, o.ideal ? ", ideal" : "");
+  fmt::print("sim-world: scene '{}', vehicle at ({:.0f}, {:.0f}, {:.3f}), seed {}{}\n", scene->name,
+             scene->start.x, scene->start.y, scene->start.phi, o.seed, o.ideal ? ", ideal" : "");
   fmt::print("tracker: http://127.0.0.1:{}/index.html\n", s->port());
-  fmt::print("serial: {}{}\n", s->serial_path(), o.link.empty() ? "" : " (linked at " + o.link + ")");
+  fmt::print("serial: {}{}\n", s->serial_path(),
+             o.link.empty() ? "" : " (linked at " + o.link + ")");
   std::fflush(stdout);
   const auto t0 = std::chrono::steady_clock::now();
   while (!g_stop) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    if (o.duration > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > o.duration) break;
+    if (o.duration > 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > o.duration)
+      break;
   }
   s->stop();
   const Pose2 p = s->true_pose();
-  fmt::print("sim-world: stopped after {:.1f} s, vehicle at ({:.1f}, {:.1f}, {:.3f})\n", s->sim_time(), p.x, p.y, p.phi);
+  fmt::print("sim-world: stopped after {:.1f} s, vehicle at ({:.1f}, {:.1f}, {:.3f})\n",
+             s->sim_time(), p.x, p.y, p.phi);
   return 0;
 }
 
@@ -65,9 +72,12 @@ int run_sim_world(const SimWorldCli& o) {
 
 Command add_sim_world(CLI::App& parent) {
   auto o = std::make_shared<SimWorldCli>();
-  auto* app = parent.add_subcommand("sim-world", "Run the simulated lab: tracker HTTP API and vehicle serial port");
-  app->add_option("--scene", o->scene, "scene file; the vehicle starts at its start pose")->required();
-  app->add_option("--port", o->port, "HTTP port on 127.0.0.1 (0 = any free port)")->capture_default_str();
+  auto* app = parent.add_subcommand(
+      "sim-world", "Run the simulated lab: tracker HTTP API and vehicle serial port");
+  app->add_option("--scene", o->scene, "scene file; the vehicle starts at its start pose")
+      ->required();
+  app->add_option("--port", o->port, "HTTP port on 127.0.0.1 (0 = any free port)")
+      ->capture_default_str();
   app->add_option("--link", o->link, "also create a symlink to the vehicle's pty at PATH");
   app->add_option("--seed", o->seed, "random seed of noise, slip and link")->capture_default_str();
   app->add_flag("--ideal", o->ideal, "no noise, latency, dropouts, outliers or slip");

@@ -38,7 +38,8 @@ Result<Pty> Pty::open() {
   return R::ok(Pty(master, slave, path));
 }
 
-Pty::Pty(Pty&& o) noexcept : master_(o.master_), slave_(o.slave_), path_(std::move(o.path_)), link_(std::move(o.link_)) {
+Pty::Pty(Pty&& o) noexcept
+    : master_(o.master_), slave_(o.slave_), path_(std::move(o.path_)), link_(std::move(o.link_)) {
   o.master_ = o.slave_ = -1;
   o.link_.clear();
 }
@@ -52,7 +53,8 @@ Pty::~Pty() {
 Result<bool> Pty::link(const std::string& link) {
   ::unlink(link.c_str());
   if (::symlink(path_.c_str(), link.c_str()) != 0)
-    return Result<bool>::fail(fmt::format("cannot create symlink {} -> {}: {}", link, path_, std::strerror(errno)));
+    return Result<bool>::fail(
+        fmt::format("cannot create symlink {} -> {}: {}", link, path_, std::strerror(errno)));
   link_ = link;
   return Result<bool>::ok(true);
 }

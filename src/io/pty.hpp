@@ -23,11 +23,13 @@ class Pty {
   Result<bool> link(const std::string& link);
   /// Non-blocking read from the master: bytes the client wrote (empty if none).
   std::string read();
-  /// Writes to the master (the client reads it); drops bytes when nobody reads and the buffer is full.
+  /// Writes to the master (the client reads it); drops bytes when nobody reads and the buffer is
+  /// full.
   void write(const std::string& bytes);
 
  private:
-  Pty(int master, int slave, std::string path) : master_(master), slave_(slave), path_(std::move(path)) {}
+  Pty(int master, int slave, std::string path)
+      : master_(master), slave_(slave), path_(std::move(path)) {}
   int master_ = -1, slave_ = -1;
   std::string path_, link_;
 };

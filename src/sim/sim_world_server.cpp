@@ -10,7 +10,8 @@
 
 namespace mecanum::sim {
 
-Result<std::unique_ptr<SimWorldServer>> SimWorldServer::start(const Scene& scene, const SimWorldOptions& options) {
+Result<std::unique_ptr<SimWorldServer>> SimWorldServer::start(const Scene& scene,
+                                                              const SimWorldOptions& options) {
   using R = Result<std::unique_ptr<SimWorldServer>>;
   auto pty = io::Pty::open();
   if (!pty) return R::fail(pty.error());
@@ -30,9 +31,13 @@ SimWorldServer::SimWorldServer(const Scene& scene, const SimWorldOptions& option
       options_(options),
       world_(scene, options.world),
       pty_(std::move(pty)),
-      http_([this](const std::string& path, const std::string& query) { return handle(path, query); }) {}
+      http_([this](const std::string& path, const std::string& query) {
+        return handle(path, query);
+      }) {}
 
-SimWorldServer::~SimWorldServer() { stop(); }
+SimWorldServer::~SimWorldServer() {
+  stop();
+}
 
 void SimWorldServer::stop() {
   running_ = false;
@@ -70,7 +75,8 @@ void SimWorldServer::loop() {
       out = world_.host_read();
     }
     if (!out.empty()) pty_.write(out);
-    if (Clock::now() - next > std::chrono::milliseconds(100)) next = Clock::now();  // overrun: resync
+    if (Clock::now() - next > std::chrono::milliseconds(100))
+      next = Clock::now();  // overrun: resync
   }
 }
 
@@ -81,14 +87,17 @@ std::string SimWorldServer::render_image() const {
     return s;
   }();
   const ConfigurationSpace space(bare);
-  plot::Chart c = plot::scene_chart(scene_, space, fmt::format("2dTracker (simulated) t = {:.2f} s", world_.now()));
+  plot::Chart c = plot::scene_chart(
+      scene_, space, fmt::format("2dTracker (simulated) t = {:.2f} s", world_.now()));
   TrackerView view{world_.now(), world_.tracker(), options_.body_distance, true};
   for (const Marker& m : visible_markers(view))
     c.circles.push_back({{m.x, m.y}, std::max(m.r, 12.0), {0.1, 0.1, 0.1, 1}, {1, 1, 1, 1}, 2});
   const Pose2 p = world_.vehicle().pose();
-  c.circles.push_back({p.position(), scene_.vehicle_radius, {0.2, 0.5, 0.9, 0.25}, {0.2, 0.5, 0.9, 1}, 1});
-  c.series.push_back(plot::polyline("vehicle heading", {p.position(), p.position() + rotate({scene_.vehicle_radius, 0}, p.phi)},
-                                    plot::palette(0), 2.0));
+  c.circles.push_back(
+      {p.position(), scene_.vehicle_radius, {0.2, 0.5, 0.9, 0.25}, {0.2, 0.5, 0.9, 1}, 1});
+  c.series.push_back(plot::polyline(
+      "vehicle heading", {p.position(), p.position() + rotate({scene_.vehicle_radius, 0}, p.phi)},
+      plot::palette(0), 2.0));
   auto png = plot::render_png({c}, 1, 832, 640);
   return png ? *png : std::string();
 }

@@ -25,7 +25,8 @@ struct SimWorldOptions {
 
 class SimWorldServer {
  public:
-  static Result<std::unique_ptr<SimWorldServer>> start(const Scene& scene, const SimWorldOptions& options);
+  static Result<std::unique_ptr<SimWorldServer>> start(const Scene& scene,
+                                                       const SimWorldOptions& options);
   ~SimWorldServer();
 
   [[nodiscard]] int port() const { return port_; }

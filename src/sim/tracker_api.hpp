@@ -19,9 +19,9 @@ struct Marker {
 
 /// What the tracker serves at one instant.
 struct TrackerView {
-  double t = 0;                        ///< s, simulated time of the frame
-  std::optional<TrackerSample> sample; ///< newest vehicle sample (none before the first)
-  double body_distance = 53.0;         ///< mm, distance of the vehicle's marker pair
+  double t = 0;                         ///< s, simulated time of the frame
+  std::optional<TrackerSample> sample;  ///< newest vehicle sample (none before the first)
+  double body_distance = 53.0;          ///< mm, distance of the vehicle's marker pair
   bool calibrated = true;
 };
 
