@@ -23,25 +23,15 @@ std::vector<TrajectoryRequest> random_ptp(bool jerk, int n = 1024) {
   return out;
 }
 
-void BM_PointToPointTrapezoid(benchmark::State& state) {
-  const auto reqs = random_ptp(false);
+void BM_PointToPoint(benchmark::State& state) {
+  const auto reqs = random_ptp(state.range(0) != 0);
   std::size_t i = 0;
   for (auto _ : state) {
     auto tr = plan_trajectory(reqs[i++ % reqs.size()]);
     benchmark::DoNotOptimize(tr);
   }
 }
-BENCHMARK(BM_PointToPointTrapezoid);
-
-void BM_PointToPointJerkLimited(benchmark::State& state) {
-  const auto reqs = random_ptp(true);
-  std::size_t i = 0;
-  for (auto _ : state) {
-    auto tr = plan_trajectory(reqs[i++ % reqs.size()]);
-    benchmark::DoNotOptimize(tr);
-  }
-}
-BENCHMARK(BM_PointToPointJerkLimited);
+BENCHMARK(BM_PointToPoint)->Arg(0)->Arg(1)->ArgName("jerk");
 
 void BM_TenViaPoints(benchmark::State& state) {
   std::mt19937_64 rng(2);

@@ -55,8 +55,14 @@ int run_sim_world(const SimWorldCli& o) {
              o.link.empty() ? "" : " (linked at " + o.link + ")");
   std::fflush(stdout);
   const auto t0 = std::chrono::steady_clock::now();
+  bool reported = false;
   while (!g_stop) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (!reported && !s->collision().empty()) {
+      fmt::print("sim-world: {} (the vehicle stays there)\n", s->collision());
+      std::fflush(stdout);
+      reported = true;
+    }
     if (o.duration > 0 &&
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > o.duration)
       break;

@@ -62,7 +62,15 @@ PlanResult plan(const PlanningProblem& pb, const PlannerOptions& o) {
   using Clock = std::chrono::steady_clock;
   auto us = [](Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); };
   const auto t0 = Clock::now();
-  planner->solve(pb, o, out);
+  if (pb.space->segment_free(pb.start, pb.goal)) {
+    // Every planner starts with the direct test (the thesis' RRT did too):
+    // the straight line is the optimum, nothing to search or smooth.
+    out.path = {pb.start, pb.goal};
+    out.optimal_length = (pb.goal - pb.start).norm();
+    out.status = PlanStatus::kOk;
+  } else {
+    planner->solve(pb, o, out);
+  }
   const auto t1 = Clock::now();
   if (out.time_us == 0.0) out.time_us = us(t1 - t0);  // planners that stop at their first solution
   const bool sampling = o.planner != "visibility";

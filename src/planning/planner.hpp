@@ -64,8 +64,9 @@ class Planner {
  public:
   virtual ~Planner() = default;
   [[nodiscard]] virtual std::string_view name() const = 0;
-  /// Start and goal are already known to be free; `out` has its status set to
-  /// kOk with a path, or kNoPath with a message.
+  /// Start and goal are already known to be free and not to see each other
+  /// (plan() answers the straight line itself); `out` gets kOk with a path,
+  /// or kNoPath with a message.
   virtual void solve(const PlanningProblem& problem, const PlannerOptions& options,
                      PlanResult& out) const = 0;
 };

@@ -1,8 +1,8 @@
 // The thesis' RRT (DIGEST 7), kept faithful where it is sound: direct
-// start-goal test first, integer uniform samples, nearest node, a step of
-// exactly `step` towards the sample, goal-connect test after every accepted
-// node. Added: a collision test of each extension segment (the thesis only
-// tested the new node), a k-d tree for the nearest node, a seed, and bounds.
+// start-goal test first (done by plan() for every planner), integer uniform samples, nearest node,
+// a step of exactly `step` towards the sample, goal-connect test after every accepted node. Added:
+// a collision test of each extension segment (the thesis only tested the new node), a k-d tree for
+// the nearest node, a seed, and bounds.
 #include <cmath>
 
 #include "planning/planner_util.hpp"
@@ -13,11 +13,6 @@ namespace mecanum {
 void RrtPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o, PlanResult& out) const {
   const ConfigurationSpace& cs = *pb.space;
   detail::Deadline deadline(o.max_time);
-  if (cs.segment_free(pb.start, pb.goal)) {
-    out.path = {pb.start, pb.goal};
-    out.status = PlanStatus::kOk;
-    return;
-  }
   const Workspace& ws = cs.workspace();
   std::mt19937_64 rng(o.seed);
   std::uniform_int_distribution<long> sx(static_cast<long>(std::ceil(ws.xmin)),

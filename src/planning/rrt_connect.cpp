@@ -24,11 +24,6 @@ void RrtConnectPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
                               PlanResult& out) const {
   const ConfigurationSpace& cs = *pb.space;
   detail::Deadline deadline(o.max_time);
-  if (cs.segment_free(pb.start, pb.goal)) {
-    out.path = {pb.start, pb.goal};
-    out.status = PlanStatus::kOk;
-    return;
-  }
   detail::Sampler sampler(cs.workspace(), o.seed);
   detail::Tree trees[2];
   trees[0].add(pb.start, -1);

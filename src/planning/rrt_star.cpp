@@ -12,11 +12,6 @@ void RrtStarPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o,
                            PlanResult& out) const {
   const ConfigurationSpace& cs = *pb.space;
   detail::Deadline deadline(o.max_time);
-  if (cs.segment_free(pb.start, pb.goal)) {  // the straight line is optimal
-    out.path = {pb.start, pb.goal};
-    out.status = PlanStatus::kOk;
-    return;
-  }
   const Workspace& ws = cs.workspace();
   // Rewiring radius gamma * sqrt(log n / n), gamma > 2 sqrt(1 + 1/d) sqrt(area / pi) for d = 2.
   const double area = (ws.xmax - ws.xmin) * (ws.ymax - ws.ymin);

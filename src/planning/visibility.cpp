@@ -51,12 +51,6 @@ void VisibilityPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
                               PlanResult& out) const {
   const ConfigurationSpace& cs = *pb.space;
   detail::Deadline deadline(o.max_time);
-  if (cs.segment_free(pb.start, pb.goal)) {
-    out.path = {pb.start, pb.goal};
-    out.optimal_length = (pb.goal - pb.start).norm();
-    out.status = PlanStatus::kOk;
-    return;
-  }
   std::vector<Disc> discs;
   for (const auto& c : cs.circles()) discs.push_back({c.centre, c.radius + kEpsilon});
   for (const auto& poly : cs.polygons())

@@ -55,6 +55,11 @@ double SimWorldServer::sim_time() const {
   return world_.now();
 }
 
+std::string SimWorldServer::collision() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return world_.vehicle().collision();
+}
+
 void SimWorldServer::loop() {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();

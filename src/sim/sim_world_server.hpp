@@ -33,6 +33,8 @@ class SimWorldServer {
   [[nodiscard]] const std::string& serial_path() const { return pty_.path(); }
   [[nodiscard]] Pose2 true_pose() const;
   [[nodiscard]] double sim_time() const;
+  /// Why the vehicle stopped against an obstacle or the border (empty while free).
+  [[nodiscard]] std::string collision() const;
   void stop();
 
  private:

@@ -21,6 +21,18 @@ std::unique_ptr<Firmware> booted() {
   return f;
 }
 
+/// Cycles of one call of the function at `symbol`: from its entry to the
+/// return address it finds on the stack (interrupts during the call included).
+long cycles_of_next_call(Firmware& f, const char* symbol) {
+  const uint32_t entry = f.symbol(symbol);
+  if (!f.run_until_pc(entry, 16000 * 20)) return -1;
+  const uint16_t sp = static_cast<uint16_t>(f.reg(0x5D) | (f.reg(0x5E) << 8));
+  const uint32_t ret = static_cast<uint32_t>((f.reg(sp + 1) << 8) | f.reg(sp + 2)) * 2;
+  const auto start = f.avr()->cycle;
+  if (!f.run_until_pc(ret, 200000)) return -1;
+  return static_cast<long>(f.avr()->cycle - start);
+}
+
 int count(const std::string& s, const std::string& what) {
   int n = 0;
   for (auto p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
@@ -154,15 +166,11 @@ TEST(FwSimavr, CycleBudgetsOfEncoderIsrAndControlTick) {
   f->motors = true;
   f->send("V 300 100 0.5\n");
   f->run_ms(200);
-  const uint32_t tick = f->symbol("VehicleCore7control");
   long worst = 0;
   for (int n = 0; n < 5; ++n) {
-    ASSERT_TRUE(f->run_until_pc(tick, 16000 * 20)) << "tick not reached";
-    const uint16_t sp = static_cast<uint16_t>(f->reg(0x5D) | (f->reg(0x5E) << 8));
-    const uint32_t ret = static_cast<uint32_t>((f->reg(sp + 1) << 8) | f->reg(sp + 2)) * 2;
-    const auto start = f->avr()->cycle;
-    ASSERT_TRUE(f->run_until_pc(ret, 100000)) << "tick did not return";
-    worst = std::max(worst, static_cast<long>(f->avr()->cycle - start));
+    const long c = cycles_of_next_call(*f, "VehicleCore7control");
+    ASSERT_GT(c, 0) << "control tick not observed";
+    worst = std::max(worst, c);
   }
   RecordProperty("control_tick_cycles", static_cast<int>(worst));
   std::printf("control tick (VehicleCore::control, worst of 5, incl. interrupts): %ld cycles\n",
@@ -170,13 +178,8 @@ TEST(FwSimavr, CycleBudgetsOfEncoderIsrAndControlTick) {
   EXPECT_LE(worst, 3000);
 
   // The whole 10 ms slot's work (control + float odometry + telemetry check), for the record.
-  const uint32_t whole = f->symbol("VehicleCore4tick");
-  ASSERT_TRUE(f->run_until_pc(whole, 16000 * 20));
-  const uint16_t sp = static_cast<uint16_t>(f->reg(0x5D) | (f->reg(0x5E) << 8));
-  const uint32_t ret = static_cast<uint32_t>((f->reg(sp + 1) << 8) | f->reg(sp + 2)) * 2;
-  const auto start = f->avr()->cycle;
-  ASSERT_TRUE(f->run_until_pc(ret, 200000));
-  const long all = static_cast<long>(f->avr()->cycle - start);
+  const long all = cycles_of_next_call(*f, "VehicleCore4tick");
+  ASSERT_GT(all, 0);
   RecordProperty("whole_tick_cycles", static_cast<int>(all));
   std::printf(
       "whole tick (control + odometry + telemetry check): %ld cycles = %.2f ms of the 10 ms slot\n",
