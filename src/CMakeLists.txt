@@ -17,7 +17,8 @@ target_link_libraries(mecanum_kinematics PUBLIC mecanum_core mecanum_fw_core)
 
 add_library(mecanum_control STATIC
   control/legacy_convention.cpp
-  control/pose_controller.cpp)
+  control/pose_controller.cpp
+  control/estimator.cpp)
 target_link_libraries(mecanum_control PUBLIC mecanum_kinematics PRIVATE fmt::fmt)
 
 add_subdirectory(trajectory)

@@ -12,7 +12,7 @@ endfunction()
 mecanum_test(test_core SOURCES test_angle.cpp test_frames.cpp LIBS mecanum_core)
 mecanum_test(test_kinematics SOURCES test_mecanum.cpp LIBS mecanum_kinematics)
 mecanum_test(test_control
-  SOURCES test_legacy_convention.cpp test_marker_mount.cpp test_pose_controller.cpp
+  SOURCES test_legacy_convention.cpp test_marker_mount.cpp test_pose_controller.cpp test_estimator.cpp
   LIBS mecanum_control)
 
 # The firmware core must stay C++14 without the standard library: compile it so.

@@ -1,0 +1,94 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "control/estimator.hpp"
+#include "core/angle.hpp"
+#include "core/frames.hpp"
+
+using namespace mecanum;
+
+namespace {
+
+/// A vehicle driving a wavy path: body twist as a function of time.
+Twist2 twist_at(double t) { return {150.0 + 50 * std::sin(0.5 * t), 80 * std::cos(0.3 * t), 0.4 * std::sin(0.2 * t)}; }
+
+}  // namespace
+
+TEST(Estimator, LatencyCompensatedNoisyTrackingWithOutliers) {
+  Estimator est;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Pose2 truth{-1000, 200, 0.3};
+  std::deque<std::pair<double, Pose2>> in_flight;  // (capture time, noisy pose) waiting out the latency
+  const double dt = 0.01, latency = 0.02;
+  double sum_sq = 0;
+  int n = 0, outliers = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const double t = k * dt;
+    // The tracker captured the vehicle at t; the pose becomes available at t + latency.
+    Pose2 seen{truth.x + noise(rng), truth.y + noise(rng), truth.phi + 0.005 * noise(rng)};
+    if (u(rng) < 0.005) {
+      seen.x += 150, ++outliers;  // a spurious reflection
+    }
+    if (u(rng) >= 0.01) in_flight.emplace_back(t, seen);  // 1 % dropouts
+    while (!in_flight.empty() && in_flight.front().first + latency <= t + 1e-9) {
+      est.measurement(in_flight.front().first, in_flight.front().second);
+      in_flight.pop_front();
+    }
+    const Twist2 cmd = twist_at(t);
+    est.command(t, cmd);
+    if (t > 0.5) {
+      const Pose2 e = est.pose_at(t);
+      ASSERT_FALSE(est.lost(t)) << t;
+      const double err = (e.position() - truth.position()).norm();
+      ASSERT_LT(err, 10.0) << "t " << t;
+      ASSERT_LT(std::abs(angle_diff(e.phi, truth.phi)), 0.02);
+      sum_sq += err * err, ++n;
+    }
+    truth = integrate(truth, cmd, dt);
+  }
+  const double rms = std::sqrt(sum_sq / n);
+  EXPECT_LT(rms, 1.5);  // better than the raw tracker (1.4 mm per 2-D sample) and without its 20 ms lag
+  EXPECT_EQ(static_cast<int>(est.rejected()), outliers);  // every spurious jump, and nothing else
+}
+
+TEST(Estimator, BridgesDropoutsThenDeclaresThePoseLost) {
+  Estimator est;
+  est.measurement(0.0, {0, 0, 0});
+  est.command(0.0, {100, 0, 0});
+  EXPECT_FALSE(est.lost(0.29));
+  EXPECT_NEAR(est.pose_at(0.29).x, 29.0, 1e-9);  // predicted from the command
+  EXPECT_TRUE(est.lost(0.31));
+  est.measurement(0.30, {30, 0, 0});
+  EXPECT_FALSE(est.lost(0.31));
+}
+
+TEST(Estimator, ResyncsWhenTheVehicleWasMovedByHand) {
+  EstimatorConfig cfg;
+  Estimator est(cfg);
+  for (int k = 0; k <= 10; ++k) est.measurement(k * 0.01, {0, 0, 0});
+  // The vehicle is carried 500 mm away: the first poses look like outliers ...
+  int rejected = 0;
+  Estimator::Update last{};
+  for (int k = 11; k < 11 + cfg.resync_after; ++k) {
+    last = est.measurement(k * 0.01, {500, 0, 0});
+    rejected += last == Estimator::Update::kRejected;
+  }
+  EXPECT_EQ(rejected, cfg.resync_after - 1);
+  // ... until the estimator believes the tracker again.
+  EXPECT_EQ(last, Estimator::Update::kResynced);
+  EXPECT_NEAR(est.pose_at(0.21).x, 500.0, 1e-9);
+}
+
+TEST(Estimator, StaleAndUninitialised) {
+  Estimator est;
+  EXPECT_TRUE(est.lost(0.0));
+  EXPECT_FALSE(est.initialised());
+  est.command(0.0, {100, 0, 0});  // no pose yet: nothing to predict from
+  EXPECT_EQ(est.measurement(5.0, {1, 2, 3}), Estimator::Update::kInitialised);
+  for (int k = 1; k < 200; ++k) est.command(5.0 + k * 0.01, {});
+  EXPECT_EQ(est.measurement(1.0, {9, 9, 9}), Estimator::Update::kStale);  // older than the history
+}
