@@ -74,3 +74,4 @@ mecanum_test(test_sim SOURCES test_sim.cpp LIBS mecanum_sim)
 
 mecanum_test(test_sim_world SOURCES test_sim_world.cpp LIBS mecanum_sim_server PkgConfig::CAIRO)
 target_link_libraries(test_sim_world PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+mecanum_test(test_io SOURCES test_io.cpp LIBS mecanum_sim_server)

@@ -12,7 +12,9 @@ using namespace mecanum;
 namespace {
 
 /// A vehicle driving a wavy path: body twist as a function of time.
-Twist2 twist_at(double t) { return {150.0 + 50 * std::sin(0.5 * t), 80 * std::cos(0.3 * t), 0.4 * std::sin(0.2 * t)}; }
+Twist2 twist_at(double t) {
+  return {150.0 + 50 * std::sin(0.5 * t), 80 * std::cos(0.3 * t), 0.4 * std::sin(0.2 * t)};
+}
 
 }  // namespace
 
@@ -22,7 +24,8 @@ TEST(Estimator, LatencyCompensatedNoisyTrackingWithOutliers) {
   std::normal_distribution<double> noise(0.0, 1.0);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Pose2 truth{-1000, 200, 0.3};
-  std::deque<std::pair<double, Pose2>> in_flight;  // (capture time, noisy pose) waiting out the latency
+  std::deque<std::pair<double, Pose2>>
+      in_flight;  // (capture time, noisy pose) waiting out the latency
   const double dt = 0.01, latency = 0.02;
   double sum_sq = 0;
   int n = 0, outliers = 0;
@@ -51,7 +54,8 @@ TEST(Estimator, LatencyCompensatedNoisyTrackingWithOutliers) {
     truth = integrate(truth, cmd, dt);
   }
   const double rms = std::sqrt(sum_sq / n);
-  EXPECT_LT(rms, 1.5);  // better than the raw tracker (1.4 mm per 2-D sample) and without its 20 ms lag
+  EXPECT_LT(rms,
+            1.5);  // better than the raw tracker (1.4 mm per 2-D sample) and without its 20 ms lag
   EXPECT_EQ(static_cast<int>(est.rejected()), outliers);  // every spurious jump, and nothing else
 }
 

@@ -16,12 +16,15 @@ void Estimator::push(double t, const Pose2& pose, const Twist2& body) {
 Pose2 Estimator::predict(double t) const {
   if (history_.empty()) return {};
   // Latest entry not after t (or the first one), then along its command.
-  auto it = std::upper_bound(history_.begin(), history_.end(), t, [](double x, const Entry& e) { return x < e.t; });
+  auto it = std::upper_bound(history_.begin(), history_.end(), t,
+                             [](double x, const Entry& e) { return x < e.t; });
   const Entry& e = it == history_.begin() ? history_.front() : *(it - 1);
   return integrate(e.pose, e.body, std::max(0.0, t - e.t));
 }
 
-Pose2 Estimator::pose_at(double t) const { return predict(t); }
+Pose2 Estimator::pose_at(double t) const {
+  return predict(t);
+}
 
 void Estimator::command(double t, const Twist2& body) {
   if (history_.empty()) return;  // nothing to predict from yet
@@ -43,8 +46,10 @@ Estimator::Update Estimator::measurement(double tc, const Pose2& meas) {
   // What the vehicle could have done that the commands do not explain.
   const double dt = std::max(0.0, tc - last_accepted_);
   const double span = std::min(dt, cfg_.bridge_time * 2);
-  const double gate = cfg_.gate_margin + 0.5 * cfg_.max_accel * span * span + 0.1 * cfg_.max_speed * span;
-  const bool plausible = innovation.norm() <= gate && std::abs(dphi) <= cfg_.gate_heading + 2.0 * span;
+  const double gate =
+      cfg_.gate_margin + 0.5 * cfg_.max_accel * span * span + 0.1 * cfg_.max_speed * span;
+  const bool plausible =
+      innovation.norm() <= gate && std::abs(dphi) <= cfg_.gate_heading + 2.0 * span;
   Update result = Update::kAccepted;
   double k = cfg_.gain;
   if (!plausible) {

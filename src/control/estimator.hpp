@@ -23,15 +23,16 @@
 namespace mecanum {
 
 struct EstimatorConfig {
-  double latency = 0.020;       ///< s, tracker capture -> availability (used when only receive times are known)
-  double bridge_time = 0.300;   ///< s without an accepted pose before the pose counts as lost
-  double gain = 0.4;            ///< share of the innovation applied per pose (noise smoothing)
-  double max_speed = 700.0;     ///< mm/s the vehicle can reach (gating)
-  double max_accel = 3000.0;    ///< mm/s^2 (gating: what commands cannot explain)
-  double gate_margin = 25.0;    ///< mm added to the gate (tracker noise, model error)
-  double gate_heading = 0.25;   ///< rad
-  int resync_after = 10;        ///< consecutive rejections before the tracker is trusted again
-  double history = 1.0;         ///< s of estimate history kept for latency compensation
+  double latency =
+      0.020;  ///< s, tracker capture -> availability (used when only receive times are known)
+  double bridge_time = 0.300;  ///< s without an accepted pose before the pose counts as lost
+  double gain = 0.4;           ///< share of the innovation applied per pose (noise smoothing)
+  double max_speed = 700.0;    ///< mm/s the vehicle can reach (gating)
+  double max_accel = 3000.0;   ///< mm/s^2 (gating: what commands cannot explain)
+  double gate_margin = 25.0;   ///< mm added to the gate (tracker noise, model error)
+  double gate_heading = 0.25;  ///< rad
+  int resync_after = 10;       ///< consecutive rejections before the tracker is trusted again
+  double history = 1.0;        ///< s of estimate history kept for latency compensation
 };
 
 class Estimator {
@@ -48,7 +49,9 @@ class Estimator {
   [[nodiscard]] Pose2 pose_at(double t) const;
   [[nodiscard]] bool initialised() const { return !history_.empty(); }
   /// No accepted pose for longer than bridge_time (or never one).
-  [[nodiscard]] bool lost(double t) const { return !initialised() || t - last_accepted_ > cfg_.bridge_time; }
+  [[nodiscard]] bool lost(double t) const {
+    return !initialised() || t - last_accepted_ > cfg_.bridge_time;
+  }
 
   [[nodiscard]] std::size_t accepted() const { return accepted_; }
   [[nodiscard]] std::size_t rejected() const { return rejected_; }
@@ -56,8 +59,8 @@ class Estimator {
  private:
   struct Entry {
     double t;
-    Pose2 pose;    ///< estimate at t
-    Twist2 body;   ///< command in force from t on
+    Pose2 pose;   ///< estimate at t
+    Twist2 body;  ///< command in force from t on
   };
   /// Estimate at time t from the history (t within it or after its end).
   [[nodiscard]] Pose2 predict(double t) const;

@@ -1,0 +1,108 @@
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <fstream>
+#include <thread>
+
+#include "io/pty.hpp"
+#include "io/serial_port.hpp"
+#include "sim/sim_world_server.hpp"
+
+using namespace mecanum;
+using namespace std::chrono_literals;
+
+namespace {
+/// Polls `f` every 10 ms until it returns true, at most `limit`.
+template <typename F>
+bool eventually(F f, std::chrono::milliseconds limit = 2000ms) {
+  for (auto end = std::chrono::steady_clock::now() + limit; std::chrono::steady_clock::now() < end;) {
+    if (f()) return true;
+    std::this_thread::sleep_for(10ms);
+  }
+  return f();
+}
+}  // namespace
+
+TEST(SerialPort, RawBytesBothWaysOverARealPty) {
+  auto pty = io::Pty::open();
+  ASSERT_TRUE(pty) << pty.error();
+  io::Pty p = std::move(pty).take();
+  auto port = io::SerialPort::open(p.path(), 57600);
+  ASSERT_TRUE(port) << port.error();
+  io::SerialPort s = std::move(port).take();
+  p.write("200:1.5708:0.0000\n\x01\xff");
+  std::string got;
+  ASSERT_TRUE(eventually([&] {
+    auto r = s.read_available();
+    if (r) got += *r;
+    return got.size() >= 20;
+  }));
+  EXPECT_EQ(got, std::string("200:1.5708:0.0000\n\x01\xff"));  // raw: no translation, no echo
+  ASSERT_TRUE(s.write("V 1 2 3\r\n"));
+  std::string back;
+  ASSERT_TRUE(eventually([&] { return (back += p.read()).size() >= 9; }));
+  EXPECT_EQ(back, "V 1 2 3\r\n");
+}
+
+TEST(SerialPort, ClearErrors) {
+  EXPECT_NE(io::SerialPort::open("/dev/nonexistent-port", 57600).error().find("cannot open /dev/nonexistent-port"),
+            std::string::npos);
+  auto pty = io::Pty::open();
+  ASSERT_TRUE(pty);
+  EXPECT_NE(io::SerialPort::open(pty->path(), 12345).error().find("unsupported baud rate 12345"), std::string::npos);
+  const std::string file = ::testing::TempDir() + "/not-a-tty";
+  std::ofstream(file) << "x";
+  EXPECT_NE(io::SerialPort::open(file, 57600).error().find("is not a serial port"), std::string::npos);
+}
+
+TEST(SerialLink, TalksToTheSimulatedFirmware) {
+  Scene s;
+  s.workspace = {-1000, 1000, -1000, 1000};
+  s.vehicle_radius = 275;
+  sim::SimWorldOptions o;
+  o.port = 0;
+  o.world = sim::WorldConfig::ideal_world();
+  auto server = sim::SimWorldServer::start(s, o);
+  ASSERT_TRUE(server) << server.error();
+  io::SerialLink link((*server)->serial_path(), 57600);
+  ASSERT_TRUE(link.send_line("$I"));
+  std::vector<std::string> lines;
+  ASSERT_TRUE(eventually([&] {
+    for (auto& l : link.poll_lines()) lines.push_back(l);
+    return lines.size() >= 2;
+  }));
+  EXPECT_EQ(lines[0], "[VER:mecanum-fw 0.1.0]");
+  EXPECT_EQ(lines[1], "ok");
+}
+
+TEST(SerialLink, ReconnectsWhenThePortComesBack) {
+  const std::string path = ::testing::TempDir() + "/mecanum-test-vehicle";
+  io::SerialLink link(path, 57600);
+  EXPECT_FALSE(link.ensure_open());  // nothing there yet
+  EXPECT_NE(link.last_error().find("cannot open"), std::string::npos);
+  {
+    auto pty = io::Pty::open();
+    ASSERT_TRUE(pty);
+    io::Pty p = std::move(pty).take();
+    ASSERT_TRUE(p.link(path));
+    ASSERT_TRUE(eventually([&] { return link.ensure_open(); }));
+    EXPECT_EQ(link.reconnects(), 0);
+    p.write("ok\r\n");
+    std::vector<std::string> lines;
+    ASSERT_TRUE(eventually([&] {
+      for (auto& l : link.poll_lines()) lines.push_back(l);
+      return !lines.empty();
+    }));
+    EXPECT_EQ(lines[0], "ok");
+  }  // the device goes away (Bluetooth dropped)
+  EXPECT_TRUE(eventually([&] {
+    link.poll_lines();
+    return !link.connected();
+  }));
+  auto again = io::Pty::open();
+  ASSERT_TRUE(again);
+  io::Pty second = std::move(again).take();
+  ASSERT_TRUE(second.link(path));
+  EXPECT_TRUE(eventually([&] { return link.ensure_open(); }));
+  EXPECT_EQ(link.reconnects(), 1);
+}
