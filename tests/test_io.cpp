@@ -4,8 +4,10 @@
 #include <fstream>
 #include <thread>
 
+#include <fmt/format.h>
 #include "io/pty.hpp"
 #include "io/serial_port.hpp"
+
 #include "sim/sim_world_server.hpp"
 
 using namespace mecanum;
@@ -15,7 +17,8 @@ namespace {
 /// Polls `f` every 10 ms until it returns true, at most `limit`.
 template <typename F>
 bool eventually(F f, std::chrono::milliseconds limit = 2000ms) {
-  for (auto end = std::chrono::steady_clock::now() + limit; std::chrono::steady_clock::now() < end;) {
+  for (auto end = std::chrono::steady_clock::now() + limit;
+       std::chrono::steady_clock::now() < end;) {
     if (f()) return true;
     std::this_thread::sleep_for(10ms);
   }
@@ -45,14 +48,18 @@ TEST(SerialPort, RawBytesBothWaysOverARealPty) {
 }
 
 TEST(SerialPort, ClearErrors) {
-  EXPECT_NE(io::SerialPort::open("/dev/nonexistent-port", 57600).error().find("cannot open /dev/nonexistent-port"),
+  EXPECT_NE(io::SerialPort::open("/dev/nonexistent-port", 57600)
+                .error()
+                .find("cannot open /dev/nonexistent-port"),
             std::string::npos);
   auto pty = io::Pty::open();
   ASSERT_TRUE(pty);
-  EXPECT_NE(io::SerialPort::open(pty->path(), 12345).error().find("unsupported baud rate 12345"), std::string::npos);
+  EXPECT_NE(io::SerialPort::open(pty->path(), 12345).error().find("unsupported baud rate 12345"),
+            std::string::npos);
   const std::string file = ::testing::TempDir() + "/not-a-tty";
   std::ofstream(file) << "x";
-  EXPECT_NE(io::SerialPort::open(file, 57600).error().find("is not a serial port"), std::string::npos);
+  EXPECT_NE(io::SerialPort::open(file, 57600).error().find("is not a serial port"),
+            std::string::npos);
 }
 
 TEST(SerialLink, TalksToTheSimulatedFirmware) {
@@ -105,4 +112,78 @@ TEST(SerialLink, ReconnectsWhenThePortComesBack) {
   ASSERT_TRUE(second.link(path));
   EXPECT_TRUE(eventually([&] { return link.ensure_open(); }));
   EXPECT_EQ(link.reconnects(), 1);
+}
+
+#include "io/http_server.hpp"
+#include "io/tracker_client.hpp"
+
+namespace {
+std::unique_ptr<sim::SimWorldServer> sim_world() {
+  Scene s;
+  s.workspace = {-1000, 1000, -1000, 1000};
+  s.vehicle_radius = 275;
+  s.start = {100, -200, 0.5};
+  sim::SimWorldOptions o;
+  o.port = 0;
+  o.world = sim::WorldConfig::ideal_world();
+  auto server = sim::SimWorldServer::start(s, o);
+  EXPECT_TRUE(server) << server.error();
+  return std::move(server).take();
+}
+}  // namespace
+
+TEST(TrackerClient, ReadsBodiesAndReportsErrorsClearly) {
+  auto world = sim_world();
+  std::this_thread::sleep_for(30ms);
+  auto c = io::TrackerClient::connect(fmt::format("http://127.0.0.1:{}", world->port()));
+  ASSERT_TRUE(c) << c.error();
+  auto client = std::move(c).take();
+  const auto b = client->body(53, 5);
+  ASSERT_TRUE(b) << b.error();
+  EXPECT_NEAR(b->pose.x, 100, 1e-6);
+  EXPECT_NEAR(b->pose.y, -200, 1e-6);
+  EXPECT_NEAR(b->pose.phi, 0.5, 1e-9);
+  EXPECT_GT(b->round_trip_ms, 0.0);
+  EXPECT_NE(client->body(80, 5).error().find("no body with marker distance 80"), std::string::npos);
+  const auto markers = client->get_json("/data?markers");
+  ASSERT_TRUE(markers);
+  EXPECT_EQ((*markers)["markers"].size(), 6u);
+
+  EXPECT_NE(io::TrackerClient::connect("ftp://x").error().find("must start with http://"),
+            std::string::npos);
+  EXPECT_NE(io::TrackerClient::connect("http://127.0.0.1:99999").error().find("bad port"),
+            std::string::npos);
+  // Nobody listening: a clear error within the timeout, not a hang.
+  auto dead = std::move(io::TrackerClient::connect("http://127.0.0.1:1", 100ms)).take();
+  EXPECT_NE(dead->body(53).error().find("does not answer"), std::string::npos);
+}
+
+TEST(TrackerClient, GarbageAnswersAreRejected) {
+  io::HttpServer bad([](const std::string&, const std::string& q) -> io::HttpResponse {
+    if (q.find("body=1") == 0)
+      return {200, "application/json", "{\"x\": 1, \"y\": \"two\", \"phi\": 0}"};
+    return {200, "text/html", "<html>not json</html>"};
+  });
+  auto port = bad.start("127.0.0.1", 0);
+  ASSERT_TRUE(port) << port.error();
+  auto client =
+      std::move(io::TrackerClient::connect(fmt::format("http://127.0.0.1:{}", *port))).take();
+  EXPECT_NE(client->body(1).error().find("garbage"), std::string::npos);
+  EXPECT_NE(client->body(2).error().find("not JSON"), std::string::npos);
+}
+
+TEST(TrackerPoller, PollsInItsOwnThread) {
+  auto world = sim_world();
+  auto client =
+      std::move(io::TrackerClient::connect(fmt::format("http://127.0.0.1:{}", world->port())))
+          .take();
+  const auto t0 = std::chrono::steady_clock::now();
+  io::TrackerPoller poller(std::move(client), 53, 5, 100.0, [t0] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  });
+  ASSERT_TRUE(eventually([&] { return poller.requests() >= 10; }));
+  const auto s = poller.latest();
+  ASSERT_TRUE(s && s->body) << (s ? s->error : "no sample");
+  EXPECT_NEAR(s->body->pose.x, 100, 1e-6);
+  EXPECT_EQ(poller.failures(), 0);
 }

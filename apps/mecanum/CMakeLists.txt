@@ -6,7 +6,8 @@ add_executable(mecanum
   cmd_kinematics.cpp
   cmd_legacy.cpp
   cmd_demo.cpp
-  cmd_sim_world.cpp)
+  cmd_sim_world.cpp
+  cmd_tracker.cpp)
 target_link_libraries(mecanum PRIVATE
   mecanum_control mecanum_trajectory mecanum_planning mecanum_report mecanum_sim_server
   CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)

@@ -15,13 +15,26 @@ namespace {
 
 bool speed_of(int baud, speed_t& out) {
   switch (baud) {
-    case 9600: out = B9600; return true;
-    case 19200: out = B19200; return true;
-    case 38400: out = B38400; return true;
-    case 57600: out = B57600; return true;
-    case 115200: out = B115200; return true;
-    case 230400: out = B230400; return true;
-    default: return false;
+    case 9600:
+      out = B9600;
+      return true;
+    case 19200:
+      out = B19200;
+      return true;
+    case 38400:
+      out = B38400;
+      return true;
+    case 57600:
+      out = B57600;
+      return true;
+    case 115200:
+      out = B115200;
+      return true;
+    case 230400:
+      out = B230400;
+      return true;
+    default:
+      return false;
   }
 }
 
@@ -30,7 +43,8 @@ bool speed_of(int baud, speed_t& out) {
 Result<SerialPort> SerialPort::open(const std::string& path, int baud) {
   using R = Result<SerialPort>;
   speed_t speed{};
-  if (!speed_of(baud, speed)) return R::fail(fmt::format("unsupported baud rate {} (9600 ... 230400)", baud));
+  if (!speed_of(baud, speed))
+    return R::fail(fmt::format("unsupported baud rate {} (9600 ... 230400)", baud));
   const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) return R::fail(fmt::format("cannot open {}: {}", path, std::strerror(errno)));
   termios t{};
@@ -75,8 +89,10 @@ Result<bool> SerialPort::write(const std::string& bytes, std::chrono::millisecon
       done += static_cast<std::size_t>(n);
       continue;
     }
-    if (n < 0 && errno != EAGAIN && errno != EINTR) return R::fail(fmt::format("write: {}", std::strerror(errno)));
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
+    if (n < 0 && errno != EAGAIN && errno != EINTR)
+      return R::fail(fmt::format("write: {}", std::strerror(errno)));
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        end - std::chrono::steady_clock::now());
     if (left.count() <= 0) return R::fail("write timed out (the port does not drain)");
     pollfd p{fd_, POLLOUT, 0};
     ::poll(&p, 1, static_cast<int>(left.count()));

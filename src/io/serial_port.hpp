@@ -23,7 +23,8 @@ class SerialPort {
   ~SerialPort();
 
   /// Writes everything within `timeout` or fails (the port is then unusable).
-  Result<bool> write(const std::string& bytes, std::chrono::milliseconds timeout = std::chrono::milliseconds(100));
+  Result<bool> write(const std::string& bytes,
+                     std::chrono::milliseconds timeout = std::chrono::milliseconds(100));
   /// What has arrived, without waiting; fails when the device went away.
   Result<std::string> read_available();
 

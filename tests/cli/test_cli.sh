@@ -94,5 +94,25 @@ done
 grep -q '"reached": true' "$tmp/report/metrics.json" && pass=$((pass + 1)) || { echo "FAIL demo not reached"; fail=$((fail + 1)); }
 expect_line demo-log-header "$tmp/report/log.csv" 1 "t,x_true,y_true,phi_true,x_est,y_est,phi_est,x_ref,y_ref,phi_ref,vx_cmd,vy_cmd,omega_cmd"
 
+# sim-world as a real process: addresses printed, the tracker answers, the pty exists.
+"$bin" sim-world --scene "$src/scenes/demo-hall.yaml" --port 0 --duration 5 --link "$tmp/vehicle" >"$tmp/sw.out" 2>&1 &
+sw=$!
+for _ in $(seq 50); do grep -q '^serial:' "$tmp/sw.out" && break; sleep 0.1; done
+port=$(sed -n 's|^tracker: http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$tmp/sw.out")
+if [ -n "$port" ] && [ -L "$tmp/vehicle" ]; then
+  pass=$((pass + 1))
+  check tracker-body 0 "$bin" tracker body '53$5' --url "http://127.0.0.1:$port"
+  # The vehicle stands at the scene's start (-1600, -1100); the tracker noise is 1 mm.
+  grep -Eq "body: x -1(59[0-9]|60[0-9])\.[0-9] mm, y -1(09[0-9]|10[0-9])\." "$tmp/out" \
+    && pass=$((pass + 1)) || { echo "FAIL tracker body: $(cat "$tmp/out")"; fail=$((fail + 1)); }
+  check tracker-markers 0 "$bin" tracker markers --url "http://127.0.0.1:$port"
+  check tracker-bad-body 2 "$bin" tracker body abc --url "http://127.0.0.1:$port"
+else
+  echo "FAIL sim-world did not print its addresses: $(cat "$tmp/sw.out")"; fail=$((fail + 1))
+fi
+kill "$sw" 2>/dev/null; wait "$sw" 2>/dev/null
+check tracker-unreachable 1 "$bin" tracker markers --url http://127.0.0.1:1 --timeout 100
+check sim-world-bad-scene 2 "$bin" sim-world --scene "$tmp/nope.yaml"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
