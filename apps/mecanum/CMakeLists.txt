@@ -7,8 +7,9 @@ add_executable(mecanum
   cmd_legacy.cpp
   cmd_demo.cpp
   cmd_sim_world.cpp
-  cmd_tracker.cpp)
+  cmd_tracker.cpp
+  cmd_sim.cpp)
 target_link_libraries(mecanum PRIVATE
-  mecanum_control mecanum_trajectory mecanum_planning mecanum_report mecanum_sim_server
+  mecanum_control mecanum_trajectory mecanum_planning mecanum_report mecanum_sim_server mecanum_runtime
   CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(mecanum PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

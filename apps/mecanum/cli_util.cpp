@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <ctime>
 
 #include <fmt/format.h>
 
@@ -48,6 +49,13 @@ Vec2 parse_point(const std::string& text, const std::string& what) {
 Twist2 parse_twist(const std::string& text, const std::string& what) {
   const auto v = parse_numbers(text, 3, what + " VX,VY,OMEGA");
   return {v[0], v[1], v[2]};
+}
+
+std::string default_report_dir() {
+  const std::time_t now = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&now));
+  return std::string("reports/") + buf;
 }
 
 void require_positive(double value, const std::string& what, bool allow_zero) {

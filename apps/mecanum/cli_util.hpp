@@ -23,6 +23,9 @@ Pose2 parse_pose(const std::string& text, const std::string& what);    ///< "X,Y
 Vec2 parse_point(const std::string& text, const std::string& what);    ///< "X,Y"
 Twist2 parse_twist(const std::string& text, const std::string& what);  ///< "VX,VY,OMEGA"
 
+/// reports/<local timestamp>, the default report directory.
+std::string default_report_dir();
+
 /// Throws UsageError unless value is finite and > 0 (or >= 0 with allow_zero).
 void require_positive(double value, const std::string& what, bool allow_zero = false);
 

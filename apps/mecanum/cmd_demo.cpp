@@ -36,13 +36,6 @@ struct DemoOptions {
 
 constexpr int kExitNoPath = 3, kExitNotReached = 4;
 
-std::string default_report_dir() {
-  const std::time_t now = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&now));
-  return std::string("reports/") + buf;
-}
-
 int run_demo(const DemoOptions& o) {
   require_positive(o.wheel_lag, "--wheel-lag");
   require_positive(o.rate, "--rate");

@@ -1,6 +1,6 @@
 // mecanum tracker: check the tracker set-up (markers, bodies, cameras, calibration, one body).
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <cstdio>
@@ -24,23 +24,31 @@ int run_tracker(const TrackerCli& o) {
   if (!c) throw UsageError(c.error());
   auto client = std::move(c).take();
   std::string target;
-  if (o.what == "markers") target = "/data?markers";
-  else if (o.what == "bodies") target = "/data?bodies";
-  else if (o.what == "cameras") target = "/cameras";
-  else if (o.what == "calibrate") target = "/data?homography=-1";
-  else if (o.what == "homography") target = "/data?homography=-2";
+  if (o.what == "markers")
+    target = "/data?markers";
+  else if (o.what == "bodies")
+    target = "/data?bodies";
+  else if (o.what == "cameras")
+    target = "/cameras";
+  else if (o.what == "calibrate")
+    target = "/data?homography=-1";
+  else if (o.what == "homography")
+    target = "/data?homography=-2";
   else if (o.what == "body") {
-    if (o.arg.empty()) throw UsageError("body needs DIST or DIST$TOL, e.g. mecanum tracker body 53$5");
+    if (o.arg.empty())
+      throw UsageError("body needs DIST or DIST$TOL, e.g. mecanum tracker body 53$5");
     const auto dollar = o.arg.find('$');
     const auto dist = parse_numbers(o.arg.substr(0, dollar), 1, "DIST")[0];
-    const double tol = dollar == std::string::npos ? 0 : parse_numbers(o.arg.substr(dollar + 1), 1, "TOL")[0];
+    const double tol =
+        dollar == std::string::npos ? 0 : parse_numbers(o.arg.substr(dollar + 1), 1, "TOL")[0];
     const auto b = client->body(dist, tol);
     if (!b) {
       std::fprintf(stderr, "mecanum tracker: %s\n", b.error().c_str());
       return 1;
     }
-    fmt::print("body: x {:.1f} mm, y {:.1f} mm, phi {:.4f} rad, marker distance {:.1f} mm ({:.1f} ms)\n", b->pose.x,
-               b->pose.y, b->pose.phi, b->dist, b->round_trip_ms);
+    fmt::print(
+        "body: x {:.1f} mm, y {:.1f} mm, phi {:.4f} rad, marker distance {:.1f} mm ({:.1f} ms)\n",
+        b->pose.x, b->pose.y, b->pose.phi, b->dist, b->round_trip_ms);
     return 0;
   }
   const auto t0 = std::chrono::steady_clock::now();
@@ -49,8 +57,9 @@ int run_tracker(const TrackerCli& o) {
     std::fprintf(stderr, "mecanum tracker: %s\n", j.error().c_str());
     return 1;
   }
-  fmt::print("{}\n({:.1f} ms)\n", j->dump(2),
-             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  fmt::print(
+      "{}\n({:.1f} ms)\n", j->dump(2),
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   return 0;
 }
 
@@ -58,7 +67,9 @@ int run_tracker(const TrackerCli& o) {
 
 Command add_tracker(CLI::App& parent) {
   auto o = std::make_shared<TrackerCli>();
-  auto* app = parent.add_subcommand("tracker", "Query the 2dTracker: markers, bodies, cameras, calibrate, homography, body DIST[$TOL]");
+  auto* app = parent.add_subcommand(
+      "tracker",
+      "Query the 2dTracker: markers, bodies, cameras, calibrate, homography, body DIST[$TOL]");
   app->add_option("what", o->what, "what to ask")
       ->required()
       ->check(CLI::IsMember({"markers", "bodies", "cameras", "calibrate", "homography", "body"}));

@@ -22,5 +22,6 @@ Command add_legacy(CLI::App& parent);
 Command add_demo(CLI::App& parent);
 Command add_sim_world(CLI::App& parent);
 Command add_tracker(CLI::App& parent);
+Command add_sim(CLI::App& parent);
 
 }  // namespace mecanum::cli

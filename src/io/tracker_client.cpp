@@ -8,10 +8,12 @@
 
 namespace mecanum::io {
 
-Result<std::unique_ptr<TrackerClient>> TrackerClient::connect(const std::string& url, std::chrono::milliseconds timeout) {
+Result<std::unique_ptr<TrackerClient>> TrackerClient::connect(const std::string& url,
+                                                              std::chrono::milliseconds timeout) {
   using R = Result<std::unique_ptr<TrackerClient>>;
   const std::string prefix = "http://";
-  if (url.rfind(prefix, 0) != 0) return R::fail(fmt::format("tracker URL '{}' must start with http://", url));
+  if (url.rfind(prefix, 0) != 0)
+    return R::fail(fmt::format("tracker URL '{}' must start with http://", url));
   std::string rest = url.substr(prefix.size());
   rest = rest.substr(0, rest.find('/'));
   const auto colon = rest.rfind(':');
@@ -21,7 +23,8 @@ Result<std::unique_ptr<TrackerClient>> TrackerClient::connect(const std::string&
     try {
       std::size_t used = 0;
       port = std::stoi(rest.substr(colon + 1), &used);
-      if (used != rest.size() - colon - 1 || port <= 0 || port > 65535) throw std::invalid_argument("port");
+      if (used != rest.size() - colon - 1 || port <= 0 || port > 65535)
+        throw std::invalid_argument("port");
     } catch (const std::exception&) {
       return R::fail(fmt::format("tracker URL '{}' has a bad port", url));
     }
@@ -34,7 +37,8 @@ Result<std::unique_ptr<TrackerClient>> TrackerClient::connect(const std::string&
   c->set_connection_timeout(s.count(), us.count());
   c->set_read_timeout(s.count(), us.count());
   c->set_write_timeout(s.count(), us.count());
-  return R::ok(std::unique_ptr<TrackerClient>(new TrackerClient(std::move(c), fmt::format("http://{}:{}", host, port))));
+  return R::ok(std::unique_ptr<TrackerClient>(
+      new TrackerClient(std::move(c), fmt::format("http://{}:{}", host, port))));
 }
 
 TrackerClient::TrackerClient(std::unique_ptr<httplib::Client> c, std::string base)
@@ -45,11 +49,16 @@ TrackerClient::~TrackerClient() = default;
 Result<nlohmann::json> TrackerClient::get_json(const std::string& target) {
   using R = Result<nlohmann::json>;
   auto res = client_->Get(target.c_str());
-  if (!res) return R::fail(fmt::format("tracker {} does not answer {} ({})", base_, target, httplib::to_string(res.error())));
+  if (!res)
+    return R::fail(fmt::format("tracker {} does not answer {} ({})", base_, target,
+                               httplib::to_string(res.error())));
   nlohmann::json j = nlohmann::json::parse(res->body, nullptr, false);
-  if (j.is_discarded()) return R::fail(fmt::format("tracker answered {} with something that is not JSON", target));
+  if (j.is_discarded())
+    return R::fail(fmt::format("tracker answered {} with something that is not JSON", target));
   if (res->status != 200) {
-    const std::string why = j.is_object() && j.contains("error") && j["error"].is_string() ? j["error"].get<std::string>() : res->body;
+    const std::string why = j.is_object() && j.contains("error") && j["error"].is_string()
+                                ? j["error"].get<std::string>()
+                                : res->body;
     return R::fail(fmt::format("tracker: HTTP {} for {}: {}", res->status, target, why));
   }
   return R::ok(std::move(j));
@@ -57,10 +66,12 @@ Result<nlohmann::json> TrackerClient::get_json(const std::string& target) {
 
 Result<TrackerBody> TrackerClient::body(double dist, double tol) {
   using R = Result<TrackerBody>;
-  const std::string target = tol > 0 ? fmt::format("/data?body={}${}", dist, tol) : fmt::format("/data?body={}", dist);
+  const std::string target =
+      tol > 0 ? fmt::format("/data?body={}${}", dist, tol) : fmt::format("/data?body={}", dist);
   const auto t0 = std::chrono::steady_clock::now();
   auto j = get_json(target);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (!j) return R::fail(j.error());
   auto number = [&](const char* key, double& out) {
     const auto it = j->find(key);
@@ -70,19 +81,26 @@ Result<TrackerBody> TrackerClient::body(double dist, double tol) {
   };
   TrackerBody b;
   if (!number("x", b.pose.x) || !number("y", b.pose.y) || !number("phi", b.pose.phi))
-    return R::fail(fmt::format("tracker answered garbage for {}: {}", target, j->dump().substr(0, 120)));
+    return R::fail(
+        fmt::format("tracker answered garbage for {}: {}", target, j->dump().substr(0, 120)));
   if (!number("dist", b.dist)) b.dist = dist;
   b.round_trip_ms = ms;
   return R::ok(b);
 }
 
-TrackerPoller::TrackerPoller(std::unique_ptr<TrackerClient> client, double dist, double tol, double rate_hz,
-                             std::function<double()> clock)
-    : client_(std::move(client)), dist_(dist), tol_(tol), period_(1.0 / rate_hz), clock_(std::move(clock)) {
+TrackerPoller::TrackerPoller(std::unique_ptr<TrackerClient> client, double dist, double tol,
+                             double rate_hz, std::function<double()> clock)
+    : client_(std::move(client)),
+      dist_(dist),
+      tol_(tol),
+      period_(1.0 / rate_hz),
+      clock_(std::move(clock)) {
   thread_ = std::thread([this] { loop(); });
 }
 
-TrackerPoller::~TrackerPoller() { stop(); }
+TrackerPoller::~TrackerPoller() {
+  stop();
+}
 
 void TrackerPoller::stop() {
   running_ = false;
@@ -100,13 +118,16 @@ void TrackerPoller::loop() {
     auto r = client_->body(dist_, tol_);
     ++requests_;
     Sample s{clock_(), std::nullopt, {}};
-    if (r) s.body = *r;
-    else ++failures_, s.error = r.error();
+    if (r)
+      s.body = *r;
+    else
+      ++failures_, s.error = r.error();
     {
       std::lock_guard<std::mutex> lock(mutex_);
       latest_ = std::move(s);
     }
-    next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_));
+    next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(period_));
     const auto now = std::chrono::steady_clock::now();
     if (next < now) next = now;  // a slow answer: no burst to catch up
     std::this_thread::sleep_until(next);

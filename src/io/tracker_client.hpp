@@ -25,16 +25,16 @@ class Client;
 namespace mecanum::io {
 
 struct TrackerBody {
-  Pose2 pose;             ///< body frame (large marker, axis to the small one), world
-  double dist = 0;        ///< mm between the markers
+  Pose2 pose;       ///< body frame (large marker, axis to the small one), world
+  double dist = 0;  ///< mm between the markers
   double round_trip_ms = 0;
 };
 
 class TrackerClient {
  public:
   /// url: "http://HOST:PORT" (path ignored). timeout bounds connect and read.
-  static Result<std::unique_ptr<TrackerClient>> connect(const std::string& url,
-                                                        std::chrono::milliseconds timeout = std::chrono::milliseconds(200));
+  static Result<std::unique_ptr<TrackerClient>> connect(
+      const std::string& url, std::chrono::milliseconds timeout = std::chrono::milliseconds(200));
   ~TrackerClient();
   /// GET /data?body=DIST[$TOL]: the vehicle's body, or why not ("not found", timeout, garbage).
   Result<TrackerBody> body(double dist, double tol = 0);
@@ -52,7 +52,7 @@ class TrackerClient {
 class TrackerPoller {
  public:
   struct Sample {
-    double t_receive;        ///< clock() when the answer arrived
+    double t_receive;                 ///< clock() when the answer arrived
     std::optional<TrackerBody> body;  ///< none: not found / error (see error)
     std::string error;
   };

@@ -34,7 +34,8 @@ LockstepWorld::LockstepWorld(const Scene& scene, const WorldConfig& cfg)
       vehicle_(vehicle_config(cfg), &space_, scene.start),
       tracker_(cfg.ideal ? TrackerNoise::ideal() : cfg.tracker, cfg.mount, cfg.seed * 4 + 2),
       to_vehicle_(cfg.ideal ? LinkConfig::ideal() : cfg.link, cfg.seed * 4 + 3),
-      to_host_(cfg.ideal ? LinkConfig::ideal() : cfg.link, cfg.seed * 4 + 4) {
+      to_host_(cfg.ideal ? LinkConfig::ideal() : cfg.link, cfg.seed * 4 + 4),
+      default_dropout_(cfg.ideal ? 0.0 : cfg.tracker.dropout) {
   tracker_.observe(0.0, vehicle_.pose());
 }
 

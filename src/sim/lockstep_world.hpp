@@ -45,7 +45,15 @@ class LockstepWorld {
   [[nodiscard]] const VehicleModel& vehicle() const { return vehicle_; }
   [[nodiscard]] std::optional<TrackerSample> tracker() const { return tracker_.latest(now()); }
   [[nodiscard]] const Scene& scene() const { return scene_; }
+  // Fault injection (tests, what-if runs):
+  /// Changes the host -> vehicle direction of the link (e.g. loss = 1: silence).
   void set_link(const LinkConfig& uplink) { to_vehicle_.set_config(uplink); }
+  /// The camera no longer sees the vehicle (every frame a dropout).
+  void set_tracker_blind(bool blind) { tracker_.set_dropout(blind ? 1.0 : default_dropout_); }
+  /// Probability of spurious reflections from now on.
+  void set_tracker_outliers(double p) { tracker_.set_outlier(p); }
+  /// The wheels stop turning (the vehicle is held or jammed).
+  void block_vehicle() { vehicle_.block(); }
 
  private:
   Scene scene_;
@@ -54,6 +62,7 @@ class LockstepWorld {
   TrackerModel tracker_;
   LinkModel to_vehicle_, to_host_;
   std::string host_inbox_;
+  double default_dropout_;
 };
 
 }  // namespace mecanum::sim

@@ -41,6 +41,8 @@ class TrackerModel {
   /// Newest sample available at time t (none before the first one is ready).
   [[nodiscard]] std::optional<TrackerSample> latest(double t) const;
   [[nodiscard]] const TrackerNoise& noise() const { return noise_; }
+  void set_dropout(double p) { noise_.dropout = p; }
+  void set_outlier(double p) { noise_.outlier = p; }
 
  private:
   TrackerNoise noise_;

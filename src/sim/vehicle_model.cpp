@@ -34,8 +34,8 @@ void VehicleModel::step() {
   // Motors: each channel follows its PWM with a first-order lag (exact discretisation).
   const double alpha = 1.0 - std::exp(-dt / cfg_.motor_tau);
   for (std::size_t i = 0; i < 4; ++i) {
-    const double target = collided() ? 0.0 : pwm_[i] / 255.0 * cfg_.max_wheel_speed;
-    wheel_[i] += alpha * (target - wheel_[i]);
+    const double target = collided() || blocked_ ? 0.0 : pwm_[i] / 255.0 * cfg_.max_wheel_speed;
+    wheel_[i] = blocked_ ? 0.0 : wheel_[i] + alpha * (target - wheel_[i]);
     encoder_[i] += wheel_[i] * dt * cfg_.counts_per_rev / (kPi * cfg_.geometry.wheel_diameter);
   }
   // Body: least-squares twist of the wheels, with slip.

@@ -48,6 +48,8 @@ class VehicleModel {
   [[nodiscard]] const std::string& collision() const { return collision_; }
   [[nodiscard]] const mecanum_fw::VehicleCore& firmware() const { return core_; }
   [[nodiscard]] const int16_t* pwm() const { return pwm_; }
+  /// The wheels stop turning from now on (held or jammed); encoders read no motion.
+  void block() { blocked_ = true; }
 
  private:
   struct Sink final : mecanum_fw::Sink {
@@ -69,6 +71,7 @@ class VehicleModel {
   std::uint64_t steps_ = 0;
   int steps_per_tick_;
   std::string collision_;
+  bool blocked_ = false;
 };
 
 }  // namespace mecanum::sim
