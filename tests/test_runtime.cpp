@@ -16,7 +16,8 @@ Scene scene(const char* name) {
   return *s;
 }
 
-RunResult run(const Scene& s, std::uint64_t seed, const std::function<void(double, sim::LockstepWorld&)>& fault = {},
+RunResult run(const Scene& s, std::uint64_t seed,
+              const std::function<void(double, sim::LockstepWorld&)>& fault = {},
               const char* planner = "visibility") {
   sim::WorldConfig cfg;  // the default noise model
   cfg.seed = seed;
@@ -32,7 +33,8 @@ void expect_good_run(const RunResult& r, const std::string& what) {
   EXPECT_LE(r.metrics.final_position_error_mm, 5.0) << what;  // of the true pose
   EXPECT_LE(r.metrics.final_heading_error_rad, 0.01) << what;
   EXPECT_LE(r.metrics.rms_tracking_error_mm, 10.0) << what;
-  EXPECT_GT(r.metrics.min_clearance_mm, 0.0) << what << ": the true pose touched an inflated obstacle";
+  EXPECT_GT(r.metrics.min_clearance_mm, 0.0)
+      << what << ": the true pose touched an inflated obstacle";
   EXPECT_LE(r.metrics.duration_s, r.metrics.planned_duration_s + 2.0) << what;
 }
 

@@ -1,6 +1,6 @@
 // mecanum sim: the main job against the lockstep simulation (fast, repeatable).
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <memory>
 
@@ -32,19 +32,24 @@ int run_sim(const SimCli& o) {
     return r.message.find("no path") != std::string::npos ? 3 : 5;
   }
   const auto& m = r.metrics;
-  fmt::print("mecanum sim: scene '{}', seed {}{}: {}\n", scene->name, o.seed, o.ideal ? ", ideal" : "", r.message);
-  fmt::print("  final error {:.2f} mm / {:.4f} rad, tracking RMS {:.2f} mm (max {:.2f}), min clearance {:.0f} mm\n",
-             m.final_position_error_mm, m.final_heading_error_rad, m.rms_tracking_error_mm, m.max_tracking_error_mm,
-             m.min_clearance_mm);
-  fmt::print("  {:.2f} s driven for {:.2f} s planned, {} tracker dropouts, {} outliers rejected\n", m.duration_s,
-             m.planned_duration_s, m.tracker_dropouts, m.tracker_outliers);
+  fmt::print("mecanum sim: scene '{}', seed {}{}: {}\n", scene->name, o.seed,
+             o.ideal ? ", ideal" : "", r.message);
+  fmt::print(
+      "  final error {:.2f} mm / {:.4f} rad, tracking RMS {:.2f} mm (max {:.2f}), min clearance "
+      "{:.0f} mm\n",
+      m.final_position_error_mm, m.final_heading_error_rad, m.rms_tracking_error_mm,
+      m.max_tracking_error_mm, m.min_clearance_mm);
+  fmt::print("  {:.2f} s driven for {:.2f} s planned, {} tracker dropouts, {} outliers rejected\n",
+             m.duration_s, m.planned_duration_s, m.tracker_dropouts, m.tracker_outliers);
   const std::string dir = o.report.empty() ? default_report_dir() : o.report;
   const Scene bare = [&] {
     Scene b = *scene;
     b.safety_margin = 0;
     return b;
   }();
-  if (auto w = write_run_report(dir, *scene, ConfigurationSpace(bare), r.path, *r.trajectory, r.log, m); !w)
+  if (auto w =
+          write_run_report(dir, *scene, ConfigurationSpace(bare), r.path, *r.trajectory, r.log, m);
+      !w)
     throw UsageError(w.error());
   fmt::print("  report {}/\n", dir);
   return drive_status_exit_code(r.status);
@@ -54,12 +59,16 @@ int run_sim(const SimCli& o) {
 
 Command add_sim(CLI::App& parent) {
   auto o = std::make_shared<SimCli>();
-  auto* app = parent.add_subcommand("sim", "Run the main job against the lockstep simulation and write a report");
+  auto* app = parent.add_subcommand(
+      "sim", "Run the main job against the lockstep simulation and write a report");
   app->add_option("--scene", o->scene, "scene file")->required();
-  app->add_option("--seed", o->seed, "random seed (noise, slip, link, planner)")->capture_default_str();
+  app->add_option("--seed", o->seed, "random seed (noise, slip, link, planner)")
+      ->capture_default_str();
   app->add_flag("--ideal", o->ideal, "no noise, latency or slip");
   app->add_option("--report", o->report, "report directory (default reports/<timestamp>)");
-  app->add_option("--planner", o->planner, "path planner")->check(CLI::IsMember(planner_names()))->capture_default_str();
+  app->add_option("--planner", o->planner, "path planner")
+      ->check(CLI::IsMember(planner_names()))
+      ->capture_default_str();
   return {app, [o] { return run_sim(*o); }};
 }
 

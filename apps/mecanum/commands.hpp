@@ -23,5 +23,6 @@ Command add_demo(CLI::App& parent);
 Command add_sim_world(CLI::App& parent);
 Command add_tracker(CLI::App& parent);
 Command add_sim(CLI::App& parent);
+Command add_run(CLI::App& parent);
 
 }  // namespace mecanum::cli

@@ -30,7 +30,7 @@ struct DriveConfig {
   /// loop ends, so that the true pose — which differs by the estimation error —
   /// is inside them too.
   double goal_margin_position = 2.0, goal_margin_heading = 0.003;
-  double link_timeout = 0.3;        ///< s without a reply from the vehicle
+  double link_timeout = 0.3;  ///< s without a reply from the vehicle
   /// s: the feed-forward velocity is taken this far ahead on the trajectory, to
   /// make up for the wheels' lag (motor time constant, PI, radio) so that the
   /// vehicle does not trail its reference by v * lag.
@@ -41,26 +41,35 @@ struct DriveConfig {
   /// it. 0 = the pure P controller of the foundation.
   double ki = 0.5;
   double integral_limit = 60.0;  ///< mm*s, bounds the integral (anti-windup)
-  bool hold = false;                ///< keep holding the goal instead of ending
+  bool hold = false;             ///< keep holding the goal instead of ending
 };
 
-enum class DriveStatus { kRunning, kReached, kPoseLost, kLinkLost, kDeviation, kTrackerGarbage, kNotSettled, kAborted };
+enum class DriveStatus {
+  kRunning,
+  kReached,
+  kPoseLost,
+  kLinkLost,
+  kDeviation,
+  kTrackerGarbage,
+  kNotSettled,
+  kAborted
+};
 
 /// Name of the status, and the exit code the CLI uses for it.
 const char* drive_status_name(DriveStatus s);
 int drive_status_exit_code(DriveStatus s);
 
 struct DriveInput {
-  double t = 0;                    ///< s since the start of the drive
-  std::optional<Pose2> tracker;    ///< newest tracker body pose, if a new one arrived
-  double tracker_capture_t = 0;    ///< when it was captured (receive time - latency)
-  bool tracker_garbage = false;    ///< the tracker answered nonsense
-  double last_reply_t = 0;         ///< when the vehicle last answered
+  double t = 0;                  ///< s since the start of the drive
+  std::optional<Pose2> tracker;  ///< newest tracker body pose, if a new one arrived
+  double tracker_capture_t = 0;  ///< when it was captured (receive time - latency)
+  bool tracker_garbage = false;  ///< the tracker answered nonsense
+  double last_reply_t = 0;       ///< when the vehicle last answered
 };
 
 struct DriveOutput {
   DriveStatus status = DriveStatus::kRunning;
-  Twist2 command;     ///< vehicle frame; zero when stopping
+  Twist2 command;  ///< vehicle frame; zero when stopping
   Pose2 estimate, reference;
   std::string message;  ///< why it stopped
 };

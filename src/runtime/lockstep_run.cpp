@@ -6,6 +6,28 @@
 
 namespace mecanum {
 
+bool prepare_drive(const Scene& scene, const Pose2& start, const RunOptions& o, RunResult& r) {
+  const ConfigurationSpace space(scene);
+  const PlanResult plan_result = plan({&space, start.position(), scene.goal.position()}, o.planner);
+  if (!plan_result.ok()) {
+    r.status = DriveStatus::kAborted;
+    r.message = "planning: " + plan_result.message;
+    return false;
+  }
+  r.path = plan_result.path;
+  TrajectoryRequest req{start, {r.path.begin() + 1, r.path.end() - 1}, scene.goal, scene.limits};
+  req.blend_radius = scene.blend_radius;
+  req.blend_tolerance = scene.blend_tolerance;
+  auto traj = plan_trajectory(req);
+  if (!traj) {
+    r.status = DriveStatus::kAborted;
+    r.message = "trajectory: " + traj.error();
+    return false;
+  }
+  r.trajectory = std::move(traj).take();
+  return true;
+}
+
 RunResult run_lockstep(sim::LockstepWorld& world, const RunOptions& o,
                        const std::function<void(double, sim::LockstepWorld&)>& fault) {
   RunResult r;
@@ -22,30 +44,14 @@ RunResult run_lockstep(sim::LockstepWorld& world, const RunOptions& o,
     return r;
   }
   const Pose2 start = vehicle_pose_from_body(o.drive.mount, first->body);
-  const ConfigurationSpace space(scene);
-  const PlanResult plan_result = plan({&space, start.position(), scene.goal.position()}, o.planner);
-  if (!plan_result.ok()) {
-    r.status = DriveStatus::kAborted;
-    r.message = "planning: " + plan_result.message;
-    return r;
-  }
-  r.path = plan_result.path;
-  TrajectoryRequest req{start, {r.path.begin() + 1, r.path.end() - 1}, scene.goal, scene.limits};
-  req.blend_radius = scene.blend_radius;
-  req.blend_tolerance = scene.blend_tolerance;
-  auto traj = plan_trajectory(req);
-  if (!traj) {
-    r.status = DriveStatus::kAborted;
-    r.message = "trajectory: " + traj.error();
-    return r;
-  }
-  r.trajectory = std::move(traj).take();
+  if (!prepare_drive(scene, start, o, r)) return r;
 
   const double t0 = world.now(), dt = 1.0 / o.drive.rate_hz;
   DriveLoop loop(*r.trajectory, scene.goal, o.drive, first->t_capture - t0, first->body);
   double last_capture = first->t_capture, last_reply = 0;
   int dropouts = 0;
-  const long max_ticks = static_cast<long>((r.trajectory->duration() + o.drive.settle_limit + 5.0) * o.drive.rate_hz);
+  const long max_ticks =
+      static_cast<long>((r.trajectory->duration() + o.drive.settle_limit + 5.0) * o.drive.rate_hz);
   for (long k = 0; k < max_ticks; ++k) {
     const double t = world.now() - t0;
     if (fault) fault(t, world);
@@ -81,8 +87,8 @@ RunResult run_lockstep(sim::LockstepWorld& world, const RunOptions& o,
     b.safety_margin = 0;
     return b;
   }();
-  r.metrics = evaluate_run(r.log, *r.trajectory, scene.goal, ConfigurationSpace(bare), o.drive.position_tolerance,
-                           o.drive.heading_tolerance);
+  r.metrics = evaluate_run(r.log, *r.trajectory, scene.goal, ConfigurationSpace(bare),
+                           o.drive.position_tolerance, o.drive.heading_tolerance);
   r.metrics.reached = r.status == DriveStatus::kReached;
   r.metrics.stop_reason = r.message;
   r.metrics.tracker_outliers = static_cast<int>(loop.estimator().rejected());

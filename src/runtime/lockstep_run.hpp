@@ -15,11 +15,15 @@
 namespace mecanum {
 
 struct RunOptions {
-  PlannerOptions planner;
+  PlannerOptions planner = [] {
+    PlannerOptions p;
+    p.planner = "visibility";  // the optimum, deterministic; hugs arcs the blends follow smoothly
+    return p;
+  }();
   DriveConfig drive;
   double body_distance = 53.0;
   double tracker_latency = 0.020;  ///< s, assumed between capture and availability
-  double stop_margin = 0.5;         ///< s simulated after a stop, to let the vehicle come to rest
+  double stop_margin = 0.5;        ///< s simulated after a stop, to let the vehicle come to rest
 };
 
 struct RunResult {
@@ -30,6 +34,11 @@ struct RunResult {
   std::vector<LogSample> log;
   RunMetrics metrics;
 };
+
+/// Plans the path from `start` to the scene's goal and the trajectory through
+/// it (the part of a run before the wheels turn). Fills path and trajectory of
+/// `r`, or its status and message.
+bool prepare_drive(const Scene& scene, const Pose2& start, const RunOptions& options, RunResult& r);
 
 /// Runs the job on `world`. `fault` (optional) is called every tick with the
 /// drive time and may change the world (fault injection in tests).

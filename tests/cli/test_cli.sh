@@ -86,7 +86,16 @@ grep -q "workspace.xmax: missing" "$tmp/err" && pass=$((pass + 1)) || { echo "FA
 check plan-missing-scene 2 "$bin" plan --scene "$tmp/nope.yaml"
 check plan-bad-planner 2 "$bin" plan --scene "$src/scenes/demo-hall.yaml" --planner dijkstra
 
-# demo: drives the demo scene to the goal and writes the report.
+# sim: the lockstep pipeline, fast, with a report that has the true pose.
+check sim 0 "$bin" sim --scene "$src/scenes/thesis-lab.yaml" --seed 2 --report "$tmp/sim-report"
+grep -q '"reached": true' "$tmp/sim-report/metrics.json" && pass=$((pass + 1)) || { echo "FAIL sim not reached"; fail=$((fail + 1)); }
+sed -n 2p "$tmp/sim-report/log.csv" | grep -Eq '^0\.[0-9]+,-?[0-9]' && pass=$((pass + 1)) || { echo "FAIL sim log has no true pose"; fail=$((fail + 1)); }
+check sim-bad-scene 2 "$bin" sim --scene "$tmp/nope.yaml"
+# run: a tracker that is not there ends in a named error, not a hang.
+check run-no-tracker 5 "$bin" run --scene "$src/scenes/thesis-lab.yaml" --tracker http://127.0.0.1:1 --serial /dev/null --report "$tmp/r0"
+grep -q "the tracker does not see the vehicle" "$tmp/out" && pass=$((pass + 1)) || { echo "FAIL run-no-tracker message: $(cat "$tmp/out")"; fail=$((fail + 1)); }
+
+# demo: sim-world as a real process, driven over HTTP and the pty to the goal, report written.
 check demo 0 "$bin" demo --report "$tmp/report"
 for f in metrics.json log.csv plan.svg plan.png run.svg run.png; do
   [ -s "$tmp/report/$f" ] && pass=$((pass + 1)) || { echo "FAIL demo report: no $f"; fail=$((fail + 1)); }
