@@ -29,7 +29,8 @@ RunResult run_realtime(const Scene& scene, const RealtimeOptions& o, const std::
   // The start pose comes from the tracker (the scene's start is ignored).
   std::optional<io::TrackerBody> first;
   std::string why = "no answer";
-  for (auto end = Clock::now() + std::chrono::duration<double>(o.first_pose_timeout); Clock::now() < end && !abort;) {
+  for (auto end = Clock::now() + std::chrono::duration<double>(o.first_pose_timeout);
+       Clock::now() < end && !abort;) {
     auto b = tracker->body(o.run.body_distance, o.body_tolerance);
     if (b) {
       first = *b;
@@ -51,18 +52,23 @@ RunResult run_realtime(const Scene& scene, const RealtimeOptions& o, const std::
       for (const auto& l : link.poll_lines()) answered = answered || l.rfind("[VER:", 0) == 0;
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    if (!answered) return fail(DriveStatus::kLinkLost, fmt::format("the vehicle on {} does not answer $I", o.serial));
+    if (!answered)
+      return fail(DriveStatus::kLinkLost,
+                  fmt::format("the vehicle on {} does not answer $I", o.serial));
   }
 
   const auto t0 = Clock::now();
   auto now = [t0] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
-  io::TrackerPoller poller(std::move(tracker), o.run.body_distance, o.body_tolerance, o.run.drive.rate_hz, now);
-  DriveLoop loop(*r.trajectory, scene.goal, o.run.drive, now() - o.run.tracker_latency, first->pose);
+  io::TrackerPoller poller(std::move(tracker), o.run.body_distance, o.body_tolerance,
+                           o.run.drive.rate_hz, now);
+  DriveLoop loop(*r.trajectory, scene.goal, o.run.drive, now() - o.run.tracker_latency,
+                 first->pose);
   const double dt = 1.0 / o.run.drive.rate_hz;
   double last_sample = -1, last_reply = now();
   int dropouts = 0;
   auto next = Clock::now();
-  const long max_ticks = static_cast<long>((r.trajectory->duration() + o.run.drive.settle_limit + 5.0) * o.run.drive.rate_hz);
+  const long max_ticks = static_cast<long>(
+      (r.trajectory->duration() + o.run.drive.settle_limit + 5.0) * o.run.drive.rate_hz);
   for (long k = 0; k < max_ticks; ++k) {
     next += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt));
     std::this_thread::sleep_until(next);
@@ -74,8 +80,10 @@ RunResult run_realtime(const Scene& scene, const RealtimeOptions& o, const std::
       if (s->body) {
         in.tracker = s->body->pose;
         // Captured about one latency plus half the request's round trip before it arrived.
-        in.tracker_capture_t = s->t_receive - o.run.tracker_latency - 0.5e-3 * s->body->round_trip_ms;
-      } else if (s->error.find("garbage") != std::string::npos || s->error.find("not JSON") != std::string::npos) {
+        in.tracker_capture_t =
+            s->t_receive - o.run.tracker_latency - 0.5e-3 * s->body->round_trip_ms;
+      } else if (s->error.find("garbage") != std::string::npos ||
+                 s->error.find("not JSON") != std::string::npos) {
         in.tracker_garbage = true;
       } else {
         ++dropouts;
@@ -86,7 +94,9 @@ RunResult run_realtime(const Scene& scene, const RealtimeOptions& o, const std::
       last_reply = t;
     }
     in.last_reply_t = o.legacy ? t : last_reply;  // the thesis' firmware never answers
-    const DriveOutput out = abort ? DriveOutput{DriveStatus::kAborted, {}, {}, {}, "interrupted (Ctrl-C)"} : loop.tick(in);
+    const DriveOutput out =
+        abort ? DriveOutput{DriveStatus::kAborted, {}, {}, {}, "interrupted (Ctrl-C)"}
+              : loop.tick(in);
     const Pose2 est = abort ? r.log.empty() ? start : r.log.back().estimate : out.estimate;
     r.log.push_back({t, Pose2{NAN, NAN, NAN}, est, out.reference, out.command});
     if (out.status != DriveStatus::kRunning) {
@@ -94,12 +104,16 @@ RunResult run_realtime(const Scene& scene, const RealtimeOptions& o, const std::
       r.message = out.message;
       break;
     }
-    link.send_line(o.legacy ? format_legacy_line(encode_legacy(LegacyConvention::vendor(), out.command))
-                            : velocity_command(out.command));
+    link.send_line(o.legacy
+                       ? format_legacy_line(encode_legacy(LegacyConvention::vendor(), out.command))
+                       : velocity_command(out.command));
     if (progress && k % 10 == 0) {
       const TrajectoryState ref = r.trajectory->at(t);
-      progress(t, r.trajectory->path().length() > 0 ? ref.path_position / r.trajectory->path().length() : 1.0,
-               ref.velocity.linear().norm(), (out.estimate.position() - ref.pose.position()).norm());
+      progress(t,
+               r.trajectory->path().length() > 0 ? ref.path_position / r.trajectory->path().length()
+                                                 : 1.0,
+               ref.velocity.linear().norm(),
+               (out.estimate.position() - ref.pose.position()).norm());
     }
   }
   // Controlled stop, whatever ended the loop (sent twice against a lost byte).
@@ -110,8 +124,8 @@ RunResult run_realtime(const Scene& scene, const RealtimeOptions& o, const std::
     b.safety_margin = 0;
     return b;
   }();
-  r.metrics = evaluate_run(r.log, *r.trajectory, scene.goal, ConfigurationSpace(bare), o.run.drive.position_tolerance,
-                           o.run.drive.heading_tolerance);
+  r.metrics = evaluate_run(r.log, *r.trajectory, scene.goal, ConfigurationSpace(bare),
+                           o.run.drive.position_tolerance, o.run.drive.heading_tolerance);
   r.metrics.reached = r.status == DriveStatus::kReached;
   r.metrics.stop_reason = r.message;
   r.metrics.tracker_outliers = static_cast<int>(loop.estimator().rejected());

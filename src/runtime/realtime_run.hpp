@@ -24,7 +24,7 @@ struct RealtimeOptions {
 using ProgressFn = std::function<void(double t, double progress, double speed, double error)>;
 
 /// Runs until the goal, a fault, or `abort` (Ctrl-C) — always ending with a stop command.
-RunResult run_realtime(const Scene& scene, const RealtimeOptions& options, const std::atomic<bool>& abort,
-                       const ProgressFn& progress = {});
+RunResult run_realtime(const Scene& scene, const RealtimeOptions& options,
+                       const std::atomic<bool>& abort, const ProgressFn& progress = {});
 
 }  // namespace mecanum
