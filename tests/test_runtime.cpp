@@ -102,3 +102,22 @@ TEST(RuntimeFaults, BlockedVehicleStopsOnDeviation) {
   });
   EXPECT_EQ(r.status, DriveStatus::kDeviation) << r.message;
 }
+
+TEST(DriveLoop, GarbageFromTheTrackerStopsAtOnce) {
+  auto traj = plan_trajectory({{0, 0, 0}, {}, {1000, 0, 0}, {}});
+  ASSERT_TRUE(traj);
+  DriveLoop loop(*traj, {1000, 0, 0}, DriveConfig{}, 0.0, {0, 0, 0});
+  DriveInput in;
+  in.t = 0.01;
+  in.last_reply_t = 0.01;
+  EXPECT_EQ(loop.tick(in).status, DriveStatus::kRunning);
+  in.t = 0.02;
+  in.tracker_garbage = true;
+  const DriveOutput out = loop.tick(in);
+  EXPECT_EQ(out.status, DriveStatus::kTrackerGarbage);
+  EXPECT_EQ(out.command, Twist2{});
+  in.tracker_garbage = false;
+  in.t = 0.03;
+  EXPECT_EQ(loop.tick(in).status, DriveStatus::kTrackerGarbage);  // stays stopped
+  EXPECT_EQ(drive_status_exit_code(DriveStatus::kTrackerGarbage), 5);
+}

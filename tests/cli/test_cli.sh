@@ -104,7 +104,7 @@ grep -q '"reached": true' "$tmp/report/metrics.json" && pass=$((pass + 1)) || { 
 expect_line demo-log-header "$tmp/report/log.csv" 1 "t,x_true,y_true,phi_true,x_est,y_est,phi_est,x_ref,y_ref,phi_ref,vx_cmd,vy_cmd,omega_cmd"
 
 # sim-world as a real process: addresses printed, the tracker answers, the pty exists.
-"$bin" sim-world --scene "$src/scenes/demo-hall.yaml" --port 0 --duration 5 --link "$tmp/vehicle" >"$tmp/sw.out" 2>&1 &
+"$bin" sim-world --scene "$src/scenes/demo-hall.yaml" --port 0 --duration 15 --link "$tmp/vehicle" >"$tmp/sw.out" 2>&1 &
 sw=$!
 for _ in $(seq 50); do grep -q '^serial:' "$tmp/sw.out" && break; sleep 0.1; done
 port=$(sed -n 's|^tracker: http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$tmp/sw.out")
@@ -118,6 +118,18 @@ if [ -n "$port" ] && [ -L "$tmp/vehicle" ]; then
   check tracker-bad-body 2 "$bin" tracker body abc --url "http://127.0.0.1:$port"
 else
   echo "FAIL sim-world did not print its addresses: $(cat "$tmp/sw.out")"; fail=$((fail + 1))
+fi
+# run, interrupted with Ctrl-C (SIGINT) while driving: the vehicle gets a stop, exit 130.
+if [ -n "$port" ]; then
+  "$bin" run --scene "$src/scenes/demo-hall.yaml" --tracker "http://127.0.0.1:$port" --serial "$tmp/vehicle" \
+    --report "$tmp/r-int" >"$tmp/run.out" 2>&1 &
+  rp=$!
+  sleep 1.5
+  kill -INT "$rp"
+  wait "$rp"
+  rc=$?
+  [ "$rc" -eq 130 ] && grep -q "interrupted" "$tmp/run.out" && pass=$((pass + 1)) \
+    || { echo "FAIL run SIGINT: exit $rc: $(cat "$tmp/run.out")"; fail=$((fail + 1)); }
 fi
 kill "$sw" 2>/dev/null; wait "$sw" 2>/dev/null
 check tracker-unreachable 1 "$bin" tracker markers --url http://127.0.0.1:1 --timeout 100
