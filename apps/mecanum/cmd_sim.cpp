@@ -6,6 +6,7 @@
 
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "drive_ui.hpp"
 #include "runtime/lockstep_run.hpp"
 
 namespace mecanum::cli {
@@ -26,33 +27,10 @@ int run_sim(const SimCli& o) {
   RunOptions opt;
   opt.planner.planner = o.planner;
   opt.planner.seed = o.seed;
+  fmt::print("mecanum sim: scene '{}', seed {}{}, lockstep simulation\n", scene->name, o.seed,
+             o.ideal ? ", ideal" : "");
   const RunResult r = run_lockstep(world, opt);
-  if (!r.trajectory) {
-    std::fprintf(stderr, "mecanum sim: %s\n", r.message.c_str());
-    return r.message.find("no path") != std::string::npos ? 3 : 5;
-  }
-  const auto& m = r.metrics;
-  fmt::print("mecanum sim: scene '{}', seed {}{}: {}\n", scene->name, o.seed,
-             o.ideal ? ", ideal" : "", r.message);
-  fmt::print(
-      "  final error {:.2f} mm / {:.4f} rad, tracking RMS {:.2f} mm (max {:.2f}), min clearance "
-      "{:.0f} mm\n",
-      m.final_position_error_mm, m.final_heading_error_rad, m.rms_tracking_error_mm,
-      m.max_tracking_error_mm, m.min_clearance_mm);
-  fmt::print("  {:.2f} s driven for {:.2f} s planned, {} tracker dropouts, {} outliers rejected\n",
-             m.duration_s, m.planned_duration_s, m.tracker_dropouts, m.tracker_outliers);
-  const std::string dir = o.report.empty() ? default_report_dir() : o.report;
-  const Scene bare = [&] {
-    Scene b = *scene;
-    b.safety_margin = 0;
-    return b;
-  }();
-  if (auto w =
-          write_run_report(dir, *scene, ConfigurationSpace(bare), r.path, *r.trajectory, r.log, m);
-      !w)
-    throw UsageError(w.error());
-  fmt::print("  report {}/\n", dir);
-  return drive_status_exit_code(r.status);
+  return finish_run(*scene, r, o.report.empty() ? default_report_dir() : o.report);
 }
 
 }  // namespace

@@ -42,11 +42,8 @@ int finish_run(const Scene& scene, const RunResult& r, const std::string& dir) {
       "dropouts, {} outliers rejected\n",
       m.duration_s, m.planned_duration_s, m.loop_rate_hz, m.loop_jitter_ms, m.tracker_dropouts,
       m.tracker_outliers);
-  Scene bare = scene;
-  bare.safety_margin = 0;
-  if (auto w =
-          write_run_report(dir, scene, ConfigurationSpace(bare), r.path, *r.trajectory, r.log, m);
-      !w)
+  const auto space = ConfigurationSpace::vehicle_outline(scene);
+  if (auto w = write_run_report(dir, scene, space, r.path, *r.trajectory, r.log, m); !w)
     throw UsageError(w.error());
   fmt::print("  report    {}/ (metrics.json, log.csv, plan.svg/.png, run.svg/.png)\n", dir);
   return drive_status_exit_code(r.status);

@@ -28,6 +28,11 @@ class ConfigurationSpace {
 
   /// Inflation = scene.vehicle_radius + scene.safety_margin + extra.
   explicit ConfigurationSpace(const Scene& scene, double extra_inflation = 0.0);
+  /// Obstacles inflated by the vehicle radius alone: what physically collides
+  /// (the safety margin is the planner's cushion, not physics).
+  static ConfigurationSpace vehicle_outline(const Scene& scene) {
+    return ConfigurationSpace(scene, -scene.safety_margin);
+  }
 
   [[nodiscard]] const Workspace& workspace() const { return ws_; }
   [[nodiscard]] double inflation() const { return inflation_; }

@@ -82,18 +82,19 @@ RunResult run_lockstep(sim::LockstepWorld& world, const RunOptions& o,
   }
   world.host_write("S\n");  // a controlled stop in every case
   world.advance(o.stop_margin);
-  const Scene bare = [&] {
-    Scene b = scene;
-    b.safety_margin = 0;
-    return b;
-  }();
-  r.metrics = evaluate_run(r.log, *r.trajectory, scene.goal, ConfigurationSpace(bare),
-                           o.drive.position_tolerance, o.drive.heading_tolerance);
+  finish_metrics(scene, o.drive, loop, dropouts, r);
+  return r;
+}
+
+void finish_metrics(const Scene& scene, const DriveConfig& drive, const DriveLoop& loop,
+                    int dropouts, RunResult& r) {
+  r.metrics =
+      evaluate_run(r.log, *r.trajectory, scene.goal, ConfigurationSpace::vehicle_outline(scene),
+                   drive.position_tolerance, drive.heading_tolerance);
   r.metrics.reached = r.status == DriveStatus::kReached;
   r.metrics.stop_reason = r.message;
   r.metrics.tracker_outliers = static_cast<int>(loop.estimator().rejected());
   r.metrics.tracker_dropouts = dropouts;
-  return r;
 }
 
 }  // namespace mecanum

@@ -40,6 +40,10 @@ struct RunResult {
 /// `r`, or its status and message.
 bool prepare_drive(const Scene& scene, const Pose2& start, const RunOptions& options, RunResult& r);
 
+/// Fills r.metrics from r.log once the drive ended (both runs share this).
+void finish_metrics(const Scene& scene, const DriveConfig& drive, const DriveLoop& loop,
+                    int dropouts, RunResult& r);
+
 /// Runs the job on `world`. `fault` (optional) is called every tick with the
 /// drive time and may change the world (fault injection in tests).
 RunResult run_lockstep(sim::LockstepWorld& world, const RunOptions& options,

@@ -119,17 +119,7 @@ RunResult run_realtime(const Scene& scene, const RealtimeOptions& o, const std::
   // Controlled stop, whatever ended the loop (sent twice against a lost byte).
   for (int i = 0; i < 2; ++i) link.send_line(o.legacy ? "0:1.5708:0.0000" : "S");
   poller.stop();
-  const Scene bare = [&] {
-    Scene b = scene;
-    b.safety_margin = 0;
-    return b;
-  }();
-  r.metrics = evaluate_run(r.log, *r.trajectory, scene.goal, ConfigurationSpace(bare),
-                           o.run.drive.position_tolerance, o.run.drive.heading_tolerance);
-  r.metrics.reached = r.status == DriveStatus::kReached;
-  r.metrics.stop_reason = r.message;
-  r.metrics.tracker_outliers = static_cast<int>(loop.estimator().rejected());
-  r.metrics.tracker_dropouts = dropouts;
+  finish_metrics(scene, o.run.drive, loop, dropouts, r);
   return r;
 }
 

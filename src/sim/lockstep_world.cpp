@@ -5,11 +5,6 @@
 namespace mecanum::sim {
 namespace {
 
-Scene without_margin(Scene s) {
-  s.safety_margin = 0;
-  return s;
-}
-
 VehicleModelConfig vehicle_config(const WorldConfig& cfg) {
   VehicleModelConfig v = cfg.vehicle;
   v.seed = cfg.seed * 4 + 1;  // independent streams per model, all from one seed
@@ -30,7 +25,7 @@ WorldConfig WorldConfig::ideal_world(std::uint64_t seed) {
 
 LockstepWorld::LockstepWorld(const Scene& scene, const WorldConfig& cfg)
     : scene_(scene),
-      space_(without_margin(scene)),
+      space_(ConfigurationSpace::vehicle_outline(scene)),
       vehicle_(vehicle_config(cfg), &space_, scene.start),
       tracker_(cfg.ideal ? TrackerNoise::ideal() : cfg.tracker, cfg.mount, cfg.seed * 4 + 2),
       to_vehicle_(cfg.ideal ? LinkConfig::ideal() : cfg.link, cfg.seed * 4 + 3),

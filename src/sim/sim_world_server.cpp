@@ -86,12 +86,7 @@ void SimWorldServer::loop() {
 }
 
 std::string SimWorldServer::render_image() const {
-  const Scene bare = [&] {
-    Scene s = scene_;
-    s.safety_margin = 0;
-    return s;
-  }();
-  const ConfigurationSpace space(bare);
+  const ConfigurationSpace space = ConfigurationSpace::vehicle_outline(scene_);
   plot::Chart c = plot::scene_chart(
       scene_, space, fmt::format("2dTracker (simulated) t = {:.2f} s", world_.now()));
   TrackerView view{world_.now(), world_.tracker(), options_.body_distance, true};
