@@ -51,7 +51,7 @@ struct PlanResult {
   std::vector<Vec2> path;       ///< start ... goal; every segment free
   double length = 0.0;          ///< mm, of `path`
   double raw_length = 0.0;      ///< mm, before smoothing
-  double optimal_length = 0.0;  ///< visibility only: exact length with arcs
+  double optimal_length = 0.0;  ///< exact optimum when known: visibility, or a free straight line
   std::size_t iterations = 0;
   double time_us = 0.0;                     ///< to the first solution
   double smoothing_us = 0.0;                ///< spent smoothing
