@@ -77,3 +77,9 @@ target_link_libraries(test_sim_world PRIVATE PkgConfig::HTTPLIB nlohmann_json::n
 mecanum_test(test_io SOURCES test_io.cpp LIBS mecanum_sim_server)
 mecanum_test(test_runtime SOURCES test_runtime.cpp LIBS mecanum_runtime mecanum_fw_core)
 target_compile_definitions(test_runtime PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The vehicle service on the simulated lab (engine, loop, faults) and its HTTP API.
+mecanum_test(test_service SOURCES test_service.cpp LIBS mecanum_service mecanum_sim_backend fmt::fmt)
+target_compile_definitions(test_service PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+mecanum_test(test_api SOURCES test_api.cpp LIBS mecanum_api mecanum_sim_backend PkgConfig::HTTPLIB)
+target_compile_definitions(test_api PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

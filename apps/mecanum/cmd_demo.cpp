@@ -1,7 +1,8 @@
 // mecanum demo: what `make demo` runs. Starts `mecanum sim-world` as a real
 // process (the 2dTracker API over HTTP on loopback, the vehicle's firmware on
-// a pty), drives the demo scene against it exactly as `mecanum run` drives
-// the lab, stops the simulator and writes the report.
+// a pty) and runs the vehicle service against it exactly as in the lab, with
+// the HTTP API open: the scene's mission, then back to the start; then the
+// simulator stops and the report is written.
 #include <fmt/format.h>
 #include <poll.h>
 #include <signal.h>
@@ -19,19 +20,15 @@
 
 #include "cli_util.hpp"
 #include "commands.hpp"
-#include "drive_ui.hpp"
+#include "service/lab_backend.hpp"
+#include "session.hpp"
 
 namespace mecanum::cli {
 namespace {
 
-std::atomic<bool> g_abort{false};
-void on_signal(int) {
-  g_abort = true;
-}
-
 struct DemoOptions {
   std::string scene = std::string(MECANUM_SOURCE_DIR) + "/scenes/demo-hall.yaml";
-  std::string report, planner = "visibility";
+  std::string report, planner = "visibility", listen = "127.0.0.1:0";
   std::uint64_t seed = 1;
 };
 
@@ -94,13 +91,13 @@ int run_demo(const DemoOptions& o) {
   const char* tmp = mkdtemp(dir_template);
   if (!tmp) throw std::runtime_error("mkdtemp failed");
   const std::string link = std::string(tmp) + "/vehicle";
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  parse_listen(o.listen, "--listen");
+  install_signal_handlers();
 
   fmt::print("mecanum demo: scene '{}' ({:.0f} x {:.0f} mm, {} obstacles), simulated lab\n",
              scene->name, scene->workspace.xmax - scene->workspace.xmin,
              scene->workspace.ymax - scene->workspace.ymin, scene->obstacles.size());
-  RunResult r;
+  int code = 0;
   {
     SimWorldProcess world(o.scene, link, o.seed);
     const std::string banner = world.wait_ready(std::chrono::seconds(5));
@@ -110,31 +107,41 @@ int run_demo(const DemoOptions& o) {
       std::fprintf(stderr, "mecanum demo: sim-world did not start:\n%s\n", banner.c_str());
       return 1;
     }
-    const std::string url = banner.substr(at + 9, slash - at - 9);
-    fmt::print("  sim-world tracker {}, vehicle {}\n", url, link);
-    RealtimeOptions rt;
-    rt.tracker_url = url;
-    rt.serial = link;
-    rt.run.planner.planner = o.planner;
-    rt.run.planner.seed = o.seed;
-    r = run_realtime(*scene, rt, g_abort, status_line());
+    service::LabConfig lab;
+    lab.tracker_url = banner.substr(at + 9, slash - at - 9);
+    lab.serial = link;
+    fmt::print("  sim-world tracker {}, vehicle {}\n", lab.tracker_url, link);
+    auto backend = service::LabBackend::create(lab);
+    if (!backend) {
+      std::fprintf(stderr, "mecanum demo: %s\n", backend.error().c_str());
+      return 1;
+    }
+    service::ServiceConfig cfg;
+    cfg.engine.planner.planner = o.planner;
+    cfg.engine.planner.seed = o.seed;
+    code = run_session(*scene, std::move(backend).take(), cfg,
+                       {"demo",
+                        {{scene->goal, {}}, {scene->start, {}}},
+                        o.listen,
+                        o.report.empty() ? default_report_dir() : o.report});
   }  // sim-world stops here
   ::rmdir(tmp);
-  return finish_run(*scene, r, o.report.empty() ? default_report_dir() : o.report);
+  return code;
 }
-
 }  // namespace
 
 Command add_demo(CLI::App& parent) {
   auto o = std::make_shared<DemoOptions>();
   auto* app = parent.add_subcommand(
-      "demo", "Drive the demo scene in the simulated lab (sim-world + run) and report");
+      "demo", "Drive the demo scene in the simulated lab (sim-world + the vehicle service) and report");
   app->add_option("--scene", o->scene, "scene file")->capture_default_str();
   app->add_option("--planner", o->planner, "path planner")
       ->check(CLI::IsMember(planner_names()))
       ->capture_default_str();
   app->add_option("--seed", o->seed, "random seed of the simulated lab")->capture_default_str();
   app->add_option("--report", o->report, "report directory (default reports/<timestamp>)");
+  app->add_option("--listen", o->listen, "HOST:PORT of the HTTP API (port 0: any free one)")
+      ->capture_default_str();
   return {app, [o] { return run_demo(*o); }};
 }
 

@@ -1,4 +1,5 @@
-// mecanum sim: the main job against the lockstep simulation (fast, repeatable).
+// mecanum sim: the scene's mission on the vehicle service against the
+// simulated lab in this process, as fast as the CPU allows (or at --speed).
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
@@ -6,31 +7,36 @@
 
 #include "cli_util.hpp"
 #include "commands.hpp"
-#include "drive_ui.hpp"
-#include "runtime/lockstep_run.hpp"
+#include "session.hpp"
+#include "sim/sim_backend.hpp"
 
 namespace mecanum::cli {
 namespace {
 
 struct SimCli {
-  std::string scene, report, planner = "visibility";
+  std::string scene, report, listen, planner = "visibility";
   std::uint64_t seed = 1;
   bool ideal = false;
+  double speed = 0, tol = 5.0;
 };
 
 int run_sim(const SimCli& o) {
   const auto scene = load_scene(o.scene);
   if (!scene) throw UsageError(scene.error());
-  sim::WorldConfig cfg = o.ideal ? sim::WorldConfig::ideal_world(o.seed) : sim::WorldConfig{};
-  cfg.seed = o.seed;
-  sim::LockstepWorld world(*scene, cfg);
-  RunOptions opt;
-  opt.planner.planner = o.planner;
-  opt.planner.seed = o.seed;
-  fmt::print("mecanum sim: scene '{}', seed {}{}, lockstep simulation\n", scene->name, o.seed,
-             o.ideal ? ", ideal" : "");
-  const RunResult r = run_lockstep(world, opt);
-  return finish_run(*scene, r, o.report.empty() ? default_report_dir() : o.report);
+  require_positive(o.tol, "--tol");
+  if (o.speed < 0 || o.speed > 1000) throw UsageError("--speed: must be 0 (as fast as possible) .. 1000");
+  if (!o.listen.empty()) parse_listen(o.listen, "--listen");
+  sim::WorldConfig w = o.ideal ? sim::WorldConfig::ideal_world(o.seed) : sim::WorldConfig{};
+  w.seed = o.seed;
+  service::ServiceConfig cfg;
+  cfg.engine.planner.planner = o.planner;
+  cfg.engine.planner.seed = o.seed;
+  cfg.engine.position_tolerance = o.tol;
+  install_signal_handlers();
+  return run_session(*scene, std::make_unique<sim::SimBackend>(*scene, w, o.speed > 0 ? o.speed : 1e9),
+                     cfg,
+                     {"sim", {{scene->goal, {}}}, o.listen,
+                      o.report.empty() ? default_report_dir() : o.report});
 }
 
 }  // namespace
@@ -38,12 +44,16 @@ int run_sim(const SimCli& o) {
 Command add_sim(CLI::App& parent) {
   auto o = std::make_shared<SimCli>();
   auto* app = parent.add_subcommand(
-      "sim", "Run the main job against the lockstep simulation and write a report");
+      "sim", "Drive the scene's goal in the simulated lab (fast, repeatable) and write a report");
   app->add_option("--scene", o->scene, "scene file")->required();
   app->add_option("--seed", o->seed, "random seed (noise, slip, link, planner)")
       ->capture_default_str();
   app->add_flag("--ideal", o->ideal, "no noise, latency or slip");
+  app->add_option("--speed", o->speed, "simulated seconds per wall second (0: as fast as possible)")
+      ->capture_default_str();
+  app->add_option("--listen", o->listen, "also serve the HTTP API on HOST:PORT");
   app->add_option("--report", o->report, "report directory (default reports/<timestamp>)");
+  app->add_option("--tol", o->tol, "goal position tolerance, mm")->capture_default_str();
   app->add_option("--planner", o->planner, "path planner")
       ->check(CLI::IsMember(planner_names()))
       ->capture_default_str();

@@ -24,5 +24,6 @@ Command add_sim_world(CLI::App& parent);
 Command add_tracker(CLI::App& parent);
 Command add_sim(CLI::App& parent);
 Command add_run(CLI::App& parent);
+Command add_serve(CLI::App& parent);
 
 }  // namespace mecanum::cli

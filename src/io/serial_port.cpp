@@ -140,12 +140,26 @@ bool SerialLink::ensure_open() {
 }
 
 bool SerialLink::send_line(const std::string& line) {
+  return send_raw(line + "\n");
+}
+
+bool SerialLink::send_raw(const std::string& bytes) {
   if (!ensure_open()) return false;
-  if (auto w = port_->write(line + "\n"); !w) {
+  if (auto w = port_->write(bytes); !w) {
     drop(w.error());
     return false;
   }
   return true;
+}
+
+std::string SerialLink::read_raw() {
+  if (!ensure_open()) return {};
+  auto r = port_->read_available();
+  if (!r) {
+    drop(r.error());
+    return {};
+  }
+  return std::move(r).take();
 }
 
 std::vector<std::string> SerialLink::poll_lines() {

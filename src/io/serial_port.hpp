@@ -43,6 +43,10 @@ class SerialLink {
   bool send_line(const std::string& line);
   /// Complete lines received since the last call (without "\r\n").
   std::vector<std::string> poll_lines();
+  /// Sends bytes as they are (real-time characters such as '!' have no newline).
+  bool send_raw(const std::string& bytes);
+  /// Raw bytes received since the last call (for a caller that assembles lines itself).
+  std::string read_raw();
   [[nodiscard]] bool connected() const { return connected_; }
   [[nodiscard]] const std::string& last_error() const { return error_; }
   [[nodiscard]] int reconnects() const { return reconnects_; }

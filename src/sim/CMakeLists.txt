@@ -11,3 +11,8 @@ target_link_libraries(mecanum_sim PUBLIC mecanum_fw_core mecanum_kinematics meca
 add_library(mecanum_sim_server STATIC sim_world_server.cpp)
 target_include_directories(mecanum_sim_server PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(mecanum_sim_server PUBLIC mecanum_sim mecanum_io PRIVATE mecanum_report fmt::fmt)
+
+# The simulated lab as a backend of the vehicle service (mecanum serve --sim).
+add_library(mecanum_sim_backend STATIC sim_backend.cpp)
+target_include_directories(mecanum_sim_backend PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(mecanum_sim_backend PUBLIC mecanum_sim PRIVATE fmt::fmt)

@@ -1,0 +1,117 @@
+#include "api/api_server.hpp"
+
+#include <chrono>
+
+#include <fmt/format.h>
+
+#include "api/state_json.hpp"
+
+namespace mecanum::api {
+namespace {
+
+using io::HttpMethod;
+using io::HttpResponse;
+using nlohmann::json;
+
+/// The engine's answer as HTTP: 200/201 with the mode, or the refusal with its status.
+HttpResponse answer(const service::CommandResult& r, int ok_status = 200) {
+  using K = service::CommandResult::Kind;
+  json body = {{"mode", service::mode_name(r.mode)}};
+  if (r.kind == K::kOk) {
+    if (ok_status == 201) body["id"] = r.mission_id;
+    body["message"] = r.message;
+    return HttpResponse::json(ok_status, body.dump());
+  }
+  body["error"] = r.message;
+  if (!r.field.empty()) body["field"] = r.field;
+  const int status = r.kind == K::kInvalid ? 422 : r.kind == K::kConflict ? 409 : 503;
+  return HttpResponse::json(status, body.dump());
+}
+
+HttpResponse bad_request(const std::string& message) {
+  const auto colon = message.find(':');
+  json body = {{"error", message}};
+  if (colon != std::string::npos) body["field"] = message.substr(0, colon);
+  return HttpResponse::json(400, body.dump());
+}
+
+}  // namespace
+
+ApiServer::ApiServer(service::VehicleService& service, ApiOptions options)
+    : service_(service), options_(std::move(options)), server_(options_.http) {
+  for (const char* p : {"/api/state", "/api/missions"})
+    server_.route(HttpMethod::get, p, [this, p](const io::HttpRequest& r) {
+      return handle(HttpMethod::get, p, r.body);
+    });
+  for (const char* p : {"/api/missions", "/api/pause", "/api/resume", "/api/cancel",
+                        "/api/estop", "/api/unlock"})
+    server_.route(HttpMethod::post, p, [this, p](const io::HttpRequest& r) {
+      return handle(HttpMethod::post, p, r.body);
+    });
+  events_ = server_.event_stream("/api/events");
+}
+
+ApiServer::~ApiServer() {
+  stop();
+}
+
+io::HttpResponse ApiServer::handle(HttpMethod method, const std::string& path,
+                                   const std::string& body) {
+  if (method == HttpMethod::get && path == "/api/state")
+    return HttpResponse::json(200, to_json(*service_.state()).dump());
+  if (method == HttpMethod::get && path == "/api/missions") {
+    json a = json::array();
+    for (const auto& m : service_.history()) a.push_back(to_json(m));
+    const auto s = service_.state();
+    return HttpResponse::json(
+        200, json{{"current", s->mission && !s->mission->ended() ? to_json(*s->mission)
+                                                                  : json(nullptr)},
+                  {"ended", a}}
+                 .dump());
+  }
+  if (method != HttpMethod::post) return HttpResponse::error(405, "method not allowed");
+  if (path == "/api/missions") {
+    auto req = parse_mission(body);
+    if (!req) return bad_request(req.error());
+    return answer(service_.submit(*req), 201);
+  }
+  // Control commands take no arguments: an empty body or {}.
+  if (!body.empty()) {
+    const json j = json::parse(body, nullptr, false);
+    if (j.is_discarded() || !j.is_object() || !j.empty())
+      return bad_request("body: this command takes no arguments (send nothing or {})");
+  }
+  if (path == "/api/pause") return answer(service_.pause());
+  if (path == "/api/resume") return answer(service_.resume());
+  if (path == "/api/cancel") return answer(service_.cancel());
+  if (path == "/api/estop") return answer(service_.estop());
+  if (path == "/api/unlock") return answer(service_.unlock());
+  return HttpResponse::error(404, "no such endpoint: " + path);
+}
+
+Result<int> ApiServer::start(const std::string& host, int port) {
+  auto r = server_.start(host, port);
+  if (!r) return r;
+  running_ = true;
+  publisher_ = std::thread([this] { publisher(); });
+  return r;
+}
+
+void ApiServer::publisher() {
+  // JSON is built here, off the control loop, from the newest snapshot.
+  const auto period = std::chrono::duration<double>(1.0 / options_.event_rate_hz);
+  auto next = std::chrono::steady_clock::now();
+  while (running_) {
+    next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+    std::this_thread::sleep_until(next);
+    if (events_->open_streams() > 0) events_->publish(to_json(*service_.state()).dump());
+  }
+}
+
+void ApiServer::stop() {
+  running_ = false;
+  if (publisher_.joinable()) publisher_.join();
+  server_.stop();
+}
+
+}  // namespace mecanum::api

@@ -1,0 +1,18 @@
+# The vehicle service: mission engine, planning executor, the service loop and
+# its session report. Knows the hardware only through service/vehicle_backend.hpp;
+# it does not link the simulator (the simulated backend lives in src/sim).
+add_library(mecanum_service STATIC
+  state.cpp
+  plan_executor.cpp
+  mission_planner.cpp
+  engine.cpp
+  vehicle_service.cpp
+  session_report.cpp)
+target_include_directories(mecanum_service PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(mecanum_service
+  PUBLIC mecanum_control mecanum_trajectory mecanum_planning mecanum_io
+  PRIVATE mecanum_report fmt::fmt nlohmann_json::nlohmann_json)
+
+# The lab: the tracker over HTTP and the vehicle on a serial port.
+add_library(mecanum_lab_backend STATIC lab_backend.cpp)
+target_link_libraries(mecanum_lab_backend PUBLIC mecanum_service mecanum_io PRIVATE fmt::fmt)

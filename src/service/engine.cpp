@@ -1,0 +1,576 @@
+#include "service/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "core/angle.hpp"
+#include "core/frames.hpp"
+#include "service/mission_planner.hpp"
+
+namespace mecanum::service {
+namespace {
+
+constexpr std::size_t kMaxEvents = 50;
+constexpr std::size_t kMaxVia = 32;
+constexpr std::size_t kStateEvents = 20;
+
+bool finite(const Pose2& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.phi);
+}
+
+TrajectoryState at_rest(const Pose2& p) {
+  TrajectoryState s;
+  s.pose = p;
+  return s;
+}
+
+}  // namespace
+
+MissionEngine::MissionEngine(const Scene& scene, const EngineConfig& cfg, bool inline_planning)
+    : scene_(scene),
+      cfg_(cfg),
+      space_(scene_),
+      drive_space_(scene_, -0.5 * scene_.safety_margin),
+      planner_{&scene_, &space_, &drive_space_, cfg.planner},
+      estimator_(cfg.estimator),
+      link_(cfg.link) {
+  PlanFunction f = [this](const PlanJob& job) { return planner_(job); };
+  if (inline_planning)
+    exec_ = std::make_unique<InlineExecutor>(std::move(f));
+  else
+    exec_ = std::make_unique<ThreadExecutor>(std::move(f));
+}
+
+// ---------------------------------------------------------------- the tick
+
+std::string MissionEngine::tick(const TickInput& in) {
+  const double t = in.t;
+  std::string out = std::move(pending_out_);
+  pending_out_.clear();
+  link_.receive(in.link_bytes, t);
+  link_connected_ = in.link_connected;
+  for (const io::LinkEvent& e : link_.take_events())
+    if (e.kind == io::LinkEventKind::kReply && e.reply.kind == io::ReplyKind::kMessage)
+      event("firmware: " + e.reply.text, t);  // the operator sees what the vehicle says
+  if (!in.link_connected) link_.report_disconnected("the serial port is not open", t);
+  tracker_input(in);
+
+  if (!ready_) {
+    if (start_t_ < 0) {
+      start_t_ = t;
+      if (!cfg_.link.legacy) out += link_.query_version(t);
+    }
+    ready_ = start_pose_.has_value() && (cfg_.link.legacy || link_.firmware_version().has_value());
+    if (ready_) {
+      event(fmt::format("vehicle found at ({:.1f}, {:.1f}, {:.3f}); firmware {}", start_pose_->x,
+                        start_pose_->y, start_pose_->phi,
+                        cfg_.link.legacy ? "legacy (no replies)" : *link_.firmware_version()),
+            t);
+    }
+    // Zero motion keeps the firmware's command watchdog satisfied while we look.
+    out += link_.motion({}, t);
+    estimator_.command(t, {});
+    publish(t, {});
+    return out;
+  }
+
+  apply_plan(t);
+  check_faults(t);
+
+  Twist2 cmd{};
+  if (mode_ == Mode::kMoving || mode_ == Mode::kPaused || mode_ == Mode::kStopping) {
+    if (ref_) {
+      const TrajectoryState ref = ref_->at(t);
+      cmd = follow(t, ref);
+      const bool ended = t >= ref_->end();
+      if (ended && after_stop_ != After::kNothing) {
+        const After next = after_stop_;
+        after_stop_ = After::kNothing;
+        if (next == After::kResume) {
+          start_resume(t);
+        } else {
+          request_plan(t, at_rest(ref_->traj.at(ref_->traj.duration()).pose), -1);
+        }
+      } else if (ended && mode_ == Mode::kMoving && plan_ticket_ == 0) {
+        const Pose2 est = estimator_.pose_at(t);
+        const Pose2& goal = mission_->goal;
+        const bool at_goal = (est.position() - goal.position()).norm() <=
+                                 cfg_.position_tolerance - cfg_.goal_margin_position &&
+                             std::abs(angle_diff(est.phi, goal.phi)) <=
+                                 cfg_.heading_tolerance - cfg_.goal_margin_heading;
+        if (at_goal) {
+          end_mission(MissionStatus::kReached, "reached", t);
+          mode_ = Mode::kIdle;
+          ref_.reset();
+          cmd = {};
+        } else if (t > ref_->end() + cfg_.settle_limit) {
+          raise(FaultCode::kNotSettled,
+                fmt::format("the goal tolerance ({} mm, {} rad) was not reached within {} s",
+                            cfg_.position_tolerance, cfg_.heading_tolerance, cfg_.settle_limit),
+                t);
+          cmd = {};
+        }
+      } else if (ended && mode_ == Mode::kStopping) {
+        mode_ = Mode::kIdle;
+        ref_.reset();
+        cmd = {};
+      }
+    }
+  }
+  if (mode_ == Mode::kFault || mode_ == Mode::kEstop) {
+    cmd = {};
+  } else {
+    // Also at rest: zero motion commands are the link's heartbeat, and their
+    // acknowledgements are how we know the vehicle obeys.
+    out += link_.motion(cmd, t);
+  }
+  estimator_.command(t, cmd);
+  publish(t, cmd);
+  return out + std::exchange(pending_out_, {});
+}
+
+void MissionEngine::tracker_input(const TickInput& in) {
+  if (!in.tracker) return;
+  const TrackerReading& r = *in.tracker;
+  switch (r.kind) {
+    case TrackerReading::Kind::kPose: {
+      // Captured about one latency plus half the request's round trip before it arrived.
+      const double tc = r.t_receive - cfg_.tracker_latency - 0.5e-3 * r.round_trip_ms;
+      const Pose2 vehicle = vehicle_pose_from_body(cfg_.mount, r.body);
+      if (!ready_ || !start_pose_) {
+        acquisition_.add(tc, vehicle);
+        if (const Acquisition a = acquisition_.result(tc); a.ready()) {
+          start_pose_ = a.pose;
+          estimator_.measurement(a.t, a.pose);
+        }
+      } else {
+        estimator_.measurement(tc, vehicle);
+      }
+      break;
+    }
+    case TrackerReading::Kind::kDropout:
+      ++dropouts_;
+      break;
+    case TrackerReading::Kind::kGarbage:
+      if (ready_) raise(FaultCode::kTrackerGarbage, "the tracker answered garbage: " + r.message, in.t);
+      break;
+  }
+}
+
+void MissionEngine::check_faults(double t) {
+  if (mode_ == Mode::kFault || mode_ == Mode::kEstop) return;
+  if (const auto f = link_.fault()) {
+    raise(fault_code_of(*f), io::describe(*f), t);
+    return;
+  }
+  if (!link_.link_ok(t)) {
+    raise(FaultCode::kLinkSilent, "the vehicle does not acknowledge motion commands", t);
+    return;
+  }
+  if (estimator_.lost(t)) {
+    raise(FaultCode::kPoseLost,
+          fmt::format("no valid tracker pose for more than {:.0f} ms",
+                      1e3 * cfg_.estimator.bridge_time),
+          t);
+    return;
+  }
+  if (ref_ && mode_ != Mode::kIdle) {
+    const double dev =
+        (estimator_.pose_at(t).position() - ref_->at(t).pose.position()).norm();
+    if (dev > cfg_.max_deviation)
+      raise(FaultCode::kDeviation,
+            fmt::format("{:.0f} mm from the reference (limit {:.0f} mm): blocked or slipping", dev,
+                        cfg_.max_deviation),
+            t);
+  }
+}
+
+Twist2 MissionEngine::follow(double t, const TrajectoryState& ref) {
+  const Pose2 est = estimator_.pose_at(t);
+  // Feed-forward taken ahead on the reference, to make up for the wheels' lag.
+  Twist2 ff = ref_->at(std::min(t + cfg_.feedforward_lead, ref_->end())).velocity;
+  const double dt = std::clamp(t - last_t_, 0.0, 0.1);
+  last_t_ = t;
+  // Integral action only while the reference moves (slip is a loss of
+  // motion); at rest it would only push the vehicle past the goal.
+  const double moving = std::clamp(ref.velocity.linear().norm() / 50.0, 0.0, 1.0);
+  integral_ += (ref.pose.position() - est.position()) * (dt * moving);
+  if (const double n = integral_.norm(); n > cfg_.integral_limit)
+    integral_ = integral_ * (cfg_.integral_limit / n);
+  ff.vx += cfg_.ki * moving * integral_.x;
+  ff.vy += cfg_.ki * moving * integral_.y;
+  return pose_control(cfg_.gains, cfg_.kinematics, {ref.pose, ff}, est).body;
+}
+
+// ---------------------------------------------------------------- planning
+
+void MissionEngine::request_plan(double t, const TrajectoryState& from, double handover_t) {
+  PlanJob job;
+  job.ticket = ++ticket_counter_;
+  job.from = from;
+  job.goal = mission_->goal;
+  job.via = mission_->via;
+  plan_ticket_ = job.ticket;
+  plan_handover_ = handover_t;
+  plan_requested_t_ = t;
+  outcome_.reset();
+  exec_->submit(job);
+}
+
+void MissionEngine::apply_plan(double t) {
+  if (plan_ticket_ == 0) return;
+  if (auto o = exec_->poll(); o && o->ticket == plan_ticket_) outcome_ = std::move(o);
+  if (!outcome_) {
+    // A plan that misses its handover cannot start from the state it was
+    // planned for: ask again from further ahead, a bounded number of times.
+    if (plan_handover_ >= 0 && t > plan_handover_) {
+      if (++late_plans_ > 3) {
+        plan_ticket_ = 0;
+        end_mission(MissionStatus::kFailed, "failed: planning did not finish in time", t);
+        stop_along_path(t);
+        mode_ = ref_ ? Mode::kStopping : Mode::kIdle;
+        return;
+      }
+      const double horizon = cfg_.handover * std::pow(2.0, late_plans_);
+      request_plan(t, ref_->at(t + horizon), t + horizon);
+    }
+    return;
+  }
+  if (plan_handover_ >= 0 && t < plan_handover_) return;  // follow the old reference until then
+  PlanOutcome o = std::move(*outcome_);
+  outcome_.reset();
+  plan_ticket_ = 0;
+  late_plans_ = 0;
+  if (!o.ok && o.needs_rest) {
+    // The turn out of the current motion would not be free: stop on the
+    // current path (which is free), then plan from rest.
+    event("replanning from rest: " + o.message, t);
+    stop_along_path(t);
+    after_stop_ = After::kReplan;
+    return;
+  }
+  if (!o.ok) {
+    end_mission(MissionStatus::kFailed, "failed: planning: " + o.message, t);
+    if (ref_ && mode_ == Mode::kMoving) {
+      stop_along_path(t);
+      mode_ = Mode::kStopping;
+    } else {
+      mode_ = Mode::kIdle;
+    }
+    return;
+  }
+  const double t0 = plan_handover_ >= 0 ? plan_handover_ : t;
+  ref_ = ActiveReference{std::move(*o.trajectory), t0};
+  paused_.reset();
+  path_ = std::move(o.path);
+  trajectory_samples_.clear();
+  mode_ = Mode::kMoving;
+  mission_->status = MissionStatus::kActive;
+  if (mission_->total_length <= 0) mission_->total_length = ref_->traj.path().length();
+  event(fmt::format("mission {}: path of {:.0f} mm, {:.1f} s (planned in {:.1f} ms)", mission_->id,
+                    ref_->traj.path().length(), ref_->traj.duration(), o.compute_ms),
+        t);
+}
+
+void MissionEngine::stop_along_path(double t) {
+  if (!ref_) return;
+  ref_ = ActiveReference{ref_->traj.stop_at(t - ref_->t0), t};
+  trajectory_samples_.clear();
+}
+
+void MissionEngine::start_resume(double t) {
+  if (!paused_ || !ref_) {
+    request_plan(t, at_rest(estimator_.pose_at(t)), -1);
+    return;
+  }
+  const TrajectoryState here = ref_->at(t);
+  auto r = resume_along(paused_->traj, here.path_position, here.pose.phi);
+  if (!r) {
+    request_plan(t, at_rest(here.pose), -1);
+    return;
+  }
+  ref_ = ActiveReference{std::move(r).take(), t};
+  paused_.reset();
+  trajectory_samples_.clear();
+  mission_->status = MissionStatus::kActive;
+  event(fmt::format("mission {} resumed", mission_->id), t);
+}
+
+// ---------------------------------------------------------------- commands
+
+CommandResult MissionEngine::result(CommandResult::Kind k, std::string message,
+                                    std::string field) const {
+  CommandResult r;
+  r.kind = k;
+  r.message = std::move(message);
+  r.field = std::move(field);
+  r.mode = mode_;
+  r.mission_id = mission_ ? mission_->id : 0;
+  return r;
+}
+
+std::pair<std::string, std::string> MissionEngine::validate(const MissionRequest& req) const {
+  auto check = [&](Vec2 p, const std::string& name) -> std::string {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) return "must be finite numbers";
+    if (!space_.point_free(p))
+      return fmt::format("not reachable by the vehicle: {}", space_.explain(p));
+    return {};
+  };
+  if (!finite(req.goal)) return {"goal", "must be finite numbers"};
+  if (auto e = check(req.goal.position(), "goal"); !e.empty()) return {"goal", e};
+  if (req.via.size() > kMaxVia) return {"via", fmt::format("at most {} via points", kMaxVia)};
+  for (std::size_t i = 0; i < req.via.size(); ++i) {
+    const std::string name = fmt::format("via[{}]", i);
+    if (auto e = check(req.via[i], name); !e.empty()) return {name, e};
+  }
+  return {};
+}
+
+CommandResult MissionEngine::submit(const MissionRequest& req, double t) {
+  using K = CommandResult::Kind;
+  if (!ready_) return result(K::kUnavailable, "the service is starting: " + startup_status(t));
+  if (mode_ == Mode::kEstop)
+    return result(K::kConflict, "E-stop latched: unlock first (POST /api/unlock)");
+  if (mode_ == Mode::kFault)
+    return result(K::kConflict,
+                  fmt::format("fault: {}: unlock first (POST /api/unlock)",
+                              errors_.empty() ? "?" : errors_.back().message));
+  if (const auto [field, why] = validate(req); !field.empty())
+    return result(K::kInvalid, fmt::format("{}: {}", field, why), field);
+
+  if (mission_ && !mission_->ended())
+    end_mission(MissionStatus::kCancelled, fmt::format("cancelled: replaced by mission {}", next_id_),
+                t);
+  MissionInfo m;
+  m.id = next_id_++;
+  m.goal = req.goal;
+  m.via = req.via;
+  m.started_t = t;
+  mission_ = m;
+  after_stop_ = After::kNothing;
+  late_plans_ = 0;
+  if (ref_ && mode_ != Mode::kIdle) {
+    // Moving (or stopping): continue from the reference a short horizon ahead.
+    const double th = t + cfg_.handover;
+    request_plan(t, ref_->at(th), th);
+    ++mission_->replans;
+  } else {
+    request_plan(t, at_rest(estimator_.pose_at(t)), -1);
+  }
+  event(fmt::format("mission {} to ({:.0f}, {:.0f}, {:.2f}){}", m.id, req.goal.x, req.goal.y,
+                    req.goal.phi,
+                    req.via.empty() ? "" : fmt::format(" via {} points", req.via.size())),
+        t);
+  auto r = result(K::kOk, "accepted");
+  r.mission_id = m.id;
+  return r;
+}
+
+CommandResult MissionEngine::pause(double t) {
+  using K = CommandResult::Kind;
+  if (mode_ != Mode::kMoving) return result(K::kConflict, fmt::format("cannot pause while {}", mode_name(mode_)));
+  plan_ticket_ = 0;  // a pending replan is dropped; resume plans again if needed
+  outcome_.reset();
+  if (ref_) {
+    if (after_stop_ == After::kNothing) paused_ = ref_;
+    stop_along_path(t);
+  }
+  after_stop_ = After::kNothing;
+  mode_ = Mode::kPaused;
+  if (mission_) mission_->status = MissionStatus::kPaused;
+  event("paused", t);
+  return result(K::kOk, "paused");
+}
+
+CommandResult MissionEngine::resume(double t) {
+  using K = CommandResult::Kind;
+  if (mode_ != Mode::kPaused) return result(K::kConflict, fmt::format("cannot resume while {}", mode_name(mode_)));
+  mode_ = Mode::kMoving;
+  if (mission_) mission_->status = MissionStatus::kActive;
+  if (ref_ && t < ref_->end()) {
+    after_stop_ = After::kResume;  // still braking: continue once at rest
+  } else {
+    start_resume(t);
+  }
+  return result(K::kOk, "resumed");
+}
+
+CommandResult MissionEngine::cancel(double t) {
+  using K = CommandResult::Kind;
+  if (mode_ != Mode::kMoving && mode_ != Mode::kPaused)
+    return result(K::kConflict, fmt::format("no mission to cancel while {}", mode_name(mode_)));
+  plan_ticket_ = 0;
+  outcome_.reset();
+  after_stop_ = After::kNothing;
+  paused_.reset();
+  if (mission_ && !mission_->ended()) end_mission(MissionStatus::kCancelled, "cancelled", t);
+  stop_along_path(t);
+  mode_ = ref_ ? Mode::kStopping : Mode::kIdle;
+  return result(K::kOk, "cancelled");
+}
+
+CommandResult MissionEngine::estop(double t) {
+  pending_out_ += link_.estop(t);
+  if (mode_ != Mode::kEstop) {
+    errors_.push_back({FaultCode::kEstop, "E-stop", t});
+    event("E-STOP", t);
+  }
+  if (mission_ && !mission_->ended()) end_mission(MissionStatus::kFailed, "failed: estop", t);
+  mode_ = Mode::kEstop;
+  ref_.reset();
+  paused_.reset();
+  plan_ticket_ = 0;
+  outcome_.reset();
+  after_stop_ = After::kNothing;
+  return result(CommandResult::Kind::kOk, "E-stop sent");
+}
+
+CommandResult MissionEngine::unlock(double t) {
+  using K = CommandResult::Kind;
+  if (mode_ != Mode::kEstop && mode_ != Mode::kFault) return result(K::kOk, "nothing to unlock");
+  if (estimator_.lost(t))
+    return result(K::kConflict,
+                  "cannot unlock: the tracker has no valid pose of the vehicle (check the markers)");
+  if (!link_connected_)
+    return result(K::kConflict, "cannot unlock: the serial port to the vehicle is not open");
+  pending_out_ += link_.unlock(t);
+  link_.clear_fault();
+  errors_.clear();
+  integral_ = {};
+  mode_ = Mode::kIdle;
+  ref_.reset();
+  event("unlocked", t);
+  return result(K::kOk, "unlocked");
+}
+
+void MissionEngine::begin_shutdown(double t) {
+  if (mode_ == Mode::kMoving || mode_ == Mode::kPaused) {
+    plan_ticket_ = 0;
+    after_stop_ = After::kNothing;
+    if (mission_ && !mission_->ended())
+      end_mission(MissionStatus::kCancelled, "cancelled: the service is shutting down", t);
+    stop_along_path(t);
+    mode_ = ref_ ? Mode::kStopping : Mode::kIdle;
+  }
+}
+
+bool MissionEngine::at_rest() const {
+  return !ref_ || mode_ == Mode::kFault || mode_ == Mode::kEstop;
+}
+
+std::string MissionEngine::startup_status(double t) const {
+  if (ready_) return "ready";
+  std::string why;
+  if (!start_pose_) why = "the tracker does not see the vehicle: " + acquisition_.result(t).message;
+  if (!cfg_.link.legacy && !link_.firmware_version())
+    why += std::string(why.empty() ? "" : "; ") + "the firmware has not answered $I";
+  return why;
+}
+
+// ---------------------------------------------------------------- bookkeeping
+
+FaultCode MissionEngine::fault_code_of(const io::LinkFault& f) {
+  switch (f.kind) {
+    case io::LinkFaultKind::kMotionRejected:
+      return FaultCode::kLinkRejected;
+    case io::LinkFaultKind::kAlarm:
+      return FaultCode::kFirmwareAlarm;
+    case io::LinkFaultKind::kWatchdogTimeout:
+      return FaultCode::kFirmwareTimeout;
+    case io::LinkFaultKind::kSilent:
+      return FaultCode::kLinkSilent;
+    case io::LinkFaultKind::kReboot:
+      return FaultCode::kFirmwareReboot;
+    case io::LinkFaultKind::kGarbage:
+      return FaultCode::kLinkGarbage;
+    case io::LinkFaultKind::kDisconnected:
+      return FaultCode::kLinkDisconnected;
+  }
+  return FaultCode::kLinkSilent;
+}
+
+void MissionEngine::end_mission(MissionStatus status, const std::string& reason, double t) {
+  if (!mission_ || mission_->ended()) return;
+  mission_->status = status;
+  mission_->end_reason = reason;
+  mission_->ended_t = t;
+  mission_->eta_s = 0;
+  const Pose2 est = estimator_.pose_at(t);
+  mission_->final_position_error_mm = (est.position() - mission_->goal.position()).norm();
+  mission_->final_heading_error_rad = std::abs(angle_diff(est.phi, mission_->goal.phi));
+  if (status == MissionStatus::kReached) mission_->progress = 1.0;
+  history_.push_back(*mission_);
+  while (history_.size() > cfg_.history_limit) history_.pop_front();
+  event(fmt::format("mission {} {}", mission_->id, reason), t);
+}
+
+void MissionEngine::raise(FaultCode code, const std::string& message, double t) {
+  errors_.push_back({code, message, t});
+  event(fmt::format("FAULT {}: {}", fault_code_name(code), message), t);
+  if (mission_ && !mission_->ended())
+    end_mission(MissionStatus::kFailed, fmt::format("failed: {}", fault_code_name(code)), t);
+  if (mode_ != Mode::kEstop) mode_ = Mode::kFault;
+  ref_.reset();
+  paused_.reset();
+  plan_ticket_ = 0;
+  outcome_.reset();
+  after_stop_ = After::kNothing;
+  pending_out_ += link_.stop(t);  // a controlled stop in the firmware (ramped)
+}
+
+void MissionEngine::event(const std::string& text, double t) {
+  events_.push_back({++event_seq_, t, text});
+  while (events_.size() > kMaxEvents) events_.pop_front();
+}
+
+void MissionEngine::publish(double t, const Twist2& command) {
+  ServiceState& s = state_;
+  s.t = t;
+  s.mode = mode_;
+  s.pose = estimator_.initialised() ? estimator_.pose_at(t) : Pose2{};
+  const Pose2 heading{0, 0, s.pose.phi};
+  s.velocity = vehicle_to_world(heading, command);
+  s.reference = ref_ ? ref_->at(t).pose : s.pose;
+  s.tracking_error_mm = (s.pose.position() - s.reference.position()).norm();
+  s.speed = ref_ ? ref_->at(t).velocity.linear().norm() : 0.0;
+  if (mission_) {
+    if (!mission_->ended() && ref_ && mission_->total_length > 0) {
+      const TrajectoryState r = ref_->at(t);
+      const double remaining = std::max(0.0, ref_->traj.path().length() - r.path_position);
+      mission_->progress = std::clamp(1.0 - remaining / mission_->total_length, 0.0, 1.0);
+      mission_->eta_s = mode_ == Mode::kMoving ? std::max(0.0, ref_->end() - t) : 0.0;
+    }
+  }
+  s.mission = mission_;
+  s.path = path_;
+  if (trajectory_samples_.empty() && ref_) {
+    const Path& p = ref_->traj.path();
+    const int n = std::clamp(static_cast<int>(p.length() / 20.0), 2, 200);
+    for (int k = 0; k <= n; ++k) trajectory_samples_.push_back(p.point_at(p.length() * k / n));
+  }
+  s.trajectory = ref_ ? trajectory_samples_ : std::vector<Vec2>{};
+  s.firmware.state = std::string(io::state_name(link_.firmware_state()));
+  s.firmware.link_ok = link_.link_ok(t);
+  s.firmware.last_reply_ms = link_.last_reply_time() ? 1e3 * (t - *link_.last_reply_time()) : -1;
+  s.firmware.version = link_.firmware_version().value_or("");
+  const auto& tel = link_.telemetry();
+  s.firmware.have_telemetry = tel.has_value();
+  if (tel) {
+    for (int i = 0; i < 4; ++i) s.firmware.wheel_speed[i] = tel->report.wheel_speed[i];
+    s.firmware.odometry = tel->report.odometry;
+  }
+  s.tracker.ok = estimator_.initialised() && !estimator_.lost(t);
+  s.tracker.age_ms = estimator_.initialised() ? 1e3 * (t - estimator_.last_accepted()) : -1;
+  s.tracker.accepted = static_cast<long>(estimator_.accepted());
+  s.tracker.rejected = static_cast<long>(estimator_.rejected());
+  s.tracker.dropouts = dropouts_;
+  s.errors = errors_;
+  s.events.assign(events_.size() > kStateEvents ? events_.end() - kStateEvents : events_.begin(),
+                  events_.end());
+  record_ = {t, mode_, mission_ ? mission_->id : 0, s.pose, s.reference, command,
+             estimator_.initialised()};
+}
+
+}  // namespace mecanum::service

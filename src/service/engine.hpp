@@ -1,0 +1,210 @@
+#pragma once
+// The mission engine: one state machine that owns the vehicle.
+//
+//   idle ──submit──► moving ──pause──► paused ──resume──► moving ──goal──► idle
+//                       │                 │
+//                       └──cancel──► stopping ──at rest──► idle
+//   any ──fault──► fault (controlled stop)      any ──estop──► estop ('!' sent)
+//   fault, estop ──unlock──► idle               (never by itself)
+//
+// Each tick it takes what the hardware said (tracker answer, bytes from the
+// vehicle), estimates the pose, follows the current reference with the pose
+// controller, decides about faults and missions, and returns the bytes for
+// the vehicle. No clock, no threads, no I/O: time is an argument, so the
+// simulated lab, the real lab and the tests drive the very same decisions.
+//
+// Replanning while moving: the new trajectory starts from the *reference*
+// state a short horizon ahead (position, velocity), so the reference stays
+// continuous in velocity; the loop follows the old reference until then.
+// Planning runs on a PlanExecutor (inline in simulation, a worker thread in
+// the lab) and never blocks the tick.
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "control/estimator.hpp"
+#include "control/pose_acquisition.hpp"
+#include "control/marker_mount.hpp"
+#include "control/pose_controller.hpp"
+#include "io/vehicle_link.hpp"
+#include "kinematics/mecanum.hpp"
+#include "planning/cspace.hpp"
+#include "planning/planner.hpp"
+#include "planning/scene.hpp"
+#include "service/mission_planner.hpp"
+#include "service/plan_executor.hpp"
+#include "service/state.hpp"
+#include "service/vehicle_backend.hpp"
+#include "trajectory/trajectory.hpp"
+
+namespace mecanum::service {
+
+struct EngineConfig {
+  double rate_hz = 100.0;
+  PoseControllerGains gains;
+  MecanumConfig kinematics = MecanumConfig::nexus_vendor();
+  MarkerMount mount;
+  EstimatorConfig estimator;
+  PlannerOptions planner = [] {
+    PlannerOptions p;
+    p.planner = "visibility";  // the optimum, deterministic
+    return p;
+  }();
+  double tracker_latency = 0.020;   ///< s between capture and availability (assumed)
+  double max_deviation = 100.0;     ///< mm from the reference before a controlled stop
+  double position_tolerance = 5.0;  ///< mm at the goal
+  double heading_tolerance = 0.01;  ///< rad at the goal
+  /// The estimate must be this much inside the tolerances before a mission
+  /// counts as reached, so that the true pose is inside them too.
+  double goal_margin_position = 2.0, goal_margin_heading = 0.003;
+  double settle_limit = 5.0;       ///< s after the reference ends to reach the tolerance
+  double feedforward_lead = 0.06;  ///< s: feed-forward taken ahead (wheel lag)
+  double ki = 0.5;                 ///< 1/s^2, integral on the position error while moving
+  double integral_limit = 60.0;    ///< mm*s
+  double handover = 0.05;          ///< s ahead at which a replanned trajectory takes over
+  double first_pose_timeout = 3.0; ///< s to find the vehicle at start-up
+  double version_timeout = 2.0;    ///< s for the firmware to answer $I at start-up
+  int start_samples = 5;           ///< agreeing tracker samples that make the first pose
+  io::VehicleLinkConfig link;
+  std::size_t history_limit = 100;  ///< ended missions kept
+};
+
+struct MissionRequest {
+  Pose2 goal;
+  std::vector<Vec2> via;
+};
+
+/// The answer to a command: accepted, or why not (front ends map kind to a status code).
+struct CommandResult {
+  enum class Kind { kOk, kInvalid, kConflict, kUnavailable };
+  Kind kind = Kind::kOk;
+  std::string field;    ///< the offending field of a request ("goal.x", "via[2]")
+  std::string message;  ///< why
+  Mode mode = Mode::kIdle;
+  std::uint64_t mission_id = 0;
+  [[nodiscard]] bool ok() const { return kind == Kind::kOk; }
+};
+
+struct TickInput {
+  double t = 0;
+  std::optional<TrackerReading> tracker;
+  std::string link_bytes;
+  bool link_connected = true;
+};
+
+/// One line of the session log.
+struct TickRecord {
+  double t = 0;
+  Mode mode = Mode::kIdle;
+  std::uint64_t mission = 0;
+  Pose2 estimate, reference;
+  Twist2 command;  ///< vehicle frame
+  bool have_pose = false;
+};
+
+class MissionEngine {
+ public:
+  /// inline_planning: plan within the tick (a simulated clock stands still
+  /// meanwhile); else on a worker thread, never blocking the tick.
+  MissionEngine(const Scene& scene, const EngineConfig& cfg, bool inline_planning);
+
+  /// One control period: returns the bytes for the vehicle.
+  std::string tick(const TickInput& in);
+
+  CommandResult submit(const MissionRequest& req, double t);
+  CommandResult pause(double t);
+  CommandResult resume(double t);
+  CommandResult cancel(double t);
+  CommandResult estop(double t);
+  CommandResult unlock(double t);
+  /// Shutting down: a controlled stop along the path, the mission cancelled.
+  void begin_shutdown(double t);
+  /// The bytes that leave the vehicle commanded to stop (the loop's last words).
+  std::string final_stop(double t) { return link_.stop(t); }
+
+  /// Start-up: the first pose is known and the firmware answered.
+  [[nodiscard]] bool ready() const { return ready_; }
+  /// Why not ready yet (start-up), for messages.
+  [[nodiscard]] std::string startup_status(double t) const;
+  /// The vehicle is commanded to rest and the reference has ended.
+  [[nodiscard]] bool at_rest() const;
+  [[nodiscard]] const ServiceState& state() const { return state_; }
+  [[nodiscard]] const std::deque<MissionInfo>& history() const { return history_; }
+  [[nodiscard]] const TickRecord& last_record() const { return record_; }
+  [[nodiscard]] const Scene& scene() const { return scene_; }
+  [[nodiscard]] const ConfigurationSpace& space() const { return space_; }
+  [[nodiscard]] const Estimator& estimator() const { return estimator_; }
+  [[nodiscard]] const io::VehicleLink& link() const { return link_; }
+
+ private:
+  struct ActiveReference {
+    Trajectory traj;
+    double t0 = 0;  ///< service time of traj's t = 0
+    [[nodiscard]] TrajectoryState at(double t) const { return traj.at(t - t0); }
+    [[nodiscard]] double end() const { return t0 + traj.duration(); }
+  };
+  enum class After { kNothing, kResume, kReplan };
+
+  void tracker_input(const TickInput& in);
+  void check_faults(double t);
+  void apply_plan(double t);
+  void request_plan(double t, const TrajectoryState& from, double handover_t);
+  Twist2 follow(double t, const TrajectoryState& ref);
+  void end_mission(MissionStatus status, const std::string& reason, double t);
+  void raise(FaultCode code, const std::string& message, double t);
+  static FaultCode fault_code_of(const io::LinkFault& f);
+  void hold_here(double t);
+  void stop_along_path(double t);
+  void publish(double t, const Twist2& command);
+  void event(const std::string& text, double t);
+  /// The offending field and why, or two empty strings.
+  [[nodiscard]] std::pair<std::string, std::string> validate(const MissionRequest& req) const;
+  void start_resume(double t);
+  [[nodiscard]] CommandResult result(CommandResult::Kind k, std::string message,
+                                     std::string field = {}) const;
+
+  Scene scene_;
+  EngineConfig cfg_;
+  ConfigurationSpace space_;        ///< obstacles inflated by radius + safety margin
+  ConfigurationSpace drive_space_;  ///< radius + half the margin: where trajectories may go
+  MissionPlanner planner_;
+  std::unique_ptr<PlanExecutor> exec_;
+  Estimator estimator_;
+  io::VehicleLink link_;
+
+  Mode mode_ = Mode::kIdle;
+  bool ready_ = false;
+  bool link_connected_ = true;
+  double start_t_ = -1;
+  PoseAcquisition acquisition_;
+  std::optional<Pose2> start_pose_;
+  std::string pending_out_;  ///< bytes a command produced between ticks
+  std::optional<ActiveReference> ref_;     ///< what the vehicle follows now
+  std::optional<ActiveReference> paused_;  ///< the trajectory a pause interrupted
+  After after_stop_ = After::kNothing;
+  std::optional<MissionInfo> mission_;
+  std::deque<MissionInfo> history_;
+  std::uint64_t next_id_ = 1;
+  std::uint64_t ticket_counter_ = 0;
+  std::uint64_t plan_ticket_ = 0;  ///< the plan job whose result is awaited (0: none)
+  double plan_handover_ = -1;      ///< when its trajectory takes over (-1: when ready)
+  double plan_requested_t_ = 0;
+  int late_plans_ = 0;
+  std::optional<PlanOutcome> outcome_;  ///< arrived, waiting for its handover time
+  std::vector<Vec2> path_;
+  std::vector<Vec2> trajectory_samples_;  ///< the reference's geometry for the state (cached)
+  Vec2 integral_{};
+  double last_t_ = 0;
+  std::vector<ServiceError> errors_;
+  std::deque<ServiceEvent> events_;
+  std::uint64_t event_seq_ = 0;
+  long dropouts_ = 0;
+  ServiceState state_;
+  TickRecord record_;
+};
+
+}  // namespace mecanum::service

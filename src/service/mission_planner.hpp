@@ -1,0 +1,29 @@
+#pragma once
+// Plans one mission leg: a collision-free path from the start state through
+// the via points to the goal, and the time-optimal trajectory along it that
+// starts with the start state's velocity. Pure: same job, same outcome.
+
+#include "planning/cspace.hpp"
+#include "planning/planner.hpp"
+#include "planning/scene.hpp"
+#include "service/plan_executor.hpp"
+
+namespace mecanum::service {
+
+struct MissionPlanner {
+  const Scene* scene = nullptr;
+  const ConfigurationSpace* space = nullptr;  ///< with the safety margin (planning)
+  /// What the trajectory's geometry (blends, the turn out of a moving state)
+  /// must stay inside: obstacles inflated by the vehicle radius plus half the margin.
+  const ConfigurationSpace* drive_space = nullptr;
+  PlannerOptions options;
+
+  PlanOutcome operator()(const PlanJob& job) const;
+};
+
+/// Sampling check of a trajectory's geometry against a space (every `step` mm
+/// of path and at every element end); empty when free, else where it is not.
+std::string trajectory_collision(const Trajectory& traj, const ConfigurationSpace& space,
+                                 double step = 5.0);
+
+}  // namespace mecanum::service

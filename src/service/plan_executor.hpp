@@ -1,0 +1,88 @@
+#pragma once
+// Where mission planning runs. Planning can take longer than a control period
+// (the planner's budget is up to a second), so the engine hands jobs to an
+// executor and polls for the outcome; it never waits for one.
+//  - InlineExecutor runs the job at once: the simulation, whose clock stands
+//    still while the loop computes, so planning time costs no simulated time;
+//  - ThreadExecutor runs it on a worker thread: the lab.
+// A newer job supersedes an older one: only the newest outcome is returned.
+
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/pose2.hpp"
+#include "service/state.hpp"
+#include "trajectory/trajectory.hpp"
+
+namespace mecanum::service {
+
+struct PlanJob {
+  std::uint64_t ticket = 0;
+  TrajectoryState from;  ///< where the new trajectory starts (pose, velocity)
+  Pose2 goal;
+  std::vector<Vec2> via;
+};
+
+struct PlanOutcome {
+  std::uint64_t ticket = 0;
+  bool ok = false;
+  /// The trajectory from a moving state would leave the free space: stop
+  /// along the current path first, then plan from rest.
+  bool needs_rest = false;
+  std::string message;     ///< why not
+  std::vector<Vec2> path;  ///< planned polyline, from .. via .. goal
+  std::optional<Trajectory> trajectory;
+  double compute_ms = 0;
+};
+
+using PlanFunction = std::function<PlanOutcome(const PlanJob&)>;
+
+class PlanExecutor {
+ public:
+  virtual ~PlanExecutor() = default;
+  virtual void submit(const PlanJob& job) = 0;
+  /// The outcome of the newest job, once (empty while it runs).
+  virtual std::optional<PlanOutcome> poll() = 0;
+};
+
+class InlineExecutor final : public PlanExecutor {
+ public:
+  explicit InlineExecutor(PlanFunction f) : f_(std::move(f)) {}
+  void submit(const PlanJob& job) override { done_ = f_(job); }
+  std::optional<PlanOutcome> poll() override {
+    auto d = std::move(done_);
+    done_.reset();
+    return d;
+  }
+
+ private:
+  PlanFunction f_;
+  std::optional<PlanOutcome> done_;
+};
+
+class ThreadExecutor final : public PlanExecutor {
+ public:
+  explicit ThreadExecutor(PlanFunction f);
+  ~ThreadExecutor() override;
+  void submit(const PlanJob& job) override;
+  std::optional<PlanOutcome> poll() override;
+
+ private:
+  void loop();
+  PlanFunction f_;
+  std::mutex mutex_;  ///< guards job_, done_, newest_; never held while planning
+  std::condition_variable wake_;
+  std::optional<PlanJob> job_;
+  std::optional<PlanOutcome> done_;
+  std::uint64_t newest_ = 0;
+  bool running_ = true;
+  std::thread thread_;
+};
+
+}  // namespace mecanum::service

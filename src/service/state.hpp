@@ -1,0 +1,108 @@
+#pragma once
+// The one state model of the vehicle service: what the engine publishes after
+// every tick and every front end (HTTP API, event stream, console, VDA 5050)
+// reads. A plain value: copied out of the loop, never shared with it.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/pose2.hpp"
+#include "core/twist2.hpp"
+
+namespace mecanum::service {
+
+/// idle → moving ⇄ paused → stopping → idle; fault and estop are latched
+/// until unlock (the vehicle never restarts by itself).
+enum class Mode { kIdle, kMoving, kPaused, kStopping, kFault, kEstop };
+const char* mode_name(Mode m);
+
+enum class MissionStatus { kPlanning, kActive, kPaused, kReached, kCancelled, kFailed };
+const char* mission_status_name(MissionStatus s);
+
+/// Faults the service tells apart (front ends map them to codes; the message says the detail).
+enum class FaultCode {
+  kPoseLost,         ///< no valid tracker pose for longer than the bridge time
+  kTrackerGarbage,   ///< the tracker answered something that is not its API
+  kLinkSilent,       ///< motion commands are not acknowledged
+  kLinkRejected,     ///< the firmware answered error:N to a motion command
+  kFirmwareAlarm,    ///< ALARM:N from the firmware
+  kFirmwareTimeout,  ///< the firmware's command watchdog stopped the vehicle
+  kFirmwareReboot,   ///< the firmware started again mid-run ([VER:...] unasked)
+  kLinkGarbage,      ///< the vehicle sends lines that are not its protocol
+  kLinkDisconnected, ///< the serial port went away
+  kDeviation,        ///< too far from the reference: blocked or slipping
+  kNotSettled,       ///< the goal tolerance was not reached in time
+  kPlanning,         ///< no path / no trajectory for the mission
+  kEstop,            ///< E-stop requested
+};
+const char* fault_code_name(FaultCode c);
+
+struct ServiceError {
+  FaultCode code;
+  std::string message;
+  double t = 0;  ///< service time when it was raised
+};
+
+/// Something an operator wants to see in a log: mission started/ended, replans, faults.
+struct ServiceEvent {
+  std::uint64_t seq = 0;  ///< increasing; front ends show the ones they have not seen
+  double t = 0;
+  std::string text;
+};
+
+struct MissionInfo {
+  std::uint64_t id = 0;
+  MissionStatus status = MissionStatus::kPlanning;
+  std::string end_reason;  ///< for ended missions: "reached", "cancelled", "failed: <fault>"
+  Pose2 goal;
+  std::vector<Vec2> via;
+  double progress = 0.0;  ///< 0..1 along the current path
+  double eta_s = 0.0;     ///< s until the reference ends (0 when paused or ended)
+  double started_t = 0, ended_t = 0;
+  int replans = 0;
+  double total_length = 0;  ///< mm of the mission's first path (progress is measured against it)
+  /// Set when the mission ended: true pose error is not known here (only the estimate).
+  double final_position_error_mm = 0, final_heading_error_rad = 0;
+  [[nodiscard]] bool ended() const {
+    return status == MissionStatus::kReached || status == MissionStatus::kCancelled ||
+           status == MissionStatus::kFailed;
+  }
+};
+
+struct FirmwareInfo {
+  std::string state = "unknown";  ///< Idle, Run, Timeout, Alarm (the firmware's own words)
+  bool link_ok = false;
+  double last_reply_ms = -1;  ///< ms since the last reply (-1: never)
+  std::string version;
+  bool have_telemetry = false;
+  double wheel_speed[4] = {0, 0, 0, 0};  ///< mm/s per channel, from the status report
+  Pose2 odometry;                        ///< the firmware's own odometry frame
+};
+
+struct TrackerInfo {
+  bool ok = false;
+  double age_ms = -1;  ///< ms since the last accepted pose (-1: never)
+  long accepted = 0, rejected = 0, dropouts = 0;
+};
+
+struct ServiceState {
+  double t = 0;  ///< service time, s
+  Mode mode = Mode::kIdle;
+  Pose2 pose;      ///< estimate (world frame)
+  Twist2 velocity; ///< estimate, world frame
+  Pose2 reference; ///< where the vehicle should be now
+  std::optional<MissionInfo> mission;  ///< current or last mission
+  std::vector<Vec2> path;              ///< the current path (planned polyline)
+  std::vector<Vec2> trajectory;        ///< the current reference's geometry, sampled
+  FirmwareInfo firmware;
+  TrackerInfo tracker;
+  std::vector<ServiceError> errors;  ///< active faults (cleared by unlock)
+  std::vector<ServiceEvent> events;  ///< the most recent ones, oldest first
+  std::optional<Pose2> truth;        ///< simulation only: for tests and the console
+  double tracking_error_mm = 0;      ///< |estimate - reference|
+  double speed = 0;                  ///< mm/s, |reference velocity| while moving
+};
+
+}  // namespace mecanum::service

@@ -1,0 +1,114 @@
+#pragma once
+// The vehicle service: one process that owns the vehicle for hours. A loop
+// thread runs the mission engine at the control rate against a backend (the
+// lab, or the simulated lab); front ends (HTTP API, event stream, console,
+// VDA 5050) call the thread-safe commands below and read state snapshots.
+//
+// Threads and locks: commands are queued under a mutex that only ever guards
+// the queue, and applied by the loop at the start of its next tick; the
+// caller waits for the answer (bounded). Snapshots are immutable values
+// handed over by pointer swap. Nothing the loop waits on is held by I/O.
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <future>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "core/result.hpp"
+#include "service/engine.hpp"
+#include "service/vehicle_backend.hpp"
+
+namespace mecanum::service {
+
+struct ServiceConfig {
+  EngineConfig engine;
+  /// Samples kept for the session report; beyond, every second one is dropped
+  /// (the log thins out evenly instead of growing without bound).
+  std::size_t log_limit = 1 << 21;
+  double command_timeout = 1.0;  ///< s of wall time a front end waits for the loop's answer
+};
+
+/// One control tick of the session log.
+struct SessionSample {
+  TickRecord tick;
+  std::optional<Pose2> truth;  ///< simulation only
+};
+
+class VehicleService {
+ public:
+  VehicleService(const Scene& scene, std::unique_ptr<VehicleBackend> backend,
+                 const ServiceConfig& cfg);
+  ~VehicleService();
+  VehicleService(const VehicleService&) = delete;
+  VehicleService& operator=(const VehicleService&) = delete;
+
+  /// Test and what-if hook, called on the loop thread before every tick with
+  /// the service time (fault injection into a simulated backend). Set before start().
+  void set_tick_hook(std::function<void(double t)> hook) { hook_ = std::move(hook); }
+
+  /// Starts the loop and returns once the vehicle is found (several agreeing
+  /// tracker samples) and the firmware answered — or why not, after the
+  /// start-up timeouts or as soon as `abort` is set.
+  Result<bool> start(const std::atomic<bool>& abort);
+
+  CommandResult submit(const MissionRequest& req);
+  CommandResult pause();
+  CommandResult resume();
+  CommandResult cancel();
+  CommandResult estop();
+  CommandResult unlock();
+
+  /// The newest state (never null after construction).
+  [[nodiscard]] std::shared_ptr<const ServiceState> state() const;
+  /// Missions that ended, oldest first (a copy).
+  [[nodiscard]] std::vector<MissionInfo> history() const;
+
+  /// Controlled stop along the path, a stop command to the firmware, then the
+  /// loop ends. Bounded in time; idempotent.
+  void shutdown();
+  /// After shutdown: the session log.
+  [[nodiscard]] const std::vector<SessionSample>& log() const { return log_; }
+  [[nodiscard]] const Scene& scene() const { return engine_.scene(); }
+  [[nodiscard]] const MissionEngine& engine() const { return engine_; }
+  [[nodiscard]] VehicleBackend& backend() { return *backend_; }
+  [[nodiscard]] double loop_overruns() const { return overruns_; }
+
+ private:
+  using Action = std::function<CommandResult(MissionEngine&, double)>;
+  struct Pending {
+    Action action;
+    std::promise<CommandResult> done;
+  };
+  CommandResult call(Action a);
+  void loop();
+  void drain(double t);
+  void record(double t);
+
+  ServiceConfig cfg_;
+  std::unique_ptr<VehicleBackend> backend_;
+  MissionEngine engine_;
+  std::function<void(double)> hook_;
+
+  std::mutex queue_mutex_;  ///< guards queue_ only
+  std::deque<std::shared_ptr<Pending>> queue_;
+
+  mutable std::mutex state_mutex_;  ///< guards the pointer swap of state_ and history_
+  std::shared_ptr<const ServiceState> state_;
+  std::vector<MissionInfo> history_;
+
+  std::vector<SessionSample> log_;
+  std::size_t log_stride_ = 1, log_skip_ = 0;
+  std::string startup_status_;  ///< guarded by state_mutex_
+  std::atomic<bool> stop_loop_{false}, running_{false}, engine_ready_{false}, engine_rest_{true};
+  std::atomic<long> overruns_{0};
+  std::thread thread_;
+  bool shut_down_ = false;
+};
+
+}  // namespace mecanum::service

@@ -1,0 +1,196 @@
+// The HTTP control API over real loopback sockets, on a service driving the
+// simulated lab at 20x real time: the JSON contract, refusals that change
+// nothing, the event stream, and control requests answered promptly while
+// many event streams are open.
+#include <gtest/gtest.h>
+#include <httplib.h>
+
+#include <atomic>
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "api/api_server.hpp"
+#include "service_rig.hpp"
+
+using namespace mecanum;
+using namespace mecanum::testing;
+using nlohmann::json;
+
+namespace {
+
+class ApiTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    scene_ = load_test_scene("demo-hall");
+    rig_ = std::make_unique<ServiceRig>(scene_, 1, false, 20.0);
+    rig_->start();
+    api_ = std::make_unique<api::ApiServer>(rig_->svc());
+    auto port = api_->start("127.0.0.1", 0);
+    ASSERT_TRUE(port) << port.error();
+    port_ = *port;
+  }
+  void TearDown() override {
+    api_->stop();
+    rig_.reset();
+  }
+  httplib::Client client() {
+    httplib::Client c("127.0.0.1", port_);
+    c.set_connection_timeout(2);
+    c.set_read_timeout(5);
+    return c;
+  }
+  json get_state() {
+    auto c = client();
+    auto r = c.Get("/api/state");
+    EXPECT_TRUE(r && r->status == 200);
+    return r ? json::parse(r->body) : json();
+  }
+  std::pair<int, json> post(const std::string& path, const std::string& body) {
+    auto c = client();
+    auto r = c.Post(path.c_str(), body, "application/json");
+    if (!r) return {0, json()};
+    return {r->status, json::parse(r->body, nullptr, false)};
+  }
+
+  Scene scene_;
+  std::unique_ptr<ServiceRig> rig_;
+  std::unique_ptr<api::ApiServer> api_;
+  int port_ = 0;
+};
+
+}  // namespace
+
+TEST_F(ApiTest, StateHasTheDocumentedShape) {
+  const json s = get_state();
+  for (const char* k : {"t", "mode", "pose", "velocity", "mission", "path", "firmware", "tracker",
+                        "errors", "truth"})
+    EXPECT_TRUE(s.contains(k)) << k;
+  EXPECT_EQ(s["mode"], "idle");
+  EXPECT_TRUE(s["mission"].is_null());
+  EXPECT_TRUE(s["firmware"]["link_ok"].get<bool>());
+  EXPECT_NEAR(s["pose"]["x"].get<double>(), scene_.start.x, 10.0);
+  EXPECT_NEAR(s["truth"]["y"].get<double>(), scene_.start.y, 1.0);
+}
+
+TEST_F(ApiTest, MissionPauseResumeCancelEstopUnlock) {
+  auto [st, m] = post("/api/missions", R"({"goal": {"x": 1500, "y": -1100, "phi": 1.5708}})");
+  ASSERT_EQ(st, 201) << m.dump();
+  const auto id = m["id"].get<std::uint64_t>();
+  ASSERT_TRUE(rig_->wait_for([](const service::ServiceState& s) { return s.speed > 100; }, 20));
+  EXPECT_EQ(get_state()["mission"]["id"], id);
+  EXPECT_EQ(post("/api/pause", "").first, 200);
+  EXPECT_EQ(get_state()["mode"], "paused");
+  EXPECT_EQ(post("/api/pause", "").first, 409);  // not moving any more
+  EXPECT_EQ(post("/api/resume", "{}").first, 200);
+  EXPECT_EQ(post("/api/cancel", "").first, 200);
+  EXPECT_EQ(get_state()["mission"]["status"], "cancelled");
+  auto [es, e] = post("/api/estop", "");
+  EXPECT_EQ(es, 200);
+  EXPECT_EQ(e["mode"], "estop");
+  auto [rs, r] = post("/api/missions", R"({"goal": {"x": 0, "y": 1200, "phi": 0}})");
+  EXPECT_EQ(rs, 409);
+  EXPECT_NE(r["error"].get<std::string>().find("unlock"), std::string::npos);
+  ASSERT_TRUE(rig_->wait_for(
+      [](const service::ServiceState& s) { return s.firmware.state == "Alarm"; }, 2));
+  EXPECT_EQ(post("/api/unlock", "").first, 200);
+  auto [s2, m2] = post("/api/missions", R"({"goal": {"x": -1600, "y": 1100, "phi": 0}})");
+  EXPECT_EQ(s2, 201) << m2.dump();
+}
+
+TEST_F(ApiTest, BadRequestsGet4xxNamingTheFieldAndChangeNothing) {
+  auto [st, m] = post("/api/missions", R"({"goal": {"x": 1500, "y": -1100, "phi": 1.5708}})");
+  ASSERT_EQ(st, 201);
+  ASSERT_TRUE(rig_->wait_for([](const service::ServiceState& s) { return s.speed > 100; }, 20));
+  const struct {
+    const char* path;
+    const char* body;
+    int status;
+    const char* field;
+  } cases[] = {
+      {"/api/missions", "{", 400, "body"},
+      {"/api/missions", "[1, 2]", 400, "body"},
+      {"/api/missions", R"({"goal": {"x": 1, "y": 2, "phi": 0}, "speed": 3})", 400, "speed"},
+      {"/api/missions", R"({"goal": {"x": 1, "y": 2, "phi": 0, "z": 1}})", 400, "goal.z"},
+      {"/api/missions", R"({"goal": {"x": 1, "y": 2}})", 400, "goal.phi"},
+      {"/api/missions", R"({"goal": {"x": "1", "y": 2, "phi": 0}})", 400, "goal.x"},
+      {"/api/missions", R"({"goal": {"x": 1e999, "y": 2, "phi": 0}})", 400, "goal.x"},
+      {"/api/missions", R"({"goal": {"x": NaN, "y": 2, "phi": 0}})", 400, "body"},
+      {"/api/missions", R"({"goal": {"x": 0, "y": 1200, "phi": 0}, "via": [[1, 2, 3]]})", 400,
+       "via[0]"},
+      {"/api/missions", R"({"goal": {"x": 9000, "y": 0, "phi": 0}})", 422, "goal"},
+      {"/api/missions", R"({"goal": {"x": -100, "y": -500, "phi": 0}})", 422, "goal"},
+      {"/api/missions", R"({"goal": {"x": 0, "y": 1200, "phi": 0}, "via": [[1000, -200]]})", 422,
+       "via[0]"},
+      {"/api/pause", R"({"now": true})", 400, "body"},
+      {"/api/resume", "", 409, nullptr},
+  };
+  for (const auto& c : cases) {
+    auto [status, body] = post(c.path, c.body);
+    EXPECT_EQ(status, c.status) << c.path << " " << c.body << " -> " << body.dump();
+    ASSERT_TRUE(body.is_object()) << c.body;
+    EXPECT_TRUE(body.contains("error")) << c.body;
+    if (c.field) EXPECT_EQ(body.value("field", ""), c.field) << c.body << " -> " << body.dump();
+    const json s = get_state();
+    EXPECT_EQ(s["mode"], "moving") << c.body;
+    EXPECT_EQ(s["mission"]["id"], m["id"]) << c.body;
+  }
+  auto c = client();
+  auto r = c.Get("/api/nothing");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 404);
+  r = c.Delete("/api/missions");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 405);
+}
+
+TEST_F(ApiTest, EventStreamPushesTheStateAtLeast20TimesASecond) {
+  std::atomic<int> events{0};
+  std::atomic<bool> stop{false};
+  std::thread reader([&] {
+    auto c = client();
+    c.Get("/api/events", [&](const char* data, size_t n) {
+      const std::string chunk(data, n);
+      for (std::size_t p = 0; (p = chunk.find("data: {", p)) != std::string::npos; ++p) ++events;
+      return !stop;
+    });
+  });
+  ASSERT_TRUE(rig_->wait_for([&](const service::ServiceState&) { return events > 0; }, 60));
+  const int before = events;
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // measuring a rate over wall time
+  const int per_second = events - before;
+  stop = true;
+  post("/api/estop", "");  // a last event wakes the reader
+  api_->stop();
+  reader.join();
+  EXPECT_GE(per_second, 20);
+}
+
+TEST_F(ApiTest, EstopIsAnsweredQuicklyWith50OpenEventStreams) {
+  std::atomic<bool> stop{false};
+  std::atomic<int> connected{0};
+  std::vector<std::thread> readers;
+  for (int i = 0; i < 50; ++i)
+    readers.emplace_back([&] {
+      auto c = client();
+      bool first = true;
+      c.Get("/api/events", [&](const char*, size_t) {
+        if (first) ++connected;
+        first = false;
+        return !stop;
+      });
+    });
+  ASSERT_TRUE(rig_->wait_for([&](const service::ServiceState&) { return connected == 50; }, 200));
+  auto [st, m] = post("/api/missions", R"({"goal": {"x": 1500, "y": -1100, "phi": 1.5708}})");
+  ASSERT_EQ(st, 201);
+  ASSERT_TRUE(rig_->wait_for([](const service::ServiceState& s) { return s.speed > 100; }, 20));
+  const auto t0 = std::chrono::steady_clock::now();
+  auto [es, e] = post("/api/estop", "");
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(es, 200);
+  EXPECT_LE(ms, 50.0);
+  stop = true;
+  api_->stop();
+  for (auto& t : readers) t.join();
+}

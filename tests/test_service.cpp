@@ -1,0 +1,269 @@
+// The vehicle service on the simulated lab: missions, replanning while moving,
+// pause / resume / cancel, E-stop and unlock, faults — each judged on the
+// physical outcome (the true pose and motion, the firmware's own state).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "core/angle.hpp"
+#include "service_rig.hpp"
+
+using namespace mecanum;
+using namespace mecanum::testing;
+using service::Mode;
+using service::MissionStatus;
+
+namespace {
+
+service::MissionRequest to(const Pose2& goal, std::vector<Vec2> via = {}) {
+  return {goal, std::move(via)};
+}
+
+double true_speed(const TruthSample& s) {
+  return std::hypot(s.twist.vx, s.twist.vy);
+}
+
+/// Distance from p to the polyline.
+double distance_to(const std::vector<Vec2>& line, Vec2 p) {
+  double best = 1e300;
+  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+    const Vec2 a = line[i], d = line[i + 1] - a;
+    const double l2 = d.x * d.x + d.y * d.y;
+    const double u = l2 > 0 ? std::clamp(((p - a).x * d.x + (p - a).y * d.y) / l2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (p - (a + d * u)).norm());
+  }
+  return best;
+}
+
+void expect_reached(ServiceRig& rig, const service::MissionInfo& m, const std::string& what) {
+  ASSERT_EQ(m.status, MissionStatus::kReached) << what << ": " << m.end_reason;
+  const TruthSample t = rig.last_truth();
+  EXPECT_LE((t.pose.position() - m.goal.position()).norm(), 5.0) << what;
+  EXPECT_LE(std::abs(angle_diff(t.pose.phi, m.goal.phi)), 0.01) << what;
+}
+
+}  // namespace
+
+class ServiceScene : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ServiceScene, ReachesTheGoalWithoutContactOnEverySeed) {
+  const char* name = GetParam();
+  const Scene scene = load_test_scene(name);
+  const auto outline = ConfigurationSpace::vehicle_outline(scene);
+  for (std::uint64_t seed : {1, 2, 3}) {
+    ServiceRig rig(scene, seed);
+    rig.start();
+    const auto r = rig.svc().submit(to(scene.goal));
+    ASSERT_TRUE(r.ok()) << r.message;
+    const auto m = rig.wait_mission(r.mission_id);
+    expect_reached(rig, m, fmt::format("{} seed {}", name, seed));
+    for (const auto& s : rig.truth())
+      ASSERT_GT(outline.clearance(s.pose.position()), 0.0) << name << " seed " << seed;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shipped, ServiceScene,
+                         ::testing::Values("demo-hall", "corridor", "warehouse", "thesis-lab"),
+                         [](const auto& i) {
+                           std::string n = i.param;
+                           std::replace(n.begin(), n.end(), '-', '_');
+                           return n;
+                         });
+
+TEST(Service, NewGoalWhileMovingIsTakenWithoutSlowingDown) {
+  const Scene scene = load_test_scene("demo-hall");
+  for (std::uint64_t seed : {1, 2, 3, 4}) {
+    ServiceRig rig(scene, seed);
+    rig.start();
+    const auto first = rig.svc().submit(to(scene.goal));
+    ASSERT_TRUE(first.ok());
+    // Switch at cruise speed, somewhere along the first leg.
+    ASSERT_TRUE(rig.wait_for(
+        [](const service::ServiceState& s) { return s.mode == Mode::kMoving && s.speed > 190; },
+        30));
+    const double t_switch = rig.state()->t;
+    const Pose2 second_goal{-1500, 1100, -1.0};
+    const auto second = rig.svc().submit(to(second_goal));
+    ASSERT_TRUE(second.ok()) << second.message;
+    const auto m = rig.wait_mission(second.mission_id);
+    expect_reached(rig, m, fmt::format("seed {}", seed));
+    EXPECT_GE(m.replans, 1);
+    // Around the switch (0.5 s either side) the true speed never fell below
+    // 20 % of the cruise speed.
+    double slowest = 1e9;
+    for (const auto& s : rig.truth())
+      if (std::abs(s.t - t_switch) <= 0.5) slowest = std::min(slowest, true_speed(s));
+    EXPECT_GE(slowest, 0.2 * scene.limits.v) << "seed " << seed;
+  }
+}
+
+TEST(Service, PauseStopsOnThePathAndResumeFollowsIt) {
+  const Scene scene = load_test_scene("demo-hall");
+  for (std::uint64_t seed : {1, 2, 3}) {
+    ServiceRig rig(scene, seed);
+    rig.start();
+    const auto r = rig.svc().submit(to(scene.goal));
+    ASSERT_TRUE(r.ok());
+    ASSERT_TRUE(rig.wait_for(
+        [](const service::ServiceState& s) { return s.mode == Mode::kMoving && s.speed > 190; },
+        30));
+    const std::vector<Vec2> path = rig.state()->trajectory;  // the geometry being followed
+    const double v = rig.state()->speed;
+    const double t_pause = rig.state()->t;
+    ASSERT_TRUE(rig.svc().pause().ok());
+    EXPECT_EQ(rig.state()->mode, Mode::kPaused);
+    // At rest within v/a + 0.3 s, and it stays at rest while paused.
+    const double bound = v / scene.limits.a + 0.3;
+    ASSERT_TRUE(rig.wait_for([&](const service::ServiceState& s) { return s.t > t_pause + 2.5; }, 5));
+    double rest_from = 1e9;
+    for (const auto& s : rig.truth())
+      if (s.t >= t_pause && true_speed(s) < 2.0 && rest_from > 1e8) rest_from = s.t;
+    for (const auto& s : rig.truth())
+      if (s.t >= rest_from) ASSERT_LT(true_speed(s), 5.0) << "moved again while paused";
+    EXPECT_LE(rest_from - t_pause, bound) << "seed " << seed;
+    ASSERT_TRUE(rig.svc().resume().ok());
+    const auto m = rig.wait_mission(r.mission_id);
+    expect_reached(rig, m, fmt::format("seed {}", seed));
+    // From the pause to the goal the true vehicle stayed on the old path.
+    double worst = 0;
+    for (const auto& s : rig.truth())
+      if (s.t >= t_pause) worst = std::max(worst, distance_to(path, s.pose.position()));
+    EXPECT_LE(worst, 10.0) << "seed " << seed;
+  }
+}
+
+TEST(Service, CancelStopsAndEndsTheMission) {
+  const Scene scene = load_test_scene("demo-hall");
+  ServiceRig rig(scene, 5);
+  rig.start();
+  const auto r = rig.svc().submit(to(scene.goal));
+  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE(rig.wait_for([](const service::ServiceState& s) { return s.speed > 150; }, 30));
+  ASSERT_TRUE(rig.svc().cancel().ok());
+  const auto m = rig.wait_mission(r.mission_id, 1);
+  EXPECT_EQ(m.status, MissionStatus::kCancelled);
+  ASSERT_TRUE(rig.wait_for([](const service::ServiceState& s) { return s.mode == Mode::kIdle; }, 5));
+  ASSERT_TRUE(rig.wait_for([&](const service::ServiceState& s) { return s.t > m.ended_t + 2; }, 5));
+  EXPECT_LT(true_speed(rig.last_truth()), 1.0);
+  EXPECT_NE(rig.last_truth().firmware, mecanum_fw::State::kAlarm);
+}
+
+TEST(Service, EstopLatchesUntilUnlockThenMissionsWorkAgain) {
+  const Scene scene = load_test_scene("demo-hall");
+  ServiceRig rig(scene, 2);
+  rig.start();
+  const auto r = rig.svc().submit(to(scene.goal));
+  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE(rig.wait_for([](const service::ServiceState& s) { return s.speed > 150; }, 30));
+  ASSERT_TRUE(rig.svc().estop().ok());
+  ASSERT_TRUE(rig.wait_for(
+      [](const service::ServiceState& s) { return s.firmware.state == "Alarm"; }, 1.0));
+  EXPECT_EQ(rig.state()->mode, Mode::kEstop);
+  EXPECT_EQ(rig.state()->mission->status, MissionStatus::kFailed);
+  // Latched: missions are refused, nothing moves, for as long as we wait.
+  const auto refused = rig.svc().submit(to(scene.start));
+  EXPECT_EQ(refused.kind, service::CommandResult::Kind::kConflict);
+  const double t_e = rig.state()->t;
+  ASSERT_TRUE(rig.wait_for([&](const service::ServiceState& s) { return s.t > t_e + 3; }, 5));
+  EXPECT_EQ(rig.last_truth().firmware, mecanum_fw::State::kAlarm);
+  EXPECT_LT(true_speed(rig.last_truth()), 1.0);
+  EXPECT_EQ(rig.state()->mode, Mode::kEstop);
+  ASSERT_TRUE(rig.svc().unlock().ok());
+  const auto again = rig.svc().submit(to(scene.start));
+  ASSERT_TRUE(again.ok()) << again.message;
+  expect_reached(rig, rig.wait_mission(again.mission_id), "after unlock");
+}
+
+TEST(Service, BadMissionsAreRefusedAndChangeNothing) {
+  const Scene scene = load_test_scene("demo-hall");
+  ServiceRig rig(scene, 1);
+  rig.start();
+  const auto r = rig.svc().submit(to(scene.goal));
+  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE(rig.wait_for([](const service::ServiceState& s) { return s.speed > 100; }, 30));
+  using K = service::CommandResult::Kind;
+  const std::vector<std::pair<service::MissionRequest, std::string>> bad{
+      {to({5000, 0, 0}), "goal"},                   // outside the workspace
+      {to({-100, -500, 0}), "goal"},                // inside the wall
+      {to({1000, -200, 0}), "goal"},                // inside pillar 2
+      {to({0, 1200, NAN}), "goal"},                 // not finite
+      {to({0, 1200, 0}, {{-1100, 300}}), "via[0]"}  // via inside pillar 1
+  };
+  for (const auto& [req, field] : bad) {
+    const auto a = rig.svc().submit(req);
+    EXPECT_EQ(a.kind, K::kInvalid) << field;
+    EXPECT_EQ(a.field, field);
+    EXPECT_EQ(rig.state()->mission->id, r.mission_id);
+    EXPECT_EQ(rig.state()->mode, Mode::kMoving);
+  }
+  expect_reached(rig, rig.wait_mission(r.mission_id), "after bad requests");
+  EXPECT_EQ(rig.state()->mission->replans, 0);
+}
+
+struct FaultCase {
+  const char* name;
+  std::vector<service::FaultCode> codes;  ///< the names this fault may rightly be given
+  ServiceRig::Fault fault;
+};
+
+class ServiceFault : public ::testing::TestWithParam<FaultCase> {};
+
+// Seeds x onset times (accelerating, cruising, in a blend): the fault ends in a
+// named fault, the mission failed, the vehicle at rest, the firmware out of Run,
+// and the service stays in fault.
+TEST_P(ServiceFault, StopsTheVehicleWithANamedFault) {
+  const FaultCase& c = GetParam();
+  const Scene scene = load_test_scene("demo-hall");
+  for (std::uint64_t seed : {1, 2, 3}) {
+    for (double onset : {1.5, 4.0, 7.3}) {
+      ServiceRig rig(scene, seed);
+      rig.start();
+      const auto r = rig.svc().submit(to(scene.goal));
+      ASSERT_TRUE(r.ok());
+      const double t0 = rig.state()->t;
+      bool fired = false;
+      rig.set_fault([&, t0](double t, sim::LockstepWorld& w) {
+        if (!fired && t >= t0 + onset) {
+          fired = true;
+          c.fault(t, w);
+        }
+      });
+      const std::string what = fmt::format("{} seed {} at {} s", c.name, seed, onset);
+      ASSERT_TRUE(
+          rig.wait_for([](const service::ServiceState& s) { return s.mode == Mode::kFault; }, 20))
+          << what;
+      const auto s = rig.state();
+      ASSERT_FALSE(s->errors.empty()) << what;
+      EXPECT_NE(std::find(c.codes.begin(), c.codes.end(), s->errors.front().code), c.codes.end())
+          << what << ": " << service::fault_code_name(s->errors.front().code) << ": "
+          << s->errors.front().message;
+      EXPECT_EQ(s->mission->status, MissionStatus::kFailed) << what;
+      const double tf = s->t;
+      ASSERT_TRUE(rig.wait_for([&](const service::ServiceState& x) { return x.t > tf + 1.5; }, 3));
+      EXPECT_LT(true_speed(rig.last_truth()), 1.0) << what;
+      EXPECT_NE(rig.last_truth().firmware, mecanum_fw::State::kRun) << what;
+      EXPECT_EQ(rig.state()->mode, Mode::kFault) << what << ": never restarts by itself";
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Faults, ServiceFault,
+    ::testing::Values(
+        FaultCase{"radio_silent", {service::FaultCode::kLinkSilent},
+                  [](double, sim::LockstepWorld& w) {
+                    sim::LinkConfig l;
+                    l.loss = 1.0;
+                    w.set_link(l);
+                  }},
+        FaultCase{"firmware_alarm", {service::FaultCode::kFirmwareAlarm},
+                  [](double, sim::LockstepWorld& w) { w.host_write("!"); }},
+        FaultCase{"tracker_blind", {service::FaultCode::kPoseLost},
+                  [](double, sim::LockstepWorld& w) { w.set_tracker_blind(true); }},
+        FaultCase{"vehicle_blocked",
+                  {service::FaultCode::kDeviation, service::FaultCode::kPoseLost},
+                  [](double, sim::LockstepWorld& w) { w.block_vehicle(); }}),
+    [](const ::testing::TestParamInfo<FaultCase>& i) { return std::string(i.param.name); });
