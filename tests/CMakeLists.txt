@@ -10,6 +10,7 @@ function(mecanum_test name)
 endfunction()
 
 mecanum_test(test_core SOURCES test_angle.cpp test_frames.cpp LIBS mecanum_core)
+target_sources(test_core PRIVATE test_expected.cpp)
 mecanum_test(test_kinematics SOURCES test_mecanum.cpp LIBS mecanum_kinematics)
 mecanum_test(test_control
   SOURCES test_legacy_convention.cpp test_marker_mount.cpp test_pose_controller.cpp test_estimator.cpp
