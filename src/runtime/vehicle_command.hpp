@@ -1,6 +1,7 @@
 #pragma once
-// Host side of the firmware protocol: command lines built with the firmware's
-// own checksum function (firmware/core/protocol.h), so the two cannot drift.
+// Host side of the firmware protocol: the motion line of the lockstep run. A
+// thin forwarder to io/vehicle_commands.hpp, the one encoder the vehicle link
+// uses too (built with the firmware core's checksum, so the two cannot drift).
 
 #include <string>
 
