@@ -10,6 +10,7 @@ function(mecanum_test name)
 endfunction()
 
 mecanum_test(test_core SOURCES test_angle.cpp test_frames.cpp LIBS mecanum_core)
+target_sources(test_core PRIVATE test_expected.cpp)
 mecanum_test(test_kinematics SOURCES test_mecanum.cpp LIBS mecanum_kinematics)
 mecanum_test(test_control
   SOURCES test_legacy_convention.cpp test_marker_mount.cpp test_pose_controller.cpp test_estimator.cpp
@@ -83,3 +84,4 @@ mecanum_test(test_service SOURCES test_service.cpp LIBS mecanum_service mecanum_
 target_compile_definitions(test_service PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 mecanum_test(test_api SOURCES test_api.cpp LIBS mecanum_api mecanum_sim_backend PkgConfig::HTTPLIB)
 target_compile_definitions(test_api PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+mecanum_test(test_vehicle_link SOURCES test_vehicle_link.cpp LIBS mecanum_io mecanum_sim mecanum_fw_core)
