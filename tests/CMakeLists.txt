@@ -77,3 +77,6 @@ target_link_libraries(test_sim_world PRIVATE PkgConfig::HTTPLIB nlohmann_json::n
 mecanum_test(test_io SOURCES test_io.cpp LIBS mecanum_sim_server)
 mecanum_test(test_runtime SOURCES test_runtime.cpp LIBS mecanum_runtime mecanum_fw_core)
 target_compile_definitions(test_runtime PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The tracker client against real cpp-httplib servers (typed errors, latency, slow answers).
+target_sources(test_io PRIVATE test_tracker_client.cpp)
+target_link_libraries(test_io PRIVATE PkgConfig::HTTPLIB)

@@ -145,6 +145,7 @@ TEST(TrackerClient, ReadsBodiesAndReportsErrorsClearly) {
   EXPECT_NEAR(b->pose.phi, 0.5, 1e-9);
   EXPECT_GT(b->round_trip_ms, 0.0);
   EXPECT_NE(client->body(80, 5).error().find("no body with marker distance 80"), std::string::npos);
+  EXPECT_EQ(client->body(80, 5).kind(), io::TrackerError::kNotFound);
   const auto markers = client->get_json("/data?markers");
   ASSERT_TRUE(markers);
   EXPECT_EQ((*markers)["markers"].size(), 6u);
@@ -156,6 +157,7 @@ TEST(TrackerClient, ReadsBodiesAndReportsErrorsClearly) {
   // Nobody listening: a clear error within the timeout, not a hang.
   auto dead = std::move(io::TrackerClient::connect("http://127.0.0.1:1", 100ms)).take();
   EXPECT_NE(dead->body(53).error().find("does not answer"), std::string::npos);
+  EXPECT_EQ(dead->body(53).kind(), io::TrackerError::kUnreachable);
 }
 
 TEST(TrackerClient, GarbageAnswersAreRejected) {
@@ -169,7 +171,9 @@ TEST(TrackerClient, GarbageAnswersAreRejected) {
   auto client =
       std::move(io::TrackerClient::connect(fmt::format("http://127.0.0.1:{}", *port))).take();
   EXPECT_NE(client->body(1).error().find("garbage"), std::string::npos);
+  EXPECT_EQ(client->body(1).kind(), io::TrackerError::kGarbage);
   EXPECT_NE(client->body(2).error().find("not JSON"), std::string::npos);
+  EXPECT_EQ(client->body(2).kind(), io::TrackerError::kGarbage);
 }
 
 TEST(TrackerPoller, PollsInItsOwnThread) {

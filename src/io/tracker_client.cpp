@@ -8,12 +8,56 @@
 
 namespace mecanum::io {
 
-Result<std::unique_ptr<TrackerClient>> TrackerClient::connect(const std::string& url,
-                                                              std::chrono::milliseconds timeout) {
-  using R = Result<std::unique_ptr<TrackerClient>>;
+const char* tracker_error_name(TrackerError e) {
+  switch (e) {
+    case TrackerError::kNotFound:
+      return "not found";
+    case TrackerError::kTimeout:
+      return "timeout";
+    case TrackerError::kUnreachable:
+      return "unreachable";
+    case TrackerError::kHttpStatus:
+      return "HTTP status";
+    case TrackerError::kGarbage:
+      return "garbage";
+    case TrackerError::kBadUrl:
+      return "bad URL";
+  }
+  return "?";
+}
+
+bool is_dropout(TrackerError e) {
+  return e != TrackerError::kGarbage && e != TrackerError::kBadUrl;
+}
+
+namespace {
+
+/// At most `n` characters of an answer for a message, without control bytes.
+std::string excerpt(const std::string& s, std::size_t n = 120) {
+  std::string out = s.substr(0, n);
+  for (char& c : out)
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
+  return s.size() > n ? out + "..." : out;
+}
+
+}  // namespace
+
+TrackerResult<std::unique_ptr<TrackerClient>> TrackerClient::connect(
+    const std::string& url, std::chrono::milliseconds timeout) {
+  TrackerClientOptions o;
+  o.timeout = timeout;
+  return connect(url, o);
+}
+
+TrackerResult<std::unique_ptr<TrackerClient>> TrackerClient::connect(
+    const std::string& url, const TrackerClientOptions& options) {
+  const auto timeout = options.timeout;
+  using R = TrackerResult<std::unique_ptr<TrackerClient>>;
+  const auto bad = [&](std::string why) { return R::fail(TrackerError::kBadUrl, std::move(why)); };
   const std::string prefix = "http://";
   if (url.rfind(prefix, 0) != 0)
-    return R::fail(fmt::format("tracker URL '{}' must start with http://", url));
+    return bad(fmt::format("tracker URL '{}' must start with http://", url));
+  if (timeout.count() <= 0) return bad("tracker timeout must be > 0 ms");
   std::string rest = url.substr(prefix.size());
   rest = rest.substr(0, rest.find('/'));
   const auto colon = rest.rfind(':');
@@ -26,64 +70,105 @@ Result<std::unique_ptr<TrackerClient>> TrackerClient::connect(const std::string&
       if (used != rest.size() - colon - 1 || port <= 0 || port > 65535)
         throw std::invalid_argument("port");
     } catch (const std::exception&) {
-      return R::fail(fmt::format("tracker URL '{}' has a bad port", url));
+      return bad(fmt::format("tracker URL '{}' has a bad port", url));
     }
   }
-  if (host.empty()) return R::fail(fmt::format("tracker URL '{}' has no host", url));
+  if (host.empty()) return bad(fmt::format("tracker URL '{}' has no host", url));
   auto c = std::make_unique<httplib::Client>(host, port);
-  c->set_keep_alive(true);
+  c->set_keep_alive(options.keep_alive);
+  // Our requests are small and must leave at once; Nagle would hold a write
+  // that follows an unacknowledged one (see TrackerClientOptions::keep_alive
+  // for the server's side of the same effect).
+  c->set_tcp_nodelay(true);
   const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
   const auto us = std::chrono::duration_cast<std::chrono::microseconds>(timeout - s);
   c->set_connection_timeout(s.count(), us.count());
   c->set_read_timeout(s.count(), us.count());
   c->set_write_timeout(s.count(), us.count());
   return R::ok(std::unique_ptr<TrackerClient>(
-      new TrackerClient(std::move(c), fmt::format("http://{}:{}", host, port))));
+      new TrackerClient(std::move(c), fmt::format("http://{}:{}", host, port), timeout)));
 }
 
-TrackerClient::TrackerClient(std::unique_ptr<httplib::Client> c, std::string base)
-    : client_(std::move(c)), base_(std::move(base)) {}
+TrackerClient::TrackerClient(std::unique_ptr<httplib::Client> c, std::string base,
+                             std::chrono::milliseconds timeout)
+    : client_(std::move(c)), base_(std::move(base)), timeout_(timeout) {}
 
 TrackerClient::~TrackerClient() = default;
 
-Result<nlohmann::json> TrackerClient::get_json(const std::string& target) {
-  using R = Result<nlohmann::json>;
-  auto res = client_->Get(target.c_str());
-  if (!res)
-    return R::fail(fmt::format("tracker {} does not answer {} ({})", base_, target,
-                               httplib::to_string(res.error())));
-  nlohmann::json j = nlohmann::json::parse(res->body, nullptr, false);
-  if (j.is_discarded())
-    return R::fail(fmt::format("tracker answered {} with something that is not JSON", target));
-  if (res->status != 200) {
-    const std::string why = j.is_object() && j.contains("error") && j["error"].is_string()
-                                ? j["error"].get<std::string>()
-                                : res->body;
-    return R::fail(fmt::format("tracker: HTTP {} for {}: {}", res->status, target, why));
+void TrackerClient::interrupt() {
+  client_->stop();
+}
+
+TrackerResult<nlohmann::json> TrackerClient::get_json(const std::string& target) {
+  using R = TrackerResult<nlohmann::json>;
+  std::string body;
+  bool too_big = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  // The body is collected here, not by httplib, so that a huge answer is cut
+  // off after kMaxAnswerBytes instead of filling the memory.
+  auto res = client_->Get(target.c_str(), [&](const char* data, std::size_t n) {
+    if (body.size() + n > kMaxAnswerBytes) {
+      too_big = true;
+      return false;
+    }
+    body.append(data, n);
+    return true;
+  });
+  if (too_big)
+    return R::fail(TrackerError::kGarbage,
+                   fmt::format("tracker answered {} with more than {} bytes: garbage", target,
+                               kMaxAnswerBytes));
+  if (!res) {
+    const auto err = res.error();
+    const auto waited = std::chrono::steady_clock::now() - t0;
+    // httplib reports a read timeout as a read error: the time spent tells them apart.
+    const bool timed_out = err == httplib::Error::ConnectionTimeout ||
+                           (err == httplib::Error::Read && waited >= timeout_ * 9 / 10);
+    return R::fail(timed_out ? TrackerError::kTimeout : TrackerError::kUnreachable,
+                   fmt::format("tracker {} does not answer {} ({}{})", base_, target,
+                               httplib::to_string(err), timed_out ? ", timeout" : ""));
   }
+  const int status = res->status;
+  nlohmann::json j = nlohmann::json::parse(body, nullptr, false);
+  if (status != 200) {
+    // Any body, JSON or not: the status decides (a 500 page is server trouble, not garbage).
+    const std::string why =
+        !j.is_discarded() && j.is_object() && j.contains("error") && j["error"].is_string()
+            ? j["error"].get<std::string>()
+            : excerpt(body);
+    return R::fail(status == 404 ? TrackerError::kNotFound : TrackerError::kHttpStatus,
+                   fmt::format("tracker: HTTP {} for {}: {}", status, target, why));
+  }
+  if (j.is_discarded())
+    return R::fail(TrackerError::kGarbage,
+                   fmt::format("tracker answered {} with something that is not JSON (garbage): {}",
+                               target, excerpt(body, 60)));
   return R::ok(std::move(j));
 }
 
-Result<TrackerBody> TrackerClient::body(double dist, double tol) {
-  using R = Result<TrackerBody>;
+TrackerResult<TrackerBody> TrackerClient::body(double dist, double tol) {
+  using R = TrackerResult<TrackerBody>;
   const std::string target =
       tol > 0 ? fmt::format("/data?body={}${}", dist, tol) : fmt::format("/data?body={}", dist);
   const auto t0 = std::chrono::steady_clock::now();
   auto j = get_json(target);
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  if (!j) return R::fail(j.error());
-  auto number = [&](const char* key, double& out) {
+  if (!j) return R::fail(j.kind(), j.error());
+  auto number = [&](const char* key, double& out, double limit) {
+    if (!j->is_object()) return false;
     const auto it = j->find(key);
     if (it == j->end() || !it->is_number()) return false;
     out = it->get<double>();
-    return std::isfinite(out);
+    return std::isfinite(out) && std::abs(out) <= limit;
   };
   TrackerBody b;
-  if (!number("x", b.pose.x) || !number("y", b.pose.y) || !number("phi", b.pose.phi))
-    return R::fail(
-        fmt::format("tracker answered garbage for {}: {}", target, j->dump().substr(0, 120)));
-  if (!number("dist", b.dist)) b.dist = dist;
+  // phi within a few turns: the documented answer is wrapped; anything else is not a heading.
+  if (!number("x", b.pose.x, kMaxCoordinate) || !number("y", b.pose.y, kMaxCoordinate) ||
+      !number("phi", b.pose.phi, 4 * M_PI))
+    return R::fail(TrackerError::kGarbage, fmt::format("tracker answered garbage for {}: {}",
+                                                       target, excerpt(j->dump(), 120)));
+  if (!number("dist", b.dist, kMaxCoordinate)) b.dist = dist;
   b.round_trip_ms = ms;
   return R::ok(b);
 }
@@ -93,7 +178,7 @@ TrackerPoller::TrackerPoller(std::unique_ptr<TrackerClient> client, double dist,
     : client_(std::move(client)),
       dist_(dist),
       tol_(tol),
-      period_(1.0 / rate_hz),
+      period_(rate_hz > 0 && std::isfinite(rate_hz) ? 1.0 / rate_hz : 0.01),
       clock_(std::move(clock)) {
   thread_ = std::thread([this] { loop(); });
 }
@@ -103,8 +188,21 @@ TrackerPoller::~TrackerPoller() {
 }
 
 void TrackerPoller::stop() {
-  running_ = false;
-  if (thread_.joinable()) thread_.join();
+  {
+    std::lock_guard<std::mutex> lock(wake_mutex_);
+    running_ = false;
+  }
+  wake_.notify_all();
+  if (!thread_.joinable()) return;
+  // A slow tracker must not hold the caller: cut the request in flight. The
+  // thread may be just about to start one when the first cut lands, so cut
+  // again every few milliseconds until it has left its loop.
+  for (;;) {
+    client_->interrupt();
+    std::unique_lock<std::mutex> lock(wake_mutex_);
+    if (wake_.wait_for(lock, std::chrono::milliseconds(5), [this] { return finished_; })) break;
+  }
+  thread_.join();
 }
 
 std::optional<TrackerPoller::Sample> TrackerPoller::latest() const {
@@ -116,12 +214,17 @@ void TrackerPoller::loop() {
   auto next = std::chrono::steady_clock::now();
   while (running_) {
     auto r = client_->body(dist_, tol_);
+    if (!running_) break;  // interrupted by stop(): not a sample
     ++requests_;
-    Sample s{clock_(), std::nullopt, {}};
-    if (r)
+    Sample s;
+    s.t_receive = clock_();
+    if (r) {
       s.body = *r;
-    else
-      ++failures_, s.error = r.error();
+    } else {
+      ++failures_;
+      s.error = r.error();
+      s.error_kind = r.kind();
+    }
     {
       std::lock_guard<std::mutex> lock(mutex_);
       latest_ = std::move(s);
@@ -130,8 +233,14 @@ void TrackerPoller::loop() {
         std::chrono::duration<double>(period_));
     const auto now = std::chrono::steady_clock::now();
     if (next < now) next = now;  // a slow answer: no burst to catch up
-    std::this_thread::sleep_until(next);
+    std::unique_lock<std::mutex> lock(wake_mutex_);
+    wake_.wait_until(lock, next, [this] { return !running_; });
   }
+  {
+    std::lock_guard<std::mutex> lock(wake_mutex_);
+    finished_ = true;
+  }
+  wake_.notify_all();
 }
 
 }  // namespace mecanum::io

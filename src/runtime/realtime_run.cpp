@@ -82,8 +82,7 @@ RunResult run_realtime(const Scene& scene, const RealtimeOptions& o, const std::
         // Captured about one latency plus half the request's round trip before it arrived.
         in.tracker_capture_t =
             s->t_receive - o.run.tracker_latency - 0.5e-3 * s->body->round_trip_ms;
-      } else if (s->error.find("garbage") != std::string::npos ||
-                 s->error.find("not JSON") != std::string::npos) {
+      } else if (s->error_kind && !io::is_dropout(*s->error_kind)) {
         in.tracker_garbage = true;
       } else {
         ++dropouts;
