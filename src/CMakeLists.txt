@@ -20,6 +20,8 @@ add_library(mecanum_control STATIC
   control/pose_controller.cpp
   control/estimator.cpp)
 target_link_libraries(mecanum_control PUBLIC mecanum_kinematics PRIVATE fmt::fmt)
+# Start pose from several agreeing tracker samples.
+target_sources(mecanum_control PRIVATE control/pose_acquisition.cpp)
 
 add_subdirectory(trajectory)
 add_subdirectory(planning)
