@@ -85,3 +85,8 @@ target_compile_definitions(test_service PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SO
 mecanum_test(test_api SOURCES test_api.cpp LIBS mecanum_api mecanum_sim_backend PkgConfig::HTTPLIB)
 target_compile_definitions(test_api PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 mecanum_test(test_vehicle_link SOURCES test_vehicle_link.cpp LIBS mecanum_io mecanum_sim mecanum_fw_core)
+# The tracker client against real cpp-httplib servers (typed errors, latency, slow answers).
+target_sources(test_io PRIVATE test_tracker_client.cpp)
+target_link_libraries(test_io PRIVATE PkgConfig::HTTPLIB)
+# Start pose acquisition and the estimator's reflection / re-synchronisation sweeps.
+target_sources(test_control PRIVATE test_pose_acquisition.cpp)
