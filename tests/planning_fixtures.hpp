@@ -63,8 +63,10 @@ inline double segment_clearance_oracle(const Scene& s, Vec2 a, Vec2 b) {
   return best;
 }
 
-inline bool inside_box(const Workspace& w, Vec2 p) {
-  return p.x >= w.xmin && p.x <= w.xmax && p.y >= w.ymin && p.y <= w.ymax;
+/// Inside the box shrunk by `shrink` on every side.
+inline bool inside_box(const Workspace& w, Vec2 p, double shrink = 0) {
+  return p.x >= w.xmin + shrink && p.x <= w.xmax - shrink && p.y >= w.ymin + shrink &&
+         p.y <= w.ymax - shrink;
 }
 
 /// Star-shaped random polygon (convex or not) around c.

@@ -14,6 +14,7 @@ Scene one(Obstacle o, double radius = 100) {
   Scene s;
   s.workspace = {-1000, 1000, -1000, 1000};
   s.vehicle_radius = radius;
+  s.safety_margin = 0;  // these tests are about the exact inflation by the radius
   s.obstacles = {std::move(o)};
   return s;
 }
@@ -63,7 +64,9 @@ TEST(CSpace, AgreesWithTheIndependentOracleOnRandomSegments) {
           b = i % 3 ? Vec2{x(rng), y(rng)} : a + Vec2{x(rng), y(rng)} * 0.05;
       const double oracle = segment_clearance_oracle(s, a, b);
       if (std::abs(oracle) < 1e-6) continue;  // on the boundary: either answer is fine
-      const bool inside = inside_box(s.workspace, a) && inside_box(s.workspace, b);
+      // The margin keeps the centre that far from the workspace border too.
+      const bool inside = inside_box(s.workspace, a, s.safety_margin) &&
+                          inside_box(s.workspace, b, s.safety_margin);
       ASSERT_EQ(cs.segment_free(a, b), inside && oracle > 0) << "seed " << seed << " i " << i;
       if (!s.obstacles.empty()) {
         ASSERT_NEAR(cs.segment_clearance(a, b), oracle, 1e-6);

@@ -16,7 +16,7 @@ void expect_valid_path(const Scene& s, const PlanResult& r, const std::string& w
   EXPECT_EQ(r.path.front(), s.start.position()) << what;
   EXPECT_EQ(r.path.back(), s.goal.position()) << what;
   for (std::size_t i = 0; i < r.path.size(); ++i) {
-    ASSERT_TRUE(inside_box(s.workspace, r.path[i])) << what << " vertex " << i;
+    ASSERT_TRUE(inside_box(s.workspace, r.path[i], s.safety_margin)) << what << " vertex " << i;
     if (i == 0) continue;
     const double c = segment_clearance_oracle(s, r.path[i - 1], r.path[i]);
     ASSERT_GT(c, 0.0) << what << " segment " << i << " cuts an inflated obstacle by " << -c
@@ -32,6 +32,10 @@ PlannerOptions budget(const std::string& planner, std::uint64_t seed) {
   o.max_iterations = planner == "rrt-star" ? 2500 : 20000;
   o.max_time = 5.0;  // generous: the iteration bound decides, so runs are repeatable
   o.attempts = 3;
+  // These tests are about the planners in the space they are given: no
+  // margin policy and no refusal (tests/test_clearance.cpp covers those).
+  o.reduce_margin = false;
+  o.allowance = 0;
   return o;
 }
 
@@ -137,6 +141,9 @@ TEST(Planners, SameSeedSamePath) {
 }
 
 TEST(Planners, InvalidStartAndGoalAreNamedWithDepth) {
+  // The default margin applies; a goal inside it but outside the obstacle
+  // would be planned with a reduced margin, so the depth named is the
+  // physical one (without the margin).
   Scene s;
   s.workspace = {-1000, 1000, -1000, 1000};
   s.vehicle_radius = 100;
@@ -228,12 +235,16 @@ TEST(Visibility, BenchmarkScenesHaveThePublishedOptimum) {
   const std::pair<const char*, double> cases[] = {
       {"ompl-lab", 3098}, {"ompl-clutter", 4780}, {"ompl-narrow", 3284}};
   for (const auto& [name, optimum] : cases) {
-    const auto s = load_scene(std::string(MECANUM_SOURCE_DIR) + "/bench/scenes/" + name + ".yaml");
+    auto s = load_scene(std::string(MECANUM_SOURCE_DIR) + "/bench/scenes/" + name + ".yaml");
     ASSERT_TRUE(s) << s.error();
-    const ConfigurationSpace cs(*s);
+    // The benchmark scenes have no safety_margin key; the OMPL anchor was
+    // measured without a margin, so the published optima are at 0.
+    Scene sc = *s;
+    sc.safety_margin = 0;
+    const ConfigurationSpace cs(sc);
     const auto r = plan({&cs, s->start.position(), s->goal.position()}, budget("visibility", 1));
     ASSERT_TRUE(r.ok()) << r.message;
     EXPECT_NEAR(r.optimal_length, optimum, 0.5) << name;
-    expect_valid_path(*s, r, name);
+    expect_valid_path(sc, r, name);
   }
 }

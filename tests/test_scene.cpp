@@ -50,7 +50,21 @@ goal: {x: 0.9, y: 0.9}
   ASSERT_TRUE(s) << s.error();
   EXPECT_EQ(s->start.phi, 0.0);
   EXPECT_EQ(s->limits.a, Limits{}.a);
+  // No safety_margin key: the measured default, and blends keep half of it.
+  EXPECT_EQ(s->safety_margin, kDefaultSafetyMargin);
+  EXPECT_FALSE(s->safety_margin_set);
+  EXPECT_EQ(s->blend_tolerance, 0.5 * kDefaultSafetyMargin);
+}
+
+TEST(Scene, ExplicitZeroMarginStaysAllowed) {
+  const auto s = parse_scene(replace(kGood, "safety_margin: 20", "safety_margin: 0"));
+  ASSERT_TRUE(s) << s.error();
   EXPECT_EQ(s->safety_margin, 0.0);
+  EXPECT_TRUE(s->safety_margin_set);
+  EXPECT_EQ(s->blend_tolerance, 0.0);
+  const auto t = parse_scene(kGood);
+  ASSERT_TRUE(t);
+  EXPECT_TRUE(t->safety_margin_set);
 }
 
 TEST(Scene, RejectsBadScenesWithKeyPathAndReason) {
@@ -101,9 +115,11 @@ TEST(Scene, MissingFileIsAnError) {
 }
 
 TEST(Scene, ShippedScenesLoad) {
-  for (const char* f : {"scenes/thesis-lab.yaml", "scenes/demo-hall.yaml", "scenes/warehouse.yaml",
-                        "scenes/corridor.yaml", "bench/scenes/ompl-lab.yaml",
-                        "bench/scenes/ompl-clutter.yaml", "bench/scenes/ompl-narrow.yaml"}) {
+  for (const char* f :
+       {"scenes/thesis-lab.yaml", "scenes/demo-hall.yaml", "scenes/warehouse.yaml",
+        "scenes/corridor.yaml", "scenes/untuned-gap.yaml", "scenes/untuned-aisles.yaml",
+        "scenes/untuned-pillars.yaml", "bench/scenes/ompl-lab.yaml",
+        "bench/scenes/ompl-clutter.yaml", "bench/scenes/ompl-narrow.yaml"}) {
     const auto s = load_scene(std::string(MECANUM_SOURCE_DIR) + "/" + f);
     EXPECT_TRUE(s) << f << ": " << s.error();
   }

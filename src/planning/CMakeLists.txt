@@ -8,6 +8,8 @@ add_library(mecanum_planning STATIC
   rrt_star.cpp
   visibility.cpp
   smoothing.cpp
+  clearance.cpp
+  centring.cpp
   planner.cpp)
 target_include_directories(mecanum_planning PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(mecanum_planning PUBLIC mecanum_core mecanum_trajectory PRIVATE yaml-cpp fmt::fmt)

@@ -36,7 +36,14 @@ bool boxes_overlap(Vec2 a, Vec2 b, Vec2 lo, Vec2 hi) {
 }  // namespace
 
 ConfigurationSpace::ConfigurationSpace(const Scene& scene, double extra)
-    : ws_(scene.workspace), inflation_(scene.vehicle_radius + scene.safety_margin + extra) {
+    : ws_(scene.workspace),
+      box_(scene.workspace),
+      inflation_(scene.vehicle_radius + scene.safety_margin + extra),
+      margin_(scene.safety_margin + extra),
+      scene_(scene) {
+  scene_.safety_margin = margin_;
+  const double shrink = std::max(0.0, margin_);
+  box_ = {ws_.xmin + shrink, ws_.xmax - shrink, ws_.ymin + shrink, ws_.ymax - shrink};
   for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
     if (const auto* c = std::get_if<CircleObstacle>(&scene.obstacles[i])) {
       circles_.push_back({c->centre, c->r + inflation_});
@@ -107,8 +114,29 @@ bool ConfigurationSpace::circles_clear(Vec2 a, Vec2 b) const {
   return true;
 }
 
+ConfigurationSpace ConfigurationSpace::with_margin(double margin) const {
+  Scene s = scene_;
+  s.safety_margin = margin;
+  return ConfigurationSpace(s);
+}
+
+double ConfigurationSpace::border_distance(Vec2 p) const {
+  return std::min(std::min(p.x - ws_.xmin, ws_.xmax - p.x),
+                  std::min(p.y - ws_.ymin, ws_.ymax - p.y));
+}
+
+double ConfigurationSpace::vehicle_clearance(Vec2 p) const {
+  // clearance() subtracts radius + margin; adding the margin back leaves the radius.
+  return std::min(border_distance(p), clearance(p) + margin_);
+}
+
+double ConfigurationSpace::vehicle_clearance(Vec2 a, Vec2 b) const {
+  return std::min(std::min(border_distance(a), border_distance(b)),
+                  segment_clearance(a, b) + margin_);
+}
+
 bool ConfigurationSpace::point_free(Vec2 p) const {
-  if (!in_workspace(p)) return false;
+  if (!in_box(p)) return false;
   if (!circles_clear(p, p)) return false;
   for (const auto& poly : polygons_) {
     if (!boxes_overlap(p, p, poly.lo, poly.hi)) continue;
@@ -118,7 +146,7 @@ bool ConfigurationSpace::point_free(Vec2 p) const {
 }
 
 bool ConfigurationSpace::segment_free(Vec2 a, Vec2 b) const {
-  if (!in_workspace(a) || !in_workspace(b)) return false;
+  if (!in_box(a) || !in_box(b)) return false;
   if (!circles_clear(a, b)) return false;
   for (const auto& poly : polygons_) {
     if (!boxes_overlap(a, b, poly.lo, poly.hi)) continue;
@@ -154,6 +182,10 @@ std::string ConfigurationSpace::explain(Vec2 p) const {
     return fmt::format("is outside the workspace by {:.1f} mm (y < ymin)", ws_.ymin - p.y);
   if (p.y > ws_.ymax)
     return fmt::format("is outside the workspace by {:.1f} mm (y > ymax)", p.y - ws_.ymax);
+  if (!in_box(p))
+    return fmt::format(
+        "is {:.1f} mm from the workspace border, closer than the safety margin of {:.1f} mm",
+        border_distance(p), margin_);
   for (std::size_t i = 0; i < circles_.size(); ++i) {
     const double d = (p - circles_[i].centre).norm();
     if (d <= circles_[i].radius)

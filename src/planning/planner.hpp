@@ -25,6 +25,11 @@ struct PlanningProblem {
   Vec2 start, goal;
 };
 
+/// mm: least clearance a path must leave to be driven. The largest tracking
+/// error measured at the speed-cap floor (50 mm/s, kSpeedCapFloor in
+/// planning/clearance.hpp) was 3.65 mm over 21 runs; rounded up to 5 mm.
+inline constexpr double kTrackingAllowance = 5.0;
+
 struct PlannerOptions {
   std::string planner = "rrt-connect";  ///< rrt | rrt-connect | rrt-star | visibility
   std::uint64_t seed = 1;
@@ -40,9 +45,26 @@ struct PlannerOptions {
   std::size_t attempts = 8;
   std::size_t smoothing_iterations = 200;  ///< random shortcut attempts after the greedy pass
   bool keep_tree = false;                  ///< return the tree's edges (for plots)
+  /// When the space's margin leaves no path (or start or goal lie within it):
+  /// find the largest margin that does (exact visibility planner) and centre
+  /// the path where the passage is narrow (planning/centring.hpp).
+  bool reduce_margin = true;
+  /// mm of clearance below which the result is kTooNarrow (not to be driven):
+  /// the tracking error at the floor speed of segment_speed_caps
+  /// (planning/clearance.hpp, kTrackingAllowance; docs/planning.md).
+  double allowance = kTrackingAllowance;
 };
 
-enum class PlanStatus { kOk, kInvalidStart, kInvalidGoal, kNoPath, kInvalidInput };
+/// kTooNarrow: a path exists (in `path`) but leaves the vehicle less clearance
+/// than the tracking-error allowance; ok() is false so that nobody drives it.
+enum class PlanStatus { kOk, kInvalidStart, kInvalidGoal, kNoPath, kInvalidInput, kTooNarrow };
+
+/// A stretch of the path with less clearance than the full margin.
+struct NarrowPlace {
+  std::size_t first_segment = 0, last_segment = 0;  ///< indices into PlanResult::segment_clearance
+  Vec2 where;              ///< point of least clearance (to within 1/64 of its segment)
+  double clearance = 0.0;  ///< mm, the least clearance there (exact)
+};
 
 struct PlanResult {
   PlanStatus status = PlanStatus::kNoPath;
@@ -57,6 +79,17 @@ struct PlanResult {
   double smoothing_us = 0.0;                ///< spent smoothing
   double total_time_us = 0.0;               ///< everything (anytime planners use their budget)
   std::vector<std::pair<Vec2, Vec2>> tree;  ///< edges, when keep_tree
+
+  // Clearance of the returned path (ConfigurationSpace::vehicle_clearance:
+  // outline to obstacles, centre to the workspace border; exact), filled
+  // whenever `path` is.
+  double margin = 0.0;                    ///< mm, the margin asked for (the space's)
+  double margin_used = 0.0;               ///< mm, the margin the path was planned with
+  bool margin_reduced = false;            ///< margin_used < margin: see `narrow`
+  double min_clearance = 0.0;             ///< mm, least clearance over the path
+  std::vector<double> segment_clearance;  ///< mm, one per segment path[i] -> path[i + 1]
+  std::vector<NarrowPlace> narrow;        ///< stretches with clearance < margin
+  std::vector<std::string> warnings;      ///< for people: margin 0, margin reduced (where), ...
   [[nodiscard]] bool ok() const { return status == PlanStatus::kOk; }
 };
 
@@ -76,7 +109,9 @@ std::unique_ptr<Planner> make_planner(std::string_view name);
 /// Names accepted by make_planner.
 std::vector<std::string> planner_names();
 
-/// Validates start and goal, runs the planner, smooths (sampling planners).
+/// Validates start and goal, runs the planner, smooths (sampling planners);
+/// falls back to a reduced, centred margin (options.reduce_margin); fills the
+/// clearance fields and refuses (kTooNarrow) paths below options.allowance.
 PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options);
 
 /// Sum of segment lengths.

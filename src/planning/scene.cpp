@@ -129,7 +129,10 @@ Scene parse(const YAML::Node& root) {
 
   s.vehicle_radius = number_key(root, "", "vehicle_radius");
   if (s.vehicle_radius < 0) fail("vehicle_radius", "must be >= 0 mm");
-  s.safety_margin = optional_number(root, "", "safety_margin", 0.0);
+  // Absent: the measured default (scenes nobody tuned must not graze the
+  // obstacles); an explicit 0 stays allowed, the plan then warns.
+  s.safety_margin_set = static_cast<bool>(root["safety_margin"]);
+  s.safety_margin = optional_number(root, "", "safety_margin", kDefaultSafetyMargin);
   if (s.safety_margin < 0) fail("safety_margin", "must be >= 0 mm");
   s.blend_radius = optional_number(root, "", "blend_radius", s.blend_radius);
   if (s.blend_radius < 0) fail("blend_radius", "must be >= 0 mm");

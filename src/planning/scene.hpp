@@ -14,6 +14,13 @@
 
 namespace mecanum {
 
+/// Safety margin (mm) when a scene has no `safety_margin` key. Derived in
+/// docs/scene-format.md from the tracking error measured with `mecanum sim`
+/// (largest max error 13.04 mm over the shipped scenes x 10 seeds): half the
+/// margin goes to corner blends (the default blend tolerance), the other half
+/// must hold twice that error, 4 x 13.04 = 52.2, rounded up to 60.
+inline constexpr double kDefaultSafetyMargin = 60.0;
+
 /// Limits for the vehicle centre, mm.
 struct Workspace {
   double xmin = 0, xmax = 0, ymin = 0, ymax = 0;
@@ -34,12 +41,16 @@ struct Scene {
   std::string name;  ///< optional `name` key, else the file name
   Workspace workspace;
   double vehicle_radius = 0;  ///< mm, inflates every obstacle
-  double safety_margin = 0;   ///< mm of clearance beyond the inflation
+  /// mm of clearance beyond the vehicle radius, from obstacles and from the
+  /// workspace border; kDefaultSafetyMargin unless the scene sets it.
+  double safety_margin = kDefaultSafetyMargin;
+  bool safety_margin_set = false;  ///< the scene file has the key (else the default applies)
   std::vector<Obstacle> obstacles;
   Pose2 start, goal;
-  Limits limits;                 ///< `limits` key, defaults of the trajectory module when absent
-  double blend_radius = 100.0;   ///< optional `blend_radius` key, mm
-  double blend_tolerance = 0.0;  ///< optional `blend_tolerance` key, mm; default safety_margin / 2
+  Limits limits;                ///< `limits` key, defaults of the trajectory module when absent
+  double blend_radius = 100.0;  ///< optional `blend_radius` key, mm
+  /// optional `blend_tolerance` key, mm; default safety_margin / 2
+  double blend_tolerance = 0.5 * kDefaultSafetyMargin;
 };
 
 /// Parses a scene from YAML text; `origin` names the source in messages.
