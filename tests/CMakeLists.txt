@@ -90,3 +90,5 @@ target_sources(test_io PRIVATE test_tracker_client.cpp)
 target_link_libraries(test_io PRIVATE PkgConfig::HTTPLIB)
 # Start pose acquisition and the estimator's reflection / re-synchronisation sweeps.
 target_sources(test_control PRIVATE test_pose_acquisition.cpp)
+mecanum_test(test_engine SOURCES test_engine.cpp LIBS mecanum_service mecanum_sim_backend fmt::fmt)
+target_compile_definitions(test_engine PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

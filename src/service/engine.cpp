@@ -20,7 +20,7 @@ bool finite(const Pose2& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.phi);
 }
 
-TrajectoryState at_rest(const Pose2& p) {
+TrajectoryState rest_state(const Pose2& p) {
   TrajectoryState s;
   s.pose = p;
   return s;
@@ -91,7 +91,7 @@ std::string MissionEngine::tick(const TickInput& in) {
         if (next == After::kResume) {
           start_resume(t);
         } else {
-          request_plan(t, at_rest(ref_->traj.at(ref_->traj.duration()).pose), -1);
+          request_plan(t, rest_state(ref_->traj.at(ref_->traj.duration()).pose), -1);
         }
       } else if (ended && mode_ == Mode::kMoving && plan_ticket_ == 0) {
         const Pose2 est = estimator_.pose_at(t);
@@ -144,9 +144,12 @@ void MissionEngine::tracker_input(const TickInput& in) {
         if (const Acquisition a = acquisition_.result(tc); a.ready()) {
           start_pose_ = a.pose;
           estimator_.measurement(a.t, a.pose);
+          last_accepted_t_ = a.t;
         }
       } else {
-        estimator_.measurement(tc, vehicle);
+        const auto u = estimator_.measurement(tc, vehicle);
+        if (u == Estimator::Update::kAccepted || u == Estimator::Update::kResynced)
+          last_accepted_t_ = tc;
       }
       break;
     }
@@ -282,13 +285,13 @@ void MissionEngine::stop_along_path(double t) {
 
 void MissionEngine::start_resume(double t) {
   if (!paused_ || !ref_) {
-    request_plan(t, at_rest(estimator_.pose_at(t)), -1);
+    request_plan(t, rest_state(estimator_.pose_at(t)), -1);
     return;
   }
   const TrajectoryState here = ref_->at(t);
   auto r = resume_along(paused_->traj, here.path_position, here.pose.phi);
   if (!r) {
-    request_plan(t, at_rest(here.pose), -1);
+    request_plan(t, rest_state(here.pose), -1);
     return;
   }
   ref_ = ActiveReference{std::move(r).take(), t};
@@ -312,18 +315,18 @@ CommandResult MissionEngine::result(CommandResult::Kind k, std::string message,
 }
 
 std::pair<std::string, std::string> MissionEngine::validate(const MissionRequest& req) const {
-  auto check = [&](Vec2 p, const std::string& name) -> std::string {
+  auto check = [&](Vec2 p) -> std::string {
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) return "must be finite numbers";
     if (!space_.point_free(p))
       return fmt::format("not reachable by the vehicle: {}", space_.explain(p));
     return {};
   };
   if (!finite(req.goal)) return {"goal", "must be finite numbers"};
-  if (auto e = check(req.goal.position(), "goal"); !e.empty()) return {"goal", e};
+  if (auto e = check(req.goal.position()); !e.empty()) return {"goal", e};
   if (req.via.size() > kMaxVia) return {"via", fmt::format("at most {} via points", kMaxVia)};
   for (std::size_t i = 0; i < req.via.size(); ++i) {
     const std::string name = fmt::format("via[{}]", i);
-    if (auto e = check(req.via[i], name); !e.empty()) return {name, e};
+    if (auto e = check(req.via[i]); !e.empty()) return {name, e};
   }
   return {};
 }
@@ -357,7 +360,7 @@ CommandResult MissionEngine::submit(const MissionRequest& req, double t) {
     request_plan(t, ref_->at(th), th);
     ++mission_->replans;
   } else {
-    request_plan(t, at_rest(estimator_.pose_at(t)), -1);
+    request_plan(t, rest_state(estimator_.pose_at(t)), -1);
   }
   event(fmt::format("mission {} to ({:.0f}, {:.0f}, {:.2f}){}", m.id, req.goal.x, req.goal.y,
                     req.goal.phi,
@@ -562,7 +565,7 @@ void MissionEngine::publish(double t, const Twist2& command) {
     s.firmware.odometry = tel->report.odometry;
   }
   s.tracker.ok = estimator_.initialised() && !estimator_.lost(t);
-  s.tracker.age_ms = estimator_.initialised() ? 1e3 * (t - estimator_.last_accepted()) : -1;
+  s.tracker.age_ms = estimator_.initialised() ? 1e3 * (t - last_accepted_t_) : -1;
   s.tracker.accepted = static_cast<long>(estimator_.accepted());
   s.tracker.rejected = static_cast<long>(estimator_.rejected());
   s.tracker.dropouts = dropouts_;

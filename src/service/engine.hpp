@@ -203,6 +203,7 @@ class MissionEngine {
   std::deque<ServiceEvent> events_;
   std::uint64_t event_seq_ = 0;
   long dropouts_ = 0;
+  double last_accepted_t_ = 0;  ///< capture time of the newest accepted tracker pose
   ServiceState state_;
   TickRecord record_;
 };
