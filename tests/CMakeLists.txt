@@ -77,3 +77,5 @@ target_link_libraries(test_sim_world PRIVATE PkgConfig::HTTPLIB nlohmann_json::n
 mecanum_test(test_io SOURCES test_io.cpp LIBS mecanum_sim_server)
 mecanum_test(test_runtime SOURCES test_runtime.cpp LIBS mecanum_runtime mecanum_fw_core)
 target_compile_definitions(test_runtime PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+mecanum_test(test_http_server SOURCES test_http_server.cpp LIBS mecanum_io)
+target_link_libraries(test_http_server PRIVATE PkgConfig::HTTPLIB fmt::fmt nlohmann_json::nlohmann_json)
