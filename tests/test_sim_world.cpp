@@ -2,14 +2,19 @@
 // ephemeral port) and a real pty, with the server running in real time.
 #include <gtest/gtest.h>
 
+#include <arpa/inet.h>
 #include <cairo.h>
 #include <fcntl.h>
 #include <httplib.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -195,4 +200,48 @@ TEST_F(SimWorldTest, SerialClientDrivesTheVehicleAndTheWatchdogStopsIt) {
   sleep_ms(300);
   EXPECT_NEAR(get_json("/data?body=53")["x"].get<double>(), x1, 0.5);
   EXPECT_NE(port.read().find("[MSG:link timeout, stopping]"), std::string::npos);
+}
+
+TEST_F(SimWorldTest, KeepAliveTrackerRequestsTakeMillisecondsNotDelayedAcks) {
+  // The runtime polls the body at 100 Hz on one keep-alive connection: each
+  // answer must not wait for the client's delayed ACK (~40 ms without TCP_NODELAY).
+  httplib::Client keep("127.0.0.1", server->port());
+  keep.set_keep_alive(true);
+  keep.set_read_timeout(2, 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < 200; ++k) {
+    auto r = keep.Get("/data?body=53$5");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200);
+  }
+  const double mean_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
+      200;
+  RecordProperty("mean_us", static_cast<int>(mean_ms * 1000));
+  EXPECT_LT(mean_ms, 5.0);
+}
+
+TEST_F(SimWorldTest, IdleConnectionsDoNotStarveTheTrackerApi) {
+  std::vector<int> idle;  // connected, never sending: each holds a server worker
+  for (int k = 0; k < 12; ++k) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<uint16_t>(server->port()));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    idle.push_back(fd);
+  }
+  double worst_ms = 0;
+  for (int k = 0; k < 10; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const json b = get_json("/data?body=53");
+    worst_ms = std::max(
+        worst_ms,
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    EXPECT_NEAR(b["x"].get<double>(), -1000.0, 1e-6);
+  }
+  for (int fd : idle) ::close(fd);
+  RecordProperty("worst_us", static_cast<int>(worst_ms * 1000));
+  EXPECT_LT(worst_ms, 50.0);
 }
