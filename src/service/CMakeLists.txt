@@ -16,3 +16,11 @@ target_link_libraries(mecanum_service
 # The lab: the tracker over HTTP and the vehicle on a serial port.
 add_library(mecanum_lab_backend STATIC lab_backend.cpp)
 target_link_libraries(mecanum_lab_backend PUBLIC mecanum_service mecanum_io PRIVATE fmt::fmt)
+
+# The control path must not be able to name the simulator (no ground truth by accident).
+get_target_property(_service_deps mecanum_service LINK_LIBRARIES)
+foreach(_forbidden mecanum_sim mecanum_sim_backend mecanum_sim_server)
+  if(_forbidden IN_LIST _service_deps)
+    message(FATAL_ERROR "mecanum_service must not link ${_forbidden}")
+  endif()
+endforeach()
