@@ -77,3 +77,4 @@ target_link_libraries(test_sim_world PRIVATE PkgConfig::HTTPLIB nlohmann_json::n
 mecanum_test(test_io SOURCES test_io.cpp LIBS mecanum_sim_server)
 mecanum_test(test_runtime SOURCES test_runtime.cpp LIBS mecanum_runtime mecanum_fw_core)
 target_compile_definitions(test_runtime PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+mecanum_test(test_online_trajectory SOURCES test_online_trajectory.cpp LIBS mecanum_trajectory)

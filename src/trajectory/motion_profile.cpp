@@ -24,6 +24,13 @@ MotionProfile MotionProfile::slowed_by(double f) const {
   return out;
 }
 
+MotionProfile MotionProfile::shifted(double dp) const {
+  MotionProfile out = *this;
+  for (auto& s : out.segments_) s.p0 += dp;
+  out.end_.p += dp;
+  return out;
+}
+
 MotionProfile::Builder& MotionProfile::Builder::start_velocity(double v0) {
   s_.v = sign_ * v0;
   return *this;

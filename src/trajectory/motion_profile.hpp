@@ -92,6 +92,8 @@ class MotionProfile {
   /// The same motion run `factor` times slower (factor >= 1): durations
   /// stretched by factor, v / factor, a / factor^2, j / factor^3.
   [[nodiscard]] MotionProfile slowed_by(double factor) const;
+  /// The same motion moved by dp in position.
+  [[nodiscard]] MotionProfile shifted(double dp) const;
 
   /// Builds a profile phase by phase, integrating the state exactly.
   class Builder {

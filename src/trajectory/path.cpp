@@ -51,13 +51,21 @@ Vec2 PathElement::curved_tangent_at(double ds) const {
 }
 
 Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, BlendShape shape,
-                           double tolerance) {
+                           double tolerance, std::span<const double> segment_caps) {
   using R = Result<Path>;
   if (points.empty()) return R::fail("a path needs at least one point");
   if (!(blend_radius >= 0.0) || !std::isfinite(blend_radius))
     return R::fail(fmt::format("blend radius must be >= 0 mm (got {})", blend_radius));
   if (!(tolerance >= 0.0) || !std::isfinite(tolerance))
     return R::fail(fmt::format("blend tolerance must be >= 0 mm (got {})", tolerance));
+  if (!segment_caps.empty() && segment_caps.size() + 1 != points.size())
+    return R::fail(fmt::format("{} segment speed caps given for {} segments", segment_caps.size(),
+                               points.size() - 1));
+  for (double c : segment_caps)
+    if (!(c > 0.0)) return R::fail(fmt::format("segment speed cap must be > 0 mm/s (got {})", c));
+  auto cap_of = [&](std::size_t seg) {
+    return segment_caps.empty() ? std::numeric_limits<double>::infinity() : segment_caps[seg];
+  };
   Path path;
   if (points.size() == 2 && (points[1] - points[0]).norm() > 1e-9 && std::isfinite(points[0].x) &&
       std::isfinite(points[0].y) && std::isfinite(points[1].x) && std::isfinite(points[1].y)) {
@@ -66,6 +74,7 @@ Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, Bl
     line.length = (points[1] - points[0]).norm();
     line.start = points[0];
     line.dir = (points[1] - points[0]) / line.length;
+    line.speed_cap = cap_of(0);
     path.elements_.push_back(line);
     path.length_ = line.length;
     path.start_ = points[0];
@@ -73,9 +82,14 @@ Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, Bl
     return R::ok(std::move(path));
   }
   std::vector<Vec2> pts;
-  for (const Vec2& p : points) {
+  std::vector<double> caps;  // caps[i]: segment pts[i] -> pts[i+1] (the input segment ending there)
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec2& p = points[i];
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) return R::fail("path point is not finite");
-    if (pts.empty() || (p - pts.back()).norm() > 1e-9) pts.push_back(p);
+    if (pts.empty() || (p - pts.back()).norm() > 1e-9) {
+      if (!pts.empty()) caps.push_back(cap_of(i - 1));
+      pts.push_back(p);
+    }
   }
   path.start_ = pts.front();
   path.end_ = pts.back();
@@ -120,14 +134,17 @@ Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, Bl
     line.length = std::max(0.0, seg_len[i] - footprint[i] - footprint[i + 1]);
     line.start = pts[i] + seg_dir[i] * footprint[i];
     line.dir = seg_dir[i];
+    line.speed_cap = caps[i];
     push(line, i > 0 && sharp[i]);
 
     const std::size_t k = i + 1;
     if (k + 1 >= n || footprint[k] <= 0.0) continue;
     const double delta = std::abs(turn_angle[k]), turn = turn_angle[k] > 0 ? 1.0 : -1.0;
     const Vec2 a = pts[k] - seg_dir[i] * footprint[k], b = pts[k] + seg_dir[k] * footprint[k];
+    const double blend_cap = std::min(caps[i], caps[k]);
     if (shape == BlendShape::kArc) {
       PathElement arc;
+      arc.speed_cap = blend_cap;
       arc.kind = PathElement::Kind::kArc;
       arc.radius = footprint[k] / std::tan(delta / 2);
       arc.turn = turn;
@@ -144,6 +161,7 @@ Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, Bl
     const Vec2 unit = clothoid_point(delta, 1.0);  // lc = 1 mm
     const double lc = footprint[k] / (unit.x + unit.y * std::tan(delta / 2));
     PathElement in;
+    in.speed_cap = blend_cap;
     in.kind = PathElement::Kind::kClothoid;
     in.turn = turn;
     in.length = lc;
@@ -160,6 +178,28 @@ Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, Bl
     push(out, false);
   }
   return R::ok(std::move(path));
+}
+
+Path Path::joined(Vec2 start, std::span<const PathElement> lead, const Path& rest, Vec2 end,
+                  bool cusp) {
+  Path path;
+  path.start_ = start;
+  path.end_ = end;
+  path.elements_.reserve(lead.size() + rest.elements_.size());
+  for (PathElement e : lead) {
+    e.s0 = path.length_;
+    path.length_ += e.length;
+    path.elements_.push_back(e);
+  }
+  const double offset = path.length_;
+  for (std::size_t i = 0; i < rest.elements_.size(); ++i) {
+    PathElement e = rest.elements_[i];
+    e.s0 += offset;
+    if (i == 0 && cusp && !lead.empty()) e.stop_before = true;
+    path.elements_.push_back(e);
+  }
+  path.length_ += rest.length_;
+  return path;
 }
 
 std::size_t Path::element_at(double s) const {

@@ -12,6 +12,7 @@
 //    peak and back), so the centripetal acceleration ramps up continuously and
 //    the jerk stays bounded — used for jerk-limited trajectories.
 
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -39,6 +40,11 @@ struct PathElement {
   Vec2 anchor;               ///< the clothoid's zero-curvature end
   Vec2 anchor_dir;           ///< unit direction from the anchor into the clothoid
   bool stop_before = false;  ///< the path is at rest where this element starts (sharp corner)
+  /// Run at constant speed (lead-in turns), not with the friction-circle
+  /// tangential acceleration arcs otherwise get.
+  bool constant_speed = false;
+  /// Path speed limit on this element, mm/s (per-segment caps; infinity = none).
+  double speed_cap = std::numeric_limits<double>::infinity();
 
   [[nodiscard]] Vec2 point_at(double ds) const {
     return kind == Kind::kLine ? start + dir * ds : curved_point_at(ds);
@@ -88,8 +94,20 @@ class Path {
   /// smaller where it would use more than half of an adjacent line; corners
   /// turning by more than 179 degrees become stops. Consecutive duplicate
   /// points are dropped.
+  ///
+  /// `segment_caps` (empty, or one per segment points[i] -> points[i+1]):
+  /// the speed cap of each segment's line; a blend takes the lower cap of its
+  /// two segments.
   static Result<Path> through(std::span<const Vec2> points, double blend_radius,
-                              BlendShape shape = BlendShape::kArc, double tolerance = 0.0);
+                              BlendShape shape = BlendShape::kArc, double tolerance = 0.0,
+                              std::span<const double> segment_caps = {});
+
+  /// `lead` (elements starting at `start`, tangent-continuous, s0 ignored)
+  /// followed by `rest`, which must start where the lead ends; `cusp`: the
+  /// path is at rest between the two (it reverses there). `end` is the exact
+  /// end point (the goal).
+  static Path joined(Vec2 start, std::span<const PathElement> lead, const Path& rest, Vec2 end,
+                     bool cusp = false);
 
   [[nodiscard]] double length() const { return length_; }
   [[nodiscard]] const std::vector<PathElement>& elements() const { return elements_; }

@@ -196,3 +196,107 @@ Result<MotionProfile> time_optimal_profile(double distance, double v0, double v1
 }
 
 }  // namespace mecanum
+
+namespace mecanum {
+namespace {
+
+/// Bisection for the boundary of a monotone predicate on [lo, hi]: returns the
+/// last x (from lo's side) where ok(x) holds, to ~1e-13 of the interval.
+template <typename Ok>
+double bisect(double lo, double hi, Ok ok) {
+  for (int it = 0; it < 200 && std::abs(hi - lo) > 1e-13 * std::max(1.0, std::abs(hi)); ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (ok(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+}  // namespace
+
+double consistent_acceleration(double v0, double a0, const AxisLimits& lim, bool nonnegative) {
+  if (!jerk_limited(lim) || !std::isfinite(a0)) return 0.0;
+  double a = std::clamp(a0, -lim.a, lim.a);
+  // A ramp of a to zero at the jerk limit changes the speed by a |a| / (2 j).
+  const double vmax = std::max(lim.v, std::abs(v0));
+  if (a > 0.0) a = std::min(a, std::sqrt(2.0 * lim.j * std::max(0.0, vmax - v0)));
+  if (a < 0.0) {
+    const double room = nonnegative ? v0 : vmax + v0;
+    a = std::max(a, -std::sqrt(2.0 * lim.j * std::max(0.0, room)));
+  }
+  return a;
+}
+
+MotionProfile to_rest(double delta, double v0, double a0, const AxisLimits& lim) {
+  MotionProfile::Builder b;
+  b.start_velocity(v0);
+  const double a = consistent_acceleration(v0, a0, lim, false);
+  if (a != 0.0) b.phase(std::abs(a) / lim.j, a, a > 0 ? -lim.j : lim.j);
+  double v = b.state().v;
+  if (std::abs(v) > lim.v) {  // slightly too fast (rounding, estimates): brake to the limit first
+    const double vl = std::copysign(lim.v, v);
+    append_ramp(b, v, vl, lim);
+    v = vl;
+  }
+  const double r = delta - b.state().p;
+  // Mirror so that the target lies ahead (rm >= 0); vm may then be negative.
+  const double sg = (r > 0.0 || (r == 0.0 && v < 0.0)) ? 1.0 : -1.0;
+  const double vm = sg * v, rm = sg * r, vl = lim.v;
+  // The motion: one ramp vm -> w, a cruise at w, one ramp w -> 0 (w signed, |w| <= v).
+  auto covered = [&](double w) { return ramp_distance(vm, w, lim) + ramp_distance(w, 0.0, lim); };
+  double w = 0.0, cruise = 0.0;
+  if (ramp_distance(vm, 0.0, lim) <= rm) {  // the stopping point is not beyond the target
+    if (covered(vl) <= rm) {
+      w = vl;
+      cruise = (rm - covered(vl)) / vl;
+    } else if (!jerk_limited(lim)) {  // (2 w^2 - vm^2) / (2 a) = rm
+      w = std::clamp(std::sqrt(0.5 * (2.0 * lim.a * rm + vm * vm)), std::max(vm, 0.0), vl);
+    } else {
+      w = bisect(std::max(vm, 0.0), vl, [&](double x) { return covered(x) <= rm; });
+    }
+  } else {  // overshoot: come back at w < 0
+    if (covered(-vl) >= rm) {
+      w = -vl;
+      cruise = (covered(-vl) - rm) / vl;
+    } else if (!jerk_limited(lim)) {  // (vm^2 - 2 w^2) / (2 a) = rm
+      w = -std::min(vl, std::sqrt(std::max(0.0, 0.5 * (vm * vm - 2.0 * lim.a * rm))));
+    } else {
+      w = bisect(0.0, -vl, [&](double x) { return covered(x) >= rm; });
+    }
+  }
+  append_ramp(b, v, sg * w, lim);
+  b.cruise(cruise);
+  append_ramp(b, sg * w, 0.0, lim);
+  return b.finish({delta, 0.0, 0.0});
+}
+
+MotionProfile brake(double v0, double a0, const AxisLimits& lim) {
+  const double sg = (v0 > 0.0 || (v0 == 0.0 && a0 >= 0.0)) ? 1.0 : -1.0;
+  MotionProfile::Builder b(sg);
+  b.start_velocity(sg * v0);
+  const double vm = sg * v0;
+  if (!jerk_limited(lim)) {
+    b.phase(vm / lim.a, -lim.a);
+    return b.finish({b.state().p, 0.0, 0.0});
+  }
+  const double am = std::clamp(sg * a0, -lim.a, lim.a), j = lim.j;
+  if (am < 0.0 && vm < am * am / (2.0 * j)) {
+    // Decelerating harder than a jerk-limited stop allows: the only stop
+    // without reversing needs a steeper jerk ramp (the state is inconsistent).
+    const double jj = am * am / (2.0 * vm);
+    if (vm > 0.0) b.phase(-am / jj, am, jj);
+    return b.finish({b.state().p, 0.0, 0.0});
+  }
+  // Jerk down to -A, (plateau at -A), jerk back to 0 exactly when v reaches 0:
+  // vm + am^2 / (2 j) - A^2 / j - A tp = 0.
+  double A = std::sqrt(j * vm + 0.5 * am * am), tp = 0.0;
+  if (A > lim.a) {
+    A = lim.a;
+    tp = (vm + am * am / (2.0 * j) - A * A / j) / A;
+  }
+  b.phase((am + A) / j, am, -j);
+  b.phase(tp, -A);
+  b.phase(A / j, -A, j);
+  return b.finish({b.state().p, 0.0, 0.0});
+}
+
+}  // namespace mecanum

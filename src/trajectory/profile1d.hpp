@@ -37,4 +37,29 @@ double ramp_distance(double v0, double v1, const AxisLimits& lim);
 /// Highest speed reachable from v0 within `distance` (capped at lim.v).
 double reachable_speed(double v0, double distance, const AxisLimits& lim);
 
+// --- Motions from a moving state (online trajectories) -------------------
+//
+// A state (v0, a0) is consistent with the limits when a jerk-limited axis can
+// bring its acceleration to zero without leaving |v| <= lim.v (and, for a
+// path speed, without reversing). Trapezoidal profiles may jump in
+// acceleration, so there a0 is not matched at all.
+
+/// The acceleration an axis starting at (v0, a0) actually starts with: a0
+/// clipped to [-lim.a, lim.a] and to the range from which a jerk ramp to zero
+/// acceleration keeps |v| <= max(lim.v, |v0|) (and v >= 0 when `nonnegative`).
+/// 0 for trapezoidal limits (lim.j == 0).
+double consistent_acceleration(double v0, double a0, const AxisLimits& lim, bool nonnegative);
+
+/// Time-optimal motion from (0, v0, a0) to rest at delta (either sign; a0 as
+/// returned by consistent_acceleration). Speeds above lim.v are first braked
+/// to lim.v at the limits. The motion may overshoot and come back (a target
+/// behind the current direction of motion): the velocity passes through zero
+/// in one ramp. Time-optimal for trapezoidal limits; with jerk the
+/// acceleration is first brought to zero (not optimal when a0 != 0).
+MotionProfile to_rest(double delta, double v0, double a0, const AxisLimits& lim);
+
+/// Fastest stop from (0, v0, a0): decelerate at the limits to velocity zero
+/// (and acceleration zero with jerk), wherever that ends.
+MotionProfile brake(double v0, double a0, const AxisLimits& lim);
+
 }  // namespace mecanum

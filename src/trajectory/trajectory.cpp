@@ -2,175 +2,493 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 
 #include <fmt/format.h>
 
 #include "core/angle.hpp"
+#include "trajectory/lead_in.hpp"
+#include "trajectory/path_speed.hpp"
 #include "trajectory/profile1d.hpp"
 
 namespace mecanum {
 namespace {
 
+/// How far above the limits a start state may be (estimates, rounding); it is
+/// braked down at the limits. More is a request error.
+constexpr double kOverLimit = 0.01;
+
 bool finite(const Pose2& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.phi);
 }
-
-/// One piece of the speed problem: a line, or a slice of a blend arc.
-struct Piece {
-  enum class Kind {
-    kLine,      ///< free 1-D profile
-    kSlice,     ///< arc slice: constant tangential acceleration within the friction circle
-    kConstant,  ///< clothoid blend: constant speed (jerk-limited mode)
-  };
-  Kind kind;
-  double length;
-  double kappa;  ///< |curvature| (arc slices)
-  double cap;    ///< speed limit on the piece
-};
-
-/// Arcs are cut into slices of at most this angle; within a slice the
-/// tangential acceleration is constant and chosen so that tangential and
-/// centripetal acceleration together stay within a (a discretised friction
-/// circle; 32 slices per half turn keep the time within 1 % of the continuum).
-constexpr double kArcSlice = kPi / 32;
-
-/// Highest speed at the far end of an arc slice entered at v0, with constant
-/// tangential acceleration (v^2 - v0^2) / (2 ds) and centripetal kappa v^2
-/// whose vector sum stays <= a at the (faster) far end. Closed form: the
-/// larger root of a quadratic in x = v^2.
-double slice_reachable(double v0, const Piece& p, double a) {
-  const double x0 = v0 * v0, ds = p.length;
-  const double q = 1.0 / (4.0 * ds * ds);
-  const double A = q + p.kappa * p.kappa, B = -2.0 * q * x0, C = q * x0 * x0 - a * a;
-  const double disc = std::max(0.0, B * B - 4.0 * A * C);
-  return std::sqrt(std::max(x0, (-B + std::sqrt(disc)) / (2.0 * A)));
+bool finite(const Twist2& t) {
+  return std::isfinite(t.vx) && std::isfinite(t.vy) && std::isfinite(t.omega);
 }
 
-/// Arc length over time for a path of lines and blend arcs: time-optimal 1-D
-/// profiles on the lines, constant tangential acceleration on each arc slice,
-/// junction speeds from a forward and a backward pass (each junction gets the
-/// highest speed from which every neighbour is still feasible — the standard
-/// time-optimal scheme for a chain of segments with speed caps).
-Result<MotionProfile> profile_along(const Path& path, const AxisLimits& lim) {
-  using R = Result<MotionProfile>;
-  std::vector<Piece> pieces;
-  std::vector<bool> stop_before;  // the path must be at rest where piece i starts
-  for (std::size_t i = 0; i < path.elements().size(); ++i) {
-    const PathElement& e = path.elements()[i];
-    switch (e.kind) {
-      case PathElement::Kind::kLine:
-        pieces.push_back({Piece::Kind::kLine, e.length, 0.0, lim.v});
-        stop_before.push_back(path.stops_before(i));
-        break;
-      case PathElement::Kind::kArc: {
-        const double cap = std::min(lim.v, std::sqrt(lim.a * e.radius));  // centripetal <= a
-        const int slices =
-            std::max(1, static_cast<int>(std::ceil(e.length / e.radius / kArcSlice)));
-        for (int k = 0; k < slices; ++k) {
-          pieces.push_back({Piece::Kind::kSlice, e.length / slices, 1.0 / e.radius, cap});
-          stop_before.push_back(false);
-        }
-        break;
-      }
-      case PathElement::Kind::kClothoid: {
-        // At constant speed v the acceleration is kappa v^2 (<= a) and the jerk
-        // vector is v^3 (kappa' n - kappa^2 t), |jerk| = v^3 sqrt(kappa'^2 + kappa^4) <= j.
-        const double k = e.max_curvature(), c = e.kappa_rate;
-        const double cap = std::min(
-            {lim.v, std::sqrt(lim.a / k), std::cbrt(lim.j / std::sqrt(c * c + k * k * k * k))});
-        pieces.push_back({Piece::Kind::kConstant, e.length, k, cap});
-        stop_before.push_back(false);
-        break;
-      }
-    }
-  }
-  const std::size_t n = pieces.size();
-  std::vector<double> junction(n + 1, 0.0);  // speed where piece i starts; [n] = end
-  for (std::size_t i = 1; i < n; ++i) {
-    junction[i] = stop_before[i] ? 0.0 : std::min(pieces[i - 1].cap, pieces[i].cap);
-  }
-  auto reach = [&](double v0, const Piece& p) {
-    switch (p.kind) {
-      case Piece::Kind::kSlice:
-        return slice_reachable(v0, p, lim.a);
-      case Piece::Kind::kConstant:
-        return v0;
-      case Piece::Kind::kLine:
-        break;
-    }
-    return reachable_speed(v0, p.length, lim);
-  };
-  for (std::size_t i = 0; i < n; ++i)
-    junction[i + 1] = std::min(junction[i + 1], reach(junction[i], pieces[i]));
-  for (std::size_t i = n; i-- > 0;)
-    junction[i] = std::min(junction[i], reach(junction[i + 1], pieces[i]));
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
-  MotionProfile::Builder b;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double v0 = junction[i], v1 = junction[i + 1];
-    if (pieces[i].kind != Piece::Kind::kLine) {
-      if (!(v0 + v1 > 0.0)) return R::fail("internal: blend at zero speed");
-      b.phase(2.0 * pieces[i].length / (v0 + v1), (v1 * v1 - v0 * v0) / (2.0 * pieces[i].length));
-      continue;
+/// The translation of an online plan: path and arc length over time.
+struct Translation {
+  Path path;
+  MotionProfile s;
+  double lead_in = 0.0;
+};
+
+/// Plans the translation from a moving start (|v0| > 0): candidates keep the
+/// direction of travel, brake on a lead-in line to a turning speed w, turn at
+/// constant speed w toward the first target, then follow the polyline. The
+/// fastest of a few w (plus going straight when the target is dead ahead, and
+/// braking to rest at a cusp, which always works) wins.
+class OnlinePlanner {
+ public:
+  OnlinePlanner(const TrajectoryRequest& req, BlendShape shape)
+      : req_(req), shape_(shape), lim_(req.limits.translation()) {
+    const Vec2 v0 = req.initial_velocity.linear();
+    w0_ = v0.norm();
+    u_ = v0 / w0_;
+    start_ = req.from.position();
+    target_ = req.via.empty() ? req.to.position() : req.via.front();
+    cap0_ = req.segment_speed.empty() ? kInf : req.segment_speed.front();
+    // Jerk: bring the tangential acceleration to zero first (a ramp).
+    at_ = consistent_acceleration(w0_, req.initial_acceleration.linear().dot(u_),
+                                  {std::max(lim_.v, w0_), lim_.a, lim_.j}, true);
+    if (at_ != 0.0) {
+      t_reset_ = std::abs(at_) / lim_.j;
+      const double sj = at_ > 0 ? -lim_.j : lim_.j;
+      d_reset_ = t_reset_ * (w0_ + t_reset_ * (at_ / 2 + t_reset_ * sj / 6));
+      w1_ = w0_ + at_ * std::abs(at_) / (2.0 * lim_.j);
+    } else {
+      w1_ = w0_;
     }
-    auto seg = time_optimal_profile(pieces[i].length, v0, v1, lim);
-    if (!seg) return R::fail("internal: infeasible line after the speed pass: " + seg.error());
-    b.append(*seg);
+    wmax_ = std::min({w1_, lim_.v, cap0_});
   }
-  return R::ok(b.finish({path.length(), 0.0, 0.0}));
+
+  Result<Translation> plan() {
+    using R = Result<Translation>;
+    const Vec2 d = target_ - start_;
+    const double along = d.dot(u_), across = u_.cross(d);
+    std::optional<Translation> best;
+    double best_t = kInf;
+    auto consider = [&](std::optional<Translation> c) {
+      if (c && c->s.duration() < best_t) {
+        best_t = c->s.duration();
+        best = std::move(c);
+      }
+    };
+    if (along > 0.0 && std::abs(across) <= 1e-9 * along) consider(straight());
+    // A coarse grid of turning speeds, then golden-section refinement around
+    // the best one (duration is smooth in w where the geometry is feasible).
+    static constexpr double kGrid[] = {1.0, 0.8, 0.6, 0.4, 0.25, 0.12, 0.04};
+    double best_w = -1.0, best_wt = kInf;
+    auto eval = [&](double w) {
+      const double t = turn_time(w);
+      if (t < best_wt) best_wt = t, best_w = w;
+      return t;
+    };
+    if (wmax_ > 1e-6 * lim_.v)
+      for (double g : kGrid) eval(g * wmax_);
+    if (best_w > 0.0) {
+      double lo = best_w, hi = best_w;
+      for (double g : kGrid) {
+        if (g * wmax_ > best_w) hi = hi == best_w ? g * wmax_ : std::min(hi, g * wmax_);
+        if (g * wmax_ < best_w) lo = std::max(lo == best_w ? 0.0 : lo, g * wmax_);
+      }
+      if (lo == best_w) lo = 0.5 * best_w;
+      constexpr double kG = 0.6180339887498949;
+      double x1 = hi - kG * (hi - lo), x2 = lo + kG * (hi - lo);
+      double f1 = eval(x1), f2 = eval(x2);
+      for (int it = 0; it < 6; ++it) {
+        if (f1 < f2) {
+          hi = x2, x2 = x1, f2 = f1, x1 = hi - kG * (hi - lo), f1 = eval(x1);
+        } else {
+          lo = x1, x1 = x2, f1 = f2, x2 = lo + kG * (hi - lo), f2 = eval(x2);
+        }
+      }
+      consider(turn(best_w));
+    }
+    const bool cusp_wins = best_t >= cusp_time();
+    consider(cusp());
+    // With jerk limits the curvature terms of the jerk vector eat into the
+    // tangential jerk, which costs more than the better stop point gains
+    // (measured): trapezoidal limits only.
+    if (cusp_wins && lim_.j <= 0.0) {
+      // Braking straight to rest is the best of the turns (hairpins, goals
+      // close behind): brake on a curve toward the goal's side instead, which
+      // lands the stop nearer the goal. Golden section over the share of the
+      // acceleration spent on turning.
+      // The best share is tiny when the goal is nearly straight behind: search
+      // log(theta). Point to point the stop should land on the goal's side;
+      // through via points the blend at the first one matters too: both sides.
+      const double th_max = std::min(1.3, std::acos(std::min(1.0, std::abs(at_) / lim_.a)));
+      const double goal_side = u_.cross(target_ - start_) >= 0.0 ? 1.0 : -1.0;
+      for (double side : {goal_side, -goal_side}) {
+        if (side != goal_side && req_.via.empty()) break;
+        auto f = [&](double x) { return curved_time(std::exp(x), side); };
+        constexpr double kG = 0.6180339887498949;
+        double lo = std::log(1e-5), hi = std::log(th_max);
+        double x1 = hi - kG * (hi - lo), x2 = lo + kG * (hi - lo);
+        double f1 = f(x1), f2 = f(x2);
+        for (int it = 0; it < 12; ++it) {
+          if (f1 < f2) {
+            hi = x2, x2 = x1, f2 = f1, x1 = hi - kG * (hi - lo), f1 = f(x1);
+          } else {
+            lo = x1, x1 = x2, f1 = f2, x2 = lo + kG * (hi - lo), f2 = f(x2);
+          }
+        }
+        if (std::min(f1, f2) < best_t) consider(curved_cusp(std::exp(f1 < f2 ? x1 : x2), side));
+      }
+    }
+    if (!best) return R::fail("no feasible trajectory from this moving state");
+    return R::ok(std::move(*best));
+  }
+
+ private:
+  /// Lead-in ramp: from (w0, at) to speed w with zero acceleration.
+  [[nodiscard]] double ramp_length(double w) const {
+    return d_reset_ + ramp_distance(w1_, w, lim_);
+  }
+  [[nodiscard]] MotionProfile::Builder prefix(double w) const {
+    MotionProfile::Builder b;
+    b.start_velocity(w0_);
+    if (at_ != 0.0) b.phase(t_reset_, at_, at_ > 0 ? -lim_.j : lim_.j);
+    // One ramp w1 -> w (jerk-limited with a plateau, or constant a).
+    const double dv = std::abs(w - w1_), sg = w >= w1_ ? 1.0 : -1.0;
+    if (dv > 0.0) {
+      if (lim_.j <= 0.0) {
+        b.phase(dv / lim_.a, sg * lim_.a);
+      } else if (dv >= lim_.a * lim_.a / lim_.j) {
+        const double tj = lim_.a / lim_.j;
+        b.phase(tj, 0.0, sg * lim_.j);
+        b.phase(dv / lim_.a - tj, sg * lim_.a);
+        b.phase(tj, sg * lim_.a, -sg * lim_.j);
+      } else {
+        const double tj = std::sqrt(dv / lim_.j);
+        b.phase(tj, 0.0, sg * lim_.j);
+        b.phase(tj, sg * lim_.j * tj, -sg * lim_.j);
+      }
+    }
+    return b;
+  }
+  [[nodiscard]] double prefix_time(double w) const { return t_reset_ + ramp_time(w1_, w, lim_); }
+
+  /// The rest of the polyline from `p` (through the via points after the first
+  /// target) with its blends and caps.
+  [[nodiscard]] Result<Path> rest_from(Vec2 p, bool skip_first) const {
+    std::vector<Vec2> pts{p};
+    std::vector<double> caps;
+    if (!req_.via.empty()) {
+      pts.insert(pts.end(), req_.via.begin(), req_.via.end());
+      if (skip_first) pts.erase(pts.begin() + 1);
+    }
+    if (!skip_first || !req_.via.empty()) pts.push_back(req_.to.position());
+    if (!req_.segment_speed.empty())
+      caps.assign(req_.segment_speed.begin() + (skip_first ? 1 : 0), req_.segment_speed.end());
+    if (caps.size() + 1 != pts.size()) caps.clear();
+    return Path::through(pts, req_.blend_radius, shape_, req_.blend_tolerance, caps);
+  }
+
+  /// Lead-in line from the start to S (length ramp_length(w)).
+  [[nodiscard]] PathElement lead_line(double len) const {
+    PathElement l;
+    l.length = len;
+    l.start = start_;
+    l.dir = u_;
+    l.speed_cap = kInf;  // the lead-in brakes down to the caps
+    return l;
+  }
+
+  [[nodiscard]] Result<Translation> finish(Path path, double s_from, double w,
+                                           double lead_in) const {
+    using R = Result<Translation>;
+    auto rest = profile_along(path, lim_, s_from, w);
+    if (!rest) return R::fail(rest.error());
+    MotionProfile::Builder b = prefix(w);
+    b.append(rest->shifted(-s_from));
+    const double length = path.length();
+    return R::ok({std::move(path), b.finish({length, 0.0, 0.0}), lead_in});
+  }
+
+  /// Target dead ahead: the straight polyline itself, braking on its first line.
+  std::optional<Translation> straight() const {
+    auto path = rest_from(start_, false);
+    if (!path || path->elements().empty()) return std::nullopt;
+    const double d = prefix(wmax_).state().p;
+    if (d > path->elements().front().length) return std::nullopt;
+    auto t = finish(std::move(*path), d, wmax_, 0.0);
+    if (!t) return std::nullopt;
+    return std::move(*t);
+  }
+
+  /// Duration of the turn candidate at speed w (point to point: closed form;
+  /// with via points: the full speed profile of the rest).
+  double turn_time(double w) const {
+    const double d = ramp_length(w);
+    const auto tn = turn_toward(start_ + u_ * d, u_, target_, w, req_.limits);
+    if (!tn) return kInf;
+    if (req_.via.empty()) {
+      auto line =
+          time_optimal_profile(tn->exit_length, w, 0.0, {std::min(lim_.v, cap0_), lim_.a, lim_.j});
+      if (!line) return kInf;
+      return prefix_time(w) + tn->length / w + line->duration();
+    }
+    auto t = turn(w);
+    return t ? t->s.duration() : kInf;
+  }
+
+  std::optional<Translation> turn(double w) const {
+    // The lead-in ends exactly where the integrated ramp does (so that no
+    // sample of the ramp falls onto the next element by rounding).
+    const double d = prefix(w).state().p;
+    const Vec2 S = start_ + u_ * d;
+    auto tn = turn_toward(S, u_, target_, w, req_.limits);
+    if (!tn) return std::nullopt;
+    std::vector<PathElement> lead;
+    if (d > 0.0) lead.push_back(lead_line(d));
+    for (int i = 0; i < tn->count; ++i) {
+      tn->elements[i].speed_cap = cap0_;
+      lead.push_back(tn->elements[i]);
+    }
+    auto rest = rest_from(tn->join, false);
+    if (!rest) return std::nullopt;
+    Path path = Path::joined(start_, lead, *rest, req_.to.position());
+    auto t = finish(std::move(path), d, w, d + tn->length);
+    if (!t) return std::nullopt;
+    return std::move(*t);
+  }
+
+  /// Brake to rest along the direction of travel, then the polyline from there.
+  std::optional<Translation> cusp() const {
+    const double d = prefix(0.0).state().p;
+    const Vec2 S = start_ + u_ * d;
+    auto rest = rest_from(S, false);
+    if (!rest) return std::nullopt;
+    std::vector<PathElement> lead;
+    if (d > 0.0) lead.push_back(lead_line(d));
+    Path path = Path::joined(start_, lead, *rest, req_.to.position(), true);
+    auto t = finish(std::move(path), d, 0.0, d);
+    if (!t) return std::nullopt;
+    return std::move(*t);
+  }
+
+  /// Duration of the straight cusp candidate (point to point: closed form).
+  double cusp_time() const {
+    if (!req_.via.empty()) {
+      auto c = cusp();
+      return c ? c->s.duration() : kInf;
+    }
+    const Vec2 S = start_ + u_ * ramp_length(0.0);
+    AxisLimits l = lim_;
+    l.v = std::min(l.v, cap0_);
+    return prefix_time(0.0) + rest_to_rest_duration((target_ - S).norm(), l);
+  }
+
+  /// Braking on a clothoid (curvature 0 at the start, so the acceleration
+  /// stays continuous) toward the target's side: tangential deceleration
+  /// A = a cos(theta), the normal acceleration kappa v^2 <= a sin(theta)
+  /// bounds the clothoid's sharpness c (kappa = c s); with jerk limits the
+  /// tangential jerk gets 70 % of j and the curvature terms of the jerk vector
+  /// |j_t + v^3 (c - kappa^2) + 3 kappa v a_t| the rest (a bound).
+  struct Curved {
+    MotionProfile brake;
+    PathElement clothoid;
+    Vec2 stop;
+  };
+  std::optional<Curved> curved(double theta, double side) const {
+    if (!(theta > 0.0)) return std::nullopt;
+    const double A = lim_.a * std::cos(theta), an = lim_.a * std::sin(theta);
+    const bool jerk = lim_.j > 0.0;
+    const double jt = jerk ? 0.7 * lim_.j : 0.0;
+    // A start decelerating so hard that the reduced tangential jerk cannot
+    // stop it cleanly: leave it to the other candidates.
+    if (jerk && at_ < 0.0 && w0_ < at_ * at_ / (2.0 * jt)) return std::nullopt;
+    Curved c{brake(w0_, at_, {std::max(w0_, lim_.v), A, jt}), {}, {}};
+    const double s_end = c.brake.end().p;
+    if (!(s_end > 0.0)) return std::nullopt;
+    double peak;  // max of s v(s)^2 over the braking
+    if (!jerk) {
+      peak = w0_ * w0_ * w0_ * w0_ / (8.0 * A);  // v^2 = w0^2 - 2 A s
+    } else {
+      peak = 0.0;
+      const double T = c.brake.duration();
+      for (int k = 1; k < 64; ++k) {
+        const AxisState q = c.brake.at(T * k / 64);
+        peak = std::max(peak, q.p * q.v * q.v);
+      }
+      peak *= 1.05;  // a smooth single-peaked function sampled at 63 points
+    }
+    double sharp = std::min(an / peak, kPi / (s_end * s_end));  // turn <= pi / 2
+    if (jerk) {
+      // The speed peaks above w0 when braking starts from a positive acceleration.
+      const double vm = w0_ + std::max(0.0, at_) * at_ / (2.0 * jt);
+      const double k1 = s_end * s_end * vm * vm * vm;
+      const double k2 = vm * vm * vm + 3.0 * s_end * vm * A;
+      const double budget = lim_.j - jt;  // k1 c^2 + k2 c <= budget
+      sharp = std::min(sharp, 2.0 * budget / (k2 + std::sqrt(k2 * k2 + 4.0 * k1 * budget)));
+    }
+    PathElement& e = c.clothoid;
+    e.kind = PathElement::Kind::kClothoid;
+    e.turn = side;
+    e.length = s_end;
+    e.kappa_rate = sharp;
+    e.start = e.anchor = start_;
+    e.dir = e.anchor_dir = u_;
+    e.constant_speed = false;
+    c.stop = e.point_at(s_end);
+    return c;
+  }
+  double curved_time(double theta, double side) const {
+    auto c = curved(theta, side);
+    if (!c) return kInf;
+    if (!req_.via.empty()) {
+      auto t = curved_cusp(theta, side);
+      return t ? t->s.duration() : kInf;
+    }
+    AxisLimits l = lim_;
+    l.v = std::min(l.v, cap0_);
+    return c->brake.duration() + rest_to_rest_duration((target_ - c->stop).norm(), l);
+  }
+  std::optional<Translation> curved_cusp(double theta, double side) const {
+    auto c = curved(theta, side);
+    if (!c) return std::nullopt;
+    auto rest = rest_from(c->stop, false);
+    if (!rest) return std::nullopt;
+    Path path = Path::joined(start_, std::span(&c->clothoid, 1), *rest, req_.to.position(), true);
+    auto s = profile_along(path, lim_, c->clothoid.length, 0.0);
+    if (!s) return std::nullopt;
+    MotionProfile::Builder b;
+    b.start_velocity(w0_);
+    b.append(c->brake);
+    b.append(s->shifted(-c->clothoid.length));
+    const double length = path.length();
+    return Translation{std::move(path), b.finish({length, 0.0, 0.0}), c->clothoid.length};
+  }
+
+  const TrajectoryRequest& req_;
+  BlendShape shape_;
+  AxisLimits lim_;
+  double w0_ = 0, w1_ = 0, wmax_ = 0, at_ = 0, t_reset_ = 0, d_reset_ = 0, cap0_ = kInf;
+  Vec2 u_, start_, target_;
+};
+
+/// Heading from (0, omega0, alpha0) to rest at dphi + k 2 pi, whichever k is
+/// fastest: moving, the goal heading nearest to where braking would end (and
+/// its neighbours either side) can be quicker than turning back.
+MotionProfile heading_online(double dphi, double omega0, double alpha0, const AxisLimits& rot) {
+  const double stop = brake(omega0, alpha0, rot).end().p;
+  const double k0 = std::round((stop - dphi) / kTwoPi);
+  MotionProfile best = to_rest(dphi + k0 * kTwoPi, omega0, alpha0, rot);
+  for (double k : {k0 - 1.0, k0 + 1.0}) {
+    MotionProfile p = to_rest(dphi + k * kTwoPi, omega0, alpha0, rot);
+    if (p.duration() < best.duration()) best = std::move(p);
+  }
+  return best;
+}
+
+std::string validate(const TrajectoryRequest& req) {
+  if (std::string e = req.limits.validate(); !e.empty()) return e;
+  if (!finite(req.from)) return "start pose is not finite";
+  if (!finite(req.to)) return "goal pose is not finite";
+  if (!finite(req.initial_velocity)) return "initial velocity is not finite";
+  if (!finite(req.initial_acceleration)) return "initial acceleration is not finite";
+  const double v = req.initial_velocity.linear().norm(), w = std::abs(req.initial_velocity.omega);
+  if (v > req.limits.v * (1.0 + kOverLimit))
+    return fmt::format("initial speed {} mm/s is above the limit {} mm/s (more than 1 %)", v,
+                       req.limits.v);
+  if (w > req.limits.omega * (1.0 + kOverLimit))
+    return fmt::format("initial turn rate {} rad/s is above the limit {} rad/s (more than 1 %)", w,
+                       req.limits.omega);
+  if (!req.segment_speed.empty()) {
+    if (req.segment_speed.size() != req.via.size() + 1)
+      return fmt::format("{} segment speed caps given, the path has {} segments",
+                         req.segment_speed.size(), req.via.size() + 1);
+    for (double c : req.segment_speed)
+      if (!(c > 0.0)) return fmt::format("segment speed cap must be > 0 mm/s (got {})", c);
+  }
+  return {};
 }
 
 }  // namespace
 
 Result<Trajectory> plan_trajectory(const TrajectoryRequest& req) {
   using R = Result<Trajectory>;
-  if (const std::string e = req.limits.validate(); !e.empty()) return R::fail(e);
-  if (!finite(req.from)) return R::fail("start pose is not finite");
-  if (!finite(req.to)) return R::fail("goal pose is not finite");
+  if (std::string e = validate(req); !e.empty()) return R::fail(e);
 
   const BlendShape shape = req.limits.jerk > 0.0 ? BlendShape::kClothoid : BlendShape::kArc;
-  std::vector<Vec2> points;
-  if (!req.via.empty()) {
-    points.reserve(req.via.size() + 2);
-    points.push_back(req.from.position());
-    points.insert(points.end(), req.via.begin(), req.via.end());
-    points.push_back(req.to.position());
-  }
-  const Vec2 ends[2] = {req.from.position(), req.to.position()};
-  auto path = req.via.empty() ? Path::through(ends, req.blend_radius, shape, req.blend_tolerance)
-                              : Path::through(points, req.blend_radius, shape, req.blend_tolerance);
-  if (!path) return R::fail(path.error());
-
-  Trajectory traj;
-  traj.path_ = std::move(*path);
-  traj.phi0_ = req.from.phi;
   const AxisLimits lin = req.limits.translation(), rot = req.limits.rotation();
+  const bool moving = req.initial_velocity.linear().norm() > 0.0;
+  const bool turning =
+      req.initial_velocity.omega != 0.0 || (rot.j > 0.0 && req.initial_acceleration.omega != 0.0);
+  Trajectory traj;
+  traj.phi0_ = req.from.phi;
+  traj.v0_ = req.initial_velocity;
+  traj.limits_ = req.limits;
   const double dphi = angle_diff(req.to.phi, req.from.phi);
-  const double length = traj.path_.length();
-  const bool straight = traj.path_.elements().size() <= 1;
 
-  if (straight) {
-    traj.t_translation_ = rest_to_rest_duration(length, lin);
-  } else {
-    auto s = profile_along(traj.path_, lin);
-    if (!s) return R::fail(s.error());
-    traj.s_ = std::move(*s);
+  bool straight = false;
+  if (moving) {
+    auto t = OnlinePlanner(req, shape).plan();
+    if (!t) return R::fail(t.error());
+    traj.path_ = std::move(t->path);
+    traj.s_ = std::move(t->s);
+    traj.lead_in_ = t->lead_in;
     traj.t_translation_ = traj.s_.duration();
+  } else {
+    std::vector<Vec2> points;
+    if (!req.via.empty()) {
+      points.reserve(req.via.size() + 2);
+      points.push_back(req.from.position());
+      points.insert(points.end(), req.via.begin(), req.via.end());
+      points.push_back(req.to.position());
+    }
+    const Vec2 ends[2] = {req.from.position(), req.to.position()};
+    auto path = req.via.empty() ? Path::through(ends, req.blend_radius, shape, req.blend_tolerance,
+                                                req.segment_speed)
+                                : Path::through(points, req.blend_radius, shape,
+                                                req.blend_tolerance, req.segment_speed);
+    if (!path) return R::fail(path.error());
+    traj.path_ = std::move(*path);
+    straight = traj.path_.elements().size() <= 1;
+    if (straight) {
+      AxisLimits l = lin;
+      if (!req.segment_speed.empty()) l.v = std::min(l.v, req.segment_speed.front());
+      traj.t_translation_ = rest_to_rest_duration(traj.path_.length(), l);
+    } else {
+      auto s = profile_along(traj.path_, lin);
+      if (!s) return R::fail(s.error());
+      traj.s_ = std::move(*s);
+      traj.t_translation_ = traj.s_.duration();
+    }
   }
-  traj.t_rotation_ = rest_to_rest_duration(dphi, rot);
+  if (turning) {
+    traj.heading_ =
+        heading_online(dphi, req.initial_velocity.omega, req.initial_acceleration.omega, rot);
+    traj.t_rotation_ = traj.heading_.duration();
+  } else {
+    traj.t_rotation_ = rest_to_rest_duration(dphi, rot);
+  }
   traj.duration_ = std::max(traj.t_translation_, traj.t_rotation_);
 
-  if (straight) {
-    auto s = rest_to_rest_in(length, traj.duration_, lin);
-    if (!s) return R::fail(s.error());
-    traj.s_ = std::move(*s);
-  } else if (traj.t_translation_ < traj.duration_) {
-    // Rotation is the bottleneck: run the whole path uniformly slower.
-    traj.s_ = traj.s_.slowed_by(traj.duration_ / traj.t_translation_);
+  // A part that starts at rest is stretched to the common duration (as
+  // without an initial state); a moving one keeps its optimum and holds.
+  if (!moving) {
+    if (straight) {
+      AxisLimits l = lin;
+      if (!req.segment_speed.empty()) l.v = std::min(l.v, req.segment_speed.front());
+      auto s = rest_to_rest_in(traj.path_.length(), traj.duration_, l);
+      if (!s) return R::fail(s.error());
+      traj.s_ = std::move(*s);
+    } else if (traj.t_translation_ < traj.duration_) {
+      // Rotation is the bottleneck: run the whole path uniformly slower.
+      traj.s_ = traj.s_.slowed_by(traj.duration_ / traj.t_translation_);
+    }
   }
-  auto h = rest_to_rest_in(dphi, traj.duration_, rot);
-  if (!h) return R::fail(h.error());
-  traj.heading_ = std::move(*h);
+  if (!turning) {
+    auto h = rest_to_rest_in(dphi, traj.duration_, rot);
+    if (!h) return R::fail(h.error());
+    traj.heading_ = std::move(*h);
+  }
+  traj.goal_ = {req.to.x, req.to.y, req.from.phi + traj.heading_.end().p};
   return R::ok(std::move(traj));
 }
 
@@ -190,7 +508,11 @@ TrajectoryState Trajectory::at(double t) const {
     out.pose.y = path_.start().y;
     return out;
   }
-  const PathElement& e = el[el.size() == 1 ? 0 : path_.element_at(s.p)];
+  std::size_t idx = el.size() == 1 ? 0 : path_.element_at(s.p);
+  // At a stop (sharp corner, cusp) the path may turn back: still braking
+  // means still on the element before, even where rounding puts s a hair past.
+  if (idx > 0 && el[idx].stop_before && s.a < 0.0 && s.p - el[idx].s0 <= 1e-9 * (1.0 + s.p)) --idx;
+  const PathElement& e = el[idx];
   const double ds = std::clamp(s.p - e.s0, 0.0, e.length);
   // The exact goal at the end of the path (no rounding from start + dir * length).
   const Vec2 p = s.p >= path_.length() ? path_.end() : e.point_at(ds);
@@ -209,6 +531,8 @@ TrajectoryState Trajectory::at(double t) const {
   out.velocity.vy = v.y;
   out.acceleration.vx = a.x;
   out.acceleration.vy = a.y;
+  // The start velocity exactly as given (dir * |v| may differ in the last bit).
+  if (!done && t <= 0.0) out.velocity = v0_;
   return out;
 }
 

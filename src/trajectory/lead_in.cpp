@@ -1,0 +1,160 @@
+#include "trajectory/lead_in.hpp"
+
+#include <cmath>
+
+#include "core/units.hpp"
+
+namespace mecanum {
+namespace {
+
+/// Sizing a turn for constant speed w: peak curvature and clothoid sharpness.
+struct Sizing {
+  double radius;     ///< arc radius (1 / peak curvature)
+  double sharpness;  ///< clothoid curvature rate, 1/mm^2 (0 = no clothoids)
+};
+
+Sizing size_for(double w, const Limits& lim) {
+  // A hair faster than w, so that the caps recomputed from the geometry
+  // (path_speed) never come out below w by rounding.
+  const double ws = w * (1.0 + 1e-9);
+  if (lim.jerk <= 0.0) return {ws * ws / lim.a, 0.0};
+  // At constant speed |jerk| = w^3 sqrt(c^2 + kappa^4): split j evenly
+  // between the sharpness term and the curvature term.
+  const double share = lim.jerk / (std::sqrt(2.0) * ws * ws * ws);
+  const double kappa = std::min(lim.a / (ws * ws), std::sqrt(share));
+  return {1.0 / kappa, share};
+}
+
+}  // namespace
+
+std::optional<Turn> turn_toward(Vec2 start, Vec2 dir, Vec2 target, double speed,
+                                const Limits& lim) {
+  if (!(speed > 0.0)) return std::nullopt;
+  const Vec2 n{-dir.y, dir.x};
+  const Vec2 dq = target - start;
+  const double side = dq.dot(n) >= 0.0 ? 1.0 : -1.0;  // turn toward the target's side
+  // Local frame: x along dir, y toward the target's side (the turn is to the left).
+  const Vec2 q{dq.dot(dir), side * dq.dot(n)};
+  auto world = [&](Vec2 p) { return start + dir * p.x + n * (side * p.y); };
+  auto world_dir = [&](double th) { return dir * std::cos(th) + n * (side * std::sin(th)); };
+
+  const Sizing sz = size_for(speed, lim);
+  const double R = sz.radius, c = sz.sharpness;
+  const double lt = c > 0.0 ? 1.0 / (R * c) : 0.0;  // clothoid length to reach 1 / R
+  const double th_t = 0.5 * c * lt * lt;            // heading change of one clothoid
+  const Vec2 E = lt > 0.0 ? clothoid_point(c, lt) : Vec2{};
+  const Vec2 C = E + Vec2{-std::sin(th_t), std::cos(th_t)} * R;
+  const double rho = C.y, xc = C.x;
+  const Vec2 qc = q - C;
+  const double D = qc.norm();
+  if (!(D > rho * (1.0 + 1e-9))) return std::nullopt;
+  const double beta = std::atan2(qc.y, qc.x), gamma = std::acos(rho / D);
+  double delta = std::fmod(beta - gamma + 0.5 * kPi + 2.0 * kTwoPi, kTwoPi);
+  const double tangent = std::sqrt(D * D - rho * rho);
+
+  Turn t;
+  auto push = [&](PathElement e) {
+    e.constant_speed = e.kind != PathElement::Kind::kLine;
+    e.s0 = t.length;
+    t.length += e.length;
+    t.elements[t.count++] = e;
+  };
+  if (delta >= 2.0 * th_t) {
+    if (tangent < xc) return std::nullopt;
+    const double arc = delta - 2.0 * th_t;
+    const Vec2 T = C + Vec2{std::cos(beta - gamma), std::sin(beta - gamma)} * rho;
+    const Vec2 d{std::cos(delta), std::sin(delta)};
+    const Vec2 J = T + d * xc;
+    PathElement e;
+    e.turn = side;
+    if (lt > 0.0) {
+      e.kind = PathElement::Kind::kClothoid;
+      e.length = lt;
+      e.kappa_rate = c;
+      e.start = e.anchor = start;
+      e.dir = e.anchor_dir = dir;
+      push(e);
+    }
+    if (arc > 0.0) {
+      PathElement a;
+      a.kind = PathElement::Kind::kArc;
+      a.turn = side;
+      a.radius = R;
+      a.length = R * arc;
+      a.start = world(E);
+      a.dir = world_dir(th_t);
+      a.centre = world(C);
+      push(a);
+    }
+    if (lt > 0.0) {
+      const double th_e = th_t + arc;
+      e.leaving = true;
+      e.anchor = world(J);
+      e.anchor_dir = -world_dir(delta);
+      e.start = world(C + Vec2{std::sin(th_e), -std::cos(th_e)} * R);
+      e.dir = world_dir(th_e);
+      push(e);
+    }
+    t.join = world(J);
+    t.exit_dir = world_dir(delta);
+    t.exit_length = tangent - xc;
+    return t;
+  }
+  // Too small a turn for the arc: a symmetric clothoid pair of sharpness c
+  // around a virtual corner P = (e, 0), whose footprint f(deflection) must fit
+  // between the start and P. Fixed-point iteration e <- f(deflection(e)) from
+  // below (fast for the small deflections that lead here), then a margin so
+  // that the pair starts at or after `start` and its exit line passes exactly
+  // through the target.
+  auto footprint = [&](double dp) {
+    const Vec2 unit = clothoid_point(dp, 1.0);
+    return std::sqrt(dp / c) * (unit.x + unit.y * std::tan(0.5 * dp));
+  };
+  double e = 0.0;
+  for (int it = 0; it < 60; ++it) {
+    const double dp = std::atan2(q.y, q.x - e);
+    if (!(dp < 0.5 * kPi)) return std::nullopt;
+    const double next = footprint(dp);
+    const bool done = std::abs(next - e) <= 1e-12 * (1.0 + next);
+    e = next;
+    if (done) break;
+  }
+  e = e * (1.0 + 1e-9) + 1e-9;
+  const double dp = std::atan2(q.y, q.x - e);
+  if (!(dp > 0.0 && dp < 0.5 * kPi)) return std::nullopt;
+  if (dp * c > 1.0 / (R * R)) return std::nullopt;  // the pair's peak curvature must stay <= 1 / R
+  const double f = footprint(dp);
+  const Vec2 P{e, 0.0};
+  const double to_target = (q - P).norm();
+  if (f > e || f > to_target) return std::nullopt;
+  if (e - f > 0.0) {
+    PathElement l;
+    l.length = e - f;
+    l.start = start;
+    l.dir = dir;
+    push(l);
+  }
+  const double lh = std::sqrt(dp / c);
+  PathElement in;
+  in.kind = PathElement::Kind::kClothoid;
+  in.turn = side;
+  in.length = lh;
+  in.kappa_rate = dp / (lh * lh);
+  in.anchor = in.start = world({e - f, 0.0});
+  in.anchor_dir = in.dir = dir;
+  push(in);
+  const Vec2 d{std::cos(dp), std::sin(dp)};
+  PathElement out = in;
+  out.leaving = true;
+  out.anchor = world(P + d * f);
+  out.anchor_dir = -world_dir(dp);
+  out.start = in.point_at(lh);
+  out.dir = in.tangent_at(lh);
+  push(out);
+  t.join = world(P + d * f);
+  t.exit_dir = world_dir(dp);
+  t.exit_length = to_target - f;
+  return t;
+}
+
+}  // namespace mecanum

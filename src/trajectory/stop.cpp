@@ -1,0 +1,159 @@
+// Pause and resume along a trajectory's own geometry: Trajectory::stop_at and
+// resume_along (declared in trajectory.hpp).
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "core/angle.hpp"
+#include "core/units.hpp"
+#include "trajectory/path_speed.hpp"
+#include "trajectory/profile1d.hpp"
+#include "trajectory/trajectory.hpp"
+
+namespace mecanum {
+namespace {
+
+/// Arcs are braked in slices of at most this angle, each at the deceleration
+/// the friction circle leaves at its (faster) entry speed.
+constexpr double kBrakeSlice = kPi / 32;
+
+/// The fastest jerk-limited change from (v, a) down to (v1, 0): a brake in a
+/// frame moving at v1.
+MotionProfile brake_to(double v, double a, double v1, const AxisLimits& lim) {
+  const MotionProfile rel = brake(v - v1, a, lim);
+  MotionProfile::Builder b;
+  b.start_velocity(v);
+  for (std::size_t i = 0; i < rel.segments().size(); ++i) {
+    const auto& seg = rel.segments()[i];
+    const double end = i + 1 < rel.segments().size() ? rel.segments()[i + 1].t0 : rel.duration();
+    b.phase(end - seg.t0, seg.a0, seg.j);
+  }
+  return b.finish({b.state().p, v1, 0.0});
+}
+
+/// Arc length over time: brake along `path` from (p, v, a) to rest.
+MotionProfile stop_along(const Path& path, double p, double v, double a, const AxisLimits& lim) {
+  MotionProfile::Builder b(1.0, {p, 0.0, 0.0});
+  b.start_velocity(v);
+  const bool jerk = lim.j > 0.0;
+  const auto& el = path.elements();
+  for (std::size_t i = path.element_at(p); i < el.size() && v > 0.0; ++i) {
+    const PathElement& e = el[i];
+    const double rem = e.s0 + e.length - b.state().p;
+    if (!(rem > 0.0)) continue;
+    if (e.kind == PathElement::Kind::kLine) {
+      if (!jerk) {
+        if (v * v <= 2.0 * lim.a * rem) {
+          b.phase(v / lim.a, -lim.a);
+          v = 0.0;
+          break;
+        }
+        const double v_out = std::sqrt(v * v - 2.0 * lim.a * rem);
+        b.phase((v - v_out) / lim.a, -lim.a);
+        v = v_out;
+        continue;
+      }
+      const MotionProfile full = brake(v, a, lim);
+      if (full.end().p <= rem) {
+        b.append(full);
+        v = 0.0;
+        break;
+      }
+      // The line is too short to stop on: leave it as slowly as it allows,
+      // with zero acceleration (the next element is curved or another line).
+      auto dist = [&](double v1) { return brake_to(v, a, v1, lim).end().p; };
+      double hi = 0.0, lo = v + std::max(0.0, a) * a / (2.0 * lim.j);
+      for (int it = 0; it < 100 && lo - hi > 1e-12 * std::max(1.0, lo); ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (dist(mid) <= rem ? lo : hi) = mid;
+      }
+      const MotionProfile part = brake_to(v, a, lo, lim);
+      b.append(part);
+      if (lo > 0.0) b.cruise(std::max(0.0, rem - part.end().p) / lo);
+      v = lo;
+      a = 0.0;
+      continue;
+    }
+    if (jerk || e.kind == PathElement::Kind::kClothoid) {
+      // Curves are run at constant speed with jerk limits (as planned): coast.
+      b.cruise(rem / v);
+      continue;
+    }
+    // Arc, trapezoidal: per slice the largest deceleration the friction circle
+    // leaves at the slice's entry speed (the speed only falls within it).
+    const int slices = std::max(1, static_cast<int>(std::ceil(rem / e.radius / kBrakeSlice)));
+    const double ds = rem / slices, kappa = 1.0 / e.radius;
+    for (int k = 0; k < slices && v > 0.0; ++k) {
+      const double an = kappa * v * v;
+      const double dec = std::sqrt(std::max(0.0, lim.a * lim.a - an * an));
+      if (dec > 0.0 && v * v <= 2.0 * dec * ds) {
+        b.phase(v / dec, -dec);
+        v = 0.0;
+        break;
+      }
+      if (dec > 0.0) {
+        const double v_out = std::sqrt(v * v - 2.0 * dec * ds);
+        b.phase((v - v_out) / dec, -dec);
+        v = v_out;
+      } else {
+        b.cruise(ds / v);
+      }
+    }
+  }
+  const double end = std::min(b.state().p, path.length());
+  return b.finish({end, 0.0, 0.0});
+}
+
+}  // namespace
+
+Trajectory Trajectory::stop_at(double t) const {
+  Trajectory out = *this;
+  const TrajectoryState st = at(t);
+  const bool done = !(t < duration_);
+  const AxisState s = done ? s_.end() : s_.at(t);
+  const AxisState h = done ? heading_.end() : heading_.at(t);
+  out.phi0_ = st.pose.phi;
+  out.v0_ = st.velocity;
+  out.lead_in_ = lead_in_;
+  const AxisLimits lin = limits_.translation(), rot = limits_.rotation();
+  out.s_ = s.v > 0.0 ? stop_along(path_, s.p, s.v, s.a, lin)
+                     : MotionProfile::Builder(1.0, {s.p, 0.0, 0.0}).finish({s.p, 0.0, 0.0});
+  out.heading_ = h.v != 0.0 || h.a != 0.0 ? brake(h.v, h.a, rot) : MotionProfile::rest();
+  out.t_translation_ = out.s_.duration();
+  out.t_rotation_ = out.heading_.duration();
+  out.duration_ = std::max(out.t_translation_, out.t_rotation_);
+  return out;
+}
+
+Result<Trajectory> resume_along(const Trajectory& original, double s, double phi_now) {
+  using R = Result<Trajectory>;
+  const Path& path = original.path();
+  if (!std::isfinite(s) || s < -1e-9 || s > path.length() + 1e-9)
+    return R::fail(
+        fmt::format("resume point s = {} mm is outside the path [0, {}]", s, path.length()));
+  if (!std::isfinite(phi_now)) return R::fail("current heading is not finite");
+  s = std::clamp(s, 0.0, path.length());
+  const Limits& limits = original.limits();
+  const AxisLimits lin = limits.translation(), rot = limits.rotation();
+  Trajectory out;
+  out.path_ = path;
+  out.limits_ = limits;
+  out.phi0_ = phi_now;
+  auto sp = profile_along(path, lin, s, 0.0);
+  if (!sp) return R::fail("cannot resume at s = " + fmt::format("{}", s) + ": " + sp.error());
+  out.s_ = std::move(*sp);
+  const double dphi = angle_diff(original.goal().phi, phi_now);
+  out.t_translation_ = out.s_.duration();
+  out.t_rotation_ = rest_to_rest_duration(dphi, rot);
+  out.duration_ = std::max(out.t_translation_, out.t_rotation_);
+  if (out.t_translation_ > 0.0 && out.t_translation_ < out.duration_)
+    out.s_ = out.s_.slowed_by(out.duration_ / out.t_translation_);
+  auto h = rest_to_rest_in(dphi, out.duration_, rot);
+  if (!h) return R::fail(h.error());
+  out.heading_ = std::move(*h);
+  out.goal_ = {original.goal().x, original.goal().y, phi_now + dphi};
+  return R::ok(std::move(out));
+}
+
+}  // namespace mecanum
