@@ -94,3 +94,4 @@ mecanum_test(test_engine SOURCES test_engine.cpp LIBS mecanum_service mecanum_si
 target_compile_definitions(test_engine PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 mecanum_test(test_http_server SOURCES test_http_server.cpp LIBS mecanum_io)
 target_link_libraries(test_http_server PRIVATE PkgConfig::HTTPLIB fmt::fmt nlohmann_json::nlohmann_json)
+mecanum_test(test_online_trajectory SOURCES test_online_trajectory.cpp LIBS mecanum_trajectory)
