@@ -130,7 +130,9 @@ TEST_F(ApiTest, BadRequestsGet4xxNamingTheFieldAndChangeNothing) {
     EXPECT_EQ(status, c.status) << c.path << " " << c.body << " -> " << body.dump();
     ASSERT_TRUE(body.is_object()) << c.body;
     EXPECT_TRUE(body.contains("error")) << c.body;
-    if (c.field) EXPECT_EQ(body.value("field", ""), c.field) << c.body << " -> " << body.dump();
+    if (c.field) {
+      EXPECT_EQ(body.value("field", ""), c.field) << c.body << " -> " << body.dump();
+    }
     const json s = get_state();
     EXPECT_EQ(s["mode"], "moving") << c.body;
     EXPECT_EQ(s["mission"]["id"], m["id"]) << c.body;

@@ -121,8 +121,9 @@ TEST(Service, PauseStopsOnThePathAndResumeFollowsIt) {
     double rest_from = 1e9;
     for (const auto& s : rig.truth())
       if (s.t >= t_pause && true_speed(s) < 2.0 && rest_from > 1e8) rest_from = s.t;
-    for (const auto& s : rig.truth())
+    for (const auto& s : rig.truth()) {
       if (s.t >= rest_from) ASSERT_LT(true_speed(s), 5.0) << "moved again while paused";
+    }
     EXPECT_LE(rest_from - t_pause, bound) << "seed " << seed;
     ASSERT_TRUE(rig.svc().resume().ok());
     const auto m = rig.wait_mission(r.mission_id);
