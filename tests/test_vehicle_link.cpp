@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iterator>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -468,7 +471,7 @@ TEST(VehicleLinkCommands, RawLinesAreCheckedWithTheFirmwaresParser) {
   EXPECT_EQ(link.pending(), 1u);
   // A line that already carries a correct checksum is sent as it is.
   EXPECT_EQ(*link.command("V 100 0 0*47", 0), "V 100 0 0*47\n");
-  const std::pair<const char*, io::CommandError> refused[] = {
+  const std::pair<std::string, io::CommandError> refused[] = {
       {"", {K::kEmpty, 0}},
       {"   ", {K::kEmpty, 0}},
       {"$$\n", {K::kBadCharacter, 0}},
@@ -480,6 +483,8 @@ TEST(VehicleLinkCommands, RawLinesAreCheckedWithTheFirmwaresParser) {
       {"V 9999 0 0", {K::kRefused, mecanum_fw::kErrOutOfRange}},
       {"S*00", {K::kRefused, mecanum_fw::kErrChecksum}},
       {"$1=000000000000000000000000000000000000000000000000000000000001", {K::kTooLong, 0}},
+      {"$1=0000000000000000000000000000000000000000000000000000000001*00", {K::kTooLong, 0}},
+      {std::string(300, 'V'), {K::kTooLong, 0}},
   };
   for (const auto& [line, want] : refused) {
     const auto r = link.command(line, 0);
@@ -994,4 +999,101 @@ TEST(VehicleLinkPty, TalksToTheFirmwareCoreThroughARealSerialPort) {
   EXPECT_EQ(link.fault()->kind, LinkFaultKind::kAlarm);
   EXPECT_EQ(link.counters().acked, 21u);
   EXPECT_EQ(link.counters().garbage, 0u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Whatever arrives: bounded, counted, consistent
+
+TEST(VehicleLinkRobustness, RandomBytesNeverBreakTheBooks) {
+  std::mt19937_64 rng(7);
+  const std::string pieces[] = {"ok",  "error:", "ALARM:1", "[MSG:", "[VER:", "<Run|V:",
+                                "$4=", "1.5,",   "|W:",     ">",     "]",     "\r\n",
+                                "\n",  "\r",     "-",       "0",     "9",     "\x01\xff"};
+  VehicleLinkConfig cfg;
+  cfg.max_pending = 16;
+  cfg.max_events = 100;
+  VehicleLink link(cfg);
+  double t = 0;
+  for (int k = 0; k < 20000; ++k) {
+    t += 0.01;
+    if (rng() % 3 == 0) link.motion({100, 0, 0}, t);
+    if (rng() % 17 == 0) (void)link.command("$$", t);
+    if (rng() % 29 == 0) link.estop(t);
+    if (rng() % 31 == 0) link.status_request(t);
+    std::string bytes;
+    for (int n = static_cast<int>(rng() % 8); n > 0; --n) {
+      if (rng() % 4 == 0)
+        bytes += static_cast<char>(rng() & 0xFF);
+      else
+        bytes += pieces[rng() % std::size(pieces)];
+    }
+    link.receive(bytes, t);
+    if (rng() % 500 == 0) link.clear_fault();
+    const auto& c = link.counters();
+    // Every command waiting for ok / error:N leaves the queue exactly one way.
+    ASSERT_EQ(c.sent, c.acked + c.rejected + c.lost + link.pending()) << k;
+    ASSERT_LE(link.pending(), cfg.max_pending);
+    if (k % 50 == 0) {
+      ASSERT_LE(link.take_events().size(), cfg.max_events);
+    }
+  }
+  EXPECT_GT(link.counters().garbage, 1000u);
+  EXPECT_GT(link.counters().acked, 10u);  // some lines were clean replies, and matched
+}
+
+TEST(VehicleLinkRobustness, ANoisyRadioRaisesNamedFaultsOnly) {
+  for (std::uint64_t seed : {1, 2, 3}) {
+    sim::WorldConfig cfg = Lab::noisy(seed);
+    cfg.link.corruption = 2e-3;  // both directions: a flipped bit every ~500 bytes
+    Lab lab(cfg);
+    std::vector<LinkFaultKind> seen;
+    for (int k = 0; k < 1000; ++k) {
+      lab.send(lab.link.motion({100, 0, 0}, lab.t()));
+      lab.step();
+      for (auto f : faults_in(lab.link.take_events())) seen.push_back(f);
+      if (lab.link.fault()) {
+        // What the service would do: the controlled recovery, and on.
+        lab.link.clear_fault();
+        lab.send(lab.link.unlock(lab.t()));
+      }
+      const auto& c = lab.link.counters();
+      ASSERT_EQ(c.sent, c.acked + c.rejected + c.lost + lab.link.pending());
+    }
+    EXPECT_FALSE(seen.empty()) << seed;  // the noise was felt
+    for (auto f : seen) {
+      // Checksums turn corrupted commands into error:N (rejections), a space flipped into '!'
+      // is an E-stop nobody sent, corrupted replies are garbage or lost answers.
+      EXPECT_TRUE(f == LinkFaultKind::kMotionRejected || f == LinkFaultKind::kAlarm ||
+                  f == LinkFaultKind::kGarbage || f == LinkFaultKind::kSilent ||
+                  f == LinkFaultKind::kWatchdogTimeout)
+          << io::fault_name(f);
+    }
+    EXPECT_GT(lab.link.counters().acked, 800u) << seed;
+  }
+}
+
+TEST(VehicleLinkFirmware, TheSettingsListingEqualsTheCoresSettings) {
+  Mcu mcu;
+  VehicleLink link;
+  link.receive(mcu.read(), mcu.t());
+  mcu.write(*link.command("$$", mcu.t()));
+  link.receive(mcu.read(), mcu.t());
+  EXPECT_EQ(link.pending(), 0u);
+  EXPECT_EQ(link.counters().unmatched, 0u);
+  ASSERT_TRUE(link.last_reply_time());
+  EXPECT_EQ(*link.last_reply_time(), mcu.t());
+  for (uint8_t i = 0; i < mecanum_fw::kSettingCount; ++i) {
+    ASSERT_TRUE(link.setting(i)) << int(i);
+    EXPECT_NEAR(*link.setting(i), mecanum_fw::setting_get(mcu.core.settings(), i), 5e-5 + 1e-6)
+        << int(i);  // listed with 4 decimals
+  }
+  EXPECT_FALSE(link.setting(mecanum_fw::kSettingCount));
+  // A value the firmware rejects leaves the known value alone; one it accepts replaces it.
+  mcu.write(*link.command("$4=99999", mcu.t()));
+  mcu.write(*link.command("$4=450", mcu.t()));
+  link.receive(mcu.read(), mcu.t());
+  EXPECT_EQ(link.counters().rejected, 1u);
+  EXPECT_EQ(link.setting(4), 450.0);
+  EXPECT_EQ(mcu.core.settings().wheel_limit, 450.0f);
+  EXPECT_FALSE(link.fault());
 }

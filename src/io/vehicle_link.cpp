@@ -156,6 +156,7 @@ Expected<std::string, CommandError> VehicleLink::command(std::string_view line, 
     if (c < 0x20 || c > 0x7E) return Unexpected{CommandError{K::kBadCharacter}};
     if (c == '!' || c == '?') return Unexpected{CommandError{K::kRealTimeCharacter}};
   }
+  if (line.size() > mecanum_fw::kMaxLine) return Unexpected{CommandError{K::kTooLong}};
   const std::string full =
       line.find('*') == std::string_view::npos ? with_checksum(line) : std::string(line);
   if (full.size() > mecanum_fw::kMaxLine) return Unexpected{CommandError{K::kTooLong}};
