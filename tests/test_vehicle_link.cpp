@@ -309,10 +309,18 @@ struct Script {
     EXPECT_DOUBLE_EQ(link.telemetry()->report.wheel_speed[1], 102.3) << what;
     // Each ok answered the command it belongs to, in order.
     std::vector<std::string> answered;
-    for (const auto& e : link.take_events())
-      if (e.kind == LinkEventKind::kReply && e.reply.kind == ReplyKind::kOk)
+    std::vector<io::CommandKind> kinds;
+    for (const auto& e : link.take_events()) {
+      if (e.kind == LinkEventKind::kReply && e.reply->kind == ReplyKind::kOk) {
         answered.push_back(e.command);
+        kinds.push_back(e.command_kind.value());
+      }
+    }
     EXPECT_EQ(answered, lines) << what;
+    using C = io::CommandKind;
+    EXPECT_EQ(kinds,
+              (std::vector<C>{C::kMotion, C::kMotion, C::kListSettings, C::kVersion, C::kStop}))
+        << what;
   }
 };
 
@@ -351,7 +359,7 @@ TEST(VehicleLinkLines, OverlongLinesAreGarbageOfBoundedSize) {
     EXPECT_EQ(link.pending(), 0u) << n;
     const auto events = link.take_events();
     ASSERT_FALSE(events.empty());
-    EXPECT_LE(events.front().reply.text.size(), 64u + 3u) << n;  // the log holds a bounded cut
+    EXPECT_LE(events.front().reply->text.size(), 64u + 3u) << n;  // the log holds a bounded cut
   }
 }
 
@@ -399,9 +407,17 @@ TEST(VehicleLinkLines, AGarbledShortReplyKeepsTheMatchingInStep) {
   EXPECT_FALSE(link.fault());
   EXPECT_TRUE(link.link_ok(0.02));
   std::string answered;
-  for (const auto& e : link.take_events())
-    if (e.reply.kind == ReplyKind::kOk) answered = e.command + "\n";
+  int lost = 0;
+  for (const auto& e : link.take_events()) {
+    if (e.reply && e.reply->kind == ReplyKind::kOk) answered = e.command + "\n";
+    if (e.kind == LinkEventKind::kReplyLost) {
+      ++lost;
+      EXPECT_EQ(e.command_kind, io::CommandKind::kMotion);
+      EXPECT_FALSE(e.reply);
+    }
+  }
   EXPECT_EQ(answered, second);
+  EXPECT_EQ(lost, 1);
 }
 
 TEST(VehicleLinkLines, GarbageBurstsAreAFaultSpreadGarbageIsNot) {
@@ -417,6 +433,10 @@ TEST(VehicleLinkLines, GarbageBurstsAreAFaultSpreadGarbageIsNot) {
     }
     ASSERT_TRUE(burst.fault()) << limit;
     EXPECT_EQ(burst.fault()->kind, LinkFaultKind::kGarbage);
+    // The burst goes on: still one fault. A second burst after a clean window: a second one.
+    for (int i = 0; i < 50; ++i) burst.receive("garbage line\n", 0.6 + 0.1 * limit + 0.001 * i);
+    for (int i = 0; i <= limit; ++i) burst.receive("garbage line\n", 5.0 + 0.01 * i);
+    EXPECT_EQ(faults_in(burst.take_events()).size(), 2u) << limit;
     EXPECT_NE(io::describe(*burst.fault()).find("'garbage line'"), std::string::npos);
     if (limit > 0) {  // with 0, every garbage line is one
       EXPECT_FALSE(spread.fault()) << limit;

@@ -249,7 +249,7 @@ bool VehicleLink::link_ok(double t) const {
 void VehicleLink::clear_fault() {
   fault_.reset();
   garbage_times_.clear();
-  silent_ = disconnected_ = false;
+  silent_ = disconnected_ = garbage_spell_ = false;
 }
 
 std::vector<LinkEvent> VehicleLink::take_events() {
@@ -290,7 +290,7 @@ void VehicleLink::handle_line(std::string_view line, double t) {
     case ReplyKind::kError: {
       if (pending_.empty()) {
         ++counters_.unmatched;
-        event({t, LinkEventKind::kReply, std::move(r), {}, {}});
+        reply_event(t, std::move(r));
         return;
       }
       const Pending p = std::move(pending_.front());
@@ -303,20 +303,18 @@ void VehicleLink::handle_line(std::string_view line, double t) {
       settings_[static_cast<std::size_t>(r.setting)] = r.value;
       const bool listing = !pending_.empty() && pending_.front().kind == CommandKind::kListSettings;
       if (!listing) ++counters_.unmatched;
-      std::string cmd = listing ? pending_.front().line : std::string();
-      event({t, LinkEventKind::kReply, std::move(r), std::move(cmd), {}});
+      reply_event(t, std::move(r), listing ? &pending_.front() : nullptr);
       return;
     }
     case ReplyKind::kVersion: {
       version_ = r.text;
       if (!pending_.empty() && pending_.front().kind == CommandKind::kVersion) {
-        std::string cmd = pending_.front().line;
-        event({t, LinkEventKind::kReply, std::move(r), std::move(cmd), {}});
+        reply_event(t, std::move(r), &pending_.front());
         return;
       }
       // Not asked for: the start-up banner. The MCU restarted; nothing sent before is answered.
       const std::string version = r.text;
-      event({t, LinkEventKind::kReply, std::move(r), {}, {}});
+      reply_event(t, std::move(r));
       lose_all(t);
       state_ = FirmwareState::kIdle;
       motion_ok_ = false;
@@ -329,7 +327,7 @@ void VehicleLink::handle_line(std::string_view line, double t) {
     case ReplyKind::kMessage: {
       const bool watchdog = r.text.rfind("link timeout", 0) == 0;
       std::string detail = watchdog ? fmt::format("[MSG:{}]", r.text) : std::string();
-      event({t, LinkEventKind::kReply, std::move(r), {}, {}});
+      reply_event(t, std::move(r));
       if (watchdog) {
         state_ = FirmwareState::kTimeout;
         raise({LinkFaultKind::kWatchdogTimeout, t, 0, false, std::move(detail)});
@@ -342,7 +340,7 @@ void VehicleLink::handle_line(std::string_view line, double t) {
       const bool requested = estop_sent_.has_value();
       estop_sent_.reset();
       const int code = r.code;
-      event({t, LinkEventKind::kReply, std::move(r), {}, {}});
+      reply_event(t, std::move(r));
       raise({LinkFaultKind::kAlarm, t, code, requested, {}});
       return;
     }
@@ -351,7 +349,7 @@ void VehicleLink::handle_line(std::string_view line, double t) {
       state_ = r.status.state;
       telemetry_ = Telemetry{t, r.status};
       status_sent_.reset();
-      event({t, LinkEventKind::kReply, std::move(r), {}, {}});
+      reply_event(t, std::move(r));
       return;
     case ReplyKind::kGarbage:
       return;
@@ -382,13 +380,13 @@ void VehicleLink::answered(const Pending& p, Reply r, double t) {
       default:
         break;
     }
-    event({t, LinkEventKind::kReply, std::move(r), p.line, {}});
+    reply_event(t, std::move(r), &p);
     return;
   }
   ++counters_.rejected;
   const int code = r.code;
   if (code == mecanum_fw::kErrAlarm) state_ = FirmwareState::kAlarm;
-  event({t, LinkEventKind::kReply, std::move(r), p.line, {}});
+  reply_event(t, std::move(r), &p);
   if (is_motion(p.kind)) {
     motion_ok_ = false;
     raise({LinkFaultKind::kMotionRejected, t, code, false, p.line});
@@ -401,25 +399,37 @@ void VehicleLink::handle_garbage(std::string_view line, double t) {
   r.kind = ReplyKind::kGarbage;
   r.text = printable(line);
   const std::string text = r.text;
-  event({t, LinkEventKind::kReply, std::move(r), {}, {}});
+  reply_event(t, std::move(r));
   if (cfg_.legacy) return;  // the thesis' firmware may print anything; it is never asked
   // A short garbled line while commands wait is most likely their ok or error:N hit by noise:
   // give that command up, or every later reply would be matched one command too early.
   if (line.size() <= 10 && !pending_.empty()) lose_front(t);
+  const std::size_t over = static_cast<std::size_t>(cfg_.garbage_limit) + 1;
+  // A whole window without garbage ends a burst (with garbage_limit 0 the count alone cannot).
+  if (garbage_times_.empty() || garbage_times_.back() < t - cfg_.garbage_window)
+    garbage_spell_ = false;
   garbage_times_.push_back(t);
-  while (!garbage_times_.empty() && garbage_times_.front() < t - cfg_.garbage_window)
-    garbage_times_.pop_front();
-  if (garbage_times_.size() == static_cast<std::size_t>(cfg_.garbage_limit) + 1)
+  while (garbage_times_.front() < t - cfg_.garbage_window || garbage_times_.size() > over)
+    garbage_times_.pop_front();  // bounded: only the newest limit + 1 times matter
+  if (garbage_times_.size() < over) {
+    garbage_spell_ = false;
+  } else if (!std::exchange(garbage_spell_, true)) {  // one fault per burst
     raise({LinkFaultKind::kGarbage, t, 0, false,
            fmt::format("more than {} unparseable lines within {:.1f} s, the last '{}'",
                        cfg_.garbage_limit, cfg_.garbage_window, text)});
+  }
 }
 
 void VehicleLink::lose_front(double t) {
   Pending p = std::move(pending_.front());
   pending_.pop_front();
   ++counters_.lost;
-  event({t, LinkEventKind::kReplyLost, {}, std::move(p.line), {}});
+  LinkEvent e;
+  e.t = t;
+  e.kind = LinkEventKind::kReplyLost;
+  e.command = std::move(p.line);
+  e.command_kind = p.kind;
+  event(std::move(e));
 }
 
 void VehicleLink::lose_all(double t) {
@@ -439,6 +449,18 @@ void VehicleLink::raise(LinkFault f) {
   e.t = f.t;
   e.kind = LinkEventKind::kFault;
   e.fault = std::move(f);
+  event(std::move(e));
+}
+
+void VehicleLink::reply_event(double t, Reply r, const Pending* answered) {
+  LinkEvent e;
+  e.t = t;
+  e.kind = LinkEventKind::kReply;
+  e.reply = std::move(r);
+  if (answered) {
+    e.command = answered->line;
+    e.command_kind = answered->kind;
+  }
   event(std::move(e));
 }
 

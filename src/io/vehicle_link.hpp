@@ -108,9 +108,10 @@ enum class LinkEventKind {
 struct LinkEvent {
   double t = 0.0;  ///< s, receive time (or detection time)
   LinkEventKind kind = LinkEventKind::kReply;
-  Reply reply;
-  std::string command;
-  std::optional<LinkFault> fault;
+  std::optional<Reply> reply;               ///< kReply
+  std::optional<CommandKind> command_kind;  ///< the command answered (kReply) or lost (kReplyLost)
+  std::string command;                      ///< its line, for the log
+  std::optional<LinkFault> fault;           ///< kFault
 };
 
 /// The newest status report and when it arrived.
@@ -204,6 +205,7 @@ class VehicleLink {
   /// The kSilent fault, once per silent spell; the newest motion answer counts as failed.
   void silent(double t, std::string detail);
   void raise(LinkFault f);
+  void reply_event(double t, Reply r, const Pending* answered = nullptr);
   void event(LinkEvent e);
   [[nodiscard]] bool is_motion(CommandKind k) const {
     return k == CommandKind::kMotion || k == CommandKind::kStop;
@@ -212,10 +214,11 @@ class VehicleLink {
   VehicleLinkConfig cfg_;
   std::deque<Pending> pending_;
   std::optional<double> estop_sent_, status_sent_;
-  bool motion_ok_ = false;     ///< the newest answered motion command got ok
-  bool motion_seen_ = false;   ///< a motion command was acknowledged since start-up (mid-run)
-  bool silent_ = false;        ///< kSilent raised and no reply since
-  bool disconnected_ = false;  ///< kDisconnected raised and no byte since
+  bool motion_ok_ = false;      ///< the newest answered motion command got ok
+  bool motion_seen_ = false;    ///< a motion command was acknowledged since start-up (mid-run)
+  bool silent_ = false;         ///< kSilent raised and no reply since
+  bool disconnected_ = false;   ///< kDisconnected raised and no byte since
+  bool garbage_spell_ = false;  ///< kGarbage raised for the current burst
   std::string line_;
   bool overlong_ = false;
   std::deque<double> garbage_times_;
