@@ -1088,7 +1088,12 @@ TEST(VehicleLinkRobustness, ANoisyRadioRaisesNamedFaultsOnly) {
                   f == LinkFaultKind::kWatchdogTimeout)
           << io::fault_name(f);
     }
-    EXPECT_GT(lab.link.counters().acked, 800u) << seed;
+    const auto& c = lab.link.counters();
+    EXPECT_GT(c.acked, 800u) << seed;
+    EXPECT_GT(c.rejected, 10u) << seed;  // ~5 % of the commands fail their checksum
+    // Garbled replies are taken as the lost answer of the oldest command: the matching stays in
+    // step (0 unmatched replies in these seeds; a merged line can cost one).
+    EXPECT_LE(c.unmatched, 2u) << seed;
   }
 }
 
