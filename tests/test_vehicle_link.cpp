@@ -32,6 +32,11 @@ constexpr char kStatus[] =
     "<Run|V:100.0,-20.5,0.250|W:98.1,102.3,-100.2,-99.7|C:1234,1250,-1240,-1236|O:512.3,-1.2,0."
     "004>";
 
+/// Where hand-written tests "write" the bytes a command returned: nowhere, the replies are typed.
+void send(const std::string& bytes) {
+  EXPECT_FALSE(bytes.empty());
+}
+
 std::vector<LinkFaultKind> faults_in(const std::vector<io::LinkEvent>& events) {
   std::vector<LinkFaultKind> out;
   for (const auto& e : events)
@@ -351,7 +356,7 @@ TEST(VehicleLinkLines, OverlongLinesAreGarbageOfBoundedSize) {
   cfg.max_line = 64;
   for (std::size_t n : {63, 64, 65, 200, 5000}) {
     VehicleLink link(cfg);
-    link.motion({}, 0);
+    send(link.motion({}, 0));
     // "ok" followed by blanks: a reply only if the whole line is "ok", and never when cut.
     link.receive("ok" + std::string(n - 2, ' ') + "\r\nok\r\n", 0.01);
     EXPECT_EQ(link.counters().garbage, 1u) << n;  // one line, however long
@@ -365,9 +370,9 @@ TEST(VehicleLinkLines, OverlongLinesAreGarbageOfBoundedSize) {
 
 TEST(VehicleLinkLines, CrOnlyNonPrintableAndEmptyLines) {
   VehicleLink link;
-  link.motion({}, 0);
-  link.motion({}, 0);
-  link.motion({}, 0);
+  send(link.motion({}, 0));
+  send(link.motion({}, 0));
+  send(link.motion({}, 0));
   // A lost LF costs nothing: CR ends the line too. Empty lines (the banner's leading CRLF) are
   // not replies.
   link.receive("ok\rok\r\n\r\n\n", 0.01);
@@ -391,13 +396,13 @@ TEST(VehicleLinkLines, RepliesWithoutACommandAreCountedNotMatched) {
   EXPECT_FALSE(link.fault());  // an error:N that answers no motion command rejects no motion
   EXPECT_FALSE(link.link_ok(0.0));
   // The unmatched ok is no acknowledgement for a command sent later.
-  link.motion({}, 0.1);
+  send(link.motion({}, 0.1));
   EXPECT_EQ(link.pending(), 1u);
 }
 
 TEST(VehicleLinkLines, AGarbledShortReplyKeepsTheMatchingInStep) {
   VehicleLink link;
-  link.motion({10, 0, 0}, 0);
+  send(link.motion({10, 0, 0}, 0));
   const std::string second = link.motion({20, 0, 0}, 0.01);
   link.receive("o\x01\r\nok\r\n", 0.02);  // the first ok hit by noise
   EXPECT_EQ(link.counters().garbage, 1u);
@@ -553,7 +558,7 @@ TEST(VehicleLinkCommands, LegacyModeSpeaksTheThesisLineAndNeverWaits) {
 TEST(VehicleLinkFaults, AliveOnlyWhileMotionIsAcknowledgedWithOk) {
   VehicleLink link;
   EXPECT_FALSE(link.link_ok(0));  // nothing acknowledged yet
-  link.motion({100, 0, 0}, 0);
+  send(link.motion({100, 0, 0}, 0));
   EXPECT_FALSE(link.link_ok(0.01));
   link.receive("ok\r\n", 0.02);
   EXPECT_TRUE(link.link_ok(0.02));
@@ -568,7 +573,7 @@ TEST(VehicleLinkFaults, AliveOnlyWhileMotionIsAcknowledgedWithOk) {
   EXPECT_FALSE(link.link_ok(0.04));
   link.clear_fault();
   EXPECT_FALSE(link.link_ok(0.04));  // the newest answer is still a rejection
-  link.motion({100, 0, 0}, 0.05);
+  send(link.motion({100, 0, 0}, 0.05));
   link.receive("ok\r\n", 0.06);
   EXPECT_TRUE(link.link_ok(0.06));
   // A rejected setting is no motion fault (the caller reads it from the events).
@@ -588,12 +593,12 @@ TEST(VehicleLinkFaults, SilenceIsAFaultWithinAckTimeoutPlusOnePeriod) {
       cfg.ack_timeout = ack;
       cfg.max_pending = 1000;  // here the time decides, not the queue
       VehicleLink link(cfg);
-      link.motion({}, 0);
+      send(link.motion({}, 0));
       link.receive("ok\r\n", 0.005);
       const double first_unanswered = period + phase;
       double t = first_unanswered;
       for (; t < 3.0 && !link.fault(); t += period) {
-        link.motion({50, 0, 0}, t);
+        send(link.motion({50, 0, 0}, t));
         link.receive("", t);
         if (!link.fault()) {
           EXPECT_TRUE(link.link_ok(t)) << ack << " " << t;
@@ -616,13 +621,13 @@ TEST(VehicleLinkFaults, AFullQueueIsTheSilentFaultToo) {
   cfg.max_pending = 4;
   cfg.ack_timeout = 10;  // only the queue can decide
   VehicleLink link(cfg);
-  for (int i = 0; i < 4; ++i) link.motion({}, 0.01 * i);
+  for (int i = 0; i < 4; ++i) send(link.motion({}, 0.01 * i));
   EXPECT_FALSE(link.fault());
-  link.motion({}, 0.04);
+  send(link.motion({}, 0.04));
   ASSERT_TRUE(link.fault());
   EXPECT_EQ(link.fault()->kind, LinkFaultKind::kSilent);
   EXPECT_EQ(link.pending(), 4u);
-  for (int i = 5; i < 100; ++i) link.motion({}, 0.01 * i);
+  for (int i = 5; i < 100; ++i) send(link.motion({}, 0.01 * i));
   EXPECT_EQ(link.pending(), 4u);
   EXPECT_EQ(link.counters().lost, 96u);
   EXPECT_EQ(faults_in(link.take_events()).size(), 1u);  // one fault per silent spell
@@ -630,7 +635,7 @@ TEST(VehicleLinkFaults, AFullQueueIsTheSilentFaultToo) {
 
 TEST(VehicleLinkFaults, RealTimeCharactersExpectTheirAnswers) {
   VehicleLink quiet;
-  quiet.estop(1.0);
+  send(quiet.estop(1.0));
   quiet.receive("", 1.2);
   EXPECT_FALSE(quiet.fault());
   quiet.receive("", 1.31);
@@ -638,13 +643,13 @@ TEST(VehicleLinkFaults, RealTimeCharactersExpectTheirAnswers) {
   EXPECT_EQ(quiet.fault()->kind, LinkFaultKind::kSilent);  // an unconfirmed E-stop
 
   VehicleLink asked;
-  asked.status_request(0);
+  send(asked.status_request(0));
   asked.receive("", 0.31);
   ASSERT_TRUE(asked.fault());
   EXPECT_EQ(asked.fault()->kind, LinkFaultKind::kSilent);
 
   VehicleLink confirmed;
-  confirmed.estop(0);
+  send(confirmed.estop(0));
   confirmed.receive("ALARM:1\r\n", 0.01);
   ASSERT_TRUE(confirmed.fault());
   EXPECT_EQ(confirmed.fault()->kind, LinkFaultKind::kAlarm);
@@ -663,10 +668,10 @@ TEST(VehicleLinkFaults, RealTimeCharactersExpectTheirAnswers) {
 
 TEST(VehicleLinkFaults, TheFirstFaultIsLatchedLaterOnesAreEvents) {
   VehicleLink link;
-  link.motion({}, 0);
+  send(link.motion({}, 0));
   link.receive("ok\r\n", 0.01);
   link.receive("ALARM:1\r\n", 0.02);
-  link.motion({}, 0.03);
+  send(link.motion({}, 0.03));
   link.receive("error:6\r\n[MSG:link timeout, stopping]\r\n", 0.04);
   ASSERT_TRUE(link.fault());
   EXPECT_EQ(link.fault()->kind, LinkFaultKind::kAlarm);
@@ -686,13 +691,13 @@ TEST(VehicleLinkFaults, AnUnaskedVersionIsAStartUpBeforeMotionAndARebootAfter) {
   EXPECT_FALSE(link.fault());
   EXPECT_EQ(link.firmware_version(), "mecanum-fw 0.1.0");
   EXPECT_EQ(link.firmware_state(), FirmwareState::kIdle);
-  link.query_version(0.1);  // asked for: no reboot
+  send(link.query_version(0.1));  // asked for: no reboot
   link.receive("[VER:mecanum-fw 0.1.0]\r\nok\r\n", 0.11);
-  link.motion({}, 0.2);
+  send(link.motion({}, 0.2));
   link.receive("ok\r\n", 0.21);
   EXPECT_FALSE(link.fault());
-  link.motion({}, 0.3);
-  link.motion({}, 0.31);
+  send(link.motion({}, 0.3));
+  send(link.motion({}, 0.31));
   link.receive("\r\n[VER:mecanum-fw 0.2.0]\r\n", 0.32);
   ASSERT_TRUE(link.fault());
   EXPECT_EQ(link.fault()->kind, LinkFaultKind::kReboot);
@@ -705,7 +710,7 @@ TEST(VehicleLinkFaults, AnUnaskedVersionIsAStartUpBeforeMotionAndARebootAfter) {
 
 TEST(VehicleLinkFaults, DisconnectedDescriptionsAndBoundedEvents) {
   VehicleLink link;
-  link.motion({}, 0);
+  send(link.motion({}, 0));
   link.report_disconnected("read: Input/output error", 0.1);
   ASSERT_TRUE(link.fault());
   EXPECT_EQ(link.fault()->kind, LinkFaultKind::kDisconnected);
@@ -1036,10 +1041,10 @@ TEST(VehicleLinkRobustness, RandomBytesNeverBreakTheBooks) {
   double t = 0;
   for (int k = 0; k < 20000; ++k) {
     t += 0.01;
-    if (rng() % 3 == 0) link.motion({100, 0, 0}, t);
+    if (rng() % 3 == 0) send(link.motion({100, 0, 0}, t));
     if (rng() % 17 == 0) (void)link.command("$$", t);
-    if (rng() % 29 == 0) link.estop(t);
-    if (rng() % 31 == 0) link.status_request(t);
+    if (rng() % 29 == 0) send(link.estop(t));
+    if (rng() % 31 == 0) send(link.status_request(t));
     std::string bytes;
     for (int n = static_cast<int>(rng() % 8); n > 0; --n) {
       if (rng() % 4 == 0)

@@ -46,17 +46,16 @@ struct VehicleLinkConfig {
   std::size_t max_events = 4096;
 };
 
-/// What a sent command was, as the firmware's own parser classifies it.
+/// What a command waiting for ok / error:N is, as the firmware's own parser classifies it (the
+/// real-time '!' and '?' wait for other answers and are not queued).
 enum class CommandKind {
-  kMotion,         ///< V vx vy omega, or a legacy line
-  kStop,           ///< S (a motion command too: refused while the alarm is latched)
-  kUnlock,         ///< $X
-  kVersion,        ///< $I
-  kListSettings,   ///< $$
-  kSetting,        ///< $N=value
-  kDefaults,       ///< $RST
-  kEStop,          ///< '!' (real-time: answered by ALARM:1, not by ok)
-  kStatusRequest,  ///< '?' (real-time: answered by a status report, not by ok)
+  kMotion,        ///< V vx vy omega, or a legacy line
+  kStop,          ///< S (a motion command too: refused while the alarm is latched)
+  kUnlock,        ///< $X
+  kVersion,       ///< $I
+  kListSettings,  ///< $$
+  kSetting,       ///< $N=value
+  kDefaults,      ///< $RST
 };
 
 enum class LinkFaultKind {
@@ -135,22 +134,24 @@ struct LinkCounters {
 
 class VehicleLink {
  public:
-  /// Out-of-range settings are clamped (ack_timeout >= 0.01 s, sizes >= 1); see config().
+  /// Out-of-range settings are clamped (ack_timeout >= 0.01 s, max_line >= 16, other sizes >= 1,
+  /// non-finite times to the defaults); see config().
   explicit VehicleLink(const VehicleLinkConfig& cfg = {});
 
   // Commands: each returns the exact bytes to write (newline included) and records what it
-  // waits for. An empty string means this mode has nothing to send for it (legacy).
+  // waits for, so they must be sent. An empty string means this mode has nothing to send for it
+  // (legacy).
   /// Body twist, vehicle frame (mm/s, rad/s), clamped to the firmware's ranges. A non-finite twist
   /// is sent as a stop (and counted): never a line the firmware would refuse.
-  std::string motion(const Twist2& body_vehicle_frame, double t);
-  std::string stop(double t);            ///< S: ramped stop (legacy: the zero-speed line)
-  std::string estop(double t);           ///< '!': expects ALARM:1 (legacy: the zero-speed line)
-  std::string unlock(double t);          ///< $X
-  std::string query_version(double t);   ///< $I: [VER:...] then ok
-  std::string status_request(double t);  ///< '?': expects a status report
+  [[nodiscard]] std::string motion(const Twist2& body_vehicle_frame, double t);
+  [[nodiscard]] std::string stop(double t);    ///< S: ramped stop (legacy: the zero-speed line)
+  [[nodiscard]] std::string estop(double t);   ///< '!': expects ALARM:1 (legacy: zero-speed line)
+  [[nodiscard]] std::string unlock(double t);  ///< $X
+  [[nodiscard]] std::string query_version(double t);   ///< $I: [VER:...] then ok
+  [[nodiscard]] std::string status_request(double t);  ///< '?': expects a status report
   /// A raw line (settings, $$, ...), checked with the firmware's own parser and sent with a
   /// checksum (one it already carries is kept).
-  Expected<std::string, CommandError> command(std::string_view line, double t);
+  [[nodiscard]] Expected<std::string, CommandError> command(std::string_view line, double t);
 
   /// Bytes from the vehicle, in any pieces. Call it every control tick, with no bytes if none
   /// came: it also ages the commands waiting for replies.
