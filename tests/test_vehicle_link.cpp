@@ -659,6 +659,17 @@ TEST(VehicleLinkFaults, RealTimeCharactersExpectTheirAnswers) {
   confirmed.receive("", 5.0);
   EXPECT_EQ(faults_in(confirmed.take_events()).size(), 1u);
 
+  VehicleLink twice;  // each '!' gets its own ALARM:1; a third one nobody sent is noise
+  send(twice.estop(0));
+  send(twice.estop(0.01));
+  twice.receive("ALARM:1\r\nALARM:1\r\nALARM:1\r\n", 0.02);
+  std::vector<bool> requested;
+  for (const auto& e : twice.take_events())
+    if (e.kind == LinkEventKind::kFault) requested.push_back(e.fault->requested);
+  EXPECT_EQ(requested, (std::vector<bool>{true, true, false}));
+  twice.receive("", 1.0);
+  EXPECT_TRUE(faults_in(twice.take_events()).empty());  // none left waiting
+
   VehicleLink noise;  // an ALARM the host did not ask for: a '!' made by radio noise
   noise.receive("ALARM:1\r\n", 0.01);
   ASSERT_TRUE(noise.fault());

@@ -129,7 +129,8 @@ std::string VehicleLink::estop(double t) {
   // The thesis' firmware has no E-stop: the zero-speed line is the fastest stop it knows.
   if (cfg_.legacy) return stop(t);
   age(t);
-  if (!estop_sent_) estop_sent_ = t;
+  // Every '!' byte is answered by its own ALARM:1; the oldest unanswered one is the one to age.
+  if (estops_.size() < cfg_.max_pending) estops_.push_back(t);
   return "!";
 }
 
@@ -228,7 +229,7 @@ void VehicleLink::report_disconnected(std::string_view why, double t) {
   overlong_ = false;
   state_ = FirmwareState::kUnknown;
   motion_ok_ = false;
-  estop_sent_.reset();
+  estops_.clear();
   status_sent_.reset();
   // The caller may report it every tick while the port is away: one fault per outage.
   if (!std::exchange(disconnected_, true))
@@ -241,7 +242,7 @@ bool VehicleLink::link_ok(double t) const {
   if (!motion_ok_) return false;
   const double limit = cfg_.ack_timeout;
   if (!pending_.empty() && t - pending_.front().sent > limit) return false;
-  if (estop_sent_ && t - *estop_sent_ > limit) return false;
+  if (!estops_.empty() && t - estops_.front() > limit) return false;
   if (status_sent_ && t - *status_sent_ > limit) return false;
   return true;
 }
@@ -271,9 +272,9 @@ void VehicleLink::age(double t) {
     silent(t, fmt::format("no reply within {:.3f} s to '{}'", limit, pending_.front().line));
     lose_front(t);
   }
-  if (estop_sent_ && t - *estop_sent_ > limit) {
+  if (!estops_.empty() && t - estops_.front() > limit) {
     silent(t, fmt::format("the E-stop was not confirmed with ALARM within {:.3f} s", limit));
-    estop_sent_.reset();
+    estops_.clear();
   }
   if (status_sent_ && t - *status_sent_ > limit) {
     silent(t, fmt::format("no status report within {:.3f} s of '?'", limit));
@@ -318,7 +319,7 @@ void VehicleLink::handle_line(std::string_view line, double t) {
       lose_all(t);
       state_ = FirmwareState::kIdle;
       motion_ok_ = false;
-      estop_sent_.reset();
+      estops_.clear();
       status_sent_.reset();
       settings_.fill(std::nullopt);
       if (motion_seen_) raise({LinkFaultKind::kReboot, t, 0, false, version});
@@ -337,8 +338,8 @@ void VehicleLink::handle_line(std::string_view line, double t) {
     case ReplyKind::kAlarm: {
       ++counters_.alarms;
       state_ = FirmwareState::kAlarm;
-      const bool requested = estop_sent_.has_value();
-      estop_sent_.reset();
+      const bool requested = !estops_.empty();
+      if (requested) estops_.pop_front();
       const int code = r.code;
       reply_event(t, std::move(r));
       raise({LinkFaultKind::kAlarm, t, code, requested, {}});

@@ -214,7 +214,8 @@ class VehicleLink {
 
   VehicleLinkConfig cfg_;
   std::deque<Pending> pending_;
-  std::optional<double> estop_sent_, status_sent_;
+  std::deque<double> estops_;  ///< send times of the '!' not yet answered by ALARM
+  std::optional<double> status_sent_;
   bool motion_ok_ = false;      ///< the newest answered motion command got ok
   bool motion_seen_ = false;    ///< a motion command was acknowledged since start-up (mid-run)
   bool silent_ = false;         ///< kSilent raised and no reply since
