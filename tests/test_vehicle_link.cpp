@@ -465,7 +465,10 @@ TEST(VehicleLinkCommands, MotionLinesCarryTheTwistTheFirmwareParses) {
         EXPECT_NEAR(c.b, clamp(vy, 5000), 0.05 + 1e-3) << vy;
         EXPECT_NEAR(c.c, clamp(w, 100), 5e-5 + 1e-5) << w;  // 4 decimals
       }
-  EXPECT_EQ(link.motion({100, 0, 0}, 0), "V 100.0 0.0 0.0000*69\n");  // docs/protocol.md's sum
+  // XOR sums computed by hand (python3 -c "...reduce(lambda a,c:a^ord(c),'S',0)").
+  EXPECT_EQ(link.motion({100, 0, 0}, 0), "V 100.0 0.0 0.0000*69\n");
+  EXPECT_EQ(link.stop(0), "S*53\n");
+  EXPECT_EQ(link.unlock(0), "$X*7C\n");
   EXPECT_EQ(parse_fw(link.stop(0)).type, mecanum_fw::CommandType::kStop);
   EXPECT_EQ(parse_fw(link.unlock(0)).type, mecanum_fw::CommandType::kUnlock);
   EXPECT_EQ(parse_fw(link.query_version(0)).type, mecanum_fw::CommandType::kVersion);
@@ -1137,4 +1140,48 @@ TEST(VehicleLinkFirmware, TheSettingsListingEqualsTheCoresSettings) {
   EXPECT_EQ(link.setting(4), 450.0);
   EXPECT_EQ(mcu.core.settings().wheel_limit, 450.0f);
   EXPECT_FALSE(link.fault());
+}
+
+TEST(VehicleLinkPty, ThroughSerialLinkAsTheRealTimeRunUsesIt) {
+  // io::SerialLink speaks in lines: send_line() appends the newline, poll_lines() strips it. The
+  // link's bytes map onto that one to one ('!' and '?' then carry a newline, which ends an empty
+  // line: no reply, no effect).
+  auto pty = io::Pty::open();
+  ASSERT_TRUE(pty) << pty.error();
+  io::Pty vehicle = std::move(pty).take();
+  io::SerialLink serial(vehicle.path(), 57600);
+  ASSERT_TRUE(serial.ensure_open()) << serial.last_error();
+  Mcu mcu;
+  VehicleLink link;
+  auto exchange = [&](std::string bytes, auto done) {
+    if (!bytes.empty() && bytes.back() == '\n') bytes.pop_back();
+    if (!bytes.empty()) {
+      EXPECT_TRUE(serial.send_line(bytes));
+    }
+    for (auto end = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+         std::chrono::steady_clock::now() < end;) {
+      mcu.write(vehicle.read());
+      vehicle.write(mcu.read());
+      for (const auto& l : serial.poll_lines()) link.receive(l + "\n", mcu.t());
+      link.receive("", mcu.t());
+      if (done()) return true;
+      std::this_thread::yield();
+    }
+    return false;
+  };
+  // The start-up banner first: commands waiting when an unasked [VER:] arrives are given up (the
+  // MCU restarted under them), so the service listens before it sends.
+  ASSERT_TRUE(exchange("", [&] { return link.firmware_version().has_value(); }));
+  for (int k = 0; k < 10; ++k) {
+    ASSERT_TRUE(exchange(link.motion({0, 80, 0}, mcu.t()), [&] { return link.pending() == 0; }));
+    mcu.tick();
+  }
+  EXPECT_TRUE(link.link_ok(mcu.t()));
+  ASSERT_TRUE(exchange(link.status_request(mcu.t()), [&] { return link.telemetry().has_value(); }));
+  EXPECT_EQ(link.telemetry()->report.state, FirmwareState::kRun);
+  ASSERT_TRUE(exchange(link.estop(mcu.t()), [&] { return link.fault().has_value(); }));
+  EXPECT_EQ(link.fault()->kind, LinkFaultKind::kAlarm);
+  EXPECT_TRUE(link.fault()->requested);
+  EXPECT_EQ(link.counters().acked, 10u);
+  EXPECT_EQ(link.counters().garbage + link.counters().unmatched, 0u);
 }
