@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iterator>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -28,6 +31,11 @@ namespace {
 constexpr char kStatus[] =
     "<Run|V:100.0,-20.5,0.250|W:98.1,102.3,-100.2,-99.7|C:1234,1250,-1240,-1236|O:512.3,-1.2,0."
     "004>";
+
+/// Where hand-written tests "write" the bytes a command returned: nowhere, the replies are typed.
+void send(const std::string& bytes) {
+  EXPECT_FALSE(bytes.empty());
+}
 
 std::vector<LinkFaultKind> faults_in(const std::vector<io::LinkEvent>& events) {
   std::vector<LinkFaultKind> out;
@@ -306,10 +314,18 @@ struct Script {
     EXPECT_DOUBLE_EQ(link.telemetry()->report.wheel_speed[1], 102.3) << what;
     // Each ok answered the command it belongs to, in order.
     std::vector<std::string> answered;
-    for (const auto& e : link.take_events())
-      if (e.kind == LinkEventKind::kReply && e.reply.kind == ReplyKind::kOk)
+    std::vector<io::CommandKind> kinds;
+    for (const auto& e : link.take_events()) {
+      if (e.kind == LinkEventKind::kReply && e.reply->kind == ReplyKind::kOk) {
         answered.push_back(e.command);
+        kinds.push_back(e.command_kind.value());
+      }
+    }
     EXPECT_EQ(answered, lines) << what;
+    using C = io::CommandKind;
+    EXPECT_EQ(kinds,
+              (std::vector<C>{C::kMotion, C::kMotion, C::kListSettings, C::kVersion, C::kStop}))
+        << what;
   }
 };
 
@@ -340,7 +356,7 @@ TEST(VehicleLinkLines, OverlongLinesAreGarbageOfBoundedSize) {
   cfg.max_line = 64;
   for (std::size_t n : {63, 64, 65, 200, 5000}) {
     VehicleLink link(cfg);
-    link.motion({}, 0);
+    send(link.motion({}, 0));
     // "ok" followed by blanks: a reply only if the whole line is "ok", and never when cut.
     link.receive("ok" + std::string(n - 2, ' ') + "\r\nok\r\n", 0.01);
     EXPECT_EQ(link.counters().garbage, 1u) << n;  // one line, however long
@@ -348,15 +364,15 @@ TEST(VehicleLinkLines, OverlongLinesAreGarbageOfBoundedSize) {
     EXPECT_EQ(link.pending(), 0u) << n;
     const auto events = link.take_events();
     ASSERT_FALSE(events.empty());
-    EXPECT_LE(events.front().reply.text.size(), 64u + 3u) << n;  // the log holds a bounded cut
+    EXPECT_LE(events.front().reply->text.size(), 64u + 3u) << n;  // the log holds a bounded cut
   }
 }
 
 TEST(VehicleLinkLines, CrOnlyNonPrintableAndEmptyLines) {
   VehicleLink link;
-  link.motion({}, 0);
-  link.motion({}, 0);
-  link.motion({}, 0);
+  send(link.motion({}, 0));
+  send(link.motion({}, 0));
+  send(link.motion({}, 0));
   // A lost LF costs nothing: CR ends the line too. Empty lines (the banner's leading CRLF) are
   // not replies.
   link.receive("ok\rok\r\n\r\n\n", 0.01);
@@ -380,13 +396,13 @@ TEST(VehicleLinkLines, RepliesWithoutACommandAreCountedNotMatched) {
   EXPECT_FALSE(link.fault());  // an error:N that answers no motion command rejects no motion
   EXPECT_FALSE(link.link_ok(0.0));
   // The unmatched ok is no acknowledgement for a command sent later.
-  link.motion({}, 0.1);
+  send(link.motion({}, 0.1));
   EXPECT_EQ(link.pending(), 1u);
 }
 
 TEST(VehicleLinkLines, AGarbledShortReplyKeepsTheMatchingInStep) {
   VehicleLink link;
-  link.motion({10, 0, 0}, 0);
+  send(link.motion({10, 0, 0}, 0));
   const std::string second = link.motion({20, 0, 0}, 0.01);
   link.receive("o\x01\r\nok\r\n", 0.02);  // the first ok hit by noise
   EXPECT_EQ(link.counters().garbage, 1u);
@@ -396,9 +412,17 @@ TEST(VehicleLinkLines, AGarbledShortReplyKeepsTheMatchingInStep) {
   EXPECT_FALSE(link.fault());
   EXPECT_TRUE(link.link_ok(0.02));
   std::string answered;
-  for (const auto& e : link.take_events())
-    if (e.reply.kind == ReplyKind::kOk) answered = e.command + "\n";
+  int lost = 0;
+  for (const auto& e : link.take_events()) {
+    if (e.reply && e.reply->kind == ReplyKind::kOk) answered = e.command + "\n";
+    if (e.kind == LinkEventKind::kReplyLost) {
+      ++lost;
+      EXPECT_EQ(e.command_kind, io::CommandKind::kMotion);
+      EXPECT_FALSE(e.reply);
+    }
+  }
   EXPECT_EQ(answered, second);
+  EXPECT_EQ(lost, 1);
 }
 
 TEST(VehicleLinkLines, GarbageBurstsAreAFaultSpreadGarbageIsNot) {
@@ -414,6 +438,10 @@ TEST(VehicleLinkLines, GarbageBurstsAreAFaultSpreadGarbageIsNot) {
     }
     ASSERT_TRUE(burst.fault()) << limit;
     EXPECT_EQ(burst.fault()->kind, LinkFaultKind::kGarbage);
+    // The burst goes on: still one fault. A second burst after a clean window: a second one.
+    for (int i = 0; i < 50; ++i) burst.receive("garbage line\n", 0.6 + 0.1 * limit + 0.001 * i);
+    for (int i = 0; i <= limit; ++i) burst.receive("garbage line\n", 5.0 + 0.01 * i);
+    EXPECT_EQ(faults_in(burst.take_events()).size(), 2u) << limit;
     EXPECT_NE(io::describe(*burst.fault()).find("'garbage line'"), std::string::npos);
     if (limit > 0) {  // with 0, every garbage line is one
       EXPECT_FALSE(spread.fault()) << limit;
@@ -437,7 +465,10 @@ TEST(VehicleLinkCommands, MotionLinesCarryTheTwistTheFirmwareParses) {
         EXPECT_NEAR(c.b, clamp(vy, 5000), 0.05 + 1e-3) << vy;
         EXPECT_NEAR(c.c, clamp(w, 100), 5e-5 + 1e-5) << w;  // 4 decimals
       }
-  EXPECT_EQ(link.motion({100, 0, 0}, 0), "V 100.0 0.0 0.0000*69\n");  // docs/protocol.md's sum
+  // XOR sums computed by hand (python3 -c "...reduce(lambda a,c:a^ord(c),'S',0)").
+  EXPECT_EQ(link.motion({100, 0, 0}, 0), "V 100.0 0.0 0.0000*69\n");
+  EXPECT_EQ(link.stop(0), "S*53\n");
+  EXPECT_EQ(link.unlock(0), "$X*7C\n");
   EXPECT_EQ(parse_fw(link.stop(0)).type, mecanum_fw::CommandType::kStop);
   EXPECT_EQ(parse_fw(link.unlock(0)).type, mecanum_fw::CommandType::kUnlock);
   EXPECT_EQ(parse_fw(link.query_version(0)).type, mecanum_fw::CommandType::kVersion);
@@ -468,7 +499,7 @@ TEST(VehicleLinkCommands, RawLinesAreCheckedWithTheFirmwaresParser) {
   EXPECT_EQ(link.pending(), 1u);
   // A line that already carries a correct checksum is sent as it is.
   EXPECT_EQ(*link.command("V 100 0 0*47", 0), "V 100 0 0*47\n");
-  const std::pair<const char*, io::CommandError> refused[] = {
+  const std::pair<std::string, io::CommandError> refused[] = {
       {"", {K::kEmpty, 0}},
       {"   ", {K::kEmpty, 0}},
       {"$$\n", {K::kBadCharacter, 0}},
@@ -480,6 +511,8 @@ TEST(VehicleLinkCommands, RawLinesAreCheckedWithTheFirmwaresParser) {
       {"V 9999 0 0", {K::kRefused, mecanum_fw::kErrOutOfRange}},
       {"S*00", {K::kRefused, mecanum_fw::kErrChecksum}},
       {"$1=000000000000000000000000000000000000000000000000000000000001", {K::kTooLong, 0}},
+      {"$1=0000000000000000000000000000000000000000000000000000000001*00", {K::kTooLong, 0}},
+      {std::string(300, 'V'), {K::kTooLong, 0}},
   };
   for (const auto& [line, want] : refused) {
     const auto r = link.command(line, 0);
@@ -528,7 +561,7 @@ TEST(VehicleLinkCommands, LegacyModeSpeaksTheThesisLineAndNeverWaits) {
 TEST(VehicleLinkFaults, AliveOnlyWhileMotionIsAcknowledgedWithOk) {
   VehicleLink link;
   EXPECT_FALSE(link.link_ok(0));  // nothing acknowledged yet
-  link.motion({100, 0, 0}, 0);
+  send(link.motion({100, 0, 0}, 0));
   EXPECT_FALSE(link.link_ok(0.01));
   link.receive("ok\r\n", 0.02);
   EXPECT_TRUE(link.link_ok(0.02));
@@ -543,7 +576,7 @@ TEST(VehicleLinkFaults, AliveOnlyWhileMotionIsAcknowledgedWithOk) {
   EXPECT_FALSE(link.link_ok(0.04));
   link.clear_fault();
   EXPECT_FALSE(link.link_ok(0.04));  // the newest answer is still a rejection
-  link.motion({100, 0, 0}, 0.05);
+  send(link.motion({100, 0, 0}, 0.05));
   link.receive("ok\r\n", 0.06);
   EXPECT_TRUE(link.link_ok(0.06));
   // A rejected setting is no motion fault (the caller reads it from the events).
@@ -563,12 +596,12 @@ TEST(VehicleLinkFaults, SilenceIsAFaultWithinAckTimeoutPlusOnePeriod) {
       cfg.ack_timeout = ack;
       cfg.max_pending = 1000;  // here the time decides, not the queue
       VehicleLink link(cfg);
-      link.motion({}, 0);
+      send(link.motion({}, 0));
       link.receive("ok\r\n", 0.005);
       const double first_unanswered = period + phase;
       double t = first_unanswered;
       for (; t < 3.0 && !link.fault(); t += period) {
-        link.motion({50, 0, 0}, t);
+        send(link.motion({50, 0, 0}, t));
         link.receive("", t);
         if (!link.fault()) {
           EXPECT_TRUE(link.link_ok(t)) << ack << " " << t;
@@ -591,13 +624,13 @@ TEST(VehicleLinkFaults, AFullQueueIsTheSilentFaultToo) {
   cfg.max_pending = 4;
   cfg.ack_timeout = 10;  // only the queue can decide
   VehicleLink link(cfg);
-  for (int i = 0; i < 4; ++i) link.motion({}, 0.01 * i);
+  for (int i = 0; i < 4; ++i) send(link.motion({}, 0.01 * i));
   EXPECT_FALSE(link.fault());
-  link.motion({}, 0.04);
+  send(link.motion({}, 0.04));
   ASSERT_TRUE(link.fault());
   EXPECT_EQ(link.fault()->kind, LinkFaultKind::kSilent);
   EXPECT_EQ(link.pending(), 4u);
-  for (int i = 5; i < 100; ++i) link.motion({}, 0.01 * i);
+  for (int i = 5; i < 100; ++i) send(link.motion({}, 0.01 * i));
   EXPECT_EQ(link.pending(), 4u);
   EXPECT_EQ(link.counters().lost, 96u);
   EXPECT_EQ(faults_in(link.take_events()).size(), 1u);  // one fault per silent spell
@@ -605,7 +638,7 @@ TEST(VehicleLinkFaults, AFullQueueIsTheSilentFaultToo) {
 
 TEST(VehicleLinkFaults, RealTimeCharactersExpectTheirAnswers) {
   VehicleLink quiet;
-  quiet.estop(1.0);
+  send(quiet.estop(1.0));
   quiet.receive("", 1.2);
   EXPECT_FALSE(quiet.fault());
   quiet.receive("", 1.31);
@@ -613,13 +646,13 @@ TEST(VehicleLinkFaults, RealTimeCharactersExpectTheirAnswers) {
   EXPECT_EQ(quiet.fault()->kind, LinkFaultKind::kSilent);  // an unconfirmed E-stop
 
   VehicleLink asked;
-  asked.status_request(0);
+  send(asked.status_request(0));
   asked.receive("", 0.31);
   ASSERT_TRUE(asked.fault());
   EXPECT_EQ(asked.fault()->kind, LinkFaultKind::kSilent);
 
   VehicleLink confirmed;
-  confirmed.estop(0);
+  send(confirmed.estop(0));
   confirmed.receive("ALARM:1\r\n", 0.01);
   ASSERT_TRUE(confirmed.fault());
   EXPECT_EQ(confirmed.fault()->kind, LinkFaultKind::kAlarm);
@@ -628,6 +661,17 @@ TEST(VehicleLinkFaults, RealTimeCharactersExpectTheirAnswers) {
   EXPECT_EQ(confirmed.firmware_state(), FirmwareState::kAlarm);
   confirmed.receive("", 5.0);
   EXPECT_EQ(faults_in(confirmed.take_events()).size(), 1u);
+
+  VehicleLink twice;  // each '!' gets its own ALARM:1; a third one nobody sent is noise
+  send(twice.estop(0));
+  send(twice.estop(0.01));
+  twice.receive("ALARM:1\r\nALARM:1\r\nALARM:1\r\n", 0.02);
+  std::vector<bool> requested;
+  for (const auto& e : twice.take_events())
+    if (e.kind == LinkEventKind::kFault) requested.push_back(e.fault->requested);
+  EXPECT_EQ(requested, (std::vector<bool>{true, true, false}));
+  twice.receive("", 1.0);
+  EXPECT_TRUE(faults_in(twice.take_events()).empty());  // none left waiting
 
   VehicleLink noise;  // an ALARM the host did not ask for: a '!' made by radio noise
   noise.receive("ALARM:1\r\n", 0.01);
@@ -638,10 +682,10 @@ TEST(VehicleLinkFaults, RealTimeCharactersExpectTheirAnswers) {
 
 TEST(VehicleLinkFaults, TheFirstFaultIsLatchedLaterOnesAreEvents) {
   VehicleLink link;
-  link.motion({}, 0);
+  send(link.motion({}, 0));
   link.receive("ok\r\n", 0.01);
   link.receive("ALARM:1\r\n", 0.02);
-  link.motion({}, 0.03);
+  send(link.motion({}, 0.03));
   link.receive("error:6\r\n[MSG:link timeout, stopping]\r\n", 0.04);
   ASSERT_TRUE(link.fault());
   EXPECT_EQ(link.fault()->kind, LinkFaultKind::kAlarm);
@@ -661,13 +705,13 @@ TEST(VehicleLinkFaults, AnUnaskedVersionIsAStartUpBeforeMotionAndARebootAfter) {
   EXPECT_FALSE(link.fault());
   EXPECT_EQ(link.firmware_version(), "mecanum-fw 0.1.0");
   EXPECT_EQ(link.firmware_state(), FirmwareState::kIdle);
-  link.query_version(0.1);  // asked for: no reboot
+  send(link.query_version(0.1));  // asked for: no reboot
   link.receive("[VER:mecanum-fw 0.1.0]\r\nok\r\n", 0.11);
-  link.motion({}, 0.2);
+  send(link.motion({}, 0.2));
   link.receive("ok\r\n", 0.21);
   EXPECT_FALSE(link.fault());
-  link.motion({}, 0.3);
-  link.motion({}, 0.31);
+  send(link.motion({}, 0.3));
+  send(link.motion({}, 0.31));
   link.receive("\r\n[VER:mecanum-fw 0.2.0]\r\n", 0.32);
   ASSERT_TRUE(link.fault());
   EXPECT_EQ(link.fault()->kind, LinkFaultKind::kReboot);
@@ -680,7 +724,7 @@ TEST(VehicleLinkFaults, AnUnaskedVersionIsAStartUpBeforeMotionAndARebootAfter) {
 
 TEST(VehicleLinkFaults, DisconnectedDescriptionsAndBoundedEvents) {
   VehicleLink link;
-  link.motion({}, 0);
+  send(link.motion({}, 0));
   link.report_disconnected("read: Input/output error", 0.1);
   ASSERT_TRUE(link.fault());
   EXPECT_EQ(link.fault()->kind, LinkFaultKind::kDisconnected);
@@ -994,4 +1038,150 @@ TEST(VehicleLinkPty, TalksToTheFirmwareCoreThroughARealSerialPort) {
   EXPECT_EQ(link.fault()->kind, LinkFaultKind::kAlarm);
   EXPECT_EQ(link.counters().acked, 21u);
   EXPECT_EQ(link.counters().garbage, 0u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Whatever arrives: bounded, counted, consistent
+
+TEST(VehicleLinkRobustness, RandomBytesNeverBreakTheBooks) {
+  std::mt19937_64 rng(7);
+  const std::string pieces[] = {"ok",  "error:", "ALARM:1", "[MSG:", "[VER:", "<Run|V:",
+                                "$4=", "1.5,",   "|W:",     ">",     "]",     "\r\n",
+                                "\n",  "\r",     "-",       "0",     "9",     "\x01\xff"};
+  VehicleLinkConfig cfg;
+  cfg.max_pending = 16;
+  cfg.max_events = 100;
+  VehicleLink link(cfg);
+  double t = 0;
+  for (int k = 0; k < 20000; ++k) {
+    t += 0.01;
+    if (rng() % 3 == 0) send(link.motion({100, 0, 0}, t));
+    if (rng() % 17 == 0) (void)link.command("$$", t);
+    if (rng() % 29 == 0) send(link.estop(t));
+    if (rng() % 31 == 0) send(link.status_request(t));
+    std::string bytes;
+    for (int n = static_cast<int>(rng() % 8); n > 0; --n) {
+      if (rng() % 4 == 0)
+        bytes += static_cast<char>(rng() & 0xFF);
+      else
+        bytes += pieces[rng() % std::size(pieces)];
+    }
+    link.receive(bytes, t);
+    if (rng() % 500 == 0) link.clear_fault();
+    const auto& c = link.counters();
+    // Every command waiting for ok / error:N leaves the queue exactly one way.
+    ASSERT_EQ(c.sent, c.acked + c.rejected + c.lost + link.pending()) << k;
+    ASSERT_LE(link.pending(), cfg.max_pending);
+    if (k % 50 == 0) {
+      ASSERT_LE(link.take_events().size(), cfg.max_events);
+    }
+  }
+  EXPECT_GT(link.counters().garbage, 1000u);
+  EXPECT_GT(link.counters().acked, 10u);  // some lines were clean replies, and matched
+}
+
+TEST(VehicleLinkRobustness, ANoisyRadioRaisesNamedFaultsOnly) {
+  for (std::uint64_t seed : {1, 2, 3}) {
+    sim::WorldConfig cfg = Lab::noisy(seed);
+    cfg.link.corruption = 2e-3;  // both directions: a flipped bit every ~500 bytes
+    Lab lab(cfg);
+    std::vector<LinkFaultKind> seen;
+    for (int k = 0; k < 1000; ++k) {
+      lab.send(lab.link.motion({100, 0, 0}, lab.t()));
+      lab.step();
+      for (auto f : faults_in(lab.link.take_events())) seen.push_back(f);
+      if (lab.link.fault()) {
+        // What the service would do: the controlled recovery, and on.
+        lab.link.clear_fault();
+        lab.send(lab.link.unlock(lab.t()));
+      }
+      const auto& c = lab.link.counters();
+      ASSERT_EQ(c.sent, c.acked + c.rejected + c.lost + lab.link.pending());
+    }
+    EXPECT_FALSE(seen.empty()) << seed;  // the noise was felt
+    for (auto f : seen) {
+      // Checksums turn corrupted commands into error:N (rejections), a space flipped into '!'
+      // is an E-stop nobody sent, corrupted replies are garbage or lost answers.
+      EXPECT_TRUE(f == LinkFaultKind::kMotionRejected || f == LinkFaultKind::kAlarm ||
+                  f == LinkFaultKind::kGarbage || f == LinkFaultKind::kSilent ||
+                  f == LinkFaultKind::kWatchdogTimeout)
+          << io::fault_name(f);
+    }
+    const auto& c = lab.link.counters();
+    EXPECT_GT(c.acked, 800u) << seed;
+    EXPECT_GT(c.rejected, 10u) << seed;  // ~5 % of the commands fail their checksum
+    // Garbled replies are taken as the lost answer of the oldest command: the matching stays in
+    // step (0 unmatched replies in these seeds; a merged line can cost one).
+    EXPECT_LE(c.unmatched, 2u) << seed;
+  }
+}
+
+TEST(VehicleLinkFirmware, TheSettingsListingEqualsTheCoresSettings) {
+  Mcu mcu;
+  VehicleLink link;
+  link.receive(mcu.read(), mcu.t());
+  mcu.write(*link.command("$$", mcu.t()));
+  link.receive(mcu.read(), mcu.t());
+  EXPECT_EQ(link.pending(), 0u);
+  EXPECT_EQ(link.counters().unmatched, 0u);
+  ASSERT_TRUE(link.last_reply_time());
+  EXPECT_EQ(*link.last_reply_time(), mcu.t());
+  for (uint8_t i = 0; i < mecanum_fw::kSettingCount; ++i) {
+    ASSERT_TRUE(link.setting(i)) << int(i);
+    EXPECT_NEAR(*link.setting(i), mecanum_fw::setting_get(mcu.core.settings(), i), 5e-5 + 1e-6)
+        << int(i);  // listed with 4 decimals
+  }
+  EXPECT_FALSE(link.setting(mecanum_fw::kSettingCount));
+  // A value the firmware rejects leaves the known value alone; one it accepts replaces it.
+  mcu.write(*link.command("$4=99999", mcu.t()));
+  mcu.write(*link.command("$4=450", mcu.t()));
+  link.receive(mcu.read(), mcu.t());
+  EXPECT_EQ(link.counters().rejected, 1u);
+  EXPECT_EQ(link.setting(4), 450.0);
+  EXPECT_EQ(mcu.core.settings().wheel_limit, 450.0f);
+  EXPECT_FALSE(link.fault());
+}
+
+TEST(VehicleLinkPty, ThroughSerialLinkAsTheRealTimeRunUsesIt) {
+  // io::SerialLink speaks in lines: send_line() appends the newline, poll_lines() strips it. The
+  // link's bytes map onto that one to one ('!' and '?' then carry a newline, which ends an empty
+  // line: no reply, no effect).
+  auto pty = io::Pty::open();
+  ASSERT_TRUE(pty) << pty.error();
+  io::Pty vehicle = std::move(pty).take();
+  io::SerialLink serial(vehicle.path(), 57600);
+  ASSERT_TRUE(serial.ensure_open()) << serial.last_error();
+  Mcu mcu;
+  VehicleLink link;
+  auto exchange = [&](std::string bytes, auto done) {
+    if (!bytes.empty() && bytes.back() == '\n') bytes.pop_back();
+    if (!bytes.empty()) {
+      EXPECT_TRUE(serial.send_line(bytes));
+    }
+    for (auto end = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+         std::chrono::steady_clock::now() < end;) {
+      mcu.write(vehicle.read());
+      vehicle.write(mcu.read());
+      for (const auto& l : serial.poll_lines()) link.receive(l + "\n", mcu.t());
+      link.receive("", mcu.t());
+      if (done()) return true;
+      std::this_thread::yield();
+    }
+    return false;
+  };
+  // The start-up banner first: commands waiting when an unasked [VER:] arrives are given up (the
+  // MCU restarted under them), so the service listens before it sends.
+  ASSERT_TRUE(exchange("", [&] { return link.firmware_version().has_value(); }));
+  for (int k = 0; k < 10; ++k) {
+    ASSERT_TRUE(exchange(link.motion({0, 80, 0}, mcu.t()), [&] { return link.pending() == 0; }));
+    mcu.tick();
+  }
+  EXPECT_TRUE(link.link_ok(mcu.t()));
+  ASSERT_TRUE(exchange(link.status_request(mcu.t()), [&] { return link.telemetry().has_value(); }));
+  EXPECT_EQ(link.telemetry()->report.state, FirmwareState::kRun);
+  ASSERT_TRUE(exchange(link.estop(mcu.t()), [&] { return link.fault().has_value(); }));
+  EXPECT_EQ(link.fault()->kind, LinkFaultKind::kAlarm);
+  EXPECT_TRUE(link.fault()->requested);
+  EXPECT_EQ(link.counters().acked, 10u);
+  EXPECT_EQ(link.counters().garbage + link.counters().unmatched, 0u);
 }

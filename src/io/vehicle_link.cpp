@@ -129,7 +129,8 @@ std::string VehicleLink::estop(double t) {
   // The thesis' firmware has no E-stop: the zero-speed line is the fastest stop it knows.
   if (cfg_.legacy) return stop(t);
   age(t);
-  if (!estop_sent_) estop_sent_ = t;
+  // Every '!' byte is answered by its own ALARM:1; the oldest unanswered one is the one to age.
+  if (estops_.size() < cfg_.max_pending) estops_.push_back(t);
   return "!";
 }
 
@@ -156,6 +157,7 @@ Expected<std::string, CommandError> VehicleLink::command(std::string_view line, 
     if (c < 0x20 || c > 0x7E) return Unexpected{CommandError{K::kBadCharacter}};
     if (c == '!' || c == '?') return Unexpected{CommandError{K::kRealTimeCharacter}};
   }
+  if (line.size() > mecanum_fw::kMaxLine) return Unexpected{CommandError{K::kTooLong}};
   const std::string full =
       line.find('*') == std::string_view::npos ? with_checksum(line) : std::string(line);
   if (full.size() > mecanum_fw::kMaxLine) return Unexpected{CommandError{K::kTooLong}};
@@ -227,7 +229,7 @@ void VehicleLink::report_disconnected(std::string_view why, double t) {
   overlong_ = false;
   state_ = FirmwareState::kUnknown;
   motion_ok_ = false;
-  estop_sent_.reset();
+  estops_.clear();
   status_sent_.reset();
   // The caller may report it every tick while the port is away: one fault per outage.
   if (!std::exchange(disconnected_, true))
@@ -240,7 +242,7 @@ bool VehicleLink::link_ok(double t) const {
   if (!motion_ok_) return false;
   const double limit = cfg_.ack_timeout;
   if (!pending_.empty() && t - pending_.front().sent > limit) return false;
-  if (estop_sent_ && t - *estop_sent_ > limit) return false;
+  if (!estops_.empty() && t - estops_.front() > limit) return false;
   if (status_sent_ && t - *status_sent_ > limit) return false;
   return true;
 }
@@ -248,7 +250,7 @@ bool VehicleLink::link_ok(double t) const {
 void VehicleLink::clear_fault() {
   fault_.reset();
   garbage_times_.clear();
-  silent_ = disconnected_ = false;
+  silent_ = disconnected_ = garbage_spell_ = false;
 }
 
 std::vector<LinkEvent> VehicleLink::take_events() {
@@ -270,9 +272,9 @@ void VehicleLink::age(double t) {
     silent(t, fmt::format("no reply within {:.3f} s to '{}'", limit, pending_.front().line));
     lose_front(t);
   }
-  if (estop_sent_ && t - *estop_sent_ > limit) {
+  if (!estops_.empty() && t - estops_.front() > limit) {
     silent(t, fmt::format("the E-stop was not confirmed with ALARM within {:.3f} s", limit));
-    estop_sent_.reset();
+    estops_.clear();
   }
   if (status_sent_ && t - *status_sent_ > limit) {
     silent(t, fmt::format("no status report within {:.3f} s of '?'", limit));
@@ -289,7 +291,7 @@ void VehicleLink::handle_line(std::string_view line, double t) {
     case ReplyKind::kError: {
       if (pending_.empty()) {
         ++counters_.unmatched;
-        event({t, LinkEventKind::kReply, std::move(r), {}, {}});
+        reply_event(t, std::move(r));
         return;
       }
       const Pending p = std::move(pending_.front());
@@ -302,24 +304,22 @@ void VehicleLink::handle_line(std::string_view line, double t) {
       settings_[static_cast<std::size_t>(r.setting)] = r.value;
       const bool listing = !pending_.empty() && pending_.front().kind == CommandKind::kListSettings;
       if (!listing) ++counters_.unmatched;
-      std::string cmd = listing ? pending_.front().line : std::string();
-      event({t, LinkEventKind::kReply, std::move(r), std::move(cmd), {}});
+      reply_event(t, std::move(r), listing ? &pending_.front() : nullptr);
       return;
     }
     case ReplyKind::kVersion: {
       version_ = r.text;
       if (!pending_.empty() && pending_.front().kind == CommandKind::kVersion) {
-        std::string cmd = pending_.front().line;
-        event({t, LinkEventKind::kReply, std::move(r), std::move(cmd), {}});
+        reply_event(t, std::move(r), &pending_.front());
         return;
       }
       // Not asked for: the start-up banner. The MCU restarted; nothing sent before is answered.
       const std::string version = r.text;
-      event({t, LinkEventKind::kReply, std::move(r), {}, {}});
+      reply_event(t, std::move(r));
       lose_all(t);
       state_ = FirmwareState::kIdle;
       motion_ok_ = false;
-      estop_sent_.reset();
+      estops_.clear();
       status_sent_.reset();
       settings_.fill(std::nullopt);
       if (motion_seen_) raise({LinkFaultKind::kReboot, t, 0, false, version});
@@ -328,7 +328,7 @@ void VehicleLink::handle_line(std::string_view line, double t) {
     case ReplyKind::kMessage: {
       const bool watchdog = r.text.rfind("link timeout", 0) == 0;
       std::string detail = watchdog ? fmt::format("[MSG:{}]", r.text) : std::string();
-      event({t, LinkEventKind::kReply, std::move(r), {}, {}});
+      reply_event(t, std::move(r));
       if (watchdog) {
         state_ = FirmwareState::kTimeout;
         raise({LinkFaultKind::kWatchdogTimeout, t, 0, false, std::move(detail)});
@@ -338,10 +338,10 @@ void VehicleLink::handle_line(std::string_view line, double t) {
     case ReplyKind::kAlarm: {
       ++counters_.alarms;
       state_ = FirmwareState::kAlarm;
-      const bool requested = estop_sent_.has_value();
-      estop_sent_.reset();
+      const bool requested = !estops_.empty();
+      if (requested) estops_.pop_front();
       const int code = r.code;
-      event({t, LinkEventKind::kReply, std::move(r), {}, {}});
+      reply_event(t, std::move(r));
       raise({LinkFaultKind::kAlarm, t, code, requested, {}});
       return;
     }
@@ -350,7 +350,7 @@ void VehicleLink::handle_line(std::string_view line, double t) {
       state_ = r.status.state;
       telemetry_ = Telemetry{t, r.status};
       status_sent_.reset();
-      event({t, LinkEventKind::kReply, std::move(r), {}, {}});
+      reply_event(t, std::move(r));
       return;
     case ReplyKind::kGarbage:
       return;
@@ -381,13 +381,13 @@ void VehicleLink::answered(const Pending& p, Reply r, double t) {
       default:
         break;
     }
-    event({t, LinkEventKind::kReply, std::move(r), p.line, {}});
+    reply_event(t, std::move(r), &p);
     return;
   }
   ++counters_.rejected;
   const int code = r.code;
   if (code == mecanum_fw::kErrAlarm) state_ = FirmwareState::kAlarm;
-  event({t, LinkEventKind::kReply, std::move(r), p.line, {}});
+  reply_event(t, std::move(r), &p);
   if (is_motion(p.kind)) {
     motion_ok_ = false;
     raise({LinkFaultKind::kMotionRejected, t, code, false, p.line});
@@ -400,25 +400,37 @@ void VehicleLink::handle_garbage(std::string_view line, double t) {
   r.kind = ReplyKind::kGarbage;
   r.text = printable(line);
   const std::string text = r.text;
-  event({t, LinkEventKind::kReply, std::move(r), {}, {}});
+  reply_event(t, std::move(r));
   if (cfg_.legacy) return;  // the thesis' firmware may print anything; it is never asked
   // A short garbled line while commands wait is most likely their ok or error:N hit by noise:
   // give that command up, or every later reply would be matched one command too early.
   if (line.size() <= 10 && !pending_.empty()) lose_front(t);
+  const std::size_t over = static_cast<std::size_t>(cfg_.garbage_limit) + 1;
+  // A whole window without garbage ends a burst (with garbage_limit 0 the count alone cannot).
+  if (garbage_times_.empty() || garbage_times_.back() < t - cfg_.garbage_window)
+    garbage_spell_ = false;
   garbage_times_.push_back(t);
-  while (!garbage_times_.empty() && garbage_times_.front() < t - cfg_.garbage_window)
-    garbage_times_.pop_front();
-  if (garbage_times_.size() == static_cast<std::size_t>(cfg_.garbage_limit) + 1)
+  while (garbage_times_.front() < t - cfg_.garbage_window || garbage_times_.size() > over)
+    garbage_times_.pop_front();  // bounded: only the newest limit + 1 times matter
+  if (garbage_times_.size() < over) {
+    garbage_spell_ = false;
+  } else if (!std::exchange(garbage_spell_, true)) {  // one fault per burst
     raise({LinkFaultKind::kGarbage, t, 0, false,
            fmt::format("more than {} unparseable lines within {:.1f} s, the last '{}'",
                        cfg_.garbage_limit, cfg_.garbage_window, text)});
+  }
 }
 
 void VehicleLink::lose_front(double t) {
   Pending p = std::move(pending_.front());
   pending_.pop_front();
   ++counters_.lost;
-  event({t, LinkEventKind::kReplyLost, {}, std::move(p.line), {}});
+  LinkEvent e;
+  e.t = t;
+  e.kind = LinkEventKind::kReplyLost;
+  e.command = std::move(p.line);
+  e.command_kind = p.kind;
+  event(std::move(e));
 }
 
 void VehicleLink::lose_all(double t) {
@@ -438,6 +450,18 @@ void VehicleLink::raise(LinkFault f) {
   e.t = f.t;
   e.kind = LinkEventKind::kFault;
   e.fault = std::move(f);
+  event(std::move(e));
+}
+
+void VehicleLink::reply_event(double t, Reply r, const Pending* answered) {
+  LinkEvent e;
+  e.t = t;
+  e.kind = LinkEventKind::kReply;
+  e.reply = std::move(r);
+  if (answered) {
+    e.command = answered->line;
+    e.command_kind = answered->kind;
+  }
   event(std::move(e));
 }
 
