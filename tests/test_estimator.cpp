@@ -70,21 +70,32 @@ TEST(Estimator, BridgesDropoutsThenDeclaresThePoseLost) {
   EXPECT_FALSE(est.lost(0.31));
 }
 
-TEST(Estimator, ResyncsWhenTheVehicleWasMovedByHand) {
+TEST(Estimator, ResyncsWhenTheVehicleWasMovedByHandOnlyAfterResyncTime) {
+  // Adapted: the estimator used to believe the 10th disagreeing sample alone,
+  // which is how a 0.1 s reflection was followed. Now the samples must agree
+  // with each other and with the wheels (at rest here) for resync_time.
   EstimatorConfig cfg;
   Estimator est(cfg);
   for (int k = 0; k <= 10; ++k) est.measurement(k * 0.01, {0, 0, 0});
-  // The vehicle is carried 500 mm away: the first poses look like outliers ...
-  int rejected = 0;
-  Estimator::Update last{};
-  for (int k = 11; k < 11 + cfg.resync_after; ++k) {
-    last = est.measurement(k * 0.01, {500, 0, 0});
-    rejected += last == Estimator::Update::kRejected;
+  // The vehicle is carried 500 mm away: the poses disagree with the wheels ...
+  int k = 11;
+  Estimator::Update u{};
+  for (; k < 1000 && (u = est.measurement(k * 0.01, {500, 0, 0.2})) == Estimator::Update::kRejected;
+       ++k) {
+    EXPECT_NEAR(est.pose_at(k * 0.01).x, 0.0, 1e-9);  // not followed
+    const double since = k * 0.01 - 0.10;             // since the last accepted pose
+    EXPECT_EQ(est.status(k * 0.01), since <= cfg.bridge_time ? EstimatorStatus::kBridging
+                                                             : EstimatorStatus::kDisagreement)
+        << k;
   }
-  EXPECT_EQ(rejected, cfg.resync_after - 1);
-  // ... until the estimator believes the tracker again.
-  EXPECT_EQ(last, Estimator::Update::kResynced);
-  EXPECT_NEAR(est.pose_at(0.21).x, 500.0, 1e-9);
+  // ... until they have agreed for resync_time: then the tracker is believed.
+  ASSERT_EQ(u, Estimator::Update::kResynced);
+  EXPECT_GE((k - 11) * 0.01, cfg.resync_time - 1e-9);
+  EXPECT_LE((k - 11) * 0.01, cfg.resync_time + 0.011);
+  EXPECT_NEAR(est.pose_at(k * 0.01).x, 500.0, 1e-9);
+  EXPECT_NEAR(est.pose_at(k * 0.01).phi, 0.2, 1e-12);
+  EXPECT_EQ(est.status(k * 0.01), EstimatorStatus::kTracking);
+  EXPECT_EQ(est.resyncs(), 1u);
 }
 
 TEST(Estimator, StaleAndUninitialised) {
