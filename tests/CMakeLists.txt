@@ -81,4 +81,4 @@ target_compile_definitions(test_runtime PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SO
 target_sources(test_io PRIVATE test_tracker_client.cpp)
 target_link_libraries(test_io PRIVATE PkgConfig::HTTPLIB)
 # Start pose acquisition and the estimator's reflection / re-synchronisation sweeps.
-target_sources(test_control PRIVATE test_pose_acquisition.cpp)
+target_sources(test_control PRIVATE test_pose_acquisition.cpp test_estimator_faults.cpp)
