@@ -82,3 +82,5 @@ target_sources(test_io PRIVATE test_tracker_client.cpp)
 target_link_libraries(test_io PRIVATE PkgConfig::HTTPLIB)
 # Start pose acquisition and the estimator's reflection / re-synchronisation sweeps.
 target_sources(test_control PRIVATE test_pose_acquisition.cpp test_estimator_faults.cpp)
+# Closed loop through the lockstep world with a reflection injected into the tracker model.
+target_sources(test_runtime PRIVATE test_closed_loop_reflection.cpp)

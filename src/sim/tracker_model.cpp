@@ -31,6 +31,11 @@ void TrackerModel::observe(double t, const Pose2& vehicle) {
       s.body.y += jump * std::sin(dir);
       s.outlier = true;
     }
+    if (s.found && s.t_capture >= offset_from_ && s.t_capture < offset_to_) {
+      s.body.x += offset_.x;
+      s.body.y += offset_.y;
+      s.outlier = true;
+    }
     pending_.push_back(s);
     next_capture_ += period;
   }

@@ -43,6 +43,13 @@ class TrackerModel {
   [[nodiscard]] const TrackerNoise& noise() const { return noise_; }
   void set_dropout(double p) { noise_.dropout = p; }
   void set_outlier(double p) { noise_.outlier = p; }
+  /// Fault injection: samples captured in [t_from, t_to) are shifted by
+  /// `offset` (world frame, mm), a reflection that agrees with itself and
+  /// moves with the vehicle; they are marked `outlier`. Draws no random
+  /// numbers, so a seed gives the same run apart from the shift.
+  void set_offset(double t_from, double t_to, const Vec2& offset) {
+    offset_from_ = t_from, offset_to_ = t_to, offset_ = offset;
+  }
 
  private:
   TrackerNoise noise_;
@@ -51,6 +58,8 @@ class TrackerModel {
   double next_capture_ = 0;
   std::deque<TrackerSample> pending_;  ///< captured, ordered by availability
   std::optional<TrackerSample> delivered_;
+  double offset_from_ = 0, offset_to_ = 0;
+  Vec2 offset_{};
 };
 
 }  // namespace mecanum::sim
