@@ -89,6 +89,8 @@ TEST(TrackerClient, TypedErrorsForEveryKindOfBadAnswer) {
   const auto good = client->body(53);
   ASSERT_TRUE(good) << good.error();
   EXPECT_EQ(good->pose, (Pose2{12.5, -3.0, 0.25}));
+  EXPECT_EQ(good->dist, 53.0);
+  EXPECT_EQ(good->t_server, 1.0);
 
   struct Case {
     double dist;

@@ -169,6 +169,7 @@ TrackerResult<TrackerBody> TrackerClient::body(double dist, double tol) {
     return R::fail(TrackerError::kGarbage, fmt::format("tracker answered garbage for {}: {}",
                                                        target, excerpt(j->dump(), 120)));
   if (!number("dist", b.dist, kMaxCoordinate)) b.dist = dist;
+  if (double t = 0; number("t", t, 1e12)) b.t_server = t;
   b.round_trip_ms = ms;
   return R::ok(b);
 }

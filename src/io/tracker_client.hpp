@@ -77,6 +77,9 @@ struct TrackerBody {
   Pose2 pose;       ///< body frame (large marker, axis to the small one), world
   double dist = 0;  ///< mm between the markers
   double round_trip_ms = 0;
+  /// The server's frame time `t` (s, its own clock) when it sent one: the
+  /// same frame fetched twice has the same t, so callers can drop repeats.
+  std::optional<double> t_server;
 };
 
 struct TrackerClientOptions {
