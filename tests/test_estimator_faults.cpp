@@ -380,6 +380,22 @@ TEST(EstimatorFaults, OdometryReplacesTheCommandedMotion) {
   }
 }
 
+TEST(EstimatorFaults, AnOdometryRestartIsNotAMotion) {
+  // The firmware restarts and its odometry begins again at 0 (or jumps):
+  // the reading only re-anchors, the estimate does not jump with it.
+  Estimator est;
+  est.initialise(0.0, {100, 200, 0.5});
+  est.command(0.0, {100, 0, 0});
+  est.odometry(0.00, {5000, -3000, 0.0});
+  est.odometry(0.01, {5001, -3000, 0.0});  // 1 mm ahead in 10 ms: a motion
+  est.odometry(0.02, {0, 0, 0});           // restart: 5.8 m in 10 ms
+  est.odometry(0.03, {1, 0, 0});           // 1 mm again, from the new origin
+  const Pose2 p = est.pose_at(0.03);
+  // 3 mm along the heading: 1 (wheels) + 1 (the command across the restart) + 1 (wheels).
+  EXPECT_NEAR(p.x, 100 + 3 * std::cos(0.5), 1e-9);
+  EXPECT_NEAR(p.y, 200 + 3 * std::sin(0.5), 1e-9);
+}
+
 TEST(EstimatorFaults, InvalidInputIsIgnored) {
   Estimator est;
   EXPECT_EQ(est.measurement(NAN, {0, 0, 0}), Estimator::Update::kInvalid);

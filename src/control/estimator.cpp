@@ -174,7 +174,13 @@ void Estimator::odometry(double t, const Pose2& odom) {
   // After a long silence the interval's motion is only known as a whole;
   // before the history it cannot be placed: then the reading only anchors.
   if (t - t0 > cfg_.max_odometry_gap || t0 < history_.front().t) return;
-  const Twist2 wheels = twist_for(compose(inverse(prev->second), odom), t - t0);
+  const Pose2 rel = compose(inverse(prev->second), odom);
+  // Faster than the vehicle can go: the odometry restarted (firmware reset,
+  // counter wrap), not a motion. Only re-anchor.
+  if (rel.position().norm() > 2.0 * cfg_.max_speed * (t - t0) + 1.0 ||
+      std::abs(rel.phi) > cfg_.max_turn_rate * (t - t0) + 0.01)
+    return;
+  const Twist2 wheels = twist_for(rel, t - t0);
   const std::size_t i0 = split(t0);
   const std::size_t i1 = split(t);
   for (std::size_t j = i0; j < i1; ++j) history_[j].body = wheels;

@@ -59,6 +59,9 @@ struct EstimatorConfig {
   double cluster_heading = 0.04;  ///< rad (noise sigma 0.005 rad)
   double history = 1.0;           ///< s of estimate history kept for latency compensation
   double max_odometry_gap = 0.5;  ///< s; a longer gap between readings only re-anchors
+  /// rad/s; odometry readings implying more (or more than twice max_speed)
+  /// are a restart of the odometry, not a motion, and only re-anchor.
+  double max_turn_rate = 10.0;
 };
 
 /// What the estimate rests on at a given time.
