@@ -83,13 +83,16 @@ TEST(Estimator, ResyncsWhenTheVehicleWasMovedByHandOnlyAfterResyncTime) {
   for (; k < 1000 && (u = est.measurement(k * 0.01, {500, 0, 0.2})) == Estimator::Update::kRejected;
        ++k) {
     EXPECT_NEAR(est.pose_at(k * 0.01).x, 0.0, 1e-9);  // not followed
-    const double since = k * 0.01 - 0.10;             // since the last accepted pose
+    ASSERT_TRUE(est.disagreement());                  // by how much, for the fault message
+    EXPECT_NEAR(est.disagreement()->x, 500.0, 1e-9);
+    const double since = k * 0.01 - 0.10;  // since the last accepted pose
     EXPECT_EQ(est.status(k * 0.01), since <= cfg.bridge_time ? EstimatorStatus::kBridging
                                                              : EstimatorStatus::kDisagreement)
         << k;
   }
   // ... until they have agreed for resync_time: then the tracker is believed.
   ASSERT_EQ(u, Estimator::Update::kResynced);
+  EXPECT_FALSE(est.disagreement());  // resolved
   EXPECT_GE((k - 11) * 0.01, cfg.resync_time - 1e-9);
   EXPECT_LE((k - 11) * 0.01, cfg.resync_time + 0.011);
   EXPECT_NEAR(est.pose_at(k * 0.01).x, 500.0, 1e-9);
