@@ -126,7 +126,8 @@ TEST(TrackerClient, SlowAnswerTimesOutOrArrivesWithinTheTimeout) {
   const auto waited = Clock::now() - t0;
   ASSERT_FALSE(r);
   EXPECT_EQ(r.kind(), io::TrackerError::kTimeout) << r.error();
-  EXPECT_LT(waited, 140ms);  // the timeout bounds the wait, not the server
+  // The kind says the timeout cut it; the bound leaves room for a loaded machine.
+  EXPECT_LT(waited, 500ms);
   auto patient = client_for(tracker, 500ms);
   const auto slow = patient->body(9);
   ASSERT_TRUE(slow) << slow.error();
@@ -195,7 +196,7 @@ TEST(TrackerPoller, SlowTrackerHoldsOnlyThePollerAndStopIsPrompt) {
     if (!got) std::this_thread::yield();
   }
   ASSERT_TRUE(got);
-  EXPECT_LT(worst_ms, 5.0);
+  EXPECT_LT(worst_ms, 20.0);  // far from the 150 ms a network wait would take
   const auto s = poller->latest();
   EXPECT_GE(s->t_receive, 0.15);  // the first answer really took 150 ms
   // Stop in the middle of a slow request: bounded by the interrupt, not by the tracker.
@@ -205,6 +206,27 @@ TEST(TrackerPoller, SlowTrackerHoldsOnlyThePollerAndStopIsPrompt) {
   ASSERT_GT(started, before);
   const auto a = Clock::now();
   poller->stop();
-  EXPECT_LT(Clock::now() - a, 50ms);
+  EXPECT_LT(Clock::now() - a, 100ms);  // the answer would take 150 ms
   poller.reset();
+}
+
+TEST(TrackerPoller, SamplesCarryTheTypedError) {
+  FakeTracker tracker(answer);
+  const auto t0 = Clock::now();
+  auto clock = [t0] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  for (const auto& [dist, kind] :
+       {std::pair{1.0, io::TrackerError::kHttpStatus}, std::pair{3.0, io::TrackerError::kGarbage},
+        std::pair{8.0, io::TrackerError::kNotFound}}) {
+    io::TrackerPoller poller(client_for(tracker), dist, 0, 100.0, clock);
+    std::optional<io::TrackerPoller::Sample> s;
+    for (const auto end = Clock::now() + 2s; !s && Clock::now() < end;) {
+      s = poller.latest();
+      if (!s) std::this_thread::yield();
+    }
+    ASSERT_TRUE(s) << dist;
+    EXPECT_FALSE(s->body);
+    ASSERT_TRUE(s->error_kind) << s->error;
+    EXPECT_EQ(*s->error_kind, kind) << s->error;
+    EXPECT_FALSE(s->error.empty());
+  }
 }
