@@ -95,3 +95,6 @@ target_compile_definitions(test_engine PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOU
 mecanum_test(test_http_server SOURCES test_http_server.cpp LIBS mecanum_io)
 target_link_libraries(test_http_server PRIVATE PkgConfig::HTTPLIB fmt::fmt nlohmann_json::nlohmann_json)
 mecanum_test(test_online_trajectory SOURCES test_online_trajectory.cpp LIBS mecanum_trajectory)
+target_sources(test_control PRIVATE test_pose_acquisition.cpp test_estimator_faults.cpp)
+# Closed loop through the lockstep world with a reflection injected into the tracker model.
+target_sources(test_runtime PRIVATE test_closed_loop_reflection.cpp)
