@@ -288,6 +288,11 @@ TEST(HttpServer, RoutesByMethodAndExactPathOrPrefix) {
   EXPECT_EQ(c.data().substr(0, 15), "HTTP/1.1 200 OK");
   c.data().clear();
   EXPECT_EQ(c.exchange(get("/api/state")).status, 200);  // still in step after HEAD
+
+  // Pipelined: two requests in one write, two answers in order.
+  ASSERT_TRUE(c.send(get("/api/state?one") + with_body("POST", "/api/missions", "two")));
+  EXPECT_EQ(json::parse(c.reply().body)["query"], "one");
+  EXPECT_EQ(json::parse(c.reply().body)["body"], "two");
   EXPECT_EQ(s.server.stats().accepted, 1u);
 }
 
@@ -342,6 +347,7 @@ TEST(HttpServer, RefusesBadRequestsWithJsonErrorsAndKeepsServing) {
   EXPECT_EQ(r.status, 414);
   EXPECT_EQ(r.error(), "path exceeds 2048 bytes");
   EXPECT_EQ(fresh(get(fmt::format("/{}", std::string(9000, 'p')))).status, 414);
+  EXPECT_EQ(fresh(get(fmt::format("/{}", std::string(2040, 'p')))).status, 404);  // at the limit
   r = fresh(get("/%FF%FE%00x"));  // not UTF-8 in the echoed path: still JSON
   EXPECT_EQ(r.status, 404);
   EXPECT_TRUE(json::parse(r.body).contains("error"));
@@ -495,6 +501,28 @@ TEST(HttpServer, EventStreamsAreCappedHeartbeatAndDropDeadClients) {
   EXPECT_TRUE(eventually([&] { return s.events->open_streams() == 2; }, 1000ms));
   Client again(s.port);
   EXPECT_TRUE(open_stream(again));
+}
+
+TEST(HttpServer, AStreamThatStopsReadingIsDroppedAndNeverSlowsThePublisher) {
+  io::HttpServerOptions o;
+  o.write_timeout = 200ms;
+  Service s(o);
+  Client stuck(s.port);
+  ASSERT_TRUE(open_stream(stuck));  // and then never reads again
+  const std::string big(256 * 1024, 's');
+  double worst_publish_ms = 0;
+  const auto t0 = Clock::now();
+  while (s.events->open_streams() > 0 && ms_since(t0) < 3000) {
+    const auto p0 = Clock::now();
+    s.events->publish(big);
+    worst_publish_ms = std::max(worst_publish_ms, ms_since(p0));
+    std::this_thread::sleep_for(5ms);
+  }
+  EXPECT_EQ(s.events->open_streams(), 0u) << "the stuck stream is still open";
+  EXPECT_LT(ms_since(t0), 3000);
+  EXPECT_LT(worst_publish_ms, 20.0);
+  Client fresh(s.port);  // the place is free again
+  EXPECT_TRUE(open_stream(fresh));
 }
 
 TEST(HttpServer, FiftyStreamsEachReceiveEventsAtTwentyHertz) {

@@ -398,20 +398,26 @@ void HttpServer::Impl::dispatch(const httplib::Request& req, httplib::Response& 
 
 void HttpServer::Impl::serve_events(const std::shared_ptr<EventStream>& hub,
                                     httplib::Response& res) {
-  std::shared_ptr<EventStream::Slot> slot = hub->acquire();
-  if (!slot) {
+  // The slot refers to its hub: members are destroyed in reverse order, so the
+  // slot goes first (closure captures have no defined order).
+  struct Stream {
+    std::shared_ptr<EventStream> hub;
+    std::unique_ptr<EventStream::Slot> slot;
+  };
+  auto stream = std::make_shared<Stream>(Stream{hub, hub->acquire()});
+  if (!stream->slot) {
     if (stopping) return set_json(res, 503, "server is stopping");
     return set_json(res, 503,
                     fmt::format("too many event streams: {} open", hub->options().max_streams));
   }
   res.status = 200;
   res.set_header("Cache-Control", "no-cache");
-  // The slot lives in the provider, which lives in the response: the place is
-  // released however the response ends (also for HEAD, where nothing is sent).
+  // The stream lives in the provider, which lives in the response: the place
+  // is released however the response ends (also for HEAD, where nothing is sent).
   res.set_chunked_content_provider(
-      "text/event-stream", [hub, slot](std::size_t, httplib::DataSink& sink) {
-        const bool hub_closed = hub->serve(
-            *slot, [&sink](std::string_view d) { return sink.write(d.data(), d.size()); });
+      "text/event-stream", [stream](std::size_t, httplib::DataSink& sink) {
+        const bool hub_closed = stream->hub->serve(
+            *stream->slot, [&sink](std::string_view d) { return sink.write(d.data(), d.size()); });
         if (!hub_closed) return false;  // the client is gone
         sink.done();
         return true;

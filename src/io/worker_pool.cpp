@@ -1,5 +1,6 @@
 #include "io/worker_pool.hpp"
 
+#include <system_error>
 #include <utility>
 
 namespace mecanum::io {
@@ -24,11 +25,16 @@ bool WorkerPool::try_run(std::function<void()>& task) {
       tasks_.push_back(std::move(task));
       taken = true;
     } else if (threads_.size() < max_threads_) {
-      tasks_.push_back(std::move(task));
-      ++starting_;
       auto it = threads_.emplace(threads_.end());
-      *it = std::thread([this, it] { work(it); });
-      taken = true;
+      try {
+        // The new worker waits for the mutex, so the task can follow.
+        *it = std::thread([this, it] { work(it); });
+        ++starting_;
+        tasks_.push_back(std::move(task));
+        taken = true;
+      } catch (const std::system_error&) {
+        threads_.erase(it);  // out of threads: refused like a full pool
+      }
     }
   }
   if (taken) wake_.notify_one();
