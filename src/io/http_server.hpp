@@ -39,8 +39,6 @@
 // Handlers run on the server's workers, concurrently; they must not block for
 // long (stop() waits for running handlers) and must not call stop().
 
-#include <array>
-#include <atomic>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
