@@ -28,6 +28,7 @@ add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TAR
 set_tests_properties(cli PROPERTIES TIMEOUT 120 LABELS cli)
 mecanum_test(test_planning
   SOURCES test_scene.cpp test_cspace.cpp test_planners.cpp
+  test_clearance.cpp
   LIBS mecanum_planning)
 target_compile_definitions(test_planning PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

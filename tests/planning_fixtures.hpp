@@ -64,6 +64,41 @@ inline double segment_clearance_oracle(const Scene& s, Vec2 a, Vec2 b) {
 }
 
 /// Inside the box shrunk by `shrink` on every side.
+/// Independent oracle of ConfigurationSpace::vehicle_clearance at a point:
+/// distance to every circle and polygon edge minus the vehicle radius (minus
+/// the radius alone when inside a polygon), and the distance to the border.
+inline double vehicle_clearance_oracle(const Scene& s, Vec2 p) {
+  const Workspace& w = s.workspace;
+  double best =
+      std::min(std::min(p.x - w.xmin, w.xmax - p.x), std::min(p.y - w.ymin, w.ymax - p.y));
+  for (const auto& o : s.obstacles) {
+    if (const auto* c = std::get_if<CircleObstacle>(&o)) {
+      best =
+          std::min(best, std::sqrt((p - c->centre).dot(p - c->centre)) - c->r - s.vehicle_radius);
+      continue;
+    }
+    const auto& pts = std::get<PolygonObstacle>(o).points;
+    double d = 1e300;
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      d = std::min(d, seg_point_dist(pts[i], pts[(i + 1) % pts.size()], p));
+    if (inside_winding(p, pts)) d = 0;
+    best = std::min(best, d - s.vehicle_radius);
+  }
+  return best;
+}
+
+/// Brute force along segment ab: the least oracle clearance over samples at
+/// most `step` mm apart. Clearance is 1-Lipschitz, so the exact minimum lies
+/// within step / 2 below this.
+inline double sampled_segment_clearance(const Scene& s, Vec2 a, Vec2 b, double step = 1.0) {
+  const double len = std::sqrt((b - a).dot(b - a));
+  const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
+  double best = 1e300;
+  for (int k = 0; k <= n; ++k)
+    best = std::min(best, vehicle_clearance_oracle(s, a + (b - a) * (static_cast<double>(k) / n)));
+  return best;
+}
+
 inline bool inside_box(const Workspace& w, Vec2 p, double shrink = 0) {
   return p.x >= w.xmin + shrink && p.x <= w.xmax - shrink && p.y >= w.ymin + shrink &&
          p.y <= w.ymax - shrink;

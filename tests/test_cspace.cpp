@@ -103,3 +103,42 @@ TEST(KdTree, NearestAndRadiusMatchBruteForce) {
     ASSERT_EQ(got.size(), expect);
   }
 }
+
+TEST(CSpace, VehicleClearanceMatchesDenseSamplingWithBorderAndNoMargin) {
+  // The clearance the plan reports is margin-independent and counts the
+  // workspace border; checked against the oracle at points and by dense
+  // sampling along segments (1 mm: the exact minimum is within 0.5 mm below).
+  for (std::uint64_t seed = 0; seed < 30; ++seed) {
+    Scene s = random_scene(seed, seed % 2 ? SceneKind::kNarrow : SceneKind::kOpen);
+    s.safety_margin = 10.0 * static_cast<double>(seed % 7);
+    const ConfigurationSpace cs(s);
+    std::mt19937_64 rng(seed + 99);
+    std::uniform_real_distribution<double> x(-1500, 1500), y(-1000, 1000);
+    for (int i = 0; i < 200; ++i) {
+      const Vec2 a{x(rng), y(rng)}, b = a + Vec2{x(rng), y(rng)} * 0.3;
+      ASSERT_NEAR(cs.vehicle_clearance(a), vehicle_clearance_oracle(s, a), 1e-6) << seed;
+      if (!inside_box(s.workspace, b)) continue;
+      const double exact = cs.vehicle_clearance(a, b), sampled = sampled_segment_clearance(s, a, b);
+      ASSERT_LE(exact, sampled + 1e-6) << "seed " << seed << " i " << i;
+      ASSERT_GE(exact, sampled - 0.5 - 1e-6) << "seed " << seed << " i " << i;
+    }
+  }
+}
+
+TEST(CSpace, MarginKeepsTheCentreOffTheBorderAndIsExplained) {
+  Scene s = one(CircleObstacle{{0, 0}, 100});
+  s.safety_margin = 30;
+  const ConfigurationSpace cs(s);
+  EXPECT_FALSE(cs.point_free({985, 500}));  // 15 mm from the border, margin 30
+  EXPECT_TRUE(cs.point_free({969, 500}));
+  EXPECT_NE(cs.explain({985, 500}).find("15.0 mm from the workspace border"), std::string::npos)
+      << cs.explain({985, 500});
+  EXPECT_NEAR(cs.vehicle_clearance({985, 500}), 15, 1e-12);
+  EXPECT_NEAR(cs.vehicle_clearance({300, 0}), 100, 1e-12);  // 300 - 100 - 100
+  const ConfigurationSpace zero = cs.with_margin(0);
+  EXPECT_TRUE(zero.point_free({985, 500}));
+  EXPECT_EQ(zero.margin(), 0);
+  EXPECT_EQ(zero.vehicle_radius(), 100);
+  EXPECT_NEAR(zero.circles()[0].radius, 200, 1e-12);
+  EXPECT_NEAR(zero.vehicle_clearance({300, 0}), cs.vehicle_clearance({300, 0}), 1e-12);
+}

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "planning/planner_util.hpp"
 
@@ -10,47 +11,64 @@ namespace {
 
 constexpr double kTiny = 1e-9;  ///< mm: below this, a clearance change is rounding
 
-/// Repulsion at p: each obstacle feature (circle, polygon edge, polygon
-/// vertex, workspace side) nearer than `target` pushes p away from its
-/// nearest point by (target - clearance). Features, not whole polygons, so
-/// that the two walls of a corridor made of one polygon both push; a vertex
-/// only where both its edges' nearest point is that vertex, so no corner
-/// pushes twice.
-Vec2 repulsion(const ConfigurationSpace& cs, Vec2 p, double target) {
-  Vec2 f{0, 0};
-  auto push = [&](Vec2 nearest, double clearance) {
+/// Direction in which p's clearance grows: the gradients (unit vectors away
+/// from the nearest point) of the obstacle features (circle, polygon edge,
+/// polygon vertex, workspace side) nearer than `target`, weighted by a soft
+/// minimum (features within a few `kSoft` of the nearest count). Ascending it
+/// reaches the point of maximal clearance, where the pushes of opposite sides
+/// balance; a plain sum of pushes would balance elsewhere when three features
+/// are near. Features, not whole polygons, so that both walls of a corridor
+/// made of one polygon count; a vertex only where both its edges' nearest
+/// point is that vertex, so no corner counts twice. `nearest` gets the least
+/// clearance.
+Vec2 ascent(const ConfigurationSpace& cs, Vec2 p, double target, double& nearest) {
+  constexpr double kSoft = 1.0;  // mm
+  struct Feature {
+    Vec2 away;
+    double clearance;
+  };
+  Feature f[64];
+  std::size_t n = 0;
+  nearest = std::numeric_limits<double>::infinity();
+  Vec2 far{0, 0};  // features beyond the 64 kept: summed unweighted (rare)
+  auto add = [&](Vec2 from, double clearance) {
+    nearest = std::min(nearest, clearance);
     if (clearance >= target) return;
-    const Vec2 d = p - nearest;
+    const Vec2 d = p - from;
     const double len = d.norm();
-    if (len > kTiny) f += d * ((target - clearance) / len);
+    if (len <= kTiny) return;
+    if (n < 64)
+      f[n++] = {d / len, clearance};
+    else
+      far += d / len;
   };
   const double margin = cs.margin(), radius = cs.vehicle_radius();
-  for (const auto& c : cs.circles()) {
-    const double phys = c.radius - margin;  // obstacle radius + vehicle radius
-    push(c.centre, (p - c.centre).norm() - phys);
-  }
+  for (const auto& c : cs.circles()) add(c.centre, (p - c.centre).norm() - (c.radius - margin));
   for (const auto& poly : cs.polygons()) {
     const auto& v = poly.points;
-    const std::size_t n = v.size();
+    const std::size_t m = v.size();
     auto param = [&](std::size_t i) {  // projection of p on edge v[i] -> v[i + 1]
-      const Vec2 e = v[(i + 1) % n] - v[i];
+      const Vec2 e = v[(i + 1) % m] - v[i];
       return (p - v[i]).dot(e) / e.norm_sq();
     };
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < m; ++i) {
       const double t = param(i);
       if (t > 0 && t < 1) {
-        const Vec2 q = v[i] + (v[(i + 1) % n] - v[i]) * t;
-        push(q, (p - q).norm() - radius);
+        const Vec2 q = v[i] + (v[(i + 1) % m] - v[i]) * t;
+        add(q, (p - q).norm() - radius);
       }
-      if (t <= 0 && param((i + n - 1) % n) >= 1) push(v[i], (p - v[i]).norm() - radius);
+      if (t <= 0 && param((i + m - 1) % m) >= 1) add(v[i], (p - v[i]).norm() - radius);
     }
   }
   const Workspace& w = cs.workspace();
-  push({w.xmin, p.y}, p.x - w.xmin);
-  push({w.xmax, p.y}, w.xmax - p.x);
-  push({p.x, w.ymin}, p.y - w.ymin);
-  push({p.x, w.ymax}, w.ymax - p.y);
-  return f;
+  add({w.xmin, p.y}, p.x - w.xmin);
+  add({w.xmax, p.y}, w.xmax - p.x);
+  add({p.x, w.ymin}, p.y - w.ymin);
+  add({p.x, w.ymax}, w.ymax - p.y);
+  Vec2 g = far * std::exp(-(target - nearest) / kSoft);
+  for (std::size_t k = 0; k < n; ++k)
+    g += f[k].away * std::exp(-(f[k].clearance - nearest) / kSoft);
+  return g;
 }
 
 std::vector<Vec2> densify(const std::vector<Vec2>& path, double spacing) {
@@ -95,13 +113,25 @@ std::vector<Vec2> centre_path(const ConfigurationSpace& cs, std::vector<Vec2> pa
     double moved = 0;
     for (std::size_t i = 1; i + 1 < p.size(); ++i) {
       const Vec2 before = p[i];
-      // Push: half the repulsion, which centres between two parallel walls in
-      // one step (the pushes differ by twice the offset); shorter steps
-      // (backtracking) where that overshoots.
-      Vec2 step = repulsion(cs, p[i], target) * 0.5;
-      if (const double len = step.norm(); len > max_step) step = step * (max_step / len);
-      for (int k = 0; k < 4 && step.norm() > 1e-4; ++k, step = step * 0.5)
-        if (try_move(i, p[i] + step)) break;
+      // Push: across the path (along it is the pull's business), up the
+      // clearance, by half the deficit first and shorter where that
+      // overshoots (backtracking): geometric convergence to the target, or
+      // to the middle where the target does not fit.
+      double nearest = 0;
+      const Vec2 g = ascent(cs, p[i], target, nearest);
+      const Vec2 chord = p[i + 1] - p[i - 1];
+      if (nearest < target && chord.norm() > kTiny) {
+        const Vec2 normal = Vec2{-chord.y, chord.x} / chord.norm();
+        const double gn = g.dot(normal);
+        if (std::abs(gn) > 1e-9) {
+          const Vec2 dir = normal * (gn > 0 ? 1.0 : -1.0);
+          double len = std::min(max_step, 0.5 * (target - nearest));
+          for (int k = 0; k < 8 && len > 1e-4; ++k, len *= 0.5)
+            if (cs.vehicle_clearance(p[i] + dir * len) > vtx[i] + 1e-7 &&
+                try_move(i, p[i] + dir * len))
+              break;
+        }
+      }
       // Pull: halfway towards the neighbours' midpoint (shortens, evens spacing).
       const Vec2 mid = (p[i - 1] + p[i + 1]) * 0.5;
       try_move(i, p[i] + (mid - p[i]) * 0.5);
@@ -115,8 +145,12 @@ std::vector<Vec2> centre_path(const ConfigurationSpace& cs, std::vector<Vec2> pa
   double last_seg = seg[0];  // clearance of out.back() -> p[i]
   for (std::size_t i = 1; i + 1 < p.size(); ++i) {
     const double chord = cs.vehicle_clearance(out.back(), p[i + 1]);
-    const double keep =
-        std::max(std::min(target, std::min(last_seg, seg[i])), std::min(target, vtx[i] - 0.5));
+    // A vertex where the path doubles back (turn > 90 degrees) is a leftover
+    // of the band, never needed for centring: only the safety bound applies.
+    const bool reversal = (p[i] - out.back()).dot(p[i + 1] - p[i]) < 0;
+    const double keep = std::max(
+        std::min(target, std::min(last_seg, seg[i])),
+        reversal ? -std::numeric_limits<double>::infinity() : std::min(target, vtx[i] - 0.5));
     if (chord >= keep - kTiny) {
       last_seg = chord;
       continue;

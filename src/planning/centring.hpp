@@ -1,14 +1,16 @@
 #pragma once
-// Clearance-aware path improvement: an elastic band that pushes a path away
-// from obstacles and the workspace border where its clearance is below a
-// target, and pulls it short elsewhere. In a passage narrower than twice the
-// target the pushes from both sides balance in its middle, so the path runs
-// through the centre instead of grazing one side.
+// Clearance-aware path improvement: an elastic band. Densified vertices are
+// pushed across the path up the clearance (away from obstacles and the
+// workspace border) where it is below a target, and pulled towards their
+// neighbours' midpoint (shorter, even spacing) elsewhere. In a passage
+// narrower than twice the target a vertex climbs to where the clearance on
+// its normal is largest, which is the middle: the path runs through the
+// centre instead of grazing one side.
 //
 // Every move is tested with the exact clearance (ConfigurationSpace::
-// vehicle_clearance) and accepted only if it lowers no segment's
-// min(target, clearance): the result is never less safe than its input, and
-// stays collision-free whenever the input was.
+// vehicle_clearance) and accepted only if it lowers no adjacent segment's
+// min(target, clearance) below what it was: the result is never less safe
+// than its input, and stays collision-free whenever the input was.
 
 #include <vector>
 
@@ -20,7 +22,7 @@ namespace mecanum {
 
 struct CentringOptions {
   double target = kDefaultSafetyMargin;  ///< mm: the clearance sought (the full margin)
-  double spacing = 20.0;                 ///< mm between band vertices
+  double spacing = 10.0;                 ///< mm between band vertices
   int iterations = 400;                  ///< band sweeps (each bounded, stops early when still)
   double max_time = 1.0;                 ///< s of wall time; can only cut the sweeps short
 };

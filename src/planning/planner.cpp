@@ -157,8 +157,8 @@ void reduce_margin(const PlanningProblem& pb, const PlannerOptions& o, PlanResul
   PlanResult best, r;
   if (!exact_at(cs, 0.0, pb.start, pb.goal, vo, best)) {
     out.status = PlanStatus::kNoPath;
-    out.message = fmt::format("{}; no path exists even without the safety margin",
-                              out.message.empty() ? "no path" : out.message);
+    out.message = "no path, even without the safety margin: " +
+                  (best.message.empty() ? out.message : best.message);
     return;
   }
   const std::size_t iterations = out.iterations + best.iterations;
@@ -191,7 +191,9 @@ void reduce_margin(const PlanningProblem& pb, const PlannerOptions& o, PlanResul
   out.margin_used = lo;
   out.margin_reduced = true;
   CentringOptions co;
-  co.target = cs.margin();
+  // A millimetre above the margin: the band approaches its target from below,
+  // so it ends at the margin, not just short of it.
+  co.target = cs.margin() + 1.0;
   co.max_time = std::max(1e-3, left());
   out.path = centre_path(cs, std::move(out.path), co);
 }
