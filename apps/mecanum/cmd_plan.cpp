@@ -10,6 +10,7 @@
 
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "planning/clearance.hpp"
 #include "planning/planner.hpp"
 #include "report/scene_chart.hpp"
 
@@ -28,6 +29,9 @@ int run_plan(PlanOptionsCli o) {
   const auto scene = load_scene(o.scene);
   if (!scene) throw UsageError(scene.error());
   require_positive(o.planner.max_time, "--max-time");
+  if (!(o.planner.allowance >= 0) || !std::isfinite(o.planner.allowance))
+    throw UsageError(
+        fmt::format("--allowance: must be a finite number >= 0 mm, got {}", o.planner.allowance));
   o.planner.smooth = !o.no_smooth;
   o.planner.keep_tree = !o.plot.empty();
   const ConfigurationSpace space(*scene);
@@ -48,13 +52,21 @@ int run_plan(PlanOptionsCli o) {
       tree.y.insert(tree.y.end(), {a.y, b.y, NAN});
     }
     c.series.insert(c.series.begin(), tree);
-    if (r.ok())
-      c.series.push_back(
-          plot::polyline(fmt::format("path {:.0f} mm", r.length), r.path, plot::palette(0), 2.5));
+    if (!r.path.empty())  // too_narrow paths too: the plot shows where
+      c.series.push_back(plot::polyline(
+          fmt::format("path {:.0f} mm, clearance {:.1f} mm", r.length, r.min_clearance), r.path,
+          plot::palette(0), 2.5));
     if (auto w = plot::save(o.plot, {c}, 1, 900, 700); !w) throw UsageError(w.error());
     std::fprintf(stderr, "plot written to %s\n", o.plot.c_str());
   }
-  if (!r.ok()) {
+  for (const auto& w : r.warnings) std::fprintf(stderr, "mecanum plan: warning: %s\n", w.c_str());
+  // The margin and where it was reduced go with every answer that has a path.
+  j["margin"] = r.margin;
+  j["margin_source"] = scene->safety_margin_set ? "scene" : "default";
+  j["margin_used"] = r.margin_used;
+  j["margin_reduced"] = r.margin_reduced;
+  if (!r.warnings.empty()) j["warnings"] = r.warnings;
+  if (r.status == PlanStatus::kNoPath) {
     j["status"] = "no_path";
     j["iterations"] = r.iterations;
     j["time_us"] = r.total_time_us;
@@ -62,10 +74,24 @@ int run_plan(PlanOptionsCli o) {
     std::fprintf(stderr, "mecanum plan: %s\n", r.message.c_str());
     return kExitNoPath;
   }
-  j["status"] = "ok";
+  // ok, or too_narrow: a path exists but leaves less clearance than the
+  // tracking error needs; printed so that it can be looked at, exit 3 so that
+  // no script drives it.
+  j["status"] = r.ok() ? "ok" : "too_narrow";
   nlohmann::json path = nlohmann::json::array();
   for (const Vec2& p : r.path) path.push_back({p.x, p.y});
   j["path"] = path;
+  j["min_clearance"] = r.min_clearance;
+  j["segment_clearance"] = r.segment_clearance;
+  j["allowance"] = o.planner.allowance;
+  nlohmann::json narrow = nlohmann::json::array();
+  for (const auto& n : r.narrow)
+    narrow.push_back({{"segments", {n.first_segment, n.last_segment}},
+                      {"at", {n.where.x, n.where.y}},
+                      {"clearance", n.clearance}});
+  j["narrow"] = narrow;
+  j["speed_caps"] = segment_speed_caps(r, scene->limits.v);
+  j["blend_tolerance"] = safe_blend_tolerance(r, scene->blend_tolerance, o.planner.allowance);
   j["length"] = r.length;
   j["raw_length"] = r.raw_length;
   if (r.optimal_length > 0) j["optimal_length"] = r.optimal_length;
@@ -73,6 +99,10 @@ int run_plan(PlanOptionsCli o) {
   j["smoothing_us"] = r.smoothing_us;
   j["iterations"] = r.iterations;
   std::printf("%s\n", j.dump().c_str());
+  if (!r.ok()) {
+    std::fprintf(stderr, "mecanum plan: %s\n", r.message.c_str());
+    return kExitNoPath;
+  }
   return 0;
 }
 
@@ -90,6 +120,9 @@ Command add_plan(CLI::App& parent) {
   app->add_option("--max-iterations", o->planner.max_iterations, "iteration budget")
       ->capture_default_str();
   app->add_flag("--no-smooth", o->no_smooth, "return the sampling planner's raw path");
+  app->add_option("--allowance", o->planner.allowance,
+                  "least clearance (mm) a path must leave to be driven; below it: too_narrow")
+      ->capture_default_str();
   app->add_option("--plot", o->plot, "draw scene, tree and path to FILE (.svg or .png)");
   return {app, [o] { return run_plan(*o); }};
 }

@@ -190,6 +190,7 @@ void reduce_margin(const PlanningProblem& pb, const PlannerOptions& o, PlanResul
   out.raw_length = path_length(out.path);
   out.margin_used = lo;
   out.margin_reduced = true;
+  out.optimal_length = 0.0;  // the optimum at margin lo; the centred path is another
   CentringOptions co;
   // A millimetre above the margin: the band approaches its target from below,
   // so it ends at the margin, not just short of it.

@@ -85,6 +85,20 @@ check plan-bad-scene 2 "$bin" plan --scene "$tmp/broken.yaml"
 grep -q "workspace.xmax: missing" "$tmp/err" && pass=$((pass + 1)) || { echo "FAIL scene message: $(cat "$tmp/err")"; fail=$((fail + 1)); }
 check plan-missing-scene 2 "$bin" plan --scene "$tmp/nope.yaml"
 check plan-bad-planner 2 "$bin" plan --scene "$src/scenes/demo-hall.yaml" --planner dijkstra
+# plan on a scene nobody tuned: the default margin, reduced to 55 mm and centred in its 110 mm
+# free gap; clearance per segment and the note in the JSON.
+check plan-untuned-gap 0 "$bin" plan --scene "$src/scenes/untuned-gap.yaml" --planner visibility
+grep -q '"margin_source":"default"' "$tmp/out" && grep -q '"margin_reduced":true' "$tmp/out" \
+  && grep -Eq '"min_clearance":5[45]\.[0-9]' "$tmp/out" && grep -q '"segment_clearance":\[' "$tmp/out" \
+  && grep -q '"narrow":\[{' "$tmp/out" && grep -q "planned with 55.0 mm and centred" "$tmp/err" \
+  && pass=$((pass + 1)) || { echo "FAIL plan-untuned-gap JSON: $(head -c 300 "$tmp/out")"; fail=$((fail + 1)); }
+# An explicit margin 0 is allowed, warned about, and the grazing path is refused (exit 3).
+{ cat "$src/scenes/untuned-gap.yaml"; echo "safety_margin: 0"; } >"$tmp/margin0.yaml"
+check plan-margin-zero 3 "$bin" plan --scene "$tmp/margin0.yaml" --planner visibility
+grep -q '"status":"too_narrow"' "$tmp/out" && grep -q "safety_margin is 0" "$tmp/err" \
+  && grep -q "not safe to drive" "$tmp/err" && pass=$((pass + 1)) \
+  || { echo "FAIL plan-margin-zero: $(cat "$tmp/err")"; fail=$((fail + 1)); }
+check plan-bad-allowance 2 "$bin" plan --scene "$src/scenes/untuned-gap.yaml" --allowance -1
 
 # sim: the lockstep pipeline, fast, with a report that has the true pose.
 check sim 0 "$bin" sim --scene "$src/scenes/thesis-lab.yaml" --seed 2 --report "$tmp/sim-report"
