@@ -27,7 +27,8 @@ struct PlanningProblem {
 
 /// mm: least clearance a path must leave to be driven. The largest tracking
 /// error measured at the speed-cap floor (50 mm/s, kSpeedCapFloor in
-/// planning/clearance.hpp) was 3.65 mm over 21 runs; rounded up to 5 mm.
+/// planning/clearance.hpp) was 3.65 mm over 35 runs (7 scenes x 5 seeds);
+/// rounded up to 5 mm.
 inline constexpr double kTrackingAllowance = 5.0;
 
 struct PlannerOptions {
