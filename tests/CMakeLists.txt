@@ -89,13 +89,12 @@ mecanum_test(test_vehicle_link SOURCES test_vehicle_link.cpp LIBS mecanum_io mec
 # The tracker client against real cpp-httplib servers (typed errors, latency, slow answers).
 target_sources(test_io PRIVATE test_tracker_client.cpp)
 target_link_libraries(test_io PRIVATE PkgConfig::HTTPLIB)
-# Start pose acquisition and the estimator's reflection / re-synchronisation sweeps.
-target_sources(test_control PRIVATE test_pose_acquisition.cpp)
 mecanum_test(test_engine SOURCES test_engine.cpp LIBS mecanum_service mecanum_sim_backend fmt::fmt)
 target_compile_definitions(test_engine PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 mecanum_test(test_http_server SOURCES test_http_server.cpp LIBS mecanum_io)
 target_link_libraries(test_http_server PRIVATE PkgConfig::HTTPLIB fmt::fmt nlohmann_json::nlohmann_json)
 mecanum_test(test_online_trajectory SOURCES test_online_trajectory.cpp LIBS mecanum_trajectory)
+# Start pose acquisition and the estimator's reflection / re-synchronisation sweeps.
 target_sources(test_control PRIVATE test_pose_acquisition.cpp test_estimator_faults.cpp)
 # Closed loop through the lockstep world with a reflection injected into the tracker model.
 target_sources(test_runtime PRIVATE test_closed_loop_reflection.cpp)
