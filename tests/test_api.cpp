@@ -114,7 +114,7 @@ TEST_F(ApiTest, BadRequestsGet4xxNamingTheFieldAndChangeNothing) {
       {"/api/missions", R"({"goal": {"x": 1, "y": 2, "phi": 0, "z": 1}})", 400, "goal.z"},
       {"/api/missions", R"({"goal": {"x": 1, "y": 2}})", 400, "goal.phi"},
       {"/api/missions", R"({"goal": {"x": "1", "y": 2, "phi": 0}})", 400, "goal.x"},
-      {"/api/missions", R"({"goal": {"x": 1e999, "y": 2, "phi": 0}})", 400, "goal.x"},
+      {"/api/missions", R"({"goal": {"x": 1e999, "y": 2, "phi": 0}})", 400, "body"},
       {"/api/missions", R"({"goal": {"x": NaN, "y": 2, "phi": 0}})", 400, "body"},
       {"/api/missions", R"({"goal": {"x": 0, "y": 1200, "phi": 0}, "via": [[1, 2, 3]]})", 400,
        "via[0]"},

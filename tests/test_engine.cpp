@@ -8,6 +8,8 @@
 #include <cmath>
 #include <functional>
 
+#include <fmt/format.h>
+
 #include "service/engine.hpp"
 #include "service_rig.hpp"
 #include "sim/sim_backend.hpp"
@@ -32,6 +34,7 @@ struct Lockstep {
             1e9),
         engine(scene, service::EngineConfig{}, /*inline_planning=*/true) {}
 
+  std::vector<Pose2> truth;  ///< the true pose at every tick, for the tests
   /// Runs ticks for `seconds` of simulated time; `edit` may change the input.
   void run(double seconds, const std::function<void(service::TickInput&)>& edit = {}) {
     const std::atomic<bool> never{false};
@@ -45,6 +48,7 @@ struct Lockstep {
       if (edit) edit(in);
       sim.send(engine.tick(in));
       log.push_back(engine.last_record());
+      truth.push_back(sim.world().vehicle().pose());
     }
   }
   void start() {
@@ -144,4 +148,50 @@ TEST(Engine, StartUpWaitsForTheFirmwareAndTheTracker) {
   l.start();
   const Pose2 truth = l.sim.world().vehicle().pose();
   EXPECT_LE((l.engine.state().pose.position() - truth.position()).norm(), 3.0);
+}
+
+// A consistent reflection (the tracker reports the vehicle 80 or 150 mm off for
+// 0.1, 0.3 or 1 s) is never followed: the true vehicle stays within 10 mm of
+// its reference throughout. Short ones are bridged and the mission completes;
+// long ones end in a named fault (the tracker disagrees with the wheels) and
+// a stop — never in the vehicle steered off its path.
+TEST(Engine, ReflectionsAreNeverFollowed) {
+  const Scene scene = load_test_scene("demo-hall");
+  for (std::uint64_t seed : {1, 2}) {
+    for (double size : {80.0, 150.0}) {
+      for (double length : {0.1, 0.3, 1.0}) {
+        for (double onset : {2.0, 5.5}) {
+          Lockstep l(scene, seed);
+          l.start();
+          const double t0 = l.sim.now();
+          l.sim.world().set_tracker_offset(t0 + onset, t0 + onset + length, {0.6 * size, 0.8 * size});
+          ASSERT_TRUE(l.engine.submit({scene.goal, {}}, t0).ok());
+          l.run(40);
+          const std::string what = fmt::format("seed {} {} mm for {} s at {} s", seed, size, length, onset);
+          double worst = 0;
+          for (std::size_t i = 0; i < l.log.size(); ++i)
+            if (l.log[i].mode == Mode::kMoving)
+              worst = std::max(worst, (l.truth[i].position() - l.log[i].reference.position()).norm());
+          EXPECT_LT(worst, 10.0) << what;
+          const auto& st = l.engine.state();
+          if (st.mission->status == service::MissionStatus::kReached) {
+            EXPECT_LE((l.truth.back().position() - scene.goal.position()).norm(), 5.0) << what;
+          } else {
+            ASSERT_EQ(st.mode, Mode::kFault) << what;
+            const auto code = st.errors.front().code;
+            EXPECT_TRUE(code == service::FaultCode::kTrackerDisagreement ||
+                        code == service::FaultCode::kPoseLost)
+                << what << ": " << st.errors.front().message;
+            EXPECT_LT(std::hypot(l.sim.world().vehicle().body_twist().vx,
+                                 l.sim.world().vehicle().body_twist().vy),
+                      1.0)
+                << what;
+          }
+          if (length <= 0.1) {
+            EXPECT_EQ(st.mission->status, service::MissionStatus::kReached) << what;
+          }
+        }
+      }
+    }
+  }
 }

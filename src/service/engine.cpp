@@ -52,8 +52,14 @@ std::string MissionEngine::tick(const TickInput& in) {
   link_.receive(in.link_bytes, t);
   link_connected_ = in.link_connected;
   for (const io::LinkEvent& e : link_.take_events())
-    if (e.kind == io::LinkEventKind::kReply && e.reply.kind == io::ReplyKind::kMessage)
-      event("firmware: " + e.reply.text, t);  // the operator sees what the vehicle says
+    if (e.kind == io::LinkEventKind::kReply && e.reply && e.reply->kind == io::ReplyKind::kMessage)
+      event("firmware: " + e.reply->text, t);  // the operator sees what the vehicle says
+  // The wheels' odometry bridges tracker gaps and tells reflections from
+  // real motion; the firmware reports it on request ('?', 10 times a second).
+  if (const auto& tel = link_.telemetry(); tel && tel->t > last_odometry_t_) {
+    last_odometry_t_ = tel->t;
+    estimator_.odometry(tel->t - cfg_.link_latency, tel->report.odometry);
+  }
   if (!in.link_connected) link_.report_disconnected("the serial port is not open", t);
   tracker_input(in);
 
@@ -71,6 +77,7 @@ std::string MissionEngine::tick(const TickInput& in) {
     }
     // Zero motion keeps the firmware's command watchdog satisfied while we look.
     out += link_.motion({}, t);
+    out += telemetry_request(t);
     estimator_.command(t, {});
     publish(t, {});
     return out;
@@ -125,6 +132,7 @@ std::string MissionEngine::tick(const TickInput& in) {
     // Also at rest: zero motion commands are the link's heartbeat, and their
     // acknowledgements are how we know the vehicle obeys.
     out += link_.motion(cmd, t);
+    out += telemetry_request(t);
   }
   estimator_.command(t, cmd);
   publish(t, cmd);
@@ -172,12 +180,26 @@ void MissionEngine::check_faults(double t) {
     raise(FaultCode::kLinkSilent, "the vehicle does not acknowledge motion commands", t);
     return;
   }
-  if (estimator_.lost(t)) {
-    raise(FaultCode::kPoseLost,
-          fmt::format("no valid tracker pose for more than {:.0f} ms",
-                      1e3 * cfg_.estimator.bridge_time),
-          t);
-    return;
+  switch (estimator_.status(t)) {
+    case EstimatorStatus::kDisagreement: {
+      const auto d = estimator_.disagreement();
+      raise(FaultCode::kTrackerDisagreement,
+            fmt::format("the tracker disagrees with the wheels for more than {:.0f} ms{}: a "
+                        "reflection, or the vehicle was moved",
+                        1e3 * cfg_.estimator.bridge_time,
+                        d ? fmt::format(" (by {:.0f} mm)", d->position().norm()) : ""),
+            t);
+      return;
+    }
+    case EstimatorStatus::kLost:
+    case EstimatorStatus::kUninitialised:
+      raise(FaultCode::kPoseLost,
+            fmt::format("no valid tracker pose for more than {:.0f} ms",
+                        1e3 * cfg_.estimator.bridge_time),
+            t);
+      return;
+    default:
+      break;
   }
   if (ref_ && mode_ != Mode::kIdle) {
     const double dev =
@@ -473,6 +495,12 @@ std::string MissionEngine::startup_status(double t) const {
 }
 
 // ---------------------------------------------------------------- bookkeeping
+
+std::string MissionEngine::telemetry_request(double t) {
+  if (cfg_.link.legacy || cfg_.telemetry_period <= 0 || t < next_telemetry_t_) return {};
+  next_telemetry_t_ = t + cfg_.telemetry_period;
+  return link_.status_request(t);
+}
 
 FaultCode MissionEngine::fault_code_of(const io::LinkFault& f) {
   switch (f.kind) {

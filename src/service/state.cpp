@@ -42,6 +42,8 @@ const char* fault_code_name(FaultCode c) {
   switch (c) {
     case FaultCode::kPoseLost:
       return "pose_lost";
+    case FaultCode::kTrackerDisagreement:
+      return "tracker_disagreement";
     case FaultCode::kTrackerGarbage:
       return "tracker_garbage";
     case FaultCode::kLinkSilent:

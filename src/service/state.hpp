@@ -24,6 +24,7 @@ const char* mission_status_name(MissionStatus s);
 /// Faults the service tells apart (front ends map them to codes; the message says the detail).
 enum class FaultCode {
   kPoseLost,         ///< no valid tracker pose for longer than the bridge time
+  kTrackerDisagreement,  ///< the tracker consistently disagrees with the wheels (reflection, pushed)
   kTrackerGarbage,   ///< the tracker answered something that is not its API
   kLinkSilent,       ///< motion commands are not acknowledged
   kLinkRejected,     ///< the firmware answered error:N to a motion command

@@ -86,13 +86,16 @@ std::vector<MissionInfo> VehicleService::history() const {
   return history_;
 }
 
-void VehicleService::drain(double t) {
+std::vector<std::pair<std::shared_ptr<VehicleService::Pending>, CommandResult>>
+VehicleService::drain(double t) {
   std::deque<std::shared_ptr<Pending>> q;
   {
     std::lock_guard lock(queue_mutex_);
     q.swap(queue_);
   }
-  for (auto& p : q) p->done.set_value(p->action(engine_, t));
+  std::vector<std::pair<std::shared_ptr<Pending>, CommandResult>> answers;
+  for (auto& p : q) answers.emplace_back(p, p->action(engine_, t));
+  return answers;
 }
 
 void VehicleService::record(double t) {
@@ -120,7 +123,7 @@ void VehicleService::loop() {
       next = t;
     }
     if (hook_) hook_(t);
-    drain(t);
+    auto answers = drain(t);
     TickInput in;
     in.t = t;
     in.tracker = backend_->tracker();
@@ -143,6 +146,9 @@ void VehicleService::loop() {
     }
     engine_ready_ = ready;
     engine_rest_ = engine_.at_rest();
+    // Answered once the state shows the command's effect, so that a caller
+    // reading the state right after the answer sees it.
+    for (auto& [p, r] : answers) p->done.set_value(r);
   }
   // Whatever ended the loop: leave the vehicle commanded to stop.
   backend_->send(engine_.final_stop(backend_->now()));

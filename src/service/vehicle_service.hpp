@@ -87,7 +87,8 @@ class VehicleService {
   };
   CommandResult call(Action a);
   void loop();
-  void drain(double t);
+  /// Applies the queued commands; their answers are given after the tick.
+  std::vector<std::pair<std::shared_ptr<Pending>, CommandResult>> drain(double t);
   void record(double t);
 
   ServiceConfig cfg_;

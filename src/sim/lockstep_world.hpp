@@ -52,6 +52,11 @@ class LockstepWorld {
   void set_tracker_blind(bool blind) { tracker_.set_dropout(blind ? 1.0 : default_dropout_); }
   /// Probability of spurious reflections from now on.
   void set_tracker_outliers(double p) { tracker_.set_outlier(p); }
+  /// A consistent reflection: every tracker sample captured in [t_from, t_to)
+  /// is shifted by `offset` (world frame, mm).
+  void set_tracker_offset(double t_from, double t_to, const Vec2& offset) {
+    tracker_.set_offset(t_from, t_to, offset);
+  }
   /// The wheels stop turning (the vehicle is held or jammed).
   void block_vehicle() { vehicle_.block(); }
 
