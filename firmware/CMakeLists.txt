@@ -18,6 +18,10 @@ set(FW_FLAGS
   -mmcu=atmega328p -DF_CPU=16000000UL -Os -std=gnu++14
   -fno-exceptions -fno-rtti -fno-threadsafe-statics
   -fno-tree-switch-conversion  # switch tables would land in RAM
+  # Flash is the scarce resource: shared register save/restore sequences
+  # (-mcall-prologues, ~950 bytes; ISRs are not affected) and call -> rcall
+  # relaxation by the linker (-mrelax, ~270 bytes).
+  -mcall-prologues -mrelax
   -ffunction-sections -fdata-sections -Wall -Wextra -Werror
   -I${CMAKE_CURRENT_SOURCE_DIR}/core -I${CMAKE_CURRENT_SOURCE_DIR}/avr)
 add_custom_command(

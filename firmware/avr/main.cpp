@@ -1,5 +1,7 @@
-// mecanum-fw main loop (grbl style): ISRs move bytes and count edges; all
-// decisions happen here, in the portable core (firmware/core/vehicle_core.h).
+// mecanum-fw main loop (grbl style): ISRs move bytes, count edges and take
+// the real-time characters; all decisions happen here, in the portable core
+// (firmware/core/vehicle_core.h). Nothing in the loop waits for I/O: the
+// control tick has priority, and each other job in a pass is short.
 #include <avr/interrupt.h>
 #include <avr/io.h>
 #include <avr/wdt.h>
@@ -17,8 +19,9 @@ namespace {
 class UartSink final : public mecanum_fw::Sink {
  public:
   void write(const char* s) override {
-    while (*s) uart::write(static_cast<uint8_t>(*s++));
+    while (*s) uart::put(static_cast<uint8_t>(*s++));
   }
+  uint16_t room() const override { return uart::tx_room(); }
 };
 
 mecanum_fw::VehicleCore core;
@@ -26,10 +29,40 @@ UartSink sink;
 
 }  // namespace
 
-int main() {
-  // A watchdog reset leaves the watchdog running: switch it off before anything else.
+// The reset cause, taken before anything else runs: .noinit survives the
+// start-up code that clears .bss.
+uint8_t reset_flags __attribute__((section(".noinit")));
+
+// .init3 runs before .data/.bss are set up and before constructors. A
+// watchdog reset leaves the watchdog running (at 16 ms): switch it off here.
+// With the Arduino bootloader (optiboot) MCUSR is already cleared and the
+// flags are passed in r2; without one, r2 holds whatever it held before the
+// reset, so it is used only when MCUSR reads 0.
+extern "C" void capture_reset_cause() __attribute__((naked, used, section(".init3")));
+extern "C" void capture_reset_cause() {
+  uint8_t f = MCUSR;
+  if (!f) __asm__ __volatile__("mov %0, r2" : "=r"(f));
+  reset_flags = f;
   MCUSR = 0;
   wdt_disable();
+}
+
+namespace {
+
+/// Background work may start only this many ms before the next tick is due
+/// (millis() has 1 ms steps, so 2 = at least 1 ms left; every job is shorter).
+constexpr int32_t kJobSlackMs = 2;
+
+mecanum_fw::FStr reset_cause(uint8_t f) {
+  if (f & _BV(WDRF)) return MFW_F("watchdog");
+  if (f & _BV(BORF)) return MFW_F("brown-out");
+  if (f & _BV(EXTRF)) return MFW_F("reset pin");
+  return MFW_F("unknown");
+}
+
+}  // namespace
+
+int main() {
   MECANUM_LED_DDR |= _BV(MECANUM_LED_BIT);
   motors::init();
   encoders::init();
@@ -38,33 +71,57 @@ int main() {
   mecanum_fw::Settings settings;
   const bool stored = settings_store::load(settings);
   sei();
-  core.begin(settings, clock::millis());
-  sink.write("\r\n[VER:");
-  sink.write(mecanum_fw::kVersion);
-  sink.line("]");
-  if (!stored) sink.line("[MSG:defaults loaded]");
+  // Only a power-on starts unlatched: after any other reset (watchdog,
+  // brown-out, reset pin, a crash) the vehicle may have been moving or in
+  // E-stop, and must not accept motion until the host has seen why and sent $X.
+  const bool power_on = reset_flags & _BV(PORF);
+  core.begin(settings, clock::millis(), !power_on);
+  sink.text(MFW_F("\r\n[VER:" MECANUM_FW_VERSION "]\r\n"));
+  if (!stored) {
+    sink.text(MFW_F("[MSG:defaults loaded]\r\n"));
+    settings_store::save(core.settings());
+  }
+  if (!power_on) {
+    sink.text(MFW_F("[MSG:reset by "));
+    sink.text(reset_cause(reset_flags));
+    sink.text(MFW_F(", alarm latched]\r\n"));
+  }
   wdt_enable(WDTO_250MS);  // a hung loop resets the MCU (motors off at reset)
 
   uint32_t next_tick = clock::millis() + mecanum_fw::kTickMs;
   uint8_t heartbeat = 0;
   for (;;) {
     wdt_reset();
-    uint8_t c;
-    while (uart::read(c)) core.receive(static_cast<char>(c), clock::millis(), sink);
+    if (motors::take_estop()) core.estop();  // the ISR already switched the motors off
+    if (uart::take_status_request()) core.request_status();
     const uint32_t now = clock::millis();
-    if (static_cast<int32_t>(now - next_tick) < 0) continue;
-    next_tick += mecanum_fw::kTickMs;
-    if (static_cast<int32_t>(now - next_tick) > 0)
-      next_tick = now + mecanum_fw::kTickMs;  // overrun: resync
-    int32_t counts[4];
-    int16_t pwm[4];
-    encoders::read(counts);
-    core.tick(now, counts, pwm, sink);
-    motors::set(pwm);
-    if (core.take_settings_changed()) settings_store::save(core.settings());
-    if (++heartbeat >= 50) {  // 1 Hz blink: the loop is alive
-      heartbeat = 0;
-      MECANUM_LED_PORT ^= _BV(MECANUM_LED_BIT);
+    const int32_t ahead = static_cast<int32_t>(next_tick - now);
+    if (ahead <= 0) {
+      next_tick += mecanum_fw::kTickMs;
+      if (static_cast<int32_t>(now - next_tick) > 0)
+        next_tick = now + mecanum_fw::kTickMs;  // overrun: resync
+      int32_t counts[4];
+      int16_t pwm[4];
+      encoders::read(counts);
+      core.tick(now, counts, pwm);
+      motors::set(pwm);
+      if (++heartbeat >= 50) {  // 1 Hz blink: the loop is alive
+        heartbeat = 0;
+        MECANUM_LED_PORT ^= _BV(MECANUM_LED_BIT);
+      }
+      continue;
     }
+    settings_store::poll();
+    if (ahead < kJobSlackMs) continue;  // a job now could delay the tick
+    core.set_rx_overruns(uart::overruns());
+    core.poll(now, sink);
+    // At most one line per pass; none while the reply queue is full (the
+    // bytes wait in the receive buffer).
+    uint8_t c;
+    while (core.accepting() && uart::read(c)) {
+      core.receive(static_cast<char>(c), now);
+      if (c == '\n') break;
+    }
+    if (core.take_settings_changed()) settings_store::save(core.settings());
   }
 }

@@ -1,8 +1,11 @@
 #include "motors.h"
 
+#include <avr/interrupt.h>
 #include <avr/io.h>
 
 namespace motors {
+
+volatile uint8_t estop_flag;
 
 void init() {
   // Outputs: PWM pins PD3, PB3, PB1, PB2; direction pins PD2, PB4, PB0, PD7.
@@ -32,14 +35,29 @@ void dir(volatile uint8_t& port, uint8_t bit, bool positive) {
 }  // namespace
 
 void set(const int16_t duty[4]) {
+  const uint8_t o1 = magnitude(duty[0]), o2 = magnitude(duty[1]), o3 = magnitude(duty[2]),
+                o4 = magnitude(duty[3]);
+  const uint8_t sreg = SREG;
+  cli();  // an E-stop arriving now must not be overwritten by this tick's duty
+  if (estop_flag) {
+    SREG = sreg;
+    return;
+  }
   dir(PORTD, PD2, duty[0] >= 0);
   dir(PORTB, PB4, duty[1] >= 0);
   dir(PORTB, PB0, duty[2] >= 0);
   dir(PORTD, PD7, duty[3] >= 0);
-  OCR2B = magnitude(duty[0]);  // motor 1, pin 3
-  OCR2A = magnitude(duty[1]);  // motor 2, pin 11
-  OCR1A = magnitude(duty[2]);  // motor 3, pin 9
-  OCR1B = magnitude(duty[3]);  // motor 4, pin 10
+  OCR2B = o1;  // motor 1, pin 3
+  OCR2A = o2;  // motor 2, pin 11
+  OCR1A = o3;  // motor 3, pin 9
+  OCR1B = o4;  // motor 4, pin 10
+  SREG = sreg;
+}
+
+bool take_estop() {
+  if (!estop_flag) return false;
+  estop_flag = 0;
+  return true;
 }
 
 }  // namespace motors

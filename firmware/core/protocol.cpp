@@ -1,5 +1,7 @@
 #include "protocol.h"
 
+#include "flash_string.h"
+
 namespace mecanum_fw {
 namespace {
 
@@ -58,36 +60,41 @@ bool parse_number(const char*& p, const char* end, float& out) {
   return true;
 }
 
-uint8_t format_number(char* buf, float v, uint8_t decimals) {
-  if (!(v == v) || v > 1e9f || v < -1e9f) {
-    buf[0] = 'n', buf[1] = 'a', buf[2] = 'n', buf[3] = 0;
-    return 3;
-  }
+uint8_t format_fixed(char* buf, int32_t scaled, uint8_t decimals) {
   uint8_t n = 0;
-  if (v < 0) buf[n++] = '-', v = -v;
-  float round = 0.5f;
-  for (uint8_t i = 0; i < decimals; ++i) round *= 0.1f;
-  v += round;
-  uint32_t whole = static_cast<uint32_t>(v);
-  float frac = v - static_cast<float>(whole);
-  char tmp[10];
-  uint8_t t = 0;
-  do {
-    tmp[t++] = static_cast<char>('0' + whole % 10);
-    whole /= 10;
-  } while (whole && t < sizeof tmp);
-  while (t) buf[n++] = tmp[--t];
-  if (decimals) {
-    buf[n++] = '.';
-    for (uint8_t i = 0; i < decimals; ++i) {
-      frac *= 10;
-      const uint8_t d = static_cast<uint8_t>(frac);
-      buf[n++] = static_cast<char>('0' + (d > 9 ? 9 : d));
-      frac -= d;
+  uint32_t u = static_cast<uint32_t>(scaled);
+  if (scaled < 0) buf[n++] = '-', u = 0u - u;
+  // Digits by subtracting powers of ten: a 32-bit division costs ~600 cycles
+  // per digit on the AVR, this about 50.
+  static const uint32_t kPow10[10] MFW_FLASH = {1000000000, 100000000, 10000000, 1000000, 100000,
+                                                10000,      1000,      100,      10,      1};
+  bool started = false;
+  for (uint8_t i = 0; i < 10; ++i) {
+    uint32_t p;
+    flash_copy(&p, &kPow10[i], sizeof p);
+    char d = '0';
+    while (u >= p) u -= p, ++d;
+    const uint8_t place = static_cast<uint8_t>(9 - i);  // digits after this one
+    if (d != '0' || started || place <= decimals) {
+      started = true;
+      buf[n++] = d;
+      if (place == decimals && decimals) buf[n++] = '.';
     }
   }
   buf[n] = 0;
   return n;
+}
+
+uint8_t format_number(char* buf, float v, uint8_t decimals) {
+  static const float kScale[5] MFW_FLASH = {1.0f, 10.0f, 100.0f, 1000.0f, 10000.0f};
+  float scale;
+  flash_copy(&scale, &kScale[decimals], sizeof scale);
+  const float x = v * scale;
+  if (!(x < 2e9f && x > -2e9f)) {  // also NaN
+    buf[0] = 'n', buf[1] = 'a', buf[2] = 'n', buf[3] = 0;
+    return 3;
+  }
+  return format_fixed(buf, static_cast<int32_t>(x < 0 ? x - 0.5f : x + 0.5f), decimals);
 }
 
 uint8_t line_checksum(const char* s, uint8_t len) {

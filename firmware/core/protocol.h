@@ -20,7 +20,8 @@ enum ErrorCode : uint8_t {
   kErrAlarm = 6,            ///< motion refused: the alarm is latched (send $X)
   kErrUnknownSetting = 7,   ///< $N with N not a setting
   kErrSettingRejected = 8,  ///< value outside the setting's range or inconsistent
-  kErrBadCharacter = 9,     ///< a byte outside printable ASCII; the line was dropped
+  kErrBadCharacter = 9,     ///< a byte outside printable ASCII (or lost to an overrun); dropped
+  kErrBusy = 10,            ///< settings change refused: allowed only with the vehicle at rest
 };
 
 enum class CommandType : uint8_t {
@@ -49,9 +50,15 @@ uint8_t parse_line(const char* line, uint8_t len, Command& out);
 /// Parses a decimal number [+-]digits[.digits] from [p, end); advances p.
 bool parse_number(const char*& p, const char* end, float& out);
 
-/// Writes v with `decimals` digits after the point into buf (NUL-terminated);
-/// returns the length. buf needs 16 bytes. Non-finite values print as "nan".
+/// Writes v with `decimals` (0..4) digits after the point into buf (NUL-terminated);
+/// returns the length. buf needs 16 bytes. Non-finite values, and values whose
+/// scaled magnitude exceeds 2e9, print as "nan".
 uint8_t format_number(char* buf, float v, uint8_t decimals);
+
+/// Writes `scaled` / 10^decimals in decimal (e.g. 1363, 4 -> "0.1363") into
+/// buf (NUL-terminated; 16 bytes); returns the length. Integer arithmetic only:
+/// the AVR has no FPU and float formatting costs flash and time.
+uint8_t format_fixed(char* buf, int32_t scaled, uint8_t decimals);
 
 /// XOR of the bytes, as used by the optional `*HH` line checksum.
 uint8_t line_checksum(const char* s, uint8_t len);

@@ -5,48 +5,78 @@
 namespace mecanum_fw {
 namespace {
 
-void write_number(Sink& out, float v, uint8_t decimals) {
+/// Room a reply needs; the core writes it only when the sink has that much.
+bool fits(const Sink& out, uint8_t n) {
+  return out.room() >= n;
+}
+
+void put_number(Sink& out, float v, uint8_t decimals) {
   char buf[16];
   format_number(buf, v, decimals);
   out.write(buf);
 }
 
-void write_error(Sink& out, uint8_t code) {
+void put_int(Sink& out, int32_t v) {
   char buf[16];
-  out.write("error:");
-  format_number(buf, code, 0);
-  out.line(buf);
+  format_fixed(buf, v, 0);
+  out.write(buf);
 }
 
-const char* state_name(State s) {
+FStr state_name(State s) {
   switch (s) {
     case State::kIdle:
-      return "Idle";
+      return MFW_F("Idle");
     case State::kRun:
-      return "Run";
+      return MFW_F("Run");
     case State::kTimeout:
-      return "Timeout";
+      return MFW_F("Timeout");
     case State::kAlarm:
-      return "Alarm";
+      break;
   }
-  return "?";
-}
-
-bool elapsed(uint32_t now, uint32_t since, float ms) {
-  return static_cast<float>(static_cast<uint32_t>(now - since)) > ms;  // wrap-safe
+  return MFW_F("Alarm");
 }
 
 }  // namespace
 
-void VehicleCore::begin(const Settings& s, uint32_t now_ms) {
+void Sink::text(FStr s) {
+#ifdef __AVR__
+  // Through a small RAM buffer: the sink's write() takes RAM strings.
+  const char* p = reinterpret_cast<const char*>(s);
+  char buf[17];
+  for (;;) {
+    uint8_t n = 0;
+    while (n < 16 && (buf[n] = static_cast<char>(pgm_read_byte(p))) != 0) ++n, ++p;
+    buf[n] = 0;
+    if (n) write(buf);
+    if (n < 16) return;
+  }
+#else
+  write(reinterpret_cast<const char*>(s));
+#endif
+}
+
+void VehicleCore::begin(const Settings& s, uint32_t now_ms, bool latched) {
   settings_ = s;
   target_ = current_ = step_ = FixedTwist{0, 0, 0};
+  q_per_mmps_ = 0;
   apply_settings();
-  state_ = State::kIdle;
-  last_motion_ms_ = last_telemetry_ms_ = now_ms;
+  state_ = latched ? State::kAlarm : State::kIdle;
+  last_motion_ms_ = last_telemetry_ms_ = last_rx_ms_ = held_since_ms_ = now_ms;
   have_counts_ = false;
+  for (uint8_t i = 0; i < 4; ++i) {
+    delta_[i] = 0;
+    last_counts_[i] = counts_[i] = 0;
+    wheel_speed_[i] = 0;
+  }
+  cos_phi_ = 1, sin_phi_ = 0;
+  odom_x_ = odom_y_ = odom_phi_ = 0;
+  held_ = held_stop_ = false;
+  superseded_ = rx_overruns_ = 0;
   line_len_ = 0;
   dropped_ = 0;
+  settings_changed_ = false;
+  notes_ = 0;
+  reply_first_ = reply_count_ = list_next_ = 0;
 }
 
 void VehicleCore::apply_settings() {
@@ -62,8 +92,7 @@ void VehicleCore::apply_settings() {
   const int32_t gain_p = static_cast<int32_t>(lroundf(settings_.kp / q_per_mmps_ * 65536.0f));
   const int32_t gain_i = static_cast<int32_t>(lroundf(settings_.ki * dt / q_per_mmps_ * 65536.0f));
   for (uint8_t i = 0; i < 4; ++i) {
-    pi_[i].configure(gain_p, gain_i, static_cast<int16_t>(settings_.max_pwm));
-    pi_[i].reset();
+    pi_[i].configure(gain_p, gain_i, settings_.max_pwm);
   }
   const float l = settings_.half_base + settings_.half_span;
   current_ = FixedTwist{static_cast<int32_t>(lroundf(current.vx * q_per_mmps_)),
@@ -99,29 +128,37 @@ void VehicleCore::set_target(float vx, float vy, float omega, bool stopping) {
   step_.w = static_cast<int32_t>(rot) + 1;
 }
 
-void VehicleCore::receive(char c, uint32_t now_ms, Sink& out) {
+void VehicleCore::estop() {
+  state_ = State::kAlarm;
+  held_ = false;
+  target_ = current_ = step_ = FixedTwist{0, 0, 0};
+  for (uint8_t i = 0; i < 4; ++i) pi_[i].reset();
+  notes_ |= kNoteAlarm;
+}
+
+bool VehicleCore::at_rest() const {
+  return state_ != State::kRun && !held_ && current_.vx == 0 && current_.vy == 0 &&
+         current_.w == 0 && target_.vx == 0 && target_.vy == 0 && target_.w == 0;
+}
+
+void VehicleCore::receive(char c, uint32_t now_ms) {
   if (c == '!') {  // E-stop: immediate, latched
-    state_ = State::kAlarm;
-    target_ = current_ = step_ = FixedTwist{0, 0, 0};
-    for (uint8_t i = 0; i < 4; ++i) pi_[i].reset();
-    out.line("ALARM:1");
+    estop();
     return;
   }
   if (c == '?') {
-    report_status(out);
+    request_status();
     return;
   }
+  last_rx_ms_ = now_ms;
   if (c == '\n') {
-    if (dropped_ != 0) {
-      write_error(out, dropped_);
-    } else {
+    uint8_t reply = dropped_;
+    if (reply == 0) {
       Command cmd;
-      const uint8_t err = parse_line(line_, line_len_, cmd);
-      if (err)
-        write_error(out, err);
-      else if (cmd.type != CommandType::kNone)
-        execute(cmd, now_ms, out);
+      reply = parse_line(line_, line_len_, cmd);
+      if (reply == 0) reply = execute(cmd, now_ms);
     }
+    if (reply != kReplyNone) queue_reply(reply);
     line_len_ = 0;
     dropped_ = 0;
     return;
@@ -129,7 +166,7 @@ void VehicleCore::receive(char c, uint32_t now_ms, Sink& out) {
   if (dropped_ != 0) return;  // the rest of a dropped line
   const bool printable = c == '\t' || c == '\r' || (c >= 0x20 && c <= 0x7E);
   if (!printable) {
-    dropped_ = kErrBadCharacter;  // radio noise: the line must not act
+    dropped_ = kErrBadCharacter;  // radio noise (or an overrun marker): the line must not act
   } else if (line_len_ >= kMaxLine) {
     dropped_ = kErrLineTooLong;
   } else {
@@ -137,68 +174,144 @@ void VehicleCore::receive(char c, uint32_t now_ms, Sink& out) {
   }
 }
 
-void VehicleCore::set_motion(float vx, float vy, float omega, uint32_t now_ms) {
-  last_motion_ms_ = now_ms;
-  state_ = State::kRun;
-  set_target(vx, vy, omega, false);
+void VehicleCore::queue_reply(uint8_t token) {
+  // The HAL stops feeding bytes while the queue is full (accepting()); a host
+  // that feeds anyway loses the reply rather than the core overrunning memory.
+  if (reply_count_ >= kReplyQueue) return;
+  replies_[(reply_first_ + reply_count_) % kReplyQueue] = token;
+  ++reply_count_;
 }
 
-void VehicleCore::execute(const Command& cmd, uint32_t now_ms, Sink& out) {
+void VehicleCore::hold_motion(float vx, float vy, float omega, bool stop, uint32_t now_ms) {
+  // Acknowledged now, executed once the link pauses: a backlog released at
+  // once by a stalled radio only moves the vehicle by its newest line.
+  if (held_)
+    ++superseded_;
+  else
+    held_since_ms_ = now_ms;
+  held_ = true;
+  held_stop_ = stop;
+  held_twist_ = BodyTwist{vx, vy, omega};
+  last_motion_ms_ = now_ms;  // the link is alive
+}
+
+void VehicleCore::apply_motion() {
+  held_ = false;
+  state_ = held_stop_ ? State::kIdle : State::kRun;
+  set_target(held_twist_.vx, held_twist_.vy, held_twist_.omega, held_stop_);
+}
+
+uint8_t VehicleCore::execute(const Command& cmd, uint32_t now_ms) {
   const bool motion = cmd.type == CommandType::kLegacy || cmd.type == CommandType::kVelocity ||
                       cmd.type == CommandType::kStop;
-  if (motion && state_ == State::kAlarm) {
-    write_error(out, kErrAlarm);
-    return;
-  }
+  if (motion && state_ == State::kAlarm) return kErrAlarm;
   switch (cmd.type) {
     case CommandType::kLegacy: {
       // Vendor meaning: rad from the vehicle's right side, pi/2 = ahead (docs/conventions.md).
+      // The trigonometry runs here, in the main loop, not in the control tick.
       const float speed = cmd.a;
-      set_motion(speed * sinf(cmd.b), -speed * cosf(cmd.b), cmd.c, now_ms);
+      hold_motion(speed * sinf(cmd.b), -speed * cosf(cmd.b), cmd.c, false, now_ms);
       break;
     }
     case CommandType::kVelocity:
-      set_motion(cmd.a, cmd.b, cmd.c, now_ms);
+      hold_motion(cmd.a, cmd.b, cmd.c, false, now_ms);
       break;
     case CommandType::kStop:
-      state_ = State::kIdle;
-      set_target(0, 0, 0, true);
+      hold_motion(0, 0, 0, true, now_ms);
       break;
     case CommandType::kStatus:
-      report_status(out);
-      return;  // '?' as a line: no ok
+      request_status();
+      return kReplyNone;  // '?' as a line: no ok
     case CommandType::kUnlock:
       if (state_ == State::kAlarm) state_ = State::kIdle;
       break;
     case CommandType::kListSettings:
-      for (uint8_t i = 0; i < kSettingCount; ++i) {
-        out.write("$");
-        write_number(out, i, 0);
-        out.write("=");
-        write_number(out, setting_get(settings_, i), 4);
-        out.write("\r\n");
-      }
-      break;
-    case CommandType::kSetSetting:
-      if (cmd.setting >= kSettingCount) return write_error(out, kErrUnknownSetting);
-      if (!setting_set(settings_, cmd.setting, cmd.a)) return write_error(out, kErrSettingRejected);
-      apply_settings();
-      settings_changed_ = true;
-      break;
+      return kReplyList;
     case CommandType::kVersion:
-      out.write("[VER:");
-      out.write(kVersion);
-      out.line("]");
-      break;
-    case CommandType::kDefaults:
-      settings_defaults(settings_);
+      return kReplyVersion;
+    case CommandType::kSetSetting:
+    case CommandType::kDefaults: {
+      Settings trial = settings_;
+      if (cmd.type == CommandType::kDefaults) {
+        settings_defaults(trial);
+      } else {
+        if (cmd.setting >= kSettingCount) return kErrUnknownSetting;
+        if (!setting_set(trial, cmd.setting, cmd.a)) return kErrSettingRejected;
+      }
+      // A valid change, but not while moving: a new gain, geometry or ramp
+      // would hit a running wheel loop, and the EEPROM write follows.
+      if (!at_rest()) return kErrBusy;
+      settings_ = trial;
       apply_settings();
       settings_changed_ = true;
       break;
+    }
     case CommandType::kNone:
-      return;
+      return kReplyNone;
   }
-  out.line("ok");
+  return kReplyOk;
+}
+
+bool VehicleCore::poll(uint32_t now_ms, Sink& out) {
+  if (held_ && (static_cast<uint32_t>(now_ms - last_rx_ms_) >= kQuietMs ||
+                static_cast<uint32_t>(now_ms - held_since_ms_) >= kHoldMaxMs))
+    apply_motion();
+  // Asynchronous messages first, then the replies in line order. An item that
+  // does not fit stops the output (the order is kept; nothing is dropped).
+  if (notes_ & kNoteAlarm) {
+    if (!fits(out, 9)) return true;
+    out.text(MFW_F("ALARM:1\r\n"));
+    notes_ &= static_cast<uint8_t>(~kNoteAlarm);
+  }
+  if (notes_ & kNoteTimeout) {
+    if (!fits(out, 30)) return true;
+    out.text(MFW_F("[MSG:link timeout, stopping]\r\n"));
+    notes_ &= static_cast<uint8_t>(~kNoteTimeout);
+  }
+  if (notes_ & kNoteOverrun) {
+    if (!fits(out, 26)) return true;
+    out.text(MFW_F("[MSG:receive overrun]\r\n"));
+    notes_ &= static_cast<uint8_t>(~kNoteOverrun);
+  }
+  if (notes_ & kNoteStatus) {
+    if (!fits(out, kStatusMax)) return true;
+    notes_ &= static_cast<uint8_t>(~kNoteStatus);
+    report_status(out);
+    return notes_ != 0 || reply_count_ != 0;  // one long item per call
+  }
+  while (reply_count_ != 0) {
+    const uint8_t token = replies_[reply_first_];
+    if (token == kReplyList && list_next_ < kSettingCount) {
+      // $$ one setting per call: "$14=-2147483.6480\r\n" at most.
+      if (!fits(out, 20)) return true;
+      char buf[16];
+      out.text(MFW_F("$"));
+      format_fixed(buf, list_next_, 0);
+      out.write(buf);
+      out.text(MFW_F("="));
+      put_number(out, setting_get(settings_, list_next_), setting_decimals(list_next_));
+      out.text(MFW_F("\r\n"));
+      ++list_next_;
+      return true;
+    }
+    if (token == kReplyVersion) {
+      if (!fits(out, 30)) return true;
+      out.text(MFW_F("[VER:" MECANUM_FW_VERSION "]\r\n"));
+    } else if (token != kReplyOk && token != kReplyList) {
+      if (!fits(out, 10)) return true;
+      out.text(MFW_F("error:"));
+      put_int(out, token);
+      out.text(MFW_F("\r\n"));
+    }
+    if (token == kReplyOk || token >= kReplyList) {
+      if (!fits(out, 4)) return true;
+      out.text(MFW_F("ok\r\n"));
+    }
+    list_next_ = 0;
+    reply_first_ = static_cast<uint8_t>((reply_first_ + 1) % kReplyQueue);
+    --reply_count_;
+  }
+  return false;
 }
 
 namespace {
@@ -213,17 +326,17 @@ int32_t approach(int32_t cur, int32_t tgt, int32_t step) {
 
 }  // namespace
 
-void VehicleCore::tick(uint32_t now_ms, const int32_t counts[4], int16_t pwm[4], Sink& out) {
-  control(now_ms, counts, pwm, out);
+void VehicleCore::tick(uint32_t now_ms, const int32_t counts[4], int16_t pwm[4]) {
+  control(now_ms, counts, pwm);
   integrate_odometry();
   if (settings_.telemetry_ms > 0 &&
-      elapsed(now_ms, last_telemetry_ms_, settings_.telemetry_ms - 1)) {
+      static_cast<uint32_t>(now_ms - last_telemetry_ms_) >= settings_.telemetry_ms) {
     last_telemetry_ms_ = now_ms;
-    report_status(out);
+    request_status();  // coalesces with a report still waiting for room
   }
 }
 
-void VehicleCore::control(uint32_t now_ms, const int32_t counts[4], int16_t pwm[4], Sink& out) {
+void VehicleCore::control(uint32_t now_ms, const int32_t counts[4], int16_t pwm[4]) {
   // Speed = counts in this tick: a stalled wheel reads 0 (the vendor's
   // last-edge timing kept reporting its old speed).
   for (uint8_t i = 0; i < 4; ++i) {
@@ -236,10 +349,12 @@ void VehicleCore::control(uint32_t now_ms, const int32_t counts[4], int16_t pwm[
   have_counts_ = true;
 
   // Command watchdog: a quiet link stops the vehicle until a new motion command.
-  if (state_ == State::kRun && elapsed(now_ms, last_motion_ms_, settings_.timeout_ms)) {
+  if (state_ == State::kRun &&
+      static_cast<uint32_t>(now_ms - last_motion_ms_) > settings_.timeout_ms) {
     state_ = State::kTimeout;
+    held_ = false;              // a line held behind a busy link is as stale as the link
     set_target(0, 0, 0, true);  // the one tick that pays for the float set-up
-    out.line("[MSG:link timeout, stopping]");
+    notes_ |= kNoteTimeout;
   }
   current_.vx = approach(current_.vx, target_.vx, step_.vx);
   current_.vy = approach(current_.vy, target_.vy, step_.vy);
@@ -288,26 +403,30 @@ void VehicleCore::integrate_odometry() {
 }
 
 void VehicleCore::report_status(Sink& out) const {
-  out.write("<");
-  out.write(state_name(state_));
+  out.text(MFW_F("<"));
+  out.text(state_name(state_));
   const BodyTwist v = ramped();
-  out.write("|V:");
-  write_number(out, v.vx, 1), out.write(","), write_number(out, v.vy, 1), out.write(",");
-  write_number(out, v.omega, 3);
-  out.write("|W:");
+  out.text(MFW_F("|V:"));
+  put_number(out, v.vx, 1), out.text(MFW_F(",")), put_number(out, v.vy, 1);
+  out.text(MFW_F(","));
+  put_number(out, v.omega, 3);
+  out.text(MFW_F("|W:"));
   for (uint8_t i = 0; i < 4; ++i) {
-    if (i) out.write(",");
-    write_number(out, wheel_speed_[i], 1);
+    if (i) out.text(MFW_F(","));
+    put_number(out, wheel_speed_[i], 1);
   }
-  out.write("|C:");
+  out.text(MFW_F("|C:"));
   for (uint8_t i = 0; i < 4; ++i) {
-    if (i) out.write(",");
-    write_number(out, static_cast<float>(counts_[i]), 0);
+    if (i) out.text(MFW_F(","));
+    put_int(out, counts_[i]);
   }
-  out.write("|O:");
-  write_number(out, odom_x_, 1), out.write(","), write_number(out, odom_y_, 1), out.write(",");
-  write_number(out, odom_phi_, 3);
-  out.line(">");
+  out.text(MFW_F("|O:"));
+  put_number(out, odom_x_, 1), out.text(MFW_F(",")), put_number(out, odom_y_, 1);
+  out.text(MFW_F(","));
+  put_number(out, odom_phi_, 3);
+  out.text(MFW_F("|R:"));
+  put_int(out, rx_overruns_);
+  out.text(MFW_F(">\r\n"));
 }
 
 }  // namespace mecanum_fw

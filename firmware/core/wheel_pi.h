@@ -15,6 +15,7 @@ class WheelPi {
  public:
   void configure(int32_t gain_p, int32_t gain_i, int16_t max_pwm) {
     gain_p_ = gain_p, gain_i_ = gain_i, max_q16_ = static_cast<int32_t>(max_pwm) * 65536;
+    integral_ = 0;
     // Errors beyond this saturate the output anyway; clamping them keeps
     // e * gain inside int32 for every setting the ranges allow.
     const int32_t g = gain_p > gain_i ? gain_p : gain_i;
@@ -48,8 +49,10 @@ class WheelPi {
   int32_t integral() const { return integral_; }
 
  private:
-  int32_t gain_p_ = 0, gain_i_ = 0, max_q16_ = 255L * 65536, e_limit_ = 0x7FFFFFFF / 4;
-  int32_t integral_ = 0;
+  // No default member initializers (configure() sets all): a static
+  // VehicleCore then needs no start-up code on the AVR.
+  int32_t gain_p_, gain_i_, max_q16_, e_limit_;
+  int32_t integral_;
 };
 
 }  // namespace mecanum_fw

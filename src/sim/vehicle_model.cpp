@@ -13,14 +13,14 @@ VehicleModel::VehicleModel(const VehicleModelConfig& cfg, const ConfigurationSpa
     : cfg_(cfg), space_(space), rng_(cfg.seed), pose_(start) {
   mecanum_fw::Settings s;
   mecanum_fw::settings_defaults(s);
-  s.counts_per_rev = static_cast<float>(cfg.counts_per_rev);
+  s.counts_per_rev = static_cast<uint32_t>(std::lround(cfg.counts_per_rev));
   core_.begin(s, 0);
   steps_per_tick_ =
       std::max(1, static_cast<int>(std::lround(mecanum_fw::kTickMs * 1e-3 / cfg.physics_dt)));
 }
 
 void VehicleModel::receive(char c) {
-  core_.receive(c, static_cast<uint32_t>(std::lround(time() * 1e3)), out_);
+  core_.receive(c, static_cast<uint32_t>(std::lround(time() * 1e3)));
 }
 
 std::string VehicleModel::take_output() {
@@ -60,7 +60,11 @@ void VehicleModel::step() {
   if (steps_ % static_cast<std::uint64_t>(steps_per_tick_) == 0) {
     int32_t counts[4];
     for (int i = 0; i < 4; ++i) counts[i] = static_cast<int32_t>(std::floor(encoder_[i]));
-    core_.tick(static_cast<uint32_t>(std::lround(time() * 1e3)), counts, pwm_, out_);
+    core_.tick(static_cast<uint32_t>(std::lround(time() * 1e3)), counts, pwm_);
+  }
+  // As the AVR main loop between ticks: the newest motion line takes effect
+  // once the link is quiet; replies (unbounded room here) are written at once.
+  while (core_.poll(static_cast<uint32_t>(std::lround(time() * 1e3)), out_)) {
   }
 }
 

@@ -18,6 +18,7 @@ extern "C" {
 #include <deque>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace avrsim {
 
@@ -45,10 +46,58 @@ class Firmware {
     avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF),
                             on_xoff, this);
     uart_in_ = avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
+    avr_register_io_write(avr_, kEecr, on_eecr_write, this);
+    set_power_on_flag();
   }
   ~Firmware() { avr_terminate(avr_); }
   Firmware(const Firmware&) = delete;
   Firmware& operator=(const Firmware&) = delete;
+
+  static constexpr uint16_t kMcusr = 0x54, kEecr = 0x3F;
+  /// One character on the wire at the firmware's 57143 baud: 10 bits.
+  static constexpr double kByteUs = 10.0 / 57142.857 * 1e6;
+
+  /// Power-on as the hardware does it: simavr clears MCUSR at reset, a real
+  /// ATmega328P sets PORF after power-up.
+  void set_power_on_flag() { avr_->data[kMcusr] |= 0x01; }
+  /// Power cycle: reset with PORF (avr_reset alone looks like a reset of unknown cause).
+  void power_cycle() {
+    avr_reset(avr_);
+    set_power_on_flag();
+  }
+
+  /// Wire timing: 0 = bytes go in as fast as simavr's 64-byte input FIFO takes
+  /// them (a sender with a deep buffer); > 0 = one byte per this many us (a
+  /// byte's arrival time is then when it was fed, +1 character time in simavr).
+  double pace_us = 0;
+  /// Cycle at which each byte was handed to the UART, in order (cleared by clear_fed()).
+  const std::vector<avr_cycle_count_t>& fed() const { return fed_; }
+  void clear_fed() { fed_.clear(); }
+  std::size_t pending_input() const { return rx_.size(); }
+
+  /// Real EEPROM timing: simavr completes a write at once; the hardware keeps
+  /// EEPE set for 3.4 ms, and a firmware that waits for it stalls that long.
+  /// Writes to EECR while busy are counted (must not happen).
+  double eeprom_write_us = 0;
+  int eeprom_writes = 0, eeprom_busy_violations = 0;
+
+  /// Cycles at which the program counter reached `probe_pc` (byte address).
+  uint32_t probe_pc = 0xFFFFFFFF;
+  std::vector<avr_cycle_count_t> probe_hits;
+
+  /// A hung main loop: every `wdr` instruction becomes `nop`, so the hardware
+  /// watchdog fires; restore_watchdog_kick() puts them back.
+  void disable_watchdog_kick() {
+    for (uint32_t a = 0; a + 1 < fw_.flashsize; a += 2)
+      if (word_at(a) == 0x95A8) {
+        avr_->flash[a] = avr_->flash[a + 1] = 0;
+        wdr_at_.push_back(a);
+      }
+  }
+  void restore_watchdog_kick() {
+    for (uint32_t a : wdr_at_) avr_->flash[a] = 0xA8, avr_->flash[a + 1] = 0x95;
+    wdr_at_.clear();
+  }
 
   avr_t* avr() { return avr_; }
   const elf_firmware_t& elf() const { return fw_; }
@@ -118,13 +167,38 @@ class Firmware {
   }
   static void on_xon(avr_irq_t*, uint32_t, void* p) { static_cast<Firmware*>(p)->xon_ = true; }
   static void on_xoff(avr_irq_t*, uint32_t, void* p) { static_cast<Firmware*>(p)->xon_ = false; }
+  // Runs after simavr's own EECR handler (which performs the write at once).
+  static void on_eecr_write(avr_t* avr, avr_io_addr_t addr, uint8_t v, void* p) {
+    auto* f = static_cast<Firmware*>(p);
+    if (f->eeprom_write_us <= 0) return;
+    if (f->eeprom_busy_until_ != 0) {
+      ++f->eeprom_busy_violations;
+      avr->data[addr] |= 0x02;
+      return;
+    }
+    if (v & 0x02) {  // EEPE: a write starts
+      ++f->eeprom_writes;
+      f->eeprom_busy_until_ =
+          avr->cycle + static_cast<avr_cycle_count_t>(f->eeprom_write_us * kHz / 1e6);
+      avr->data[addr] |= 0x02;
+    }
+  }
 
   void feed_uart() {
-    if (xon_ && !rx_.empty()) {
-      const uint8_t c = rx_.front();
-      rx_.pop_front();
-      avr_raise_irq(uart_in_, c);
+    if (eeprom_busy_until_ != 0 && avr_->cycle >= eeprom_busy_until_) {
+      avr_->data[kEecr] &= static_cast<uint8_t>(~0x02);
+      eeprom_busy_until_ = 0;
     }
+    if (avr_->pc == probe_pc) probe_hits.push_back(avr_->cycle);
+    if (!xon_ || rx_.empty()) return;
+    if (pace_us > 0) {
+      if (avr_->cycle < next_feed_) return;
+      next_feed_ = avr_->cycle + static_cast<avr_cycle_count_t>(pace_us * kHz / 1e6);
+    }
+    const uint8_t c = rx_.front();
+    rx_.pop_front();
+    fed_.push_back(avr_->cycle);
+    avr_raise_irq(uart_in_, c);
   }
 
   // Runs about 0.1 ms, then updates the motor model and the encoder pins.
@@ -162,6 +236,9 @@ class Firmware {
   std::deque<uint8_t> rx_;
   std::string out_;
   bool xon_ = false;
+  avr_cycle_count_t next_feed_ = 0, eeprom_busy_until_ = 0;
+  std::vector<avr_cycle_count_t> fed_;
+  std::vector<uint32_t> wdr_at_;
   double position_[4] = {0, 0, 0, 0};
   int phase_[4] = {0, 0, 0, 0};
 };

@@ -31,13 +31,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   bool accepted_motion = false;
   for (size_t i = 0; i < size; ++i) {
     out.last.clear();
-    core.receive(static_cast<char>(data[i]), now, out);
+    core.receive(static_cast<char>(data[i]), now);
+    while (core.poll(now, out)) {
+    }
     if (out.last.find("ok") != std::string::npos && core.state() == mecanum_fw::State::kRun)
       accepted_motion = true;
     if (i % 7 == 0) {
       now += mecanum_fw::kTickMs;
       counts[i % 4] += static_cast<int8_t>(data[i]);  // arbitrary encoder motion
-      core.tick(now, counts, pwm, out);
+      core.tick(now, counts, pwm);
+      while (core.poll(now, out)) {
+      }
+      if (core.state() == mecanum_fw::State::kRun) accepted_motion = true;
       for (int k = 0; k < 4; ++k) {
         if (pwm[k] > 255 || pwm[k] < -255) std::abort();
         if (!accepted_motion && pwm[k] != 0) std::abort();  // garbage must never move the vehicle

@@ -36,8 +36,16 @@ struct Bench {
     mecanum_fw::settings_defaults(def);
     core.begin(s ? *s : def, now);
   }
+  /// Bytes arriving at `now` (all at once), then the main loop's poll: replies
+  /// are written, but a motion line takes effect only once the link is quiet.
   void send(const std::string& line) {
-    for (char c : line) core.receive(c, now, out);
+    for (char c : line) core.receive(c, now);
+    flush();
+  }
+  void rx(char c) { send(std::string(1, c)); }
+  void flush() {
+    while (core.poll(now, out)) {
+    }
   }
   /// Advances the world by one control tick (10 ms in 1 ms motor steps).
   void tick() {
@@ -52,8 +60,10 @@ struct Bench {
         counts[i] = static_cast<int32_t>(std::floor(position[i]));
       }
       ++now;
+      flush();  // the main loop polls between ticks
     }
-    core.tick(now, counts, pwm, out);
+    core.tick(now, counts, pwm);
+    flush();
   }
   void run(double seconds) {
     for (int k = 0; k < static_cast<int>(std::lround(seconds * 100)); ++k) tick();

@@ -196,26 +196,26 @@ TEST(FwSimavr, SettingsPersistInEepromAndInvalidEepromLoadsDefaults) {
   f.send("$10=300\n");
   f.run_ms(300);  // EEPROM writes take ~3.4 ms per changed byte
   EXPECT_NE(f.take_output().find("ok"), std::string::npos);
-  avr_reset(f.avr());
+  f.power_cycle();
   f.run_ms(30);
   EXPECT_EQ(f.output().find("defaults loaded"), std::string::npos) << f.output();
   f.take_output();
   f.send("$$\n");
   f.run_ms(100);
-  EXPECT_NE(f.take_output().find("$10=300.0000"), std::string::npos);
+  EXPECT_NE(f.take_output().find("$10=300\r\n"), std::string::npos);
   // Corrupt one stored byte: the CRC no longer matches, so the defaults come back.
   uint8_t byte = 0;
   avr_eeprom_desc_t d{&byte, 6, 1};
   avr_ioctl(f.avr(), AVR_IOCTL_EEPROM_GET, &d);
   byte ^= 0x5A;
   avr_ioctl(f.avr(), AVR_IOCTL_EEPROM_SET, &d);
-  avr_reset(f.avr());
+  f.power_cycle();
   f.run_ms(30);
   EXPECT_NE(f.output().find("[MSG:defaults loaded]"), std::string::npos) << f.output();
   f.take_output();
   f.send("$$\n");
   f.run_ms(100);
-  EXPECT_NE(f.take_output().find("$10=500.0000"), std::string::npos);
+  EXPECT_NE(f.take_output().find("$10=500\r\n"), std::string::npos);
 }
 
 TEST(FwSimavr, HeartbeatLedBlinksAt1Hz) {

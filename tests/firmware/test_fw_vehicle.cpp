@@ -104,7 +104,7 @@ TEST(FwVehicle, EStopLatchesUntilUnlock) {
   b.run(0.3);
   b.out.take();
   b.send("V 20");  // '!' in the middle of a line acts at once
-  b.core.receive('!', b.now, b.out);
+  b.rx('!');
   EXPECT_EQ(b.out.take(), "ALARM:1\r\n");
   b.tick();
   EXPECT_TRUE(b.all_pwm_zero());
@@ -128,7 +128,7 @@ TEST(FwVehicle, ByteByByteDeliveryWithTicksBetween) {
   Bench b;
   const std::string line = "V 150 -50 0.2\n";
   for (char c : line) {
-    b.core.receive(c, b.now, b.out);
+    b.rx(c);
     b.tick();
   }
   EXPECT_EQ(b.out.take(), "ok\r\n");
@@ -164,7 +164,7 @@ TEST(FwVehicle, SettingsListSetAndUse) {
   b.send("$$\n");
   const std::string list = b.out.take();
   EXPECT_NE(list.find("$0=0.1363\r\n"), std::string::npos) << list;
-  EXPECT_NE(list.find("$10=500.0000\r\n"), std::string::npos) << list;
+  EXPECT_NE(list.find("$10=500\r\n"), std::string::npos) << list;
   EXPECT_EQ(list.substr(list.size() - 4), "ok\r\n");
   b.send("$10=200\n");
   EXPECT_EQ(b.out.take(), "ok\r\n");
@@ -176,7 +176,7 @@ TEST(FwVehicle, SettingsListSetAndUse) {
   b.send("$13=1123\n");  // channel order naming a wheel twice
   EXPECT_EQ(b.out.take().substr(0, 7), "error:8");
   b.send("$I\n");
-  EXPECT_EQ(b.out.take(), "[VER:mecanum-fw 0.1.0]\r\nok\r\n");
+  EXPECT_EQ(b.out.take(), "[VER:mecanum-fw 0.2.0]\r\nok\r\n");
   b.send("$RST\n");
   EXPECT_EQ(b.out.take(), "ok\r\n");
   EXPECT_FLOAT_EQ(b.core.settings().timeout_ms, 500);
@@ -189,7 +189,7 @@ TEST(FwVehicle, StalledWheelReadsZeroAndStatusReport) {
   b.run(0.5);
   EXPECT_EQ(b.core.wheel_speed()[0], 0.0f);  // unlike the vendor's last-edge timing
   b.out.take();
-  b.core.receive('?', b.now, b.out);
+  b.rx('?');
   const std::string s = b.out.take();
   EXPECT_EQ(s.rfind("<Run|V:", 0), 0u) << s;
   EXPECT_NE(s.find("|W:0.0,"), std::string::npos) << s;
