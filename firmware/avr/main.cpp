@@ -50,8 +50,9 @@ extern "C" void capture_reset_cause() {
 namespace {
 
 /// Background work may start only this many ms before the next tick is due
-/// (millis() has 1 ms steps, so 2 = at least 1 ms left; every job is shorter).
-constexpr int32_t kJobSlackMs = 2;
+/// (millis() has 1 ms steps, so 2 = at least 1 ms left): a received line is
+/// parsed and executed in < 1 ms, a reply (a status report: < 2 ms) needs 3.
+constexpr int32_t kJobSlackMs = 2, kOutputSlackMs = 3;
 
 mecanum_fw::FStr reset_cause(uint8_t f) {
   if (f & _BV(WDRF)) return MFW_F("watchdog");
@@ -103,8 +104,9 @@ int main() {
       int32_t counts[4];
       int16_t pwm[4];
       encoders::read(counts);
-      core.tick(now, counts, pwm);
-      motors::set(pwm);
+      core.tick_control(now, counts, pwm);
+      motors::set(pwm);  // before the odometry: encoders to PWM in ~0.2 ms
+      core.tick_rest(now);
       if (++heartbeat >= 50) {  // 1 Hz blink: the loop is alive
         heartbeat = 0;
         MECANUM_LED_PORT ^= _BV(MECANUM_LED_BIT);
@@ -114,7 +116,9 @@ int main() {
     settings_store::poll();
     if (ahead < kJobSlackMs) continue;  // a job now could delay the tick
     core.set_rx_overruns(uart::overruns());
-    core.poll(now, sink);
+    if (uart::available()) core.link_busy(now);  // unread bytes: a backlog, not a quiet link
+    if (ahead >= kOutputSlackMs) core.poll(now, sink);
+    if (static_cast<int32_t>(next_tick - clock::millis()) < kJobSlackMs) continue;
     // At most one line per pass; none while the reply queue is full (the
     // bytes wait in the receive buffer).
     uint8_t c;

@@ -78,6 +78,10 @@ bool read(uint8_t& c) {
   return true;
 }
 
+bool available() {
+  return rx_head != rx_tail;
+}
+
 void put(uint8_t c) {
   const uint8_t next = static_cast<uint8_t>(tx_head + 1);
   if (next == tx_tail) return;  // full: never wait (the core checks tx_room() first)

@@ -13,6 +13,8 @@ void init();
 /// full buffer, a 0x00 marker precedes the next byte, so the line they
 /// belonged to is dropped (error:9) instead of being parsed with a gap.
 bool read(uint8_t& c);
+/// True while received bytes wait in the buffer.
+bool available();
 /// Queues a byte; drops it (and counts) when the transmit buffer is full.
 void put(uint8_t c);
 /// Free bytes in the transmit buffer.

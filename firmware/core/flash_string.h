@@ -30,6 +30,14 @@ inline char flash_char(FStr p) {
 #endif
 }
 
+inline uint32_t flash_u32(const uint32_t* p) {
+#ifdef __AVR__
+  return pgm_read_dword(p);  // inline LPMs: no call, unlike memcpy_P
+#else
+  return *p;
+#endif
+}
+
 /// Copies n bytes of a flash table entry into RAM.
 inline void flash_copy(void* dst, const void* src, uint8_t n) {
 #ifdef __AVR__

@@ -66,20 +66,18 @@ uint8_t format_fixed(char* buf, int32_t scaled, uint8_t decimals) {
   if (scaled < 0) buf[n++] = '-', u = 0u - u;
   // Digits by subtracting powers of ten: a 32-bit division costs ~600 cycles
   // per digit on the AVR, this about 50.
-  static const uint32_t kPow10[10] MFW_FLASH = {1000000000, 100000000, 10000000, 1000000, 100000,
-                                                10000,      1000,      100,      10,      1};
-  bool started = false;
-  for (uint8_t i = 0; i < 10; ++i) {
-    uint32_t p;
-    flash_copy(&p, &kPow10[i], sizeof p);
+  static const uint32_t kPow10[10] MFW_FLASH = {1,      10,      100,      1000,      10000,
+                                                100000, 1000000, 10000000, 100000000, 1000000000};
+  uint8_t place = decimals;  // highest digit printed: at least "0.000"
+  while (place < 9 && u >= flash_u32(&kPow10[place + 1])) ++place;
+  for (;;) {
+    const uint32_t p = flash_u32(&kPow10[place]);
     char d = '0';
     while (u >= p) u -= p, ++d;
-    const uint8_t place = static_cast<uint8_t>(9 - i);  // digits after this one
-    if (d != '0' || started || place <= decimals) {
-      started = true;
-      buf[n++] = d;
-      if (place == decimals && decimals) buf[n++] = '.';
-    }
+    buf[n++] = d;
+    if (place == 0) break;
+    if (place == decimals) buf[n++] = '.';
+    --place;
   }
   buf[n] = 0;
   return n;

@@ -273,11 +273,12 @@ bool VehicleCore::poll(uint32_t now_ms, Sink& out) {
     out.text(MFW_F("[MSG:receive overrun]\r\n"));
     notes_ &= static_cast<uint8_t>(~kNoteOverrun);
   }
-  if (notes_ & kNoteStatus) {
-    if (!fits(out, kStatusMax)) return true;
+  // A status report waiting for room does not hold up the replies (a '?'
+  // every line would starve them); it stays pending, and requests coalesce.
+  if ((notes_ & kNoteStatus) && fits(out, kStatusMax)) {
     notes_ &= static_cast<uint8_t>(~kNoteStatus);
     report_status(out);
-    return notes_ != 0 || reply_count_ != 0;  // one long item per call
+    return true;  // one long item per call
   }
   while (reply_count_ != 0) {
     const uint8_t token = replies_[reply_first_];
@@ -311,7 +312,7 @@ bool VehicleCore::poll(uint32_t now_ms, Sink& out) {
     reply_first_ = static_cast<uint8_t>((reply_first_ + 1) % kReplyQueue);
     --reply_count_;
   }
-  return false;
+  return notes_ != 0;
 }
 
 namespace {
@@ -326,8 +327,7 @@ int32_t approach(int32_t cur, int32_t tgt, int32_t step) {
 
 }  // namespace
 
-void VehicleCore::tick(uint32_t now_ms, const int32_t counts[4], int16_t pwm[4]) {
-  control(now_ms, counts, pwm);
+void VehicleCore::tick_rest(uint32_t now_ms) {
   integrate_odometry();
   if (settings_.telemetry_ms > 0 &&
       static_cast<uint32_t>(now_ms - last_telemetry_ms_) >= settings_.telemetry_ms) {

@@ -76,7 +76,17 @@ class VehicleCore {
   void request_status() { notes_ |= kNoteStatus; }
   /// One control period. counts: cumulative encoder counts per channel
   /// (wrapping int32 is fine); pwm: signed duty per channel, -255..255.
-  void tick(uint32_t now_ms, const int32_t counts[4], int16_t pwm[4]);
+  void tick(uint32_t now_ms, const int32_t counts[4], int16_t pwm[4]) {
+    tick_control(now_ms, counts, pwm);
+    tick_rest(now_ms);
+  }
+  /// tick() in two parts, so the AVR writes the PWM between them: the
+  /// time-critical part (speeds, watchdog, ramp, kinematics, PI) ...
+  void tick_control(uint32_t now_ms, const int32_t counts[4], int16_t pwm[4]) {
+    control(now_ms, counts, pwm);
+  }
+  /// ... and the rest (float odometry, the telemetry request).
+  void tick_rest(uint32_t now_ms);
   /// Applies a held motion line once the link is quiet, then writes pending
   /// output in order, each reply only if out.room() holds all of it, and at
   /// most one long one (a status report or one `$$` line) per call. Returns
@@ -86,6 +96,9 @@ class VehicleCore {
   /// False while the reply queue is full: the HAL then leaves received bytes
   /// in its buffer (the real-time characters are not affected).
   bool accepting() const { return reply_count_ < kReplyQueue; }
+  /// Received bytes are waiting in the HAL's buffer: the link is not quiet,
+  /// whenever the core gets to see them.
+  void link_busy(uint32_t now_ms) { last_rx_ms_ = now_ms; }
   /// Bytes the receiver dropped since start-up (reported as |R:); an increase
   /// queues [MSG:receive overrun].
   void set_rx_overruns(uint16_t n) {

@@ -54,8 +54,9 @@ class Firmware {
   Firmware& operator=(const Firmware&) = delete;
 
   static constexpr uint16_t kMcusr = 0x54, kEecr = 0x3F;
-  /// One character on the wire at the firmware's 57143 baud: 10 bits.
-  static constexpr double kByteUs = 10.0 / 57142.857 * 1e6;
+  /// One character on simavr's wire at the firmware's 57143 baud: simavr 1.6
+  /// always counts a parity bit, 11 bits = 192.5 us (the real 8N1 link: 175 us).
+  static constexpr double kByteUs = 11.0 / 57142.857 * 1e6;
 
   /// Power-on as the hardware does it: simavr clears MCUSR at reset, a real
   /// ATmega328P sets PORF after power-up.
@@ -203,6 +204,7 @@ class Firmware {
 
   // Runs about 0.1 ms, then updates the motor model and the encoder pins.
   void step_block(avr_cycle_count_t end) {
+    const avr_cycle_count_t start = avr_->cycle;
     const avr_cycle_count_t block = std::min<avr_cycle_count_t>(end, avr_->cycle + 1600);
     while (avr_->cycle < block) {
       feed_uart();
@@ -211,7 +213,7 @@ class Firmware {
     if (!motors) return;
     int duty[4];
     pwm(duty);
-    const double dt = 1600 / kHz;
+    const double dt = static_cast<double>(avr_->cycle - start) / kHz;
     static const char port[4] = {'D', 'C', 'C', 'C'};
     static const int bit_a[4] = {4, 0, 2, 4};
     for (int i = 0; i < 4; ++i) {

@@ -3,7 +3,10 @@
 // and cycle budgets of the encoder ISR and the control tick.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <random>
 
 #include "avr_sim.hpp"
 
@@ -13,8 +16,15 @@ namespace {
 
 constexpr uint16_t TCCR1A = 0x80, TCCR1B = 0x81, TCCR2A = 0xB0, TCCR2B = 0xB1;
 
+/// The ELF under test; MECANUM_FW_ELF=path runs the suite against another
+/// build (how docs/benchmarks.md measured the firmware before this change).
+const char* elf() {
+  const char* e = std::getenv("MECANUM_FW_ELF");
+  return e && *e ? e : MECANUM_FIRMWARE_ELF;
+}
+
 std::unique_ptr<Firmware> booted() {
-  auto f = std::make_unique<Firmware>(MECANUM_FIRMWARE_ELF);
+  auto f = std::make_unique<Firmware>(elf());
   f->run_ms(30);  // start-up; bytes sent before RXEN would be dropped by simavr
   EXPECT_NE(f->output().find("[VER:mecanum-fw"), std::string::npos) << f->output();
   f->take_output();
@@ -23,9 +33,9 @@ std::unique_ptr<Firmware> booted() {
 
 /// Cycles of one call of the function at `symbol`: from its entry to the
 /// return address it finds on the stack (interrupts during the call included).
-long cycles_of_next_call(Firmware& f, const char* symbol) {
+long cycles_of_next_call(Firmware& f, const char* symbol, long wait_cycles = 16000 * 20) {
   const uint32_t entry = f.symbol(symbol);
-  if (!f.run_until_pc(entry, 16000 * 20)) return -1;
+  if (!f.run_until_pc(entry, wait_cycles)) return -1;
   const uint16_t sp = static_cast<uint16_t>(f.reg(0x5D) | (f.reg(0x5E) << 8));
   const uint32_t ret = static_cast<uint32_t>((f.reg(sp + 1) << 8) | f.reg(sp + 2)) * 2;
   const auto start = f.avr()->cycle;
@@ -168,7 +178,7 @@ TEST(FwSimavr, CycleBudgetsOfEncoderIsrAndControlTick) {
   f->run_ms(200);
   long worst = 0;
   for (int n = 0; n < 5; ++n) {
-    const long c = cycles_of_next_call(*f, "VehicleCore7control");
+    const long c = cycles_of_next_call(*f, "_ZN10mecanum_fw11VehicleCore7control");
     ASSERT_GT(c, 0) << "control tick not observed";
     worst = std::max(worst, c);
   }
@@ -177,9 +187,11 @@ TEST(FwSimavr, CycleBudgetsOfEncoderIsrAndControlTick) {
               worst);
   EXPECT_LE(worst, 3000);
 
-  // The whole 10 ms slot's work (control + float odometry + telemetry check), for the record.
-  const long all = cycles_of_next_call(*f, "VehicleCore4tick");
-  ASSERT_GT(all, 0);
+  // The whole 10 ms slot's work (control, then float odometry + telemetry
+  // check after the PWM is written), for the record.
+  const long rest = cycles_of_next_call(*f, "_ZN10mecanum_fw11VehicleCore9tick_rest");
+  ASSERT_GT(rest, 0);
+  const long all = worst + rest;
   RecordProperty("whole_tick_cycles", static_cast<int>(all));
   std::printf(
       "whole tick (control + odometry + telemetry check): %ld cycles = %.2f ms of the 10 ms slot\n",
@@ -188,7 +200,7 @@ TEST(FwSimavr, CycleBudgetsOfEncoderIsrAndControlTick) {
 }
 
 TEST(FwSimavr, SettingsPersistInEepromAndInvalidEepromLoadsDefaults) {
-  Firmware f(MECANUM_FIRMWARE_ELF);
+  Firmware f(elf());
   f.run_ms(30);
   EXPECT_NE(f.output().find("[MSG:defaults loaded]"), std::string::npos)
       << f.output();  // blank EEPROM
@@ -230,4 +242,439 @@ TEST(FwSimavr, HeartbeatLedBlinksAt1Hz) {
   }
   EXPECT_GE(toggles, 4);  // every 0.5 s
   EXPECT_LE(toggles, 6);
+}
+
+// ---------------------------------------------------------------------------
+// Real-time discipline (issue "Hardening", part 1). Times are simulated ms on
+// the real ELF; bytes paced at the wire's rate arrive when they are fed.
+
+namespace {
+
+bool all_zero(const Firmware& f) {
+  int d[4];
+  f.pwm(d);
+  return d[0] == 0 && d[1] == 0 && d[2] == 0 && d[3] == 0;
+}
+
+/// Runs until byte `index` (counted since clear_fed) was put on the wire; its time in ms, or -1.
+double run_until_fed(Firmware& f, std::size_t index, double limit_ms) {
+  const double end = f.time_ms() + limit_ms;
+  while (f.fed().size() <= index) {
+    if (f.time_ms() > end) return -1;
+    f.run_ms(0.02);
+  }
+  return static_cast<double>(f.fed()[index]) / Firmware::kHz * 1e3;
+}
+
+/// Runs until every PWM output reads 0; the time in ms, or -1 after limit_ms.
+double run_until_stopped(Firmware& f, double limit_ms) {
+  const double end = f.time_ms() + limit_ms;
+  while (!all_zero(f)) {
+    if (f.time_ms() > end) return -1;
+    f.run_ms(0.02);
+  }
+  return f.time_ms();
+}
+
+/// The host's loop: `line` every 10 ms for `ms`.
+void drive(Firmware& f, const std::string& line, int ms) {
+  for (int t = 0; t < ms; t += 10) {
+    f.send(line);
+    f.run_ms(10);
+  }
+}
+
+/// Longest interval between two control updates (entries of motors::set), ms.
+double longest_control_period(const Firmware& f) {
+  double worst = 0;
+  for (std::size_t i = 1; i < f.probe_hits.size(); ++i)
+    worst = std::max(worst, static_cast<double>(f.probe_hits[i] - f.probe_hits[i - 1]) / 16e3);
+  return worst;
+}
+
+std::string garbage(std::mt19937& rng, int n) {
+  std::string g;
+  std::uniform_int_distribution<int> byte(0, 255);
+  while (static_cast<int>(g.size()) < n) {
+    const char c = static_cast<char>(byte(rng));
+    if (c != '!' && c != '?') g += c;  // the real-time characters are the test's own
+  }
+  return g;
+}
+
+}  // namespace
+
+TEST(FwSimavr, EStopDuringAGarbageFloodZeroesEveryPwmWithin2ms) {
+  std::mt19937 rng(7);
+  double worst = 0;
+  // Flood lengths around the 64-byte receive buffer; '!' at several offsets
+  // inside a line that follows the flood (70: a line already too long).
+  // Two floods: random bytes (few newlines: long lines being dropped), and
+  // "x\n" (an error:1 reply per 2 bytes: the transmit side saturates, the
+  // reply queue fills, the 64-byte receive buffer fills and overruns).
+  for (int flood : {0, 40, 63, 64, 65, 200, 500, -200, -500}) {
+    auto f = booted();
+    f->motors = true;
+    f->pace_us = Firmware::kByteUs * 1.01;  // the link at full rate
+    for (int offset : {0, 1, 9, 40, 70}) {
+      SCOPED_TRACE("flood " + std::to_string(flood) + " offset " + std::to_string(offset));
+      f->send("\n$X\n");
+      drive(*f, "V 300 0 0\n", 150);
+      ASSERT_FALSE(all_zero(*f));
+      std::string line = "V 300 0 0 ";
+      line.resize(static_cast<std::size_t>(offset), '0');
+      std::string junk = flood >= 0 ? garbage(rng, flood) : std::string();
+      while (static_cast<int>(junk.size()) < -flood) junk += "x\n";
+      const std::string before = junk + line;
+      f->clear_fed();
+      f->send(before + "!");
+      const double bang = run_until_fed(*f, before.size(), 2000);
+      ASSERT_GT(bang, 0);
+      const double off = run_until_stopped(*f, 100);
+      ASSERT_GT(off, 0) << "PWM still running 100 ms after '!'";
+      worst = std::max(worst, off - bang);
+      EXPECT_LE(off - bang, 2.0);
+      // It stays off (latched) while the replies to the flood drain (up to
+      // 250 x error:1 behind a 57600 baud link) ...
+      f->send("\n");
+      std::string out;
+      for (int k = 0, quiet = 0; k < 3000 && quiet < 30; ++k) {
+        f->run_ms(1);
+        const std::string o = f->take_output();
+        quiet = o.empty() ? quiet + 1 : 0;
+        out += o;
+        ASSERT_TRUE(all_zero(*f));
+      }
+      // ... and refuses motion. (The first "\n" may have been lost to the
+      // overrun; then the marker drops the next line: send one more.)
+      f->send("\nV 300 0 0\n?");
+      for (int k = 0; k < 100; ++k) {
+        f->run_ms(1);
+        out += f->take_output();
+        ASSERT_TRUE(all_zero(*f));
+      }
+      EXPECT_NE(out.find("ALARM:1"), std::string::npos) << out;
+      EXPECT_NE(out.find("error:6"), std::string::npos) << out;
+      EXPECT_NE(out.find("<Alarm|"), std::string::npos) << out;
+      if (flood == -500) {
+        EXPECT_NE(out.find("[MSG:receive overrun]"), std::string::npos) << out;
+      }
+    }
+  }
+  RecordProperty("estop_flood_worst_us", static_cast<int>(worst * 1000));
+  std::printf("E-stop after a garbage flood: PWM 0 at most %.3f ms after '!'\n", worst);
+}
+
+TEST(FwSimavr, EStopAfterTenStatusRequestsWithin1ms) {
+  auto f = booted();
+  f->motors = true;
+  f->pace_us = Firmware::kByteUs * 1.01;
+  drive(*f, "V 300 0 0\n", 200);
+  ASSERT_FALSE(all_zero(*f));
+  for (int n : {3, 10}) {
+    f->send("\n$X\n");
+    drive(*f, "V 300 0 0\n", 100);
+    ASSERT_FALSE(all_zero(*f));
+    f->take_output();
+    f->clear_fed();
+    f->send(std::string(static_cast<std::size_t>(n), '?') + "!");
+    const double bang = run_until_fed(*f, static_cast<std::size_t>(n), 100);
+    const double off = run_until_stopped(*f, 1000);
+    ASSERT_GT(off, 0);
+    std::printf("'!' after %d x '?': PWM 0 after %.3f ms\n", n, off - bang);
+    RecordProperty("estop_after_status_" + std::to_string(n) + "_us",
+                   static_cast<int>((off - bang) * 1000));
+    EXPECT_LE(off - bang, 1.0);
+    f->run_ms(100);
+    const std::string out = f->take_output();
+    EXPECT_GE(count(out, "|R:"), 1) << out;  // the reports still come (coalesced)
+    EXPECT_EQ(count(out, "ALARM:1"), 1) << out;
+  }
+}
+
+TEST(FwSimavr, DriveLinesInterleavedWithStatusAtFullLinkRateThenEStop) {
+  auto f = booted();
+  f->motors = true;
+  f->pace_us = Firmware::kByteUs * 1.01;
+  drive(*f, "V 200 0 0\n", 200);
+  f->take_output();
+  std::string burst;
+  for (int k = 0; k < 40; ++k) burst += "V 200 0 0\n?";
+  f->clear_fed();
+  f->send(burst + "!");
+  const double bang = run_until_fed(*f, burst.size(), 1000);
+  ASSERT_GT(bang, 0);
+  ASSERT_FALSE(all_zero(*f));  // driving when '!' arrives
+  const double off = run_until_stopped(*f, 1000);
+  ASSERT_GT(off, 0);
+  std::printf("'!' after 40 x \"V 200 0 0\\n?\" at the link rate: PWM 0 after %.3f ms\n",
+              off - bang);
+  EXPECT_LE(off - bang, 2.0);
+  f->run_ms(300);
+  EXPECT_TRUE(all_zero(*f));
+  f->send("?");
+  f->run_ms(30);
+  const std::string out = f->take_output();
+  EXPECT_EQ(count(out, "ok\r\n"), 40) << out;
+  EXPECT_NE(out.find("|R:0>"), std::string::npos) << out;  // nothing was lost
+}
+
+TEST(FwSimavr, SettingsListAndStatusNeverStretchTheControlPeriod) {
+  auto f = booted();
+  f->motors = true;
+  drive(*f, "V 300 100 0.5\n", 200);
+  f->probe_pc = f->symbol("_ZN6motors3set");
+  f->probe_hits.clear();
+  f->take_output();
+  for (int k = 0; k < 40; ++k) {
+    std::string s = "V 300 100 0.5\n";
+    if (k == 2 || k == 20) s += "$$\n";
+    if (k == 6) s += "?????";
+    if (k == 10) s += "$4=500\n";  // refused while moving (error:10), costs nothing
+    if (k == 14) s += "$I\n";
+    f->send(s);
+    f->run_ms(10);
+  }
+  const double worst = longest_control_period(*f);
+  std::printf("longest control period with $$, 5 x ?, $4= and $I while driving: %.2f ms\n", worst);
+  RecordProperty("control_period_worst_us", static_cast<int>(worst * 1000));
+  EXPECT_GE(f->probe_hits.size(), 38u);
+  EXPECT_LE(worst, 11.0);
+  const std::string out = f->take_output();
+  EXPECT_EQ(count(out, "$14=12\r\n"), 2) << out;
+  EXPECT_EQ(count(out, "error:10"), 1) << out;
+  EXPECT_NE(out.find("[VER:"), std::string::npos);
+}
+
+TEST(FwSimavr, EepromWritesWithRealTimingNeverStretchTheControlPeriod) {
+  Firmware f(elf());
+  f.eeprom_write_us = 3400;  // the ATmega328P's EEPROM programming time
+  f.motors = true;
+  f.probe_pc = f.symbol("_ZN6motors3set");
+  f.run_ms(30);  // blank EEPROM: the defaults are written back
+  f.send("$0=0.2\n$1=7\n$2=101\n$4=590\n$5=151\n$6=149\n$7=801\n$9=2400\n$10=300\n");
+  f.run_ms(150);
+  f.send("$RST\n");
+  f.run_ms(20);
+  drive(f, "V 200 0 0\n", 300);  // driving while the EEPROM is still being written
+  const double worst = longest_control_period(f);
+  std::printf("longest control period during %d EEPROM writes (3.4 ms each): %.2f ms\n",
+              f.eeprom_writes, worst);
+  RecordProperty("control_period_eeprom_worst_us", static_cast<int>(worst * 1000));
+  EXPECT_GT(f.eeprom_writes, 30);
+  EXPECT_EQ(f.eeprom_busy_violations, 0);  // never touches the EEPROM while it is busy
+  EXPECT_LE(worst, 11.0);
+  EXPECT_EQ(count(f.output(), "ok\r\n"), 10 + 30) << f.output();
+  // The last write ($RST) completed: the defaults come back from EEPROM after a power cycle.
+  f.run_ms(300);
+  f.power_cycle();
+  f.run_ms(30);
+  EXPECT_EQ(f.output().find("defaults loaded", f.output().rfind("[VER:")), std::string::npos);
+  f.take_output();
+  f.send("$$\n");
+  f.run_ms(100);
+  EXPECT_NE(f.take_output().find("$10=500\r\n"), std::string::npos);
+}
+
+TEST(FwSimavr, StatusEvery10msFor2sNoWatchdogReset) {
+  auto f = booted();
+  f->motors = true;
+  for (int k = 0; k < 200; ++k) {
+    f->send(k % 5 == 0 ? "V 150 0 0\n?" : "?");
+    f->run_ms(10);
+  }
+  f->run_ms(50);
+  const std::string out = f->take_output();
+  EXPECT_EQ(out.find("[VER:"), std::string::npos) << "the MCU was reset";
+  const int reports = count(out, "<Run|");
+  std::printf("'?' every 10 ms for 2 s: %d reports (the link carries ~60/s), no reset\n", reports);
+  EXPECT_GE(reports, 80);
+  EXPECT_EQ(count(out, "<"), count(out, ">\r\n"));  // every report whole
+  EXPECT_EQ(count(out, "ok\r\n"), 40);
+}
+
+TEST(FwSimavr, WatchdogResetAfterEStopBootsLatchedUntilUnlock) {
+  auto f = booted();
+  f->motors = true;
+  drive(*f, "V 300 0 0\n", 200);
+  f->send("!");
+  f->run_ms(20);
+  ASSERT_TRUE(all_zero(*f));
+  f->take_output();
+  f->disable_watchdog_kick();  // the main loop hangs
+  double reset_at = -1;
+  for (int k = 0; k < 400 && reset_at < 0; ++k) {
+    f->run_ms(1);
+    if (f->output().find("[VER:") != std::string::npos) reset_at = k;
+  }
+  f->restore_watchdog_kick();
+  ASSERT_GT(reset_at, 0) << "no watchdog reset";
+  f->run_ms(30);
+  std::string out = f->take_output();
+  EXPECT_NE(out.find("[MSG:reset by watchdog, alarm latched]"), std::string::npos) << out;
+  f->send("?");
+  f->run_ms(30);
+  EXPECT_EQ(f->take_output().rfind("<Alarm|", 0), 0u);
+  // Motion is refused until $X, and nothing moves.
+  for (int k = 0; k < 20; ++k) {
+    f->send("V 300 0 0\n");
+    f->run_ms(10);
+    EXPECT_TRUE(all_zero(*f));
+  }
+  EXPECT_EQ(count(f->take_output(), "error:6\r\n"), 20);
+  f->send("$X\n");
+  f->run_ms(20);
+  EXPECT_EQ(f->take_output(), "ok\r\n");
+  drive(*f, "V 300 0 0\n", 100);
+  EXPECT_FALSE(all_zero(*f));
+  // A power-on starts unlatched and says nothing about a reset.
+  f->power_cycle();
+  f->run_ms(30);
+  out = f->take_output();
+  EXPECT_EQ(out.find("alarm latched"), std::string::npos) << out;
+  f->send("?");
+  f->run_ms(30);
+  EXPECT_EQ(f->take_output().rfind("<Idle|", 0), 0u);
+}
+
+TEST(FwSimavr, BacklogOf30LinesExecutesOnlyTheNewest) {
+  auto f = booted();
+  f->motors = true;
+  // A stalled radio releases 0.3 s of lines at once: 29 sideways, the newest forward.
+  std::string backlog;
+  for (int k = 0; k < 29; ++k) backlog += "V 0 " + std::to_string(100 + 10 * k) + " 0\n";
+  backlog += "V 250 0 0\n";
+  f->clear_fed();
+  f->send(backlog);
+  bool sideways = false;
+  while (f->fed().size() < backlog.size() || f->time_ms() < 0) {
+    f->run_ms(0.1);
+    int d[4];
+    f->pwm(d);
+    sideways = sideways || d[0] < 0 || d[2] > 0;  // vy > 0: motor 1 backwards, 3 (mirrored) +
+  }
+  for (int k = 0; k < 3000; ++k) {  // 300 ms more
+    f->run_ms(0.1);
+    int d[4];
+    f->pwm(d);
+    sideways = sideways || d[0] < 0 || d[2] > 0;
+  }
+  EXPECT_FALSE(sideways) << "a superseded line moved the vehicle";
+  EXPECT_EQ(count(f->take_output(), "ok\r\n"), 30);  // every line acknowledged
+  f->run_ms(100);
+  f->send("?");
+  f->run_ms(30);
+  const std::string status = f->take_output();
+  EXPECT_EQ(status.rfind("<Run|V:250.0,0.0,0.000|", 0), 0u) << status;  // the newest line's twist
+  int d[4];
+  f->pwm(d);
+  EXPECT_GT(d[0], 0);
+  EXPECT_GT(d[1], 0);
+  EXPECT_LT(d[2], 0);
+  EXPECT_LT(d[3], 0);
+}
+
+TEST(FwSimavr, SettingsChangeWhileMovingIsRefused) {
+  auto f = booted();
+  f->motors = true;
+  drive(*f, "V 200 0 0\n", 200);
+  f->take_output();
+  f->send("$4=500\n");
+  f->run_ms(10);
+  EXPECT_EQ(f->take_output(), "error:10\r\n");
+  f->send("$RST\n");
+  f->run_ms(10);
+  EXPECT_EQ(f->take_output(), "error:10\r\n");
+  f->send("S\n");
+  f->run_ms(300);  // ramped to rest
+  ASSERT_TRUE(all_zero(*f));
+  f->take_output();
+  f->send("$4=500\n");
+  f->run_ms(10);
+  EXPECT_EQ(f->take_output(), "ok\r\n");
+}
+
+namespace {
+
+/// Longest single call of `symbol` during the next `ms` (interrupts included).
+long worst_call(Firmware& f, const char* symbol, double ms) {
+  const double end = f.time_ms() + ms;
+  long worst = 0;
+  while (f.time_ms() < end) {
+    const long wait = static_cast<long>((end - f.time_ms()) * 16000) + 1;
+    const long c = cycles_of_next_call(f, symbol, wait);
+    if (c < 0) break;
+    worst = std::max(worst, c);
+  }
+  return worst;
+}
+
+/// Cycles of the next run of the interrupt at `vector` (byte address), from
+/// the vector to past its reti, + 4 for the hardware's entry.
+long next_isr_cycles(Firmware& f, uint32_t vector, long wait_cycles) {
+  if (!f.run_until_pc(vector, wait_cycles)) return -1;
+  const auto start = f.avr()->cycle;
+  for (int guard = 0; guard < 2000; ++guard) {
+    const bool reti = f.word_at(f.avr()->pc) == 0x9518;
+    avr_run(f.avr());
+    if (reti) return static_cast<long>(f.avr()->cycle - start) + 4;
+  }
+  return -1;
+}
+
+}  // namespace
+
+TEST(FwSimavr, WorstCaseTickAndMainLoopJobsAreBudgeted) {
+  auto f = booted();
+  f->motors = true;
+  // The watchdog-timeout tick: one command, then silence across the 500 ms timeout.
+  f->send("V 300 100 0.5\n");
+  f->run_ms(480);
+  const long timeout_control = worst_call(*f, "_ZN10mecanum_fw11VehicleCore7control", 60);
+  ASSERT_NE(f->output().find("[MSG:link timeout, stopping]"), std::string::npos);
+  // Driving on the legacy command (trigonometry when the line is parsed), with
+  // telemetry every tick and status requests: the longest tick and the
+  // longest job of each kind between ticks.
+  f->run_ms(300);  // ramped to rest: settings may change
+  f->send("$11=10\n");
+  long control = 0, tick = 0, receive = 0, poll = 0;
+  for (int k = 0; k < 6; ++k) {
+    f->send("200:1.5708:0.5000\n?");
+    control = std::max(control, worst_call(*f, "_ZN10mecanum_fw11VehicleCore7control", 10));
+    f->send("200:0.7854:-0.5000\n");
+    tick = std::max(tick, worst_call(*f, "_ZN10mecanum_fw11VehicleCore9tick_rest", 10));
+    f->send("200:2.3562:0.2500\n?");
+    receive = std::max(receive, worst_call(*f, "_ZN10mecanum_fw11VehicleCore7receive", 10));
+    f->send("$$\n200:1.5708:0.5000\n?");
+    poll = std::max(poll, worst_call(*f, "_ZN10mecanum_fw11VehicleCore4poll", 10));
+  }
+  EXPECT_GE(count(f->output(), "<Run|"), 3);
+  // RX interrupt: an ordinary byte, and '!' (which switches the PWM off in it).
+  f->send("V");
+  const long rx_isr = next_isr_cycles(*f, 18 * 4, 16000 * 5);
+  f->send("!");
+  const long estop_isr = next_isr_cycles(*f, 18 * 4, 16000 * 5);
+  std::printf(
+      "cycles: control %ld (timeout tick %ld), odometry + telemetry %ld, receive %ld, poll %ld, RX "
+      "ISR %ld "
+      "('!' %ld)\n",
+      control, timeout_control, tick, receive, poll, rx_isr, estop_isr);
+  RecordProperty("control_cycles", static_cast<int>(control));
+  RecordProperty("control_timeout_cycles", static_cast<int>(timeout_control));
+  RecordProperty("tick_rest_cycles", static_cast<int>(tick));
+  RecordProperty("receive_cycles", static_cast<int>(receive));
+  RecordProperty("poll_cycles", static_cast<int>(poll));
+  RecordProperty("rx_isr_cycles", static_cast<int>(rx_isr));
+  RecordProperty("estop_isr_cycles", static_cast<int>(estop_isr));
+  EXPECT_LE(control, 3000);
+  EXPECT_LE(timeout_control, 8000);  // the stop ramp's float set-up, once
+  // The main loop starts a job only with >= 1 ms (16000 cycles; output: 2 ms)
+  // left before the tick, so a job that fits never delays it.
+  EXPECT_LE(tick, 16000);
+  EXPECT_LE(receive, 14000);  // started with >= 1 ms left
+  EXPECT_LE(poll, 28000);     // started with >= 2 ms left
+  EXPECT_GT(rx_isr, 0);
+  EXPECT_LE(rx_isr, 120);
+  EXPECT_GT(estop_isr, 0);
+  EXPECT_LE(estop_isr, 120);
 }
