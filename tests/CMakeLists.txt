@@ -48,6 +48,14 @@ else()
   message(STATUS "simavr or the firmware is missing: firmware simulation tests are not built")
 endif()
 
+# Flash <= 16 KB and static RAM <= 1 KB, asserted on the built ELF.
+if(MECANUM_FIRMWARE_ELF AND AVR_SIZE)
+  add_test(NAME firmware_budget
+    COMMAND ${CMAKE_COMMAND} -DAVR_SIZE=${AVR_SIZE} -DELF=${MECANUM_FIRMWARE_ELF}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/firmware/check_budget.cmake)
+  set_tests_properties(firmware_budget PROPERTIES TIMEOUT 30 LABELS simavr)
+endif()
+
 # libFuzzer target for the firmware's protocol (clang only), run for a bounded
 # time in make test. Built with clang directly: the rest of the project is g++.
 find_program(CLANGXX clang++)

@@ -20,7 +20,14 @@ VehicleModel::VehicleModel(const VehicleModelConfig& cfg, const ConfigurationSpa
 }
 
 void VehicleModel::receive(char c) {
-  core_.receive(c, static_cast<uint32_t>(std::lround(time() * 1e3)));
+  const auto now = static_cast<uint32_t>(std::lround(time() * 1e3));
+  // As the AVR's main loop: no byte while the reply queue is full (the sink
+  // here has unbounded room, so writing the queue out empties it).
+  if (!core_.accepting()) {
+    while (core_.poll(now, out_)) {
+    }
+  }
+  core_.receive(c, now);
 }
 
 std::string VehicleModel::take_output() {

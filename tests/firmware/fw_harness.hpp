@@ -39,7 +39,10 @@ struct Bench {
   /// Bytes arriving at `now` (all at once), then the main loop's poll: replies
   /// are written, but a motion line takes effect only once the link is quiet.
   void send(const std::string& line) {
-    for (char c : line) core.receive(c, now);
+    for (char c : line) {
+      if (!core.accepting()) flush();  // as the HAL: no byte while the reply queue is full
+      core.receive(c, now);
+    }
     flush();
   }
   void rx(char c) { send(std::string(1, c)); }

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "fw_harness.hpp"
@@ -227,4 +228,221 @@ TEST(FwSettings, DefaultsAreTheVendorWiringAndCrcDetectsChanges) {
   EXPECT_NE(crc16(reinterpret_cast<const uint8_t*>(&s), sizeof s), c1);
   EXPECT_EQ(crc16(reinterpret_cast<const uint8_t*>("123456789"), 9),
             0x29B1);  // CCITT-FALSE check value
+}
+
+// --- Real-time discipline (the same logic the simavr tests check on the ELF) ---
+
+namespace {
+
+/// A sink with the AVR's behaviour: a fixed transmit buffer drained at the
+/// link rate by drain(); writing past its room is a test failure (the core
+/// must check room() first).
+struct TxSink : mecanum_fw::Sink {
+  std::string sent, buffer;
+  std::size_t capacity = 255;
+  bool overflowed = false;
+  void write(const char* s) override {
+    buffer += s;
+    if (buffer.size() > capacity) overflowed = true;
+  }
+  uint16_t room() const override {
+    return static_cast<uint16_t>(buffer.size() >= capacity ? 0 : capacity - buffer.size());
+  }
+  void drain(std::size_t n) {
+    n = std::min(n, buffer.size());
+    sent += buffer.substr(0, n);
+    buffer.erase(0, n);
+  }
+};
+
+int occurrences(const std::string& s, const std::string& what) {
+  int n = 0;
+  for (auto p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST(FwRealtime, BacklogExecutesOnlyTheNewestLineButAcknowledgesEvery) {
+  Bench b;
+  std::string backlog;
+  for (int k = 0; k < 29; ++k) backlog += "V 0 " + std::to_string(100 + 10 * k) + " 0\n";
+  backlog += "V 250 0 0\n";
+  b.send(backlog);  // all at once
+  EXPECT_EQ(occurrences(b.out.take(), "ok\r\n"), 30);
+  EXPECT_EQ(b.core.commanded().vy, 0.0f);  // nothing applied yet: the link has not paused
+  b.tick();                                // 10 ms of quiet
+  EXPECT_NEAR(b.core.commanded().vx, 250.0f, 0.05f);
+  EXPECT_EQ(b.core.commanded().vy, 0.0f);
+  EXPECT_EQ(b.core.superseded(), 29u);
+  EXPECT_EQ(b.core.state(), State::kRun);
+}
+
+TEST(FwRealtime, MotionTakesEffectAfterTheQuietGapOrTheHoldLimit) {
+  // Sweep the gap after a line around kQuietMs: below it the line waits for
+  // the next one (superseded), at or above it the line takes effect.
+  for (uint32_t gap = 0; gap <= 4; ++gap) {
+    Bench b;
+    b.send("V 100 0 0\n");
+    b.now += gap;
+    b.flush();
+    const bool applied = b.core.commanded().vx > 0;
+    EXPECT_EQ(applied, gap >= kQuietMs) << "gap " << gap;
+    b.send("V 0 50 0\n");
+    b.now += kQuietMs;
+    b.flush();
+    EXPECT_NEAR(b.core.commanded().vy, 50.0f, 0.05f);
+    EXPECT_EQ(b.core.superseded(), applied ? 0u : 1u);
+  }
+  // A link that never pauses: the newest line still takes effect after kHoldMaxMs.
+  Bench b;
+  uint32_t held_for = 0;
+  for (int k = 0; k < 400 && b.core.commanded().vx == 0; ++k, ++b.now, ++held_for) {
+    b.send("V " + std::to_string(100 + k) + " 0 0\n");  // a line every ms
+  }
+  EXPECT_EQ(held_for, kHoldMaxMs + 1u);
+  EXPECT_NEAR(b.core.commanded().vx, 100.0f + kHoldMaxMs, 0.05f);  // the newest at that time
+}
+
+TEST(FwRealtime, EStopDropsAHeldLineAndTheRestOfTheLine) {
+  Bench b;
+  b.send("V 200 0 0\n");
+  b.send("V 20");
+  b.rx('!');
+  EXPECT_EQ(b.out.take(), "ok\r\nALARM:1\r\n");
+  b.run(0.1);
+  EXPECT_TRUE(b.all_pwm_zero());
+  EXPECT_EQ(b.core.commanded().vx, 0.0f);  // the held line died with the E-stop
+  b.send("0 0 0\n");
+  EXPECT_EQ(b.out.take(), "error:6\r\n");
+}
+
+TEST(FwRealtime, RepliesNeverExceedTheTransmitRoomAndKeepTheirOrder) {
+  Bench b;
+  TxSink tx;
+  tx.capacity = 40;  // tight: a status report does not fit until it drains
+  for (int k = 0; k < 6; ++k) {
+    for (char c : std::string("V 10 0 0\nhello\n$I\n?")) {
+      while (!b.core.accepting()) b.core.poll(b.now, tx), tx.drain(6);  // as the HAL does
+      b.core.receive(c, b.now);
+    }
+    for (int i = 0; i < 30; ++i) {
+      b.core.poll(b.now, tx);
+      tx.drain(6);
+    }
+  }
+  tx.capacity = 255;  // then a wide buffer: the reports come
+  for (int i = 0; i < 200; ++i) {
+    ++b.now;
+    b.core.poll(b.now, tx);
+    tx.drain(6);
+  }
+  EXPECT_FALSE(tx.overflowed);
+  const std::string& s = tx.sent;
+  EXPECT_EQ(occurrences(s, "error:1\r\n"), 6);
+  EXPECT_EQ(occurrences(s, "[VER:" MECANUM_FW_VERSION "]\r\nok\r\n"), 6);
+  EXPECT_EQ(occurrences(s, "ok\r\n"), 12);
+  // Replies in line order: ok, error:1, [VER] ok, repeated.
+  std::size_t p = 0;
+  for (int k = 0; k < 6; ++k) {
+    p = s.find("ok\r\nerror:1\r\n[VER:", p);
+    ASSERT_NE(p, std::string::npos) << s;
+    ++p;
+  }
+  // Six '?' while no report fitted: coalesced into fewer, each whole.
+  const int reports = occurrences(s, "|R:");
+  EXPECT_GE(reports, 1);
+  EXPECT_LT(reports, 6);
+  EXPECT_EQ(occurrences(s, "<"), occurrences(s, ">\r\n"));
+}
+
+TEST(FwRealtime, SettingsListIsWrittenOneLinePerPollAsRoomAllows) {
+  Bench b;
+  TxSink tx;
+  tx.capacity = 24;
+  for (char c : std::string("$$\nS\n")) b.core.receive(c, b.now);
+  int polls = 0;
+  while (b.core.poll(b.now, tx) && polls < 200) {
+    ++polls;
+    tx.drain(24);
+  }
+  tx.drain(24);
+  EXPECT_FALSE(tx.overflowed);
+  EXPECT_GE(polls, kSettingCount);
+  EXPECT_EQ(occurrences(tx.sent, "\r\n$"), kSettingCount - 1);
+  EXPECT_NE(tx.sent.find("$14=12\r\nok\r\nok\r\n"), std::string::npos) << tx.sent;  // $$ then S
+  EXPECT_NE(tx.sent.find("$0=0.1363\r\n"), std::string::npos);
+  EXPECT_NE(tx.sent.find("$3=3072\r\n"), std::string::npos);  // typed: an integer
+}
+
+TEST(FwRealtime, SettingsChangeOnlyAtRest) {
+  Bench b;
+  b.send("V 200 0 0\n");
+  EXPECT_EQ(b.out.take(), "ok\r\n");
+  b.send("$4=500\n");  // held motion: not at rest
+  EXPECT_EQ(b.out.take(), "error:10\r\n");
+  b.run(0.2);
+  b.send("$4=500\n$RST\n$77=1\n$4=-5\n$$\n");
+  // Invalid settings keep their own errors; $$ is fine while moving.
+  const std::string r = b.out.take();
+  EXPECT_EQ(r.substr(0, 30), "error:10\r\nerror:10\r\nerror:7\r\ne") << r;
+  EXPECT_NE(r.find("$4=600.0000\r\n"), std::string::npos);
+  EXPECT_FALSE(b.core.take_settings_changed());
+  b.send("S\n");
+  b.run(0.05);
+  EXPECT_FALSE(b.core.at_rest());  // still ramping down
+  b.send("$4=500\n");
+  EXPECT_EQ(b.out.take(), "ok\r\nerror:10\r\n");
+  b.run(0.3);
+  EXPECT_TRUE(b.core.at_rest());
+  b.send("$4=500\n");
+  EXPECT_EQ(b.out.take(), "ok\r\n");
+  EXPECT_TRUE(b.core.take_settings_changed());
+  // In Alarm the vehicle is at rest: settings may change.
+  b.rx('!');
+  b.send("$10=300\n");
+  EXPECT_EQ(b.out.take(), "ALARM:1\r\nok\r\n");
+}
+
+TEST(FwRealtime, TypedSettingsRejectFractionsOfIntegers) {
+  Bench b;
+  b.send("$14=3.5\n$12=255.5\n$10=300.0\n$13=0231\n$14=15\n$0=0.25\n");
+  EXPECT_EQ(b.out.take(), "error:8\r\nerror:8\r\nok\r\nok\r\nok\r\nok\r\n");
+  EXPECT_EQ(b.core.settings().timeout_ms, 300);
+  EXPECT_EQ(b.core.settings().channel_signs, 15);
+  EXPECT_FLOAT_EQ(b.core.settings().kp, 0.25f);
+  b.send("$$\n");
+  const std::string list = b.out.take();
+  EXPECT_NE(list.find("$10=300\r\n$11=0\r\n$12=255\r\n$13=231\r\n$14=15\r\n"), std::string::npos)
+      << list;
+}
+
+TEST(FwRealtime, LatchedStartRefusesMotionUntilUnlock) {
+  Settings s;
+  settings_defaults(s);
+  VehicleCore core;
+  core.begin(s, 0, true);  // a reset that was not a power-on
+  fwtest::StringSink out;
+  EXPECT_EQ(core.state(), State::kAlarm);
+  for (char c : std::string("V 100 0 0\n$X\nV 100 0 0\n")) core.receive(c, 0);
+  while (core.poll(5, out)) {
+  }
+  EXPECT_EQ(out.take(), "error:6\r\nok\r\nok\r\n");
+  EXPECT_EQ(core.state(), State::kRun);
+}
+
+TEST(FwRealtime, OverrunIsReportedAndAMarkedLineIsDropped) {
+  Bench b;
+  b.core.set_rx_overruns(3);
+  b.send(std::string("V 10\0 0 0\n", 10));  // the HAL's marker where bytes were lost
+  b.rx('?');
+  const std::string r = b.out.take();
+  EXPECT_NE(r.find("[MSG:receive overrun]\r\n"), std::string::npos) << r;
+  EXPECT_NE(r.find("error:9\r\n"), std::string::npos) << r;
+  EXPECT_NE(r.find("|R:3>\r\n"), std::string::npos) << r;
+  b.run(0.1);
+  EXPECT_TRUE(b.all_pwm_zero());
+  b.core.set_rx_overruns(3);  // no new loss: no new message
+  b.run(0.1);
+  EXPECT_EQ(b.out.take().find("overrun"), std::string::npos);
 }
