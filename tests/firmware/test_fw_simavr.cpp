@@ -451,7 +451,9 @@ TEST(FwSimavr, EepromWritesWithRealTimingNeverStretchTheControlPeriod) {
   f.eeprom_write_us = 3400;  // the ATmega328P's EEPROM programming time
   f.motors = true;
   f.probe_pc = f.symbol("_ZN6motors3set");
-  f.run_ms(30);  // blank EEPROM: the defaults are written back
+  f.run_ms(400);  // blank EEPROM: the defaults are written back (52 bytes, 177 ms)
+  f.probe_hits.clear();
+  const int boot_writes = f.eeprom_writes;
   f.send("$0=0.2\n$1=7\n$2=101\n$4=590\n$5=151\n$6=149\n$7=801\n$9=2400\n$10=300\n");
   f.run_ms(150);
   f.send("$RST\n");
@@ -459,9 +461,10 @@ TEST(FwSimavr, EepromWritesWithRealTimingNeverStretchTheControlPeriod) {
   drive(f, "V 200 0 0\n", 300);  // driving while the EEPROM is still being written
   const double worst = longest_control_period(f);
   std::printf("longest control period during %d EEPROM writes (3.4 ms each): %.2f ms\n",
-              f.eeprom_writes, worst);
+              f.eeprom_writes - boot_writes, worst);
   RecordProperty("control_period_eeprom_worst_us", static_cast<int>(worst * 1000));
-  EXPECT_GT(f.eeprom_writes, 30);
+  EXPECT_GT(boot_writes, 40);
+  EXPECT_GT(f.eeprom_writes - boot_writes, 20);
   EXPECT_EQ(f.eeprom_busy_violations, 0);  // never touches the EEPROM while it is busy
   EXPECT_LE(worst, 11.0);
   EXPECT_EQ(count(f.output(), "ok\r\n"), 10 + 30) << f.output();
@@ -487,7 +490,8 @@ TEST(FwSimavr, StatusEvery10msFor2sNoWatchdogReset) {
   const std::string out = f->take_output();
   EXPECT_EQ(out.find("[VER:"), std::string::npos) << "the MCU was reset";
   const int reports = count(out, "<Run|");
-  std::printf("'?' every 10 ms for 2 s: %d reports (the link carries ~60/s), no reset\n", reports);
+  std::printf("'?' every 10 ms for 2 s: %d reports (the link carries ~55/s), %d resets\n", reports,
+              count(out, "[VER:"));
   EXPECT_GE(reports, 80);
   EXPECT_EQ(count(out, "<"), count(out, ">\r\n"));  // every report whole
   EXPECT_EQ(count(out, "ok\r\n"), 40);
