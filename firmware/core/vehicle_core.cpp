@@ -283,7 +283,7 @@ bool VehicleCore::poll(uint32_t now_ms, Sink& out) {
   while (reply_count_ != 0) {
     const uint8_t token = replies_[reply_first_];
     if (token == kReplyList && list_next_ < kSettingCount) {
-      // $$ one setting per call: "$14=-2147483.6480\r\n" at most.
+      // $$ one setting per call: "$9=50000.0000\r\n" (15 bytes) is the longest.
       if (!fits(out, 20)) return true;
       char buf[16];
       out.text(MFW_F("$"));

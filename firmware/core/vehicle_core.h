@@ -42,6 +42,9 @@ static const uint8_t kQuietMs = 2;
 /// 48 bytes arrives in less).
 static const uint16_t kHoldMaxMs = 250;
 /// Largest status report (bytes): the sink must have this much room for it.
+/// Each number prints in at most 12 characters (sign, 10 digits, point: a
+/// larger one prints "nan"), so "<Timeout" 8 + V 3+38 + W 3+51 + C 3+47 +
+/// O 3+38 + R 3+5 + ">\r\n" 3 = 205.
 static const uint8_t kStatusMax = 210;
 
 /// Where replies go (the UART on the AVR, a buffer in tests and the simulator).
