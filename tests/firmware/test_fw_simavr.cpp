@@ -682,3 +682,39 @@ TEST(FwSimavr, WorstCaseTickAndMainLoopJobsAreBudgeted) {
   EXPECT_GT(estop_isr, 0);
   EXPECT_LE(estop_isr, 120);
 }
+
+TEST(FwSimavr, AMotionLineTakesEffectOnlyAfterTheLinkPauses) {
+  // Two lines, a sideways one and then a forward one, with a gap between
+  // them swept around the 2 ms quiet threshold (1 ms clock: 1..2 ms real).
+  for (double gap_ms : {0.0, 0.3, 0.6, 0.9, 20.0, 40.0}) {
+    SCOPED_TRACE("gap " + std::to_string(gap_ms) + " ms");
+    auto f = booted();
+    f->motors = true;
+    f->pace_us = Firmware::kByteUs * 1.01;
+    const std::string first = "V 0 300 0\n";
+    f->clear_fed();
+    f->send(first);
+    ASSERT_GT(run_until_fed(*f, first.size() - 1, 100), 0);
+    bool sideways = false;
+    const auto watch = [&](double ms) {
+      for (double t = 0; t < ms; t += 0.1) {
+        f->run_ms(0.1);
+        int d[4];
+        f->pwm(d);
+        sideways = sideways || d[0] < 0 || d[2] > 0;
+      }
+    };
+    watch(Firmware::kByteUs / 1000 + gap_ms);  // the '\n' arrives, then the gap
+    f->send("V 300 0 0\n");
+    watch(100);
+    if (gap_ms < 1.0)
+      EXPECT_FALSE(sideways) << "the first line should have been superseded";
+    else
+      EXPECT_TRUE(sideways) << "the first line should have been executed";
+    int d[4];
+    f->pwm(d);
+    EXPECT_GT(d[0], 0);  // the newest line drives forward either way
+    EXPECT_LT(d[2], 0);
+    EXPECT_EQ(count(f->output(), "ok\r\n"), 2);
+  }
+}
