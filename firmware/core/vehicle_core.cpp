@@ -70,7 +70,7 @@ void VehicleCore::begin(const Settings& s, uint32_t now_ms, bool latched) {
   }
   cos_phi_ = 1, sin_phi_ = 0;
   odom_x_ = odom_y_ = odom_phi_ = 0;
-  held_ = held_stop_ = false;
+  held_ = held_stop_ = draining_ = false;
   superseded_ = rx_overruns_ = 0;
   line_len_ = 0;
   dropped_ = 0;
@@ -130,7 +130,7 @@ void VehicleCore::set_target(float vx, float vy, float omega, bool stopping) {
 
 void VehicleCore::estop() {
   state_ = State::kAlarm;
-  held_ = false;
+  held_ = draining_ = false;
   target_ = current_ = step_ = FixedTwist{0, 0, 0};
   for (uint8_t i = 0; i < 4; ++i) pi_[i].reset();
   notes_ |= kNoteAlarm;
@@ -185,10 +185,19 @@ void VehicleCore::queue_reply(uint8_t token) {
 void VehicleCore::hold_motion(float vx, float vy, float omega, bool stop, uint32_t now_ms) {
   // Acknowledged now, executed once the link pauses: a backlog released at
   // once by a stalled radio only moves the vehicle by its newest line.
-  if (held_)
+  if (held_) {
     ++superseded_;
-  else
+    // Lines arriving back to back are a backlog, and what runs now is older
+    // still: slow down at the stop deceleration until the newest line takes
+    // effect (a stalled radio's backlog ending in S then costs the stop
+    // ramp, not the burst's duration at the old speed).
+    if (!draining_ && state_ == State::kRun) {
+      draining_ = true;
+      set_target(0, 0, 0, true);
+    }
+  } else {
     held_since_ms_ = now_ms;
+  }
   held_ = true;
   held_stop_ = stop;
   held_twist_ = BodyTwist{vx, vy, omega};
@@ -196,7 +205,7 @@ void VehicleCore::hold_motion(float vx, float vy, float omega, bool stop, uint32
 }
 
 void VehicleCore::apply_motion() {
-  held_ = false;
+  held_ = draining_ = false;
   state_ = held_stop_ ? State::kIdle : State::kRun;
   set_target(held_twist_.vx, held_twist_.vy, held_twist_.omega, held_stop_);
 }
@@ -352,7 +361,7 @@ void VehicleCore::control(uint32_t now_ms, const int32_t counts[4], int16_t pwm[
   if (state_ == State::kRun &&
       static_cast<uint32_t>(now_ms - last_motion_ms_) > settings_.timeout_ms) {
     state_ = State::kTimeout;
-    held_ = false;              // a line held behind a busy link is as stale as the link
+    held_ = draining_ = false;  // a line held behind a busy link is as stale as the link
     set_target(0, 0, 0, true);  // the one tick that pays for the float set-up
     notes_ |= kNoteTimeout;
   }

@@ -176,6 +176,7 @@ class VehicleCore {
   float odom_x_, odom_y_, odom_phi_;
   // The newest motion line not yet in effect (body twist after the legacy conversion).
   bool held_, held_stop_;
+  bool draining_;  ///< a backlog is arriving: ramping down until the newest line takes effect
   BodyTwist held_twist_;
   uint16_t superseded_, rx_overruns_;
   char line_[kMaxLine + 1];

@@ -396,10 +396,12 @@ TEST(FwSimavr, DriveLinesInterleavedWithStatusAtFullLinkRateThenEStop) {
   auto f = booted();
   f->motors = true;
   f->pace_us = Firmware::kByteUs * 1.01;
-  drive(*f, "V 200 0 0\n", 200);
+  drive(*f, "V 400 0 0\n", 600);
   f->take_output();
+  // Back to back, the lines are a backlog: the vehicle ramps down from
+  // 400 mm/s at 2500 mm/s^2 meanwhile, and still moves when '!' comes.
   std::string burst;
-  for (int k = 0; k < 40; ++k) burst += "V 200 0 0\n?";
+  for (int k = 0; k < 40; ++k) burst += "V 400 0 0\n?";
   f->clear_fed();
   f->send(burst + "!");
   const double bang = run_until_fed(*f, burst.size(), 1000);
@@ -407,7 +409,7 @@ TEST(FwSimavr, DriveLinesInterleavedWithStatusAtFullLinkRateThenEStop) {
   ASSERT_FALSE(all_zero(*f));  // driving when '!' arrives
   const double off = run_until_stopped(*f, 1000);
   ASSERT_GT(off, 0);
-  std::printf("'!' after 40 x \"V 200 0 0\\n?\" at the link rate: PWM 0 after %.3f ms\n",
+  std::printf("'!' after 40 x \"V 400 0 0\\n?\" at the link rate: PWM 0 after %.3f ms\n",
               off - bang);
   EXPECT_LE(off - bang, 2.0);
   f->run_ms(300);
@@ -717,4 +719,69 @@ TEST(FwSimavr, AMotionLineTakesEffectOnlyAfterTheLinkPauses) {
     EXPECT_LT(d[2], 0);
     EXPECT_EQ(count(f->output(), "ok\r\n"), 2);
   }
+}
+
+TEST(FwSimavr, BacklogEndingInAStopDoesNotMoveTheVehicle) {
+  // The host drove, the radio stalled, the vehicle's watchdog stopped it; the
+  // host meanwhile sent 0.3 s of lines and then its stop: all arrive at once.
+  auto f = booted();
+  f->motors = true;
+  drive(*f, "V 300 0 0\n", 300);
+  f->run_ms(900);  // timeout, ramped to rest
+  ASSERT_TRUE(all_zero(*f));
+  f->take_output();
+  std::string backlog;
+  for (int k = 0; k < 29; ++k) backlog += "V 300 0 0\n";
+  backlog += "S\n";
+  f->clear_fed();
+  f->send(backlog);
+  double travel_mm = 0;
+  for (int k = 0; k < 10000; ++k) {  // 1 s
+    f->run_ms(0.1);
+    double v = 0;
+    for (double w : f->wheel_speed) v += std::abs(w) / 4;
+    travel_mm += v * 1e-4;
+  }
+  std::printf("backlog of 29 x V 300 + S, vehicle at rest: the wheels travel %.1f mm\n", travel_mm);
+  RecordProperty("backlog_travel_um", static_cast<int>(travel_mm * 1000));
+  EXPECT_LT(travel_mm, 1.0);
+  EXPECT_EQ(count(f->take_output(), "ok\r\n"), 30);
+}
+
+TEST(FwSimavr, BacklogAfterAStallStopsSoonerThanTheStaleLinesWouldDrive) {
+  // Driving at 300 mm/s, the radio stalls for 0.3 s (less than the 0.5 s
+  // command timeout: the vehicle runs on), then releases the host's queued
+  // lines at once: 29 x "V 300.00 0.00 0.000" and the host's stop, S.
+  auto f = booted();
+  f->motors = true;
+  drive(*f, "V 300.00 0.00 0.000\n", 500);
+  f->run_ms(300);
+  ASSERT_FALSE(all_zero(*f));
+  f->take_output();
+  std::string backlog;
+  for (int k = 0; k < 29; ++k) backlog += "V 300.00 0.00 0.000\n";
+  backlog += "S\n";
+  f->clear_fed();
+  f->send(backlog);
+  double travel_mm = 0, stopped_at = -1;
+  const double start = f->time_ms();
+  for (int k = 0; k < 10000; ++k) {  // 1 s
+    f->run_ms(0.1);
+    double v = 0;
+    for (double w : f->wheel_speed) v += std::abs(w) / 4;
+    travel_mm += v * 1e-4;
+    if (stopped_at < 0 && all_zero(*f)) stopped_at = f->time_ms() - start;
+  }
+  const double burst_ms = backlog.size() * Firmware::kByteUs / 1000;
+  std::printf(
+      "backlog of 29 x V 300 + S (%.0f ms on the wire) while driving at 300 mm/s: PWM 0 after "
+      "%.0f ms, the wheels travel %.1f mm\n",
+      burst_ms, stopped_at, travel_mm);
+  RecordProperty("backlog_driving_travel_um", static_cast<int>(travel_mm * 1000));
+  // The stop ramp from 300 mm/s at 2500 mm/s^2 (from the second line on):
+  // 18 mm, plus the motor model's lag (tau 50 ms: 15 mm). Executing the
+  // stale lines instead runs on at 300 mm/s for the whole burst (+34 mm).
+  EXPECT_LT(travel_mm, 45.0);
+  EXPECT_LT(stopped_at, burst_ms + 50);
+  EXPECT_EQ(count(f->take_output(), "ok\r\n"), 30);
 }

@@ -446,3 +446,29 @@ TEST(FwRealtime, OverrunIsReportedAndAMarkedLineIsDropped) {
   b.run(0.1);
   EXPECT_EQ(b.out.take().find("overrun"), std::string::npos);
 }
+
+TEST(FwRealtime, ABacklogWhileDrivingRampsDownUntilTheNewestLineTakesEffect) {
+  Bench b;
+  for (int k = 0; k < 40; ++k) {
+    b.send("V 300 0 0\n");
+    b.tick();
+  }
+  ASSERT_NEAR(b.core.ramped().vx, 300.0f, 0.05f);
+  b.send("V 300 0 0\n");  // one line: held, the vehicle runs on
+  EXPECT_NEAR(b.core.commanded().vx, 300.0f, 0.05f);
+  b.send("V 300 0 0\n");  // a second back to back: a backlog
+  EXPECT_EQ(b.core.commanded().vx, 0.0f);
+  // 5 ms more of back-to-back lines: decelerating at $9 (2500 mm/s^2 = 25 mm/s per tick).
+  for (int ms = 0; ms < 15; ++ms) {
+    b.send("V 300 0 0\n");
+    ++b.now;
+    if (ms % 10 == 9) b.core.tick(b.now, b.counts, b.pwm);
+  }
+  EXPECT_NEAR(b.core.ramped().vx, 300.0f - 25.0f, 0.5f);
+  EXPECT_EQ(b.core.state(), State::kRun);
+  b.send("S\n");  // the newest: the host's stop
+  b.run(0.2);
+  EXPECT_EQ(b.core.state(), State::kIdle);
+  EXPECT_TRUE(b.all_pwm_zero());
+  EXPECT_EQ(occurrences(b.out.take(), "ok\r\n"), 40 + 2 + 15 + 1);
+}
