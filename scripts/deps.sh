@@ -17,7 +17,8 @@ packages=(
   libcli11-dev      # command-line parsing
   libfmt-dev        # formatting of output lines
   libcairo2-dev     # SVG/PNG plots
-  libcpp-httplib-dev  # the simulated tracker's HTTP API (and, later, the tracker client)
+  libcpp-httplib-dev  # HTTP: the simulated tracker's API, the tracker client, the service's control API
+  curl              # the CLI test talks to the service's HTTP API as a user would
   clang-format      # style check (make format-check)
   clang libclang-rt-14-dev  # libFuzzer target of the firmware protocol
   gcc-avr avr-libc  # vehicle firmware (ATmega328P)

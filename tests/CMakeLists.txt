@@ -85,8 +85,6 @@ mecanum_test(test_sim SOURCES test_sim.cpp LIBS mecanum_sim)
 mecanum_test(test_sim_world SOURCES test_sim_world.cpp LIBS mecanum_sim_server PkgConfig::CAIRO)
 target_link_libraries(test_sim_world PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 mecanum_test(test_io SOURCES test_io.cpp LIBS mecanum_sim_server)
-mecanum_test(test_runtime SOURCES test_runtime.cpp LIBS mecanum_runtime mecanum_fw_core)
-target_compile_definitions(test_runtime PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The vehicle service on the simulated lab (engine, loop, faults) and its HTTP API.
 mecanum_test(test_service SOURCES test_service.cpp LIBS mecanum_service mecanum_sim_backend fmt::fmt)
@@ -104,5 +102,3 @@ target_link_libraries(test_http_server PRIVATE PkgConfig::HTTPLIB fmt::fmt nlohm
 mecanum_test(test_online_trajectory SOURCES test_online_trajectory.cpp LIBS mecanum_trajectory)
 # Start pose acquisition and the estimator's reflection / re-synchronisation sweeps.
 target_sources(test_control PRIVATE test_pose_acquisition.cpp test_estimator_faults.cpp)
-# Closed loop through the lockstep world with a reflection injected into the tracker model.
-target_sources(test_runtime PRIVATE test_closed_loop_reflection.cpp)

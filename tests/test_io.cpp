@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "vehicle_core.h"
+
 #include <chrono>
 #include <fstream>
 #include <thread>
@@ -78,7 +80,7 @@ TEST(SerialLink, TalksToTheSimulatedFirmware) {
     for (auto& l : link.poll_lines()) lines.push_back(l);
     return lines.size() >= 2;
   }));
-  EXPECT_EQ(lines[0], "[VER:mecanum-fw 0.1.0]");
+  EXPECT_EQ(lines[0], std::string("[VER:") + mecanum_fw::kVersion + "]");
   EXPECT_EQ(lines[1], "ok");
 }
 

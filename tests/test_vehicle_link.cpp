@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "control/legacy_convention.hpp"
+#include "io/vehicle_commands.hpp"
 #include "io/pty.hpp"
 #include "io/serial_port.hpp"
 #include "io/vehicle_link.hpp"
@@ -85,7 +86,16 @@ struct Mcu {
     out.text += "]\r\n";
   }
   void write(const std::string& bytes) {
-    for (char c : bytes) core.receive(c, ms, out);
+    for (char c : bytes) {
+      // As the AVR's main loop: no byte while the reply queue is full.
+      if (!core.accepting()) drain();
+      core.receive(c, ms);
+    }
+    drain();
+  }
+  void drain() {
+    while (core.poll(ms, out)) {
+    }
   }
   std::string read() {
     std::string t;
@@ -95,7 +105,8 @@ struct Mcu {
   void tick() {
     ms += mecanum_fw::kTickMs;
     for (int i = 0; i < 4; ++i) counts[i] += pwm[i] / 4;
-    core.tick(ms, counts, pwm, out);
+    core.tick(ms, counts, pwm);
+    drain();
   }
   [[nodiscard]] double t() const { return ms * 1e-3; }
 };
@@ -1184,4 +1195,20 @@ TEST(VehicleLinkPty, ThroughSerialLinkAsTheRealTimeRunUsesIt) {
   EXPECT_TRUE(link.fault()->requested);
   EXPECT_EQ(link.counters().acked, 10u);
   EXPECT_EQ(link.counters().garbage + link.counters().unmatched, 0u);
+}
+
+// The motion line the link sends is one the firmware's own parser accepts, with the values
+// clamped to the parser's ranges (independent expectation: the clamp of the input).
+TEST(VehicleCommands, MotionLinesParseInTheFirmwareCore) {
+  for (const Twist2 t : {Twist2{100, 0, 0}, Twist2{-12.34, 56.7, -0.5}, Twist2{9999, -9999, 500}}) {
+    const std::string line = io::velocity_line(t);
+    ASSERT_NE(line.find('*'), std::string::npos);
+    mecanum_fw::Command c;
+    ASSERT_EQ(mecanum_fw::parse_line(line.data(), static_cast<uint8_t>(line.size()), c), 0) << line;
+    EXPECT_EQ(c.type, mecanum_fw::CommandType::kVelocity);
+    EXPECT_NEAR(c.a, std::clamp(t.vx, -5000.0, 5000.0), 0.051) << line;
+    EXPECT_NEAR(c.b, std::clamp(t.vy, -5000.0, 5000.0), 0.051);
+    EXPECT_NEAR(c.c, std::clamp(t.omega, -100.0, 100.0), 1e-4);
+  }
+  EXPECT_EQ(io::velocity_line({100, 0, 0}), "V 100.0 0.0 0.0000*69");
 }

@@ -1,9 +1,8 @@
 #pragma once
 // The host's command lines for the firmware protocol (docs/protocol.md), framed
 // with the firmware core's own checksum function (firmware/core/protocol.h) so
-// the two cannot drift. Header-only on purpose: runtime/vehicle_command forwards
-// here without linking the io library, so the lockstep simulation and the
-// vehicle link send byte-identical lines.
+// the two cannot drift. Header-only: anything that needs a command line (the
+// vehicle link, tests, tools) gets byte-identical lines without linking io.
 
 #include <array>
 #include <charconv>

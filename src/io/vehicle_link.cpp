@@ -363,8 +363,12 @@ void VehicleLink::answered(const Pending& p, Reply r, double t) {
     switch (p.kind) {
       case CommandKind::kMotion:
       case CommandKind::kStop:
-        // The firmware is in Run after an acknowledged V (or legacy) line, Idle after S.
-        state_ = p.kind == CommandKind::kMotion ? FirmwareState::kRun : FirmwareState::kIdle;
+        // The firmware is in Run after an acknowledged V (or legacy) line, Idle after S —
+        // unless an ALARM came first: the firmware writes its alarm ahead of the oks to
+        // lines it received before the '!', and refuses motion once latched, so such
+        // an ok is old news and the alarm stands.
+        if (state_ != FirmwareState::kAlarm)
+          state_ = p.kind == CommandKind::kMotion ? FirmwareState::kRun : FirmwareState::kIdle;
         motion_ok_ = motion_seen_ = true;
         last_motion_ack_ = t;
         break;

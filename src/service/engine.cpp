@@ -68,7 +68,10 @@ std::string MissionEngine::tick(const TickInput& in) {
       start_t_ = t;
       if (!cfg_.link.legacy) out += link_.query_version(t);
     }
-    ready_ = start_pose_.has_value() && (cfg_.link.legacy || link_.firmware_version().has_value());
+    // Ready once the pose is known, the firmware said who it is, and it
+    // acknowledges motion commands (our zero-motion heartbeat).
+    ready_ = start_pose_.has_value() &&
+             (cfg_.link.legacy || (link_.firmware_version().has_value() && link_.link_ok(t)));
     if (ready_) {
       event(fmt::format("vehicle found at ({:.1f}, {:.1f}, {:.3f}); firmware {}", start_pose_->x,
                         start_pose_->y, start_pose_->phi,
@@ -491,6 +494,8 @@ std::string MissionEngine::startup_status(double t) const {
   if (!start_pose_) why = "the tracker does not see the vehicle: " + acquisition_.result(t).message;
   if (!cfg_.link.legacy && !link_.firmware_version())
     why += std::string(why.empty() ? "" : "; ") + "the firmware has not answered $I";
+  else if (!cfg_.link.legacy && !link_.link_ok(t))
+    why += std::string(why.empty() ? "" : "; ") + "the firmware does not acknowledge motion commands";
   return why;
 }
 

@@ -100,22 +100,52 @@ grep -q '"status":"too_narrow"' "$tmp/out" && grep -q "safety_margin is 0" "$tmp
   || { echo "FAIL plan-margin-zero: $(cat "$tmp/err")"; fail=$((fail + 1)); }
 check plan-bad-allowance 2 "$bin" plan --scene "$src/scenes/untuned-gap.yaml" --allowance -1
 
-# sim: the lockstep pipeline, fast, with a report that has the true pose.
+# sim: the service against the simulated lab in-process, fast, with a report that has the true pose.
 check sim 0 "$bin" sim --scene "$src/scenes/thesis-lab.yaml" --seed 2 --report "$tmp/sim-report"
-grep -q '"reached": true' "$tmp/sim-report/metrics.json" && pass=$((pass + 1)) || { echo "FAIL sim not reached"; fail=$((fail + 1)); }
-sed -n 2p "$tmp/sim-report/log.csv" | grep -Eq '^0\.[0-9]+,-?[0-9]' && pass=$((pass + 1)) || { echo "FAIL sim log has no true pose"; fail=$((fail + 1)); }
+grep -q '"missions_reached": 1' "$tmp/sim-report/metrics.json" && grep -q '"contact": false' "$tmp/sim-report/metrics.json" \
+  && pass=$((pass + 1)) || { echo "FAIL sim not reached"; fail=$((fail + 1)); }
+sed -n 2p "$tmp/sim-report/log.csv" | grep -Eq '^[0-9.]+,[a-z]+,[0-9]+,-?[0-9]' && pass=$((pass + 1)) || { echo "FAIL sim log has no true pose"; fail=$((fail + 1)); }
+# A scene nobody tuned (no safety_margin, a 110 mm free gap) is driven without contact.
+check sim-untuned 0 "$bin" sim --scene "$src/scenes/untuned-gap.yaml" --seed 3 --report "$tmp/sim-untuned"
+grep -q '"contact": false' "$tmp/sim-untuned/metrics.json" && pass=$((pass + 1)) || { echo "FAIL sim-untuned contact"; fail=$((fail + 1)); }
 check sim-bad-scene 2 "$bin" sim --scene "$tmp/nope.yaml"
 # run: a tracker that is not there ends in a named error, not a hang.
 check run-no-tracker 5 "$bin" run --scene "$src/scenes/thesis-lab.yaml" --tracker http://127.0.0.1:1 --serial /dev/null --report "$tmp/r0"
-grep -q "the tracker does not see the vehicle" "$tmp/out" && pass=$((pass + 1)) || { echo "FAIL run-no-tracker message: $(cat "$tmp/out")"; fail=$((fail + 1)); }
+grep -q "the tracker does not see the vehicle" "$tmp/out" "$tmp/err" && pass=$((pass + 1)) || { echo "FAIL run-no-tracker message: $(cat "$tmp/out" "$tmp/err")"; fail=$((fail + 1)); }
+# Waiting for the first pose honours SIGINT: exit 130 at once, not 5 after the timeout.
+"$bin" run --scene "$src/scenes/thesis-lab.yaml" --tracker http://127.0.0.1:1 --serial /dev/null --report "$tmp/r1" >"$tmp/r1.out" 2>&1 &
+rp=$!
+for _ in $(seq 100); do grep -q "^mecanum run:" "$tmp/r1.out" && break; sleep 0.05; done
+kill -INT "$rp"; wait "$rp"; rc=$?
+[ "$rc" -eq 130 ] && pass=$((pass + 1)) || { echo "FAIL run SIGINT at start-up: exit $rc: $(cat "$tmp/r1.out")"; fail=$((fail + 1)); }
+
+# serve: the API on a free port, a mission over HTTP, SIGTERM -> the vehicle stopped, exit 143, report.
+"$bin" serve --scene "$src/scenes/demo-hall.yaml" --sim --speed 20 --listen 127.0.0.1:0 --report "$tmp/serve" >"$tmp/serve.out" 2>&1 &
+sp=$!
+for _ in $(seq 100); do grep -q "API *http://" "$tmp/serve.out" && break; sleep 0.05; done
+api=$(sed -n 's|.*API *\(http://[0-9.:]*\)/api/state.*|\1|p' "$tmp/serve.out")
+if [ -n "$api" ]; then
+  code=$(curl -s -o "$tmp/m.json" -w '%{http_code}' -XPOST "$api/api/missions" -d '{"goal": {"x": 1500, "y": -1100, "phi": 1.5708}}')
+  [ "$code" = 201 ] && pass=$((pass + 1)) || { echo "FAIL serve mission: $code $(cat "$tmp/m.json")"; fail=$((fail + 1)); }
+  code=$(curl -s -o "$tmp/bad.json" -w '%{http_code}' -XPOST "$api/api/missions" -d '{"goal": {"x": 1e3}}')
+  [ "$code" = 400 ] && grep -q '"field":"goal.y"' "$tmp/bad.json" && pass=$((pass + 1)) || { echo "FAIL serve bad mission: $code $(cat "$tmp/bad.json")"; fail=$((fail + 1)); }
+  for _ in $(seq 100); do curl -s "$api/api/state" | grep -q '"mode":"moving"' && break; sleep 0.05; done
+  curl -s "$api/api/state" | grep -q '"mode":"moving"' && pass=$((pass + 1)) || { echo "FAIL serve not moving"; fail=$((fail + 1)); }
+fi
+kill -TERM "$sp"; wait "$sp"; rc=$?
+[ "$rc" -eq 143 ] && grep -q "terminated (SIGTERM)" "$tmp/serve.out" && [ -s "$tmp/serve/metrics.json" ] && pass=$((pass + 1)) \
+  || { echo "FAIL serve SIGTERM: exit $rc: $(cat "$tmp/serve.out")"; fail=$((fail + 1)); }
+check serve-bad-listen 2 "$bin" serve --scene "$src/scenes/demo-hall.yaml" --sim --listen nonsense
+check serve-no-backend 2 "$bin" serve --scene "$src/scenes/demo-hall.yaml"
 
 # demo: sim-world as a real process, driven over HTTP and the pty to the goal, report written.
 check demo 0 "$bin" demo --report "$tmp/report"
 for f in metrics.json log.csv plan.svg plan.png run.svg run.png; do
   [ -s "$tmp/report/$f" ] && pass=$((pass + 1)) || { echo "FAIL demo report: no $f"; fail=$((fail + 1)); }
 done
-grep -q '"reached": true' "$tmp/report/metrics.json" && pass=$((pass + 1)) || { echo "FAIL demo not reached"; fail=$((fail + 1)); }
-expect_line demo-log-header "$tmp/report/log.csv" 1 "t,x_true,y_true,phi_true,x_est,y_est,phi_est,x_ref,y_ref,phi_ref,vx_cmd,vy_cmd,omega_cmd"
+grep -q '"missions_reached": 2' "$tmp/report/metrics.json" && pass=$((pass + 1)) || { echo "FAIL demo not reached"; fail=$((fail + 1)); }
+grep -q "API *http://127.0.0.1:" "$tmp/out" && pass=$((pass + 1)) || { echo "FAIL demo did not print the API address"; fail=$((fail + 1)); }
+expect_line demo-log-header "$tmp/report/log.csv" 1 "t,mode,mission,x_true,y_true,phi_true,x_est,y_est,phi_est,x_ref,y_ref,phi_ref,vx_cmd,vy_cmd,omega_cmd"
 
 # sim-world as a real process: addresses printed, the tracker answers, the pty exists.
 "$bin" sim-world --scene "$src/scenes/demo-hall.yaml" --port 0 --duration 15 --link "$tmp/vehicle" >"$tmp/sw.out" 2>&1 &
@@ -138,7 +168,8 @@ if [ -n "$port" ]; then
   "$bin" run --scene "$src/scenes/demo-hall.yaml" --tracker "http://127.0.0.1:$port" --serial "$tmp/vehicle" \
     --report "$tmp/r-int" >"$tmp/run.out" 2>&1 &
   rp=$!
-  sleep 1.5
+  # Interrupt while driving: once the mission's path is planned (a readiness line), not after a guess.
+  for _ in $(seq 200); do grep -q "mission 1: path of" "$tmp/run.out" && break; sleep 0.05; done
   kill -INT "$rp"
   wait "$rp"
   rc=$?
