@@ -48,7 +48,7 @@ double heading_lower_bound(const TrajectoryRequest& r) {
 struct Violations {
   double speed = 0, acc = 0, omega = 0, alpha = 0, jerk = 0, jerk_rot = 0;
   double dpos = 0, dvel = 0, fd_vel = 0;  // continuity / consistency excesses
-  double t_worst_jerk = 0;
+  double t_worst_jerk = 0, t_worst_dvel = 0;
 };
 
 /// Dense scan: limits (as ratios to the limit), continuity of position and
@@ -77,8 +77,9 @@ Violations scan(const Trajectory& tr, const Limits& lim, double v_allow, double 
     }
     m.dpos = std::max(m.dpos, (s.pose.position() - prev.pose.position()).norm() -
                                   v_allow * dt * (1 + 1e-6) - 1e-9);
-    m.dvel = std::max(m.dvel, (s.velocity.linear() - prev.velocity.linear()).norm() -
-                                  lim.a * dt * (1 + 1e-6) - 1e-9);
+    const double dv =
+        (s.velocity.linear() - prev.velocity.linear()).norm() - lim.a * dt * (1 + 1e-6) - 1e-9;
+    if (dv > m.dvel) m.dvel = dv, m.t_worst_dvel = t;
     if (k < n) {
       // Central difference of the position vs the reported velocity: the
       // error of a central difference is <= (max |acc| jump) dt / 2 + O(dt^2).
@@ -103,7 +104,7 @@ void expect_within(const Violations& m, const Limits& lim, const std::string& wh
     EXPECT_LE(m.jerk_rot, 1 + 1e-6) << what;
   }
   EXPECT_LE(m.dpos, 0.0) << what << " position jumps";
-  EXPECT_LE(m.dvel, 0.0) << what << " velocity jumps";
+  EXPECT_LE(m.dvel, 0.0) << what << " velocity jumps at t = " << m.t_worst_dvel;
   EXPECT_LE(m.fd_vel, 0.0) << what << " velocity is not d position / dt";
 }
 
@@ -353,4 +354,182 @@ TEST(Online, SlightlyAboveTheLimitsIsBrakedDown) {
     }
     EXPECT_EQ(tr->at(tr->duration()).pose.x, 1500);
   }
+}
+
+namespace {
+
+/// Distance from `p` to the original trajectory's geometry at the same arc
+/// length: the original passes arc length s at some time (found by bisection
+/// on its monotone path_position), compare the positions there.
+double distance_to_original(const Trajectory& orig, Vec2 p, double s) {
+  double lo = 0, hi = orig.duration();
+  for (int it = 0; it < 200 && hi - lo > 1e-15 * (1 + hi); ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (orig.at(mid).path_position < s ? lo : hi) = mid;
+  }
+  return std::min((orig.at(lo).pose.position() - p).norm(),
+                  (orig.at(hi).pose.position() - p).norm());
+}
+
+}  // namespace
+
+TEST(Online, PauseStaysOnThePathAndResumeReachesTheGoal) {
+  for (bool jerk : {false, true}) {
+    std::mt19937_64 rng(jerk ? 31 : 30);
+    std::uniform_real_distribution<double> u(0, 1);
+    double worst_off_path = 0, worst_stop_ratio = 0;
+    int on_line = 0;
+    for (int i = 0; i < 400; ++i) {
+      Case c = random_case(rng, i, jerk);
+      if (i % 5 == 0) c.req.initial_velocity = {};  // pause plans that started at rest too
+      const TrajectoryRequest& r = c.req;
+      const std::string what = std::string(c.kind) + " case " + std::to_string(i);
+      auto tr = plan_trajectory(r);
+      ASSERT_TRUE(tr) << what << tr.error();
+      const double t = tr->duration() * u(rng);
+      const Trajectory stop = tr->stop_at(t);
+      const TrajectoryState o = tr->at(t), s0 = stop.at(0);
+      ASSERT_EQ(s0.pose, o.pose) << what;
+      ASSERT_EQ(s0.velocity, o.velocity) << what;
+      ASSERT_EQ(s0.path_position, o.path_position) << what;
+      expect_within(scan(stop, r.limits, r.limits.v, r.limits.omega, 2000), r.limits,
+                    "stop " + what);
+      if (::testing::Test::HasFailure()) return;
+      for (int k = 0; k <= 200; ++k) {
+        const TrajectoryState q = stop.at(stop.duration() * k / 200);
+        worst_off_path =
+            std::max(worst_off_path, distance_to_original(*tr, q.pose.position(), q.path_position));
+      }
+      const TrajectoryState end = stop.at(stop.duration());
+      ASSERT_EQ(end.velocity, Twist2{}) << what;
+      // Braking time: v / a (+ the jerk ramps) when the whole stop is on one line.
+      const auto& el = tr->path().elements();
+      const std::size_t e0 = tr->path().element_at(o.path_position);
+      const std::size_t e1 = tr->path().element_at(end.path_position);
+      const double v = o.velocity.linear().norm();
+      // Jerk: ramping a full +a down to -a and back up costs at most 2.5 a / j.
+      const double bound = v / r.limits.a + (jerk ? 2.5 * r.limits.a / r.limits.jerk : 0.0);
+      if (!el.empty() && e0 == e1 && el[e0].kind == PathElement::Kind::kLine && v > 0) {
+        ++on_line;
+        ASSERT_LE(stop.translation_optimum(), bound * (1 + 1e-9) + 1e-12) << what;
+      }
+      if (v > 1) worst_stop_ratio = std::max(worst_stop_ratio, stop.translation_optimum() / bound);
+      const AxisLimits rot = r.limits.rotation();
+      ASSERT_LE(stop.rotation_optimum(),
+                std::abs(o.velocity.omega) / rot.a + (jerk ? 2.5 * rot.a / rot.j : 0.0) + 1e-9)
+          << what;
+
+      // Resume from where the stop ended, on the same geometry, to the goal.
+      auto res = resume_along(stop, end.path_position, end.pose.phi);
+      ASSERT_TRUE(res) << what << ": " << res.error();
+      const TrajectoryState r0 = res->at(0);
+      ASSERT_LE((r0.pose.position() - end.pose.position()).norm(), 1e-9) << what;
+      ASSERT_EQ(r0.pose.phi, end.pose.phi) << what;
+      ASSERT_EQ(r0.velocity, Twist2{}) << what;
+      expect_within(scan(*res, r.limits, r.limits.v, r.limits.omega, 2000), r.limits,
+                    "resume " + what);
+      if (::testing::Test::HasFailure()) return;
+      for (int k = 0; k <= 200; ++k) {
+        const TrajectoryState q = res->at(res->duration() * k / 200);
+        worst_off_path =
+            std::max(worst_off_path, distance_to_original(*tr, q.pose.position(), q.path_position));
+      }
+      const TrajectoryState goal = res->at(res->duration());
+      ASSERT_EQ(goal.pose.x, r.to.x) << what;
+      ASSERT_EQ(goal.pose.y, r.to.y) << what;
+      ASSERT_NEAR(angle_diff(goal.pose.phi, r.to.phi), 0.0, 1e-9) << what;
+      ASSERT_EQ(goal.velocity, Twist2{}) << what;
+      ASSERT_NEAR(goal.path_position, tr->path().length(), 1e-9) << what;
+    }
+    std::printf(
+        "  pause (%s): max distance to the original path %.3g mm; %d stops within one "
+        "line all within v/a%s; worst stop time / that bound overall %.3f\n",
+        jerk ? "jerk" : "trapezoid", worst_off_path, on_line, jerk ? " + 2.5 a/j" : "",
+        worst_stop_ratio);
+    EXPECT_LE(worst_off_path, 1e-6);
+  }
+}
+
+TEST(Online, ResumeRejectsBadInput) {
+  auto tr = plan_trajectory({{0, 0, 0}, {}, {1000, 0, 0}, {}});
+  ASSERT_TRUE(tr);
+  EXPECT_FALSE(resume_along(*tr, -5, 0));
+  EXPECT_FALSE(resume_along(*tr, 1001, 0));
+  EXPECT_FALSE(resume_along(*tr, NAN, 0));
+  EXPECT_FALSE(resume_along(*tr, 10, INFINITY));
+  auto ok = resume_along(*tr, 400, 0.5);
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(ok->at(0).path_position, 400);
+  EXPECT_EQ(ok->at(ok->duration()).pose.x, 1000);
+  EXPECT_NEAR(ok->at(ok->duration()).pose.phi, 0.0, 1e-12);  // back the short way
+}
+
+TEST(Online, SegmentSpeedCapsHold) {
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> pos(-2000, 2000), u(0, 1);
+  for (int i = 0; i < 600; ++i) {
+    TrajectoryRequest r;
+    r.limits.jerk = i % 2 ? Limits::kDefaultJerk : 0.0;
+    r.from = {pos(rng), pos(rng), 0};
+    r.to = {pos(rng), pos(rng), 1};
+    for (int k = 0; k < 1 + i % 4; ++k) r.via.push_back({pos(rng), pos(rng)});
+    r.blend_radius = 20 + 300 * u(rng);
+    for (std::size_t k = 0; k <= r.via.size(); ++k) r.segment_speed.push_back(20 + 200 * u(rng));
+    if (i % 3) {
+      const double dir = 7 * u(rng), w = std::min(r.limits.v, r.segment_speed[0]) * u(rng);
+      r.initial_velocity = {w * std::cos(dir), w * std::sin(dir), 0};
+    }
+    auto tr = plan_trajectory(r);
+    ASSERT_TRUE(tr) << i << ": " << tr.error();
+    // The polyline, its first segment starting where the lead-in joins it.
+    std::vector<Vec2> pts{tr->path().point_at(tr->lead_in_length())};
+    pts.insert(pts.end(), r.via.begin(), r.via.end());
+    pts.push_back(r.to.position());
+    auto seg_dist = [&](Vec2 p, std::size_t k) {
+      const Vec2 a = pts[k], d = pts[k + 1] - pts[k];
+      const double t = std::clamp((p - a).dot(d) / d.norm_sq(), 0.0, 1.0);
+      return (a + d * t - p).norm();
+    };
+    // Oracle: follow the polyline segment by segment as the trajectory
+    // progresses. On segment q's line (distance <= 1e-6) the speed is <=
+    // cap[q]; in between (blends after q) <= the largest of the next caps —
+    // weaker than the rule (the lower cap), but independent of the blend
+    // geometry. The lead-in belongs to the first segment.
+    std::size_t q = 0;
+    for (int k = 0; k <= 3000; ++k) {
+      const TrajectoryState s = tr->at(tr->duration() * k / 3000);
+      const double speed = s.velocity.linear().norm();
+      double allowed = r.segment_speed[0];
+      if (s.path_position > tr->lead_in_length()) {
+        const Vec2 p = s.pose.position();
+        // (A short segment's line may be used up by its two blends: look two ahead.)
+        if (seg_dist(p, q) > 1e-6)
+          for (std::size_t n = q + 1; n < std::min(q + 3, pts.size() - 1); ++n)
+            if (seg_dist(p, n) <= 1e-6) {
+              q = n;
+              break;
+            }
+        allowed = r.segment_speed[q];
+        if (seg_dist(p, q) > 1e-6)
+          for (std::size_t n = q + 1; n < std::min(q + 3, pts.size() - 1); ++n)
+            allowed = std::max(allowed, r.segment_speed[n]);
+      }
+      ASSERT_LE(speed, allowed * (1 + 1e-9) + 1e-9) << "case " << i << " t " << k;
+    }
+  }
+  TrajectoryRequest bad{{0, 0, 0}, {{500, 0}}, {500, 500, 0}, {}};
+  bad.segment_speed = {100};
+  EXPECT_FALSE(plan_trajectory(bad));  // one cap per segment
+  bad.segment_speed = {100, 0};
+  EXPECT_FALSE(plan_trajectory(bad));
+  bad.segment_speed = {100, NAN};
+  EXPECT_FALSE(plan_trajectory(bad));
+  // A capped second leg: it reaches its cap exactly and takes longer.
+  TrajectoryRequest capped{{0, 0, 0}, {{1000, 0}}, {1000, 1000, 0}, {}};
+  auto fast = plan_trajectory(capped);
+  capped.segment_speed = {200, 50};
+  auto slow = plan_trajectory(capped);
+  ASSERT_TRUE(fast && slow);
+  EXPECT_GT(slow->duration(), fast->duration() + 10);
+  EXPECT_NEAR(slow->at(slow->duration() - 5).velocity.linear().norm(), 50, 1e-9);
 }

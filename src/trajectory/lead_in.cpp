@@ -54,7 +54,6 @@ std::optional<Turn> turn_toward(Vec2 start, Vec2 dir, Vec2 target, double speed,
 
   Turn t;
   auto push = [&](PathElement e) {
-    e.constant_speed = e.kind != PathElement::Kind::kLine;
     e.s0 = t.length;
     t.length += e.length;
     t.elements[t.count++] = e;

@@ -24,6 +24,20 @@ MotionProfile MotionProfile::slowed_by(double f) const {
   return out;
 }
 
+MotionProfile MotionProfile::window(double t0, double t1) const {
+  const AxisState s0 = at(t0);
+  Builder b(1.0, {s0.p, 0.0, 0.0});
+  b.start_velocity(s0.v);
+  for (std::size_t i = 0; i < segments_.size(); ++i) {
+    const Segment& seg = segments_[i];
+    const double end = i + 1 < segments_.size() ? segments_[i + 1].t0 : duration_;
+    const double from = std::max(seg.t0, t0), to = std::min(end, t1);
+    if (to > from) b.phase(to - from, seg.a0 + seg.j * (from - seg.t0), seg.j);
+  }
+  const AxisState s1 = t1 < duration_ ? at(t1) : end_;
+  return b.finish(s1);
+}
+
 MotionProfile MotionProfile::shifted(double dp) const {
   MotionProfile out = *this;
   for (auto& s : out.segments_) s.p0 += dp;

@@ -92,6 +92,9 @@ class MotionProfile {
   /// The same motion run `factor` times slower (factor >= 1): durations
   /// stretched by factor, v / factor, a / factor^2, j / factor^3.
   [[nodiscard]] MotionProfile slowed_by(double factor) const;
+  /// The part of the motion between t0 and t1 (0 <= t0 <= t1 <= duration),
+  /// re-timed to start at 0; positions unchanged.
+  [[nodiscard]] MotionProfile window(double t0, double t1) const;
   /// The same motion moved by dp in position.
   [[nodiscard]] MotionProfile shifted(double dp) const;
 

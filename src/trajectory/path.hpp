@@ -40,9 +40,6 @@ struct PathElement {
   Vec2 anchor;               ///< the clothoid's zero-curvature end
   Vec2 anchor_dir;           ///< unit direction from the anchor into the clothoid
   bool stop_before = false;  ///< the path is at rest where this element starts (sharp corner)
-  /// Run at constant speed (lead-in turns), not with the friction-circle
-  /// tangential acceleration arcs otherwise get.
-  bool constant_speed = false;
   /// Path speed limit on this element, mm/s (per-segment caps; infinity = none).
   double speed_cap = std::numeric_limits<double>::infinity();
 

@@ -60,6 +60,7 @@ double element_speed_cap(const PathElement& e, const AxisLimits& lim) {
       // At constant speed v the acceleration is kappa v^2 (<= a) and the jerk
       // vector is v^3 (kappa' n - kappa^2 t), |jerk| = v^3 sqrt(kappa'^2 + kappa^4) <= j.
       const double k = e.max_curvature(), c = e.kappa_rate;
+      if (lim.j <= 0.0) return std::min(cap, std::sqrt(lim.a / k));
       return std::min(
           {cap, std::sqrt(lim.a / k), std::cbrt(lim.j / std::sqrt(c * c + k * k * k * k))});
     }
@@ -79,17 +80,31 @@ Result<MotionProfile> profile_along(const Path& path, const AxisLimits& lim, dou
   for (std::size_t i = 0; i < path.elements().size(); ++i) {
     const PathElement& e = path.elements()[i];
     const double end = e.s0 + e.length;
-    if (end <= s_start) continue;
+    // A start within rounding of an element's end (a stop at a cusp) starts
+    // on the next element.
+    if (end <= s_start + 1e-9) continue;
     const bool whole = e.s0 >= s_start;
     const double len = whole ? e.length : end - s_start;
     const double cap = element_speed_cap(e, lim);
     const bool stop = whole && path.stops_before(i) && !pieces.empty();
     if (e.kind == PathElement::Kind::kLine) {
       pieces.push_back({Piece::Kind::kLine, len, 0.0, cap, stop});
-    } else if (e.kind == PathElement::Kind::kArc && !jerk && !e.constant_speed) {
-      const int slices = std::max(1, static_cast<int>(std::ceil(len / e.radius / kArcSlice)));
-      for (int k = 0; k < slices; ++k)
-        pieces.push_back({Piece::Kind::kSlice, len / slices, 1.0 / e.radius, cap, stop && k == 0});
+    } else if (!jerk) {
+      // Trapezoidal: curves (arcs, the clothoid of a braking lead-in) in
+      // slices; a clothoid slice uses its largest curvature (at one end).
+      const double kmax = e.max_curvature();
+      // A cut-off first curve gets two slices at least: started at rest, one
+      // slice of constant tangential acceleration could not also end at rest.
+      const int slices =
+          std::max(whole ? 1 : 2, static_cast<int>(std::ceil(len * kmax / kArcSlice)));
+      const double ds = len / slices, first = e.length - len;
+      for (int k = 0; k < slices; ++k) {
+        const double kappa = e.kind == PathElement::Kind::kArc
+                                 ? 1.0 / e.radius
+                                 : std::max(std::abs(e.curvature_at(first + k * ds)),
+                                            std::abs(e.curvature_at(first + (k + 1) * ds)));
+        pieces.push_back({Piece::Kind::kSlice, ds, kappa, cap, stop && k == 0});
+      }
     } else {
       pieces.push_back({Piece::Kind::kConstant, len, e.max_curvature(), cap, stop});
     }

@@ -14,7 +14,7 @@ namespace mecanum {
 /// Time-optimal speed profile along path from arc length s_start (speed
 /// v_start, acceleration 0) to rest at path.length(): time-optimal 1-D
 /// profiles on the lines; with lim.j == 0 constant tangential acceleration on
-/// each arc slice (friction circle); with lim.j > 0 constant speed through
+/// each slice of a curve (friction circle); with lim.j > 0 constant speed through
 /// curved elements (clothoids, arcs) at the speed their acceleration and jerk
 /// allow. The profile's position is the absolute arc length. Fails when
 /// v_start cannot be kept within the limits (e.g. too fast for a curve just

@@ -280,10 +280,19 @@ MotionProfile brake(double v0, double a0, const AxisLimits& lim) {
   }
   const double am = std::clamp(sg * a0, -lim.a, lim.a), j = lim.j;
   if (am < 0.0 && vm < am * am / (2.0 * j)) {
-    // Decelerating harder than a jerk-limited stop allows: the only stop
-    // without reversing needs a steeper jerk ramp (the state is inconsistent).
-    const double jj = am * am / (2.0 * vm);
-    if (vm > 0.0) b.phase(-am / jj, am, jj);
+    // Decelerating too hard to reach zero acceleration before the velocity
+    // crosses zero (a profile passing through zero speed): bring the
+    // acceleration to zero, which reverses a little, then stop that.
+    b.phase(-am / j, am, j);
+    const double back = am * am / (2.0 * j) - vm;  // reverse speed reached
+    double A = std::sqrt(j * back), tp = 0.0;
+    if (A > lim.a) {
+      A = lim.a;
+      tp = back / A - A / j;
+    }
+    b.phase(A / j, 0.0, j);
+    b.phase(tp, A);
+    b.phase(A / j, A, -j);
     return b.finish({b.state().p, 0.0, 0.0});
   }
   // Jerk down to -A, (plateau at -A), jerk back to 0 exactly when v reaches 0:

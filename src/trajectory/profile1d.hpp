@@ -59,7 +59,9 @@ double consistent_acceleration(double v0, double a0, const AxisLimits& lim, bool
 MotionProfile to_rest(double delta, double v0, double a0, const AxisLimits& lim);
 
 /// Fastest stop from (0, v0, a0): decelerate at the limits to velocity zero
-/// (and acceleration zero with jerk), wherever that ends.
+/// (and acceleration zero with jerk), wherever that ends. A jerk-limited state
+/// decelerating too hard to stop before its velocity crosses zero reverses a
+/// little first.
 MotionProfile brake(double v0, double a0, const AxisLimits& lim);
 
 }  // namespace mecanum

@@ -42,9 +42,12 @@ MotionProfile stop_along(const Path& path, double p, double v, double a, const A
     const PathElement& e = el[i];
     const double rem = e.s0 + e.length - b.state().p;
     if (!(rem > 0.0)) continue;
+    // On the last element the original itself stops at the very end, so the
+    // stop needs all of it: rounding must not make it "too short".
+    const double room = i + 1 == el.size() ? rem * (1.0 + 1e-6) : rem;
     if (e.kind == PathElement::Kind::kLine) {
       if (!jerk) {
-        if (v * v <= 2.0 * lim.a * rem) {
+        if (v * v <= 2.0 * lim.a * room) {
           b.phase(v / lim.a, -lim.a);
           v = 0.0;
           break;
@@ -55,7 +58,7 @@ MotionProfile stop_along(const Path& path, double p, double v, double a, const A
         continue;
       }
       const MotionProfile full = brake(v, a, lim);
-      if (full.end().p <= rem) {
+      if (full.end().p <= room) {
         b.append(full);
         v = 0.0;
         break;
@@ -63,7 +66,9 @@ MotionProfile stop_along(const Path& path, double p, double v, double a, const A
       // The line is too short to stop on: leave it as slowly as it allows,
       // with zero acceleration (the next element is curved or another line).
       auto dist = [&](double v1) { return brake_to(v, a, v1, lim).end().p; };
-      double hi = 0.0, lo = v + std::max(0.0, a) * a / (2.0 * lim.j);
+      // Search below the speed where a ramp of a to zero alone ends (above it
+      // the change would need a reversal of the acceleration: not monotone).
+      double hi = 0.0, lo = std::max(0.0, v + a * std::abs(a) / (2.0 * lim.j));
       for (int it = 0; it < 100 && lo - hi > 1e-12 * std::max(1.0, lo); ++it) {
         const double mid = 0.5 * (lo + hi);
         (dist(mid) <= rem ? lo : hi) = mid;
@@ -75,19 +80,25 @@ MotionProfile stop_along(const Path& path, double p, double v, double a, const A
       a = 0.0;
       continue;
     }
-    if (jerk || e.kind == PathElement::Kind::kClothoid) {
+    if (jerk) {
       // Curves are run at constant speed with jerk limits (as planned): coast.
       b.cruise(rem / v);
       continue;
     }
-    // Arc, trapezoidal: per slice the largest deceleration the friction circle
-    // leaves at the slice's entry speed (the speed only falls within it).
-    const int slices = std::max(1, static_cast<int>(std::ceil(rem / e.radius / kBrakeSlice)));
-    const double ds = rem / slices, kappa = 1.0 / e.radius;
+    // Curve, trapezoidal: per slice the largest deceleration the friction
+    // circle leaves at the slice's entry speed and its largest curvature (the
+    // speed only falls within it; a clothoid's curvature is monotone, so its
+    // largest value on a slice is at one end).
+    const double arc_len = e.kind == PathElement::Kind::kArc ? e.radius : 1.0 / e.max_curvature();
+    const int slices = std::max(1, static_cast<int>(std::ceil(rem / arc_len / kBrakeSlice)));
+    const double ds = rem / slices, start = e.length - rem;
     for (int k = 0; k < slices && v > 0.0; ++k) {
+      const double kappa = std::max(std::abs(e.curvature_at(start + k * ds)),
+                                    std::abs(e.curvature_at(start + (k + 1) * ds)));
       const double an = kappa * v * v;
       const double dec = std::sqrt(std::max(0.0, lim.a * lim.a - an * an));
-      if (dec > 0.0 && v * v <= 2.0 * dec * ds) {
+      const double slice_room = i + 1 == el.size() && k + 1 == slices ? ds * (1.0 + 1e-6) : ds;
+      if (dec > 0.0 && v * v <= 2.0 * dec * slice_room) {
         b.phase(v / dec, -dec);
         v = 0.0;
         break;
@@ -119,6 +130,19 @@ Trajectory Trajectory::stop_at(double t) const {
   const AxisLimits lin = limits_.translation(), rot = limits_.rotation();
   out.s_ = s.v > 0.0 ? stop_along(path_, s.p, s.v, s.a, lin)
                      : MotionProfile::Builder(1.0, {s.p, 0.0, 0.0}).finish({s.p, 0.0, 0.0});
+  if (s.v > 0.0) {
+    // Where the plan itself comes to rest next (a cusp, a sharp corner, the
+    // goal): if that is no farther than our own stop, follow the plan there —
+    // it is within the limits and cannot run past the reversal.
+    double t_rest = s_.duration();
+    for (const auto& seg : s_.segments())
+      if (seg.t0 > t && std::abs(seg.v0) <= 1e-9 * std::max(1.0, lin.v)) {
+        t_rest = seg.t0;
+        break;
+      }
+    const double s_rest = t_rest < s_.duration() ? s_.at(t_rest).p : s_.end().p;
+    if (s_rest <= out.s_.end().p + 1e-9) out.s_ = s_.window(t, t_rest);
+  }
   out.heading_ = h.v != 0.0 || h.a != 0.0 ? brake(h.v, h.a, rot) : MotionProfile::rest();
   out.t_translation_ = out.s_.duration();
   out.t_rotation_ = out.heading_.duration();

@@ -333,7 +333,6 @@ class OnlinePlanner {
     e.kappa_rate = sharp;
     e.start = e.anchor = start_;
     e.dir = e.anchor_dir = u_;
-    e.constant_speed = false;
     c.stop = e.point_at(s_end);
     return c;
   }
