@@ -1,6 +1,7 @@
 // Trajectory generation benchmarks (docs/benchmarks.md has the numbers and the command).
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -36,6 +37,20 @@ std::vector<TrajectoryRequest> random_via(bool jerk, int n, std::uint64_t seed) 
   return reqs;
 }
 
+/// Point to point from random moving states (speed up to the limit in any
+/// direction, turning up to the limit): what the vehicle service plans when
+/// a new mission arrives while driving.
+std::vector<TrajectoryRequest> random_online(bool jerk, int n = 1024) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> pos(-3000, 3000), ang(-3, 3), u(0, 1);
+  std::vector<TrajectoryRequest> out = random_ptp(jerk, n);
+  for (auto& r : out) {
+    const double dir = ang(rng), w = r.limits.v * u(rng);
+    r.initial_velocity = {w * std::cos(dir), w * std::sin(dir), r.limits.omega * (2 * u(rng) - 1)};
+  }
+  return out;
+}
+
 /// Times plan_trajectory over the requests, round robin.
 void plan_loop(benchmark::State& state, const std::vector<TrajectoryRequest>& reqs) {
   std::size_t i = 0;
@@ -61,6 +76,23 @@ void BM_PointToPoint(benchmark::State& state) {
   plan_loop(state, random_ptp(state.range(0) != 0));
 }
 BENCHMARK(BM_PointToPoint)->Arg(0)->Arg(1)->ArgName("jerk");
+
+void BM_OnlinePointToPoint(benchmark::State& state) {
+  plan_loop(state, random_online(state.range(0) != 0));
+}
+BENCHMARK(BM_OnlinePointToPoint)->Arg(0)->Arg(1)->ArgName("jerk");
+
+void BM_StopAt(benchmark::State& state) {
+  const auto reqs = random_online(false, 64);
+  std::vector<Trajectory> trs;
+  for (const auto& r : reqs) trs.push_back(*plan_trajectory(r));
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Trajectory& tr = trs[i++ % trs.size()];
+    benchmark::DoNotOptimize(tr.stop_at(0.37 * tr.duration()));
+  }
+}
+BENCHMARK(BM_StopAt);
 
 void BM_TenViaPoints(benchmark::State& state) {
   plan_loop(state, random_via(state.range(0) != 0, 64, 2));

@@ -1,4 +1,5 @@
-// mecanum traj: sample a synchronous trajectory (point-to-point or through via points).
+// mecanum traj: sample a synchronous trajectory (point-to-point or through via
+// points), from rest or from a moving state (--from-velocity).
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
@@ -17,7 +18,7 @@ namespace mecanum::cli {
 namespace {
 
 struct TrajOptions {
-  std::string from, to, format = "csv", plot;
+  std::string from, to, format = "csv", plot, from_velocity, from_acceleration;
   std::vector<std::string> via;
   Limits limits;
   double blend = 100.0, blend_tol = 0.0, dt = 0.01;
@@ -56,12 +57,31 @@ int run_traj(const TrajOptions& o) {
   req.to = parse_pose(o.to, "--to");
   for (const auto& v : o.via) req.via.push_back(parse_point(v, "--via"));
   req.limits = o.limits;
+  // World-frame start velocity / acceleration, parsed like a pose (X,Y,PHI ->
+  // VX,VY,OMEGA), so malformed and non-finite values get the same messages.
+  if (!o.from_velocity.empty()) {
+    const Pose2 v = parse_pose(o.from_velocity, "--from-velocity");
+    req.initial_velocity = {v.x, v.y, v.phi};
+  }
+  if (!o.from_acceleration.empty()) {
+    if (o.from_velocity.empty())
+      throw UsageError("--from-acceleration needs --from-velocity (the state it belongs to)");
+    const Pose2 a = parse_pose(o.from_acceleration, "--from-acceleration");
+    req.initial_acceleration = {a.x, a.y, a.phi};
+  }
   req.blend_radius = o.blend;
   req.blend_tolerance = o.blend_tol;
   require_positive(o.blend_tol, "--blend-tol", true);
   require_positive(o.dt, "--dt");
   require_positive(o.blend, "--blend", true);
   if (const auto e = req.limits.validate(); !e.empty()) throw UsageError(e);
+  // The planner accepts up to 1 % above the limits (braked down); name the flag beyond.
+  if (const double v = req.initial_velocity.linear().norm(); v > req.limits.v * 1.01)
+    throw UsageError(
+        fmt::format("--from-velocity: speed {} mm/s is above --vmax {} mm/s", v, req.limits.v));
+  if (const double w = std::abs(req.initial_velocity.omega); w > req.limits.omega * 1.01)
+    throw UsageError(fmt::format("--from-velocity: turn rate {} rad/s is above --wmax {} rad/s", w,
+                                 req.limits.omega));
   const auto tr = plan_trajectory(req);
   if (!tr) throw UsageError(tr.error());
   if (tr->duration() / o.dt > kMaxSamples)
@@ -121,6 +141,11 @@ Command add_traj(CLI::App& parent) {
   app->add_option("--from", o->from, "start pose X,Y,PHI (mm, mm, rad)")->required();
   app->add_option("--to", o->to, "goal pose X,Y,PHI (mm, mm, rad)")->required();
   app->add_option("--via", o->via, "via point X,Y (repeatable; heading is free there)");
+  app->add_option("--from-velocity", o->from_velocity,
+                  "start moving: world-frame velocity VX,VY,OMEGA (mm/s, mm/s, rad/s)");
+  app->add_option("--from-acceleration", o->from_acceleration,
+                  "with --from-velocity: world-frame acceleration AX,AY,ALPHA (mm/s^2, rad/s^2; "
+                  "its tangential part is matched with --jmax > 0)");
   app->add_option("--vmax", o->limits.v, "path speed limit, mm/s")->capture_default_str();
   app->add_option("--amax", o->limits.a, "acceleration limit (incl. centripetal), mm/s^2")
       ->capture_default_str();

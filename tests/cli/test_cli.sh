@@ -43,6 +43,24 @@ check traj-via-jerk 0 "$bin" traj --from 0,0,0 --to 1000,1000,0 --via 1000,0 --j
 check traj-plot 0 "$bin" traj --from 0,0,0 --to 500,0,0 --plot "$tmp/p.svg"
 [ -s "$tmp/p.svg" ] && pass=$((pass + 1)) || { echo "FAIL traj-plot: no SVG"; fail=$((fail + 1)); }
 
+# Online: starting while moving, the first sample carries the given velocity.
+check traj-moving 0 "$bin" traj --from 0,0,0 --to 1000,500,1 --from-velocity 150,-50,0.5 --dt 0.1
+expect_line traj-moving-first "$tmp/out" 2 "0.000000,0.000000,0.000000,0.000000000,150.000000,-50.000000,0.500000000"
+last=$(tail -n 1 "$tmp/out")
+case "$last" in *,1000.000000,500.000000,1.000000000,0.000000,0.000000,0.000000000) pass=$((pass + 1)) ;;
+  *) echo "FAIL traj-moving-last: '$last'"; fail=$((fail + 1)) ;; esac
+check traj-moving-jerk-json 0 "$bin" traj --from 0,0,0 --to -500,300,0 --from-velocity 200,0,0 \
+  --from-acceleration -50,20,0 --jmax 600 --format json
+grep -q '"vx":200.0' "$tmp/out" && pass=$((pass + 1)) || { echo "FAIL traj-moving-json first vx"; fail=$((fail + 1)); }
+check traj-vel-malformed 2 "$bin" traj --from 0,0,0 --to 1,1,1 --from-velocity 1,2
+grep -q -- "--from-velocity" "$tmp/err" && pass=$((pass + 1)) || { echo "FAIL traj-vel-malformed message"; fail=$((fail + 1)); }
+check traj-vel-nan 2 "$bin" traj --from 0,0,0 --to 1,1,1 --from-velocity nan,0,0
+check traj-vel-above 2 "$bin" traj --from 0,0,0 --to 1,1,1 --from-velocity 300,0,0
+grep -q -- "--from-velocity" "$tmp/err" && pass=$((pass + 1)) || { echo "FAIL traj-vel-above message"; fail=$((fail + 1)); }
+check traj-omega-above 2 "$bin" traj --from 0,0,0 --to 1,1,1 --from-velocity 0,0,9
+check traj-acc-inf 2 "$bin" traj --from 0,0,0 --to 1,1,1 --from-velocity 10,0,0 --from-acceleration inf,0,0
+grep -q -- "--from-acceleration" "$tmp/err" && pass=$((pass + 1)) || { echo "FAIL traj-acc-inf message"; fail=$((fail + 1)); }
+check traj-acc-alone 2 "$bin" traj --from 0,0,0 --to 1,1,1 --from-acceleration 1,0,0
 check traj-missing-to 2 "$bin" traj --from 0,0,0
 check traj-bad-pose 2 "$bin" traj --from 0,0 --to 1,1,1
 check traj-nan 2 "$bin" traj --from nan,0,0 --to 1,1,1
