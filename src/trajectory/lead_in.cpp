@@ -27,8 +27,8 @@ Sizing size_for(double w, const Limits& lim) {
 
 }  // namespace
 
-std::optional<Turn> turn_toward(Vec2 start, Vec2 dir, Vec2 target, double speed,
-                                const Limits& lim) {
+std::optional<Turn> turn_toward(Vec2 start, Vec2 dir, Vec2 target, double speed, const Limits& lim,
+                                bool elements) {
   if (!(speed > 0.0)) return std::nullopt;
   const Vec2 n{-dir.y, dir.x};
   const Vec2 dq = target - start;
@@ -43,7 +43,7 @@ std::optional<Turn> turn_toward(Vec2 start, Vec2 dir, Vec2 target, double speed,
   const double lt = c > 0.0 ? 1.0 / (R * c) : 0.0;  // clothoid length to reach 1 / R
   const double th_t = 0.5 * c * lt * lt;            // heading change of one clothoid
   const Vec2 E = lt > 0.0 ? clothoid_point(c, lt) : Vec2{};
-  const Vec2 C = E + Vec2{-std::sin(th_t), std::cos(th_t)} * R;
+  const Vec2 C = lt > 0.0 ? E + Vec2{-std::sin(th_t), std::cos(th_t)} * R : Vec2{0.0, R};
   const double rho = C.y, xc = C.x;
   const Vec2 qc = q - C;
   const double D = qc.norm();
@@ -61,6 +61,11 @@ std::optional<Turn> turn_toward(Vec2 start, Vec2 dir, Vec2 target, double speed,
   if (delta >= 2.0 * th_t) {
     if (tangent < xc) return std::nullopt;
     const double arc = delta - 2.0 * th_t;
+    if (!elements) {
+      t.length = 2.0 * lt + R * arc;
+      t.exit_length = tangent - xc;
+      return t;
+    }
     const Vec2 T = C + Vec2{std::cos(beta - gamma), std::sin(beta - gamma)} * rho;
     const Vec2 d{std::cos(delta), std::sin(delta)};
     const Vec2 J = T + d * xc;
@@ -126,6 +131,12 @@ std::optional<Turn> turn_toward(Vec2 start, Vec2 dir, Vec2 target, double speed,
   const Vec2 P{e, 0.0};
   const double to_target = (q - P).norm();
   if (f > e || f > to_target) return std::nullopt;
+  const double lh = std::sqrt(dp / c);
+  if (!elements) {
+    t.length = (e - f) + 2.0 * lh;
+    t.exit_length = to_target - f;
+    return t;
+  }
   if (e - f > 0.0) {
     PathElement l;
     l.length = e - f;
@@ -133,7 +144,6 @@ std::optional<Turn> turn_toward(Vec2 start, Vec2 dir, Vec2 target, double speed,
     l.dir = dir;
     push(l);
   }
-  const double lh = std::sqrt(dp / c);
   PathElement in;
   in.kind = PathElement::Kind::kClothoid;
   in.turn = side;

@@ -36,6 +36,9 @@ struct Turn {
 /// The turn from `start` (unit direction of travel `dir`) toward `target`,
 /// runnable at constant speed `speed` > 0 under lim; nullopt when the target
 /// lies too close for that speed (inside the turning circle).
-std::optional<Turn> turn_toward(Vec2 start, Vec2 dir, Vec2 target, double speed, const Limits& lim);
+/// With `elements` false only length and exit_length are computed (for
+/// evaluating candidates quickly).
+std::optional<Turn> turn_toward(Vec2 start, Vec2 dir, Vec2 target, double speed, const Limits& lim,
+                                bool elements = true);
 
 }  // namespace mecanum

@@ -116,6 +116,69 @@ MotionProfile stop_along(const Path& path, double p, double v, double a, const A
   return b.finish({end, 0.0, 0.0});
 }
 
+/// Time at which `plan` reaches arc length s (bisection; plan's position is
+/// monotone).
+double time_at(const MotionProfile& plan, double s, double lo) {
+  double hi = plan.duration();
+  for (int it = 0; it < 100 && hi - lo > 1e-13 * (1.0 + hi); ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (plan.at(mid).p < s ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+/// True when `stop` is nowhere faster than `plan` where it enters an element
+/// (the points where a sharper curve or a stop can begin): then every curve
+/// ahead is entered no faster than the plan entered it, which was feasible.
+bool below_plan(const MotionProfile& stop, const MotionProfile& plan, const Path& path,
+                double t_plan) {
+  const double p0 = stop.at(0).p, p1 = stop.end().p;
+  for (const PathElement& e : path.elements()) {
+    if (e.s0 <= p0 || e.s0 >= p1) continue;
+    const double mine = stop.at(time_at(stop, e.s0, 0.0)).v;
+    const double theirs = plan.at(time_at(plan, e.s0, t_plan)).v;
+    if (mine > theirs * (1.0 + 1e-9) + 1e-9) return false;
+  }
+  return true;
+}
+
+/// The stop from time t of `plan` along `path`: our own braking where it
+/// stays below the plan at every element entry; otherwise follow the plan
+/// (valid by construction) to the next line and try braking from there. The
+/// plan's own rest (a cusp, a sharp corner, the goal) ends it at the latest.
+MotionProfile stop_from(const MotionProfile& plan, const Path& path, double t,
+                        const AxisLimits& lim) {
+  const auto& el = path.elements();
+  double t_cur = t;
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    const AxisState st = plan.at(t_cur);
+    if (!(st.v > 0.0)) break;
+    MotionProfile own = stop_along(path, st.p, st.v, st.a, lim);
+    if (below_plan(own, plan, path, t_cur)) {
+      if (t_cur == t) return own;
+      const MotionProfile lead = plan.window(t, t_cur);
+      MotionProfile::Builder b(1.0, {lead.at(0).p, 0.0, 0.0});
+      b.start_velocity(lead.at(0).v);
+      b.append(lead.shifted(-lead.at(0).p));
+      b.append(own.shifted(-st.p));
+      return b.finish(own.end());
+    }
+    // Follow the plan to the start of the next line after this element.
+    std::size_t k = path.element_at(st.p) + 1;
+    while (k < el.size() && el[k].kind != PathElement::Kind::kLine) ++k;
+    if (k >= el.size()) break;
+    t_cur = time_at(plan, el[k].s0, t_cur);
+  }
+  // Follow the plan to its next rest.
+  double t_rest = plan.duration();
+  for (const auto& seg : plan.segments())
+    if (seg.t0 > t && std::abs(seg.v0) <= 1e-9 * std::max(1.0, lim.v)) {
+      t_rest = seg.t0;
+      break;
+    }
+  return plan.window(t, t_rest);
+}
+
 }  // namespace
 
 Trajectory Trajectory::stop_at(double t) const {
@@ -128,21 +191,8 @@ Trajectory Trajectory::stop_at(double t) const {
   out.v0_ = st.velocity;
   out.lead_in_ = lead_in_;
   const AxisLimits lin = limits_.translation(), rot = limits_.rotation();
-  out.s_ = s.v > 0.0 ? stop_along(path_, s.p, s.v, s.a, lin)
+  out.s_ = s.v > 0.0 ? stop_from(s_, path_, t, lin)
                      : MotionProfile::Builder(1.0, {s.p, 0.0, 0.0}).finish({s.p, 0.0, 0.0});
-  if (s.v > 0.0) {
-    // Where the plan itself comes to rest next (a cusp, a sharp corner, the
-    // goal): if that is no farther than our own stop, follow the plan there —
-    // it is within the limits and cannot run past the reversal.
-    double t_rest = s_.duration();
-    for (const auto& seg : s_.segments())
-      if (seg.t0 > t && std::abs(seg.v0) <= 1e-9 * std::max(1.0, lin.v)) {
-        t_rest = seg.t0;
-        break;
-      }
-    const double s_rest = t_rest < s_.duration() ? s_.at(t_rest).p : s_.end().p;
-    if (s_rest <= out.s_.end().p + 1e-9) out.s_ = s_.window(t, t_rest);
-  }
   out.heading_ = h.v != 0.0 || h.a != 0.0 ? brake(h.v, h.a, rot) : MotionProfile::rest();
   out.t_translation_ = out.s_.duration();
   out.t_rotation_ = out.heading_.duration();

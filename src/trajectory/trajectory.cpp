@@ -79,7 +79,7 @@ class OnlinePlanner {
     if (along > 0.0 && std::abs(across) <= 1e-9 * along) consider(straight());
     // A coarse grid of turning speeds, then golden-section refinement around
     // the best one (duration is smooth in w where the geometry is feasible).
-    static constexpr double kGrid[] = {1.0, 0.8, 0.6, 0.4, 0.25, 0.12, 0.04};
+    static constexpr double kGrid[] = {1.0, 0.6, 0.3, 0.1};
     double best_w = -1.0, best_wt = kInf;
     auto eval = [&](double w) {
       const double t = turn_time(w);
@@ -98,7 +98,7 @@ class OnlinePlanner {
       constexpr double kG = 0.6180339887498949;
       double x1 = hi - kG * (hi - lo), x2 = lo + kG * (hi - lo);
       double f1 = eval(x1), f2 = eval(x2);
-      for (int it = 0; it < 6; ++it) {
+      for (int it = 0; it < 4; ++it) {
         if (f1 < f2) {
           hi = x2, x2 = x1, f2 = f1, x1 = hi - kG * (hi - lo), f1 = eval(x1);
         } else {
@@ -107,8 +107,9 @@ class OnlinePlanner {
       }
       consider(turn(best_w));
     }
-    const bool cusp_wins = best_t >= cusp_time();
-    consider(cusp());
+    const double t_cusp = cusp_time();
+    const bool cusp_wins = best_t >= t_cusp;
+    if (cusp_wins) consider(cusp());
     // With jerk limits the curvature terms of the jerk vector eat into the
     // tangential jerk, which costs more than the better stop point gains
     // (measured): trapezoidal limits only.
@@ -129,7 +130,7 @@ class OnlinePlanner {
         double lo = std::log(1e-5), hi = std::log(th_max);
         double x1 = hi - kG * (hi - lo), x2 = lo + kG * (hi - lo);
         double f1 = f(x1), f2 = f(x2);
-        for (int it = 0; it < 12; ++it) {
+        for (int it = 0; it < 8; ++it) {
           if (f1 < f2) {
             hi = x2, x2 = x1, f2 = f1, x1 = hi - kG * (hi - lo), f1 = f(x1);
           } else {
@@ -224,11 +225,18 @@ class OnlinePlanner {
   /// with via points: the full speed profile of the rest).
   double turn_time(double w) const {
     const double d = ramp_length(w);
-    const auto tn = turn_toward(start_ + u_ * d, u_, target_, w, req_.limits);
-    if (!tn) return kInf;
     if (req_.via.empty()) {
-      auto line =
-          time_optimal_profile(tn->exit_length, w, 0.0, {std::min(lim_.v, cap0_), lim_.a, lim_.j});
+      const auto tn = turn_toward(start_ + u_ * d, u_, target_, w, req_.limits, false);
+      if (!tn) return kInf;
+      const double vl = std::min(lim_.v, cap0_), L = tn->exit_length;
+      if (lim_.j <= 0.0) {  // closed form of time_optimal_profile(L, w, 0).duration()
+        if (L < w * w / (2.0 * lim_.a) * (1.0 - 1e-12)) return kInf;
+        const double vp = std::clamp(std::sqrt(lim_.a * L + 0.5 * w * w), w, vl);
+        const double ramps = (vp * vp - w * w) / (2.0 * lim_.a) + vp * vp / (2.0 * lim_.a);
+        const double t_line = (2.0 * vp - w) / lim_.a + std::max(0.0, L - ramps) / vp;
+        return prefix_time(w) + tn->length / w + t_line;
+      }
+      auto line = time_optimal_profile(L, w, 0.0, {vl, lim_.a, lim_.j});
       if (!line) return kInf;
       return prefix_time(w) + tn->length / w + line->duration();
     }
@@ -248,6 +256,24 @@ class OnlinePlanner {
     for (int i = 0; i < tn->count; ++i) {
       tn->elements[i].speed_cap = cap0_;
       lead.push_back(tn->elements[i]);
+    }
+    if (req_.via.empty()) {
+      // Point to point: constant speed through the turn, one 1-D profile on
+      // the exit line (what turn_time evaluated), without the general pass.
+      auto line =
+          time_optimal_profile(tn->exit_length, w, 0.0, {std::min(lim_.v, cap0_), lim_.a, lim_.j});
+      if (!line) return std::nullopt;
+      PathElement exit = lead_line(tn->exit_length);
+      exit.start = tn->join;
+      exit.dir = tn->exit_dir;
+      exit.speed_cap = cap0_;
+      lead.push_back(exit);
+      Path path = Path::joined(start_, lead, Path{}, req_.to.position());
+      MotionProfile::Builder b = prefix(w);
+      b.cruise(tn->length / w);
+      b.append(*line);
+      const double length = path.length();
+      return Translation{std::move(path), b.finish({length, 0.0, 0.0}), d + tn->length};
     }
     auto rest = rest_from(tn->join, false);
     if (!rest) return std::nullopt;
