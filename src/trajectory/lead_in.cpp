@@ -1,6 +1,8 @@
 #include "trajectory/lead_in.hpp"
 
 #include <cmath>
+#include <type_traits>
+#include <utility>
 
 #include "core/units.hpp"
 
@@ -25,10 +27,15 @@ Sizing size_for(double w, const Limits& lim) {
   return {1.0 / kappa, share};
 }
 
-}  // namespace
+struct TurnSize {
+  double length = 0.0, exit_length = 0.0;
+};
 
-std::optional<Turn> turn_toward(Vec2 start, Vec2 dir, Vec2 target, double speed, const Limits& lim,
-                                bool elements) {
+/// The turn (kBuild: with its elements; else only its lengths, without
+/// constructing any element — candidates are evaluated many times).
+template <bool kBuild>
+std::optional<std::conditional_t<kBuild, Turn, TurnSize>> solve(Vec2 start, Vec2 dir, Vec2 target,
+                                                                double speed, const Limits& lim) {
   if (!(speed > 0.0)) return std::nullopt;
   const Vec2 n{-dir.y, dir.x};
   const Vec2 dq = target - start;
@@ -52,57 +59,60 @@ std::optional<Turn> turn_toward(Vec2 start, Vec2 dir, Vec2 target, double speed,
   double delta = std::fmod(beta - gamma + 0.5 * kPi + 2.0 * kTwoPi, kTwoPi);
   const double tangent = std::sqrt(D * D - rho * rho);
 
-  Turn t;
-  auto push = [&](PathElement e) {
-    e.s0 = t.length;
-    t.length += e.length;
-    t.elements[t.count++] = e;
+  std::conditional_t<kBuild, Turn, TurnSize> t;
+  [[maybe_unused]] auto push = [&](PathElement e) {
+    if constexpr (kBuild) {
+      e.s0 = t.length;
+      t.length += e.length;
+      t.elements[t.count++] = e;
+    }
   };
   if (delta >= 2.0 * th_t) {
     if (tangent < xc) return std::nullopt;
     const double arc = delta - 2.0 * th_t;
-    if (!elements) {
+    if constexpr (!kBuild) {
       t.length = 2.0 * lt + R * arc;
       t.exit_length = tangent - xc;
       return t;
+    } else {
+      const Vec2 T = C + Vec2{std::cos(beta - gamma), std::sin(beta - gamma)} * rho;
+      const Vec2 d{std::cos(delta), std::sin(delta)};
+      const Vec2 J = T + d * xc;
+      PathElement e;
+      e.turn = side;
+      if (lt > 0.0) {
+        e.kind = PathElement::Kind::kClothoid;
+        e.length = lt;
+        e.kappa_rate = c;
+        e.start = e.anchor = start;
+        e.dir = e.anchor_dir = dir;
+        push(e);
+      }
+      if (arc > 0.0) {
+        PathElement a;
+        a.kind = PathElement::Kind::kArc;
+        a.turn = side;
+        a.radius = R;
+        a.length = R * arc;
+        a.start = world(E);
+        a.dir = world_dir(th_t);
+        a.centre = world(C);
+        push(a);
+      }
+      if (lt > 0.0) {
+        const double th_e = th_t + arc;
+        e.leaving = true;
+        e.anchor = world(J);
+        e.anchor_dir = -world_dir(delta);
+        e.start = world(C + Vec2{std::sin(th_e), -std::cos(th_e)} * R);
+        e.dir = world_dir(th_e);
+        push(e);
+      }
+      t.join = world(J);
+      t.exit_dir = world_dir(delta);
+      t.exit_length = tangent - xc;
+      return t;
     }
-    const Vec2 T = C + Vec2{std::cos(beta - gamma), std::sin(beta - gamma)} * rho;
-    const Vec2 d{std::cos(delta), std::sin(delta)};
-    const Vec2 J = T + d * xc;
-    PathElement e;
-    e.turn = side;
-    if (lt > 0.0) {
-      e.kind = PathElement::Kind::kClothoid;
-      e.length = lt;
-      e.kappa_rate = c;
-      e.start = e.anchor = start;
-      e.dir = e.anchor_dir = dir;
-      push(e);
-    }
-    if (arc > 0.0) {
-      PathElement a;
-      a.kind = PathElement::Kind::kArc;
-      a.turn = side;
-      a.radius = R;
-      a.length = R * arc;
-      a.start = world(E);
-      a.dir = world_dir(th_t);
-      a.centre = world(C);
-      push(a);
-    }
-    if (lt > 0.0) {
-      const double th_e = th_t + arc;
-      e.leaving = true;
-      e.anchor = world(J);
-      e.anchor_dir = -world_dir(delta);
-      e.start = world(C + Vec2{std::sin(th_e), -std::cos(th_e)} * R);
-      e.dir = world_dir(th_e);
-      push(e);
-    }
-    t.join = world(J);
-    t.exit_dir = world_dir(delta);
-    t.exit_length = tangent - xc;
-    return t;
   }
   // Too small a turn for the arc: a symmetric clothoid pair of sharpness c
   // around a virtual corner P = (e, 0), whose footprint f(deflection) must fit
@@ -132,38 +142,53 @@ std::optional<Turn> turn_toward(Vec2 start, Vec2 dir, Vec2 target, double speed,
   const double to_target = (q - P).norm();
   if (f > e || f > to_target) return std::nullopt;
   const double lh = std::sqrt(dp / c);
-  if (!elements) {
+  if constexpr (!kBuild) {
     t.length = (e - f) + 2.0 * lh;
     t.exit_length = to_target - f;
     return t;
+  } else {
+    if (e - f > 0.0) {
+      PathElement l;
+      l.length = e - f;
+      l.start = start;
+      l.dir = dir;
+      push(l);
+    }
+    PathElement in;
+    in.kind = PathElement::Kind::kClothoid;
+    in.turn = side;
+    in.length = lh;
+    in.kappa_rate = dp / (lh * lh);
+    in.anchor = in.start = world({e - f, 0.0});
+    in.anchor_dir = in.dir = dir;
+    push(in);
+    const Vec2 d{std::cos(dp), std::sin(dp)};
+    PathElement out = in;
+    out.leaving = true;
+    out.anchor = world(P + d * f);
+    out.anchor_dir = -world_dir(dp);
+    out.start = in.point_at(lh);
+    out.dir = in.tangent_at(lh);
+    push(out);
+    t.join = world(P + d * f);
+    t.exit_dir = world_dir(dp);
+    t.exit_length = to_target - f;
+    return t;
   }
-  if (e - f > 0.0) {
-    PathElement l;
-    l.length = e - f;
-    l.start = start;
-    l.dir = dir;
-    push(l);
-  }
-  PathElement in;
-  in.kind = PathElement::Kind::kClothoid;
-  in.turn = side;
-  in.length = lh;
-  in.kappa_rate = dp / (lh * lh);
-  in.anchor = in.start = world({e - f, 0.0});
-  in.anchor_dir = in.dir = dir;
-  push(in);
-  const Vec2 d{std::cos(dp), std::sin(dp)};
-  PathElement out = in;
-  out.leaving = true;
-  out.anchor = world(P + d * f);
-  out.anchor_dir = -world_dir(dp);
-  out.start = in.point_at(lh);
-  out.dir = in.tangent_at(lh);
-  push(out);
-  t.join = world(P + d * f);
-  t.exit_dir = world_dir(dp);
-  t.exit_length = to_target - f;
-  return t;
+}
+
+}  // namespace
+
+std::optional<Turn> turn_toward(Vec2 start, Vec2 dir, Vec2 target, double speed,
+                                const Limits& lim) {
+  return solve<true>(start, dir, target, speed, lim);
+}
+
+std::optional<std::pair<double, double>> turn_lengths(Vec2 start, Vec2 dir, Vec2 target,
+                                                      double speed, const Limits& lim) {
+  const auto t = solve<false>(start, dir, target, speed, lim);
+  if (!t) return std::nullopt;
+  return std::pair{t->length, t->exit_length};
 }
 
 }  // namespace mecanum

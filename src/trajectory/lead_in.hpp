@@ -17,6 +17,7 @@
 
 #include <array>
 #include <optional>
+#include <utility>
 
 #include "core/vec2.hpp"
 #include "trajectory/limits.hpp"
@@ -36,9 +37,11 @@ struct Turn {
 /// The turn from `start` (unit direction of travel `dir`) toward `target`,
 /// runnable at constant speed `speed` > 0 under lim; nullopt when the target
 /// lies too close for that speed (inside the turning circle).
-/// With `elements` false only length and exit_length are computed (for
-/// evaluating candidates quickly).
-std::optional<Turn> turn_toward(Vec2 start, Vec2 dir, Vec2 target, double speed, const Limits& lim,
-                                bool elements = true);
+std::optional<Turn> turn_toward(Vec2 start, Vec2 dir, Vec2 target, double speed, const Limits& lim);
+
+/// The same turn's (length, exit_length) only, without building its elements
+/// (for evaluating many candidates quickly).
+std::optional<std::pair<double, double>> turn_lengths(Vec2 start, Vec2 dir, Vec2 target,
+                                                      double speed, const Limits& lim);
 
 }  // namespace mecanum

@@ -130,7 +130,7 @@ class OnlinePlanner {
         double lo = std::log(1e-5), hi = std::log(th_max);
         double x1 = hi - kG * (hi - lo), x2 = lo + kG * (hi - lo);
         double f1 = f(x1), f2 = f(x2);
-        for (int it = 0; it < 8; ++it) {
+        for (int it = 0; it < 6; ++it) {
           if (f1 < f2) {
             hi = x2, x2 = x1, f2 = f1, x1 = hi - kG * (hi - lo), f1 = f(x1);
           } else {
@@ -226,19 +226,19 @@ class OnlinePlanner {
   double turn_time(double w) const {
     const double d = ramp_length(w);
     if (req_.via.empty()) {
-      const auto tn = turn_toward(start_ + u_ * d, u_, target_, w, req_.limits, false);
+      const auto tn = turn_lengths(start_ + u_ * d, u_, target_, w, req_.limits);
       if (!tn) return kInf;
-      const double vl = std::min(lim_.v, cap0_), L = tn->exit_length;
+      const double vl = std::min(lim_.v, cap0_), L = tn->second, turn_len = tn->first;
       if (lim_.j <= 0.0) {  // closed form of time_optimal_profile(L, w, 0).duration()
         if (L < w * w / (2.0 * lim_.a) * (1.0 - 1e-12)) return kInf;
         const double vp = std::clamp(std::sqrt(lim_.a * L + 0.5 * w * w), w, vl);
         const double ramps = (vp * vp - w * w) / (2.0 * lim_.a) + vp * vp / (2.0 * lim_.a);
         const double t_line = (2.0 * vp - w) / lim_.a + std::max(0.0, L - ramps) / vp;
-        return prefix_time(w) + tn->length / w + t_line;
+        return prefix_time(w) + turn_len / w + t_line;
       }
       auto line = time_optimal_profile(L, w, 0.0, {vl, lim_.a, lim_.j});
       if (!line) return kInf;
-      return prefix_time(w) + tn->length / w + line->duration();
+      return prefix_time(w) + turn_len / w + line->duration();
     }
     auto t = turn(w);
     return t ? t->s.duration() : kInf;
