@@ -297,16 +297,18 @@ TEST(Online, TrapezoidalFromRandomMovingStates) {
   check_online(false, 3000, 2024, 0.99);
 }
 
-// With jerk limits goals behind the direction of travel still tie with
-// braking first (the plan is then exactly that): 78.6 % faster measured.
+// With jerk limits a few goals behind the direction of travel still tie with
+// braking first — mostly slow starts whose braking has no plateau of constant
+// deceleration to bend on: 97.4 % faster measured.
 TEST(Online, JerkLimitedFromRandomMovingStates) {
   check_online(true, 1500, 2025, 0.75);
 }
 
 TEST(Online, HairpinBrakesOnACurveTowardTheGoal) {
   // 200 mm/s along +x, goal 600 mm behind and 400 mm to the left: braking on a
-  // curve that bends left lands the stop nearer the goal than braking straight.
-  for (double jerk : {0.0}) {
+  // curve that bends left lands the stop nearer the goal than braking straight
+  // (with jerk limits only a little: the jerk bounds the curvature at speed).
+  for (double jerk : {0.0, 600.0}) {
     TrajectoryRequest r{{0, 0, 0}, {}, {-600, 400, 0}, {}};
     r.limits.jerk = jerk;
     r.initial_velocity = {200, 0, 0};
@@ -314,9 +316,12 @@ TEST(Online, HairpinBrakesOnACurveTowardTheGoal) {
     ASSERT_TRUE(tr);
     const double base = brake_then_plan(r);
     EXPECT_LT(tr->duration(), base * (1 - 1e-6)) << jerk;
-    EXPECT_NE(tr->path().elements().front().kind, PathElement::Kind::kLine);
+    bool bends = false;  // the lead-in (up to the stop) contains a curve
+    for (const auto& e : tr->path().elements())
+      bends |= e.s0 < tr->lead_in_length() && e.kind != PathElement::Kind::kLine;
+    EXPECT_TRUE(bends) << jerk;
     EXPECT_GT(tr->at(tr->duration() / 4).pose.y, 0.0) << "bends toward the goal's side";
-    std::printf("  hairpin (jerk %g): %.3f s, braking straight first %.3f s\n", jerk,
+    std::printf("  hairpin (jerk %g): %.5f s, braking straight first %.5f s\n", jerk,
                 tr->duration(), base);
   }
 }

@@ -1,6 +1,7 @@
 #include "trajectory/trajectory.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -110,10 +111,7 @@ class OnlinePlanner {
     const double t_cusp = cusp_time();
     const bool cusp_wins = best_t >= t_cusp;
     if (cusp_wins) consider(cusp());
-    // With jerk limits the curvature terms of the jerk vector eat into the
-    // tangential jerk, which costs more than the better stop point gains
-    // (measured): trapezoidal limits only.
-    if (cusp_wins && lim_.j <= 0.0) {
+    if (cusp_wins) {
       // Braking straight to rest is the best of the turns (hairpins, goals
       // close behind): brake on a curve toward the goal's side instead, which
       // lands the stop nearer the goal. Golden section over the share of the
@@ -309,57 +307,81 @@ class OnlinePlanner {
     return prefix_time(0.0) + rest_to_rest_duration((target_ - S).norm(), l);
   }
 
-  /// Braking on a clothoid (curvature 0 at the start, so the acceleration
-  /// stays continuous) toward the target's side: tangential deceleration
-  /// A = a cos(theta), the normal acceleration kappa v^2 <= a sin(theta)
-  /// bounds the clothoid's sharpness c (kappa = c s); with jerk limits the
-  /// tangential jerk gets 70 % of j and the curvature terms of the jerk vector
-  /// |j_t + v^3 (c - kappa^2) + 3 kappa v a_t| the rest (a bound).
+  /// Braking on a curve toward one side: tangential deceleration
+  /// A = a cos(theta), the normal acceleration kappa v^2 <= a sin(theta).
+  ///  - Trapezoidal: one clothoid from the start (curvature 0, so no jump in
+  ///    the acceleration's direction), kappa = c s; c from the peak of s v^2.
+  ///  - Jerk: the jerk ramps of the braking run on lines (full tangential
+  ///    jerk) and a symmetric clothoid pair fills the plateau of constant
+  ///    deceleration, where the tangential jerk is zero and the jerk vector's
+  ///    curvature terms |v^3 (c - kappa^2) + 3 kappa v A| may use all of j.
   struct Curved {
     MotionProfile brake;
-    PathElement clothoid;
+    std::array<PathElement, 4> el;
+    int n = 0;
     Vec2 stop;
+    double length = 0.0;
   };
   std::optional<Curved> curved(double theta, double side) const {
     if (!(theta > 0.0)) return std::nullopt;
     const double A = lim_.a * std::cos(theta), an = lim_.a * std::sin(theta);
-    const bool jerk = lim_.j > 0.0;
-    const double jt = jerk ? 0.7 * lim_.j : 0.0;
-    // A start decelerating so hard that the reduced tangential jerk cannot
-    // stop it cleanly: leave it to the other candidates.
-    if (jerk && at_ < 0.0 && w0_ < at_ * at_ / (2.0 * jt)) return std::nullopt;
-    Curved c{brake(w0_, at_, {std::max(w0_, lim_.v), A, jt}), {}, {}};
+    Curved c{brake(w0_, at_, {std::max(w0_, lim_.v), A, lim_.j}), {}, 0, {}, 0.0};
     const double s_end = c.brake.end().p;
     if (!(s_end > 0.0)) return std::nullopt;
-    double peak;  // max of s v(s)^2 over the braking
-    if (!jerk) {
-      peak = w0_ * w0_ * w0_ * w0_ / (8.0 * A);  // v^2 = w0^2 - 2 A s
-    } else {
-      peak = 0.0;
-      const double T = c.brake.duration();
-      for (int k = 1; k < 64; ++k) {
-        const AxisState q = c.brake.at(T * k / 64);
-        peak = std::max(peak, q.p * q.v * q.v);
-      }
-      peak *= 1.05;  // a smooth single-peaked function sampled at 63 points
-    }
-    double sharp = std::min(an / peak, kPi / (s_end * s_end));  // turn <= pi / 2
-    if (jerk) {
-      // The speed peaks above w0 when braking starts from a positive acceleration.
-      const double vm = w0_ + std::max(0.0, at_) * at_ / (2.0 * jt);
-      const double k1 = s_end * s_end * vm * vm * vm;
-      const double k2 = vm * vm * vm + 3.0 * s_end * vm * A;
-      const double budget = lim_.j - jt;  // k1 c^2 + k2 c <= budget
-      sharp = std::min(sharp, 2.0 * budget / (k2 + std::sqrt(k2 * k2 + 4.0 * k1 * budget)));
-    }
-    PathElement& e = c.clothoid;
+    c.length = s_end;
+    PathElement e;
     e.kind = PathElement::Kind::kClothoid;
     e.turn = side;
-    e.length = s_end;
+    if (lim_.j <= 0.0) {
+      const double peak = w0_ * w0_ * w0_ * w0_ / (8.0 * A);  // max of s v^2, v^2 = w0^2 - 2 A s
+      e.length = s_end;
+      e.kappa_rate = std::min(an / peak, kPi / (s_end * s_end));  // turn <= pi / 2
+      e.start = e.anchor = start_;
+      e.dir = e.anchor_dir = u_;
+      c.el[c.n++] = e;
+      c.stop = e.point_at(s_end);
+      return c;
+    }
+    // The plateau: the segment with zero jerk at -A.
+    const auto& segs = c.brake.segments();
+    std::size_t k = 0;
+    while (k < segs.size() && !(segs[k].j == 0.0 && segs[k].a0 < 0.0)) ++k;
+    if (k + 1 >= segs.size()) return std::nullopt;
+    const double s1 = segs[k].p0, v1 = segs[k].v0, s2 = segs[k + 1].p0;
+    const double L = 0.5 * (s2 - s1);
+    if (!(L > 0.0)) return std::nullopt;
+    // Peak curvature kp = c L: kp v1^2 <= an; v1^3 (c + kp^2) + 3 kp v1 A <= j.
+    const double k1 = v1 * v1 * v1, k2 = v1 * v1 * v1 / L + 3.0 * v1 * A;
+    const double kp = std::min({an / (v1 * v1), 0.5 * kPi / L,
+                                2.0 * lim_.j / (k2 + std::sqrt(k2 * k2 + 4.0 * k1 * lim_.j))});
+    const double sharp = kp / L;
+    PathElement line;
+    line.start = start_;
+    line.dir = u_;
+    line.length = s1;
+    line.speed_cap = kInf;
+    if (s1 > 0.0) c.el[c.n++] = line;
+    e.length = L;
     e.kappa_rate = sharp;
-    e.start = e.anchor = start_;
+    e.start = e.anchor = start_ + u_ * s1;
     e.dir = e.anchor_dir = u_;
-    c.stop = e.point_at(s_end);
+    c.el[c.n++] = e;
+    const Vec2 mid = e.point_at(L);
+    const Vec2 d = rotate(u_, side * sharp * L * L);  // the pair turns by c L^2
+    const Vec2 q = clothoid_point(sharp, L);
+    const Vec2 B = mid + d * q.x - Vec2{-d.y, d.x} * (side * q.y);
+    PathElement out = e;
+    out.leaving = true;
+    out.anchor = B;
+    out.anchor_dir = -d;
+    out.start = mid;
+    out.dir = e.tangent_at(L);
+    c.el[c.n++] = out;
+    line.start = B;
+    line.dir = d;
+    line.length = s_end - s2;
+    c.el[c.n++] = line;
+    c.stop = B + d * line.length;
     return c;
   }
   double curved_time(double theta, double side) const {
@@ -378,15 +400,18 @@ class OnlinePlanner {
     if (!c) return std::nullopt;
     auto rest = rest_from(c->stop, false);
     if (!rest) return std::nullopt;
-    Path path = Path::joined(start_, std::span(&c->clothoid, 1), *rest, req_.to.position(), true);
-    auto s = profile_along(path, lim_, c->clothoid.length, 0.0);
+    Path path =
+        Path::joined(start_, std::span(c->el.data(), c->n), *rest, req_.to.position(), true);
+    // The lead-in's own length (the sum of its elements) is where the rest starts.
+    const double s_stop = path.elements()[c->n - 1].s0 + path.elements()[c->n - 1].length;
+    auto s = profile_along(path, lim_, s_stop, 0.0);
     if (!s) return std::nullopt;
     MotionProfile::Builder b;
     b.start_velocity(w0_);
     b.append(c->brake);
-    b.append(s->shifted(-c->clothoid.length));
+    b.append(s->shifted(-s_stop));
     const double length = path.length();
-    return Translation{std::move(path), b.finish({length, 0.0, 0.0}), c->clothoid.length};
+    return Translation{std::move(path), b.finish({length, 0.0, 0.0}), s_stop};
   }
 
   const TrajectoryRequest& req_;
