@@ -17,6 +17,7 @@
 
 #include <array>
 #include <optional>
+#include <utility>
 
 #include "core/vec2.hpp"
 #include "trajectory/limits.hpp"
@@ -37,5 +38,10 @@ struct Turn {
 /// runnable at constant speed `speed` > 0 under lim; nullopt when the target
 /// lies too close for that speed (inside the turning circle).
 std::optional<Turn> turn_toward(Vec2 start, Vec2 dir, Vec2 target, double speed, const Limits& lim);
+
+/// The same turn's (length, exit_length) only, without building its elements
+/// (for evaluating many candidates quickly).
+std::optional<std::pair<double, double>> turn_lengths(Vec2 start, Vec2 dir, Vec2 target,
+                                                      double speed, const Limits& lim);
 
 }  // namespace mecanum
