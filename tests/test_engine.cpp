@@ -25,7 +25,8 @@ struct Lockstep {
   service::MissionEngine engine;
   std::vector<service::TickRecord> log;
   Lockstep(const Scene& scene, std::uint64_t seed)
-      : sim(scene,
+      : sim(
+            scene,
             [&] {
               sim::WorldConfig w;
               w.seed = seed;
@@ -95,9 +96,9 @@ TEST(Engine, TrackerGarbageStopsAtOnceWithANamedFault) {
   ASSERT_FALSE(l.engine.state().errors.empty());
   EXPECT_EQ(l.engine.state().errors.front().code, service::FaultCode::kTrackerGarbage);
   l.run(1.5);
-  EXPECT_LT(std::hypot(l.sim.world().vehicle().body_twist().vx,
-                       l.sim.world().vehicle().body_twist().vy),
-            1.0);
+  EXPECT_LT(
+      std::hypot(l.sim.world().vehicle().body_twist().vx, l.sim.world().vehicle().body_twist().vy),
+      1.0);
 }
 
 TEST(Engine, TrackerErrorStatusesAreDropoutsNotFaults) {
@@ -164,14 +165,17 @@ TEST(Engine, ReflectionsAreNeverFollowed) {
           Lockstep l(scene, seed);
           l.start();
           const double t0 = l.sim.now();
-          l.sim.world().set_tracker_offset(t0 + onset, t0 + onset + length, {0.6 * size, 0.8 * size});
+          l.sim.world().set_tracker_offset(t0 + onset, t0 + onset + length,
+                                           {0.6 * size, 0.8 * size});
           ASSERT_TRUE(l.engine.submit({scene.goal, {}}, t0).ok());
           l.run(40);
-          const std::string what = fmt::format("seed {} {} mm for {} s at {} s", seed, size, length, onset);
+          const std::string what =
+              fmt::format("seed {} {} mm for {} s at {} s", seed, size, length, onset);
           double worst = 0;
           for (std::size_t i = 0; i < l.log.size(); ++i)
             if (l.log[i].mode == Mode::kMoving)
-              worst = std::max(worst, (l.truth[i].position() - l.log[i].reference.position()).norm());
+              worst =
+                  std::max(worst, (l.truth[i].position() - l.log[i].reference.position()).norm());
           EXPECT_LT(worst, 10.0) << what;
           const auto& st = l.engine.state();
           if (st.mission->status == service::MissionStatus::kReached) {

@@ -13,8 +13,8 @@
 
 using namespace mecanum;
 using namespace mecanum::testing;
-using service::Mode;
 using service::MissionStatus;
+using service::Mode;
 
 namespace {
 
@@ -117,7 +117,8 @@ TEST(Service, PauseStopsOnThePathAndResumeFollowsIt) {
     EXPECT_EQ(rig.state()->mode, Mode::kPaused);
     // At rest within v/a + 0.3 s, and it stays at rest while paused.
     const double bound = v / scene.limits.a + 0.3;
-    ASSERT_TRUE(rig.wait_for([&](const service::ServiceState& s) { return s.t > t_pause + 2.5; }, 5));
+    ASSERT_TRUE(
+        rig.wait_for([&](const service::ServiceState& s) { return s.t > t_pause + 2.5; }, 5));
     double rest_from = 1e9;
     // "At rest": below 5 % of the cruise speed (what remains is the
     // controller settling the last millimetres).
@@ -153,7 +154,8 @@ TEST(Service, CancelStopsAndEndsTheMission) {
   ASSERT_TRUE(rig.svc().cancel().ok());
   const auto m = rig.wait_mission(r.mission_id, 1);
   EXPECT_EQ(m.status, MissionStatus::kCancelled);
-  ASSERT_TRUE(rig.wait_for([](const service::ServiceState& s) { return s.mode == Mode::kIdle; }, 5));
+  ASSERT_TRUE(
+      rig.wait_for([](const service::ServiceState& s) { return s.mode == Mode::kIdle; }, 5));
   ASSERT_TRUE(rig.wait_for([&](const service::ServiceState& s) { return s.t > m.ended_t + 2; }, 5));
   EXPECT_LT(true_speed(rig.last_truth()), 1.0);
   EXPECT_NE(rig.last_truth().firmware, mecanum_fw::State::kAlarm);
@@ -260,18 +262,20 @@ TEST_P(ServiceFault, StopsTheVehicleWithANamedFault) {
 
 INSTANTIATE_TEST_SUITE_P(
     Faults, ServiceFault,
-    ::testing::Values(
-        FaultCase{"radio_silent", {service::FaultCode::kLinkSilent},
-                  [](double, sim::LockstepWorld& w) {
-                    sim::LinkConfig l;
-                    l.loss = 1.0;
-                    w.set_link(l);
-                  }},
-        FaultCase{"firmware_alarm", {service::FaultCode::kFirmwareAlarm},
-                  [](double, sim::LockstepWorld& w) { w.host_write("!"); }},
-        FaultCase{"tracker_blind", {service::FaultCode::kPoseLost},
-                  [](double, sim::LockstepWorld& w) { w.set_tracker_blind(true); }},
-        FaultCase{"vehicle_blocked",
-                  {service::FaultCode::kDeviation, service::FaultCode::kPoseLost},
-                  [](double, sim::LockstepWorld& w) { w.block_vehicle(); }}),
+    ::testing::Values(FaultCase{"radio_silent",
+                                {service::FaultCode::kLinkSilent},
+                                [](double, sim::LockstepWorld& w) {
+                                  sim::LinkConfig l;
+                                  l.loss = 1.0;
+                                  w.set_link(l);
+                                }},
+                      FaultCase{"firmware_alarm",
+                                {service::FaultCode::kFirmwareAlarm},
+                                [](double, sim::LockstepWorld& w) { w.host_write("!"); }},
+                      FaultCase{"tracker_blind",
+                                {service::FaultCode::kPoseLost},
+                                [](double, sim::LockstepWorld& w) { w.set_tracker_blind(true); }},
+                      FaultCase{"vehicle_blocked",
+                                {service::FaultCode::kDeviation, service::FaultCode::kPoseLost},
+                                [](double, sim::LockstepWorld& w) { w.block_vehicle(); }}),
     [](const ::testing::TestParamInfo<FaultCase>& i) { return std::string(i.param.name); });

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "control/legacy_convention.hpp"
-#include "io/vehicle_commands.hpp"
 #include "io/pty.hpp"
 #include "io/serial_port.hpp"
+#include "io/vehicle_commands.hpp"
 #include "io/vehicle_link.hpp"
 #include "protocol.h"
 #include "sim/lockstep_world.hpp"

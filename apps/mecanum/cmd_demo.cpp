@@ -133,7 +133,8 @@ int run_demo(const DemoOptions& o) {
 Command add_demo(CLI::App& parent) {
   auto o = std::make_shared<DemoOptions>();
   auto* app = parent.add_subcommand(
-      "demo", "Drive the demo scene in the simulated lab (sim-world + the vehicle service) and report");
+      "demo",
+      "Drive the demo scene in the simulated lab (sim-world + the vehicle service) and report");
   app->add_option("--scene", o->scene, "scene file")->capture_default_str();
   app->add_option("--planner", o->planner, "path planner")
       ->check(CLI::IsMember(planner_names()))

@@ -37,9 +37,9 @@ int run_run(RunCli o) {
     return 5;
   }
   install_signal_handlers();
-  return run_session(*scene, std::move(backend).take(), cfg,
-                     {"run", {{scene->goal, {}}}, o.listen,
-                      o.report.empty() ? default_report_dir() : o.report});
+  return run_session(
+      *scene, std::move(backend).take(), cfg,
+      {"run", {{scene->goal, {}}}, o.listen, o.report.empty() ? default_report_dir() : o.report});
 }
 
 }  // namespace

@@ -59,7 +59,8 @@ Command add_serve(CLI::App& parent) {
   o->lab.tracker_url.clear();
   o->lab.serial.clear();
   auto* app = parent.add_subcommand(
-      "serve", "The vehicle service: missions over the HTTP API until SIGINT/SIGTERM, then a report");
+      "serve",
+      "The vehicle service: missions over the HTTP API until SIGINT/SIGTERM, then a report");
   app->add_option("--scene", o->scene, "scene file")->required();
   auto* sim = app->add_flag("--sim", o->sim, "the simulated lab in this process");
   app->add_option("--seed", o->seed, "random seed (simulation, planner)")->capture_default_str();

@@ -24,7 +24,8 @@ int run_sim(const SimCli& o) {
   const auto scene = load_scene(o.scene);
   if (!scene) throw UsageError(scene.error());
   require_positive(o.tol, "--tol");
-  if (o.speed < 0 || o.speed > 1000) throw UsageError("--speed: must be 0 (as fast as possible) .. 1000");
+  if (o.speed < 0 || o.speed > 1000)
+    throw UsageError("--speed: must be 0 (as fast as possible) .. 1000");
   if (!o.listen.empty()) parse_listen(o.listen, "--listen");
   sim::WorldConfig w = o.ideal ? sim::WorldConfig::ideal_world(o.seed) : sim::WorldConfig{};
   w.seed = o.seed;
@@ -33,10 +34,9 @@ int run_sim(const SimCli& o) {
   cfg.engine.planner.seed = o.seed;
   cfg.engine.position_tolerance = o.tol;
   install_signal_handlers();
-  return run_session(*scene, std::make_unique<sim::SimBackend>(*scene, w, o.speed > 0 ? o.speed : 1e9),
-                     cfg,
-                     {"sim", {{scene->goal, {}}}, o.listen,
-                      o.report.empty() ? default_report_dir() : o.report});
+  return run_session(
+      *scene, std::make_unique<sim::SimBackend>(*scene, w, o.speed > 0 ? o.speed : 1e9), cfg,
+      {"sim", {{scene->goal, {}}}, o.listen, o.report.empty() ? default_report_dir() : o.report});
 }
 
 }  // namespace

@@ -188,7 +188,7 @@ int run_session(const Scene& scene, std::unique_ptr<service::VehicleBackend> bac
   m.overruns = static_cast<long>(svc.loop_overruns());
   m.tracker = final_state->tracker;
   m.errors = final_state->errors;
-  m.stop_reason = !stop_reason.empty() ? stop_reason
+  m.stop_reason = !stop_reason.empty()           ? stop_reason
                   : !final_state->errors.empty() ? final_state->errors.back().message
                                                  : "done";
   print_summary(m);

@@ -43,8 +43,8 @@ ApiServer::ApiServer(service::VehicleService& service, ApiOptions options)
     server_.route(HttpMethod::get, p, [this, p](const io::HttpRequest& r) {
       return handle(HttpMethod::get, p, r.body);
     });
-  for (const char* p : {"/api/missions", "/api/pause", "/api/resume", "/api/cancel",
-                        "/api/estop", "/api/unlock"})
+  for (const char* p :
+       {"/api/missions", "/api/pause", "/api/resume", "/api/cancel", "/api/estop", "/api/unlock"})
     server_.route(HttpMethod::post, p, [this, p](const io::HttpRequest& r) {
       return handle(HttpMethod::post, p, r.body);
     });
@@ -64,10 +64,10 @@ io::HttpResponse ApiServer::handle(HttpMethod method, const std::string& path,
     for (const auto& m : service_.history()) a.push_back(to_json(m));
     const auto s = service_.state();
     return HttpResponse::json(
-        200, json{{"current", s->mission && !s->mission->ended() ? to_json(*s->mission)
-                                                                  : json(nullptr)},
-                  {"ended", a}}
-                 .dump());
+        200,
+        json{{"current", s->mission && !s->mission->ended() ? to_json(*s->mission) : json(nullptr)},
+             {"ended", a}}
+            .dump());
   }
   if (method != HttpMethod::post) return HttpResponse::error(405, "method not allowed");
   if (path == "/api/missions") {

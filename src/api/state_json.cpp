@@ -46,7 +46,8 @@ json to_json(const service::MissionInfo& m) {
 json to_json(const service::ServiceState& s) {
   json errors = json::array();
   for (const auto& e : s.errors)
-    errors.push_back({{"code", service::fault_code_name(e.code)}, {"message", e.message}, {"t", e.t}});
+    errors.push_back(
+        {{"code", service::fault_code_name(e.code)}, {"message", e.message}, {"t", e.t}});
   json events = json::array();
   for (const auto& e : s.events) events.push_back({{"seq", e.seq}, {"t", e.t}, {"text", e.text}});
   const auto& fw = s.firmware;
@@ -59,25 +60,26 @@ json to_json(const service::ServiceState& s) {
                                 fw.wheel_speed[3]};
     firmware["odometry"] = pose(fw.odometry);
   }
-  json j = {{"t", s.t},
-            {"mode", service::mode_name(s.mode)},
-            {"pose", pose(s.pose)},
-            {"velocity", {{"vx", s.velocity.vx}, {"vy", s.velocity.vy}, {"omega", s.velocity.omega}}},
-            {"reference", pose(s.reference)},
-            {"speed", s.speed},
-            {"tracking_error", s.tracking_error_mm},
-            {"mission", s.mission ? to_json(*s.mission) : json(nullptr)},
-            {"path", points(s.path)},
-            {"trajectory", points(s.trajectory)},
-            {"firmware", firmware},
-            {"tracker",
-             {{"ok", s.tracker.ok},
-              {"age_ms", s.tracker.age_ms},
-              {"accepted", s.tracker.accepted},
-              {"rejected", s.tracker.rejected},
-              {"dropouts", s.tracker.dropouts}}},
-            {"errors", errors},
-            {"events", events}};
+  json j = {
+      {"t", s.t},
+      {"mode", service::mode_name(s.mode)},
+      {"pose", pose(s.pose)},
+      {"velocity", {{"vx", s.velocity.vx}, {"vy", s.velocity.vy}, {"omega", s.velocity.omega}}},
+      {"reference", pose(s.reference)},
+      {"speed", s.speed},
+      {"tracking_error", s.tracking_error_mm},
+      {"mission", s.mission ? to_json(*s.mission) : json(nullptr)},
+      {"path", points(s.path)},
+      {"trajectory", points(s.trajectory)},
+      {"firmware", firmware},
+      {"tracker",
+       {{"ok", s.tracker.ok},
+        {"age_ms", s.tracker.age_ms},
+        {"accepted", s.tracker.accepted},
+        {"rejected", s.tracker.rejected},
+        {"dropouts", s.tracker.dropouts}}},
+      {"errors", errors},
+      {"events", events}};
   if (s.truth) j["truth"] = pose(*s.truth);
   return j;
 }

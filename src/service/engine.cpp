@@ -168,7 +168,8 @@ void MissionEngine::tracker_input(const TickInput& in) {
       ++dropouts_;
       break;
     case TrackerReading::Kind::kGarbage:
-      if (ready_) raise(FaultCode::kTrackerGarbage, "the tracker answered garbage: " + r.message, in.t);
+      if (ready_)
+        raise(FaultCode::kTrackerGarbage, "the tracker answered garbage: " + r.message, in.t);
       break;
   }
 }
@@ -205,8 +206,7 @@ void MissionEngine::check_faults(double t) {
       break;
   }
   if (ref_ && mode_ != Mode::kIdle) {
-    const double dev =
-        (estimator_.pose_at(t).position() - ref_->at(t).pose.position()).norm();
+    const double dev = (estimator_.pose_at(t).position() - ref_->at(t).pose.position()).norm();
     if (dev > cfg_.max_deviation)
       raise(FaultCode::kDeviation,
             fmt::format("{:.0f} mm from the reference (limit {:.0f} mm): blocked or slipping", dev,
@@ -362,15 +362,14 @@ CommandResult MissionEngine::submit(const MissionRequest& req, double t) {
   if (mode_ == Mode::kEstop)
     return result(K::kConflict, "E-stop latched: unlock first (POST /api/unlock)");
   if (mode_ == Mode::kFault)
-    return result(K::kConflict,
-                  fmt::format("fault: {}: unlock first (POST /api/unlock)",
-                              errors_.empty() ? "?" : errors_.back().message));
+    return result(K::kConflict, fmt::format("fault: {}: unlock first (POST /api/unlock)",
+                                            errors_.empty() ? "?" : errors_.back().message));
   if (const auto [field, why] = validate(req); !field.empty())
     return result(K::kInvalid, fmt::format("{}: {}", field, why), field);
 
   if (mission_ && !mission_->ended())
-    end_mission(MissionStatus::kCancelled, fmt::format("cancelled: replaced by mission {}", next_id_),
-                t);
+    end_mission(MissionStatus::kCancelled,
+                fmt::format("cancelled: replaced by mission {}", next_id_), t);
   MissionInfo m;
   m.id = next_id_++;
   m.goal = req.goal;
@@ -398,7 +397,8 @@ CommandResult MissionEngine::submit(const MissionRequest& req, double t) {
 
 CommandResult MissionEngine::pause(double t) {
   using K = CommandResult::Kind;
-  if (mode_ != Mode::kMoving) return result(K::kConflict, fmt::format("cannot pause while {}", mode_name(mode_)));
+  if (mode_ != Mode::kMoving)
+    return result(K::kConflict, fmt::format("cannot pause while {}", mode_name(mode_)));
   plan_ticket_ = 0;  // a pending replan is dropped; resume plans again if needed
   outcome_.reset();
   if (ref_) {
@@ -414,7 +414,8 @@ CommandResult MissionEngine::pause(double t) {
 
 CommandResult MissionEngine::resume(double t) {
   using K = CommandResult::Kind;
-  if (mode_ != Mode::kPaused) return result(K::kConflict, fmt::format("cannot resume while {}", mode_name(mode_)));
+  if (mode_ != Mode::kPaused)
+    return result(K::kConflict, fmt::format("cannot resume while {}", mode_name(mode_)));
   mode_ = Mode::kMoving;
   if (mission_) mission_->status = MissionStatus::kActive;
   if (ref_ && t < ref_->end()) {
@@ -459,8 +460,9 @@ CommandResult MissionEngine::unlock(double t) {
   using K = CommandResult::Kind;
   if (mode_ != Mode::kEstop && mode_ != Mode::kFault) return result(K::kOk, "nothing to unlock");
   if (estimator_.lost(t))
-    return result(K::kConflict,
-                  "cannot unlock: the tracker has no valid pose of the vehicle (check the markers)");
+    return result(
+        K::kConflict,
+        "cannot unlock: the tracker has no valid pose of the vehicle (check the markers)");
   if (!link_connected_)
     return result(K::kConflict, "cannot unlock: the serial port to the vehicle is not open");
   pending_out_ += link_.unlock(t);
@@ -495,7 +497,8 @@ std::string MissionEngine::startup_status(double t) const {
   if (!cfg_.link.legacy && !link_.firmware_version())
     why += std::string(why.empty() ? "" : "; ") + "the firmware has not answered $I";
   else if (!cfg_.link.legacy && !link_.link_ok(t))
-    why += std::string(why.empty() ? "" : "; ") + "the firmware does not acknowledge motion commands";
+    why +=
+        std::string(why.empty() ? "" : "; ") + "the firmware does not acknowledge motion commands";
   return why;
 }
 
@@ -605,8 +608,8 @@ void MissionEngine::publish(double t, const Twist2& command) {
   s.errors = errors_;
   s.events.assign(events_.size() > kStateEvents ? events_.end() - kStateEvents : events_.begin(),
                   events_.end());
-  record_ = {t, mode_, mission_ ? mission_->id : 0, s.pose, s.reference, command,
-             estimator_.initialised()};
+  record_ = {t,           mode_,   mission_ ? mission_->id : 0, s.pose,
+             s.reference, command, estimator_.initialised()};
 }
 
 }  // namespace mecanum::service

@@ -27,8 +27,8 @@
 #include <vector>
 
 #include "control/estimator.hpp"
-#include "control/pose_acquisition.hpp"
 #include "control/marker_mount.hpp"
+#include "control/pose_acquisition.hpp"
 #include "control/pose_controller.hpp"
 #include "io/vehicle_link.hpp"
 #include "kinematics/mecanum.hpp"
@@ -66,17 +66,17 @@ struct EngineConfig {
   /// The estimate must be this much inside the tolerances before a mission
   /// counts as reached, so that the true pose is inside them too.
   double goal_margin_position = 2.0, goal_margin_heading = 0.003;
-  double settle_limit = 5.0;       ///< s after the reference ends to reach the tolerance
-  double feedforward_lead = 0.08;  ///< s: feed-forward taken ahead (wheel lag)
-  double ki = 3.0;                 ///< 1/s^2, integral on the position error while moving (slip)
-  double integral_limit = 20.0;    ///< mm*s: at most ki * 20 = 60 mm/s of correction
-  double handover = 0.05;          ///< s ahead at which a replanned trajectory takes over
-  double first_pose_timeout = 3.0; ///< s to find the vehicle at start-up
-  double version_timeout = 2.0;    ///< s for the firmware to answer $I at start-up
-  int start_samples = 5;           ///< agreeing tracker samples that make the first pose
+  double settle_limit = 5.0;        ///< s after the reference ends to reach the tolerance
+  double feedforward_lead = 0.08;   ///< s: feed-forward taken ahead (wheel lag)
+  double ki = 3.0;                  ///< 1/s^2, integral on the position error while moving (slip)
+  double integral_limit = 20.0;     ///< mm*s: at most ki * 20 = 60 mm/s of correction
+  double handover = 0.05;           ///< s ahead at which a replanned trajectory takes over
+  double first_pose_timeout = 3.0;  ///< s to find the vehicle at start-up
+  double version_timeout = 2.0;     ///< s for the firmware to answer $I at start-up
+  int start_samples = 5;            ///< agreeing tracker samples that make the first pose
   io::VehicleLinkConfig link;
-  double link_latency = 0.02;     ///< s, assumed from the firmware's report to its arrival
-  double telemetry_period = 0.1;  ///< s between status requests ('?'); 0 = none
+  double link_latency = 0.02;       ///< s, assumed from the firmware's report to its arrival
+  double telemetry_period = 0.1;    ///< s between status requests ('?'); 0 = none
   std::size_t history_limit = 100;  ///< ended missions kept
 };
 
@@ -190,7 +190,7 @@ class MissionEngine {
   double start_t_ = -1;
   PoseAcquisition acquisition_;
   std::optional<Pose2> start_pose_;
-  std::string pending_out_;  ///< bytes a command produced between ticks
+  std::string pending_out_;                ///< bytes a command produced between ticks
   std::optional<ActiveReference> ref_;     ///< what the vehicle follows now
   std::optional<ActiveReference> paused_;  ///< the trajectory a pause interrupted
   After after_stop_ = After::kNothing;
@@ -212,7 +212,8 @@ class MissionEngine {
   std::uint64_t event_seq_ = 0;
   long dropouts_ = 0;
   double last_accepted_t_ = 0;
-  double last_odometry_t_ = -1, next_telemetry_t_ = 0;  ///< capture time of the newest accepted tracker pose
+  double last_odometry_t_ = -1,
+         next_telemetry_t_ = 0;  ///< capture time of the newest accepted tracker pose
   ServiceState state_;
   TickRecord record_;
 };

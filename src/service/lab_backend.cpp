@@ -23,9 +23,9 @@ Result<std::unique_ptr<LabBackend>> LabBackend::create(const LabConfig& cfg) {
 
 LabBackend::LabBackend(const LabConfig& cfg, std::unique_ptr<io::TrackerClient> client)
     : cfg_(cfg), t0_(std::chrono::steady_clock::now()), link_(cfg.serial, cfg.baud) {
-  poller_ = std::make_unique<io::TrackerPoller>(std::move(client), cfg.body_distance,
-                                                cfg.body_tolerance, cfg.poll_rate_hz,
-                                                [this] { return now(); });
+  poller_ =
+      std::make_unique<io::TrackerPoller>(std::move(client), cfg.body_distance, cfg.body_tolerance,
+                                          cfg.poll_rate_hz, [this] { return now(); });
   serial_thread_ = std::thread([this] { serial_loop(); });
 }
 

@@ -14,7 +14,8 @@ std::string trajectory_collision(const Trajectory& traj, const ConfigurationSpac
   const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
   for (int k = 0; k <= n; ++k) {
     const Vec2 p = path.point_at(len * k / n);
-    if (!space.point_free(p)) return fmt::format("at ({:.0f}, {:.0f}): {}", p.x, p.y, space.explain(p));
+    if (!space.point_free(p))
+      return fmt::format("at ({:.0f}, {:.0f}): {}", p.x, p.y, space.explain(p));
   }
   return {};
 }
@@ -43,8 +44,8 @@ PlanOutcome MissionPlanner::operator()(const PlanJob& job) const {
     }
     out.path.insert(out.path.end(), leg.path.begin() + 1, leg.path.end());
   }
-  TrajectoryRequest req{job.from.pose, {out.path.begin() + 1, out.path.end() - 1}, job.goal,
-                        scene->limits};
+  TrajectoryRequest req{
+      job.from.pose, {out.path.begin() + 1, out.path.end() - 1}, job.goal, scene->limits};
   req.blend_radius = scene->blend_radius;
   req.blend_tolerance = scene->blend_tolerance;
   req.initial_velocity = job.from.velocity;

@@ -147,8 +147,7 @@ nlohmann::json to_json(const SessionMetrics& m) {
 }  // namespace
 
 Result<bool> write_session_report(const std::string& dir, const Scene& scene,
-                                  const std::vector<SessionSample>& log,
-                                  const SessionMetrics& m) {
+                                  const std::vector<SessionSample>& log, const SessionMetrics& m) {
   using R = Result<bool>;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -174,14 +173,16 @@ Result<bool> write_session_report(const std::string& dir, const Scene& scene,
     if (!f) return R::fail("cannot write " + dir + "/log.csv");
   }
   const ConfigurationSpace space(scene);
-  plot::Chart view = plot::scene_chart(
-      scene, space,
-      fmt::format("{}: {} missions, driven path{}", scene.name, m.missions.size(),
-                  !log.empty() && log.back().truth ? " (true pose)" : ""));
+  plot::Chart view =
+      plot::scene_chart(scene, space,
+                        fmt::format("{}: {} missions, driven path{}", scene.name, m.missions.size(),
+                                    !log.empty() && log.back().truth ? " (true pose)" : ""));
   std::vector<Vec2> ref, driven;
   for (const auto& s : log) {
-    if (moving(s.tick.mode)) ref.push_back(s.tick.reference.position());
-    else ref.push_back({NAN, NAN});
+    if (moving(s.tick.mode))
+      ref.push_back(s.tick.reference.position());
+    else
+      ref.push_back({NAN, NAN});
     if (s.tick.have_pose || s.truth) driven.push_back(best_pose(s).position());
   }
   view.series.push_back(plot::polyline("reference", ref, plot::palette(0), 2.0));

@@ -23,20 +23,21 @@ const char* mission_status_name(MissionStatus s);
 
 /// Faults the service tells apart (front ends map them to codes; the message says the detail).
 enum class FaultCode {
-  kPoseLost,         ///< no valid tracker pose for longer than the bridge time
-  kTrackerDisagreement,  ///< the tracker consistently disagrees with the wheels (reflection, pushed)
-  kTrackerGarbage,   ///< the tracker answered something that is not its API
-  kLinkSilent,       ///< motion commands are not acknowledged
-  kLinkRejected,     ///< the firmware answered error:N to a motion command
-  kFirmwareAlarm,    ///< ALARM:N from the firmware
-  kFirmwareTimeout,  ///< the firmware's command watchdog stopped the vehicle
-  kFirmwareReboot,   ///< the firmware started again mid-run ([VER:...] unasked)
-  kLinkGarbage,      ///< the vehicle sends lines that are not its protocol
-  kLinkDisconnected, ///< the serial port went away
-  kDeviation,        ///< too far from the reference: blocked or slipping
-  kNotSettled,       ///< the goal tolerance was not reached in time
-  kPlanning,         ///< no path / no trajectory for the mission
-  kEstop,            ///< E-stop requested
+  kPoseLost,             ///< no valid tracker pose for longer than the bridge time
+  kTrackerDisagreement,  ///< the tracker consistently disagrees with the wheels (reflection,
+                         ///< pushed)
+  kTrackerGarbage,       ///< the tracker answered something that is not its API
+  kLinkSilent,           ///< motion commands are not acknowledged
+  kLinkRejected,         ///< the firmware answered error:N to a motion command
+  kFirmwareAlarm,        ///< ALARM:N from the firmware
+  kFirmwareTimeout,      ///< the firmware's command watchdog stopped the vehicle
+  kFirmwareReboot,       ///< the firmware started again mid-run ([VER:...] unasked)
+  kLinkGarbage,          ///< the vehicle sends lines that are not its protocol
+  kLinkDisconnected,     ///< the serial port went away
+  kDeviation,            ///< too far from the reference: blocked or slipping
+  kNotSettled,           ///< the goal tolerance was not reached in time
+  kPlanning,             ///< no path / no trajectory for the mission
+  kEstop,                ///< E-stop requested
 };
 const char* fault_code_name(FaultCode c);
 
@@ -91,9 +92,9 @@ struct TrackerInfo {
 struct ServiceState {
   double t = 0;  ///< service time, s
   Mode mode = Mode::kIdle;
-  Pose2 pose;      ///< estimate (world frame)
-  Twist2 velocity; ///< estimate, world frame
-  Pose2 reference; ///< where the vehicle should be now
+  Pose2 pose;                          ///< estimate (world frame)
+  Twist2 velocity;                     ///< estimate, world frame
+  Pose2 reference;                     ///< where the vehicle should be now
   std::optional<MissionInfo> mission;  ///< current or last mission
   std::vector<Vec2> path;              ///< the current path (planned polyline)
   std::vector<Vec2> trajectory;        ///< the current reference's geometry, sampled

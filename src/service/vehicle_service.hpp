@@ -13,9 +13,9 @@
 #include <condition_variable>
 #include <deque>
 #include <functional>
+#include <future>
 #include <memory>
 #include <mutex>
-#include <future>
 #include <optional>
 #include <thread>
 #include <vector>

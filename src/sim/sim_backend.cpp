@@ -26,8 +26,8 @@ bool SimBackend::wait_until(double t, const std::atomic<bool>& stop) {
   if (t > world_.now()) world_.advance(t - world_.now());
   // Pace against the wall clock in slices, so that a stop request is seen
   // within a few milliseconds even at speed factors below 1.
-  const auto due = wall_start_ + duration_cast<steady_clock::duration>(
-                                     duration<double>(world_.now() / speed_));
+  const auto due =
+      wall_start_ + duration_cast<steady_clock::duration>(duration<double>(world_.now() / speed_));
   while (!stop) {
     const auto left = due - steady_clock::now();
     if (left <= steady_clock::duration::zero()) return true;
