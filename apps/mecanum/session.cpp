@@ -38,6 +38,9 @@ class Console {
       fmt::print("  [{:7.2f} s] {}\n", e.t, e.text);
     }
     if (!tty_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now < next_line_) return;  // a live line 10 times a second is plenty
+    next_line_ = now + std::chrono::milliseconds(100);
     std::string mission = "no mission";
     if (s.mission && !s.mission->ended())
       mission = fmt::format("mission {} {:5.1f} % eta {:5.1f} s", s.mission->id,
@@ -57,10 +60,11 @@ class Console {
   bool tty_;
   bool dirty_ = false;
   std::uint64_t seen_ = 0;
+  std::chrono::steady_clock::time_point next_line_{};
 };
 
-void sleep_ms(int ms) {
-  std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+void sleep_us(int us) {
+  std::this_thread::sleep_for(std::chrono::microseconds(us));
 }
 
 int print_summary(const service::SessionMetrics& m) {
@@ -144,7 +148,7 @@ int run_session(const Scene& scene, std::unique_ptr<service::VehicleBackend> bac
   if (job.missions.empty()) {
     while (!g_abort) {
       console.update(*svc.state());
-      sleep_ms(100);
+      sleep_us(100000);
     }
   } else {
     for (const auto& m : job.missions) {
@@ -168,7 +172,9 @@ int run_session(const Scene& scene, std::unique_ptr<service::VehicleBackend> bac
                        : 4;
           break;
         }
-        sleep_ms(20);
+        // Short: a simulation running faster than real time should not drive
+        // on idle for long after the mission ended.
+        sleep_us(200);
       }
       if (g_abort || code != 0) break;
     }
@@ -188,9 +194,10 @@ int run_session(const Scene& scene, std::unique_ptr<service::VehicleBackend> bac
   m.overruns = static_cast<long>(svc.loop_overruns());
   m.tracker = final_state->tracker;
   m.errors = final_state->errors;
-  m.stop_reason = !stop_reason.empty()           ? stop_reason
-                  : !final_state->errors.empty() ? final_state->errors.back().message
-                                                 : "done";
+  m.stop_reason = !stop_reason.empty()                 ? stop_reason
+                  : !final_state->errors.empty()       ? final_state->errors.back().message
+                  : code == 0 && !job.missions.empty() ? "every mission reached its goal"
+                                                       : "done";
   print_summary(m);
   if (auto w = write_session_report(job.report_dir, scene, svc.log(), m); !w) {
     std::fprintf(stderr, "mecanum %s: %s\n", job.name.c_str(), w.error().c_str());

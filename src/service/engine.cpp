@@ -32,8 +32,9 @@ MissionEngine::MissionEngine(const Scene& scene, const EngineConfig& cfg, bool i
     : scene_(scene),
       cfg_(cfg),
       space_(scene_),
-      drive_space_(scene_, -0.5 * scene_.safety_margin),
-      planner_{&scene_, &space_, &drive_space_, cfg.planner},
+      lead_in_space_(scene_, -0.5 * scene_.safety_margin),
+      drive_space_(scene_, std::min(0.0, kTrackingAllowance - scene_.safety_margin)),
+      planner_{&scene_, &space_, &lead_in_space_, &drive_space_, cfg.planner},
       estimator_(cfg.estimator),
       link_(cfg.link) {
   PlanFunction f = [this](const PlanJob& job) { return planner_(job); };
@@ -297,6 +298,7 @@ void MissionEngine::apply_plan(double t) {
   mode_ = Mode::kMoving;
   mission_->status = MissionStatus::kActive;
   if (mission_->total_length <= 0) mission_->total_length = ref_->traj.path().length();
+  for (const auto& w : o.warnings) event(fmt::format("mission {}: {}", mission_->id, w), t);
   event(fmt::format("mission {}: path of {:.0f} mm, {:.1f} s (planned in {:.1f} ms)", mission_->id,
                     ref_->traj.path().length(), ref_->traj.duration(), o.compute_ms),
         t);

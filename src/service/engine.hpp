@@ -177,8 +177,10 @@ class MissionEngine {
 
   Scene scene_;
   EngineConfig cfg_;
-  ConfigurationSpace space_;        ///< obstacles inflated by radius + safety margin
-  ConfigurationSpace drive_space_;  ///< radius + half the margin: where trajectories may go
+  ConfigurationSpace space_;  ///< obstacles inflated by radius + safety margin
+  ConfigurationSpace
+      lead_in_space_;               ///< radius + half the margin: where a turn out of motion may go
+  ConfigurationSpace drive_space_;  ///< radius + the tracking allowance: where blends may go
   MissionPlanner planner_;
   std::unique_ptr<PlanExecutor> exec_;
   Estimator estimator_;

@@ -5,15 +5,19 @@
 
 #include <fmt/format.h>
 
+#include "planning/clearance.hpp"
+
 namespace mecanum::service {
 
-std::string trajectory_collision(const Trajectory& traj, const ConfigurationSpace& space,
-                                 double step) {
+std::string trajectory_collision(const Trajectory& traj, const ConfigurationSpace& lead_in,
+                                 const ConfigurationSpace& rest, double step) {
   const Path& path = traj.path();
   const double len = path.length();
   const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
   for (int k = 0; k <= n; ++k) {
-    const Vec2 p = path.point_at(len * k / n);
+    const double s = len * k / n;
+    const Vec2 p = path.point_at(s);
+    const ConfigurationSpace& space = s <= traj.lead_in_length() ? lead_in : rest;
     if (!space.point_free(p))
       return fmt::format("at ({:.0f}, {:.0f}): {}", p.x, p.y, space.explain(p));
   }
@@ -55,7 +59,7 @@ PlanOutcome MissionPlanner::operator()(const PlanJob& job) const {
     return done();
   }
   const bool moving = job.from.velocity.linear().norm() > 1e-6;
-  if (const std::string c = trajectory_collision(*traj, *drive_space); !c.empty()) {
+  if (const std::string c = trajectory_collision(*traj, *lead_in_space, *drive_space); !c.empty()) {
     if (moving) {
       out.needs_rest = true;
       out.message = "the turn out of the current motion is not free " + c;

@@ -13,17 +13,21 @@ namespace mecanum::service {
 struct MissionPlanner {
   const Scene* scene = nullptr;
   const ConfigurationSpace* space = nullptr;  ///< with the safety margin (planning)
-  /// What the trajectory's geometry (blends, the turn out of a moving state)
+  /// What the turn out of a moving state (the lead-in, which no planner saw)
   /// must stay inside: obstacles inflated by the vehicle radius plus half the margin.
+  const ConfigurationSpace* lead_in_space = nullptr;
+  /// What the rest of the trajectory's geometry (the blends of the planned
+  /// path) must stay inside: the radius plus the tracking allowance.
   const ConfigurationSpace* drive_space = nullptr;
   PlannerOptions options;
 
   PlanOutcome operator()(const PlanJob& job) const;
 };
 
-/// Sampling check of a trajectory's geometry against a space (every `step` mm
-/// of path and at every element end); empty when free, else where it is not.
-std::string trajectory_collision(const Trajectory& traj, const ConfigurationSpace& space,
-                                 double step = 5.0);
+/// Sampling check of a trajectory's geometry (every `step` mm of path): the
+/// lead-in against `lead_in`, the rest against `rest`; empty when free, else
+/// where it is not.
+std::string trajectory_collision(const Trajectory& traj, const ConfigurationSpace& lead_in,
+                                 const ConfigurationSpace& rest, double step = 5.0);
 
 }  // namespace mecanum::service

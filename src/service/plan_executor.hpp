@@ -35,8 +35,9 @@ struct PlanOutcome {
   /// The trajectory from a moving state would leave the free space: stop
   /// along the current path first, then plan from rest.
   bool needs_rest = false;
-  std::string message;     ///< why not
-  std::vector<Vec2> path;  ///< planned polyline, from .. via .. goal
+  std::string message;                ///< why not
+  std::vector<std::string> warnings;  ///< for the operator: margin reduced (where), ...
+  std::vector<Vec2> path;             ///< planned polyline, from .. via .. goal
   std::optional<Trajectory> trajectory;
   double compute_ms = 0;
 };

@@ -34,7 +34,8 @@ Result<bool> VehicleService::start(const std::atomic<bool>& abort) {
       std::lock_guard lock(state_mutex_);
       return R::fail(startup_status_);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    // Short: a simulation runs far ahead of the wall clock while we sleep.
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
   }
 }
 
