@@ -38,9 +38,11 @@ class ServiceRig {
   using Fault = std::function<void(double t, sim::LockstepWorld&)>;
 
   explicit ServiceRig(const Scene& scene, std::uint64_t seed = 1, bool ideal = false,
-                      double speed = 1e9, service::ServiceConfig cfg = {}) {
+                      double speed = 1e9, service::ServiceConfig cfg = {},
+                      const std::function<void(sim::WorldConfig&)>& world = {}) {
     sim::WorldConfig w = ideal ? sim::WorldConfig::ideal_world(seed) : sim::WorldConfig{};
     w.seed = seed;
+    if (world) world(w);
     auto backend = std::make_unique<sim::SimBackend>(scene, w, speed);
     sim_ = backend.get();
     cfg.engine.planner.seed = seed;

@@ -272,6 +272,14 @@ INSTANTIATE_TEST_SUITE_P(
                       FaultCase{"firmware_alarm",
                                 {service::FaultCode::kFirmwareAlarm},
                                 [](double, sim::LockstepWorld& w) { w.host_write("!"); }},
+                      FaultCase{"firmware_garbage",
+                                {service::FaultCode::kLinkGarbage, service::FaultCode::kLinkRejected,
+                                 service::FaultCode::kLinkSilent, service::FaultCode::kFirmwareAlarm},
+                                [](double, sim::LockstepWorld& w) {
+                                  sim::LinkConfig l;
+                                  l.corruption = 0.2;  // one byte in five has a bit flipped
+                                  w.set_downlink(l);
+                                }},
                       FaultCase{"tracker_blind",
                                 {service::FaultCode::kPoseLost},
                                 [](double, sim::LockstepWorld& w) { w.set_tracker_blind(true); }},
@@ -279,3 +287,37 @@ INSTANTIATE_TEST_SUITE_P(
                                 {service::FaultCode::kDeviation, service::FaultCode::kPoseLost},
                                 [](double, sim::LockstepWorld& w) { w.block_vehicle(); }}),
     [](const ::testing::TestParamInfo<FaultCase>& i) { return std::string(i.param.name); });
+
+// A tracker that turns slow mid-drive (every answer 150 ms late, 7 per second)
+// is survived or ends in a named fault and a stop — never in a collision or an
+// unnoticed drift. (At start-up such a tracker never gives five agreeing
+// samples within 0.3 s: the service does not start; see test_engine.)
+TEST(Service, SlowTrackerEndsSafely) {
+  const Scene scene = load_test_scene("demo-hall");
+  const auto outline = ConfigurationSpace::vehicle_outline(scene);
+  for (std::uint64_t seed : {1, 2, 3}) {
+    ServiceRig rig(scene, seed);
+    rig.start();
+    const auto r = rig.svc().submit(to(scene.goal));
+    ASSERT_TRUE(r.ok());
+    const double t0 = rig.state()->t;
+    bool slowed = false;
+    rig.set_fault([&, t0](double t, sim::LockstepWorld& w) {
+      if (!slowed && t > t0 + 3.0) {
+        slowed = true;
+        w.set_tracker_timing(1.0 / 0.150, 0.150);
+      }
+    });
+    const auto m = rig.wait_mission(r.mission_id);
+    ASSERT_TRUE(m.ended()) << seed;
+    if (m.status == MissionStatus::kReached) {
+      expect_reached(rig, m, fmt::format("slow tracker seed {}", seed));
+    } else {
+      EXPECT_EQ(rig.state()->mode, Mode::kFault) << seed << ": " << m.end_reason;
+      const double tf = rig.state()->t;
+      ASSERT_TRUE(rig.wait_for([&](const service::ServiceState& x) { return x.t > tf + 1.5; }, 3));
+      EXPECT_LT(true_speed(rig.last_truth()), 1.0) << seed;
+    }
+    for (const auto& s : rig.truth()) ASSERT_GT(outline.clearance(s.pose.position()), 0.0) << seed;
+  }
+}

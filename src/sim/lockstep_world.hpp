@@ -48,8 +48,14 @@ class LockstepWorld {
   // Fault injection (tests, what-if runs):
   /// Changes the host -> vehicle direction of the link (e.g. loss = 1: silence).
   void set_link(const LinkConfig& uplink) { to_vehicle_.set_config(uplink); }
+  /// Changes the vehicle -> host direction (e.g. corruption: the host hears garbage).
+  void set_downlink(const LinkConfig& downlink) { to_host_.set_config(downlink); }
   /// The camera no longer sees the vehicle (every frame a dropout).
   void set_tracker_blind(bool blind) { tracker_.set_dropout(blind ? 1.0 : default_dropout_); }
+  /// The tracker answers slower from now on (rate, latency).
+  void set_tracker_timing(double rate_hz, double latency_s) {
+    tracker_.set_timing(rate_hz, latency_s);
+  }
   /// Probability of spurious reflections from now on.
   void set_tracker_outliers(double p) { tracker_.set_outlier(p); }
   /// A consistent reflection: every tracker sample captured in [t_from, t_to)

@@ -43,6 +43,11 @@ class TrackerModel {
   [[nodiscard]] const TrackerNoise& noise() const { return noise_; }
   void set_dropout(double p) { noise_.dropout = p; }
   void set_outlier(double p) { noise_.outlier = p; }
+  /// A slower tracker from now on: `rate_hz` frames per second, each `latency_s` late.
+  void set_timing(double rate_hz, double latency_s) {
+    noise_.rate_hz = rate_hz;
+    noise_.latency_s = latency_s;
+  }
   /// Fault injection: samples captured in [t_from, t_to) are shifted by
   /// `offset` (world frame, mm), a reflection that agrees with itself and
   /// moves with the vehicle; they are marked `outlier`. Draws no random
