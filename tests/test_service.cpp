@@ -272,14 +272,15 @@ INSTANTIATE_TEST_SUITE_P(
                       FaultCase{"firmware_alarm",
                                 {service::FaultCode::kFirmwareAlarm},
                                 [](double, sim::LockstepWorld& w) { w.host_write("!"); }},
-                      FaultCase{"firmware_garbage",
-                                {service::FaultCode::kLinkGarbage, service::FaultCode::kLinkRejected,
-                                 service::FaultCode::kLinkSilent, service::FaultCode::kFirmwareAlarm},
-                                [](double, sim::LockstepWorld& w) {
-                                  sim::LinkConfig l;
-                                  l.corruption = 0.2;  // one byte in five has a bit flipped
-                                  w.set_downlink(l);
-                                }},
+                      FaultCase{
+                          "firmware_garbage",
+                          {service::FaultCode::kLinkGarbage, service::FaultCode::kLinkRejected,
+                           service::FaultCode::kLinkSilent, service::FaultCode::kFirmwareAlarm},
+                          [](double, sim::LockstepWorld& w) {
+                            sim::LinkConfig l;
+                            l.corruption = 0.2;  // one byte in five has a bit flipped
+                            w.set_downlink(l);
+                          }},
                       FaultCase{"tracker_blind",
                                 {service::FaultCode::kPoseLost},
                                 [](double, sim::LockstepWorld& w) { w.set_tracker_blind(true); }},

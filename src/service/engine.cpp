@@ -251,6 +251,13 @@ void MissionEngine::request_plan(double t, const TrajectoryState& from, double h
 void MissionEngine::apply_plan(double t) {
   if (plan_ticket_ == 0) return;
   if (auto o = exec_->poll(); o && o->ticket == plan_ticket_) outcome_ = std::move(o);
+  if (!outcome_ && plan_handover_ < 0 && t - plan_requested_t_ > 2 * cfg_.planner.max_time + 1.0) {
+    // From rest nothing is lost by waiting, but not for ever: the planner's
+    // own budget (twice max_time with margin reduction) has long passed.
+    plan_ticket_ = 0;
+    end_mission(MissionStatus::kFailed, "failed: planning did not finish in time", t);
+    return;
+  }
   if (!outcome_) {
     // A plan that misses its handover cannot start from the state it was
     // planned for: ask again from further ahead, a bounded number of times.
@@ -430,7 +437,8 @@ CommandResult MissionEngine::resume(double t) {
 
 CommandResult MissionEngine::cancel(double t) {
   using K = CommandResult::Kind;
-  if (mode_ != Mode::kMoving && mode_ != Mode::kPaused)
+  const bool planning = mode_ == Mode::kIdle && mission_ && !mission_->ended();
+  if (mode_ != Mode::kMoving && mode_ != Mode::kPaused && !planning)
     return result(K::kConflict, fmt::format("no mission to cancel while {}", mode_name(mode_)));
   plan_ticket_ = 0;
   outcome_.reset();
@@ -478,6 +486,10 @@ CommandResult MissionEngine::unlock(double t) {
 }
 
 void MissionEngine::begin_shutdown(double t) {
+  if (mode_ == Mode::kIdle && mission_ && !mission_->ended()) {  // still planning
+    plan_ticket_ = 0;
+    end_mission(MissionStatus::kCancelled, "cancelled: the service is shutting down", t);
+  }
   if (mode_ == Mode::kMoving || mode_ == Mode::kPaused) {
     plan_ticket_ = 0;
     after_stop_ = After::kNothing;
