@@ -322,3 +322,24 @@ TEST(Service, SlowTrackerEndsSafely) {
     for (const auto& s : rig.truth()) ASSERT_GT(outline.clearance(s.pose.position()), 0.0) << seed;
   }
 }
+
+// At rest without a mission, a tracker gap latches nothing: missions are
+// refused while it lasts (and say why), and work again once the pose is back.
+TEST(Service, TrackerGapAtRestRefusesMissionsUntilThePoseIsBack) {
+  const Scene scene = load_test_scene("demo-hall");
+  ServiceRig rig(scene, 4);
+  rig.start();
+  rig.set_fault([](double, sim::LockstepWorld& w) { w.set_tracker_blind(true); });
+  ASSERT_TRUE(rig.wait_for([](const service::ServiceState& s) { return !s.tracker.ok; }, 2));
+  const double t0 = rig.state()->t;
+  ASSERT_TRUE(rig.wait_for([&](const service::ServiceState& s) { return s.t > t0 + 1; }, 3));
+  EXPECT_EQ(rig.state()->mode, Mode::kIdle);
+  const auto refused = rig.svc().submit(to(scene.goal));
+  EXPECT_EQ(refused.kind, service::CommandResult::Kind::kUnavailable);
+  EXPECT_NE(refused.message.find("tracker"), std::string::npos) << refused.message;
+  rig.set_fault([](double, sim::LockstepWorld& w) { w.set_tracker_blind(false); });
+  ASSERT_TRUE(rig.wait_for([](const service::ServiceState& s) { return s.tracker.ok; }, 2));
+  const auto r = rig.svc().submit(to(scene.goal));
+  ASSERT_TRUE(r.ok()) << r.message;
+  expect_reached(rig, rig.wait_mission(r.mission_id), "after the tracker gap");
+}

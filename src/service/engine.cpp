@@ -181,10 +181,14 @@ void MissionEngine::check_faults(double t) {
     raise(fault_code_of(*f), io::describe(*f), t);
     return;
   }
-  if (!link_.link_ok(t)) {
+  if (!link_.link_ok(t) && t >= link_grace_until_) {
     raise(FaultCode::kLinkSilent, "the vehicle does not acknowledge motion commands", t);
     return;
   }
+  // At rest without a mission, a tracker gap is no reason to latch a fault:
+  // nothing moves, missions are refused until the pose is back (submit), and
+  // the state says so. While a mission runs, it is a fault.
+  if (mode_ == Mode::kIdle && !(mission_ && !mission_->ended())) return;
   switch (estimator_.status(t)) {
     case EstimatorStatus::kDisagreement: {
       const auto d = estimator_.disagreement();
@@ -375,6 +379,10 @@ CommandResult MissionEngine::submit(const MissionRequest& req, double t) {
                                             errors_.empty() ? "?" : errors_.back().message));
   if (const auto [field, why] = validate(req); !field.empty())
     return result(K::kInvalid, fmt::format("{}: {}", field, why), field);
+  if (mode_ == Mode::kIdle && estimator_.status(t) != EstimatorStatus::kTracking &&
+      estimator_.status(t) != EstimatorStatus::kBridging)
+    return result(K::kUnavailable, fmt::format("the tracker has no valid pose of the vehicle ({})",
+                                               estimator_status_name(estimator_.status(t))));
 
   if (mission_ && !mission_->ended())
     end_mission(MissionStatus::kCancelled,
@@ -475,8 +483,10 @@ CommandResult MissionEngine::unlock(double t) {
         "cannot unlock: the tracker has no valid pose of the vehicle (check the markers)");
   if (!link_connected_)
     return result(K::kConflict, "cannot unlock: the serial port to the vehicle is not open");
-  pending_out_ += link_.unlock(t);
   link_.clear_fault();
+  pending_out_ += link_.unlock(t);
+  // The first acknowledgement after the unlock is on its way: no "silent" before it is due.
+  link_grace_until_ = t + cfg_.link.ack_timeout;
   errors_.clear();
   integral_ = {};
   mode_ = Mode::kIdle;
