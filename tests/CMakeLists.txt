@@ -1,6 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Property sweeps shrink under the sanitizers (tests/sweep.hpp).
+if(MECANUM_SANITIZE)
+  add_compile_definitions(MECANUM_SANITIZED=1)
+endif()
+
 # One test binary per module keeps link times short and failures local.
 function(mecanum_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})

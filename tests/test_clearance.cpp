@@ -4,6 +4,8 @@
 // caps and blend tolerance.
 #include <gtest/gtest.h>
 
+#include "sweep.hpp"
+
 #include <random>
 
 #include "planning/clearance.hpp"
@@ -98,7 +100,7 @@ TEST(Clearance, A110MillimetreFreeGapIsCrossedInItsMiddle) {
   // edges wherever it is inside the gap, whatever the approach angle.
   std::mt19937_64 rng(110);
   std::uniform_real_distribution<double> gy(-900, 300), th(50, 600), sy(-1300, 1300);
-  for (int k = 0; k < 12; ++k) {
+  for (int k = 0; k < mecanum::testing::sweep(12); ++k) {
     const double gap_y = gy(rng), t = th(rng);
     const Scene s = gap_scene(110, gap_y, t, {-1600, sy(rng)}, {1600, sy(rng)});
     const double top = gap_y + 2 * kVehicle + 110;
@@ -148,7 +150,8 @@ TEST(Clearance, RandomScenesKeepTheMarginWhereItFitsAndCentreElsewhere) {
   // point on the normal through it (within the same free interval) has more
   // clearance than the path, up to the margin: the path is in the middle.
   int reduced = 0, full = 0, too_narrow = 0;
-  for (std::uint64_t seed = 0; seed < 80; ++seed) {
+  for (std::uint64_t seed = 0; seed < static_cast<std::uint64_t>(mecanum::testing::sweep(80));
+       ++seed) {
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(0, 1);
     Scene s;

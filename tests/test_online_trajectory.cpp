@@ -3,6 +3,8 @@
 // oracles are finite differences, closed-form braking and plans from rest.
 #include <gtest/gtest.h>
 
+#include "sweep.hpp"
+
 #include <cmath>
 #include <map>
 #include <random>
@@ -294,14 +296,16 @@ TEST(Online, ZeroInitialStateIsTodaysPlan) {
 }
 
 TEST(Online, TrapezoidalFromRandomMovingStates) {
-  check_online(false, 3000, 2024, 0.99);
+  check_online(false, mecanum::testing::sweep(3000), 2024,
+               mecanum::testing::kSanitized ? 0.9 : 0.99);
 }
 
 // With jerk limits a few goals behind the direction of travel still tie with
 // braking first — mostly slow starts whose braking has no plateau of constant
 // deceleration to bend on: 97.4 % faster measured.
 TEST(Online, JerkLimitedFromRandomMovingStates) {
-  check_online(true, 1500, 2025, 0.75);
+  check_online(true, mecanum::testing::sweep(1500), 2025,
+               mecanum::testing::kSanitized ? 0.75 : 0.97);
 }
 
 TEST(Online, HairpinBrakesOnACurveTowardTheGoal) {
@@ -384,7 +388,7 @@ TEST(Online, PauseStaysOnThePathAndResumeReachesTheGoal) {
     std::uniform_real_distribution<double> u(0, 1);
     double worst_off_path = 0, worst_stop_ratio = 0;
     int on_line = 0;
-    for (int i = 0; i < 400; ++i) {
+    for (int i = 0; i < mecanum::testing::sweep(400); ++i) {
       Case c = random_case(rng, i, jerk);
       if (i % 5 == 0) c.req.initial_velocity = {};  // pause plans that started at rest too
       const TrajectoryRequest& r = c.req;
@@ -472,7 +476,7 @@ TEST(Online, ResumeRejectsBadInput) {
 TEST(Online, SegmentSpeedCapsHold) {
   std::mt19937_64 rng(77);
   std::uniform_real_distribution<double> pos(-2000, 2000), u(0, 1);
-  for (int i = 0; i < 600; ++i) {
+  for (int i = 0; i < mecanum::testing::sweep(600); ++i) {
     TrajectoryRequest r;
     r.limits.jerk = i % 2 ? Limits::kDefaultJerk : 0.0;
     r.from = {pos(rng), pos(rng), 0};

@@ -68,12 +68,24 @@ std::string MissionEngine::tick(const TickInput& in) {
     if (start_t_ < 0) {
       start_t_ = t;
       if (!cfg_.link.legacy) out += link_.query_version(t);
+      next_version_query_t_ = t + 1.0;
+    }
+    // A radio that needs a moment (Bluetooth pairing, a firmware still
+    // booting) is no fault yet: start-up keeps asking, within its timeout.
+    if (const auto& f = link_.fault(); f && f->kind == io::LinkFaultKind::kSilent) {
+      startup_link_note_ = io::describe(*f);
+      link_.clear_fault();
+    }
+    if (!cfg_.link.legacy && !link_.firmware_version() && t >= next_version_query_t_) {
+      out += link_.query_version(t);
+      next_version_query_t_ = t + 1.0;
     }
     // Ready once the pose is known, the firmware said who it is, and it
     // acknowledges motion commands (our zero-motion heartbeat).
     ready_ = start_pose_.has_value() &&
              (cfg_.link.legacy || (link_.firmware_version().has_value() && link_.link_ok(t)));
     if (ready_) {
+      link_grace_until_ = t + cfg_.link.ack_timeout;
       event(fmt::format("vehicle found at ({:.1f}, {:.1f}, {:.3f}); firmware {}", start_pose_->x,
                         start_pose_->y, start_pose_->phi,
                         cfg_.link.legacy ? "legacy (no replies)" : *link_.firmware_version()),
@@ -523,6 +535,7 @@ std::string MissionEngine::startup_status(double t) const {
   else if (!cfg_.link.legacy && !link_.link_ok(t))
     why +=
         std::string(why.empty() ? "" : "; ") + "the firmware does not acknowledge motion commands";
+  if (!startup_link_note_.empty()) why += " (" + startup_link_note_ + ")";
   return why;
 }
 

@@ -213,10 +213,12 @@ class MissionEngine {
   std::deque<ServiceEvent> events_;
   std::uint64_t event_seq_ = 0;
   long dropouts_ = 0;
-  double last_accepted_t_ = 0;   ///< capture time of the newest accepted tracker pose
-  double last_odometry_t_ = -1;  ///< receive time of the newest odometry fed to the estimator
-  double next_telemetry_t_ = 0;  ///< when the next status report ('?') is asked for
-  double link_grace_until_ = 0;  ///< after an unlock: the fresh ok is still on its way
+  double last_accepted_t_ = 0;       ///< capture time of the newest accepted tracker pose
+  double last_odometry_t_ = -1;      ///< receive time of the newest odometry fed to the estimator
+  double next_telemetry_t_ = 0;      ///< when the next status report ('?') is asked for
+  double link_grace_until_ = 0;      ///< after an unlock: the fresh ok is still on its way
+  double next_version_query_t_ = 0;  ///< start-up: $I is asked again every second
+  std::string startup_link_note_;    ///< why the link was not answering during start-up
   ServiceState state_;
   TickRecord record_;
 };

@@ -55,16 +55,27 @@ class PlanExecutor {
 class InlineExecutor final : public PlanExecutor {
  public:
   explicit InlineExecutor(PlanFunction f) : f_(std::move(f)) {}
-  void submit(const PlanJob& job) override { done_ = f_(job); }
+  /// Only queued: the tick that submits answers its command first; the job
+  /// runs at the next poll (the simulated clock stands still meanwhile).
+  void submit(const PlanJob& job) override {
+    job_ = job;
+    armed_ = false;
+  }
   std::optional<PlanOutcome> poll() override {
-    auto d = std::move(done_);
-    done_.reset();
-    return d;
+    if (!job_) return std::nullopt;
+    if (!armed_) {
+      armed_ = true;
+      return std::nullopt;
+    }
+    PlanOutcome out = f_(*job_);
+    job_.reset();
+    return out;
   }
 
  private:
   PlanFunction f_;
-  std::optional<PlanOutcome> done_;
+  std::optional<PlanJob> job_;
+  bool armed_ = false;
 };
 
 class ThreadExecutor final : public PlanExecutor {
