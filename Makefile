@@ -1,6 +1,7 @@
 # Front door of mecanum. Every target installs missing Debian packages first
 # (scripts/deps.sh is idempotent), then builds into build/.
 #   make demo    - the main job
+#   make console - the simulated lab with the operator console (prints its URL; Ctrl-C ends)
 #   make test    - the whole suite: release build + ASan/UBSan build
 #   make build   - release build only (build/bin/mecanum)
 #   make bench   - Google Benchmark suites
@@ -15,7 +16,7 @@ SOURCES = $(shell git ls-files --cached --others --exclude-standard '*.cpp' '*.h
 PORT ?= /dev/ttyUSB0
 FLASH_BAUD ?= 115200
 
-.PHONY: deps build build-asan test test-release test-asan demo bench firmware flash format format-check clean
+.PHONY: deps build build-asan test test-release test-asan demo console bench firmware flash format format-check clean
 
 deps:
 	@bash scripts/deps.sh
@@ -46,6 +47,9 @@ flash: firmware
 
 demo: build
 	@./build/bin/mecanum demo
+
+console: build
+	@./build/bin/mecanum demo --interactive
 
 bench: build
 	@./build/bin/mecanum-bench --benchmark_min_time=0.3 --benchmark_repetitions=5 --benchmark_report_aggregates_only=true $(BENCH_ARGS)

@@ -26,7 +26,18 @@ packages=(
   simavr libsimavr-dev libelf-dev  # firmware tests: the real ELF in a simulated ATmega328P
   libompl-dev       # benchmark peer only (bench/compare_planners.cpp), never linked by the product
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev  # OMPL's CMake config links these
+  chromium          # the operator console's browser test: Debian's headless browser (no browser download)
+  nodejs            # runs the browser test (tests/browser/console.test.mjs)
 )
+# npm installs the browser test's one package (playwright-core, pinned). Some
+# nodejs builds bring their own npm, and Debian's npm package conflicts with them.
+command -v npm >/dev/null 2>&1 || packages+=(npm)
+
+# The browser test's npm package, once the packages above are there; idempotent
+# (npm ci only when node_modules is missing or the lock file changed).
+npm_packages() {
+  bash "$(dirname "$0")/../tests/browser/npm-ci.sh"
+}
 
 missing=()
 for p in "${packages[@]}"; do
@@ -36,6 +47,7 @@ for p in "${packages[@]}"; do
 done
 
 if [ ${#missing[@]} -eq 0 ]; then
+  npm_packages
   exit 0
 fi
 
@@ -49,3 +61,4 @@ echo "deps.sh: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
 apt-get install -y -qq --no-install-recommends "${missing[@]}"
+npm_packages

@@ -102,3 +102,28 @@ target_link_libraries(test_http_server PRIVATE PkgConfig::HTTPLIB fmt::fmt nlohm
 mecanum_test(test_online_trajectory SOURCES test_online_trajectory.cpp LIBS mecanum_trajectory)
 # Start pose acquisition and the estimator's reflection / re-synchronisation sweeps.
 target_sources(test_control PRIVATE test_pose_acquisition.cpp test_estimator_faults.cpp)
+
+# The operator console in a real headless browser (docs/console.md): Debian's chromium driven by
+# playwright-core from npm (pinned in tests/browser/package-lock.json, no browser download), against
+# `mecanum serve --sim --speed 20` on loopback. Part of make test: a missing browser or node is a
+# configure error, never a silently skipped test. The sanitizer build does not run it (it tests
+# the console, not the C++).
+if(NOT MECANUM_SANITIZE)
+  find_program(MECANUM_CHROMIUM NAMES chromium PATHS /usr/bin NO_DEFAULT_PATH)
+  find_program(MECANUM_NODE node)
+  find_program(MECANUM_NPM npm)
+  if(NOT MECANUM_CHROMIUM OR NOT MECANUM_NODE OR NOT MECANUM_NPM)
+    message(FATAL_ERROR "the console's browser test needs Debian's chromium, node and npm "
+      "(chromium: ${MECANUM_CHROMIUM}, node: ${MECANUM_NODE}, npm: ${MECANUM_NPM}): run scripts/deps.sh")
+  endif()
+  # npm ci only when node_modules is missing or the lock file changed (idempotent).
+  add_test(NAME browser_npm_ci COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/npm-ci.sh)
+  set_tests_properties(browser_npm_ci PROPERTIES FIXTURES_SETUP browser_deps TIMEOUT 300 LABELS browser)
+  add_test(NAME browser_console
+    COMMAND ${MECANUM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/console.test.mjs
+            --bin $<TARGET_FILE:mecanum> --scene ${PROJECT_SOURCE_DIR}/scenes/demo-hall.yaml
+            --out ${CMAKE_BINARY_DIR}/browser-test --chromium ${MECANUM_CHROMIUM})
+  # Two servers, one at a time, each on its own port; chromium wants both cores while it runs.
+  set_tests_properties(browser_console PROPERTIES FIXTURES_REQUIRED browser_deps TIMEOUT 180
+    LABELS browser RUN_SERIAL TRUE)
+endif()

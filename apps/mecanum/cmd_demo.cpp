@@ -4,8 +4,10 @@
 // the HTTP API open: the scene's mission, then back to the start; then the
 // simulator stops and the report is written.
 #include <fmt/format.h>
+#include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <CLI/CLI.hpp>
@@ -22,6 +24,7 @@
 #include "commands.hpp"
 #include "service/lab_backend.hpp"
 #include "session.hpp"
+#include "sim/sim_backend.hpp"
 
 namespace mecanum::cli {
 namespace {
@@ -30,7 +33,44 @@ struct DemoOptions {
   std::string scene = std::string(MECANUM_SOURCE_DIR) + "/scenes/demo-hall.yaml";
   std::string report, planner = "visibility", listen = "127.0.0.1:0";
   std::uint64_t seed = 1;
+  bool interactive = false;
+  std::string scene_out;
 };
+
+/// 127.0.0.1:8080 when it is free, else any free port (the URL is printed).
+std::string interactive_listen() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return "127.0.0.1:0";
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(8080);
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  const int one = 1;
+  setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+  const bool free = bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+  close(fd);
+  return free ? "127.0.0.1:8080" : "127.0.0.1:0";
+}
+
+/// demo --interactive: the simulated lab in this process (the true pose shows on the
+/// console) with the console open, no missions of its own, until Ctrl-C.
+int run_interactive(const DemoOptions& o) {
+  const auto scene = load_scene(o.scene);
+  if (!scene) throw UsageError(scene.error());
+  const std::string listen = o.listen == "127.0.0.1:0" ? interactive_listen() : o.listen;
+  parse_listen(listen, "--listen");
+  install_signal_handlers();
+  fmt::print("mecanum demo --interactive: scene '{}', open the console URL below; Ctrl-C ends\n",
+             scene->name);
+  sim::WorldConfig w;
+  w.seed = o.seed;
+  service::ServiceConfig cfg;
+  cfg.engine.planner.planner = o.planner;
+  cfg.engine.planner.seed = o.seed;
+  return run_session(
+      *scene, std::make_unique<sim::SimBackend>(*scene, w, 1.0), cfg,
+      {"demo", {}, listen, o.report.empty() ? default_report_dir() : o.report, o.scene_out});
+}
 
 /// The simulator child process; stopped (SIGTERM, then SIGKILL) when destroyed.
 class SimWorldProcess {
@@ -85,6 +125,7 @@ class SimWorldProcess {
 };
 
 int run_demo(const DemoOptions& o) {
+  if (o.interactive) return run_interactive(o);
   const auto scene = load_scene(o.scene);
   if (!scene) throw UsageError(scene.error());
   char dir_template[] = "/tmp/mecanum-demo-XXXXXX";
@@ -123,7 +164,8 @@ int run_demo(const DemoOptions& o) {
                        {"demo",
                         {{scene->goal, {}}, {scene->start, {}}},
                         o.listen,
-                        o.report.empty() ? default_report_dir() : o.report});
+                        o.report.empty() ? default_report_dir() : o.report,
+                        o.scene_out});
   }  // sim-world stops here
   ::rmdir(tmp);
   return code;
@@ -143,6 +185,11 @@ Command add_demo(CLI::App& parent) {
   app->add_option("--report", o->report, "report directory (default reports/<timestamp>)");
   app->add_option("--listen", o->listen, "HOST:PORT of the HTTP API (port 0: any free one)")
       ->capture_default_str();
+  app->add_flag("--interactive", o->interactive,
+                "the simulated lab with the operator console, no missions of its own, until "
+                "Ctrl-C (listens on 127.0.0.1:8080, or a free port)");
+  app->add_option("--scene-out", o->scene_out,
+                  "with --interactive: where the console's \"save scene\" writes");
   return {app, [o] { return run_demo(*o); }};
 }
 

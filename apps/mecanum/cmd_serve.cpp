@@ -16,7 +16,7 @@ namespace mecanum::cli {
 namespace {
 
 struct ServeCli {
-  std::string scene, report, listen = "127.0.0.1:8080", planner = "visibility";
+  std::string scene, report, scene_out, listen = "127.0.0.1:8080", planner = "visibility";
   bool sim = false, ideal = false, legacy = false;
   std::uint64_t seed = 1;
   double speed = 1.0, body = 0, tol = 5.0;
@@ -48,8 +48,9 @@ int run_serve(ServeCli o) {
     backend = std::move(b).take();
   }
   install_signal_handlers();
-  return run_session(*scene, std::move(backend), cfg,
-                     {"serve", {}, o.listen, o.report.empty() ? default_report_dir() : o.report});
+  return run_session(
+      *scene, std::move(backend), cfg,
+      {"serve", {}, o.listen, o.report.empty() ? default_report_dir() : o.report, o.scene_out});
 }
 
 }  // namespace
@@ -74,6 +75,8 @@ Command add_serve(CLI::App& parent) {
   app->add_flag("--legacy", o->legacy, "the thesis' firmware: SPEED:RAD:OMEGA lines, no replies");
   app->add_option("--listen", o->listen, "HOST:PORT of the HTTP API")->capture_default_str();
   app->add_option("--report", o->report, "report directory (default reports/<timestamp>)");
+  app->add_option("--scene-out", o->scene_out,
+                  "where the console's \"save scene\" writes the scene with its virtual obstacles");
   app->add_option("--tol", o->tol, "goal position tolerance, mm")->capture_default_str();
   app->add_option("--planner", o->planner, "path planner")
       ->check(CLI::IsMember(planner_names()))

@@ -131,7 +131,9 @@ int run_session(const Scene& scene, std::unique_ptr<service::VehicleBackend> bac
   std::unique_ptr<api::ApiServer> api;
   if (!job.listen.empty()) {
     const auto [host, port] = parse_listen(job.listen, "--listen");
-    api = std::make_unique<api::ApiServer>(svc);
+    api::ApiOptions api_options;
+    api_options.scene_out = job.scene_out;
+    api = std::make_unique<api::ApiServer>(svc, api_options);
     auto bound = api->start(host, port);
     if (!bound) {
       svc.shutdown();
@@ -140,6 +142,8 @@ int run_session(const Scene& scene, std::unique_ptr<service::VehicleBackend> bac
     }
     fmt::print("  API       http://{}:{}/api/state  (docs/api.md; events: /api/events)\n", host,
                *bound);
+    fmt::print("  console   http://{}:{}/  (the operator console in a browser, docs/console.md)\n",
+               host, *bound);
   }
   std::fflush(stdout);
   Console console(job.name);

@@ -20,6 +20,7 @@ struct SessionJob {
   std::vector<service::MissionRequest> missions;
   std::string listen;  ///< "HOST:PORT" of the HTTP API, empty: none
   std::string report_dir;
+  std::string scene_out = {};  ///< where the console's "save scene" writes (empty: download only)
 };
 
 /// SIGINT and SIGTERM set a flag (and are remembered) instead of killing the process.

@@ -18,6 +18,9 @@ namespace mecanum::api {
 struct ApiOptions {
   double event_rate_hz = 25.0;  ///< state pushes on /api/events (wall clock)
   io::HttpServerOptions http;
+  /// Where POST /api/scene/save writes the scene with the virtual obstacles
+  /// (serve --scene-out); empty: saving on the server is refused (409).
+  std::string scene_out;
 };
 
 class ApiServer {

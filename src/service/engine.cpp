@@ -37,7 +37,10 @@ MissionEngine::MissionEngine(const Scene& scene, const EngineConfig& cfg, bool i
       planner_{&scene_, &space_, &lead_in_space_, &drive_space_, cfg.planner},
       estimator_(cfg.estimator),
       link_(cfg.link) {
-  PlanFunction f = [this](const PlanJob& job) { return planner_(job); };
+  world_ = std::make_shared<const PlanWorld>(scene_, std::vector<Obstacle>{}, cfg.planner);
+  // Each job plans in the world it finds when it starts: a later change of
+  // the virtual obstacles swaps in a new one and asks again (never mutates).
+  PlanFunction f = [this](const PlanJob& job) { return plan_world()->planner(job); };
   if (inline_planning)
     exec_ = std::make_unique<InlineExecutor>(std::move(f));
   else
@@ -344,8 +347,8 @@ CommandResult MissionEngine::result(CommandResult::Kind k, std::string message,
 std::pair<std::string, std::string> MissionEngine::validate(const MissionRequest& req) const {
   auto check = [&](Vec2 p) -> std::string {
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) return "must be finite numbers";
-    if (!space_.point_free(p))
-      return fmt::format("not reachable by the vehicle: {}", space_.explain(p));
+    if (const ConfigurationSpace& space = world_->space; !space.point_free(p))
+      return fmt::format("not reachable by the vehicle: {}", space.explain(p));
     return {};
   };
   if (!finite(req.goal)) return {"goal", "must be finite numbers"};
@@ -608,10 +611,169 @@ void MissionEngine::publish(double t, const Twist2& command) {
   s.tracker.rejected = static_cast<long>(estimator_.rejected());
   s.tracker.dropouts = dropouts_;
   s.errors = errors_;
+  s.virtual_obstacles = world_->virtual_obstacles;
   s.events.assign(events_.size() > kStateEvents ? events_.end() - kStateEvents : events_.begin(),
                   events_.end());
   record_ = {t,           mode_,   mission_ ? mission_->id : 0, s.pose,
              s.reference, command, estimator_.initialised()};
+}
+
+// ---------------------------------------------------------------- virtual obstacles
+
+namespace {
+
+double cross(Vec2 a, Vec2 b) {
+  return a.x * b.y - a.y * b.x;
+}
+
+/// Proper or touching intersection of segments ab and cd.
+bool segments_meet(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+  const double d1 = cross(b - a, c - a), d2 = cross(b - a, d - a);
+  const double d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0)))
+    return true;
+  auto on = [](Vec2 p, Vec2 q, Vec2 r, double c) {  // r on segment pq, collinear
+    return c == 0 && std::min(p.x, q.x) <= r.x && r.x <= std::max(p.x, q.x) &&
+           std::min(p.y, q.y) <= r.y && r.y <= std::max(p.y, q.y);
+  };
+  return on(a, b, c, d1) || on(a, b, d, d2) || on(c, d, a, d3) || on(c, d, b, d4);
+}
+
+Scene with_obstacles(const Scene& base, const std::vector<Obstacle>& extra) {
+  Scene s = base;
+  s.obstacles.insert(s.obstacles.end(), extra.begin(), extra.end());
+  return s;
+}
+
+}  // namespace
+
+MissionEngine::PlanWorld::PlanWorld(const Scene& base, const std::vector<Obstacle>& extra,
+                                    const PlannerOptions& o)
+    : scene(with_obstacles(base, extra)),
+      virtual_obstacles(std::make_shared<const std::vector<Obstacle>>(extra)),
+      space(scene),
+      lead_in(scene, -0.5 * scene.safety_margin),
+      drive(scene, std::min(0.0, kTrackingAllowance - scene.safety_margin)),
+      planner{&scene, &space, &lead_in, &drive, o} {}
+
+std::shared_ptr<const MissionEngine::PlanWorld> MissionEngine::plan_world() const {
+  std::lock_guard lock(world_mutex_);  // held for a pointer copy only
+  return world_;
+}
+
+std::pair<std::string, std::string> MissionEngine::validate_obstacles(
+    const std::vector<Obstacle>& obstacles, double t) const {
+  if (obstacles.size() > kMaxVirtualObstacles)
+    return {"obstacles", fmt::format("at most {} virtual obstacles", kMaxVirtualObstacles)};
+  const Workspace& ws = scene_.workspace;
+  const double size = std::max(ws.xmax - ws.xmin, ws.ymax - ws.ymin);
+  auto inside = [&](Vec2 p) {
+    return std::isfinite(p.x) && std::isfinite(p.y) && p.x >= ws.xmin && p.x <= ws.xmax &&
+           p.y >= ws.ymin && p.y <= ws.ymax;
+  };
+  const std::optional<Vec2> here =
+      estimator_.initialised() ? std::optional(estimator_.pose_at(t).position()) : std::nullopt;
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    const std::string f = fmt::format("obstacles[{}]", i);
+    if (const auto* c = std::get_if<CircleObstacle>(&obstacles[i])) {
+      if (!inside(c->centre)) return {f, "the centre must be inside the workspace"};
+      if (!std::isfinite(c->r) || c->r <= 0 || c->r > size)
+        return {f + ".r", fmt::format("must be > 0 and <= {:.0f} mm", size)};
+    } else {
+      const auto& pts = std::get<PolygonObstacle>(obstacles[i]).points;
+      if (pts.size() < 3 || pts.size() > kMaxPolygonPoints)
+        return {f + ".points", fmt::format("must have 3 to {} points", kMaxPolygonPoints)};
+      double area = 0;
+      for (std::size_t k = 0; k < pts.size(); ++k) {
+        if (!inside(pts[k]))
+          return {fmt::format("{}.points[{}]", f, k), "must be inside the workspace"};
+        area += cross(pts[k], pts[(k + 1) % pts.size()]);
+      }
+      if (std::abs(area) < 1.0) return {f + ".points", "the polygon has no area"};
+      const std::size_t n = pts.size();
+      for (std::size_t a = 0; a < n; ++a)
+        for (std::size_t b = a + 1; b < n; ++b) {
+          if (b == a + 1 || (a == 0 && b == n - 1)) continue;  // neighbours share a corner
+          if (segments_meet(pts[a], pts[(a + 1) % n], pts[b], pts[(b + 1) % n]))
+            return {f + ".points",
+                    fmt::format("edges {} and {} cross: the polygon must be simple", a, b)};
+        }
+    }
+    // Drawn onto the vehicle it could only be driven out of by touching it.
+    if (here) {
+      Scene one = scene_;
+      one.obstacles = {obstacles[i]};
+      if (ConfigurationSpace::vehicle_outline(one).clearance(*here) <= 0)
+        return {f, "covers the vehicle's position"};
+    }
+  }
+  return {};
+}
+
+std::string MissionEngine::remaining_collision(const Trajectory& traj, double from_s,
+                                               const ConfigurationSpace& space) {
+  const Path& path = traj.path();
+  const double from = std::clamp(from_s, 0.0, path.length());
+  const double len = path.length() - from;
+  const int n = std::max(1, static_cast<int>(std::ceil(len / 10.0)));
+  for (int k = 0; k <= n; ++k) {
+    const Vec2 p = path.point_at(from + len * k / n);
+    if (!space.point_free(p))
+      return fmt::format("at ({:.0f}, {:.0f}): {}", p.x, p.y, space.explain(p));
+  }
+  return {};
+}
+
+void MissionEngine::replan_for_obstacles(double t) {
+  late_plans_ = 0;
+  if (ref_ && t < ref_->end()) {
+    // Moving: from the reference a handover ahead, as a new goal would be.
+    const double th = t + cfg_.handover;
+    request_plan(t, ref_->at(th), th);
+  } else if (ref_) {
+    request_plan(t, rest_state(ref_->traj.at(ref_->traj.duration()).pose), -1);
+  } else {
+    request_plan(t, rest_state(estimator_.pose_at(t)), -1);
+  }
+  ++mission_->replans;
+}
+
+CommandResult MissionEngine::set_virtual_obstacles(const std::vector<Obstacle>& obstacles,
+                                                   double t) {
+  using K = CommandResult::Kind;
+  if (const auto [field, why] = validate_obstacles(obstacles, t); !field.empty())
+    return result(K::kInvalid, fmt::format("{}: {}", field, why), field);
+  auto w = std::make_shared<const PlanWorld>(scene_, obstacles, cfg_.planner);
+  {
+    std::lock_guard lock(world_mutex_);
+    world_ = w;
+  }
+  event(fmt::format("virtual obstacles: {}", obstacles.size()), t);
+  const bool active = mission_ && !mission_->ended();
+  if (active && mode_ == Mode::kMoving && after_stop_ == After::kNothing) {
+    if (plan_ticket_ != 0) {
+      // A plan in flight (or waiting for its handover) saw the old obstacles.
+      replan_for_obstacles(t);
+    } else if (ref_) {
+      // The turn out of motion may use half the margin; so may the check.
+      if (const std::string c =
+              remaining_collision(ref_->traj, ref_->at(t).path_position, w->lead_in);
+          !c.empty()) {
+        event(fmt::format("mission {}: the path is blocked {}: replanning", mission_->id, c), t);
+        replan_for_obstacles(t);
+      }
+    }
+  } else if (active && mode_ == Mode::kPaused && paused_) {
+    // Where the braking reference is now is where resume would continue.
+    const double s = ref_ ? ref_->at(t).path_position : 0.0;
+    if (const std::string c = remaining_collision(paused_->traj, s, w->lead_in); !c.empty()) {
+      // Resume would follow the blocked path: it plans afresh from rest instead.
+      paused_.reset();
+      event(fmt::format("mission {}: the path is blocked {}: resume replans", mission_->id, c), t);
+    }
+  }
+  auto r = result(K::kOk, fmt::format("{} virtual obstacles", obstacles.size()));
+  return r;
 }
 
 }  // namespace mecanum::service

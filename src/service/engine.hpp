@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <deque>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -128,6 +129,18 @@ class MissionEngine {
   CommandResult cancel(double t);
   CommandResult estop(double t);
   CommandResult unlock(double t);
+  /// Replaces the operator's virtual obstacles (at most kMaxVirtualObstacles):
+  /// planned around from now on like the scene's own. If the remaining path
+  /// of the current mission now collides, it is replanned at once from the
+  /// moving reference (a handover ahead); no path: a controlled stop along
+  /// the path and the mission fails. Refused (nothing changes) when an
+  /// obstacle is malformed or covers the vehicle.
+  CommandResult set_virtual_obstacles(const std::vector<Obstacle>& obstacles, double t);
+  [[nodiscard]] const std::vector<Obstacle>& virtual_obstacles() const {
+    return *world_->virtual_obstacles;
+  }
+  static constexpr std::size_t kMaxVirtualObstacles = 64;
+  static constexpr std::size_t kMaxPolygonPoints = 64;
   /// Shutting down: a controlled stop along the path, the mission cancelled.
   void begin_shutdown(double t);
   /// The bytes that leave the vehicle commanded to stop (the loop's last words).
@@ -175,6 +188,30 @@ class MissionEngine {
   [[nodiscard]] CommandResult result(CommandResult::Kind k, std::string message,
                                      std::string field = {}) const;
 
+  /// What plan jobs plan in: the scene with the virtual obstacles and its
+  /// spaces. Immutable once built; a change builds a new one and swaps the
+  /// pointer, so a planner running on the worker keeps the snapshot it took.
+  struct PlanWorld {
+    PlanWorld(const Scene& base, const std::vector<Obstacle>& extra, const PlannerOptions& o);
+    PlanWorld(const PlanWorld&) = delete;
+    PlanWorld& operator=(const PlanWorld&) = delete;
+    Scene scene;
+    std::shared_ptr<const std::vector<Obstacle>> virtual_obstacles;
+    ConfigurationSpace space, lead_in, drive;
+    MissionPlanner planner;  ///< points into this object
+  };
+  /// The world a plan job starts with (any thread).
+  [[nodiscard]] std::shared_ptr<const PlanWorld> plan_world() const;
+  /// Field and why, or two empty strings.
+  [[nodiscard]] std::pair<std::string, std::string> validate_obstacles(
+      const std::vector<Obstacle>& obstacles, double t) const;
+  /// Where the rest of the path of `traj` beyond `from_s` mm is not free in
+  /// `space` (empty: free).
+  [[nodiscard]] static std::string remaining_collision(const Trajectory& traj, double from_s,
+                                                       const ConfigurationSpace& space);
+  /// A pending or current plan was made without the newest obstacles: ask again.
+  void replan_for_obstacles(double t);
+
   Scene scene_;
   EngineConfig cfg_;
   ConfigurationSpace space_;  ///< obstacles inflated by radius + safety margin
@@ -218,6 +255,8 @@ class MissionEngine {
          next_telemetry_t_ = 0;  ///< capture time of the newest accepted tracker pose
   ServiceState state_;
   TickRecord record_;
+  mutable std::mutex world_mutex_;  ///< guards the pointer world_ only (written by the loop)
+  std::shared_ptr<const PlanWorld> world_;
 };
 
 }  // namespace mecanum::service

@@ -4,12 +4,14 @@
 // reads. A plain value: copied out of the loop, never shared with it.
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "core/pose2.hpp"
 #include "core/twist2.hpp"
+#include "planning/scene.hpp"
 
 namespace mecanum::service {
 
@@ -105,6 +107,9 @@ struct ServiceState {
   std::optional<Pose2> truth;        ///< simulation only: for tests and the console
   double tracking_error_mm = 0;      ///< |estimate - reference|
   double speed = 0;                  ///< mm/s, |reference velocity| while moving
+  /// The operator's virtual obstacles (planned around like the scene's); shared,
+  /// because the set changes rarely and the state is copied every tick.
+  std::shared_ptr<const std::vector<Obstacle>> virtual_obstacles;
 };
 
 }  // namespace mecanum::service

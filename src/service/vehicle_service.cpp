@@ -76,6 +76,10 @@ CommandResult VehicleService::estop() {
 CommandResult VehicleService::unlock() {
   return call([](MissionEngine& e, double t) { return e.unlock(t); });
 }
+CommandResult VehicleService::set_obstacles(const std::vector<Obstacle>& obstacles) {
+  return call(
+      [obstacles](MissionEngine& e, double t) { return e.set_virtual_obstacles(obstacles, t); });
+}
 
 std::shared_ptr<const ServiceState> VehicleService::state() const {
   std::lock_guard lock(state_mutex_);

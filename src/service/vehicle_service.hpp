@@ -63,6 +63,8 @@ class VehicleService {
   CommandResult cancel();
   CommandResult estop();
   CommandResult unlock();
+  /// The operator's virtual obstacles, the whole set (MissionEngine::set_virtual_obstacles).
+  CommandResult set_obstacles(const std::vector<Obstacle>& obstacles);
 
   /// The newest state (never null after construction).
   [[nodiscard]] std::shared_ptr<const ServiceState> state() const;

@@ -1,0 +1,233 @@
+// The operator console in a real headless browser (Debian's chromium, driven
+// by playwright-core; no browser download), against `mecanum serve --sim` on
+// loopback at 20x real time. Outcomes are checked on the simulated vehicle's
+// true pose (/api/state "truth"), not on what the page claims.
+// Usage: node console.test.mjs --bin build/bin/mecanum --scene scenes/demo-hall.yaml --out DIR
+import { spawn } from 'node:child_process';
+import { mkdirSync, rmSync } from 'node:fs';
+import path from 'node:path';
+import { chromium } from 'playwright-core';
+
+const args = Object.fromEntries(
+  process.argv.slice(2).reduce((acc, a, i, all) => (a.startsWith('--') ? [...acc, [a.slice(2), all[i + 1]]] : acc), []));
+const BIN = args.bin, SCENE = args.scene, OUT = args.out;
+const CHROMIUM = args.chromium || '/usr/bin/chromium';
+mkdirSync(OUT, { recursive: true });
+const t0 = Date.now();
+const results = [];
+let server = null, browser = null, port = 0;
+
+function log(...a) { console.log(`[${((Date.now() - t0) / 1000).toFixed(1)} s]`, ...a); }
+function check(name, ok, detail = '') {
+  results.push({ name, ok });
+  console.log(`${ok ? 'PASS' : 'FAIL'} ${name}${detail ? `: ${detail}` : ''}`);
+  return ok;
+}
+
+// Starts the service; resolves with its port once it printed its console URL
+// (the readiness signal: it prints only after the vehicle was found).
+function startServer(listenPort, tag) {
+  return new Promise((resolve, reject) => {
+    const p = spawn(BIN, ['serve', '--scene', SCENE, '--sim', '--speed', '20', '--listen', `127.0.0.1:${listenPort}`,
+      '--report', path.join(OUT, `report-${tag}`), '--scene-out', path.join(OUT, 'saved-scene.yaml')],
+    { stdio: ['ignore', 'pipe', 'pipe'] });
+    let text = '';
+    const timer = setTimeout(() => reject(new Error(`serve did not start within 15 s:\n${text}`)), 15000);
+    p.stdout.on('data', (d) => {
+      text += d;
+      const m = text.match(/console\s+http:\/\/127\.0\.0\.1:(\d+)\//);
+      if (m) { clearTimeout(timer); resolve({ proc: p, port: Number(m[1]) }); }
+    });
+    p.stderr.on('data', (d) => { text += d; });
+    p.on('exit', (c) => { clearTimeout(timer); reject(new Error(`serve exited ${c}:\n${text}`)); });
+  });
+}
+function stopServer(s) {
+  return new Promise((resolve) => {
+    if (!s || s.proc.exitCode !== null) return resolve();
+    const kill = setTimeout(() => s.proc.kill('SIGKILL'), 10000);
+    s.proc.removeAllListeners('exit');
+    s.proc.on('exit', () => { clearTimeout(kill); resolve(); });
+    s.proc.kill('SIGTERM');
+  });
+}
+
+const api = async (p) => (await fetch(`http://127.0.0.1:${port}${p}`)).json();
+// Polls until pred(state) or the wall-clock limit; also records every true pose seen.
+const truthLog = [];
+async function waitState(pred, ms, what) {
+  const end = Date.now() + ms;
+  for (;;) {
+    const s = await api('/api/state');
+    if (s.truth) truthLog.push({ t: s.t, ...s.truth });
+    if (pred(s)) return s;
+    if (Date.now() > end) throw new Error(`timed out waiting for ${what} (mode ${s.mode}, t ${s.t})`);
+    await new Promise((r) => setTimeout(r, 5));
+  }
+}
+
+// Distance from a point to an axis-aligned rectangle (0 inside).
+function rectDistance(p, r) {
+  const dx = Math.max(r.x0 - p.x, 0, p.x - r.x1), dy = Math.max(r.y0 - p.y, 0, p.y - r.y1);
+  return Math.hypot(dx, dy);
+}
+
+async function clickWorld(page, x, y) {
+  const c = await page.evaluate(([x, y]) => window.mecanum.toClient(x, y), [x, y]);
+  await page.mouse.click(c.x, c.y);
+}
+async function dragWorld(page, a, b) {
+  const ca = await page.evaluate(([x, y]) => window.mecanum.toClient(x, y), a);
+  const cb = await page.evaluate(([x, y]) => window.mecanum.toClient(x, y), b);
+  await page.mouse.move(ca.x, ca.y);
+  await page.mouse.down();
+  await page.mouse.move((ca.x + cb.x) / 2, (ca.y + cb.y) / 2);
+  await page.mouse.move(cb.x, cb.y);
+  await page.mouse.up();
+}
+
+async function main() {
+  server = await startServer(0, 'first');
+  port = server.port;
+  log(`service on port ${port}`);
+  const userDir = path.join(OUT, 'chromium-profile');
+  rmSync(userDir, { recursive: true, force: true });
+  // A fresh profile (--user-data-dir) each run: playwright passes it for a persistent context.
+  browser = await chromium.launchPersistentContext(userDir, {
+    executablePath: CHROMIUM,
+    headless: true,
+    viewport: { width: 1400, height: 860 },
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+  });
+  const page = browser.pages()[0] || await browser.newPage();
+  const consoleErrors = [];
+  page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
+  page.on('pageerror', (e) => consoleErrors.push(String(e)));
+  page.setDefaultTimeout(10000);
+
+  // 1. Loads without console errors, connected, showing the live state.
+  await page.goto(`http://127.0.0.1:${port}/`);
+  await page.waitForSelector('body[data-ready="yes"][data-connected="yes"]');
+  await page.waitForFunction(() => document.getElementById('badge').textContent === 'idle');
+  check('loads without console errors', consoleErrors.length === 0, consoleErrors.join(' | '));
+  await page.screenshot({ path: path.join(OUT, '1-loaded.png') });
+
+  // 2. The vehicle is drawn where /api/state says (its outline's centre on screen).
+  const st = await api('/api/state');
+  await page.waitForTimeout(100);  // one event later: the page has drawn the newest state
+  const where = await page.evaluate(() => {
+    const r = document.getElementById('vehicle-outline').getBoundingClientRect();
+    const t = document.getElementById('truth-outline').getBoundingClientRect();
+    return { vx: r.x + r.width / 2, vy: r.y + r.height / 2, tx: t.x + t.width / 2, ty: t.y + t.height / 2 };
+  });
+  const exp = await page.evaluate(([x, y]) => window.mecanum.toClient(x, y), [st.pose.x, st.pose.y]);
+  const expT = await page.evaluate(([x, y]) => window.mecanum.toClient(x, y), [st.truth.x, st.truth.y]);
+  const dv = Math.hypot(where.vx - exp.x, where.vy - exp.y), dt = Math.hypot(where.tx - expT.x, where.ty - expT.y);
+  check('vehicle drawn where /api/state says', dv < 2 && dt < 2, `estimate ${dv.toFixed(2)} px, truth ${dt.toFixed(2)} px off`);
+
+  // 3. A click on the map starts a mission the simulated vehicle drives to the goal.
+  const goal = { x: -1600, y: 1100 };
+  await clickWorld(page, goal.x, goal.y);
+  const started = await waitState((s) => s.mission && s.mission.status === 'active', 5000, 'mission start');
+  check('click starts a mission to the clicked point',
+    Math.abs(started.mission.goal.x - goal.x) < 15 && Math.abs(started.mission.goal.y - goal.y) < 15,
+    `goal (${started.mission.goal.x}, ${started.mission.goal.y})`);
+  const done = await waitState((s) => s.mission && s.mission.ended_t !== null, 20000, 'mission end');
+  const err = Math.hypot(done.truth.x - done.mission.goal.x, done.truth.y - done.mission.goal.y);
+  check('vehicle reaches the clicked goal', done.mission.status === 'reached' && err <= 5,
+    `${done.mission.end_reason}, true position error ${err.toFixed(2)} mm`);
+  await page.waitForFunction(() => document.querySelector('#missions li.reached') !== null);
+  await page.screenshot({ path: path.join(OUT, '2-reached.png') });
+
+  // 4. An obstacle drawn across the path: the service replans around it and
+  //    the true vehicle never enters it.
+  await clickWorld(page, 1500, -1100);
+  const moving = await waitState((s) => s.mode === 'moving' && s.trajectory.length > 10, 5000, 'moving');
+  const id = moving.mission.id;
+  // Across the trajectory about 70 % along, away from the vehicle and the goal.
+  const tr = moving.trajectory;
+  const k = Math.floor(tr.length * 0.7);
+  const c = { x: tr[k][0], y: tr[k][1] };
+  const dir = Math.atan2(tr[k + 1][1] - tr[k - 1][1], tr[k + 1][0] - tr[k - 1][0]);
+  const half = Math.abs(Math.cos(dir)) > Math.abs(Math.sin(dir)) ? { w: 60, h: 250 } : { w: 250, h: 60 };
+  const rect = { x0: c.x - half.w, x1: c.x + half.w, y0: c.y - half.h, y1: c.y + half.h };
+  await page.click('button[data-tool="rect"]');
+  await dragWorld(page, [rect.x0, rect.y0], [rect.x1, rect.y1]);
+  const blocked = await waitState((s) => s.virtual_obstacles.length === 1, 3000, 'obstacle');
+  const v = blocked.virtual_obstacles[0].points;
+  const drawn = { x0: Math.min(...v.map((p) => p[0])), x1: Math.max(...v.map((p) => p[0])), y0: Math.min(...v.map((p) => p[1])), y1: Math.max(...v.map((p) => p[1])) };
+  // The old trajectory did run into it (through the vehicle's outline).
+  const before = Math.min(...tr.map((p) => rectDistance({ x: p[0], y: p[1] }, drawn)));
+  const replanned = await waitState((s) => s.mission && s.mission.id === id && s.mission.replans > 0 && s.path.length > 0, 5000, 'replan');
+  const radius = (await api('/api/scene')).vehicle_radius;
+  const oldClear = before - radius;
+  const clearTraj = Math.min(...replanned.trajectory.map((p) => rectDistance({ x: p[0], y: p[1] }, drawn))) - radius;
+  await page.screenshot({ path: path.join(OUT, '3-replanned.png') });
+  const from = truthLog.length;
+  const end = await waitState((s) => s.mission && s.mission.id === id && s.mission.ended_t !== null, 30000, 'mission end');
+  const seen = truthLog.slice(from);
+  const clearTruth = Math.min(...seen.map((p) => rectDistance(p, drawn))) - radius;
+  const errEnd = Math.hypot(end.truth.x - 1500, end.truth.y + 1100);
+  check('obstacle across the path: replanned around it', oldClear < 0 && end.mission.status === 'reached' && clearTraj > 0,
+    `old trajectory ${(-oldClear).toFixed(0)} mm into it, ${end.mission.replans} replans, new trajectory clears it by ${clearTraj.toFixed(1)} mm, ${end.mission.end_reason}, true error ${errEnd.toFixed(2)} mm`);
+  check('the true vehicle never enters the obstacle', clearTruth > 0,
+    `least true clearance ${clearTruth.toFixed(1)} mm over ${seen.length} samples`);
+
+  // 5. The E-stop button stops the vehicle and shows the alarm.
+  await page.click('button[data-tool="goal"]');
+  await clickWorld(page, -1600, -1100);
+  await waitState((s) => s.mode === 'moving' && s.speed > 100, 10000, 'moving');
+  await page.click('#btn-estop');
+  const stopped = await waitState((s) => s.mode === 'estop' && s.firmware.state === 'Alarm', 3000, 'estop');
+  await page.waitForSelector('#alarm:not([hidden])');
+  const alarm = await page.textContent('#alarm');
+  const badge = await page.textContent('#badge');
+  const later = await waitState((s) => s.t > stopped.t + 1.0, 3000, 'a second later');
+  const drift = Math.hypot(later.truth.x - stopped.truth.x, later.truth.y - stopped.truth.y);
+  check('E-stop button stops the vehicle and shows the alarm',
+    /E-STOP/.test(alarm) && badge === 'estop' && drift < 1 && later.mission.end_reason === 'failed: estop',
+    `badge "${badge}", banner "${alarm.slice(0, 40)}…", moved ${drift.toFixed(2)} mm in the next second`);
+  await page.screenshot({ path: path.join(OUT, '4-estop.png') });
+  // Rejected actions show the server's message.
+  await clickWorld(page, 1500, -1100);
+  await page.waitForSelector('#message:not([hidden])');
+  const msg = await page.textContent('#message');
+  check('a refused action shows the server\'s message', /unlock first/.test(msg), msg);
+  await page.click('#btn-unlock');
+  await waitState((s) => s.mode === 'idle', 3000, 'unlocked');
+
+  // 6. After a service restart the page reconnects by itself.
+  await stopServer(server);
+  await page.waitForSelector('body[data-connected="no"]');
+  const offline = await page.textContent('#conn');
+  await page.screenshot({ path: path.join(OUT, '5-disconnected.png') });
+  server = await startServer(port, 'second');
+  await page.waitForSelector('body[data-connected="yes"]', { timeout: 15000 });
+  await page.waitForFunction(() => document.getElementById('badge').textContent === 'idle');
+  const fresh = await api('/api/state');
+  const shown = await page.evaluate(() => window.mecanum.state.t);
+  check('reconnects after a service restart', /DISCONNECTED/.test(offline) && shown < 60 && fresh.virtual_obstacles.length === 0,
+    `said "${offline}" while down; the new service's clock ${shown.toFixed(1)} s`);
+  check('no console errors during the run', consoleErrors.filter((e) => !/ERR_CONNECTION_REFUSED|api\/events|Failed to load resource/.test(e)).length === 0,
+    consoleErrors.join(' | '));
+  await page.screenshot({ path: path.join(OUT, '6-reconnected.png') });
+}
+
+const guard = setTimeout(() => { console.log('FAIL the test took longer than 120 s'); process.exit(1); }, 120000);
+try {
+  await main();
+} catch (e) {
+  check('browser test ran to the end', false, e.stack || String(e));
+} finally {
+  if (browser) {
+    try { const p = browser.pages()[0]; if (p) await p.screenshot({ path: path.join(OUT, 'last.png') }); } catch (e) { /* the page may be gone */ }
+    await browser.close();
+  }
+  await stopServer(server);
+  clearTimeout(guard);
+}
+const failed = results.filter((r) => !r.ok).length;
+console.log(`browser test: ${((Date.now() - t0) / 1000).toFixed(1)} s wall; screenshots in ${OUT}`);
+console.log(`${results.length - failed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);
