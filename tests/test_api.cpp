@@ -196,3 +196,116 @@ TEST_F(ApiTest, EstopIsAnsweredQuicklyWith50OpenEventStreams) {
   api_->stop();
   for (auto& t : readers) t.join();
 }
+
+// ---------------------------------------------------------------- the console's endpoints
+
+namespace {
+std::pair<int, json> put(httplib::Client& c, const std::string& path, const std::string& body) {
+  auto r = c.Put(path.c_str(), body, "application/json");
+  if (!r) return {0, json()};
+  return {r->status, json::parse(r->body, nullptr, false)};
+}
+}  // namespace
+
+TEST_F(ApiTest, ConsoleIsServedAtTheRootAndUnknownApiPathsStay404Json) {
+  auto c = client();
+  auto r = c.Get("/");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_NE(r->get_header_value("Content-Type").find("text/html"), std::string::npos);
+  EXPECT_NE(r->body.find("console.js"), std::string::npos);
+  r = c.Get("/console.js");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_NE(r->body.find("EventSource"), std::string::npos);
+  r = c.Get("/api/nothing/else");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 404);
+  EXPECT_TRUE(json::parse(r->body).contains("error"));
+  r = c.Get("/no-such-file.js");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 404);
+}
+
+TEST_F(ApiTest, SceneHasWhatTheMapNeeds) {
+  auto c = client();
+  auto r = c.Get("/api/scene");
+  ASSERT_TRUE(r && r->status == 200);
+  const json s = json::parse(r->body);
+  EXPECT_EQ(s["vehicle_radius"], 275.0);
+  EXPECT_EQ(s["safety_margin"], 40.0);
+  EXPECT_EQ(s["obstacles"].size(), scene_.obstacles.size());
+  EXPECT_EQ(s["workspace"]["xmax"], 2000.0);
+  EXPECT_EQ(s["limits"]["v"], 200.0);
+  EXPECT_TRUE(s["virtual_obstacles"].empty());
+}
+
+TEST_F(ApiTest, BadObstacleListsGet4xxNamingTheFieldAndChangeNothing) {
+  auto c = client();
+  ASSERT_EQ(
+      put(c, "/api/obstacles", R"([{"type": "circle", "x": 1000, "y": 1200, "r": 100}])").first,
+      200);
+  const struct {
+    const char* body;
+    int status;
+    const char* field;
+  } cases[] = {
+      {"{", 400, "body"},
+      {"42", 400, "obstacles"},
+      {R"([{"type": "square", "x": 0, "y": 0}])", 400, "obstacles[0].type"},
+      {R"([{"type": "circle", "x": 0, "y": 0}])", 400, "obstacles[0].r"},
+      {R"([{"type": "circle", "x": 0, "y": 0, "r": "5"}])", 400, "obstacles[0].r"},
+      {R"([{"type": "circle", "x": 0, "y": 0, "r": 5, "h": 1}])", 400, "obstacles[0].h"},
+      {R"([{"type": "polygon", "points": [[0, 0], [1, 1]]}])", 400, "obstacles[0].points"},
+      {R"([{"type": "polygon", "points": [[0, 0], [1, 1], [2]]}])", 400, "obstacles[0].points[2]"},
+      {R"([{"type": "circle", "x": 0, "y": 0, "r": -5}])", 422, "obstacles[0].r"},
+      {R"([{"type": "circle", "x": 9000, "y": 0, "r": 5}])", 422, "obstacles[0]"},
+      {R"([{"type": "polygon", "points": [[0, 0], [100, 100], [100, 0], [0, 100]]}])", 422,
+       "obstacles[0].points"},
+      {R"([{"type": "circle", "x": -1600, "y": -1100, "r": 10}])", 422, "obstacles[0]"},
+  };
+  for (const auto& k : cases) {
+    auto [status, body] = put(c, "/api/obstacles", k.body);
+    EXPECT_EQ(status, k.status) << k.body << " -> " << body.dump();
+    ASSERT_TRUE(body.is_object()) << k.body;
+    EXPECT_EQ(body.value("field", ""), k.field) << k.body << " -> " << body.dump();
+    auto r = c.Get("/api/obstacles");
+    ASSERT_TRUE(r);
+    EXPECT_EQ(json::parse(r->body)["obstacles"].size(), 1u) << k.body;
+  }
+  std::string many = "[";
+  for (int i = 0; i < 65; ++i)
+    many += std::string(i ? "," : "") + R"({"type": "circle", "x": 0, "y": 1200, "r": 5})";
+  EXPECT_EQ(put(c, "/api/obstacles", many + "]").first, 400);
+}
+
+TEST_F(ApiTest, ObstacleAcrossThePathIsAvoidedAndSavedWithTheScene) {
+  // Straight up the left side of the hall; a box is put across it while driving.
+  auto [st, m] = post("/api/missions", R"({"goal": {"x": -1600, "y": 1100, "phi": 0}})");
+  ASSERT_EQ(st, 201) << m.dump();
+  const auto id = m["id"].get<std::uint64_t>();
+  ASSERT_TRUE(rig_->wait_for([](const service::ServiceState& s) { return s.speed > 100; }, 20));
+  auto c = client();
+  const Vec2 lo{-2000, 100}, hi{-1400, 300};
+  auto [ps, pb] = put(c, "/api/obstacles",
+                      R"({"obstacles": [{"type": "polygon", "points": [[-2000, 100], [-1400, 100],
+                          [-1400, 300], [-2000, 300]]}]})");
+  ASSERT_EQ(ps, 200) << pb.dump();
+  const service::MissionInfo end = rig_->wait_mission(id, 120);
+  EXPECT_EQ(end.status, service::MissionStatus::kReached) << end.end_reason;
+  EXPECT_GE(end.replans, 1);
+  double least = 1e9;
+  for (const auto& s : rig_->truth()) {
+    const double dx = std::max({lo.x - s.pose.x, 0.0, s.pose.x - hi.x});
+    const double dy = std::max({lo.y - s.pose.y, 0.0, s.pose.y - hi.y});
+    least = std::min(least, std::hypot(dx, dy) - scene_.vehicle_radius);
+  }
+  EXPECT_GT(least, 0.0) << "the true vehicle touched the virtual obstacle";
+  auto r = c.Get("/api/scene.yaml");
+  ASSERT_TRUE(r && r->status == 200);
+  auto saved = parse_scene(r->body, "saved");
+  ASSERT_TRUE(saved) << saved.error();
+  EXPECT_EQ(saved->obstacles.size(), scene_.obstacles.size() + 1);
+  EXPECT_EQ(saved->vehicle_radius, scene_.vehicle_radius);
+  EXPECT_EQ(post("/api/scene/save", "").first, 409);  // no --scene-out given
+}
