@@ -309,3 +309,30 @@ TEST_F(ApiTest, ObstacleAcrossThePathIsAvoidedAndSavedWithTheScene) {
   EXPECT_EQ(saved->vehicle_radius, scene_.vehicle_radius);
   EXPECT_EQ(post("/api/scene/save", "").first, 409);  // no --scene-out given
 }
+
+TEST_F(ApiTest, ObstacleOnTheGoalEndsTheMissionWithANamedReasonAndAControlledStop) {
+  auto [st, m] = post("/api/missions", R"({"goal": {"x": -1600, "y": 1100, "phi": 0}})");
+  ASSERT_EQ(st, 201) << m.dump();
+  const auto id = m["id"].get<std::uint64_t>();
+  ASSERT_TRUE(rig_->wait_for([](const service::ServiceState& s) { return s.speed > 100; }, 20));
+  auto c = client();
+  // A ring of nothing to go round: the goal itself is covered.
+  auto [ps, pb] =
+      put(c, "/api/obstacles", R"([{"type": "circle", "x": -1600, "y": 1100, "r": 200}])");
+  ASSERT_EQ(ps, 200) << pb.dump();
+  const service::MissionInfo end = rig_->wait_mission(id, 60);
+  EXPECT_EQ(end.status, service::MissionStatus::kFailed);
+  EXPECT_NE(end.end_reason.find("failed: planning: no path to the goal"), std::string::npos)
+      << end.end_reason;
+  // A controlled stop (not a fault): at rest and idle, no errors latched.
+  ASSERT_TRUE(rig_->wait_for(
+      [](const service::ServiceState& s) { return s.mode == service::Mode::kIdle; }, 20));
+  EXPECT_TRUE(rig_->state()->errors.empty());
+  // A new mission to the covered goal is refused, naming it.
+  auto [rs, r] = post("/api/missions", R"({"goal": {"x": -1600, "y": 1100, "phi": 0}})");
+  EXPECT_EQ(rs, 422) << r.dump();
+  EXPECT_EQ(r.value("field", ""), "goal");
+  // Clearing the set makes it reachable again.
+  EXPECT_EQ(put(c, "/api/obstacles", "[]").first, 200);
+  EXPECT_EQ(post("/api/missions", R"({"goal": {"x": -1600, "y": 1100, "phi": 0}})").first, 201);
+}
