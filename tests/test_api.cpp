@@ -336,3 +336,50 @@ TEST_F(ApiTest, ObstacleOnTheGoalEndsTheMissionWithANamedReasonAndAControlledSto
   EXPECT_EQ(put(c, "/api/obstacles", "[]").first, 200);
   EXPECT_EQ(post("/api/missions", R"({"goal": {"x": -1600, "y": 1100, "phi": 0}})").first, 201);
 }
+
+// The lab's engine plans on a worker thread: virtual obstacles swapped again
+// and again while plans run there must never touch a space a planner is
+// reading (each job keeps its snapshot; the ASan build checks the memory).
+TEST(EngineWorkerThread, VirtualObstaclesChangeWhilePlansRunOnTheWorker) {
+  const Scene scene = load_test_scene("demo-hall");
+  sim::WorldConfig w;
+  w.seed = 3;
+  sim::SimBackend sim(scene, w, 1e9);
+  service::MissionEngine engine(scene, service::EngineConfig{}, /*inline_planning=*/false);
+  std::vector<Pose2> truth;
+  auto tick = [&] {
+    const std::atomic<bool> never{false};
+    sim.wait_until(sim.now() + 0.01, never);
+    service::TickInput in;
+    in.t = sim.now();
+    in.tracker = sim.tracker();
+    in.link_bytes = sim.receive();
+    sim.send(engine.tick(in));
+    truth.push_back(sim.world().vehicle().pose());
+    // The worker needs wall time to plan; the simulated clock would not wait.
+    std::this_thread::sleep_for(std::chrono::microseconds(300));
+  };
+  for (int i = 0; i < 300 && !engine.ready(); ++i) tick();
+  ASSERT_TRUE(engine.ready()) << engine.startup_status(sim.now());
+  const auto m = engine.submit({{-1600, 1100, 0}, {}}, sim.now());
+  ASSERT_TRUE(m.ok()) << m.message;
+  // A pillar on the straight way up, then none, then the pillar again, ...
+  const std::vector<Obstacle> pillar{CircleObstacle{{-1600, 0}, 150}}, none{};
+  for (int k = 0; k < 200; ++k) {
+    if (k % 10 == 0) {
+      const auto r = engine.set_virtual_obstacles((k / 10) % 2 == 0 ? pillar : none, sim.now());
+      ASSERT_TRUE(r.ok()) << r.message;
+    }
+    tick();
+  }
+  ASSERT_TRUE(engine.set_virtual_obstacles(pillar, sim.now()).ok());
+  const std::size_t from = truth.size();
+  for (int k = 0; k < 6000 && !(engine.state().mission && engine.state().mission->ended()); ++k)
+    tick();
+  const auto& end = *engine.state().mission;
+  EXPECT_EQ(end.status, service::MissionStatus::kReached) << end.end_reason;
+  EXPECT_GE(end.replans, 1);
+  for (std::size_t i = from; i < truth.size(); ++i)
+    ASSERT_GT((truth[i].position() - Vec2{-1600, 0}).norm(), 150 + scene.vehicle_radius)
+        << "the true vehicle touched the virtual pillar at tick " << i;
+}

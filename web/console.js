@@ -456,6 +456,9 @@ for (const b of document.querySelectorAll('#toolbar .tool')) {
 }
 map.setAttribute('class', 'tool-goal');
 
+// A focused button would also take the space bar as a click: the key is ours.
+document.addEventListener('keyup', (e) => { if (e.key === ' ') e.preventDefault(); });
+for (const b of document.querySelectorAll('button')) b.addEventListener('click', () => b.blur());
 document.addEventListener('keydown', (e) => {
   if (e.target instanceof HTMLInputElement) return;
   if (e.key === 'Escape') { e.preventDefault(); api('POST', 'api/estop'); }

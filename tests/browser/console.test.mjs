@@ -168,16 +168,32 @@ async function main() {
   const end = await waitState((s) => s.mission && s.mission.id === id && s.mission.ended_t !== null, 30000, 'mission end');
   const seen = truthLog.slice(from);
   const clearTruth = Math.min(...seen.map((p) => rectDistance(p, drawn))) - radius;
+  // Between two samples dt apart the vehicle is within v * dt / 2 of one of
+  // them (v: the scene's speed limit, +10 % for tracking): a bound that holds
+  // however sparse the samples are.
+  const vmax = 1.1 * (await api('/api/scene')).limits.v;
+  let bound = Infinity;
+  for (let i = 1; i < seen.length; ++i) {
+    const a = seen[i - 1], b = seen[i];
+    bound = Math.min(bound, Math.min(rectDistance(a, drawn), rectDistance(b, drawn)) - radius - (vmax * (b.t - a.t)) / 2);
+  }
   const errEnd = Math.hypot(end.truth.x - 1500, end.truth.y + 1100);
   check('obstacle across the path: replanned around it', oldClear < 0 && end.mission.status === 'reached' && clearTraj > 0,
     `old trajectory ${(-oldClear).toFixed(0)} mm into it, ${end.mission.replans} replans, new trajectory clears it by ${clearTraj.toFixed(1)} mm, ${end.mission.end_reason}, true error ${errEnd.toFixed(2)} mm`);
-  check('the true vehicle never enters the obstacle', clearTruth > 0,
-    `least true clearance ${clearTruth.toFixed(1)} mm over ${seen.length} samples`);
+  check('the true vehicle never enters the obstacle', clearTruth > 0 && bound > 0,
+    `least true clearance ${clearTruth.toFixed(1)} mm over ${seen.length} samples, ${bound.toFixed(1)} mm at least between them`);
 
   // 5. The E-stop button stops the vehicle and shows the alarm.
   await page.click('button[data-tool="goal"]');
   await clickWorld(page, -1600, -1100);
   await waitState((s) => s.mode === 'moving' && s.speed > 100, 10000, 'moving');
+  // Space pauses and resumes (along the same path).
+  await page.keyboard.press(' ');
+  await waitState((s) => s.mode === 'paused', 3000, 'paused by space');
+  await page.waitForFunction(() => document.getElementById('btn-pause').textContent === 'Resume');
+  await page.keyboard.press(' ');
+  await waitState((s) => s.mode === 'moving' && s.speed > 50, 5000, 'resumed by space');
+  check('space pauses and resumes', true);
   await page.click('#btn-estop');
   const stopped = await waitState((s) => s.mode === 'estop' && s.firmware.state === 'Alarm', 3000, 'estop');
   await page.waitForSelector('#alarm:not([hidden])');
