@@ -312,7 +312,9 @@ function sample(st) {
   while (ui.samples.length && ui.samples[0].t < st.t - 30) ui.samples.shift();
   $('v-speed').textContent = fmt(st.speed);
   $('v-error').textContent = fmt(st.tracking_error, 1);
-  $('v-wheels').textContent = w ? w.map((v) => fmt(v)).join(' / ') : '–';
+  // In an E-stop or a fault the firmware is not asked for reports: the last one is old.
+  const stale = st.mode === 'estop' || st.mode === 'fault';
+  $('v-wheels').textContent = w ? w.map((v) => fmt(v)).join(' / ') + (stale ? ' (last report)' : '') : '–';
 }
 
 const wheelColours = ['#1565c0', '#2e7d32', '#ef6c00', '#8e24aa'];
@@ -436,7 +438,7 @@ $('btn-pause').onclick = togglePause;
 $('btn-cancel').onclick = () => api('POST', 'api/cancel');
 $('btn-estop').onclick = () => api('POST', 'api/estop');
 $('btn-unlock').onclick = async () => { if (await api('POST', 'api/unlock')) say('unlocked', true); };
-$('btn-fit').onclick = fit;
+$('btn-fit').onclick = () => { ui.userView = false; fit(); };
 $('btn-clear-via').onclick = () => { ui.via = []; updateVia(); };
 $('btn-send-via').onclick = () => {
   const last = ui.via.pop();
@@ -492,6 +494,7 @@ map.addEventListener('wheel', (e) => {
   v.tx = mx - (mx - v.tx) * f;
   v.ty = my - (my - v.ty) * f;
   v.scale *= f;
+  ui.userView = true;
   applyView();
 }, { passive: false });
 
@@ -531,6 +534,7 @@ map.addEventListener('pointermove', (e) => {
   if (d.kind === 'pan') {
     ui.view.tx = d.tx + e.clientX - d.x;
     ui.view.ty = d.ty + e.clientY - d.y;
+    ui.userView = true;
     applyView();
     return;
   }
@@ -566,7 +570,9 @@ map.addEventListener('pointerup', (e) => {
   }
 });
 
-window.addEventListener('resize', () => { if (ui.scene) applyView(); });
+// The map's size changes with the window and the alarm banner: fit again
+// unless the operator zoomed or panned (then keep the view).
+new ResizeObserver(() => { if (!ui.scene) return; if (ui.userView) applyView(); else fit(); }).observe(map);
 
 setConnected(false);
 $('conn').textContent = 'connecting…';
