@@ -750,18 +750,17 @@ CommandResult MissionEngine::set_virtual_obstacles(const std::vector<Obstacle>& 
   }
   event(fmt::format("virtual obstacles: {}", obstacles.size()), t);
   const bool active = mission_ && !mission_->ended();
-  if (active && mode_ == Mode::kMoving && after_stop_ == After::kNothing) {
-    if (plan_ticket_ != 0) {
-      // A plan in flight (or waiting for its handover) saw the old obstacles.
+  if (active && plan_ticket_ != 0 && after_stop_ == After::kNothing) {
+    // A plan in flight (or waiting for its handover) may have seen the old
+    // obstacles: also one from rest, while the mode is still idle.
+    replan_for_obstacles(t);
+  } else if (active && mode_ == Mode::kMoving && ref_ && after_stop_ == After::kNothing) {
+    // The turn out of motion may use half the margin; so may the check.
+    if (const std::string c =
+            remaining_collision(ref_->traj, ref_->at(t).path_position, w->lead_in);
+        !c.empty()) {
+      event(fmt::format("mission {}: the path is blocked {}: replanning", mission_->id, c), t);
       replan_for_obstacles(t);
-    } else if (ref_) {
-      // The turn out of motion may use half the margin; so may the check.
-      if (const std::string c =
-              remaining_collision(ref_->traj, ref_->at(t).path_position, w->lead_in);
-          !c.empty()) {
-        event(fmt::format("mission {}: the path is blocked {}: replanning", mission_->id, c), t);
-        replan_for_obstacles(t);
-      }
     }
   } else if (active && mode_ == Mode::kPaused && paused_) {
     // Where the braking reference is now is where resume would continue.
