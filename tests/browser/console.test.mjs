@@ -126,6 +126,21 @@ async function main() {
   const dv = Math.hypot(where.vx - exp.x, where.vy - exp.y), dt = Math.hypot(where.tx - expT.x, where.ty - expT.y);
   check('vehicle drawn where /api/state says', dv < 2 && dt < 2, `estimate ${dv.toFixed(2)} px, truth ${dt.toFixed(2)} px off`);
 
+  // Zoom (wheel) and pan (right-drag) change the view and the scale bar; Fit restores it.
+  const bar0 = await page.textContent('#scale-text');
+  const box = await page.locator('#map').boundingBox();
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.wheel(0, -600);
+  await page.waitForFunction((b) => document.getElementById('scale-text').textContent !== b, bar0);
+  const zoomed = await page.evaluate(() => window.mecanum.view.scale);
+  await page.mouse.down({ button: 'right' });
+  await page.mouse.move(box.x + box.width / 2 + 100, box.y + box.height / 2);
+  await page.mouse.up({ button: 'right' });
+  await page.click('#btn-fit');
+  const fitted = await page.evaluate(() => window.mecanum.view.scale);
+  check('zoom, pan and fit', zoomed > fitted * 1.5 && (await page.textContent('#scale-text')) === bar0,
+    `scale bar ${bar0} -> zoomed ${(zoomed / fitted).toFixed(2)}x -> fit ${bar0}`);
+
   // 3. A click on the map starts a mission the simulated vehicle drives to the goal.
   const goal = { x: -1600, y: 1100 };
   await clickWorld(page, goal.x, goal.y);
@@ -142,9 +157,12 @@ async function main() {
 
   // 4. An obstacle drawn across the path: the service replans around it and
   //    the true vehicle never enters it.
-  await clickWorld(page, 1500, -1100);
+  // Press and drag sets the goal's heading (here straight up: pi/2).
+  await dragWorld(page, [1500, -1100], [1500, -800]);
   const moving = await waitState((s) => s.mode === 'moving' && s.trajectory.length > 10, 5000, 'moving');
   const id = moving.mission.id;
+  check('drag sets the goal heading', Math.abs(moving.mission.goal.phi - Math.PI / 2) < 0.02,
+    `phi ${moving.mission.goal.phi.toFixed(4)}`);
   // Across the trajectory about 70 % along, away from the vehicle and the goal.
   const tr = moving.trajectory;
   const k = Math.floor(tr.length * 0.7);
@@ -199,11 +217,15 @@ async function main() {
   await page.waitForSelector('#alarm:not([hidden])');
   const alarm = await page.textContent('#alarm');
   const badge = await page.textContent('#badge');
-  const later = await waitState((s) => s.t > stopped.t + 1.0, 3000, 'a second later');
-  const drift = Math.hypot(later.truth.x - stopped.truth.x, later.truth.y - stopped.truth.y);
+  // Motors off: the wheels run down within their lag (50 ms); after 0.5 s the
+  // vehicle must stand still.
+  const settled = await waitState((s) => s.t > stopped.t + 0.5, 3000, 'half a second later');
+  const later = await waitState((s) => s.t > settled.t + 1.0, 3000, 'a second later');
+  const coast = Math.hypot(settled.truth.x - stopped.truth.x, settled.truth.y - stopped.truth.y);
+  const drift = Math.hypot(later.truth.x - settled.truth.x, later.truth.y - settled.truth.y);
   check('E-stop button stops the vehicle and shows the alarm',
-    /E-STOP/.test(alarm) && badge === 'estop' && drift < 1 && later.mission.end_reason === 'failed: estop',
-    `badge "${badge}", banner "${alarm.slice(0, 40)}…", moved ${drift.toFixed(2)} mm in the next second`);
+    /E-STOP/.test(alarm) && badge === 'estop' && coast < 50 && drift < 0.5 && later.mission.end_reason === 'failed: estop',
+    `badge "${badge}", banner "${alarm.slice(0, 40)}…", ${coast.toFixed(1)} mm run-down, then ${drift.toFixed(2)} mm in 1 s`);
   await page.screenshot({ path: path.join(OUT, '4-estop.png') });
   // Rejected actions show the server's message.
   await clickWorld(page, 1500, -1100);
