@@ -35,7 +35,9 @@ std::vector<double> path_segment_clearance(const ConfigurationSpace& cs,
 
 void annotate_clearance(const ConfigurationSpace& cs, double allowance, PlanResult& r) {
   if (r.path.size() < 2) return;
-  r.segment_clearance = path_segment_clearance(cs, r.path);
+  r.segment_clearance.clear();  // in place: a reused result keeps its storage
+  for (std::size_t i = 1; i < r.path.size(); ++i)
+    r.segment_clearance.push_back(cs.vehicle_clearance(r.path[i - 1], r.path[i]));
   r.min_clearance = *std::min_element(r.segment_clearance.begin(), r.segment_clearance.end());
   r.narrow.clear();
   const double margin = r.margin;

@@ -13,6 +13,8 @@ namespace mecanum {
 class KdTree2 {
  public:
   void reserve(std::size_t n) { nodes_.reserve(n); }
+  /// Removes every point, keeping the storage.
+  void clear() { nodes_.clear(); }
   /// Adds p; returns its index (0, 1, 2, ... in insertion order).
   std::size_t insert(Vec2 p);
   /// Index of the point closest to q (ties: any). The tree must not be empty.

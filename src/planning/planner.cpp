@@ -35,73 +35,147 @@ double path_length(const std::vector<Vec2>& path) {
 
 namespace {
 
+/// Empties r for another solve, keeping every buffer's storage.
+void reset(PlanResult& r) {
+  r.status = PlanStatus::kNoPath;
+  r.message.clear();
+  r.planner.clear();
+  r.path.clear();
+  r.length = r.raw_length = r.optimal_length = 0.0;
+  r.iterations = 0;
+  r.time_us = r.smoothing_us = r.total_time_us = 0.0;
+  r.tree.clear();
+  r.margin = r.margin_used = r.min_clearance = 0.0;
+  r.margin_reduced = false;
+  r.segment_clearance.clear();
+  r.narrow.clear();
+  r.warnings.clear();
+}
+
+}  // namespace
+
+struct PlanContext::Impl {
+  RrtPlanner rrt;
+  RrtConnectPlanner rrt_connect;
+  RrtStarPlanner rrt_star;
+  VisibilityPlanner visibility;
+  Smoother smoother;
+  std::vector<Vec2> best, nodes;
+  PlanResult attempt;  ///< the further searches' results
+
+  Planner* find(std::string_view name) {
+    if (name == "rrt") return &rrt;
+    if (name == "rrt-connect") return &rrt_connect;
+    if (name == "rrt-star") return &rrt_star;
+    if (name == "visibility") return &visibility;
+    return nullptr;
+  }
+  void plan_in_space(const PlanningProblem& pb, const PlannerOptions& o,
+                     const TerminationCondition& stop, PlanResult& out);
+  void reduce_margin(const PlanningProblem& pb, const PlannerOptions& o,
+                     const TerminationCondition& stop, PlanResult& out);
+  void plan(const PlanningProblem& pb, const PlannerOptions& o, const TerminationCondition& stop,
+            PlanResult& out);
+};
+
+PlanContext::PlanContext() : impl_(std::make_unique<Impl>()) {}
+PlanContext::~PlanContext() = default;
+PlanContext::PlanContext(PlanContext&&) noexcept = default;
+PlanContext& PlanContext::operator=(PlanContext&&) noexcept = default;
+
+void PlanContext::plan(const PlanningProblem& problem, const PlannerOptions& options,
+                       PlanResult& out, const TerminationCondition& stop) {
+  impl_->plan(problem, options, stop, out);
+}
+
+double default_step(const ConfigurationSpace& space) {
+  return space.default_step();
+}
+
 /// The requested planner in the given space: validation, the direct line,
 /// search, smoothing. No margin policy, no clearance.
-PlanResult plan_in_space(const PlanningProblem& pb, const PlannerOptions& o) {
-  PlanResult out;
-  out.planner = o.planner;
-  const auto planner = make_planner(o.planner);
+void PlanContext::Impl::plan_in_space(const PlanningProblem& pb, const PlannerOptions& opt,
+                                      const TerminationCondition& stop, PlanResult& out) {
+  reset(out);
+  out.planner = opt.planner;
+  Planner* const planner = find(opt.planner);
   if (!planner || pb.space == nullptr) {
     out.status = PlanStatus::kInvalidInput;
     out.message = planner
                       ? "no configuration space given"
                       : fmt::format("unknown planner '{}' (rrt, rrt-connect, rrt-star, visibility)",
-                                    o.planner);
-    return out;
+                                    opt.planner);
+    return;
   }
-  if (!(o.step > 0) || !std::isfinite(o.step) || !(o.max_time > 0) ||
-      !(o.goal_bias >= 0 && o.goal_bias <= 1) || !(o.allowance >= 0) ||
-      !std::isfinite(o.allowance)) {
+  if (!(opt.step >= 0) || !std::isfinite(opt.step) || !(opt.max_time > 0) ||
+      !(opt.goal_bias >= 0 && opt.goal_bias <= 1) || !(opt.allowance >= 0) ||
+      !std::isfinite(opt.allowance)) {
     out.status = PlanStatus::kInvalidInput;
     out.message =
-        "planner options out of range (step > 0, max_time > 0, 0 <= goal_bias <= 1, "
+        "planner options out of range (step >= 0, max_time > 0, 0 <= goal_bias <= 1, "
         "allowance >= 0)";
-    return out;
+    return;
   }
   if (const auto why = pb.space->explain(pb.start); !why.empty()) {
     out.status = PlanStatus::kInvalidStart;
     out.message = "start " + why;
-    return out;
+    return;
   }
   if (const auto why = pb.space->explain(pb.goal); !why.empty()) {
     out.status = PlanStatus::kInvalidGoal;
     out.message = "goal " + why;
-    return out;
+    return;
   }
+  // The planner name fits the string's small buffer: this copy allocates nothing.
+  PlannerOptions o = opt;
+  if (o.step == 0) o.step = pb.space->default_step();
   using Clock = std::chrono::steady_clock;
   auto us = [](Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); };
   const auto t0 = Clock::now();
   if (pb.space->segment_free(pb.start, pb.goal)) {
     // Every planner starts with the direct test (the thesis' RRT did too):
     // the straight line is the optimum, nothing to search or smooth.
-    out.path = {pb.start, pb.goal};
+    out.path.push_back(pb.start);
+    out.path.push_back(pb.goal);
     out.optimal_length = (pb.goal - pb.start).norm();
     out.status = PlanStatus::kOk;
   } else {
-    planner->solve(pb, o, out);
+    planner->solve(pb, o, stop, out);
+    if (!out.ok() && stop()) out.message = out.planner + " was cancelled by its caller";
   }
   const auto t1 = Clock::now();
   if (out.time_us == 0.0) out.time_us = us(t1 - t0);  // planners that stop at their first solution
-  const bool sampling = o.planner != "visibility";
-  if (out.ok() && sampling && o.smooth) {
+  const bool sampling = planner != &visibility;
+  if (out.ok() && sampling && o.smooth && out.path.size() > 2) {
     out.raw_length = path_length(out.path);
     const SmoothingOptions so{o.seed, o.smoothing_iterations};
-    std::vector<Vec2> best = shortcut_path(*pb.space, std::move(out.path), so);
-    const bool restartable = o.planner == "rrt" || o.planner == "rrt-connect";
+    best.assign(out.path.begin(), out.path.end());
+    nodes.clear();
+    planner->last_nodes(nodes);
+    smoother.shortcut(*pb.space, best, so, nodes);
+    double best_len = path_length(best);
+    const bool restartable = planner == &rrt || planner == &rrt_connect;
     const auto budget_end =
         t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.max_time));
-    for (std::size_t k = 1; restartable && k < o.attempts && Clock::now() < budget_end; ++k) {
+    for (std::size_t k = 1; restartable && k < o.attempts && Clock::now() < budget_end && !stop();
+         ++k) {
       PlannerOptions ok = o;
       ok.seed = o.seed + 0x9E3779B97F4A7C15ull * k;  // decorrelated seeds, still deterministic
       ok.keep_tree = false;
-      PlanResult r;
-      planner->solve(pb, ok, r);
-      out.iterations += r.iterations;
-      if (!r.ok()) continue;
-      auto cand = shortcut_path(*pb.space, std::move(r.path), {ok.seed, o.smoothing_iterations});
-      if (path_length(cand) < path_length(best)) best = std::move(cand);
+      reset(attempt);
+      planner->solve(pb, ok, stop, attempt);
+      out.iterations += attempt.iterations;
+      if (!attempt.ok()) continue;
+      nodes.clear();
+      planner->last_nodes(nodes);
+      smoother.shortcut(*pb.space, attempt.path, {ok.seed, o.smoothing_iterations}, nodes);
+      if (const double l = path_length(attempt.path); l < best_len) {
+        best.swap(attempt.path);  // both buffers stay in this context
+        best_len = l;
+      }
     }
-    out.path = tighten_path(*pb.space, std::move(best), so);
+    smoother.tighten(*pb.space, best, so);
+    out.path.assign(best.begin(), best.end());
   } else if (out.ok()) {
     out.raw_length = path_length(out.path);
   }
@@ -109,13 +183,15 @@ PlanResult plan_in_space(const PlanningProblem& pb, const PlannerOptions& o) {
   const auto t2 = Clock::now();
   out.smoothing_us = us(t2 - t1);
   out.total_time_us = us(t2 - t0);
-  return out;
 }
+
+namespace {
 
 /// The exact planner at margin m: a path, or false (blocked, or start or goal
 /// within the margin, or out of time).
-bool exact_at(const ConfigurationSpace& base, double m, Vec2 start, Vec2 goal,
-              const PlannerOptions& o, PlanResult& r) {
+bool exact_at(VisibilityPlanner& vis, const ConfigurationSpace& base, double m, Vec2 start,
+              Vec2 goal, const PlannerOptions& o, const TerminationCondition& stop,
+              PlanResult& r) {
   const ConfigurationSpace cs = base.with_margin(m);
   r = PlanResult{};
   r.planner = "visibility";
@@ -125,14 +201,17 @@ bool exact_at(const ConfigurationSpace& base, double m, Vec2 start, Vec2 goal,
     r.status = PlanStatus::kOk;
     return true;
   }
-  VisibilityPlanner{}.solve({&cs, start, goal}, o, r);
+  vis.solve({&cs, start, goal}, o, stop, r);
   return r.ok();
 }
+
+}  // namespace
 
 /// The margin policy when the full margin leaves no path: the largest margin
 /// that does (bisection with the exact planner; feasibility only shrinks as
 /// the margin grows), then the band centres that path where it is narrow.
-void reduce_margin(const PlanningProblem& pb, const PlannerOptions& o, PlanResult& out) {
+void PlanContext::Impl::reduce_margin(const PlanningProblem& pb, const PlannerOptions& o,
+                                      const TerminationCondition& stop, PlanResult& out) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const auto end =
@@ -155,7 +234,7 @@ void reduce_margin(const PlanningProblem& pb, const PlannerOptions& o, PlanResul
   vo.keep_tree = false;
   vo.max_time = std::max(1e-3, left());
   PlanResult best, r;
-  if (!exact_at(cs, 0.0, pb.start, pb.goal, vo, best)) {
+  if (!exact_at(visibility, cs, 0.0, pb.start, pb.goal, vo, stop, best)) {
     out.status = PlanStatus::kNoPath;
     out.message = "no path, even without the safety margin: " +
                   (best.message.empty() ? out.message : best.message);
@@ -163,7 +242,7 @@ void reduce_margin(const PlanningProblem& pb, const PlannerOptions& o, PlanResul
   }
   const std::size_t iterations = out.iterations + best.iterations;
   vo.max_time = std::max(1e-3, left());
-  if (exact_at(cs, cs.margin(), pb.start, pb.goal, vo, r)) {
+  if (exact_at(visibility, cs, cs.margin(), pb.start, pb.goal, vo, stop, r)) {
     // The requested sampling planner ran out of budget, but the margin fits.
     const std::string why = out.message;
     out = std::move(r);
@@ -175,10 +254,10 @@ void reduce_margin(const PlanningProblem& pb, const PlannerOptions& o, PlanResul
     return;
   }
   double lo = 0.0, hi = cs.margin();
-  for (int k = 0; k < 20 && hi - lo > 0.01 && left() > 0; ++k) {
+  for (int k = 0; k < 20 && hi - lo > 0.01 && left() > 0 && !stop(); ++k) {
     const double mid = 0.5 * (lo + hi);
     vo.max_time = std::max(1e-3, left());
-    if (exact_at(cs, mid, pb.start, pb.goal, vo, r)) {
+    if (exact_at(visibility, cs, mid, pb.start, pb.goal, vo, stop, r)) {
       lo = mid;
       best = std::move(r);
     } else {
@@ -199,20 +278,20 @@ void reduce_margin(const PlanningProblem& pb, const PlannerOptions& o, PlanResul
   out.path = centre_path(cs, std::move(out.path), co);
 }
 
-}  // namespace
-
-PlanResult plan(const PlanningProblem& pb, const PlannerOptions& o) {
+void PlanContext::Impl::plan(const PlanningProblem& pb, const PlannerOptions& o,
+                             const TerminationCondition& stop, PlanResult& out) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
-  PlanResult out = plan_in_space(pb, o);
-  if (out.status == PlanStatus::kInvalidInput) return out;
+  plan_in_space(pb, o, stop, out);
+  if (out.status == PlanStatus::kInvalidInput) return;
   const ConfigurationSpace& cs = *pb.space;
   const bool blocked = out.status == PlanStatus::kNoPath ||
                        out.status == PlanStatus::kInvalidStart ||
                        out.status == PlanStatus::kInvalidGoal;
-  if (o.reduce_margin && blocked && cs.margin() > 0) {
+  // A cancelled search is not a blocked margin: answer at once.
+  if (o.reduce_margin && blocked && cs.margin() > 0 && !stop()) {
     const std::string requested = out.planner;
-    reduce_margin(pb, o, out);
+    reduce_margin(pb, o, stop, out);
     if (!out.ok()) out.planner = requested;  // the failure is the requested planner's
     if (out.time_us == 0.0)
       out.time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
@@ -224,6 +303,13 @@ PlanResult plan(const PlanningProblem& pb, const PlannerOptions& o) {
     annotate_clearance(cs, o.allowance, out);
   }
   out.total_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+}
+
+PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options,
+                const TerminationCondition& stop) {
+  PlanContext ctx;
+  PlanResult out;
+  ctx.plan(problem, options, out, stop);
   return out;
 }
 

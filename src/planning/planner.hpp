@@ -9,8 +9,10 @@
 // time budget cuts the search) and bounded by iterations and wall time; none
 // can loop forever.
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
+#include <type_traits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -36,7 +38,9 @@ struct PlannerOptions {
   std::uint64_t seed = 1;
   std::size_t max_iterations = 200000;  ///< tree extensions (sampling planners)
   double max_time = 1.0;                ///< s of wall time, every planner
-  double step = 150.0;                  ///< mm, extension range (the thesis' step)
+  /// mm, extension range; 0: chosen from the scene (default_step()). The
+  /// thesis' RRT used 150 mm.
+  double step = 0.0;
   double goal_bias = 0.05;              ///< rrt-star: fraction of samples at the goal
   bool smooth = true;                   ///< shorten the sampling planners' paths
   /// rrt and rrt-connect with smoothing: independent seeded searches whose
@@ -94,15 +98,49 @@ struct PlanResult {
   [[nodiscard]] bool ok() const { return status == PlanStatus::kOk; }
 };
 
+/// Caller-owned termination condition, OMPL's solve(ptc): polled by every
+/// search (with the wall-time budget, every 32 steps, so that a clock or an
+/// atomic read stays off the hot path); true ends the search as if its budget
+/// were spent. Non-owning, like a function_ref: the callable must outlive the
+/// call it is handed to (a lambda written in the call expression does). An
+/// empty condition never fires. Constructing one never allocates.
+class TerminationCondition {
+ public:
+  TerminationCondition() = default;
+  template <class F,
+            class = std::enable_if_t<!std::is_same_v<std::decay_t<F>, TerminationCondition>>>
+  TerminationCondition(F&& f)  // NOLINT(google-explicit-constructor): used like OMPL's ptc
+      : ctx_(const_cast<void*>(static_cast<const void*>(&f))),
+        fn_([](void* c) { return static_cast<bool>((*static_cast<std::remove_reference_t<F>*>(c))()); }) {}
+  /// Fires once `flag` is true (set from another thread, e.g. a replanning worker).
+  static TerminationCondition from_flag(const std::atomic<bool>& flag) {
+    TerminationCondition t;
+    t.ctx_ = const_cast<void*>(static_cast<const void*>(&flag));
+    t.fn_ = [](void* c) { return static_cast<const std::atomic<bool>*>(c)->load(std::memory_order_relaxed); };
+    return t;
+  }
+  [[nodiscard]] bool operator()() const { return fn_ != nullptr && fn_(ctx_); }
+
+ private:
+  void* ctx_ = nullptr;
+  bool (*fn_)(void*) = nullptr;
+};
+
 class Planner {
  public:
   virtual ~Planner() = default;
   [[nodiscard]] virtual std::string_view name() const = 0;
   /// Start and goal are already known to be free and not to see each other
   /// (plan() answers the straight line itself); `out` gets kOk with a path,
-  /// or kNoPath with a message.
+  /// or kNoPath with a message. `out.path` is overwritten in place (its
+  /// capacity is reused). A planner object keeps its trees and scratch
+  /// buffers between calls, so that repeated solves do not allocate once the
+  /// buffers have grown; one object must not be used by two threads at once.
   virtual void solve(const PlanningProblem& problem, const PlannerOptions& options,
-                     PlanResult& out) const = 0;
+                     const TerminationCondition& stop, PlanResult& out) = 0;
+  /// Appends the configurations of the last search (both trees), for the
+  /// smoothing's roadmap; nothing for planners without a tree.
+  virtual void last_nodes(std::vector<Vec2>& /*out*/) const {}
 };
 
 /// The planner of that name, or nullptr.
@@ -110,10 +148,38 @@ std::unique_ptr<Planner> make_planner(std::string_view name);
 /// Names accepted by make_planner.
 std::vector<std::string> planner_names();
 
+/// The extension range (mm) used when PlannerOptions::step is 0: a fraction
+/// of the workspace's diagonal, but no longer than ~10 x the narrowest gap
+/// between obstacles' inflated discs it could jump over, see docs/planning.md.
+/// Pure function of the space.
+double default_step(const ConfigurationSpace& space);
+
+/// A reusable planning object: the four planners, the smoother and the
+/// result's buffers live here, so that a second and later plan() through
+/// the same object allocates nothing on the usual path (full margin kept, no
+/// warning, no failure message); the margin reduction and the messages still
+/// allocate. Not thread-safe: one per worker.
+class PlanContext {
+ public:
+  PlanContext();
+  ~PlanContext();
+  PlanContext(PlanContext&&) noexcept;
+  PlanContext& operator=(PlanContext&&) noexcept;
+  /// plan() into `out` (overwritten; its vectors' capacity is reused).
+  void plan(const PlanningProblem& problem, const PlannerOptions& options, PlanResult& out,
+            const TerminationCondition& stop = {});
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 /// Validates start and goal, runs the planner, smooths (sampling planners);
 /// falls back to a reduced, centred margin (options.reduce_margin); fills the
 /// clearance fields and refuses (kTooNarrow) paths below options.allowance.
-PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options);
+/// A fresh PlanContext per call; `stop` cancels it from outside.
+PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options,
+                const TerminationCondition& stop = {});
 
 /// Sum of segment lengths.
 double path_length(const std::vector<Vec2>& path);

@@ -1,6 +1,7 @@
 #pragma once
 // Pieces shared by the sampling planners (internal to planning/).
 
+#include <algorithm>
 #include <chrono>
 #include <random>
 #include <vector>
@@ -10,16 +11,21 @@
 
 namespace mecanum::detail {
 
-/// Wall-time budget, read every 32 calls to keep the clock off the hot path.
+/// Wall-time budget and the caller's termination condition, both read every
+/// 32 calls to keep the clock (and whatever the caller's condition reads) off
+/// the hot path. Once expired it stays expired.
 class Deadline {
  public:
-  explicit Deadline(double seconds)
+  explicit Deadline(double seconds, const TerminationCondition& stop = {})
       : start_(std::chrono::steady_clock::now()),
         end_(start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                          std::chrono::duration<double>(seconds))) {}
+                          std::chrono::duration<double>(seconds))),
+        stop_(stop) {}
   bool expired() {
+    if (expired_) return true;
     if ((++calls_ & 31u) != 0) return false;
-    return std::chrono::steady_clock::now() >= end_;
+    expired_ = stop_() || std::chrono::steady_clock::now() >= end_;
+    return expired_;
   }
   [[nodiscard]] double elapsed_us() const {
     return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start_)
@@ -28,7 +34,9 @@ class Deadline {
 
  private:
   std::chrono::steady_clock::time_point start_, end_;
+  TerminationCondition stop_;
   unsigned calls_ = 0;
+  bool expired_ = false;
 };
 
 /// Uniform samples in the workspace box.
@@ -46,6 +54,8 @@ class Sampler {
 };
 
 /// A tree of configurations: positions in a k-d tree, parent links beside it.
+/// Owned by a planner object and clear()ed between searches, so its storage
+/// is kept: a search allocates only when it grows past every earlier one.
 struct Tree {
   Tree() {
     // Typical first solutions need a few hundred nodes: no regrowth on the hot path.
@@ -54,21 +64,33 @@ struct Tree {
   }
   KdTree2 index;
   std::vector<std::int64_t> parent;
+  void clear() {
+    index.clear();
+    parent.clear();
+  }
   std::size_t add(Vec2 p, std::int64_t par) {
     parent.push_back(par);
     return index.insert(p);
   }
   [[nodiscard]] Vec2 at(std::size_t i) const { return index.point(i); }
-  /// Root ... node i.
-  [[nodiscard]] std::vector<Vec2> chain(std::size_t i) const {
-    std::vector<Vec2> out;
-    for (auto k = static_cast<std::int64_t>(i); k >= 0; k = parent[static_cast<std::size_t>(k)])
+  [[nodiscard]] std::size_t size() const { return parent.size(); }
+  /// Appends node i, its parent, ... the root.
+  void append_to_root(std::int64_t i, std::vector<Vec2>& out) const {
+    for (auto k = i; k >= 0; k = parent[static_cast<std::size_t>(k)])
       out.push_back(at(static_cast<std::size_t>(k)));
-    return {out.rbegin(), out.rend()};
+  }
+  /// Appends the root ... node i.
+  void append_from_root(std::size_t i, std::vector<Vec2>& out) const {
+    const auto first = static_cast<std::ptrdiff_t>(out.size());
+    append_to_root(static_cast<std::int64_t>(i), out);
+    std::reverse(out.begin() + first, out.end());
   }
   void edges(std::vector<std::pair<Vec2, Vec2>>& out) const {
     for (std::size_t i = 0; i < parent.size(); ++i)
       if (parent[i] >= 0) out.emplace_back(at(static_cast<std::size_t>(parent[i])), at(i));
+  }
+  void points(std::vector<Vec2>& out) const {
+    for (std::size_t i = 0; i < parent.size(); ++i) out.push_back(at(i));
   }
 };
 

@@ -10,16 +10,23 @@
 
 namespace mecanum {
 
-void RrtPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o, PlanResult& out) const {
+void RrtPlanner::last_nodes(std::vector<Vec2>& out) const {
+  tree_.points(out);
+}
+
+void RrtPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o,
+                       const TerminationCondition& stop, PlanResult& out) {
   const ConfigurationSpace& cs = *pb.space;
-  detail::Deadline deadline(o.max_time);
+  detail::Deadline deadline(o.max_time, stop);
   const Workspace& ws = cs.workspace();
   std::mt19937_64 rng(o.seed);
   std::uniform_int_distribution<long> sx(static_cast<long>(std::ceil(ws.xmin)),
                                          static_cast<long>(std::floor(ws.xmax)));
   std::uniform_int_distribution<long> sy(static_cast<long>(std::ceil(ws.ymin)),
                                          static_cast<long>(std::floor(ws.ymax)));
-  detail::Tree tree;
+  detail::Tree& tree = tree_;
+  tree.clear();
+  out.path.clear();
   tree.add(pb.start, -1);
   for (out.iterations = 0; out.iterations < o.max_iterations; ++out.iterations) {
     if (deadline.expired()) break;
@@ -32,7 +39,7 @@ void RrtPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o, PlanR
     if (!cs.segment_free(from, next)) continue;
     const std::size_t k = tree.add(next, static_cast<std::int64_t>(n));
     if (cs.segment_free(next, pb.goal)) {
-      out.path = tree.chain(k);
+      tree.append_from_root(k, out.path);
       out.path.push_back(pb.goal);
       out.status = PlanStatus::kOk;
       break;

@@ -1,5 +1,6 @@
 #pragma once
 #include "planning/planner.hpp"
+#include "planning/planner_util.hpp"
 
 namespace mecanum {
 
@@ -8,7 +9,12 @@ class RrtPlanner final : public Planner {
  public:
   [[nodiscard]] std::string_view name() const override { return "rrt"; }
   void solve(const PlanningProblem& problem, const PlannerOptions& options,
-             PlanResult& out) const override;
+             const TerminationCondition& stop, PlanResult& out) override;
+  void last_nodes(std::vector<Vec2>& out) const override;
+
+ private:
+  detail::Tree tree_;  ///< kept between solves (storage reuse)
+
 };
 
 }  // namespace mecanum

@@ -20,12 +20,20 @@ Extend extend(const ConfigurationSpace& cs, detail::Tree& tree, Vec2 q, double s
 
 }  // namespace
 
+void RrtConnectPlanner::last_nodes(std::vector<Vec2>& out) const {
+  trees_[0].points(out);
+  trees_[1].points(out);
+}
+
 void RrtConnectPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o,
-                              PlanResult& out) const {
+                              const TerminationCondition& stop, PlanResult& out) {
   const ConfigurationSpace& cs = *pb.space;
-  detail::Deadline deadline(o.max_time);
+  detail::Deadline deadline(o.max_time, stop);
   detail::Sampler sampler(cs.workspace(), o.seed);
-  detail::Tree trees[2];
+  detail::Tree* trees = trees_;
+  trees[0].clear();
+  trees[1].clear();
+  out.path.clear();
   trees[0].add(pb.start, -1);
   trees[1].add(pb.goal, -1);
   int a = 0;  // the tree that extends this round; the other connects
@@ -41,16 +49,11 @@ void RrtConnectPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
     for (std::size_t guard = 0; e == Extend::kAdvanced && guard < o.max_iterations; ++guard)
       e = extend(cs, b, target, o.step, nb);
     if (e != Extend::kReached) continue;
-    std::vector<Vec2> from_a = trees[a].chain(na), from_b = b.chain(nb);
-    // from_b ends at the shared point; drop it, reverse the rest onto from_a.
-    std::vector<Vec2>& head = a == 0 ? from_a : from_b;
-    std::vector<Vec2>& tail = a == 0 ? from_b : from_a;
-    if (a == 0)
-      tail.pop_back();
-    else
-      head.pop_back();
-    out.path = head;
-    out.path.insert(out.path.end(), tail.rbegin(), tail.rend());
+    // The meeting point is node s of the start tree and node t of the goal
+    // tree (the same position): root ... s, then t's parent ... goal.
+    const std::size_t s = a == 0 ? na : nb, t = a == 0 ? nb : na;
+    trees[0].append_from_root(s, out.path);
+    trees[1].append_to_root(trees[1].parent[t], out.path);
     out.status = PlanStatus::kOk;
     break;
   }

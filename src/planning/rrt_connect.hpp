@@ -1,5 +1,6 @@
 #pragma once
 #include "planning/planner.hpp"
+#include "planning/planner_util.hpp"
 
 namespace mecanum {
 
@@ -9,7 +10,12 @@ class RrtConnectPlanner final : public Planner {
  public:
   [[nodiscard]] std::string_view name() const override { return "rrt-connect"; }
   void solve(const PlanningProblem& problem, const PlannerOptions& options,
-             PlanResult& out) const override;
+             const TerminationCondition& stop, PlanResult& out) override;
+  void last_nodes(std::vector<Vec2>& out) const override;
+
+ private:
+  detail::Tree trees_[2];  ///< kept between solves (storage reuse)
+
 };
 
 }  // namespace mecanum

@@ -8,26 +8,44 @@
 
 namespace mecanum {
 
+void RrtStarPlanner::last_nodes(std::vector<Vec2>& out) const {
+  tree_.points(out);
+}
+
 void RrtStarPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o,
-                           PlanResult& out) const {
+                           const TerminationCondition& stop, PlanResult& out) {
   const ConfigurationSpace& cs = *pb.space;
-  detail::Deadline deadline(o.max_time);
+  detail::Deadline deadline(o.max_time, stop);
   const Workspace& ws = cs.workspace();
   // Rewiring radius gamma * sqrt(log n / n), gamma > 2 sqrt(1 + 1/d) sqrt(area / pi) for d = 2.
   const double area = (ws.xmax - ws.xmin) * (ws.ymax - ws.ymin);
   const double gamma = 2.0 * std::sqrt(1.5) * std::sqrt(area / kPi) * 1.1;
   detail::Sampler sampler(ws, o.seed);
-  detail::Tree tree;
-  std::vector<double> cost{0.0};
-  std::vector<std::vector<std::size_t>> children(1);
+  // Members, cleared but not freed: the storage of earlier solves is reused.
+  detail::Tree& tree = tree_;
+  tree.clear();
+  out.path.clear();
+  std::vector<double>& cost = cost_;
+  cost.assign(1, 0.0);
+  // Child lists are kept (with their capacity) and only emptied when a node
+  // takes their slot again.
+  auto& children = children_;
+  children_used_ = 0;
+  auto new_children = [&] {
+    if (children_used_ == children.size()) children.emplace_back();
+    children[children_used_++].clear();
+  };
+  new_children();
   tree.add(pb.start, -1);
   std::size_t best_node = 0;
   double best_cost = std::numeric_limits<double>::infinity();
-  std::vector<std::size_t> near, goal_nodes;
+  std::vector<std::size_t>&near = near_, &goal_nodes = goal_nodes_;
+  goal_nodes.clear();
 
   // Lowers the cost of every descendant of node i by delta.
   auto propagate = [&](std::size_t i, double delta) {
-    std::vector<std::size_t> stack{i};
+    std::vector<std::size_t>& stack = stack_;
+    stack.assign(1, i);
     while (!stack.empty()) {
       const std::size_t k = stack.back();
       stack.pop_back();
@@ -58,7 +76,7 @@ void RrtStarPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o,
     }
     const std::size_t k = tree.add(x, static_cast<std::int64_t>(parent));
     cost.push_back(c_min);
-    children.emplace_back();
+    new_children();
     children[parent].push_back(k);
     // Rewire: neighbours that become cheaper through the new node.
     for (std::size_t m : near) {
@@ -88,7 +106,7 @@ void RrtStarPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o,
     if (c <= best_cost) best_cost = c, best_node = k;
   }
   if (!goal_nodes.empty()) {
-    out.path = tree.chain(best_node);
+    tree.append_from_root(best_node, out.path);
     out.path.push_back(pb.goal);
     out.status = PlanStatus::kOk;
   } else {

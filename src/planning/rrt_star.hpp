@@ -1,5 +1,6 @@
 #pragma once
 #include "planning/planner.hpp"
+#include "planning/planner_util.hpp"
 
 namespace mecanum {
 
@@ -10,7 +11,16 @@ class RrtStarPlanner final : public Planner {
  public:
   [[nodiscard]] std::string_view name() const override { return "rrt-star"; }
   void solve(const PlanningProblem& problem, const PlannerOptions& options,
-             PlanResult& out) const override;
+             const TerminationCondition& stop, PlanResult& out) override;
+  void last_nodes(std::vector<Vec2>& out) const override;
+
+ private:
+  detail::Tree tree_;  ///< kept between solves, with the scratch below (storage reuse)
+  std::vector<double> cost_;
+  std::vector<std::vector<std::size_t>> children_;
+  std::size_t children_used_ = 0;  ///< children_[0, used) belong to the current tree
+  std::vector<std::size_t> near_, goal_nodes_, stack_;
+
 };
 
 }  // namespace mecanum

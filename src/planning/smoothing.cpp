@@ -1,21 +1,13 @@
 #include "planning/smoothing.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
 #include <random>
 
 namespace mecanum {
 namespace {
-
-std::vector<Vec2> greedy_shortcut(const ConfigurationSpace& cs, const std::vector<Vec2>& path) {
-  std::vector<Vec2> out{path.front()};
-  std::size_t i = 0;
-  while (i + 1 < path.size()) {
-    std::size_t j = path.size() - 1;
-    while (j > i + 1 && !cs.segment_free(path[i], path[j])) --j;
-    out.push_back(path[j]);
-    i = j;
-  }
-  return out;
-}
 
 void drop_redundant(const ConfigurationSpace& cs, std::vector<Vec2>& path) {
   for (std::size_t i = 1; i + 1 < path.size();) {
@@ -26,12 +18,83 @@ void drop_redundant(const ConfigurationSpace& cs, std::vector<Vec2>& path) {
   }
 }
 
+double length_of(const std::vector<Vec2>& path) {
+  double l = 0;
+  for (std::size_t k = 1; k < path.size(); ++k) l += (path[k] - path[k - 1]).norm();
+  return l;
+}
+
+}  // namespace
+
+void Smoother::greedy(const ConfigurationSpace& cs, std::vector<Vec2>& path) {
+  buf_.clear();
+  buf_.push_back(path.front());
+  std::size_t i = 0;
+  while (i + 1 < path.size()) {
+    std::size_t j = path.size() - 1;
+    while (j > i + 1 && !cs.segment_free(path[i], path[j])) --j;
+    buf_.push_back(path[j]);
+    i = j;
+  }
+  path.swap(buf_);  // both keep their storage
+}
+
+/// A* from path.front() to path.back() over the complete graph of the path's
+/// vertices and (up to max_nodes of) `nodes`, edges tested when they would
+/// improve a node's cost. Every edge of the input path is in the graph, so the
+/// result is never longer; the Euclidean heuristic is consistent, so only
+/// nodes inside the ellipse of the answer's length are expanded.
+void Smoother::roadmap(const ConfigurationSpace& cs, std::vector<Vec2>& path,
+                       std::span<const Vec2> nodes, std::size_t max_nodes) {
+  auto& v = graph_;
+  v.assign(path.begin(), path.end());
+  const std::size_t goal = path.size() - 1;
+  // Thin evenly when the trees are large: the cost grows with the square.
+  const std::size_t stride = nodes.size() <= max_nodes ? 1 : (nodes.size() + max_nodes - 1) / max_nodes;
+  for (std::size_t k = 0; k < nodes.size(); k += stride) v.push_back(nodes[k]);
+  const std::size_t n = v.size();
+  g_.assign(n, std::numeric_limits<double>::infinity());
+  parent_.assign(n, -1);
+  closed_.assign(n, 0);
+  heap_.clear();
+  const Vec2 target = v[goal];
+  const auto later = std::greater<>{};
+  g_[0] = 0;
+  heap_.emplace_back((target - v[0]).norm(), 0);
+  while (!heap_.empty()) {
+    std::pop_heap(heap_.begin(), heap_.end(), later);
+    const auto u = static_cast<std::size_t>(heap_.back().second);
+    heap_.pop_back();
+    if (closed_[u]) continue;
+    closed_[u] = 1;
+    if (u == goal) break;
+    for (std::size_t w = 0; w < n; ++w) {
+      if (closed_[w]) continue;
+      const double ng = g_[u] + (v[w] - v[u]).norm();
+      if (ng >= g_[w] || !cs.segment_free(v[u], v[w])) continue;
+      g_[w] = ng;
+      parent_[w] = static_cast<int>(u);
+      heap_.emplace_back(ng + (target - v[w]).norm(), static_cast<int>(w));
+      std::push_heap(heap_.begin(), heap_.end(), later);
+    }
+  }
+  if (!closed_[goal] || !(g_[goal] < length_of(path))) return;  // keep the input
+  buf_.clear();
+  for (int k = static_cast<int>(goal); k >= 0; k = parent_[static_cast<std::size_t>(k)])
+    buf_.push_back(v[static_cast<std::size_t>(k)]);
+  std::reverse(buf_.begin(), buf_.end());
+  path.swap(buf_);
+}
+
 /// Cuts every corner as deep as the free space allows: vertex v between u and
 /// w becomes the two points v + t (u - v) and v + t (w - v) with the largest
 /// free t (bisection). Repeated passes pull the path tight around obstacles.
-bool cut_corners(const ConfigurationSpace& cs, std::vector<Vec2>& path, int bisection_steps) {
+bool Smoother::cut_corners(const ConfigurationSpace& cs, std::vector<Vec2>& path,
+                           int bisection_steps) {
   bool improved = false;
-  std::vector<Vec2> out{path.front()};
+  auto& out = buf_;
+  out.clear();
+  out.push_back(path.front());
   for (std::size_t i = 1; i + 1 < path.size(); ++i) {
     const Vec2 u = out.back(), v = path[i], w = path[i + 1];
     double lo = 0.0, hi = 1.0;
@@ -55,16 +118,15 @@ bool cut_corners(const ConfigurationSpace& cs, std::vector<Vec2>& path, int bise
     }
   }
   out.push_back(path.back());
-  path = std::move(out);
+  path.swap(out);
   return improved;
 }
 
-}  // namespace
-
-std::vector<Vec2> shortcut_path(const ConfigurationSpace& cs, std::vector<Vec2> path,
-                                const SmoothingOptions& o) {
-  if (path.size() < 3) return path;
-  path = greedy_shortcut(cs, path);
+void Smoother::shortcut(const ConfigurationSpace& cs, std::vector<Vec2>& path,
+                        const SmoothingOptions& o, std::span<const Vec2> nodes) {
+  if (path.size() < 3) return;
+  if (!nodes.empty()) roadmap(cs, path, nodes, o.roadmap_nodes);
+  greedy(cs, path);
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (std::size_t it = 0; it < o.random_shortcuts && path.size() >= 3; ++it) {
@@ -83,36 +145,49 @@ std::vector<Vec2> shortcut_path(const ConfigurationSpace& cs, std::vector<Vec2> 
       return l;
     }();
     if ((pb - pa).norm() >= old_len - 1e-9 || !cs.segment_free(pa, pb)) continue;
-    std::vector<Vec2> next(path.begin(), path.begin() + static_cast<long>(a) + 1);
-    if ((pa - path[a]).norm() > 1e-9) next.push_back(pa);
-    if ((pb - path[b + 1]).norm() > 1e-9) next.push_back(pb);
-    next.insert(next.end(), path.begin() + static_cast<long>(b) + 1, path.end());
-    path = std::move(next);
+    buf_.assign(path.begin(), path.begin() + static_cast<long>(a) + 1);
+    if ((pa - path[a]).norm() > 1e-9) buf_.push_back(pa);
+    if ((pb - path[b + 1]).norm() > 1e-9) buf_.push_back(pb);
+    buf_.insert(buf_.end(), path.begin() + static_cast<long>(b) + 1, path.end());
+    path.swap(buf_);
   }
   drop_redundant(cs, path);
+}
+
+void Smoother::tighten(const ConfigurationSpace& cs, std::vector<Vec2>& path,
+                       const SmoothingOptions& o) {
+  // Corner cutting converges towards the locally shortest path; each pass is
+  // bounded and stops once the length no longer drops by 0.1 mm.
+  double len = length_of(path);
+  for (int pass = 0; pass < o.corner_passes; ++pass) {
+    if (!cut_corners(cs, path, 12)) break;
+    drop_redundant(cs, path);
+    const double now = length_of(path);
+    if (len - now < 0.1) break;
+    len = now;
+  }
+}
+
+std::vector<Vec2> shortcut_path(const ConfigurationSpace& cs, std::vector<Vec2> path,
+                                const SmoothingOptions& o) {
+  Smoother s;
+  s.shortcut(cs, path, o);
   return path;
 }
 
 std::vector<Vec2> tighten_path(const ConfigurationSpace& cs, std::vector<Vec2> path,
                                const SmoothingOptions& o) {
-  // Corner cutting converges towards the locally shortest path; each pass is
-  // bounded and stops once the length no longer drops by 0.1 mm.
-  double len = 0;
-  for (std::size_t k = 1; k < path.size(); ++k) len += (path[k] - path[k - 1]).norm();
-  for (int pass = 0; pass < o.corner_passes; ++pass) {
-    if (!cut_corners(cs, path, 12)) break;
-    drop_redundant(cs, path);
-    double now = 0;
-    for (std::size_t k = 1; k < path.size(); ++k) now += (path[k] - path[k - 1]).norm();
-    if (len - now < 0.1) break;
-    len = now;
-  }
+  Smoother s;
+  s.tighten(cs, path, o);
   return path;
 }
 
 std::vector<Vec2> smooth_path(const ConfigurationSpace& cs, std::vector<Vec2> path,
                               const SmoothingOptions& o) {
-  return tighten_path(cs, shortcut_path(cs, std::move(path), o), o);
+  Smoother s;
+  s.shortcut(cs, path, o);
+  s.tighten(cs, path, o);
+  return path;
 }
 
 }  // namespace mecanum

@@ -11,23 +11,7 @@
 namespace mecanum {
 namespace {
 
-struct Disc {
-  Vec2 c;
-  double r;
-};
-
-struct Node {
-  Vec2 p;
-  int disc;      ///< -1 for start and goal
-  double angle;  ///< position on its disc
-};
-
-struct Edge {
-  int to;
-  double length;
-  int arc_disc;  ///< -1: straight; else the arc runs on this disc
-  bool ccw;      ///< arc direction from this node to `to`
-};
+using Disc = VisibilityPlanner::Disc;
 
 Vec2 on_disc(const Disc& d, double a) {
   return d.c + Vec2{std::cos(a), std::sin(a)} * d.r;
@@ -48,28 +32,35 @@ void arc_polyline(const Disc& d, double a0, double sweep, std::vector<Vec2>& out
 }  // namespace
 
 void VisibilityPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o,
-                              PlanResult& out) const {
+                              const TerminationCondition& stop, PlanResult& out) {
   const ConfigurationSpace& cs = *pb.space;
-  detail::Deadline deadline(o.max_time);
-  std::vector<Disc> discs;
+  detail::Deadline deadline(o.max_time, stop);
+  auto& discs = discs_;
+  discs.clear();
   for (const auto& c : cs.circles()) discs.push_back({c.centre, c.radius + kEpsilon});
   for (const auto& poly : cs.polygons())
     for (const Vec2& v : poly.points) discs.push_back({v, cs.inflation() + kEpsilon});
 
-  std::vector<Node> nodes{{pb.start, -1, 0}, {pb.goal, -1, 0}};
-  std::vector<std::vector<Edge>> adj(2);
-  std::vector<std::vector<int>> on(discs.size());  // node ids per disc
+  auto& nodes = nodes_;
+  nodes.clear();
+  nodes.push_back({pb.start, -1, 0});
+  nodes.push_back({pb.goal, -1, 0});
+  auto& edges = edges_;
+  edges.clear();
+  auto& on = on_;  // (disc, node) pairs
+  on.clear();
+  out.path.clear();
   auto add_node = [&](Vec2 p, int disc, double angle) {
     nodes.push_back({p, disc, angle});
-    adj.emplace_back();
-    on[static_cast<std::size_t>(disc)].push_back(static_cast<int>(nodes.size() - 1));
-    return static_cast<int>(nodes.size() - 1);
+    const int id = static_cast<int>(nodes.size() - 1);
+    on.emplace_back(disc, id);
+    return id;
   };
   auto link = [&](int a, int b) {
     const double len =
         (nodes[static_cast<std::size_t>(a)].p - nodes[static_cast<std::size_t>(b)].p).norm();
-    adj[static_cast<std::size_t>(a)].push_back({b, len, -1, false});
-    adj[static_cast<std::size_t>(b)].push_back({a, len, -1, false});
+    edges.push_back({a, b, len, -1, false});
+    edges.push_back({b, a, len, -1, false});
   };
   // Point-to-disc tangents from start and goal.
   for (int e = 0; e < 2; ++e) {
@@ -115,20 +106,23 @@ void VisibilityPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
     }
   }
   // Arcs between neighbouring tangent points of each disc, where free.
-  std::vector<Vec2> poly;
-  for (std::size_t i = 0; i < discs.size(); ++i) {
-    auto& ids = on[i];
-    if (ids.size() < 2) continue;
-    std::sort(ids.begin(), ids.end(), [&](int a, int b) {
-      return wrap_angle_positive(nodes[static_cast<std::size_t>(a)].angle) <
-             wrap_angle_positive(nodes[static_cast<std::size_t>(b)].angle);
-    });
-    for (std::size_t k = 0; k < ids.size(); ++k) {
-      const int a = ids[k], b = ids[(k + 1) % ids.size()];
+  std::sort(on.begin(), on.end(), [&](const std::pair<int, int>& a, const std::pair<int, int>& b) {
+    if (a.first != b.first) return a.first < b.first;
+    return wrap_angle_positive(nodes[static_cast<std::size_t>(a.second)].angle) <
+           wrap_angle_positive(nodes[static_cast<std::size_t>(b.second)].angle);
+  });
+  auto& poly = poly_;
+  for (std::size_t lo = 0; lo < on.size();) {
+    std::size_t hi = lo;
+    while (hi < on.size() && on[hi].first == on[lo].first) ++hi;
+    const std::size_t count = hi - lo;
+    const auto i = static_cast<std::size_t>(on[lo].first);
+    for (std::size_t k = 0; count >= 2 && k < count; ++k) {
+      const int a = on[lo + k].second, b = on[lo + (k + 1) % count].second;
       const double a0 = wrap_angle_positive(nodes[static_cast<std::size_t>(a)].angle);
       double sweep = wrap_angle_positive(nodes[static_cast<std::size_t>(b)].angle) - a0;
       if (sweep < 0) sweep += kTwoPi;
-      if (ids.size() == 2 && k == 1) break;  // two nodes: both arcs are handled below
+      if (count == 2 && k == 1) break;  // two nodes: both arcs are handled below
       auto try_arc = [&](int from, int to, double start_angle, double sw) {
         poly.clear();
         poly.push_back(nodes[static_cast<std::size_t>(from)].p);
@@ -136,45 +130,63 @@ void VisibilityPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
         for (std::size_t m = 1; m < poly.size(); ++m)
           if (!cs.segment_free(poly[m - 1], poly[m])) return;
         const double len = discs[i].r * std::abs(sw);
-        adj[static_cast<std::size_t>(from)].push_back({to, len, static_cast<int>(i), sw > 0});
-        adj[static_cast<std::size_t>(to)].push_back({from, len, static_cast<int>(i), sw < 0});
+        edges.push_back({from, to, len, static_cast<int>(i), sw > 0});
+        edges.push_back({to, from, len, static_cast<int>(i), sw < 0});
       };
       try_arc(a, b, a0, sweep);
-      if (ids.size() == 2) try_arc(a, b, a0, sweep - kTwoPi);  // the other way round
+      if (count == 2) try_arc(a, b, a0, sweep - kTwoPi);  // the other way round
     }
+    lo = hi;
+  }
+
+  // Adjacency ranges: a counting sort of the edges by their origin (stable,
+  // so each node's edges keep the order in which they were found).
+  const std::size_t n = nodes.size();
+  auto& first = first_edge_;
+  first.assign(n + 1, 0);
+  for (const Edge& e : edges) ++first[static_cast<std::size_t>(e.from) + 1];
+  for (std::size_t v = 0; v < n; ++v) first[v + 1] += first[v];
+  csr_.resize(edges.size());
+  {
+    // prev_edge_ doubles as the fill cursor before Dijkstra needs it.
+    auto& cursor = prev_edge_;
+    cursor.assign(first.begin(), first.end() - 1);
+    for (const Edge& e : edges) csr_[static_cast<std::size_t>(cursor[static_cast<std::size_t>(e.from)]++)] = e;
   }
 
   // Dijkstra from start (0) to goal (1).
-  const std::size_t n = nodes.size();
-  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
-  std::vector<int> prev(n, -1), prev_edge(n, -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+  auto& dist = dist_;
+  dist.assign(n, std::numeric_limits<double>::infinity());
+  auto& prev_edge = prev_edge_;
+  prev_edge.assign(n, -1);
+  auto& heap = heap_;
+  heap.clear();
+  const auto later = std::greater<>{};
   dist[0] = 0;
-  heap.push({0, 0});
+  heap.emplace_back(0.0, 0);
   while (!heap.empty()) {
-    const auto [d, u] = heap.top();
-    heap.pop();
+    std::pop_heap(heap.begin(), heap.end(), later);
+    const auto [d, u] = heap.back();
+    heap.pop_back();
     if (d > dist[static_cast<std::size_t>(u)]) continue;
     if (u == 1) break;
     ++out.iterations;
-    const auto& edges = adj[static_cast<std::size_t>(u)];
-    for (std::size_t k = 0; k < edges.size(); ++k) {
-      const Edge& e = edges[k];
+    for (std::size_t k = first[static_cast<std::size_t>(u)]; k < first[static_cast<std::size_t>(u) + 1]; ++k) {
+      const Edge& e = csr_[k];
       const double nd = d + e.length;
       if (nd < dist[static_cast<std::size_t>(e.to)]) {
         dist[static_cast<std::size_t>(e.to)] = nd;
-        prev[static_cast<std::size_t>(e.to)] = u;
         prev_edge[static_cast<std::size_t>(e.to)] = static_cast<int>(k);
-        heap.push({nd, e.to});
+        heap.emplace_back(nd, e.to);
+        std::push_heap(heap.begin(), heap.end(), later);
       }
     }
   }
   if (o.keep_tree) {
-    for (std::size_t u = 0; u < n; ++u)
-      for (const Edge& e : adj[u])
-        if (e.arc_disc < 0 && static_cast<std::size_t>(e.to) > u)
-          out.tree.emplace_back(nodes[u].p, nodes[static_cast<std::size_t>(e.to)].p);
+    for (const Edge& e : csr_)
+      if (e.arc_disc < 0 && e.to > e.from)
+        out.tree.emplace_back(nodes[static_cast<std::size_t>(e.from)].p,
+                              nodes[static_cast<std::size_t>(e.to)].p);
   }
   if (!std::isfinite(dist[1])) {
     out.message = timed_out ? "visibility ran out of time building its graph"
@@ -182,24 +194,25 @@ void VisibilityPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
     return;
   }
   // Walk back, expanding arcs into their tangent polylines.
-  std::vector<int> chain;
-  for (int v = 1; v >= 0; v = prev[static_cast<std::size_t>(v)]) chain.push_back(v);
-  std::reverse(chain.begin(), chain.end());
-  out.path = {pb.start};
-  for (std::size_t k = 1; k < chain.size(); ++k) {
-    const int u = chain[k - 1], v = chain[k];
-    const Edge& e = adj[static_cast<std::size_t>(u)]
-                       [static_cast<std::size_t>(prev_edge[static_cast<std::size_t>(v)])];
+  auto& chain = chain_;  // edges, goal first
+  chain.clear();
+  for (int v = 1; prev_edge[static_cast<std::size_t>(v)] >= 0;
+       v = csr_[static_cast<std::size_t>(prev_edge[static_cast<std::size_t>(v)])].from)
+    chain.push_back(prev_edge[static_cast<std::size_t>(v)]);
+  out.path.push_back(pb.start);
+  for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+    const Edge& e = csr_[static_cast<std::size_t>(*it)];
+    const Node& u = nodes[static_cast<std::size_t>(e.from)];
+    const Node& v = nodes[static_cast<std::size_t>(e.to)];
     if (e.arc_disc < 0) {
-      out.path.push_back(nodes[static_cast<std::size_t>(v)].p);
+      out.path.push_back(v.p);
       continue;
     }
     const Disc& disc = discs[static_cast<std::size_t>(e.arc_disc)];
-    const double a0 = nodes[static_cast<std::size_t>(u)].angle;
-    double sweep = wrap_angle_positive(nodes[static_cast<std::size_t>(v)].angle - a0);
+    double sweep = wrap_angle_positive(v.angle - u.angle);
     if (!e.ccw) sweep -= kTwoPi;
     if (std::abs(sweep) >= kTwoPi) sweep = 0;
-    arc_polyline(disc, a0, sweep, out.path);
+    arc_polyline(disc, u.angle, sweep, out.path);
   }
   out.optimal_length = dist[1];
   out.status = PlanStatus::kOk;

@@ -1,4 +1,7 @@
 #pragma once
+#include <utility>
+#include <vector>
+
 #include "planning/planner.hpp"
 
 namespace mecanum {
@@ -25,7 +28,40 @@ class VisibilityPlanner final : public Planner {
   static constexpr double kArcStep = 0.0872664626;  ///< rad (5 degrees)
   [[nodiscard]] std::string_view name() const override { return "visibility"; }
   void solve(const PlanningProblem& problem, const PlannerOptions& options,
-             PlanResult& out) const override;
+             const TerminationCondition& stop, PlanResult& out) override;
+
+  struct Disc {
+    Vec2 c;
+    double r;
+  };
+  struct Node {
+    Vec2 p;
+    int disc;      ///< -1 for start and goal
+    double angle;  ///< position on its disc
+  };
+  struct Edge {
+    int from, to;
+    double length;
+    int arc_disc;  ///< -1: straight; else the arc runs on this disc
+    bool ccw;      ///< arc direction from `from` to `to`
+  };
+
+ private:
+  // The graph and Dijkstra's state, kept between solves: cleared, never
+  // freed, so that a repeated solve allocates only to grow past earlier ones.
+  // Edges are collected in one list and sorted into adjacency ranges (CSR)
+  // instead of one vector per node.
+  std::vector<Disc> discs_;
+  std::vector<Node> nodes_;
+  std::vector<Edge> edges_;
+  std::vector<Edge> csr_;                        ///< edges_ sorted by origin
+  std::vector<std::size_t> first_edge_;          ///< per node, its range in csr_
+  std::vector<std::pair<int, int>> on_;          ///< (disc, node), sorted by disc then angle
+  std::vector<double> dist_;
+  std::vector<int> prev_edge_;                   ///< into csr_
+  std::vector<std::pair<double, int>> heap_;
+  std::vector<Vec2> poly_;
+  std::vector<int> chain_;
 };
 
 }  // namespace mecanum
