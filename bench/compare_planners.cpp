@@ -143,8 +143,8 @@ class OmplSide {
     // A plain function condition: solve(double) would start a timer thread
     // per call, whose start-up cost would dominate these sub-millisecond runs.
     const auto deadline = t0 + std::chrono::seconds(1);
-    const ob::PlannerStatus solved = ss_->solve(
-        ob::PlannerTerminationCondition([&] { return Clock::now() > deadline; }));
+    const ob::PlannerStatus solved =
+        ss_->solve(ob::PlannerTerminationCondition([&] { return Clock::now() > deadline; }));
     rec.solved = solved == ob::PlannerStatus::EXACT_SOLUTION;
     if (!rec.solved) {
       rec.time_us = us_since(t0);
@@ -172,8 +172,7 @@ class OmplSide {
 /// Ours: one PlanContext kept across runs (step 0: the scene's default).
 class OurSide {
  public:
-  OurSide(const Scene& scene, const ConfigurationSpace& cs, double step)
-      : scene_(scene), cs_(cs) {
+  OurSide(const Scene& scene, const ConfigurationSpace& cs, double step) : scene_(scene), cs_(cs) {
     o_.planner = "rrt-connect";
     o_.step = step;
     o_.attempts = 1;  // one search: what is compared is one search and its smoothing
@@ -229,8 +228,8 @@ class HeapChurn {
 
 struct Experiment {
   const char* name;
-  double ours_step;    ///< 0: our default
-  double ompl_range;   ///< < 0: OMPL's default
+  double ours_step;   ///< 0: our default
+  double ompl_range;  ///< < 0: OMPL's default
   bool smooth;
 };
 
@@ -260,10 +259,14 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (!std::strcmp(argv[i], "--runs")) runs = std::max(1, std::atoi(next()));
-    else if (!std::strcmp(argv[i], "--repeats")) repeats = std::max(1, std::atoi(next()));
-    else if (!std::strcmp(argv[i], "--heap")) heap = next();
-    else if (!std::strcmp(argv[i], "--json")) json = next();
+    if (!std::strcmp(argv[i], "--runs"))
+      runs = std::max(1, std::atoi(next()));
+    else if (!std::strcmp(argv[i], "--repeats"))
+      repeats = std::max(1, std::atoi(next()));
+    else if (!std::strcmp(argv[i], "--heap"))
+      heap = next();
+    else if (!std::strcmp(argv[i], "--json"))
+      json = next();
     else {
       std::fprintf(stderr,
                    "usage: %s [--runs N] [--repeats R] [--heap default|fragmented|both] "
@@ -284,7 +287,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   bool first_record = true;
-  if (jf) std::fprintf(jf, "{\"ompl\": \"%s\", \"runs\": %d, \"repeats\": %d, \"records\": [", OMPL_VERSION, runs, repeats);
+  if (jf)
+    std::fprintf(jf, "{\"ompl\": \"%s\", \"runs\": %d, \"repeats\": %d, \"records\": [",
+                 OMPL_VERSION, runs, repeats);
 
   const Experiment experiments[] = {
       {"first solution, 150 mm", 150.0, 150.0, false},
@@ -364,11 +369,13 @@ int main(int argc, char** argv) {
                         *std::max_element(med[s].begin(), med[s].end()));
           return std::string(b);
         };
-        std::printf("| %s | %s | %s | %.0f / %.0f | %s | %s | %.2f | %.3f | %.3f | %.1f / %.1f | %d / %d | %d |\n",
-                    hp.c_str(), short_name.c_str(), ex.name, ours.range(), ompl.range(),
-                    cell(0).c_str(), cell(1).c_str(), quantile(t[0], 0.5) / quantile(t[1], 0.5),
-                    quantile(len[0], 0.5), quantile(len[1], 0.5), quantile(sm[0], 0.5),
-                    quantile(sm[1], 0.5), solved[0], solved[1], invalid);
+        std::printf(
+            "| %s | %s | %s | %.0f / %.0f | %s | %s | %.2f | %.3f | %.3f | %.1f / %.1f | %d / %d | "
+            "%d |\n",
+            hp.c_str(), short_name.c_str(), ex.name, ours.range(), ompl.range(), cell(0).c_str(),
+            cell(1).c_str(), quantile(t[0], 0.5) / quantile(t[1], 0.5), quantile(len[0], 0.5),
+            quantile(len[1], 0.5), quantile(sm[0], 0.5), quantile(sm[1], 0.5), solved[0], solved[1],
+            invalid);
         std::fflush(stdout);
       }
     }

@@ -102,3 +102,8 @@ target_link_libraries(test_http_server PRIVATE PkgConfig::HTTPLIB fmt::fmt nlohm
 mecanum_test(test_online_trajectory SOURCES test_online_trajectory.cpp LIBS mecanum_trajectory)
 # Start pose acquisition and the estimator's reflection / re-synchronisation sweeps.
 target_sources(test_control PRIVATE test_pose_acquisition.cpp test_estimator_faults.cpp)
+
+# Counts heap allocations of repeated solves: replaces operator new/delete,
+# so it is a binary of its own.
+mecanum_test(test_planner_alloc SOURCES test_planner_alloc.cpp LIBS mecanum_planning)
+target_compile_definitions(test_planner_alloc PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

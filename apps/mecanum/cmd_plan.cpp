@@ -29,6 +29,10 @@ int run_plan(PlanOptionsCli o) {
   const auto scene = load_scene(o.scene);
   if (!scene) throw UsageError(scene.error());
   require_positive(o.planner.max_time, "--max-time");
+  if (!(o.planner.step >= 0) || !std::isfinite(o.planner.step))
+    throw UsageError(
+        fmt::format("--step: must be a finite number of mm > 0 (0: the scene's default), got {}",
+                    o.planner.step));
   if (!(o.planner.allowance >= 0) || !std::isfinite(o.planner.allowance))
     throw UsageError(
         fmt::format("--allowance: must be a finite number >= 0 mm, got {}", o.planner.allowance));
@@ -98,6 +102,7 @@ int run_plan(PlanOptionsCli o) {
   j["time_us"] = r.time_us;
   j["smoothing_us"] = r.smoothing_us;
   j["iterations"] = r.iterations;
+  j["step"] = o.planner.step > 0 ? o.planner.step : default_step(space);
   std::printf("%s\n", j.dump().c_str());
   if (!r.ok()) {
     std::fprintf(stderr, "mecanum plan: %s\n", r.message.c_str());
@@ -118,6 +123,10 @@ Command add_plan(CLI::App& parent) {
   app->add_option("--seed", o->planner.seed, "random seed")->capture_default_str();
   app->add_option("--max-time", o->planner.max_time, "wall-time budget, s")->capture_default_str();
   app->add_option("--max-iterations", o->planner.max_iterations, "iteration budget")
+      ->capture_default_str();
+  app->add_option("--step", o->planner.step,
+                  "extension range of the sampling planners, mm (0: chosen from the scene, "
+                  "docs/planning.md)")
       ->capture_default_str();
   app->add_flag("--no-smooth", o->no_smooth, "return the sampling planner's raw path");
   app->add_option("--allowance", o->planner.allowance,

@@ -28,10 +28,15 @@ double segment_polygon_distance(Vec2 a, Vec2 b, const std::vector<Vec2>& poly) {
   return std::sqrt(d2);
 }
 
-/// The default extension range, see docs/planning.md "Default step".
-double step_from_scene(double diagonal, double narrowest_gap) {
-  (void)narrowest_gap;
-  return 0.2 * diagonal;
+/// The default extension range (docs/planning.md, "Default step"): the mean
+/// spacing of the obstacles, sqrt(area / (obstacles + 1)), at most 0.4 x the
+/// workspace's diagonal. A step is all or nothing (a blocked extension adds no
+/// node), so steps much longer than the spacing are mostly trapped in clutter,
+/// while in open halls long steps cross the space in a few extensions.
+double step_from_scene(const Workspace& ws, std::size_t obstacles) {
+  const double w = ws.xmax - ws.xmin, h = ws.ymax - ws.ymin;
+  const double spacing = std::sqrt(w * h / static_cast<double>(obstacles + 1));
+  return std::min(spacing, 0.4 * std::hypot(w, h));
 }
 
 bool boxes_overlap(Vec2 a, Vec2 b, Vec2 lo, Vec2 hi) {
@@ -67,33 +72,7 @@ ConfigurationSpace::ConfigurationSpace(const Scene& scene, double extra)
       polygon_index_.push_back(i);
     }
   }
-  // Narrowest open gap between inflated obstacles (and from them to the
-  // centre's box): where a long step is most likely to be trapped.
-  const double diag = std::hypot(ws_.xmax - ws_.xmin, ws_.ymax - ws_.ymin);
-  double gap = std::numeric_limits<double>::infinity();
-  auto consider = [&](double g) {
-    if (g > 0) gap = std::min(gap, g);
-  };
-  auto border_gap = [&](Vec2 lo, Vec2 hi) {  // an obstacle's inflated box to the box's sides
-    consider(lo.x - box_.xmin), consider(box_.xmax - hi.x);
-    consider(lo.y - box_.ymin), consider(box_.ymax - hi.y);
-  };
-  for (std::size_t i = 0; i < circles_.size(); ++i) {
-    const Circle& a = circles_[i];
-    border_gap(a.centre - Vec2{a.radius, a.radius}, a.centre + Vec2{a.radius, a.radius});
-    for (std::size_t j = i + 1; j < circles_.size(); ++j)
-      consider((circles_[j].centre - a.centre).norm() - a.radius - circles_[j].radius);
-    for (const auto& poly : polygons_)
-      consider(polygon_distance(a.centre, poly.points) - a.radius - inflation_);
-  }
-  for (std::size_t i = 0; i < polygons_.size(); ++i) {
-    border_gap(polygons_[i].lo, polygons_[i].hi);
-    for (std::size_t j = i + 1; j < polygons_.size(); ++j)
-      for (const Vec2& v : polygons_[j].points)
-        consider(polygon_distance(v, polygons_[i].points) - 2 * inflation_);
-  }
-  narrowest_gap_ = std::isfinite(gap) ? gap : diag;
-  default_step_ = step_from_scene(diag, narrowest_gap_);
+  default_step_ = step_from_scene(ws_, circles_.size() + polygons_.size());
 
   // Grid only where it pays: enough circles to make brute force the cost.
   if (circles_.size() >= 8) {

@@ -47,9 +47,6 @@ class ConfigurationSpace {
   /// mm: the extension range planners use when asked for none (computed
   /// once here, docs/planning.md "Default step").
   [[nodiscard]] double default_step() const { return default_step_; }
-  /// mm: the narrowest free gap between two inflated obstacles (circle pairs,
-  /// circle to border) that is open (> 0); the diagonal when there is none.
-  [[nodiscard]] double narrowest_gap() const { return narrowest_gap_; }
   [[nodiscard]] const std::vector<Circle>& circles() const { return circles_; }
   [[nodiscard]] const std::vector<Polygon>& polygons() const { return polygons_; }
 
@@ -99,7 +96,7 @@ class ConfigurationSpace {
   Workspace box_;  ///< ws_ shrunk by the margin: where the centre may go
   double inflation_;
   double margin_;
-  double default_step_ = 0.0, narrowest_gap_ = 0.0;
+  double default_step_ = 0.0;
   Scene scene_;  ///< the physical obstacles, for with_margin
   std::vector<Circle> circles_;
   std::vector<Polygon> polygons_;

@@ -170,7 +170,7 @@ void PlanContext::Impl::plan_in_space(const PlanningProblem& pb, const PlannerOp
       planner->last_nodes(nodes);
       smoother.shortcut(*pb.space, attempt.path, {ok.seed, o.smoothing_iterations}, nodes);
       if (const double l = path_length(attempt.path); l < best_len) {
-        best.swap(attempt.path);  // both buffers stay in this context
+        best.assign(attempt.path.begin(), attempt.path.end());  // copied: each keeps its storage
         best_len = l;
       }
     }
@@ -190,8 +190,7 @@ namespace {
 /// The exact planner at margin m: a path, or false (blocked, or start or goal
 /// within the margin, or out of time).
 bool exact_at(VisibilityPlanner& vis, const ConfigurationSpace& base, double m, Vec2 start,
-              Vec2 goal, const PlannerOptions& o, const TerminationCondition& stop,
-              PlanResult& r) {
+              Vec2 goal, const PlannerOptions& o, const TerminationCondition& stop, PlanResult& r) {
   const ConfigurationSpace cs = base.with_margin(m);
   r = PlanResult{};
   r.planner = "visibility";

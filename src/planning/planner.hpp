@@ -12,9 +12,9 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
-#include <type_traits>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "core/vec2.hpp"
@@ -41,15 +41,17 @@ struct PlannerOptions {
   /// mm, extension range; 0: chosen from the scene (default_step()). The
   /// thesis' RRT used 150 mm.
   double step = 0.0;
-  double goal_bias = 0.05;              ///< rrt-star: fraction of samples at the goal
-  bool smooth = true;                   ///< shorten the sampling planners' paths
+  double goal_bias = 0.05;  ///< rrt-star: fraction of samples at the goal
+  bool smooth = true;       ///< shorten the sampling planners' paths
   /// rrt and rrt-connect with smoothing: independent seeded searches whose
-  /// shortcut paths compete; the shortest is tightened and returned. Several
-  /// attempts let the result escape a bad homotopy class (the wrong side of
-  /// an obstacle), which no shortcutting can switch.
-  std::size_t attempts = 8;
-  std::size_t smoothing_iterations = 200;  ///< random shortcut attempts after the greedy pass
-  bool keep_tree = false;                  ///< return the tree's edges (for plots)
+  /// shortcut paths compete; the shortest is tightened and returned. One is
+  /// enough on the benchmark scenes since the smoothing's roadmap step (the
+  /// shortest path through the search's trees) switches to the other side of
+  /// an obstacle where that is shorter; more attempts cost one search each.
+  std::size_t attempts = 1;
+  std::size_t smoothing_iterations =
+      24;                  ///< random shortcut attempts after the roadmap and greedy pass
+  bool keep_tree = false;  ///< return the tree's edges (for plots)
   /// When the space's margin leaves no path (or start or goal lie within it):
   /// find the largest margin that does (exact visibility planner) and centre
   /// the path where the passage is narrow (planning/centring.hpp).
@@ -110,13 +112,16 @@ class TerminationCondition {
   template <class F,
             class = std::enable_if_t<!std::is_same_v<std::decay_t<F>, TerminationCondition>>>
   TerminationCondition(F&& f)  // NOLINT(google-explicit-constructor): used like OMPL's ptc
-      : ctx_(const_cast<void*>(static_cast<const void*>(&f))),
-        fn_([](void* c) { return static_cast<bool>((*static_cast<std::remove_reference_t<F>*>(c))()); }) {}
+      : ctx_(const_cast<void*>(static_cast<const void*>(&f))), fn_([](void* c) {
+          return static_cast<bool>((*static_cast<std::remove_reference_t<F>*>(c))());
+        }) {}
   /// Fires once `flag` is true (set from another thread, e.g. a replanning worker).
   static TerminationCondition from_flag(const std::atomic<bool>& flag) {
     TerminationCondition t;
     t.ctx_ = const_cast<void*>(static_cast<const void*>(&flag));
-    t.fn_ = [](void* c) { return static_cast<const std::atomic<bool>*>(c)->load(std::memory_order_relaxed); };
+    t.fn_ = [](void* c) {
+      return static_cast<const std::atomic<bool>*>(c)->load(std::memory_order_relaxed);
+    };
     return t;
   }
   [[nodiscard]] bool operator()() const { return fn_ != nullptr && fn_(ctx_); }

@@ -14,7 +14,6 @@ class RrtPlanner final : public Planner {
 
  private:
   detail::Tree tree_;  ///< kept between solves (storage reuse)
-
 };
 
 }  // namespace mecanum

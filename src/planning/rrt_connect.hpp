@@ -15,7 +15,6 @@ class RrtConnectPlanner final : public Planner {
 
  private:
   detail::Tree trees_[2];  ///< kept between solves (storage reuse)
-
 };
 
 }  // namespace mecanum

@@ -20,7 +20,6 @@ class RrtStarPlanner final : public Planner {
   std::vector<std::vector<std::size_t>> children_;
   std::size_t children_used_ = 0;  ///< children_[0, used) belong to the current tree
   std::vector<std::size_t> near_, goal_nodes_, stack_;
-
 };
 
 }  // namespace mecanum

@@ -36,7 +36,9 @@ void Smoother::greedy(const ConfigurationSpace& cs, std::vector<Vec2>& path) {
     buf_.push_back(path[j]);
     i = j;
   }
-  path.swap(buf_);  // both keep their storage
+  // Copied back, not swapped: each buffer keeps its own storage, so the
+  // caller's capacity only ever grows and steady state allocates nothing.
+  path.assign(buf_.begin(), buf_.end());
 }
 
 /// A* from path.front() to path.back() over the complete graph of the path's
@@ -50,7 +52,8 @@ void Smoother::roadmap(const ConfigurationSpace& cs, std::vector<Vec2>& path,
   v.assign(path.begin(), path.end());
   const std::size_t goal = path.size() - 1;
   // Thin evenly when the trees are large: the cost grows with the square.
-  const std::size_t stride = nodes.size() <= max_nodes ? 1 : (nodes.size() + max_nodes - 1) / max_nodes;
+  const std::size_t stride =
+      nodes.size() <= max_nodes ? 1 : (nodes.size() + max_nodes - 1) / max_nodes;
   for (std::size_t k = 0; k < nodes.size(); k += stride) v.push_back(nodes[k]);
   const std::size_t n = v.size();
   g_.assign(n, std::numeric_limits<double>::infinity());
@@ -83,7 +86,7 @@ void Smoother::roadmap(const ConfigurationSpace& cs, std::vector<Vec2>& path,
   for (int k = static_cast<int>(goal); k >= 0; k = parent_[static_cast<std::size_t>(k)])
     buf_.push_back(v[static_cast<std::size_t>(k)]);
   std::reverse(buf_.begin(), buf_.end());
-  path.swap(buf_);
+  path.assign(buf_.begin(), buf_.end());
 }
 
 /// Cuts every corner as deep as the free space allows: vertex v between u and
@@ -118,7 +121,7 @@ bool Smoother::cut_corners(const ConfigurationSpace& cs, std::vector<Vec2>& path
     }
   }
   out.push_back(path.back());
-  path.swap(out);
+  path.assign(out.begin(), out.end());
   return improved;
 }
 
@@ -149,7 +152,7 @@ void Smoother::shortcut(const ConfigurationSpace& cs, std::vector<Vec2>& path,
     if ((pa - path[a]).norm() > 1e-9) buf_.push_back(pa);
     if ((pb - path[b + 1]).norm() > 1e-9) buf_.push_back(pb);
     buf_.insert(buf_.end(), path.begin() + static_cast<long>(b) + 1, path.end());
-    path.swap(buf_);
+    path.assign(buf_.begin(), buf_.end());
   }
   drop_redundant(cs, path);
 }
@@ -157,7 +160,11 @@ void Smoother::shortcut(const ConfigurationSpace& cs, std::vector<Vec2>& path,
 void Smoother::tighten(const ConfigurationSpace& cs, std::vector<Vec2>& path,
                        const SmoothingOptions& o) {
   // Corner cutting converges towards the locally shortest path; each pass is
-  // bounded and stops once the length no longer drops by 0.1 mm.
+  // bounded and stops once the length no longer drops by 0.1 mm. After the
+  // roadmap and the shortcuts the path is within ~1 % of its local optimum,
+  // and later passes mostly split vertices around arcs for fractions of a
+  // millimetre while every pass costs ~13 collision tests per corner: hence
+  // few passes by default (docs/planning.md).
   double len = length_of(path);
   for (int pass = 0; pass < o.corner_passes; ++pass) {
     if (!cut_corners(cs, path, 12)) break;

@@ -20,8 +20,8 @@ namespace mecanum {
 
 struct SmoothingOptions {
   std::uint64_t seed = 1;
-  std::size_t random_shortcuts = 200;  ///< attempts between random points on the path
-  int corner_passes = 12;              ///< corner-cutting passes (each bounded)
+  std::size_t random_shortcuts = 24;  ///< attempts between random points on the path
+  int corner_passes = 3;              ///< corner-cutting passes (each bounded)
   /// Roadmap step: at most this many of the search's nodes (besides the
   /// path's own vertices) enter the shortest-path graph; more are thinned
   /// evenly. Bounds its cost (collision tests grow with the square).

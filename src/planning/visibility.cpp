@@ -151,7 +151,8 @@ void VisibilityPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
     // prev_edge_ doubles as the fill cursor before Dijkstra needs it.
     auto& cursor = prev_edge_;
     cursor.assign(first.begin(), first.end() - 1);
-    for (const Edge& e : edges) csr_[static_cast<std::size_t>(cursor[static_cast<std::size_t>(e.from)]++)] = e;
+    for (const Edge& e : edges)
+      csr_[static_cast<std::size_t>(cursor[static_cast<std::size_t>(e.from)]++)] = e;
   }
 
   // Dijkstra from start (0) to goal (1).
@@ -171,7 +172,8 @@ void VisibilityPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
     if (d > dist[static_cast<std::size_t>(u)]) continue;
     if (u == 1) break;
     ++out.iterations;
-    for (std::size_t k = first[static_cast<std::size_t>(u)]; k < first[static_cast<std::size_t>(u) + 1]; ++k) {
+    for (std::size_t k = first[static_cast<std::size_t>(u)];
+         k < first[static_cast<std::size_t>(u) + 1]; ++k) {
       const Edge& e = csr_[k];
       const double nd = d + e.length;
       if (nd < dist[static_cast<std::size_t>(e.to)]) {

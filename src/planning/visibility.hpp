@@ -54,11 +54,11 @@ class VisibilityPlanner final : public Planner {
   std::vector<Disc> discs_;
   std::vector<Node> nodes_;
   std::vector<Edge> edges_;
-  std::vector<Edge> csr_;                        ///< edges_ sorted by origin
-  std::vector<std::size_t> first_edge_;          ///< per node, its range in csr_
-  std::vector<std::pair<int, int>> on_;          ///< (disc, node), sorted by disc then angle
+  std::vector<Edge> csr_;                ///< edges_ sorted by origin
+  std::vector<std::size_t> first_edge_;  ///< per node, its range in csr_
+  std::vector<std::pair<int, int>> on_;  ///< (disc, node), sorted by disc then angle
   std::vector<double> dist_;
-  std::vector<int> prev_edge_;                   ///< into csr_
+  std::vector<int> prev_edge_;  ///< into csr_
   std::vector<std::pair<double, int>> heap_;
   std::vector<Vec2> poly_;
   std::vector<int> chain_;
