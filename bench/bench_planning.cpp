@@ -13,7 +13,11 @@ namespace {
 Scene bench_scene(const char* name) {
   auto s = load_scene(std::string(MECANUM_SOURCE_DIR) + "/bench/scenes/" + name + ".yaml");
   if (!s) throw std::runtime_error(s.error());
-  return *s;
+  // As in the OMPL comparison: no margin (the anchor was measured without
+  // one), so the numbers stay comparable.
+  Scene sc = *s;
+  sc.safety_margin = 0;
+  return sc;
 }
 
 void plan_bench(benchmark::State& state, const char* scene_name, const char* planner, bool smooth) {
@@ -22,6 +26,7 @@ void plan_bench(benchmark::State& state, const char* scene_name, const char* pla
   PlannerOptions o;
   o.planner = planner;
   o.smooth = smooth;
+  o.allowance = 0;  // margin-0 paths graze obstacles by design
   std::uint64_t seed = 1;
   for (auto _ : state) {
     o.seed = seed++;
@@ -30,6 +35,31 @@ void plan_bench(benchmark::State& state, const char* scene_name, const char* pla
     benchmark::DoNotOptimize(r);
   }
 }
+
+/// The same through one PlanContext kept across iterations (what a service
+/// that plans repeatedly sees: no allocation once the buffers have grown).
+void plan_context_bench(benchmark::State& state, const char* scene_name, const char* planner,
+                        bool smooth) {
+  const Scene s = bench_scene(scene_name);
+  const ConfigurationSpace cs(s);
+  PlannerOptions o;
+  o.planner = planner;
+  o.smooth = smooth;
+  o.allowance = 0;
+  PlanContext ctx;
+  PlanResult r;
+  std::uint64_t seed = 1;
+  for (auto _ : state) {
+    o.seed = seed++;
+    ctx.plan({&cs, s.start.position(), s.goal.position()}, o, r);
+    if (!r.ok()) state.SkipWithError("no path");
+    benchmark::DoNotOptimize(r);
+  }
+}
+
+BENCHMARK_CAPTURE(plan_context_bench, rrt_connect_lab, "ompl-lab", "rrt-connect", false);
+BENCHMARK_CAPTURE(plan_context_bench, rrt_connect_smoothed_lab, "ompl-lab", "rrt-connect", true);
+BENCHMARK_CAPTURE(plan_context_bench, visibility_clutter, "ompl-clutter", "visibility", false);
 
 BENCHMARK_CAPTURE(plan_bench, visibility_lab, "ompl-lab", "visibility", false);
 BENCHMARK_CAPTURE(plan_bench, visibility_clutter, "ompl-clutter", "visibility", false);

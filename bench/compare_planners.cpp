@@ -233,18 +233,16 @@ struct Experiment {
   bool smooth;
 };
 
-void print_json_record(std::FILE* f, const Record& r, bool& first_record) {
-  std::fprintf(f,
-               "%s\n  {\"scene\": \"%s\", \"experiment\": \"%s\", \"planner\": \"%s\", "
-               "\"heap\": \"%s\", \"repeat\": %d, \"run\": %d, \"ran_first\": %s, \"range\": %.3f, "
-               "\"solved\": %s, \"valid\": %s, \"time_us\": %.3f, \"length\": %.3f, "
-               "\"simplify_us\": %.3f}",
-               first_record ? "" : ",", r.scene.c_str(), r.experiment.c_str(), r.planner.c_str(),
-               r.heap.c_str(), r.repeat, r.run, r.first ? "true" : "false", r.range,
-               r.solved ? "true" : "false", r.valid ? "true" : "false", r.time_us, r.length,
-               r.simplify_us);
-  first_record = false;
+/// One run as a row of the JSON's "runs" table (columns in kRunColumns).
+void print_json_run(std::FILE* f, const Record& r, bool& first_row) {
+  std::fprintf(f, "%s\n      [%d, %d, %d, %d, %d, %.2f, %.2f, %.2f]", first_row ? "" : ",",
+               r.repeat, r.run, r.first ? 1 : 0, r.solved ? 1 : 0, r.valid ? 1 : 0, r.time_us,
+               r.length, r.simplify_us);
+  first_row = false;
 }
+constexpr const char* kRunColumns =
+    "[\"repeat\", \"run\", \"ran first\", \"solved\", \"valid\", \"time us\", "
+    "\"length mm\", \"simplify us\"]";
 
 }  // namespace
 
@@ -286,16 +284,22 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cannot write %s\n", json.c_str());
     return 1;
   }
-  bool first_record = true;
+  // OMPL Benchmark style: the run properties are declared once, each run is
+  // one row; one entry per (heap, scene, experiment, planner).
+  bool first_entry = true;
   if (jf)
-    std::fprintf(jf, "{\"ompl\": \"%s\", \"runs\": %d, \"repeats\": %d, \"records\": [",
-                 OMPL_VERSION, runs, repeats);
+    std::fprintf(
+        jf,
+        "{\"ompl_version\": \"%d.%d.%d\", \"runs\": %d, \"repeats\": %d,\n \"run_properties\": "
+        "%s,\n \"experiments\": [",
+        OMPL_MAJOR_VERSION, OMPL_MINOR_VERSION, OMPL_PATCH_VERSION, runs, repeats, kRunColumns);
 
   const Experiment experiments[] = {
       {"first solution, 150 mm", 150.0, 150.0, false},
       {"first solution, defaults", 0.0, -1.0, false},
       {"smoothed, defaults", 0.0, -1.0, true},
       {"smoothed, OMPL at 150 mm", 0.0, 150.0, true},
+      {"smoothed, 150 mm", 150.0, 150.0, true},
   };
   std::printf(
       "%d interleaved runs x %d repeats per row; wall time; ours: one search (attempts = 1).\n\n",
@@ -330,6 +334,7 @@ int main(int argc, char** argv) {
         OurSide ours(scene, cs, ex.ours_step);
         OmplSide ompl(scene, cs, ex.ompl_range);
         std::vector<double> t[2], len[2], sm[2], med[2];
+        std::vector<Record> rows[2];
         int solved[2] = {0, 0}, invalid = 0;
         for (int rep = 0; rep < repeats; ++rep) {
           std::vector<double> rt[2];
@@ -356,10 +361,23 @@ int main(int argc, char** argv) {
                 sm[side].push_back(rec.simplify_us);
                 if (!rec.valid) ++invalid;
               }
-              if (jf) print_json_record(jf, rec, first_record);
+              if (jf) rows[side].push_back(rec);
             }
           }
           for (int s = 0; s < 2; ++s) med[s].push_back(quantile(rt[s], 0.5));
+        }
+        for (int side = 0; side < 2 && jf; ++side) {
+          std::fprintf(jf,
+                       "%s\n  {\"heap\": \"%s\", \"scene\": \"%s\", \"experiment\": \"%s\", "
+                       "\"planner\": \"%s\", \"range\": %.3f, \"optimal_length\": %.3f, "
+                       "\"runs\": [",
+                       first_entry ? "" : ",", hp.c_str(), short_name.c_str(), ex.name,
+                       side == 0 ? "rrt-connect" : "OMPL RRTConnect",
+                       side == 0 ? ours.range() : ompl.range(), opt);
+          first_entry = false;
+          bool first_row = true;
+          for (const Record& rec : rows[side]) print_json_run(jf, rec, first_row);
+          std::fprintf(jf, "]}");
         }
         auto cell = [&](int s) {
           char b[160];
@@ -381,7 +399,7 @@ int main(int argc, char** argv) {
     }
   }
   if (jf) {
-    std::fprintf(jf, "\n]}\n");
+    std::fprintf(jf, "\n]}\n");  // experiments, document
     std::fclose(jf);
   }
   return 0;

@@ -60,7 +60,7 @@ struct PlanContext::Impl {
   RrtStarPlanner rrt_star;
   VisibilityPlanner visibility;
   Smoother smoother;
-  std::vector<Vec2> best, nodes;
+  std::vector<Vec2> best;
   PlanResult attempt;  ///< the further searches' results
 
   Planner* find(std::string_view name) {
@@ -150,9 +150,7 @@ void PlanContext::Impl::plan_in_space(const PlanningProblem& pb, const PlannerOp
     out.raw_length = path_length(out.path);
     const SmoothingOptions so{o.seed, o.smoothing_iterations};
     best.assign(out.path.begin(), out.path.end());
-    nodes.clear();
-    planner->last_nodes(nodes);
-    smoother.shortcut(*pb.space, best, so, nodes);
+    smoother.shortcut(*pb.space, best, so);
     double best_len = path_length(best);
     const bool restartable = planner == &rrt || planner == &rrt_connect;
     const auto budget_end =
@@ -166,9 +164,7 @@ void PlanContext::Impl::plan_in_space(const PlanningProblem& pb, const PlannerOp
       planner->solve(pb, ok, stop, attempt);
       out.iterations += attempt.iterations;
       if (!attempt.ok()) continue;
-      nodes.clear();
-      planner->last_nodes(nodes);
-      smoother.shortcut(*pb.space, attempt.path, {ok.seed, o.smoothing_iterations}, nodes);
+      smoother.shortcut(*pb.space, attempt.path, {ok.seed, o.smoothing_iterations});
       if (const double l = path_length(attempt.path); l < best_len) {
         best.assign(attempt.path.begin(), attempt.path.end());  // copied: each keeps its storage
         best_len = l;

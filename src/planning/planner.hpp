@@ -44,13 +44,14 @@ struct PlannerOptions {
   double goal_bias = 0.05;  ///< rrt-star: fraction of samples at the goal
   bool smooth = true;       ///< shorten the sampling planners' paths
   /// rrt and rrt-connect with smoothing: independent seeded searches whose
-  /// shortcut paths compete; the shortest is tightened and returned. One is
-  /// enough on the benchmark scenes since the smoothing's roadmap step (the
-  /// shortest path through the search's trees) switches to the other side of
-  /// an obstacle where that is shorter; more attempts cost one search each.
+  /// shortcut paths compete; the shortest is tightened and returned. More
+  /// attempts let the result escape a bad homotopy class (the wrong side of
+  /// an obstacle), which no shortcutting can switch, at one search and one
+  /// shortcut pass each. 1: at the scene's default step one search lands on
+  /// the better side in most runs (docs/planning.md, "Smoothing").
   std::size_t attempts = 1;
-  std::size_t smoothing_iterations =
-      24;                  ///< random shortcut attempts after the roadmap and greedy pass
+  /// Random shortcut attempts after the greedy pass.
+  std::size_t smoothing_iterations = 24;
   bool keep_tree = false;  ///< return the tree's edges (for plots)
   /// When the space's margin leaves no path (or start or goal lie within it):
   /// find the largest margin that does (exact visibility planner) and centre
@@ -143,9 +144,6 @@ class Planner {
   /// buffers have grown; one object must not be used by two threads at once.
   virtual void solve(const PlanningProblem& problem, const PlannerOptions& options,
                      const TerminationCondition& stop, PlanResult& out) = 0;
-  /// Appends the configurations of the last search (both trees), for the
-  /// smoothing's roadmap; nothing for planners without a tree.
-  virtual void last_nodes(std::vector<Vec2>& /*out*/) const {}
 };
 
 /// The planner of that name, or nullptr.

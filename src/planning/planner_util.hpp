@@ -89,9 +89,6 @@ struct Tree {
     for (std::size_t i = 0; i < parent.size(); ++i)
       if (parent[i] >= 0) out.emplace_back(at(static_cast<std::size_t>(parent[i])), at(i));
   }
-  void points(std::vector<Vec2>& out) const {
-    for (std::size_t i = 0; i < parent.size(); ++i) out.push_back(at(i));
-  }
 };
 
 /// The point `step` from `from` towards `to`, or `to` itself when closer.

@@ -10,10 +10,6 @@
 
 namespace mecanum {
 
-void RrtPlanner::last_nodes(std::vector<Vec2>& out) const {
-  tree_.points(out);
-}
-
 void RrtPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o,
                        const TerminationCondition& stop, PlanResult& out) {
   const ConfigurationSpace& cs = *pb.space;

@@ -10,7 +10,6 @@ class RrtPlanner final : public Planner {
   [[nodiscard]] std::string_view name() const override { return "rrt"; }
   void solve(const PlanningProblem& problem, const PlannerOptions& options,
              const TerminationCondition& stop, PlanResult& out) override;
-  void last_nodes(std::vector<Vec2>& out) const override;
 
  private:
   detail::Tree tree_;  ///< kept between solves (storage reuse)

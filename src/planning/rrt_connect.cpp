@@ -20,11 +20,6 @@ Extend extend(const ConfigurationSpace& cs, detail::Tree& tree, Vec2 q, double s
 
 }  // namespace
 
-void RrtConnectPlanner::last_nodes(std::vector<Vec2>& out) const {
-  trees_[0].points(out);
-  trees_[1].points(out);
-}
-
 void RrtConnectPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o,
                               const TerminationCondition& stop, PlanResult& out) {
   const ConfigurationSpace& cs = *pb.space;

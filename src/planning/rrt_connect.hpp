@@ -11,7 +11,6 @@ class RrtConnectPlanner final : public Planner {
   [[nodiscard]] std::string_view name() const override { return "rrt-connect"; }
   void solve(const PlanningProblem& problem, const PlannerOptions& options,
              const TerminationCondition& stop, PlanResult& out) override;
-  void last_nodes(std::vector<Vec2>& out) const override;
 
  private:
   detail::Tree trees_[2];  ///< kept between solves (storage reuse)

@@ -8,10 +8,6 @@
 
 namespace mecanum {
 
-void RrtStarPlanner::last_nodes(std::vector<Vec2>& out) const {
-  tree_.points(out);
-}
-
 void RrtStarPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o,
                            const TerminationCondition& stop, PlanResult& out) {
   const ConfigurationSpace& cs = *pb.space;

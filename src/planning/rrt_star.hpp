@@ -12,7 +12,6 @@ class RrtStarPlanner final : public Planner {
   [[nodiscard]] std::string_view name() const override { return "rrt-star"; }
   void solve(const PlanningProblem& problem, const PlannerOptions& options,
              const TerminationCondition& stop, PlanResult& out) override;
-  void last_nodes(std::vector<Vec2>& out) const override;
 
  private:
   detail::Tree tree_;  ///< kept between solves, with the scratch below (storage reuse)

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
-#include <limits>
 #include <random>
 
 namespace mecanum {
@@ -38,54 +36,6 @@ void Smoother::greedy(const ConfigurationSpace& cs, std::vector<Vec2>& path) {
   }
   // Copied back, not swapped: each buffer keeps its own storage, so the
   // caller's capacity only ever grows and steady state allocates nothing.
-  path.assign(buf_.begin(), buf_.end());
-}
-
-/// A* from path.front() to path.back() over the complete graph of the path's
-/// vertices and (up to max_nodes of) `nodes`, edges tested when they would
-/// improve a node's cost. Every edge of the input path is in the graph, so the
-/// result is never longer; the Euclidean heuristic is consistent, so only
-/// nodes inside the ellipse of the answer's length are expanded.
-void Smoother::roadmap(const ConfigurationSpace& cs, std::vector<Vec2>& path,
-                       std::span<const Vec2> nodes, std::size_t max_nodes) {
-  auto& v = graph_;
-  v.assign(path.begin(), path.end());
-  const std::size_t goal = path.size() - 1;
-  // Thin evenly when the trees are large: the cost grows with the square.
-  const std::size_t stride =
-      nodes.size() <= max_nodes ? 1 : (nodes.size() + max_nodes - 1) / max_nodes;
-  for (std::size_t k = 0; k < nodes.size(); k += stride) v.push_back(nodes[k]);
-  const std::size_t n = v.size();
-  g_.assign(n, std::numeric_limits<double>::infinity());
-  parent_.assign(n, -1);
-  closed_.assign(n, 0);
-  heap_.clear();
-  const Vec2 target = v[goal];
-  const auto later = std::greater<>{};
-  g_[0] = 0;
-  heap_.emplace_back((target - v[0]).norm(), 0);
-  while (!heap_.empty()) {
-    std::pop_heap(heap_.begin(), heap_.end(), later);
-    const auto u = static_cast<std::size_t>(heap_.back().second);
-    heap_.pop_back();
-    if (closed_[u]) continue;
-    closed_[u] = 1;
-    if (u == goal) break;
-    for (std::size_t w = 0; w < n; ++w) {
-      if (closed_[w]) continue;
-      const double ng = g_[u] + (v[w] - v[u]).norm();
-      if (ng >= g_[w] || !cs.segment_free(v[u], v[w])) continue;
-      g_[w] = ng;
-      parent_[w] = static_cast<int>(u);
-      heap_.emplace_back(ng + (target - v[w]).norm(), static_cast<int>(w));
-      std::push_heap(heap_.begin(), heap_.end(), later);
-    }
-  }
-  if (!closed_[goal] || !(g_[goal] < length_of(path))) return;  // keep the input
-  buf_.clear();
-  for (int k = static_cast<int>(goal); k >= 0; k = parent_[static_cast<std::size_t>(k)])
-    buf_.push_back(v[static_cast<std::size_t>(k)]);
-  std::reverse(buf_.begin(), buf_.end());
   path.assign(buf_.begin(), buf_.end());
 }
 
@@ -126,9 +76,8 @@ bool Smoother::cut_corners(const ConfigurationSpace& cs, std::vector<Vec2>& path
 }
 
 void Smoother::shortcut(const ConfigurationSpace& cs, std::vector<Vec2>& path,
-                        const SmoothingOptions& o, std::span<const Vec2> nodes) {
+                        const SmoothingOptions& o) {
   if (path.size() < 3) return;
-  if (!nodes.empty()) roadmap(cs, path, nodes, o.roadmap_nodes);
   greedy(cs, path);
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -161,7 +110,7 @@ void Smoother::tighten(const ConfigurationSpace& cs, std::vector<Vec2>& path,
                        const SmoothingOptions& o) {
   // Corner cutting converges towards the locally shortest path; each pass is
   // bounded and stops once the length no longer drops by 0.1 mm. After the
-  // roadmap and the shortcuts the path is within ~1 % of its local optimum,
+  // shortcuts the path is within ~1 % of its local optimum,
   // and later passes mostly split vertices around arcs for fractions of a
   // millimetre while every pass costs ~13 collision tests per corner: hence
   // few passes by default (docs/planning.md).

@@ -9,8 +9,6 @@
 // vehicle that much away from them.
 
 #include <cstdint>
-#include <span>
-#include <utility>
 #include <vector>
 
 #include "core/vec2.hpp"
@@ -22,10 +20,6 @@ struct SmoothingOptions {
   std::uint64_t seed = 1;
   std::size_t random_shortcuts = 24;  ///< attempts between random points on the path
   int corner_passes = 3;              ///< corner-cutting passes (each bounded)
-  /// Roadmap step: at most this many of the search's nodes (besides the
-  /// path's own vertices) enter the shortest-path graph; more are thinned
-  /// evenly. Bounds its cost (collision tests grow with the square).
-  std::size_t roadmap_nodes = 96;
 };
 
 /// Smoothing with its scratch buffers: a Smoother kept between calls (as
@@ -33,30 +27,20 @@ struct SmoothingOptions {
 /// grown to the largest path seen. Not thread-safe.
 class Smoother {
  public:
-  /// 0. (when `nodes` is not empty) the shortest path from path.front() to
-  ///    path.back() through the path's vertices and `nodes` (the search's
-  ///    trees), straight hops tested exactly: it can switch to the other side
-  ///    of an obstacle, which no shortcut of the path itself can;
   /// 1. greedy: from each vertex jump to the farthest vertex it sees;
   /// 2. random shortcuts between points anywhere on the path (seeded);
   /// 3. drop vertices whose neighbours see each other.
   void shortcut(const ConfigurationSpace& space, std::vector<Vec2>& path,
-                const SmoothingOptions& options, std::span<const Vec2> nodes = {});
+                const SmoothingOptions& options);
   /// 4. cut corners as deep as free space allows (repeated, bounded passes).
   void tighten(const ConfigurationSpace& space, std::vector<Vec2>& path,
                const SmoothingOptions& options);
 
  private:
-  void roadmap(const ConfigurationSpace& space, std::vector<Vec2>& path,
-               std::span<const Vec2> nodes, std::size_t max_nodes);
   void greedy(const ConfigurationSpace& space, std::vector<Vec2>& path);
   bool cut_corners(const ConfigurationSpace& space, std::vector<Vec2>& path, int bisection_steps);
 
-  std::vector<Vec2> buf_, graph_;
-  std::vector<double> g_;
-  std::vector<int> parent_;
-  std::vector<char> closed_;
-  std::vector<std::pair<double, int>> heap_;
+  std::vector<Vec2> buf_;
 };
 
 /// Steps 1-4 (a fresh Smoother; allocates).
