@@ -302,7 +302,11 @@ void PlanContext::Impl::plan(const PlanningProblem& pb, const PlannerOptions& o,
 
 PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options,
                 const TerminationCondition& stop) {
-  PlanContext ctx;
+  // One context per thread, kept: callers of plan() (the service plans every
+  // leg with it, on its worker) reuse the trees and buffers too instead of
+  // freeing ~160 KiB per call, which shrank and regrew the heap each time.
+  // A reused context gives the same answers as a fresh one (tested).
+  thread_local PlanContext ctx;
   PlanResult out;
   ctx.plan(problem, options, out, stop);
   return out;

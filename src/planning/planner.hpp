@@ -180,7 +180,8 @@ class PlanContext {
 /// Validates start and goal, runs the planner, smooths (sampling planners);
 /// falls back to a reduced, centred margin (options.reduce_margin); fills the
 /// clearance fields and refuses (kTooNarrow) paths below options.allowance.
-/// A fresh PlanContext per call; `stop` cancels it from outside.
+/// Runs through a PlanContext kept per thread (the result is a new value);
+/// `stop` cancels it from outside.
 PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options,
                 const TerminationCondition& stop = {});
 

@@ -57,17 +57,21 @@ class Sampler {
 /// Owned by a planner object and clear()ed between searches, so its storage
 /// is kept: a search allocates only when it grows past every earlier one.
 struct Tree {
-  Tree() {
-    // Typical first solutions need a few hundred nodes: no regrowth on the hot path.
-    index.reserve(2048);
-    parent.reserve(2048);
-  }
   KdTree2 index;
   std::vector<std::int64_t> parent;
+  /// Empties the tree for a new search. The first search reserves room for
+  /// typical first solutions (a few hundred nodes), so the hot path does not
+  /// regrow; reserving here rather than in the constructor keeps a PlanContext
+  /// cheap to build (only the planner that runs pays for its trees).
   void clear() {
     index.clear();
     parent.clear();
+    if (parent.capacity() < kReserve) {
+      index.reserve(kReserve);
+      parent.reserve(kReserve);
+    }
   }
+  static constexpr std::size_t kReserve = 2048;
   std::size_t add(Vec2 p, std::int64_t par) {
     parent.push_back(par);
     return index.insert(p);
