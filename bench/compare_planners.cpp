@@ -11,7 +11,7 @@
 // - Each side keeps its planner object between runs, as an application would
 //   (ours: one PlanContext; OMPL: one SimpleSetup, clear() before each solve).
 // - --heap fragmented: between runs, allocations of mixed sizes (16 B to
-//   512 KiB) are made and about half of them freed, the rest kept alive, so
+//   1 MiB) are made and about half of them freed, the rest kept alive, so
 //   that solves run in a fragmented heap like a busy process's.
 // - Repeats: the medians of each repeat give the spread; the table shows the
 //   median over all runs, its quartiles, and the min-max of repeat medians.
@@ -204,7 +204,7 @@ class OurSide {
 class HeapChurn {
  public:
   void churn(std::mt19937_64& rng) {
-    std::uniform_int_distribution<int> log_size(4, 19);  // 16 B ... 512 KiB
+    std::uniform_int_distribution<int> log_size(4, 19);  // 16 B ... 512 KiB, + up to as much
     for (int k = 0; k < 64; ++k) {
       const std::size_t n = std::size_t{1} << log_size(rng);
       auto p = std::make_unique<char[]>(n + rng() % n);
