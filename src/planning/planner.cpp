@@ -159,6 +159,12 @@ void PlanContext::Impl::plan_in_space(const PlanningProblem& pb, const PlannerOp
          ++k) {
       PlannerOptions ok = o;
       ok.seed = o.seed + 0x9E3779B97F4A7C15ull * k;  // decorrelated seeds, still deterministic
+      // With the scene's default step, each further search halves it: long
+      // steps are fast but can favour one side of an obstacle in every seed
+      // (demo-hall: 3 of 30 searches at 1549 mm find the shorter side, 18 of
+      // 30 at 300 mm), so more searches at the same step would not help.
+      if (opt.step == 0)
+        ok.step = o.step / static_cast<double>(std::size_t{1} << std::min<std::size_t>(k, 8));
       ok.keep_tree = false;
       reset(attempt);
       planner->solve(pb, ok, stop, attempt);

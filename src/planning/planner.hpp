@@ -47,9 +47,10 @@ struct PlannerOptions {
   /// shortcut paths compete; the shortest is tightened and returned. More
   /// attempts let the result escape a bad homotopy class (the wrong side of
   /// an obstacle), which no shortcutting can switch, at one search and one
-  /// shortcut pass each. 1: at the scene's default step one search lands on
-  /// the better side in most runs (docs/planning.md, "Smoothing").
-  std::size_t attempts = 1;
+  /// shortcut pass each. With the default step (step 0) search k uses the
+  /// step / 2^k, because a long step can favour the same side in every seed
+  /// (docs/planning.md, "Smoothing").
+  std::size_t attempts = 3;
   /// Random shortcut attempts after the greedy pass.
   std::size_t smoothing_iterations = 24;
   bool keep_tree = false;  ///< return the tree's edges (for plots)
