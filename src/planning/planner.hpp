@@ -182,7 +182,8 @@ class PlanContext {
 /// falls back to a reduced, centred margin (options.reduce_margin); fills the
 /// clearance fields and refuses (kTooNarrow) paths below options.allowance.
 /// Runs through a PlanContext kept per thread (the result is a new value);
-/// `stop` cancels it from outside.
+/// `stop` cancels it from outside. Not reentrant on one thread: `stop` must
+/// not call plan() itself.
 PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options,
                 const TerminationCondition& stop = {});
 
