@@ -132,3 +132,7 @@ if(NOT MECANUM_SANITIZE)
   set_tests_properties(browser_console PROPERTIES FIXTURES_REQUIRED browser_deps TIMEOUT 180
     LABELS browser RUN_SERIAL TRUE)
 endif()
+# Counts heap allocations of repeated solves: replaces operator new/delete,
+# so it is a binary of its own.
+mecanum_test(test_planner_alloc SOURCES test_planner_alloc.cpp LIBS mecanum_planning)
+target_compile_definitions(test_planner_alloc PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -28,6 +28,17 @@ double segment_polygon_distance(Vec2 a, Vec2 b, const std::vector<Vec2>& poly) {
   return std::sqrt(d2);
 }
 
+/// The default extension range (docs/planning.md, "Default step"): the mean
+/// spacing of the obstacles, sqrt(area / (obstacles + 1)), at most 0.4 x the
+/// workspace's diagonal. A step is all or nothing (a blocked extension adds no
+/// node), so steps much longer than the spacing are mostly trapped in clutter,
+/// while in open halls long steps cross the space in a few extensions.
+double step_from_scene(const Workspace& ws, std::size_t obstacles) {
+  const double w = ws.xmax - ws.xmin, h = ws.ymax - ws.ymin;
+  const double spacing = std::sqrt(w * h / static_cast<double>(obstacles + 1));
+  return std::min(spacing, 0.4 * std::hypot(w, h));
+}
+
 bool boxes_overlap(Vec2 a, Vec2 b, Vec2 lo, Vec2 hi) {
   return std::max(a.x, b.x) >= lo.x && std::min(a.x, b.x) <= hi.x && std::max(a.y, b.y) >= lo.y &&
          std::min(a.y, b.y) <= hi.y;
@@ -61,6 +72,8 @@ ConfigurationSpace::ConfigurationSpace(const Scene& scene, double extra)
       polygon_index_.push_back(i);
     }
   }
+  default_step_ = step_from_scene(ws_, circles_.size() + polygons_.size());
+
   // Grid only where it pays: enough circles to make brute force the cost.
   if (circles_.size() >= 8) {
     grid_.cell = 250.0;

@@ -18,14 +18,32 @@ namespace mecanum {
 
 struct SmoothingOptions {
   std::uint64_t seed = 1;
-  std::size_t random_shortcuts = 200;  ///< attempts between random points on the path
-  int corner_passes = 12;              ///< corner-cutting passes (each bounded)
+  std::size_t random_shortcuts = 24;  ///< attempts between random points on the path
+  int corner_passes = 3;              ///< corner-cutting passes (each bounded)
 };
 
-/// 1. greedy: from each vertex jump to the farthest vertex it sees;
-/// 2. random shortcuts between points anywhere on the path (seeded);
-/// 3. drop vertices whose neighbours see each other;
-/// 4. cut corners as deep as free space allows (repeated, bounded passes).
+/// Smoothing with its scratch buffers: a Smoother kept between calls (as
+/// PlanContext does) shortens paths without allocating once its buffers have
+/// grown to the largest path seen. Not thread-safe.
+class Smoother {
+ public:
+  /// 1. greedy: from each vertex jump to the farthest vertex it sees;
+  /// 2. random shortcuts between points anywhere on the path (seeded);
+  /// 3. drop vertices whose neighbours see each other.
+  void shortcut(const ConfigurationSpace& space, std::vector<Vec2>& path,
+                const SmoothingOptions& options);
+  /// 4. cut corners as deep as free space allows (repeated, bounded passes).
+  void tighten(const ConfigurationSpace& space, std::vector<Vec2>& path,
+               const SmoothingOptions& options);
+
+ private:
+  void greedy(const ConfigurationSpace& space, std::vector<Vec2>& path);
+  bool cut_corners(const ConfigurationSpace& space, std::vector<Vec2>& path, int bisection_steps);
+
+  std::vector<Vec2> buf_;
+};
+
+/// Steps 1-4 (a fresh Smoother; allocates).
 std::vector<Vec2> smooth_path(const ConfigurationSpace& space, std::vector<Vec2> path,
                               const SmoothingOptions& options);
 
