@@ -29,18 +29,13 @@ TrajectoryState rest_state(const Pose2& p) {
 }  // namespace
 
 MissionEngine::MissionEngine(const Scene& scene, const EngineConfig& cfg, bool inline_planning)
-    : scene_(scene),
-      cfg_(cfg),
-      space_(scene_),
-      lead_in_space_(scene_, -0.5 * scene_.safety_margin),
-      drive_space_(scene_, std::min(0.0, kTrackingAllowance - scene_.safety_margin)),
-      planner_{&scene_, &space_, &lead_in_space_, &drive_space_, cfg.planner},
-      estimator_(cfg.estimator),
-      link_(cfg.link) {
+    : scene_(scene), cfg_(cfg), estimator_(cfg.estimator), link_(cfg.link) {
   world_ = std::make_shared<const PlanWorld>(scene_, std::vector<Obstacle>{}, cfg.planner);
   // Each job plans in the world it finds when it starts: a later change of
   // the virtual obstacles swaps in a new one and asks again (never mutates).
-  PlanFunction f = [this](const PlanJob& job) { return plan_world()->planner(job); };
+  PlanFunction f = [this](const PlanJob& job, const TerminationCondition& stop) {
+    return plan_world()->planner(job, stop);
+  };
   if (inline_planning)
     exec_ = std::make_unique<InlineExecutor>(std::move(f));
   else

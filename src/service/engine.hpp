@@ -156,7 +156,6 @@ class MissionEngine {
   [[nodiscard]] const std::deque<MissionInfo>& history() const { return history_; }
   [[nodiscard]] const TickRecord& last_record() const { return record_; }
   [[nodiscard]] const Scene& scene() const { return scene_; }
-  [[nodiscard]] const ConfigurationSpace& space() const { return space_; }
   [[nodiscard]] const Estimator& estimator() const { return estimator_; }
   [[nodiscard]] const io::VehicleLink& link() const { return link_; }
 
@@ -214,11 +213,6 @@ class MissionEngine {
 
   Scene scene_;
   EngineConfig cfg_;
-  ConfigurationSpace space_;  ///< obstacles inflated by radius + safety margin
-  ConfigurationSpace
-      lead_in_space_;               ///< radius + half the margin: where a turn out of motion may go
-  ConfigurationSpace drive_space_;  ///< radius + the tracking allowance: where blends may go
-  MissionPlanner planner_;
   std::unique_ptr<PlanExecutor> exec_;
   Estimator estimator_;
   io::VehicleLink link_;

@@ -24,7 +24,7 @@ std::string trajectory_collision(const Trajectory& traj, const ConfigurationSpac
   return {};
 }
 
-PlanOutcome MissionPlanner::operator()(const PlanJob& job) const {
+PlanOutcome MissionPlanner::operator()(const PlanJob& job, const TerminationCondition& stop) const {
   const auto t_begin = std::chrono::steady_clock::now();
   PlanOutcome out;
   out.ticket = job.ticket;
@@ -40,7 +40,7 @@ PlanOutcome MissionPlanner::operator()(const PlanJob& job) const {
   stops.push_back(job.goal.position());
   out.path.push_back(stops.front());
   for (std::size_t i = 0; i + 1 < stops.size(); ++i) {
-    const PlanResult leg = plan({space, stops[i], stops[i + 1]}, options);
+    const PlanResult leg = plan({space, stops[i], stops[i + 1]}, options, stop);
     if (!leg.ok()) {
       const std::string to = i + 2 == stops.size() ? "the goal" : fmt::format("via[{}]", i);
       out.message = fmt::format("no path to {}: {}", to, leg.message);

@@ -21,7 +21,7 @@ struct MissionPlanner {
   const ConfigurationSpace* drive_space = nullptr;
   PlannerOptions options;
 
-  PlanOutcome operator()(const PlanJob& job) const;
+  PlanOutcome operator()(const PlanJob& job, const TerminationCondition& stop = {}) const;
 };
 
 /// Sampling check of a trajectory's geometry (every `step` mm of path): the

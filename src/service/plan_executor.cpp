@@ -7,12 +7,13 @@ ThreadExecutor::ThreadExecutor(PlanFunction f) : f_(std::move(f)) {
 }
 
 ThreadExecutor::~ThreadExecutor() {
+  closing_ = true;
   {
     std::lock_guard lock(mutex_);
     running_ = false;
   }
   wake_.notify_all();
-  thread_.join();  // the planner's own time budget bounds this
+  thread_.join();  // a running search sees closing_ within 32 steps
 }
 
 void ThreadExecutor::submit(const PlanJob& job) {
@@ -20,6 +21,7 @@ void ThreadExecutor::submit(const PlanJob& job) {
     std::lock_guard lock(mutex_);
     job_ = job;
     newest_ = job.ticket;
+    wanted_ = job.ticket;
     done_.reset();
   }
   wake_.notify_one();
@@ -43,7 +45,11 @@ void ThreadExecutor::loop() {
       job = std::move(*job_);
       job_.reset();
     }
-    PlanOutcome out = f_(job);
+    const auto unwanted = [this, ticket = job.ticket] {
+      return closing_.load(std::memory_order_relaxed) ||
+             wanted_.load(std::memory_order_relaxed) != ticket;
+    };
+    PlanOutcome out = f_(job, TerminationCondition(unwanted));
     std::lock_guard lock(mutex_);
     if (out.ticket == newest_) done_ = std::move(out);  // superseded results are dropped
   }

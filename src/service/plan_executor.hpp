@@ -7,6 +7,7 @@
 //  - ThreadExecutor runs it on a worker thread: the lab.
 // A newer job supersedes an older one: only the newest outcome is returned.
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "core/pose2.hpp"
+#include "planning/planner.hpp"
 #include "service/state.hpp"
 #include "trajectory/trajectory.hpp"
 
@@ -42,7 +44,8 @@ struct PlanOutcome {
   double compute_ms = 0;
 };
 
-using PlanFunction = std::function<PlanOutcome(const PlanJob&)>;
+/// Plans a job; `stop` fires when the job is no longer wanted (superseded).
+using PlanFunction = std::function<PlanOutcome(const PlanJob&, const TerminationCondition& stop)>;
 
 class PlanExecutor {
  public:
@@ -67,7 +70,7 @@ class InlineExecutor final : public PlanExecutor {
       armed_ = true;
       return std::nullopt;
     }
-    PlanOutcome out = f_(*job_);
+    PlanOutcome out = f_(*job_, {});
     job_.reset();
     return out;
   }
@@ -94,6 +97,10 @@ class ThreadExecutor final : public PlanExecutor {
   std::optional<PlanOutcome> done_;
   std::uint64_t newest_ = 0;
   bool running_ = true;
+  /// The newest ticket and the shutdown, readable without the lock: a
+  /// superseded search is cancelled within 32 steps instead of running out its budget.
+  std::atomic<std::uint64_t> wanted_{0};
+  std::atomic<bool> closing_{false};
   std::thread thread_;
 };
 
