@@ -31,7 +31,9 @@ mecanum_test(test_trajectory
   LIBS mecanum_trajectory)
 
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:mecanum>)
-set_tests_properties(cli PROPERTIES TIMEOUT 120 LABELS cli)
+# Real time against sim-world (a 100 Hz loop, a radio link with a 0.3 s acknowledgement
+# timeout): alone, so that a test saturating both cores cannot stall it.
+set_tests_properties(cli PROPERTIES TIMEOUT 180 LABELS cli RUN_SERIAL TRUE)
 mecanum_test(test_planning
   SOURCES test_scene.cpp test_cspace.cpp test_planners.cpp
   test_clearance.cpp
