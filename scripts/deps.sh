@@ -26,6 +26,9 @@ packages=(
   simavr libsimavr-dev libelf-dev  # firmware tests: the real ELF in a simulated ATmega328P
   libompl-dev       # benchmark peer only (bench/compare_planners.cpp), never linked by the product
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev  # OMPL's CMake config links these
+  libmosquitto-dev  # MQTT client of the VDA 5050 front end (docs/dependencies.md: why libmosquitto)
+  mosquitto         # MQTT broker the VDA 5050 tests start on a private loopback port (and demos)
+  mosquitto-clients # mosquitto_sub / mosquitto_pub for the example session in docs/vda5050.md
 )
 
 missing=()

@@ -102,3 +102,13 @@ target_link_libraries(test_http_server PRIVATE PkgConfig::HTTPLIB fmt::fmt nlohm
 mecanum_test(test_online_trajectory SOURCES test_online_trajectory.cpp LIBS mecanum_trajectory)
 # Start pose acquisition and the estimator's reflection / re-synchronisation sweeps.
 target_sources(test_control PRIVATE test_pose_acquisition.cpp test_estimator_faults.cpp)
+
+# VDA 5050 over MQTT against a real broker: a missing mosquitto is a configure error, not a skip.
+find_program(MOSQUITTO_BIN mosquitto PATHS /usr/sbin /usr/local/sbin)
+if(NOT MOSQUITTO_BIN)
+  message(FATAL_ERROR "mosquitto (the MQTT broker the VDA 5050 tests start) not found: scripts/deps.sh")
+endif()
+mecanum_test(test_vda5050 SOURCES test_vda5050.cpp LIBS mecanum_vda5050 mecanum_sim_backend fmt::fmt)
+target_compile_definitions(test_vda5050 PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MOSQUITTO_BIN="${MOSQUITTO_BIN}" MECANUM_BIN="$<TARGET_FILE:mecanum>")
+add_dependencies(test_vda5050 mecanum)

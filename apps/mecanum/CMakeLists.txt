@@ -14,6 +14,6 @@ add_executable(mecanum
   session.cpp)
 target_link_libraries(mecanum PRIVATE
   mecanum_control mecanum_trajectory mecanum_planning mecanum_report mecanum_sim_server
-  mecanum_service mecanum_lab_backend mecanum_sim_backend mecanum_api
+  mecanum_service mecanum_lab_backend mecanum_sim_backend mecanum_api mecanum_vda5050
   CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(mecanum PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

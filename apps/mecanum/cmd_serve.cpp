@@ -21,6 +21,10 @@ struct ServeCli {
   std::uint64_t seed = 1;
   double speed = 1.0, body = 0, tol = 5.0;
   service::LabConfig lab;
+  // VDA 5050 (docs/vda5050.md)
+  std::string vda_url, manufacturer = "mecanum", serial, vda_version = "2.1", interface_name,
+                       map_id = "hall";
+  double vda_state_period = 30.0, vda_visualization_period = 0.1;
 };
 
 int run_serve(ServeCli o) {
@@ -47,9 +51,34 @@ int run_serve(ServeCli o) {
     if (!b) throw UsageError(b.error());
     backend = std::move(b).take();
   }
+  std::optional<vda5050::AdapterConfig> vda;
+  if (!o.vda_url.empty()) {
+    const auto hp = vda5050::parse_mqtt_url(o.vda_url);
+    if (!hp) throw UsageError(hp.error());
+    if (o.serial.empty()) throw UsageError("--vda5050 needs --serial-number ID");
+    vda5050::AdapterConfig v;
+    v.version = o.vda_version == "3.0" ? vda5050::Version::k3_0 : vda5050::Version::k2_1;
+    v.host = hp->first;
+    v.port = hp->second;
+    v.manufacturer = o.manufacturer;
+    v.serial = o.serial;
+    v.interface_name = o.interface_name;
+    v.map_id = o.map_id;
+    require_positive(o.vda_state_period, "--vda-state-period");
+    if (!(o.vda_visualization_period >= 0))
+      throw UsageError("--vda-visualization-period: must be >= 0");
+    v.state_period = o.vda_state_period;
+    v.visualization_period = o.vda_visualization_period;
+    // Topic levels must not contain MQTT wildcards or separators.
+    for (const auto* s : {&v.manufacturer, &v.serial, &v.interface_name})
+      if (s->find_first_of("/#+") != std::string::npos)
+        throw UsageError("--manufacturer, --serial-number, --interface-name: no '/', '#' or '+'");
+    vda = v;
+  }
   install_signal_handlers();
   return run_session(*scene, std::move(backend), cfg,
-                     {"serve", {}, o.listen, o.report.empty() ? default_report_dir() : o.report});
+                     {"serve", {}, o.listen, o.report.empty() ? default_report_dir() : o.report},
+                     vda);
 }
 
 }  // namespace
@@ -77,6 +106,22 @@ Command add_serve(CLI::App& parent) {
   app->add_option("--tol", o->tol, "goal position tolerance, mm")->capture_default_str();
   app->add_option("--planner", o->planner, "path planner")
       ->check(CLI::IsMember(planner_names()))
+      ->capture_default_str();
+  app->add_option("--vda5050", o->vda_url, "mqtt://HOST:PORT: VDA 5050 front end on that broker");
+  app->add_option("--manufacturer", o->manufacturer, "VDA 5050 manufacturer (topic level)")
+      ->capture_default_str();
+  app->add_option("--serial-number", o->serial, "VDA 5050 serial number (topic level)");
+  app->add_option("--vda-version", o->vda_version, "VDA 5050 protocol version")
+      ->check(CLI::IsMember({"2.1", "3.0"}))
+      ->capture_default_str();
+  app->add_option("--interface-name", o->interface_name,
+                  "first topic level (default uagv for 2.1, vda5050 for 3.0)");
+  app->add_option("--map-id", o->map_id, "VDA 5050 mapId of the scene")->capture_default_str();
+  app->add_option("--vda-state-period", o->vda_state_period,
+                  "s between VDA 5050 states at rest (1 s while driving)")
+      ->capture_default_str();
+  app->add_option("--vda-visualization-period", o->vda_visualization_period,
+                  "s between visualization messages (0: none)")
       ->capture_default_str();
   sim->excludes(tracker)->excludes(serial);
   return {app, [o] { return run_serve(*o); }};

@@ -117,7 +117,8 @@ std::pair<std::string, int> parse_listen(const std::string& text, const std::str
 }
 
 int run_session(const Scene& scene, std::unique_ptr<service::VehicleBackend> backend,
-                const service::ServiceConfig& cfg, const SessionJob& job) {
+                const service::ServiceConfig& cfg, const SessionJob& job,
+                const std::optional<vda5050::AdapterConfig>& vda_cfg) {
   const std::string backend_text = backend->describe();
   service::VehicleService svc(scene, std::move(backend), cfg);
   fmt::print("mecanum {}: scene '{}', {}\n", job.name, scene.name, backend_text);
@@ -140,6 +141,17 @@ int run_session(const Scene& scene, std::unique_ptr<service::VehicleBackend> bac
     }
     fmt::print("  API       http://{}:{}/api/state  (docs/api.md; events: /api/events)\n", host,
                *bound);
+  }
+  std::unique_ptr<vda5050::VdaAdapter> vda;
+  if (vda_cfg) {
+    vda = std::make_unique<vda5050::VdaAdapter>(svc, *vda_cfg);
+    if (auto up = vda->start(); !up) {
+      svc.shutdown();
+      if (api) api->stop();
+      std::fprintf(stderr, "mecanum %s: VDA 5050: %s\n", job.name.c_str(), up.error().c_str());
+      return 2;
+    }
+    fmt::print("  VDA 5050  mqtt://{}:{}  {}\n", vda_cfg->host, vda_cfg->port, vda->topic("#"));
   }
   std::fflush(stdout);
   Console console(job.name);
@@ -181,7 +193,9 @@ int run_session(const Scene& scene, std::unique_ptr<service::VehicleBackend> bac
   }
   console.update(*svc.state());
   console.clear_line();
-  // Stop the vehicle first, then the API, then the report.
+  // Tell the fleet first (OFFLINE, graceful disconnect), stop the vehicle, then the API, then the
+  // report.
+  if (vda) vda->stop();
   svc.shutdown();
   if (api) api->stop();
   if (g_signal) {

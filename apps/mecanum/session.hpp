@@ -5,12 +5,14 @@
 // The one code path; the commands differ only in their backend and missions.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "planning/scene.hpp"
 #include "service/vehicle_backend.hpp"
 #include "service/vehicle_service.hpp"
+#include "vda5050/adapter.hpp"
 
 namespace mecanum::cli {
 
@@ -30,7 +32,10 @@ int signal_exit_code();
 /// Runs the session; returns the exit code: 0 every mission reached, 4 not
 /// settled, 5 a fault or a failed mission, 130 / 143 interrupted by SIGINT / SIGTERM.
 int run_session(const Scene& scene, std::unique_ptr<service::VehicleBackend> backend,
-                const service::ServiceConfig& cfg, const SessionJob& job);
+                const service::ServiceConfig& cfg, const SessionJob& job,
+                const std::optional<vda5050::AdapterConfig>& vda = std::nullopt);
+///< `vda`: the VDA 5050 front end (docs/vda5050.md): connects after start-up, says OFFLINE first
+///< when the session stops.
 
 /// "HOST:PORT" -> (host, port), or UsageError naming `what`.
 std::pair<std::string, int> parse_listen(const std::string& text, const std::string& what);

@@ -9,3 +9,10 @@ add_library(mecanum_vehicle_link STATIC vehicle_reply.cpp vehicle_link.cpp)
 target_include_directories(mecanum_vehicle_link PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(mecanum_vehicle_link PUBLIC mecanum_core mecanum_fw_core mecanum_control PRIVATE fmt::fmt)
 target_link_libraries(mecanum_io PUBLIC mecanum_vehicle_link)
+
+# MQTT (the VDA 5050 front end): libmosquitto, Debian's libmosquitto-dev (docs/dependencies.md).
+# Its own library so that only the fleet interface links it.
+pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
+add_library(mecanum_mqtt STATIC mqtt_client.cpp)
+target_include_directories(mecanum_mqtt PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(mecanum_mqtt PUBLIC mecanum_core PRIVATE PkgConfig::MOSQUITTO fmt::fmt)

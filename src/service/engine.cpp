@@ -378,6 +378,7 @@ CommandResult MissionEngine::submit(const MissionRequest& req, double t) {
   m.via = req.via;
   m.started_t = t;
   mission_ = m;
+  via_closest_ = 1e300;
   after_stop_ = After::kNothing;
   late_plans_ = 0;
   if (ref_ && mode_ != Mode::kIdle) {
@@ -561,6 +562,26 @@ void MissionEngine::raise(FaultCode code, const std::string& message, double t) 
   pending_out_ += link_.stop(t);  // a controlled stop in the firmware (ramped)
 }
 
+void MissionEngine::track_via(const Vec2& reference) {
+  // The path passes through every via point, but a blend may cut its corner
+  // by up to the blend tolerance: a via point counts as passed once the
+  // reference came near it and moves away again (or comes within 1 mm).
+  // Independent of the trajectory's arc length, so it survives replans and
+  // resume_along.
+  MissionInfo& m = *mission_;
+  while (m.via_passed < m.via.size()) {
+    const double d = (reference - m.via[m.via_passed]).norm();
+    const double near = std::max(20.0, 2.0 * scene_.blend_tolerance);
+    if (d <= 1.0 || (via_closest_ <= near && d > via_closest_ + 2.0)) {
+      ++m.via_passed;
+      via_closest_ = 1e300;
+      continue;
+    }
+    via_closest_ = std::min(via_closest_, d);
+    break;
+  }
+}
+
 void MissionEngine::event(const std::string& text, double t) {
   events_.push_back({++event_seq_, t, text});
   while (events_.size() > kMaxEvents) events_.pop_front();
@@ -584,6 +605,11 @@ void MissionEngine::publish(double t, const Twist2& command) {
       mission_->eta_s = mode_ == Mode::kMoving ? std::max(0.0, ref_->end() - t) : 0.0;
     }
   }
+  if (mission_ && !mission_->ended() && ref_) track_via(s.reference.position());
+  if (mission_ && mission_->status == MissionStatus::kReached)
+    mission_->via_passed = mission_->via.size();
+  s.driving = (mode_ == Mode::kMoving || mode_ == Mode::kPaused || mode_ == Mode::kStopping) &&
+              (command.linear().norm() > 1.0 || std::abs(command.omega) > 0.005);
   s.mission = mission_;
   s.path = path_;
   if (trajectory_samples_.empty() && ref_) {

@@ -218,6 +218,9 @@ class MissionEngine {
          next_telemetry_t_ = 0;  ///< capture time of the newest accepted tracker pose
   ServiceState state_;
   TickRecord record_;
+  /// Closest approach of the reference to the next via point not yet passed (mm).
+  double via_closest_ = 1e300;
+  void track_via(const Vec2& reference);
 };
 
 }  // namespace mecanum::service

@@ -64,6 +64,9 @@ struct MissionInfo {
   double eta_s = 0.0;     ///< s until the reference ends (0 when paused or ended)
   double started_t = 0, ended_t = 0;
   int replans = 0;
+  /// Via points the reference has passed, in order (per-node progress for
+  /// front ends that report waypoints, e.g. VDA 5050's nodeStates).
+  std::size_t via_passed = 0;
   double total_length = 0;  ///< mm of the mission's first path (progress is measured against it)
   /// Set when the mission ended: true pose error is not known here (only the estimate).
   double final_position_error_mm = 0, final_heading_error_rad = 0;
@@ -105,6 +108,9 @@ struct ServiceState {
   std::optional<Pose2> truth;        ///< simulation only: for tests and the console
   double tracking_error_mm = 0;      ///< |estimate - reference|
   double speed = 0;                  ///< mm/s, |reference velocity| while moving
+  /// The vehicle is commanded to move (a front end's "driving" flag; false at rest and paused at
+  /// rest).
+  bool driving = false;
 };
 
 }  // namespace mecanum::service

@@ -1,0 +1,678 @@
+#include "vda5050/adapter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+
+#include <fmt/format.h>
+
+#include "core/angle.hpp"
+
+namespace mecanum::vda5050 {
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+/// ISO 8601 UTC with milliseconds, e.g. 2026-12-14T17:41:12.123Z.
+std::string timestamp_now() {
+  const auto now = std::chrono::system_clock::now();
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count();
+  const std::time_t secs = static_cast<std::time_t>(ms / 1000);
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
+  return fmt::format("{}.{:03d}Z", buf, static_cast<int>(ms % 1000));
+}
+
+Clock::duration seconds(double s) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
+
+json references(const std::vector<std::pair<std::string, std::string>>& refs) {
+  json a = json::array();
+  for (const auto& [k, v] : refs) a.push_back({{"referenceKey", k}, {"referenceValue", v}});
+  return a;
+}
+
+constexpr std::size_t kMaxActions = 64, kMaxErrors = 16;
+/// Engine command answers are bounded by the service (1 s); MQTT waits by these.
+constexpr auto kPoll = std::chrono::milliseconds(5);
+constexpr auto kGoodbye = std::chrono::milliseconds(1000);
+
+}  // namespace
+
+Result<std::pair<std::string, int>> parse_mqtt_url(const std::string& url) {
+  using R = Result<std::pair<std::string, int>>;
+  const std::string scheme = "mqtt://";
+  if (url.rfind(scheme, 0) != 0)
+    return R::fail("--vda5050: expected mqtt://HOST:PORT, got '" + url + "'");
+  const std::string rest = url.substr(scheme.size());
+  const auto colon = rest.rfind(':');
+  const std::string host = colon == std::string::npos ? rest : rest.substr(0, colon);
+  const std::string port = colon == std::string::npos ? "1883" : rest.substr(colon + 1);
+  if (host.empty()) return R::fail("--vda5050: no host in '" + url + "'");
+  if (port.empty() || port.size() > 5 ||
+      port.find_first_not_of("0123456789") != std::string::npos || std::stoi(port) > 65535 ||
+      std::stoi(port) == 0)
+    return R::fail("--vda5050: port '" + port + "' is not a number 1..65535");
+  return R::ok({host, std::stoi(port)});
+}
+
+VdaAdapter::VdaAdapter(service::VehicleService& svc, AdapterConfig cfg)
+    : svc_(svc), cfg_(std::move(cfg)), w_(vocabulary(cfg_.version)) {
+  const std::string iface = cfg_.interface_name.empty() ? w_.interface_name : cfg_.interface_name;
+  prefix_ = fmt::format("{}/{}/{}/{}/", iface, w_.major, cfg_.manufacturer, cfg_.serial);
+}
+
+VdaAdapter::~VdaAdapter() {
+  stop();
+}
+
+std::string VdaAdapter::topic(const std::string& leaf) const {
+  return prefix_ + leaf;
+}
+
+std::string VdaAdapter::connection_payload(const char* state, std::int64_t header_id) const {
+  return json{{"headerId", header_id},       {"timestamp", timestamp_now()},
+              {"version", w_.version},       {"manufacturer", cfg_.manufacturer},
+              {"serialNumber", cfg_.serial}, {"connectionState", state}}
+      .dump();
+}
+
+Result<bool> VdaAdapter::start() {
+  io::MqttOptions o;
+  o.host = cfg_.host;
+  o.port = cfg_.port;
+  o.client_id = fmt::format("{}-{}-{}", cfg_.manufacturer, cfg_.serial, w_.major);
+  o.keepalive_s = cfg_.keepalive_s;
+  // Connection: QoS 1, retained (both versions). The will's headerId is a
+  // placeholder the broker cannot update; 0 marks it as the will.
+  o.will = io::MqttPublication{topic("connection"), connection_payload(w_.connection_broken, 0), 1,
+                               true};
+  o.birth = io::MqttPublication{topic("connection"),
+                                connection_payload("ONLINE", ++header_ids_["connection"]), 1, true};
+  o.subscriptions = {topic("order"), topic("instantActions")};
+  o.max_payload = cfg_.limits.max_message;
+  auto c = io::MqttClient::connect(o);
+  if (!c) return Result<bool>::fail(c.error());
+  mqtt_ = std::move(c).take();
+  snapshot_ = svc_.state();
+  publish_factsheet();
+  publish_state();
+  started_ = true;
+  thread_ = std::thread([this] { run(); });
+  return Result<bool>::ok(true);
+}
+
+void VdaAdapter::stop() {
+  if (!started_) return;
+  started_ = false;
+  stop_ = true;
+  if (thread_.joinable()) thread_.join();
+  mqtt_->disconnect(
+      io::MqttPublication{topic("connection"),
+                          connection_payload("OFFLINE", ++header_ids_["connection"]), 1, true},
+      kGoodbye);
+}
+
+void VdaAdapter::run() {
+  while (!stop_) {
+    // Several messages per wake-up, but never an unbounded backlog per pass.
+    for (int i = 0; i < 16; ++i) {
+      auto m =
+          mqtt_->next(i == 0 ? std::chrono::microseconds(kPoll) : std::chrono::microseconds(0));
+      if (!m) break;
+      snapshot_ = svc_.state();
+      handle(*m);
+    }
+    snapshot_ = svc_.state();
+    track(*snapshot_);
+    const auto now = Clock::now();
+    // State on every relevant change, else at the period (shorter while driving).
+    const std::string sig =
+        fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}", order_id_, update_id_, last_node_sequence_,
+                    nodes_.size(), snapshot_->driving, paused_, static_cast<int>(snapshot_->mode),
+                    snapshot_->errors.size(), errors_.size());
+    std::string acts;
+    for (const auto& a : actions_) acts += a.id + a.status;
+    if (sig + acts != last_signature_ || now >= next_state_) publish_state();
+    if (cfg_.visualization_period > 0 && now >= next_vis_) {
+      next_vis_ = now + seconds(cfg_.visualization_period);
+      publish_visualization(*snapshot_);
+    }
+  }
+}
+
+void VdaAdapter::handle(const io::MqttMessage& m) {
+  if (m.topic == topic("order"))
+    on_order(m.payload);
+  else if (m.topic == topic("instantActions"))
+    on_instant_actions(m.payload);
+}
+
+// ---------------------------------------------------------------- orders
+
+bool VdaAdapter::order_active() const {
+  // Base nodes left to drive, or the vehicle still moving on the order's behalf.
+  const bool base_left =
+      std::any_of(nodes_.begin(), nodes_.end(), [](const auto& n) { return n.released; });
+  return base_left ||
+         (snapshot_ && snapshot_->mode != service::Mode::kIdle &&
+          snapshot_->mode != service::Mode::kFault && snapshot_->mode != service::Mode::kEstop);
+}
+
+void VdaAdapter::on_order(const std::string& payload) {
+  auto parsed =
+      parse_order(payload, cfg_.version, cfg_.manufacturer, cfg_.serial, cfg_.map_id, cfg_.limits);
+  if (!parsed) {
+    add_error(parsed.error());
+    return;
+  }
+  Order o = std::move(parsed).value();
+  const service::ServiceState& s = *snapshot_;
+  const auto ref = [&](std::vector<std::pair<std::string, std::string>> more = {}) {
+    more.insert(more.begin(), {"orderId", o.order_id});
+    more.push_back({"orderUpdateId", std::to_string(o.update_id)});
+    return more;
+  };
+  // The decision point's tolerance must be one the engine can meet.
+  const OrderNode& goal = o.nodes[o.base_nodes - 1];
+  const double tol_m = m_from_mm(5.0);
+  if (goal.deviation_xy && *goal.deviation_xy > 0 && *goal.deviation_xy < tol_m) {
+    add_error({w_.unsupported, "WARNING",
+               fmt::format("node '{}': allowedDeviationXY {} m is below the vehicle's {} m",
+                           goal.id, *goal.deviation_xy, tol_m),
+               ref({{"nodeId", goal.id}})});
+    return;
+  }
+  if (goal.deviation_theta && *goal.deviation_theta > 0 && *goal.deviation_theta < 0.01) {
+    add_error(
+        {w_.unsupported, "WARNING",
+         fmt::format("node '{}': allowedDeviationTheta {} rad is below the vehicle's 0.01 rad",
+                     goal.id, *goal.deviation_theta),
+         ref({{"nodeId", goal.id}})});
+    return;
+  }
+
+  const bool same = !order_id_.empty() && o.order_id == order_id_;
+  if (same) {
+    if (o.update_id < update_id_) {
+      add_error(
+          {w_.outdated_update, "WARNING",
+           fmt::format("orderUpdateId {} is older than the current {}", o.update_id, update_id_),
+           ref()});
+      return;
+    }
+    if (o.update_id == update_id_) {
+      // The same update again (e.g. resent): discarded; 3.0 names it, 2.1 ignores it silently.
+      if (cfg_.version == Version::k3_0)
+        add_error(
+            {"SAME_ORDER_UPDATE_ID", "WARNING",
+             fmt::format("orderUpdateId {} is already being executed; discarded", o.update_id),
+             ref()});
+      return;
+    }
+    // An update continues at the current decision point (the last base node).
+    const OrderNode& first = o.nodes.front();
+    if (first.id != last_base_.id || first.sequence != last_base_.sequence) {
+      add_error({w_.update_rejected, "WARNING",
+                 fmt::format("the update starts at '{}' ({}), not at the decision point '{}' ({})",
+                             first.id, first.sequence, last_base_.id, last_base_.sequence),
+                 ref({{"nodeId", first.id}})});
+      return;
+    }
+  } else if (order_active()) {
+    add_error({w_.update_rejected, "WARNING",
+               fmt::format("order '{}' is still active: a new order is accepted only when idle",
+                           order_id_),
+               ref()});
+    return;
+  }
+
+  // Accepted so far: build the new graph and the mission, then commit only if the engine agrees.
+  auto old_nodes = nodes_;
+  auto old_edges = edges_;
+  auto old_targets = targets_;
+  const auto old_done = targets_done_;
+  std::vector<Target> remaining;
+  if (same) {
+    // Untraversed base nodes of the current order stay targets; the stitching node is one of them
+    // (or already traversed when the vehicle waits at the decision point).
+    for (std::size_t i = targets_done_; i < targets_.size(); ++i) remaining.push_back(targets_[i]);
+    nodes_.erase(
+        std::remove_if(nodes_.begin(), nodes_.end(), [](const auto& n) { return !n.released; }),
+        nodes_.end());
+    edges_.erase(
+        std::remove_if(edges_.begin(), edges_.end(), [](const auto& e) { return !e.released; }),
+        edges_.end());
+    for (std::size_t i = 1; i < o.nodes.size(); ++i) nodes_.push_back(o.nodes[i]);
+    for (const auto& e : o.edges) edges_.push_back(e);
+    for (std::size_t i = 1; i < o.base_nodes; ++i)
+      remaining.push_back({o.nodes[i].id, o.nodes[i].sequence});
+  } else {
+    nodes_ = o.nodes;
+    edges_ = o.edges;
+    // Standing on the first node: it is traversed at once; else it is driven to first.
+    const OrderNode& n0 = o.nodes.front();
+    const double r = std::max(cfg_.first_node_radius, n0.deviation_xy.value_or(0.0));
+    const Vec2 here = s.pose.position();
+    const bool on_it = (Vec2{mm_from_m(n0.x), mm_from_m(n0.y)} - here).norm() <= mm_from_m(r);
+    for (std::size_t i = on_it ? 1 : 0; i < o.base_nodes; ++i)
+      remaining.push_back({o.nodes[i].id, o.nodes[i].sequence});
+    if (on_it) {
+      last_node_id_ = n0.id;
+      last_node_sequence_ = n0.sequence;
+      nodes_.erase(nodes_.begin());
+    }
+  }
+  targets_ = remaining;
+  targets_done_ = 0;
+  const std::string prev_order = order_id_;
+  const auto prev_update = update_id_;
+  const auto prev_last_base = last_base_;
+  order_id_ = o.order_id;
+  update_id_ = o.update_id;
+  last_base_ = goal;
+  if (auto err = drive_base(s)) {
+    // Refused by the engine (unreachable node, E-stop...): nothing changes, no motion.
+    nodes_ = std::move(old_nodes);
+    edges_ = std::move(old_edges);
+    targets_ = std::move(old_targets);
+    targets_done_ = old_done;
+    order_id_ = prev_order;
+    update_id_ = prev_update;
+    last_base_ = prev_last_base;
+    err->references.insert(err->references.begin(), {"orderId", o.order_id});
+    add_error(*err);
+    return;
+  }
+  if (!same) {
+    errors_.clear();  // a new order starts with a clean slate of order errors
+    actions_.erase(
+        std::remove_if(actions_.begin(), actions_.end(), [](const auto& a) { return !a.instant; }),
+        actions_.end());
+  }
+}
+
+std::optional<VdaError> VdaAdapter::drive_base(const service::ServiceState& s) {
+  if (targets_.empty()) {
+    mission_id_ = 0;
+    return std::nullopt;  // the order's base is where the vehicle stands: nothing to drive
+  }
+  service::MissionRequest req;
+  auto node_of = [&](const Target& t) -> const OrderNode* {
+    for (const auto& n : nodes_)
+      if (n.id == t.node_id && n.sequence == t.sequence) return &n;
+    return nullptr;
+  };
+  for (std::size_t i = 0; i + 1 < targets_.size(); ++i) {
+    const OrderNode* n = node_of(targets_[i]);
+    if (!n)
+      return VdaError{
+          w_.invalid_order, "WARNING", "internal: lost node " + targets_[i].node_id, {}};
+    req.via.push_back({mm_from_m(n->x), mm_from_m(n->y)});
+  }
+  const OrderNode* g = node_of(targets_.back());
+  if (!g)
+    return VdaError{
+        w_.invalid_order, "WARNING", "internal: lost node " + targets_.back().node_id, {}};
+  // No theta on the decision point: keep the current heading (an omnidirectional vehicle may).
+  req.goal = world_from_map(g->x, g->y, g->theta.value_or(s.pose.phi));
+  const service::CommandResult r = svc_.submit(req);
+  if (r.ok()) {
+    mission_id_ = r.mission_id;
+    return std::nullopt;
+  }
+  if (r.kind == service::CommandResult::Kind::kInvalid) {
+    // "goal" or "via[i]": name the node.
+    std::string node = targets_.back().node_id;
+    if (r.field.rfind("via[", 0) == 0) {
+      const std::size_t i = std::stoul(r.field.substr(4));
+      if (i < targets_.size()) node = targets_[i].node_id;
+    }
+    return VdaError{w_.unreachable,
+                    "WARNING",
+                    fmt::format("node '{}': {}", node, r.message),
+                    {{"nodeId", node}}};
+  }
+  return VdaError{
+      w_.invalid_order, "WARNING", "the vehicle cannot take an order now: " + r.message, {}};
+}
+
+void VdaAdapter::traverse(const std::string& node_id, std::int64_t sequence) {
+  last_node_id_ = node_id;
+  last_node_sequence_ = sequence;
+  nodes_.erase(std::remove_if(nodes_.begin(), nodes_.end(),
+                              [&](const auto& n) { return n.sequence <= sequence; }),
+               nodes_.end());
+  edges_.erase(std::remove_if(edges_.begin(), edges_.end(),
+                              [&](const auto& e) { return e.sequence < sequence; }),
+               edges_.end());
+}
+
+void VdaAdapter::track(const service::ServiceState& s) {
+  if (mission_id_ != 0 && s.mission && s.mission->id == mission_id_) {
+    const auto& m = *s.mission;
+    std::size_t passed = std::min(m.via_passed, targets_.size() - 1);
+    if (m.status == service::MissionStatus::kReached) passed = targets_.size();
+    while (targets_done_ < passed) {
+      traverse(targets_[targets_done_].node_id, targets_[targets_done_].sequence);
+      ++targets_done_;
+    }
+    if (m.ended()) {
+      if (m.status == service::MissionStatus::kFailed) {
+        // Planning found no way (a node unreachable), or a fault: the order ends here.
+        const bool planning = m.end_reason.rfind("failed: planning", 0) == 0;
+        add_error({planning ? w_.unreachable : w_.fault,
+                   planning ? "WARNING" : "FATAL",
+                   fmt::format("order '{}': {}", order_id_, m.end_reason),
+                   {{"orderId", order_id_}}});
+      }
+      if (m.status != service::MissionStatus::kReached) {
+        nodes_.clear();
+        edges_.clear();
+      }
+      mission_id_ = 0;
+    }
+  }
+  if (cancel_action_ && !s.driving && s.mode != service::Mode::kStopping &&
+      s.mode != service::Mode::kMoving) {
+    set_action(*cancel_action_, "cancelOrder", "FINISHED");
+    cancel_action_.reset();
+  }
+  if (pause_action_ && !s.driving) {
+    set_action(*pause_action_, "startPause", "FINISHED");
+    pause_action_.reset();
+  }
+}
+
+// ---------------------------------------------------------------- instant actions
+
+void VdaAdapter::on_instant_actions(const std::string& payload) {
+  auto parsed =
+      parse_instant_actions(payload, cfg_.version, cfg_.manufacturer, cfg_.serial, cfg_.limits);
+  if (!parsed) {
+    add_error(parsed.error());
+    return;
+  }
+  for (const auto& a : *parsed) instant(a);
+}
+
+void VdaAdapter::instant(const InstantAction& a) {
+  const service::ServiceState& s = *snapshot_;
+  auto fail = [&](const char* type, std::string why) {
+    set_action(a.id, a.type, "FAILED", why);
+    add_error({type,
+               "WARNING",
+               fmt::format("{} '{}': {}", a.type, a.id, why),
+               {{"actionId", a.id}, {"actionType", a.type}}});
+  };
+  if (a.type == "startPause") {
+    if (s.mode == service::Mode::kMoving) {
+      const auto r = svc_.pause();
+      if (!r.ok()) return fail(w_.unsupported, r.message);
+      paused_ = true;
+      set_action(a.id, a.type, "RUNNING");
+      pause_action_ = a.id;  // finished once the vehicle stands
+    } else {
+      paused_ = true;
+      set_action(a.id, a.type, "FINISHED");
+    }
+  } else if (a.type == "stopPause") {
+    if (s.mode == service::Mode::kPaused) {
+      const auto r = svc_.resume();
+      if (!r.ok()) return fail(w_.unsupported, r.message);
+    }
+    paused_ = false;
+    set_action(a.id, a.type, "FINISHED");
+  } else if (a.type == "cancelOrder") {
+    if (!order_active()) return fail(w_.no_order_to_cancel, "no order to cancel");
+    if (s.mode == service::Mode::kMoving || s.mode == service::Mode::kPaused) {
+      const auto r = svc_.cancel();
+      if (!r.ok()) return fail(w_.invalid_order, r.message);
+    }
+    // The order ends now: what is left of it is no longer the vehicle's to drive.
+    nodes_.clear();
+    edges_.clear();
+    targets_.clear();
+    targets_done_ = 0;
+    mission_id_ = 0;
+    paused_ = false;
+    set_action(a.id, a.type, "RUNNING");
+    cancel_action_ = a.id;
+  } else if (a.type == "stateRequest") {
+    set_action(a.id, a.type, "FINISHED");
+  } else if (a.type == "factsheetRequest") {
+    publish_factsheet();
+    set_action(a.id, a.type, "FINISHED");
+  } else if (a.type == w_.init_position) {
+    // The tracker localises the vehicle absolutely; a pose set by hand would
+    // only fight it (and the estimator rejects jumps).
+    fail(w_.unsupported, "the vehicle is localised by the tracker; its pose cannot be set");
+  } else {
+    fail(w_.unsupported, "instant action '" + a.type + "' is not supported");
+  }
+}
+
+void VdaAdapter::set_action(const std::string& id, const std::string& type,
+                            const std::string& status, const std::string& result, bool instant) {
+  for (auto& a : actions_)
+    if (a.id == id && a.type == type) {
+      a.status = status;
+      a.result = result;
+      return;
+    }
+  actions_.push_back({id, type, status, result, instant});
+  while (actions_.size() > kMaxActions) actions_.erase(actions_.begin());
+}
+
+void VdaAdapter::add_error(VdaError e) {
+  errors_.push_back(std::move(e));
+  while (errors_.size() > kMaxErrors) errors_.erase(errors_.begin());
+}
+
+// ---------------------------------------------------------------- messages
+
+json VdaAdapter::header(const std::string& leaf) {
+  return {{"headerId", ++header_ids_[leaf]},
+          {"timestamp", timestamp_now()},
+          {"version", w_.version},
+          {"manufacturer", cfg_.manufacturer},
+          {"serialNumber", cfg_.serial}};
+}
+
+void VdaAdapter::publish(const std::string& leaf, json j, int qos, bool retain) {
+  // publish() only queues; a refused message (broker away) is dropped, the next state follows.
+  (void)mqtt_->publish({topic(leaf), j.dump(), qos, retain});
+}
+
+void VdaAdapter::publish_state() {
+  const service::ServiceState& s = *snapshot_;
+  const bool v3 = cfg_.version == Version::k3_0;
+  json j = header("state");
+  last_state_header_ = j["headerId"].get<std::int64_t>();
+  j["orderId"] = order_id_;
+  j["orderUpdateId"] = update_id_;
+  j["lastNodeId"] = last_node_id_;
+  j["lastNodeSequenceId"] = last_node_sequence_;
+  json nodes = json::array(), edges = json::array();
+  for (const auto& n : nodes_) {
+    json p{{"x", n.x}, {"y", n.y}, {"mapId", n.map_id}};
+    if (n.theta) p["theta"] = *n.theta;
+    nodes.push_back({{"nodeId", n.id},
+                     {"sequenceId", n.sequence},
+                     {"released", n.released},
+                     {"nodePosition", p}});
+  }
+  for (const auto& e : edges_)
+    edges.push_back({{"edgeId", e.id}, {"sequenceId", e.sequence}, {"released", e.released}});
+  j["nodeStates"] = nodes;
+  j["edgeStates"] = edges;
+  j["driving"] = s.driving;
+  j["paused"] = paused_;
+  j["newBaseRequest"] = false;
+  json order_actions = json::array(), instant_actions = json::array();
+  for (const auto& a : actions_) {
+    json x{{"actionId", a.id}, {"actionType", a.type}, {"actionStatus", a.status}};
+    if (!a.result.empty()) x[v3 ? "actionResult" : "resultDescription"] = a.result;
+    (a.instant && v3 ? instant_actions : order_actions).push_back(x);
+  }
+  j["actionStates"] = order_actions;
+  if (v3) {
+    j["instantActionStates"] = instant_actions;
+    j["powerSupply"] = {{"stateOfCharge", 100.0},
+                        {"charging", false}};  // mains-powered lab vehicle
+  } else {
+    j["batteryState"] = {{"batteryCharge", 100.0}, {"charging", false}};
+  }
+  j["operatingMode"] = "AUTOMATIC";
+  json errors = json::array();
+  for (const auto& e : errors_) {
+    json x{{"errorType", e.type}, {"errorLevel", e.level}, {"errorDescription", e.description}};
+    if (!e.references.empty()) x["errorReferences"] = references(e.references);
+    errors.push_back(x);
+  }
+  for (const auto& f : s.errors) {
+    const bool estop = f.code == service::FaultCode::kEstop;
+    const bool loc = f.code == service::FaultCode::kPoseLost;
+    errors.push_back(
+        {{"errorType", estop ? (v3 ? "EMERGENCY_STOP" : "emergencyStop")
+                       : loc ? w_.localization
+                             : w_.fault},
+         {"errorLevel", "FATAL"},
+         {"errorDescription", fmt::format("{}: {}", service::fault_code_name(f.code), f.message)}});
+  }
+  j["errors"] = errors;
+  const bool estop = s.mode == service::Mode::kEstop;
+  if (v3)
+    j["safetyState"] = {{"activeEmergencyStop", estop ? "REMOTE" : "NONE"},
+                        {"fieldViolation", false}};
+  else
+    j["safetyState"] = {{"eStop", estop ? "REMOTE" : "NONE"}, {"fieldViolation", false}};
+  const bool localised = s.tracker.ok;
+  json pos{{"x", m_from_mm(s.pose.x)},
+           {"y", m_from_mm(s.pose.y)},
+           {"theta", wrap_angle(s.pose.phi)},
+           {"mapId", cfg_.map_id}};
+  pos[v3 ? "localized" : "positionInitialized"] = localised;
+  j[w_.position_key] = pos;
+  const Twist2 v = vehicle_velocity_m(s.pose, s.velocity);
+  j["velocity"] = {{"vx", v.vx}, {"vy", v.vy}, {"omega", v.omega}};
+  publish("state", std::move(j), 0, false);
+  ++states_published_;
+  std::string sig = fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}", order_id_, update_id_,
+                                last_node_sequence_, nodes_.size(), s.driving, paused_,
+                                static_cast<int>(s.mode), s.errors.size(), errors_.size());
+  for (const auto& a : actions_) sig += a.id + a.status;
+  last_signature_ = sig;
+  next_state_ = Clock::now() + seconds(s.driving ? cfg_.state_period_driving : cfg_.state_period);
+}
+
+void VdaAdapter::publish_visualization(const service::ServiceState& s) {
+  const bool v3 = cfg_.version == Version::k3_0;
+  json j = header("visualization");
+  if (v3) j["referenceStateHeaderId"] = last_state_header_;
+  json pos{{"x", m_from_mm(s.pose.x)},
+           {"y", m_from_mm(s.pose.y)},
+           {"theta", wrap_angle(s.pose.phi)},
+           {"mapId", cfg_.map_id}};
+  pos[v3 ? "localized" : "positionInitialized"] = s.tracker.ok;
+  j[w_.position_key] = pos;
+  const Twist2 v = vehicle_velocity_m(s.pose, s.velocity);
+  j["velocity"] = {{"vx", v.vx}, {"vy", v.vy}, {"omega", v.omega}};
+  publish("visualization", std::move(j), 0, false);
+}
+
+void VdaAdapter::publish_factsheet() {
+  json j = header("factsheet");
+  j.update(factsheet_body(cfg_.version, svc_.scene(), cfg_.limits, cfg_.state_period,
+                          cfg_.visualization_period));
+  publish("factsheet", std::move(j), 0, true);
+}
+
+json factsheet_body(Version v, const Scene& scene, const Limits& lim, double state_period,
+                    double visualization_period) {
+  const bool v3 = v == Version::k3_0;
+  const double d = m_from_mm(2 * scene.vehicle_radius);
+  json f;
+  f["typeSpecification"] = {
+      {"seriesName", "mecanum"},
+      {"seriesDescription", "omnidirectional Mecanum-wheel vehicle, tracker-localised"},
+      {v3 ? "mobileRobotKinematics" : "agvKinematic", v3 ? "OMNIDIRECTIONAL" : "OMNI"},
+      {v3 ? "mobileRobotClass" : "agvClass", "CARRIER"},
+      {v3 ? "maximumLoadMass" : "maxLoadMass", 0.0},
+      {"localizationTypes", json::array({"NATURAL"})},
+      {"navigationTypes", json::array({v3 ? "FREELY_NAVIGATING" : "AUTONOMOUS"})}};
+  const double vmax = m_from_mm(scene.limits.v), amax = m_from_mm(scene.limits.a);
+  if (v3)
+    f["physicalParameters"] = {{"minimumSpeed", 0.0},
+                               {"maximumSpeed", vmax},
+                               {"maximumAngularSpeed", scene.limits.omega},
+                               {"maximumAcceleration", amax},
+                               {"maximumDeceleration", amax},
+                               {"minimumHeight", 0.0},
+                               {"maximumHeight", 0.2},
+                               {"width", d},
+                               {"length", d}};
+  else
+    f["physicalParameters"] = {{"speedMin", 0.0},
+                               {"speedMax", vmax},
+                               {"accelerationMax", amax},
+                               {"decelerationMax", amax},
+                               {"heightMax", 0.2},
+                               {"width", d},
+                               {"length", d}};
+  const json arrays{{"order.nodes", lim.max_nodes},
+                    {"order.edges", lim.max_edges},
+                    {"node.actions", 0},
+                    {"edge.actions", 0},
+                    {"instantActions", lim.max_instant_actions},
+                    {"state.actionStates", 64},
+                    {"state.errors", 32}};
+  if (v3)
+    f["protocolLimits"] = {
+        {"maximumStringLengths",
+         {{"maximumMessageLength", lim.max_message}, {"maximumIdLength", lim.max_id}}},
+        {"maximumArrayLengths", arrays},
+        {"timing",
+         {{"minimumOrderInterval", 0.1},
+          {"minimumStateInterval", 0.02},
+          {"defaultStateInterval", state_period},
+          {"visualizationInterval", visualization_period}}}};
+  else
+    f["protocolLimits"] = {{"maxStringLens", {{"msgLen", lim.max_message}, {"idLen", lim.max_id}}},
+                           {"maxArrayLens", arrays},
+                           {"timing",
+                            {{"minOrderInterval", 0.1},
+                             {"minStateInterval", 0.02},
+                             {"defaultStateInterval", state_period},
+                             {"visualizationInterval", visualization_period}}}};
+  json acts = json::array();
+  const std::vector<std::pair<const char*, const char*>> supported{
+      {"startPause", "stop along the path and hold"},
+      {"stopPause", "continue along the same path"},
+      {"cancelOrder", "stop as soon as possible along the path; the order ends"},
+      {"stateRequest", "publish a state now"},
+      {"factsheetRequest", "publish the factsheet now"}};
+  for (const auto& [type, what] : supported) {
+    json a{{"actionType", type},
+           {"actionDescription", what},
+           {"actionScopes", json::array({"INSTANT"})},
+           {"blockingTypes", json::array({"NONE"})}};
+    if (v3) {
+      a["pauseAllowed"] = false;
+      a["cancelAllowed"] = false;
+    }
+    acts.push_back(a);
+  }
+  f["protocolFeatures"] = {{"optionalParameters", json::array()},
+                           {v3 ? "mobileRobotActions" : "agvActions", acts}};
+  f[v3 ? "mobileRobotGeometry" : "agvGeometry"] = json::object();
+  f["loadSpecification"] = json::object();
+  return f;
+}
+
+}  // namespace mecanum::vda5050
