@@ -525,6 +525,30 @@ TEST_P(Vda, BrokenOrUnreachableOrdersAreRejectedWithoutMotion) {
     EXPECT_LT((t.pose.position() - before.position()).norm(), 2.0);
 }
 
+TEST_P(Vda, EstopIsTheSafetyStateAndAFatalError) {
+  fleet_->send("order", order("o1", 0, {node("n0", 0, -1.6, -1.1), node("n2", 2, -0.9, -1.1)},
+                              {edge("e1", 1, "n0", "n2")}));
+  ASSERT_TRUE(fleet_->wait_state([](const json& s) { return s["driving"].get<bool>(); }, 10));
+  ASSERT_TRUE(rig_->svc().estop().ok());  // the operator's E-stop (HTTP API)
+  ASSERT_TRUE(fleet_->wait_state(
+      [&](const json& s) {
+        return s["safetyState"][v3() ? "activeEmergencyStop" : "eStop"] == "REMOTE" &&
+               has_error(s, v3() ? "EMERGENCY_STOP" : "emergencyStop") && !s["driving"].get<bool>();
+      },
+      5))
+      << fleet_->state().dump();
+  bool fatal = false;
+  for (const auto& e : fleet_->state()["errors"]) fatal = fatal || e["errorLevel"] == "FATAL";
+  EXPECT_TRUE(fatal);
+  // The order ended with the E-stop: nothing left to drive, and no new order is taken.
+  ASSERT_TRUE(fleet_->wait_state([](const json& s) { return s["nodeStates"].empty(); }, 5));
+  fleet_->send("order", order("o2", 0, {node("n0", 0, -1.6, -1.1), node("n2", 2, -0.9, -1.1)},
+                              {edge("e1", 1, "n0", "n2")}));
+  ASSERT_TRUE(fleet_->wait_state(
+      [&](const json& s) { return has_error(s, err("orderError", "INVALID_ORDER")); }, 5));
+  EXPECT_EQ(fleet_->state()["orderId"], "o1");
+}
+
 INSTANTIATE_TEST_SUITE_P(Versions, Vda, ::testing::Values(Version::k2_1, Version::k3_0),
                          [](const auto& i) { return i.param == Version::k2_1 ? "v2_1" : "v3_0"; });
 
