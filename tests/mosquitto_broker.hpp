@@ -59,7 +59,7 @@ class MosquittoBroker {
     port_ = free_loopback_port();
     conf_ = std::string(dir) + "/mosquitto.conf";
     std::ofstream(conf_) << "listener " << port_ << " 127.0.0.1\n"
-                         << "allow_anonymous true\npersistence false\n"
+                         << "allow_anonymous true\npersistence false\nset_tcp_nodelay true\n"
                          << "log_dest stderr\nlog_type error\nlog_type warning\nlog_type notice\n"
                          << "log_type information\nlog_timestamp false\n";
     int out[2];

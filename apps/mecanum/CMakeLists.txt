@@ -11,6 +11,7 @@ add_executable(mecanum
   cmd_sim.cpp
   cmd_run.cpp
   cmd_serve.cpp
+  cmd_fleet_sim.cpp
   session.cpp)
 target_link_libraries(mecanum PRIVATE
   mecanum_control mecanum_trajectory mecanum_planning mecanum_report mecanum_sim_server

@@ -25,5 +25,6 @@ Command add_tracker(CLI::App& parent);
 Command add_sim(CLI::App& parent);
 Command add_run(CLI::App& parent);
 Command add_serve(CLI::App& parent);
+Command add_fleet_sim(CLI::App& parent);
 
 }  // namespace mecanum::cli

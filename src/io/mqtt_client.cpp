@@ -27,6 +27,8 @@ Result<std::unique_ptr<MqttClient>> MqttClient::connect(const MqttOptions& opts)
       mosquitto_new(opts.client_id.empty() ? nullptr : opts.client_id.c_str(), true, c.get());
   if (!c->mosq_) return Result<std::unique_ptr<MqttClient>>::fail("mqtt: cannot create a client");
   mosquitto_int_option(c->mosq_, MOSQ_OPT_PROTOCOL_VERSION, MQTT_PROTOCOL_V311);
+  // Small messages at 10 Hz: Nagle's algorithm with delayed ACKs would hold each one ~40 ms.
+  mosquitto_int_option(c->mosq_, MOSQ_OPT_TCP_NODELAY, 1);
   mosquitto_connect_callback_set(c->mosq_, &MqttClient::on_connect);
   mosquitto_disconnect_callback_set(c->mosq_, &MqttClient::on_disconnect);
   mosquitto_message_callback_set(c->mosq_, &MqttClient::on_message);
