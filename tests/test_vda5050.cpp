@@ -495,10 +495,23 @@ TEST_P(Vda, PauseHoldsTheVehicleAndResumeFinishesTheOrder) {
   const double rs = rig_->state()->t;
   ASSERT_TRUE(rig_->wait_for([&](const service::ServiceState& s) { return s.t > rs + 1.0; }, 5));
   EXPECT_LT((rig_->last_truth().pose.position() - held.position()).norm(), 3.0);
+  // An update while paused does not start the vehicle; it is taken with stopPause.
+  fleet_->send("order", order("o1", 1, {node("n4", 4, -0.9, -0.5), node("n6", 6, -1.6, -0.5)},
+                              {edge("e5", 5, "n4", "n6")}));
+  ASSERT_TRUE(fleet_->wait(
+      [](const std::string& leaf, const json&) { return leaf == "visualization"; }, 2));
+  const double rs2 = rig_->state()->t;
+  ASSERT_TRUE(rig_->wait_for([&](const service::ServiceState& s) { return s.t > rs2 + 0.5; }, 5));
+  EXPECT_LT((rig_->last_truth().pose.position() - held.position()).norm(), 3.0);
+  EXPECT_EQ(fleet_->state()["orderUpdateId"], 0);
   fleet_->send("instantActions", instant("p2", "stopPause"));
   ASSERT_TRUE(fleet_->wait_state(
-      [&](const json& s) { return !s["paused"].get<bool>() && idle_at(s, "n4"); }, 30));
-  expect_at(-0.9, -0.5, 0.0, 0.01, 0.02, "n4");
+      [&](const json& s) {
+        return !s["paused"].get<bool>() && s["orderUpdateId"] == 1 && idle_at(s, "n6");
+      },
+      30))
+      << fleet_->state().dump();
+  expect_at(-1.6, -0.5, 0.0, 0.01, 0.02, "n6");
 }
 
 TEST_P(Vda, BrokenOrUnreachableOrdersAreRejectedWithoutMotion) {

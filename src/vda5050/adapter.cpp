@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -172,6 +173,12 @@ void VdaAdapter::on_order(const std::string& payload) {
     return;
   }
   Order o = std::move(parsed).value();
+  if (paused_) {
+    // The engine would start driving a new mission at once: keep the newest order until
+    // stopPause (it is judged then, against the state the vehicle is in then).
+    deferred_order_ = payload;
+    return;
+  }
   const service::ServiceState& s = *snapshot_;
   const auto ref = [&](std::vector<std::pair<std::string, std::string>> more = {}) {
     more.insert(more.begin(), {"orderId", o.order_id});
@@ -428,6 +435,7 @@ void VdaAdapter::instant(const InstantAction& a) {
     }
     paused_ = false;
     set_action(a.id, a.type, "FINISHED");
+    if (deferred_order_) on_order(*std::exchange(deferred_order_, std::nullopt));
   } else if (a.type == "cancelOrder") {
     if (!order_active()) return fail(w_.no_order_to_cancel, "no order to cancel");
     if (s.mode == service::Mode::kMoving || s.mode == service::Mode::kPaused) {
@@ -441,6 +449,7 @@ void VdaAdapter::instant(const InstantAction& a) {
     targets_done_ = 0;
     mission_id_ = 0;
     paused_ = false;
+    deferred_order_.reset();
     set_action(a.id, a.type, "RUNNING");
     cancel_action_ = a.id;
   } else if (a.type == "stateRequest") {

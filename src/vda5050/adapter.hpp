@@ -122,6 +122,9 @@ class VdaAdapter {
   std::vector<Target> targets_;   ///< the mission's via points then its goal
   std::size_t targets_done_ = 0;
   bool paused_ = false;
+  /// An order that arrived while paused: taken when the pause ends (a paused vehicle does not
+  /// start).
+  std::optional<std::string> deferred_order_;
   std::vector<ActionRecord> actions_;
   std::optional<std::string> cancel_action_;  ///< cancelOrder waiting for the vehicle to stop
   std::optional<std::string> pause_action_;   ///< startPause waiting for the vehicle to stop
