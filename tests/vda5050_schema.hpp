@@ -26,10 +26,13 @@ struct Node {
   std::vector<std::string> values;  ///< enum (strings)
   std::shared_ptr<Node> items;
   bool date_time = false;
+  std::vector<std::string> forbidden;  ///< keys no value of which validates
 };
 
 inline Node str() {
-  return {Node::T::kString, {}, {}, {}, nullptr, false};
+  Node n;
+  n.t = Node::T::kString;
+  return n;
 }
 inline Node timestamp() {
   Node n = str();
@@ -42,21 +45,32 @@ inline Node oneof(std::vector<std::string> v) {
   return n;
 }
 inline Node integer() {
-  return {Node::T::kInteger, {}, {}, {}, nullptr, false};
+  Node n;
+  n.t = Node::T::kInteger;
+  return n;
 }
 inline Node number() {
-  return {Node::T::kNumber, {}, {}, {}, nullptr, false};
+  Node n;
+  n.t = Node::T::kNumber;
+  return n;
 }
 inline Node boolean() {
-  return {Node::T::kBool, {}, {}, {}, nullptr, false};
+  Node n;
+  n.t = Node::T::kBool;
+  return n;
 }
 inline Node array(Node items) {
-  Node n{Node::T::kArray, {}, {}, {}, nullptr, false};
+  Node n;
+  n.t = Node::T::kArray;
   n.items = std::make_shared<Node>(std::move(items));
   return n;
 }
 inline Node object(std::vector<std::pair<std::string, Node>> props, std::vector<std::string> req) {
-  return {Node::T::kObject, std::move(props), std::move(req), {}, nullptr, false};
+  Node n;
+  n.t = Node::T::kObject;
+  n.props = std::move(props);
+  n.required = std::move(req);
+  return n;
 }
 
 inline void check(const json& j, const Node& n, const std::string& path,
@@ -69,6 +83,8 @@ inline void check(const json& j, const Node& n, const std::string& path,
       if (!j.is_object()) return bad("must be an object");
       for (const auto& r : n.required)
         if (!j.contains(r)) bad("missing required '" + r + "'");
+      for (const auto& f : n.forbidden)
+        if (j.contains(f)) bad("'" + f + "' cannot validate in this version");
       for (const auto& [k, sub] : n.props)
         if (j.contains(k)) check(j[k], sub, path.empty() ? k : path + "." + k, out);
       return;
@@ -242,11 +258,14 @@ inline Node factsheet(bool v3) {
     action_req.push_back("pauseAllowed");
     action_req.push_back("cancelAllowed");
   }
-  const Node action = object({{"actionType", str()},
-                              {"actionScopes", scopes},
-                              {"pauseAllowed", boolean()},
-                              {"cancelAllowed", boolean()}},
-                             action_req);
+  Node action = object({{"actionType", str()},
+                        {"actionScopes", scopes},
+                        {"pauseAllowed", boolean()},
+                        {"cancelAllowed", boolean()}},
+                       action_req);
+  // 2.1 declares blockingTypes "type: array" with a string enum: no value can validate, so a
+  // vehicle must leave the optional field out.
+  if (!v3) action.forbidden.push_back("blockingTypes");
   std::vector<std::pair<std::string, Node>> p;
   std::vector<std::string> r;
   if (v3) {

@@ -33,6 +33,7 @@ Result<std::unique_ptr<MqttClient>> MqttClient::connect(const MqttOptions& opts)
   mosquitto_disconnect_callback_set(c->mosq_, &MqttClient::on_disconnect);
   mosquitto_message_callback_set(c->mosq_, &MqttClient::on_message);
   mosquitto_publish_callback_set(c->mosq_, &MqttClient::on_publish);
+  mosquitto_subscribe_callback_set(c->mosq_, &MqttClient::on_subscribe);
   // Reconnect quickly after a broker restart, backing off to 5 s.
   mosquitto_reconnect_delay_set(c->mosq_, 1, 5, true);
   if (opts.will) {
@@ -50,8 +51,10 @@ Result<std::unique_ptr<MqttClient>> MqttClient::connect(const MqttOptions& opts)
     return Result<std::unique_ptr<MqttClient>>::fail("mqtt: cannot start the network thread");
   c->loop_started_ = true;
   std::unique_lock lock(c->mutex_);
-  const bool answered = c->cv_.wait_for(lock, std::chrono::duration<double>(opts.connect_timeout_s),
-                                        [&] { return c->connack_ >= 0; });
+  const bool answered =
+      c->cv_.wait_for(lock, std::chrono::duration<double>(opts.connect_timeout_s), [&] {
+        return c->connack_ > 0 || (c->connack_ == 0 && c->subacks_ >= opts.subscriptions.size());
+      });
   if (!answered)
     return Result<std::unique_ptr<MqttClient>>::fail(
         fmt::format("mqtt: no answer from the broker at {}:{} within {} s", opts.host, opts.port,
@@ -75,16 +78,26 @@ MqttClient::~MqttClient() {
 
 void MqttClient::on_connect(mosquitto* m, void* self, int rc) {
   auto* c = static_cast<MqttClient*>(self);
+  {
+    std::lock_guard lock(c->mutex_);
+    c->connack_ = rc;
+    c->connected_ = rc == 0;
+    c->subacks_ = 0;  // counted again from here (callbacks run on the one network thread)
+  }
   if (rc == 0) {
     for (const auto& s : c->opts_.subscriptions) mosquitto_subscribe(m, nullptr, s.c_str(), 0);
     if (const auto& b = c->opts_.birth)
       mosquitto_publish(m, nullptr, b->topic.c_str(), static_cast<int>(b->payload.size()),
                         b->payload.data(), b->qos, b->retain);
   }
+  c->cv_.notify_all();
+}
+
+void MqttClient::on_subscribe(mosquitto*, void* self, int, int, const int*) {
+  auto* c = static_cast<MqttClient*>(self);
   {
     std::lock_guard lock(c->mutex_);
-    c->connack_ = rc;
-    c->connected_ = rc == 0;
+    ++c->subacks_;
   }
   c->cv_.notify_all();
 }

@@ -49,7 +49,8 @@ struct MqttOptions {
 
 class MqttClient {
  public:
-  /// Connects and waits (bounded) for the broker's CONNACK.
+  /// Connects and waits (bounded) for the broker's CONNACK and the acknowledgement of every
+  /// subscription, so nothing published after this returns can be missed.
   static Result<std::unique_ptr<MqttClient>> connect(const MqttOptions& opts);
   ~MqttClient();
   MqttClient(const MqttClient&) = delete;
@@ -73,6 +74,7 @@ class MqttClient {
   static void on_disconnect(mosquitto*, void* self, int rc);
   static void on_message(mosquitto*, void* self, const mosquitto_message* m);
   static void on_publish(mosquitto*, void* self, int mid);
+  static void on_subscribe(mosquitto*, void* self, int mid, int qos_count, const int* granted);
 
   MqttOptions opts_;
   mosquitto* mosq_ = nullptr;
@@ -81,7 +83,8 @@ class MqttClient {
   std::condition_variable cv_;
   std::deque<MqttMessage> queue_;
   bool connected_ = false;
-  int connack_ = -1;  ///< -1: none yet
+  int connack_ = -1;         ///< -1: none yet
+  std::size_t subacks_ = 0;  ///< subscriptions the broker confirmed since the last connect
   std::uint64_t dropped_ = 0;
   std::deque<int> completed_;  ///< message ids the network thread finished (the last few)
 };

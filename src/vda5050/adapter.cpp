@@ -669,8 +669,10 @@ json factsheet_body(Version v, const Scene& scene, const Limits& lim, double sta
   for (const auto& [type, what] : supported) {
     json a{{"actionType", type},
            {"actionDescription", what},
-           {"actionScopes", json::array({"INSTANT"})},
-           {"blockingTypes", json::array({"NONE"})}};
+           {"actionScopes", json::array({"INSTANT"})}};
+    // 2.1's schema declares blockingTypes an array whose value must be one of three strings:
+    // no value validates, so the optional field is left out there.
+    if (v3) a["blockingTypes"] = json::array({"NONE"});
     if (v3) {
       a["pauseAllowed"] = false;
       a["cancelAllowed"] = false;
