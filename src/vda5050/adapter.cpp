@@ -241,6 +241,8 @@ void VdaAdapter::on_order(const std::string& payload) {
 
   // Accepted so far: build the new graph and the mission, then commit only if the engine agrees.
   auto old_nodes = nodes_;
+  const std::string prev_last = last_node_id_;
+  const auto prev_last_seq = last_node_sequence_;
   auto old_edges = edges_;
   auto old_targets = targets_;
   const auto old_done = targets_done_;
@@ -259,6 +261,19 @@ void VdaAdapter::on_order(const std::string& payload) {
     for (const auto& e : o.edges) edges_.push_back(e);
     for (std::size_t i = 1; i < o.base_nodes; ++i)
       remaining.push_back({o.nodes[i].id, o.nodes[i].sequence});
+    // A node the vehicle is passing right now counts as traversed: the new mission starts
+    // 50 ms ahead and must not turn back to a via point just behind it.
+    while (remaining.size() > 1) {
+      const auto it = std::find_if(nodes_.begin(), nodes_.end(), [&](const auto& n) {
+        return n.id == remaining.front().node_id && n.sequence == remaining.front().sequence;
+      });
+      if (it == nodes_.end() ||
+          (Vec2{mm_from_m(it->x), mm_from_m(it->y)} - s.pose.position()).norm() >
+              mm_from_m(cfg_.first_node_radius))
+        break;
+      traverse(remaining.front().node_id, remaining.front().sequence);
+      remaining.erase(remaining.begin());
+    }
   } else {
     nodes_ = o.nodes;
     edges_ = o.edges;
@@ -292,6 +307,8 @@ void VdaAdapter::on_order(const std::string& payload) {
     order_id_ = prev_order;
     update_id_ = prev_update;
     last_base_ = prev_last_base;
+    last_node_id_ = prev_last;
+    last_node_sequence_ = prev_last_seq;
     err->references.insert(err->references.begin(), {"orderId", o.order_id});
     add_error(*err);
     return;
