@@ -445,6 +445,10 @@ TEST_P(Vda, CancelOrderStopsTheVehicleAtOnce) {
                                node("n4", 4, -0.9, -0.5)},
                               {edge("e1", 1, "n0", "n2"), edge("e3", 3, "n2", "n4")}));
   ASSERT_TRUE(fleet_->wait_state([](const json& s) { return s["driving"].get<bool>(); }, 10));
+  // At cruising speed (the scene's 200 mm/s), so that stopping at once is measurable.
+  ASSERT_TRUE(rig_->wait_for(
+      [&](const service::ServiceState&) { return true_speed(rig_->last_truth()) > 150.0; }, 10));
+  const double x_cancel = rig_->last_truth().pose.x;
   fleet_->send("instantActions", instant("c1", "cancelOrder"));
   ASSERT_TRUE(fleet_->wait_state(
       [&](const json& s) {
@@ -465,6 +469,9 @@ TEST_P(Vda, CancelOrderStopsTheVehicleAtOnce) {
   EXPECT_LT(true_speed(t), 0.5);
   EXPECT_LE(t.t - tc, 1.0) << "s to come to rest after the order was cancelled";
   EXPECT_LT(t.pose.x, -950.0);
+  // Braking at the scene's 150 mm/s^2 from <= 200 mm/s needs <= 133 mm (+ the motor lag).
+  EXPECT_LT(t.pose.x - x_cancel, 180.0) << "mm travelled after cancelOrder";
+  RecordProperty("travel_after_cancel_mm", static_cast<int>(t.pose.x - x_cancel));
   // Nothing left to cancel: an error.
   fleet_->send("instantActions", instant("c2", "cancelOrder"));
   EXPECT_TRUE(fleet_->wait_state(
