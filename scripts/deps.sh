@@ -28,6 +28,9 @@ packages=(
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev  # OMPL's CMake config links these
   chromium          # the operator console's browser test: Debian's headless browser (no browser download)
   nodejs            # runs the browser test (tests/browser/console.test.mjs)
+  libmosquitto-dev  # MQTT client of the VDA 5050 front end (docs/dependencies.md: why libmosquitto)
+  mosquitto         # MQTT broker the VDA 5050 tests start on a private loopback port (and demos)
+  mosquitto-clients # mosquitto_sub / mosquitto_pub for the example session in docs/vda5050.md
 )
 # npm installs the browser test's one package (playwright-core, pinned). Some
 # nodejs builds bring their own npm, and Debian's npm package conflicts with them.

@@ -138,3 +138,12 @@ endif()
 # so it is a binary of its own.
 mecanum_test(test_planner_alloc SOURCES test_planner_alloc.cpp LIBS mecanum_planning)
 target_compile_definitions(test_planner_alloc PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# VDA 5050 over MQTT against a real broker: a missing mosquitto is a configure error, not a skip.
+find_program(MOSQUITTO_BIN mosquitto PATHS /usr/sbin /usr/local/sbin)
+if(NOT MOSQUITTO_BIN)
+  message(FATAL_ERROR "mosquitto (the MQTT broker the VDA 5050 tests start) not found: scripts/deps.sh")
+endif()
+mecanum_test(test_vda5050 SOURCES test_vda5050.cpp LIBS mecanum_vda5050 mecanum_sim_backend fmt::fmt)
+target_compile_definitions(test_vda5050 PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MOSQUITTO_BIN="${MOSQUITTO_BIN}" MECANUM_BIN="$<TARGET_FILE:mecanum>")
+add_dependencies(test_vda5050 mecanum)

@@ -254,6 +254,9 @@ class MissionEngine {
   TickRecord record_;
   mutable std::mutex world_mutex_;  ///< guards the pointer world_ only (written by the loop)
   std::shared_ptr<const PlanWorld> world_;
+  /// Closest approach of the reference to the next via point not yet passed (mm).
+  double via_closest_ = 1e300;
+  void track_via(const Vec2& reference);
 };
 
 }  // namespace mecanum::service
