@@ -224,9 +224,11 @@ TEST(Clearance, RandomScenesKeepTheMarginWhereItFitsAndCentreElsewhere) {
   RecordProperty("reduced", reduced);
   RecordProperty("full", full);
   RecordProperty("too_narrow", too_narrow);
-  EXPECT_GE(reduced, 20);
-  EXPECT_GE(full, 20);
-  EXPECT_LE(too_narrow, 8);
+  // A quarter of the scenes each way (20 of 80), few too narrow (8 of 80):
+  // the sweep exercises both branches, not one.
+  EXPECT_GE(reduced, mecanum::testing::sweep(80) / 4);
+  EXPECT_GE(full, mecanum::testing::sweep(80) / 4);
+  EXPECT_LE(too_narrow, mecanum::testing::sweep(80) / 10);
 }
 
 TEST(Clearance, SameSeedSamePathWithAReducedMargin) {
