@@ -201,18 +201,13 @@ int run_fleet(const FleetCli& o) {
   if (!scene) throw UsageError(scene.error());
   if (o.vehicles < 1 || o.vehicles > 200) throw UsageError("--vehicles: must be in 1..200");
   if (!(o.speed > 0 && o.speed <= 100)) throw UsageError("--speed: must be in (0, 100]");
-  const auto hp = vda5050::parse_mqtt_url(o.url);
-  if (!hp) throw UsageError(hp.error());
+  const auto cfg = vda5050::adapter_config(o.url, o.version, o.manufacturer, o.map_id);
+  if (!cfg) throw UsageError(cfg.error());
   const auto poses = start_poses(*scene, o.vehicles);
   if (static_cast<int>(poses.size()) < o.vehicles)
     throw UsageError(
         fmt::format("--vehicles: the scene has free room for {} vehicles", poses.size()));
-  vda5050::AdapterConfig base;
-  base.version = o.version == "3.0" ? vda5050::Version::k3_0 : vda5050::Version::k2_1;
-  base.host = hp->first;
-  base.port = hp->second;
-  base.manufacturer = o.manufacturer;
-  base.map_id = o.map_id;
+  const vda5050::AdapterConfig base = *cfg;
   install_signal_handlers();
   std::vector<Vehicle> fleet(static_cast<std::size_t>(o.vehicles));
   std::atomic<bool> abort{false};

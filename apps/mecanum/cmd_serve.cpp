@@ -53,17 +53,12 @@ int run_serve(ServeCli o) {
   }
   std::optional<vda5050::AdapterConfig> vda;
   if (!o.vda_url.empty()) {
-    const auto hp = vda5050::parse_mqtt_url(o.vda_url);
-    if (!hp) throw UsageError(hp.error());
+    auto cfg = vda5050::adapter_config(o.vda_url, o.vda_version, o.manufacturer, o.map_id);
+    if (!cfg) throw UsageError(cfg.error());
     if (o.serial.empty()) throw UsageError("--vda5050 needs --serial-number ID");
-    vda5050::AdapterConfig v;
-    v.version = o.vda_version == "3.0" ? vda5050::Version::k3_0 : vda5050::Version::k2_1;
-    v.host = hp->first;
-    v.port = hp->second;
-    v.manufacturer = o.manufacturer;
+    vda5050::AdapterConfig v = std::move(cfg).take();
     v.serial = o.serial;
     v.interface_name = o.interface_name;
-    v.map_id = o.map_id;
     require_positive(o.vda_state_period, "--vda-state-period");
     if (!(o.vda_visualization_period >= 0))
       throw UsageError("--vda-visualization-period: must be >= 0");

@@ -103,7 +103,7 @@ VehicleService::drain(double t) {
   return answers;
 }
 
-void VehicleService::record(double t) {
+void VehicleService::record() {
   if (log_skip_++ % log_stride_ != 0) return;
   log_.push_back({engine_.last_record(), backend_->truth()});
   if (log_.size() >= cfg_.log_limit) {
@@ -113,7 +113,6 @@ void VehicleService::record(double t) {
     log_.resize(j);
     log_stride_ *= 2;
   }
-  (void)t;
 }
 
 void VehicleService::loop() {
@@ -136,7 +135,7 @@ void VehicleService::loop() {
     in.link_connected = backend_->link_connected();
     const std::string out = engine_.tick(in);
     if (!out.empty()) backend_->send(out);
-    record(t);
+    record();
     auto snap = std::make_shared<ServiceState>(engine_.state());
     snap->truth = backend_->truth();
     const bool ready = engine_.ready();

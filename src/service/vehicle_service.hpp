@@ -91,7 +91,7 @@ class VehicleService {
   void loop();
   /// Applies the queued commands; their answers are given after the tick.
   std::vector<std::pair<std::shared_ptr<Pending>, CommandResult>> drain(double t);
-  void record(double t);
+  void record();
 
   ServiceConfig cfg_;
   std::unique_ptr<VehicleBackend> backend_;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -28,6 +29,23 @@ bool finite(const Twist2& t) {
 }
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Golden-section search for a minimum of f on [lo, hi] with `iterations`
+/// narrowing steps; returns the better of the last two probes and its value.
+template <class F>
+std::pair<double, double> golden_section(F&& f, double lo, double hi, int iterations) {
+  constexpr double kG = 0.6180339887498949;
+  double x1 = hi - kG * (hi - lo), x2 = lo + kG * (hi - lo);
+  double f1 = f(x1), f2 = f(x2);
+  for (int it = 0; it < iterations; ++it) {
+    if (f1 < f2) {
+      hi = x2, x2 = x1, f2 = f1, x1 = hi - kG * (hi - lo), f1 = f(x1);
+    } else {
+      lo = x1, x1 = x2, f1 = f2, x2 = lo + kG * (hi - lo), f2 = f(x2);
+    }
+  }
+  return f1 < f2 ? std::pair{x1, f1} : std::pair{x2, f2};
+}
 
 /// The translation of an online plan: path and arc length over time.
 struct Translation {
@@ -96,16 +114,7 @@ class OnlinePlanner {
         if (g * wmax_ < best_w) lo = std::max(lo == best_w ? 0.0 : lo, g * wmax_);
       }
       if (lo == best_w) lo = 0.5 * best_w;
-      constexpr double kG = 0.6180339887498949;
-      double x1 = hi - kG * (hi - lo), x2 = lo + kG * (hi - lo);
-      double f1 = eval(x1), f2 = eval(x2);
-      for (int it = 0; it < 4; ++it) {
-        if (f1 < f2) {
-          hi = x2, x2 = x1, f2 = f1, x1 = hi - kG * (hi - lo), f1 = eval(x1);
-        } else {
-          lo = x1, x1 = x2, f1 = f2, x2 = lo + kG * (hi - lo), f2 = eval(x2);
-        }
-      }
+      golden_section(eval, lo, hi, 4);  // eval keeps the best of every probe in best_w
       consider(turn(best_w));
     }
     const double t_cusp = cusp_time();
@@ -124,18 +133,8 @@ class OnlinePlanner {
       for (double side : {goal_side, -goal_side}) {
         if (side != goal_side && req_.via.empty()) break;
         auto f = [&](double x) { return curved_time(std::exp(x), side); };
-        constexpr double kG = 0.6180339887498949;
-        double lo = std::log(1e-5), hi = std::log(th_max);
-        double x1 = hi - kG * (hi - lo), x2 = lo + kG * (hi - lo);
-        double f1 = f(x1), f2 = f(x2);
-        for (int it = 0; it < 6; ++it) {
-          if (f1 < f2) {
-            hi = x2, x2 = x1, f2 = f1, x1 = hi - kG * (hi - lo), f1 = f(x1);
-          } else {
-            lo = x1, x1 = x2, f1 = f2, x2 = lo + kG * (hi - lo), f2 = f(x2);
-          }
-        }
-        if (std::min(f1, f2) < best_t) consider(curved_cusp(std::exp(f1 < f2 ? x1 : x2), side));
+        const auto [x, fx] = golden_section(f, std::log(1e-5), std::log(th_max), 6);
+        if (fx < best_t) consider(curved_cusp(std::exp(x), side));
       }
     }
     if (!best) return R::fail("no feasible trajectory from this moving state");

@@ -62,6 +62,19 @@ Result<std::pair<std::string, int>> parse_mqtt_url(const std::string& url) {
   return R::ok({host, std::stoi(port)});
 }
 
+Result<AdapterConfig> adapter_config(const std::string& url, const std::string& version,
+                                     const std::string& manufacturer, const std::string& map_id) {
+  const auto hp = parse_mqtt_url(url);
+  if (!hp) return Result<AdapterConfig>::fail(hp.error());
+  AdapterConfig c;
+  c.version = version == "3.0" ? Version::k3_0 : Version::k2_1;
+  c.host = hp->first;
+  c.port = hp->second;
+  c.manufacturer = manufacturer;
+  c.map_id = map_id;
+  return Result<AdapterConfig>::ok(std::move(c));
+}
+
 VdaAdapter::VdaAdapter(service::VehicleService& svc, AdapterConfig cfg)
     : svc_(svc), cfg_(std::move(cfg)), w_(vocabulary(cfg_.version)) {
   const std::string iface = cfg_.interface_name.empty() ? w_.interface_name : cfg_.interface_name;

@@ -49,6 +49,11 @@ struct AdapterConfig {
 /// "mqtt://HOST:PORT" -> host, port (or an error naming the URL).
 Result<std::pair<std::string, int>> parse_mqtt_url(const std::string& url);
 
+/// The adapter settings every front end takes from its command line: the broker
+/// URL, the version ("2.1" or "3.0"), the manufacturer and the map id (or the URL's error).
+Result<AdapterConfig> adapter_config(const std::string& url, const std::string& version,
+                                     const std::string& manufacturer, const std::string& map_id);
+
 class VdaAdapter {
  public:
   VdaAdapter(service::VehicleService& svc, AdapterConfig cfg);
