@@ -4,6 +4,7 @@
 // caps and blend tolerance.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <random>
 
 #include "planning/clearance.hpp"
@@ -347,4 +348,27 @@ TEST(Clearance, BlendToleranceKeepsTheAllowanceAtEveryCorner) {
   EXPECT_EQ(safe_blend_tolerance(r, 30), 0.5);  // never 0 (= unlimited downstream)
   r.segment_clearance = {3};
   EXPECT_EQ(safe_blend_tolerance(r, 30), 30);  // no corner
+}
+
+TEST(Clearance, AHugeHallStaysWithinTheTimeBudget) {
+  // A kilometre-long hall with the 110 mm free gap in the middle: the band is
+  // capped in vertices and the clock can cut it short; whatever comes back is
+  // safe (never below the reduced margin) and the whole call is bounded.
+  Scene s = gap_scene(110, -200, 200, {-1500, -900}, {1500, -700});
+  s.workspace = {-500000, 500000, -1500, 1500};
+  s.start = {-490000, -900, 0};
+  s.goal = {490000, 1000, 0};
+  const ConfigurationSpace cs(s);
+  PlannerOptions o;
+  o.planner = "visibility";
+  o.max_time = 0.3;
+  const auto t0 = std::chrono::steady_clock::now();
+  const PlanResult r = plan({&cs, s.start.position(), s.goal.position()}, o);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(took, 2 * o.max_time + 0.5);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_TRUE(r.margin_reduced);
+  EXPECT_GE(r.min_clearance, r.margin_used - 1e-6);
+  for (std::size_t i = 0; i + 1 < r.path.size(); ++i)
+    ASSERT_GT(cs.with_margin(0).vehicle_clearance(r.path[i], r.path[i + 1]), 0.0) << i;
 }

@@ -71,6 +71,10 @@ Vec2 ascent(const ConfigurationSpace& cs, Vec2 p, double target, double& nearest
   return g;
 }
 
+/// Band vertices at most `spacing` apart, but no more than kMaxVertices in
+/// all: a hall of kilometres gets a coarser band, not an unbounded one.
+constexpr double kMaxVertices = 20000;
+
 std::vector<Vec2> densify(const std::vector<Vec2>& path, double spacing) {
   std::vector<Vec2> out{path.front()};
   for (std::size_t i = 1; i < path.size(); ++i) {
@@ -87,8 +91,12 @@ std::vector<Vec2> centre_path(const ConfigurationSpace& cs, std::vector<Vec2> pa
                               const CentringOptions& o) {
   if (path.size() < 2 || !(o.target > 0) || !(o.spacing > 0)) return path;
   detail::Deadline deadline(o.max_time);
-  std::vector<Vec2> p = densify(path, o.spacing);
-  const double target = o.target, max_step = 0.5 * o.spacing;
+  double total = 0;
+  for (std::size_t i = 1; i < path.size(); ++i) total += (path[i] - path[i - 1]).norm();
+  if (!std::isfinite(total)) return path;
+  const double spacing = std::max(o.spacing, total / kMaxVertices);
+  std::vector<Vec2> p = densify(path, spacing);
+  const double target = o.target, max_step = 0.5 * spacing;
   // seg[i]: clearance of p[i] -> p[i + 1]; vtx[i]: clearance of p[i].
   std::vector<double> seg(p.size() - 1), vtx(p.size());
   for (std::size_t i = 0; i + 1 < p.size(); ++i) seg[i] = cs.vehicle_clearance(p[i], p[i + 1]);
@@ -109,21 +117,29 @@ std::vector<Vec2> centre_path(const ConfigurationSpace& cs, std::vector<Vec2> pa
     return true;
   };
 
-  for (int it = 0; it < o.iterations && !deadline.expired(); ++it) {
-    double moved = 0;
+  // Only vertices that may still move are visited: those next to one that
+  // moved in the last sweep (a vertex that cannot move stays put until a
+  // neighbour does), so late sweeps cost only the moving front.
+  std::vector<char> active(p.size(), 1), next(p.size(), 0);
+  bool out_of_time = false;
+  for (int it = 0; it < o.iterations && !out_of_time; ++it) {
+    bool any = false;
+    std::fill(next.begin(), next.end(), 0);
     for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+      if (!active[i]) continue;
+      if ((out_of_time = deadline.expired())) break;  // reads the clock every 32 vertices
       const Vec2 before = p[i];
       // Push: across the path (along it is the pull's business), up the
       // clearance, by half the deficit first and shorter where that
       // overshoots (backtracking): geometric convergence to the target, or
       // to the middle where the target does not fit.
-      double nearest = 0;
-      const Vec2 g = ascent(cs, p[i], target, nearest);
       const Vec2 chord = p[i + 1] - p[i - 1];
-      if (nearest < target && chord.norm() > kTiny) {
+      if (vtx[i] < target && chord.norm() > kTiny) {
+        double nearest = 0;
+        const Vec2 g = ascent(cs, p[i], target, nearest);
         const Vec2 normal = Vec2{-chord.y, chord.x} / chord.norm();
         const double gn = g.dot(normal);
-        if (std::abs(gn) > 1e-9) {
+        if (nearest < target && std::abs(gn) > 1e-9) {
           const Vec2 dir = normal * (gn > 0 ? 1.0 : -1.0);
           double len = std::min(max_step, 0.5 * (target - nearest));
           for (int k = 0; k < 8 && len > 1e-4; ++k, len *= 0.5)
@@ -134,10 +150,14 @@ std::vector<Vec2> centre_path(const ConfigurationSpace& cs, std::vector<Vec2> pa
       }
       // Pull: halfway towards the neighbours' midpoint (shortens, evens spacing).
       const Vec2 mid = (p[i - 1] + p[i + 1]) * 0.5;
-      try_move(i, p[i] + (mid - p[i]) * 0.5);
-      moved = std::max(moved, (p[i] - before).norm());
+      if ((mid - p[i]).norm() > 1e-3) try_move(i, p[i] + (mid - p[i]) * 0.5);
+      if ((p[i] - before).norm() > 1e-4) {
+        next[i - 1] = next[i] = next[i + 1] = 1;
+        any = true;
+      }
     }
-    if (moved < 1e-3) break;
+    if (!any) break;
+    active.swap(next);
   }
 
   // Drop vertices whose neighbours' chord keeps what the vertex gave.

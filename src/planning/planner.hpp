@@ -35,10 +35,12 @@ struct PlannerOptions {
   std::string planner = "rrt-connect";  ///< rrt | rrt-connect | rrt-star | visibility
   std::uint64_t seed = 1;
   std::size_t max_iterations = 200000;  ///< tree extensions (sampling planners)
-  double max_time = 1.0;                ///< s of wall time, every planner
-  double step = 150.0;                  ///< mm, extension range (the thesis' step)
-  double goal_bias = 0.05;              ///< rrt-star: fraction of samples at the goal
-  bool smooth = true;                   ///< shorten the sampling planners' paths
+  /// s of wall time, every planner; the margin fallback (reduce_margin) has a
+  /// budget of its own of the same size, so plan() takes at most about twice this.
+  double max_time = 1.0;
+  double step = 150.0;      ///< mm, extension range (the thesis' step)
+  double goal_bias = 0.05;  ///< rrt-star: fraction of samples at the goal
+  bool smooth = true;       ///< shorten the sampling planners' paths
   /// rrt and rrt-connect with smoothing: independent seeded searches whose
   /// shortcut paths compete; the shortest is tightened and returned. Several
   /// attempts let the result escape a bad homotopy class (the wrong side of
