@@ -42,7 +42,9 @@ PlanResult plan_scene(const Scene& s, const std::string& planner = "visibility",
   o.planner = planner;
   o.seed = seed;
   o.max_time = 5.0;  // generous: iteration bounds decide, runs are repeatable
-  o.max_iterations = 20000;
+  // Enough for these open halls; where the full margin does not fit, this is
+  // what a sampling planner spends before the margin policy takes over.
+  o.max_iterations = 5000;
   o.attempts = 3;
   return plan({&cs, s.start.position(), s.goal.position()}, o);
 }

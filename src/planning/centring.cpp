@@ -151,7 +151,7 @@ std::vector<Vec2> centre_path(const ConfigurationSpace& cs, std::vector<Vec2> pa
       // Pull: halfway towards the neighbours' midpoint (shortens, evens spacing).
       const Vec2 mid = (p[i - 1] + p[i + 1]) * 0.5;
       if ((mid - p[i]).norm() > 1e-3) try_move(i, p[i] + (mid - p[i]) * 0.5);
-      if ((p[i] - before).norm() > 1e-4) {
+      if ((p[i] - before).norm() > 1e-2) {
         next[i - 1] = next[i] = next[i + 1] = 1;
         any = true;
       }
