@@ -374,3 +374,22 @@ TEST(Clearance, AHugeHallStaysWithinTheTimeBudget) {
   for (std::size_t i = 0; i + 1 < r.path.size(); ++i)
     ASSERT_GT(cs.with_margin(0).vehicle_clearance(r.path[i], r.path[i + 1]), 0.0) << i;
 }
+
+TEST(Clearance, ASamplingPlannerOutOfBudgetIsNotMistakenForANarrowPassage) {
+  // rrt with 20 iterations cannot cross the wide gap; the margin still fits,
+  // so the exact planner's full-margin path comes back, with a warning.
+  const Scene s = gap_scene(300, -200, 200, {-1500, -900}, {1500, -700});
+  const ConfigurationSpace cs(s);
+  PlannerOptions o;
+  o.planner = "rrt";
+  o.max_iterations = 20;
+  const PlanResult r = plan({&cs, s.start.position(), s.goal.position()}, o);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(r.planner, "visibility");
+  EXPECT_FALSE(r.margin_reduced);
+  EXPECT_GE(r.min_clearance, kDefaultSafetyMargin);
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings[0].find("found a path with the full margin"), std::string::npos);
+  o.reduce_margin = false;  // without the policy: the planner's own answer
+  EXPECT_EQ(plan({&cs, s.start.position(), s.goal.position()}, o).status, PlanStatus::kNoPath);
+}

@@ -163,7 +163,10 @@ void reduce_margin(const PlanningProblem& pb, const PlannerOptions& o, PlanResul
   }
   const std::size_t iterations = out.iterations + best.iterations;
   vo.max_time = std::max(1e-3, left());
-  if (exact_at(cs, cs.margin(), pb.start, pb.goal, vo, r)) {
+  // Unless the exact planner itself just failed with the full margin: did a
+  // sampling planner only run out of budget?
+  const bool exact_failed = o.planner == "visibility" && out.status == PlanStatus::kNoPath;
+  if (!exact_failed && exact_at(cs, cs.margin(), pb.start, pb.goal, vo, r)) {
     // The requested sampling planner ran out of budget, but the margin fits.
     const std::string why = out.message;
     out = std::move(r);
