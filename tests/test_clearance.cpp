@@ -195,6 +195,11 @@ TEST(Clearance, RandomScenesKeepTheMarginWhereItFitsAndCentreElsewhere) {
       continue;
     }
     ++reduced;
+    if (seed % 4 == 0) {  // determinism: the same scene plans to the same path
+      const PlanResult again = plan_scene(s);
+      EXPECT_EQ(again.path, res.path) << what;
+      EXPECT_EQ(again.margin_used, res.margin_used) << what;
+    }
     EXPECT_GE(res.min_clearance, res.margin_used - 1e-6) << what;
     EXPECT_LT(res.margin_used, kDefaultSafetyMargin) << what;
     for (const Vec2 q : samples(res.path, 5.0)) {
