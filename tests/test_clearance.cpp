@@ -6,6 +6,7 @@
 
 #include "sweep.hpp"
 
+#include <chrono>
 #include <random>
 
 #include "planning/clearance.hpp"
@@ -43,7 +44,9 @@ PlanResult plan_scene(const Scene& s, const std::string& planner = "visibility",
   o.planner = planner;
   o.seed = seed;
   o.max_time = 5.0;  // generous: iteration bounds decide, runs are repeatable
-  o.max_iterations = 20000;
+  // Enough for these open halls; where the full margin does not fit, this is
+  // what a sampling planner spends before the margin policy takes over.
+  o.max_iterations = 5000;
   o.attempts = 3;
   return plan({&cs, s.start.position(), s.goal.position()}, o);
 }
@@ -195,6 +198,11 @@ TEST(Clearance, RandomScenesKeepTheMarginWhereItFitsAndCentreElsewhere) {
       continue;
     }
     ++reduced;
+    if (seed % 4 == 0) {  // determinism: the same scene plans to the same path
+      const PlanResult again = plan_scene(s);
+      EXPECT_EQ(again.path, res.path) << what;
+      EXPECT_EQ(again.margin_used, res.margin_used) << what;
+    }
     EXPECT_GE(res.min_clearance, res.margin_used - 1e-6) << what;
     EXPECT_LT(res.margin_used, kDefaultSafetyMargin) << what;
     for (const Vec2 q : samples(res.path, 5.0)) {
@@ -352,4 +360,46 @@ TEST(Clearance, BlendToleranceKeepsTheAllowanceAtEveryCorner) {
   EXPECT_EQ(safe_blend_tolerance(r, 30), 0.5);  // never 0 (= unlimited downstream)
   r.segment_clearance = {3};
   EXPECT_EQ(safe_blend_tolerance(r, 30), 30);  // no corner
+}
+
+TEST(Clearance, AHugeHallStaysWithinTheTimeBudget) {
+  // A kilometre-long hall with the 110 mm free gap in the middle: the band is
+  // capped in vertices and the clock can cut it short; whatever comes back is
+  // safe (never below the reduced margin) and the whole call is bounded.
+  Scene s = gap_scene(110, -200, 200, {-1500, -900}, {1500, -700});
+  s.workspace = {-500000, 500000, -1500, 1500};
+  s.start = {-490000, -900, 0};
+  s.goal = {490000, 1000, 0};
+  const ConfigurationSpace cs(s);
+  PlannerOptions o;
+  o.planner = "visibility";
+  o.max_time = 0.3;
+  const auto t0 = std::chrono::steady_clock::now();
+  const PlanResult r = plan({&cs, s.start.position(), s.goal.position()}, o);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(took, 2 * o.max_time + 0.5);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_TRUE(r.margin_reduced);
+  EXPECT_GE(r.min_clearance, r.margin_used - 1e-6);
+  for (std::size_t i = 0; i + 1 < r.path.size(); ++i)
+    ASSERT_GT(cs.with_margin(0).vehicle_clearance(r.path[i], r.path[i + 1]), 0.0) << i;
+}
+
+TEST(Clearance, ASamplingPlannerOutOfBudgetIsNotMistakenForANarrowPassage) {
+  // rrt with 20 iterations cannot cross the wide gap; the margin still fits,
+  // so the exact planner's full-margin path comes back, with a warning.
+  const Scene s = gap_scene(300, -200, 200, {-1500, -900}, {1500, -700});
+  const ConfigurationSpace cs(s);
+  PlannerOptions o;
+  o.planner = "rrt";
+  o.max_iterations = 20;
+  const PlanResult r = plan({&cs, s.start.position(), s.goal.position()}, o);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(r.planner, "visibility");
+  EXPECT_FALSE(r.margin_reduced);
+  EXPECT_GE(r.min_clearance, kDefaultSafetyMargin);
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings[0].find("found a path with the full margin"), std::string::npos);
+  o.reduce_margin = false;  // without the policy: the planner's own answer
+  EXPECT_EQ(plan({&cs, s.start.position(), s.goal.position()}, o).status, PlanStatus::kNoPath);
 }

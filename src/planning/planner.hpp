@@ -37,7 +37,9 @@ struct PlannerOptions {
   std::string planner = "rrt-connect";  ///< rrt | rrt-connect | rrt-star | visibility
   std::uint64_t seed = 1;
   std::size_t max_iterations = 200000;  ///< tree extensions (sampling planners)
-  double max_time = 1.0;                ///< s of wall time, every planner
+  /// s of wall time, every planner; the margin fallback (reduce_margin) has a
+  /// budget of its own of the same size, so plan() takes at most about twice this.
+  double max_time = 1.0;
   /// mm, extension range; 0: chosen from the scene (default_step()). The
   /// thesis' RRT used 150 mm.
   double step = 0.0;
