@@ -96,11 +96,15 @@ class Trajectory {
   [[nodiscard]] const Limits& limits() const { return limits_; }
 
   /// Pause: from the state at time t (time origin moved to t: stop.at(0)
-  /// equals at(t) in pose and velocity), decelerate along the same path()
-  /// to rest as fast as the limits allow — tangential braking at a on lines,
-  /// inside the friction circle on arcs (trapezoidal); with jerk limits
-  /// jerk-limited braking on lines and constant speed through curves — and
-  /// turn to rest at alpha. path_position stays the arc length on path().
+  /// equals at(t) in pose, velocity and path_position), decelerate along the
+  /// same path() to rest as fast as the limits allow — tangential braking at
+  /// a on lines, inside the friction circle on curves (trapezoidal); with
+  /// jerk limits jerk-limited braking on lines and constant speed through
+  /// curves. Where that would enter an element faster than this trajectory
+  /// did, the stop follows this trajectory to the next line first (and at
+  /// the latest rests where it rests: a cusp, a sharp corner, the goal). The
+  /// heading brakes to rest at alpha. path_position stays the arc length on
+  /// path(); goal() stays this trajectory's goal (for resume_along).
   [[nodiscard]] Trajectory stop_at(double t) const;
 
  private:
