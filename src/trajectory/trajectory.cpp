@@ -249,11 +249,13 @@ class OnlinePlanner {
     const Vec2 S = start_ + u_ * d;
     auto tn = turn_toward(S, u_, target_, w, req_.limits);
     if (!tn) return std::nullopt;
-    std::vector<PathElement> lead;
-    if (d > 0.0) lead.push_back(lead_line(d));
+    // Lead line, up to 4 turn elements, the exit line (no heap for these).
+    std::array<PathElement, 6> lead;
+    std::size_t n = 0;
+    if (d > 0.0) lead[n++] = lead_line(d);
     for (int i = 0; i < tn->count; ++i) {
       tn->elements[i].speed_cap = cap0_;
-      lead.push_back(tn->elements[i]);
+      lead[n++] = tn->elements[i];
     }
     if (req_.via.empty()) {
       // Point to point: constant speed through the turn, one 1-D profile on
@@ -265,8 +267,8 @@ class OnlinePlanner {
       exit.start = tn->join;
       exit.dir = tn->exit_dir;
       exit.speed_cap = cap0_;
-      lead.push_back(exit);
-      Path path = Path::joined(start_, lead, Path{}, req_.to.position());
+      lead[n++] = exit;
+      Path path = Path::joined(start_, std::span(lead.data(), n), Path{}, req_.to.position());
       MotionProfile::Builder b = prefix(w);
       b.cruise(tn->length / w);
       b.append(*line);
@@ -275,7 +277,7 @@ class OnlinePlanner {
     }
     auto rest = rest_from(tn->join, false);
     if (!rest) return std::nullopt;
-    Path path = Path::joined(start_, lead, *rest, req_.to.position());
+    Path path = Path::joined(start_, std::span(lead.data(), n), *rest, req_.to.position());
     auto t = finish(std::move(path), d, w, d + tn->length);
     if (!t) return std::nullopt;
     return std::move(*t);
@@ -287,9 +289,9 @@ class OnlinePlanner {
     const Vec2 S = start_ + u_ * d;
     auto rest = rest_from(S, false);
     if (!rest) return std::nullopt;
-    std::vector<PathElement> lead;
-    if (d > 0.0) lead.push_back(lead_line(d));
-    Path path = Path::joined(start_, lead, *rest, req_.to.position(), true);
+    const PathElement lead = lead_line(d);
+    Path path =
+        Path::joined(start_, std::span(&lead, d > 0.0 ? 1 : 0), *rest, req_.to.position(), true);
     auto t = finish(std::move(path), d, 0.0, d);
     if (!t) return std::nullopt;
     return std::move(*t);
