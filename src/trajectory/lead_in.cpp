@@ -55,9 +55,15 @@ std::optional<std::conditional_t<kBuild, Turn, TurnSize>> solve(Vec2 start, Vec2
   const Vec2 qc = q - C;
   const double D = qc.norm();
   if (!(D > rho * (1.0 + 1e-9))) return std::nullopt;
-  const double beta = std::atan2(qc.y, qc.x), gamma = std::acos(rho / D);
-  double delta = std::fmod(beta - gamma + 0.5 * kPi + 2.0 * kTwoPi, kTwoPi);
+  // Tangent point T on the rho-circle (the exit line turns left around C):
+  // T - C = rho / D^2 * R(-gamma) qc with cos gamma = rho / D, sin gamma =
+  // tangent / D, so one atan2 (of the exit direction) is the only trig call.
   const double tangent = std::sqrt(D * D - rho * rho);
+  const double k = rho / (D * D);
+  const Vec2 T = C + Vec2{qc.x * rho + qc.y * tangent, qc.y * rho - qc.x * tangent} * k;
+  const Vec2 exit_dir = (q - T) / tangent;
+  double delta = std::atan2(exit_dir.y, exit_dir.x);
+  if (delta < 0.0) delta += kTwoPi;
 
   std::conditional_t<kBuild, Turn, TurnSize> t;
   [[maybe_unused]] auto push = [&](PathElement e) {
@@ -75,9 +81,7 @@ std::optional<std::conditional_t<kBuild, Turn, TurnSize>> solve(Vec2 start, Vec2
       t.exit_length = tangent - xc;
       return t;
     } else {
-      const Vec2 T = C + Vec2{std::cos(beta - gamma), std::sin(beta - gamma)} * rho;
-      const Vec2 d{std::cos(delta), std::sin(delta)};
-      const Vec2 J = T + d * xc;
+      const Vec2 J = T + exit_dir * xc;
       PathElement e;
       e.turn = side;
       if (lt > 0.0) {

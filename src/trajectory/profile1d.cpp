@@ -269,31 +269,33 @@ MotionProfile to_rest(double delta, double v0, double a0, const AxisLimits& lim)
   return b.finish({delta, 0.0, 0.0});
 }
 
-MotionProfile brake(double v0, double a0, const AxisLimits& lim) {
-  const double sg = (v0 > 0.0 || (v0 == 0.0 && a0 >= 0.0)) ? 1.0 : -1.0;
-  MotionProfile::Builder b(sg);
-  b.start_velocity(sg * v0);
-  const double vm = sg * v0;
+BrakeTiming brake_timing(double v0, double a0, const AxisLimits& lim) {
+  BrakeTiming b;
+  const double vm = v0;
   if (!jerk_limited(lim)) {
-    b.phase(vm / lim.a, -lim.a);
-    return b.finish({b.state().p, 0.0, 0.0});
+    b.A = lim.a;
+    b.tp = b.duration = vm / lim.a;
+    b.v1 = vm;
+    b.s2 = b.stop = 0.5 * vm * b.tp;
+    return b;
   }
-  const double am = std::clamp(sg * a0, -lim.a, lim.a), j = lim.j;
+  const double am = std::clamp(a0, -lim.a, lim.a), j = lim.j;
   if (am < 0.0 && vm < am * am / (2.0 * j)) {
-    // Decelerating too hard to reach zero acceleration before the velocity
-    // crosses zero (a profile passing through zero speed): bring the
-    // acceleration to zero, which reverses a little, then stop that.
-    b.phase(-am / j, am, j);
-    const double back = am * am / (2.0 * j) - vm;  // reverse speed reached
+    // Reverses: a to zero (jerk +j), then the reverse speed reached is stopped.
+    b.reverses = true;
+    const double t0 = -am / j;
+    const double s0 = t0 * (vm + t0 * (am / 2 + t0 * j / 6));
+    const double back = am * am / (2.0 * j) - vm;
     double A = std::sqrt(j * back), tp = 0.0;
     if (A > lim.a) {
       A = lim.a;
       tp = back / A - A / j;
     }
-    b.phase(A / j, 0.0, j);
-    b.phase(tp, A);
-    b.phase(A / j, A, -j);
-    return b.finish({b.state().p, 0.0, 0.0});
+    b.A = A;
+    b.tp = tp;
+    b.duration = t0 + 2.0 * A / j + tp;
+    b.stop = s0 - 0.5 * back * (2.0 * A / j + tp);  // the ramp's mean speed is back / 2
+    return b;
   }
   // Jerk down to -A, (plateau at -A), jerk back to 0 exactly when v reaches 0:
   // vm + am^2 / (2 j) - A^2 / j - A tp = 0.
@@ -302,9 +304,40 @@ MotionProfile brake(double v0, double a0, const AxisLimits& lim) {
     A = lim.a;
     tp = (vm + am * am / (2.0 * j) - A * A / j) / A;
   }
-  b.phase((am + A) / j, am, -j);
-  b.phase(tp, -A);
-  b.phase(A / j, -A, j);
+  const double t1 = (am + A) / j, t3 = A / j;
+  b.t1 = t1, b.tp = tp, b.t3 = t3, b.A = A;
+  b.s1 = t1 * (vm + t1 * (am / 2 - t1 * j / 6));
+  b.v1 = vm + t1 * (am - t1 * j / 2);
+  b.s2 = b.s1 + tp * (b.v1 - tp * A / 2);
+  const double v2 = b.v1 - A * tp;
+  b.stop = b.s2 + t3 * (v2 + t3 * (-A / 2 + t3 * j / 6));
+  b.duration = t1 + tp + t3;
+  return b;
+}
+
+MotionProfile brake(double v0, double a0, const AxisLimits& lim) {
+  const double sg = (v0 > 0.0 || (v0 == 0.0 && a0 >= 0.0)) ? 1.0 : -1.0;
+  MotionProfile::Builder b(sg);
+  b.start_velocity(sg * v0);
+  const BrakeTiming t = brake_timing(sg * v0, sg * a0, lim);
+  if (!jerk_limited(lim)) {
+    b.phase(t.tp, -lim.a);
+    return b.finish({b.state().p, 0.0, 0.0});
+  }
+  const double am = std::clamp(sg * a0, -lim.a, lim.a), j = lim.j;
+  if (t.reverses) {
+    // Decelerating too hard to reach zero acceleration before the velocity
+    // crosses zero (a profile passing through zero speed): bring the
+    // acceleration to zero, which reverses a little, then stop that.
+    b.phase(-am / j, am, j);
+    b.phase(t.A / j, 0.0, j);
+    b.phase(t.tp, t.A);
+    b.phase(t.A / j, t.A, -j);
+    return b.finish({b.state().p, 0.0, 0.0});
+  }
+  b.phase(t.t1, am, -j);
+  b.phase(t.tp, -t.A);
+  b.phase(t.t3, -t.A, j);
   return b.finish({b.state().p, 0.0, 0.0});
 }
 

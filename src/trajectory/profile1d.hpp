@@ -64,4 +64,19 @@ MotionProfile to_rest(double delta, double v0, double a0, const AxisLimits& lim)
 /// little first.
 MotionProfile brake(double v0, double a0, const AxisLimits& lim);
 
+/// The phases of brake(v0, a0, lim) for v0 >= 0 in closed form, without
+/// building the profile (candidate searches evaluate many): a ramp of
+/// duration t1 from a0 to -A (jerk -j), a plateau of tp at -A, a ramp of t3
+/// back to zero acceleration; trapezoidal: t1 = t3 = 0, tp = v0 / a. s1, s2:
+/// distance where the plateau starts and ends, v1 the speed there at its
+/// start; stop: the whole braking distance. `reverses`: the state
+/// decelerates too hard to stop without reversing (then only duration and
+/// stop are set).
+struct BrakeTiming {
+  double t1 = 0.0, tp = 0.0, t3 = 0.0, A = 0.0;
+  double s1 = 0.0, v1 = 0.0, s2 = 0.0, stop = 0.0, duration = 0.0;
+  bool reverses = false;
+};
+BrakeTiming brake_timing(double v0, double a0, const AxisLimits& lim);
+
 }  // namespace mecanum

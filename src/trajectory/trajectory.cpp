@@ -87,15 +87,14 @@ class OnlinePlanner {
     using R = Result<Translation>;
     const Vec2 d = target_ - start_;
     const double along = d.dot(u_), across = u_.cross(d);
-    std::optional<Translation> best;
+    // Candidates are compared by their durations (closed forms point to
+    // point, no path or profile built) and only the winner is built.
+    enum class Pick { kNone, kStraight, kTurn, kCusp, kCurved };
+    Pick pick = Pick::kNone;
     double best_t = kInf;
-    auto consider = [&](std::optional<Translation> c) {
-      if (c && c->s.duration() < best_t) {
-        best_t = c->s.duration();
-        best = std::move(c);
-      }
-    };
-    if (along > 0.0 && std::abs(across) <= 1e-9 * along) consider(straight());
+    std::optional<Translation> ahead;
+    if (along > 0.0 && std::abs(across) <= 1e-9 * along) ahead = straight();
+    if (ahead) pick = Pick::kStraight, best_t = ahead->s.duration();
     // A coarse grid of turning speeds, then golden-section refinement around
     // the best one (duration is smooth in w where the geometry is feasible).
     static constexpr double kGrid[] = {1.0, 0.6, 0.3, 0.1};
@@ -115,12 +114,12 @@ class OnlinePlanner {
       }
       if (lo == best_w) lo = 0.5 * best_w;
       golden_section(eval, lo, hi, 4);  // eval keeps the best of every probe in best_w
-      consider(turn(best_w));
+      if (best_wt < best_t) pick = Pick::kTurn, best_t = best_wt;
     }
+    double curve_theta = 0.0, curve_side = 0.0;
     const double t_cusp = cusp_time();
-    const bool cusp_wins = best_t >= t_cusp;
-    if (cusp_wins) consider(cusp());
-    if (cusp_wins) {
+    if (best_t >= t_cusp) {
+      pick = Pick::kCusp, best_t = t_cusp;
       // Braking straight to rest is the best of the turns (hairpins, goals
       // close behind): brake on a curve toward the goal's side instead, which
       // lands the stop nearer the goal. Golden section over the share of the
@@ -134,9 +133,26 @@ class OnlinePlanner {
         if (side != goal_side && req_.via.empty()) break;
         auto f = [&](double x) { return curved_time(std::exp(x), side); };
         const auto [x, fx] = golden_section(f, std::log(1e-5), std::log(th_max), 6);
-        if (fx < best_t) consider(curved_cusp(std::exp(x), side));
+        if (fx < best_t) pick = Pick::kCurved, best_t = fx, curve_theta = std::exp(x),
+                         curve_side = side;
       }
     }
+    std::optional<Translation> best;
+    switch (pick) {
+      case Pick::kStraight:
+        best = std::move(ahead);
+        break;
+      case Pick::kTurn:
+        best = turn(best_w);
+        break;
+      case Pick::kCurved:
+        best = curved_cusp(curve_theta, curve_side);
+        break;
+      case Pick::kCusp:
+      case Pick::kNone:
+        break;
+    }
+    if (!best) best = cusp();  // braking to rest first: feasible wherever the rest is
     if (!best) return R::fail("no feasible trajectory from this moving state");
     return R::ok(std::move(*best));
   }
@@ -282,10 +298,42 @@ class OnlinePlanner {
     return std::move(*t);
   }
 
+  /// Point to point after a stop at `stop` (where `lead[0, n)` ends, reached
+  /// at rest by `b`): the straight line from there to the goal from rest, a
+  /// closed-form 1-D profile (no speed pass over a one-line path).
+  Translation rest_to_goal(std::array<PathElement, 6>& lead, std::size_t n,
+                           MotionProfile::Builder b, Vec2 stop) const {
+    const Vec2 goal = req_.to.position();
+    double s_stop = 0.0;
+    for (std::size_t i = 0; i < n; ++i) s_stop += lead[i].length;
+    const double dist = (goal - stop).norm();
+    if (dist > 1e-9) {  // as Path::through: no line between coincident points
+      PathElement line = lead_line(dist);
+      line.start = stop;
+      line.dir = (goal - stop) / dist;
+      line.speed_cap = cap0_;
+      line.stop_before = n > 0;  // a cusp: the path reverses here
+      lead[n++] = line;
+    }
+    Path path = Path::joined(start_, std::span(lead.data(), n), Path{}, goal);
+    AxisLimits l = lim_;
+    l.v = std::min(l.v, cap0_);
+    b.append(rest_to_rest(dist, l));
+    const double length = path.length();
+    return Translation{std::move(path), b.finish({length, 0.0, 0.0}), s_stop};
+  }
+
   /// Brake to rest along the direction of travel, then the polyline from there.
   std::optional<Translation> cusp() const {
-    const double d = prefix(0.0).state().p;
+    MotionProfile::Builder pre = prefix(0.0);
+    const double d = pre.state().p;
     const Vec2 S = start_ + u_ * d;
+    if (req_.via.empty()) {
+      std::array<PathElement, 6> lead;
+      std::size_t n = 0;
+      if (d > 0.0) lead[n++] = lead_line(d);
+      return rest_to_goal(lead, n, std::move(pre), S);
+    }
     auto rest = rest_from(S, false);
     if (!rest) return std::nullopt;
     const PathElement lead = lead_line(d);
@@ -316,20 +364,39 @@ class OnlinePlanner {
   ///    jerk) and a symmetric clothoid pair fills the plateau of constant
   ///    deceleration, where the tangential jerk is zero and the jerk vector's
   ///    curvature terms |v^3 (c - kappa^2) + 3 kappa v A| may use all of j.
+  /// The search needs only the duration and the stop point (closed-form
+  /// braking, no elements); `build` adds the braking profile and the elements,
+  /// their lengths taken from the integrated profile so that path and profile
+  /// meet exactly.
   struct Curved {
-    MotionProfile brake;
-    std::array<PathElement, 4> el;
-    int n = 0;
+    double duration = 0.0;
     Vec2 stop;
-    double length = 0.0;
+    MotionProfile brake;
+    std::array<PathElement, 6> el;
+    std::size_t n = 0;
   };
-  std::optional<Curved> curved(double theta, double side) const {
+  std::optional<Curved> curved(double theta, double side, bool build) const {
     if (!(theta > 0.0)) return std::nullopt;
     const double A = lim_.a * std::cos(theta), an = lim_.a * std::sin(theta);
-    Curved c{brake(w0_, at_, {std::max(w0_, lim_.v), A, lim_.j}), {}, 0, {}, 0.0};
-    const double s_end = c.brake.end().p;
+    const AxisLimits bl{std::max(w0_, lim_.v), A, lim_.j};
+    const BrakeTiming bt = brake_timing(w0_, at_, bl);
+    Curved c;
+    c.duration = bt.duration;
+    double s1 = bt.s1, v1 = bt.v1, s2 = bt.s2, s_end = bt.stop;
+    if (build) {
+      c.brake = brake(w0_, at_, bl);
+      s_end = c.brake.end().p;
+      const auto& segs = c.brake.segments();
+      // The plateau: the segment with zero jerk at -A.
+      std::size_t k = 0;
+      while (k < segs.size() && !(segs[k].j == 0.0 && segs[k].a0 < 0.0)) ++k;
+      if (lim_.j > 0.0) {
+        if (k + 1 >= segs.size()) return std::nullopt;
+        s1 = segs[k].p0, v1 = segs[k].v0, s2 = segs[k + 1].p0;
+      }
+    }
     if (!(s_end > 0.0)) return std::nullopt;
-    c.length = s_end;
+    const Vec2 left{-u_.y, u_.x};
     PathElement e;
     e.kind = PathElement::Kind::kClothoid;
     e.turn = side;
@@ -339,16 +406,12 @@ class OnlinePlanner {
       e.kappa_rate = std::min(an / peak, kPi / (s_end * s_end));  // turn <= pi / 2
       e.start = e.anchor = start_;
       e.dir = e.anchor_dir = u_;
-      c.el[c.n++] = e;
-      c.stop = e.point_at(s_end);
+      const Vec2 q = clothoid_point(e.kappa_rate, s_end);
+      c.stop = start_ + u_ * q.x + left * (side * q.y);
+      if (build) c.el[c.n++] = e;
       return c;
     }
-    // The plateau: the segment with zero jerk at -A.
-    const auto& segs = c.brake.segments();
-    std::size_t k = 0;
-    while (k < segs.size() && !(segs[k].j == 0.0 && segs[k].a0 < 0.0)) ++k;
-    if (k + 1 >= segs.size()) return std::nullopt;
-    const double s1 = segs[k].p0, v1 = segs[k].v0, s2 = segs[k + 1].p0;
+    if (bt.reverses || !(bt.tp > 0.0)) return std::nullopt;  // no plateau to bend on
     const double L = 0.5 * (s2 - s1);
     if (!(L > 0.0)) return std::nullopt;
     // Peak curvature kp = c L: kp v1^2 <= an; v1^3 (c + kp^2) + 3 kp v1 A <= j.
@@ -356,6 +419,15 @@ class OnlinePlanner {
     const double kp = std::min({an / (v1 * v1), 0.5 * kPi / L,
                                 2.0 * lim_.j / (k2 + std::sqrt(k2 * k2 + 4.0 * k1 * lim_.j))});
     const double sharp = kp / L;
+    // The pair is symmetric about its middle: the second half is the first
+    // mirrored, so one clothoid point gives the middle and the far end.
+    const Vec2 q = clothoid_point(sharp, L);
+    const Vec2 P1 = start_ + u_ * s1;
+    const Vec2 mid = P1 + u_ * q.x + left * (side * q.y);
+    const Vec2 d = rotate(u_, side * sharp * L * L);  // the pair turns by c L^2
+    const Vec2 B = mid + d * q.x - Vec2{-d.y, d.x} * (side * q.y);
+    c.stop = B + d * (s_end - s2);
+    if (!build) return c;
     PathElement line;
     line.start = start_;
     line.dir = u_;
@@ -364,13 +436,9 @@ class OnlinePlanner {
     if (s1 > 0.0) c.el[c.n++] = line;
     e.length = L;
     e.kappa_rate = sharp;
-    e.start = e.anchor = start_ + u_ * s1;
+    e.start = e.anchor = P1;
     e.dir = e.anchor_dir = u_;
     c.el[c.n++] = e;
-    const Vec2 mid = e.point_at(L);
-    const Vec2 d = rotate(u_, side * sharp * L * L);  // the pair turns by c L^2
-    const Vec2 q = clothoid_point(sharp, L);
-    const Vec2 B = mid + d * q.x - Vec2{-d.y, d.x} * (side * q.y);
     PathElement out = e;
     out.leaving = true;
     out.anchor = B;
@@ -382,23 +450,26 @@ class OnlinePlanner {
     line.dir = d;
     line.length = s_end - s2;
     c.el[c.n++] = line;
-    c.stop = B + d * line.length;
     return c;
   }
   double curved_time(double theta, double side) const {
-    auto c = curved(theta, side);
-    if (!c) return kInf;
     if (!req_.via.empty()) {
       auto t = curved_cusp(theta, side);
       return t ? t->s.duration() : kInf;
     }
+    auto c = curved(theta, side, false);
+    if (!c) return kInf;
     AxisLimits l = lim_;
     l.v = std::min(l.v, cap0_);
-    return c->brake.duration() + rest_to_rest_duration((target_ - c->stop).norm(), l);
+    return c->duration + rest_to_rest_duration((target_ - c->stop).norm(), l);
   }
   std::optional<Translation> curved_cusp(double theta, double side) const {
-    auto c = curved(theta, side);
+    auto c = curved(theta, side, true);
     if (!c) return std::nullopt;
+    MotionProfile::Builder b;
+    b.start_velocity(w0_);
+    b.append(c->brake);
+    if (req_.via.empty()) return rest_to_goal(c->el, c->n, std::move(b), c->stop);
     auto rest = rest_from(c->stop, false);
     if (!rest) return std::nullopt;
     Path path =
@@ -407,9 +478,6 @@ class OnlinePlanner {
     const double s_stop = path.elements()[c->n - 1].s0 + path.elements()[c->n - 1].length;
     auto s = profile_along(path, lim_, s_stop, 0.0);
     if (!s) return std::nullopt;
-    MotionProfile::Builder b;
-    b.start_velocity(w0_);
-    b.append(c->brake);
     b.append(s->shifted(-s_stop));
     const double length = path.length();
     return Translation{std::move(path), b.finish({length, 0.0, 0.0}), s_stop};
@@ -424,14 +492,26 @@ class OnlinePlanner {
 
 /// Heading from (0, omega0, alpha0) to rest at dphi + k 2 pi, whichever k is
 /// fastest: moving, the goal heading nearest to where braking would end (and
-/// its neighbours either side) can be quicker than turning back.
+/// its neighbour on the other side of that point) can be quicker than turning
+/// back. Going on past the stopping point and coming back to it both take
+/// longer the farther the goal heading lies from it, so the nearest goal
+/// heading on each side of it are the only candidates — with a matched
+/// acceleration (jerk) to_rest first ramps it to zero, which moves its
+/// stopping point, so there both neighbours are tried.
 MotionProfile heading_online(double dphi, double omega0, double alpha0, const AxisLimits& rot) {
-  const double stop = brake(omega0, alpha0, rot).end().p;
+  const double sg = (omega0 > 0.0 || (omega0 == 0.0 && alpha0 >= 0.0)) ? 1.0 : -1.0;
+  const double stop = sg * brake_timing(sg * omega0, sg * alpha0, rot).stop;
   const double k0 = std::round((stop - dphi) / kTwoPi);
   MotionProfile best = to_rest(dphi + k0 * kTwoPi, omega0, alpha0, rot);
-  for (double k : {k0 - 1.0, k0 + 1.0}) {
+  auto consider = [&](double k) {
     MotionProfile p = to_rest(dphi + k * kTwoPi, omega0, alpha0, rot);
     if (p.duration() < best.duration()) best = std::move(p);
+  };
+  if (consistent_acceleration(omega0, alpha0, rot, false) == 0.0) {
+    consider(dphi + k0 * kTwoPi >= stop ? k0 - 1.0 : k0 + 1.0);
+  } else {
+    consider(k0 - 1.0);
+    consider(k0 + 1.0);
   }
   return best;
 }
