@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <tuple>
 #include <utility>
 
 #include <fmt/format.h>
@@ -30,21 +31,63 @@ bool finite(const Twist2& t) {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// Golden-section search for a minimum of f on [lo, hi] with `iterations`
-/// narrowing steps; returns the better of the last two probes and its value.
+/// Evaluations after the seeds: the turning speed (after the grid) and the
+/// curved braking's share (after three around the analytic estimate).
+constexpr int kTurnSteps = 4;
+constexpr int kCurvedStepsTrapezoid = 2, kCurvedStepsJerk = 4;
+
+/// Brent's minimisation of f on [lo, hi] (safeguarded parabolic
+/// interpolation, golden-section steps where a parabola is not trusted),
+/// starting from the best known point x (value fx) and up to two more known
+/// points (x1, f1), (x2, f2) — pass x for unknown ones — so that the first
+/// step can already be parabolic. `evaluations` calls of f; returns the best
+/// point and its value. Durations are smooth in the searched parameter
+/// where the geometry is feasible (infinite where not), so the parabolic
+/// steps converge in a few evaluations where golden section needs many.
 template <class F>
-std::pair<double, double> golden_section(F&& f, double lo, double hi, int iterations) {
-  constexpr double kG = 0.6180339887498949;
-  double x1 = hi - kG * (hi - lo), x2 = lo + kG * (hi - lo);
-  double f1 = f(x1), f2 = f(x2);
-  for (int it = 0; it < iterations; ++it) {
-    if (f1 < f2) {
-      hi = x2, x2 = x1, f2 = f1, x1 = hi - kG * (hi - lo), f1 = f(x1);
+std::pair<double, double> brent_minimum(F&& f, double lo, double hi, double x, double fx, double x1,
+                                        double f1, double x2, double f2, int evaluations) {
+  constexpr double kC = 0.3819660112501051;  // 2 - golden ratio
+  double w = x1, fw = f1, v = x2, fv = f2;
+  if (fv < fw) std::swap(v, w), std::swap(fv, fw);
+  double d = hi - lo, e = d;  // last step and the one before (large: a first parabola is tried)
+  for (int it = 0; it < evaluations; ++it) {
+    const double m = 0.5 * (lo + hi), tol = 1e-9 * std::abs(x) + 1e-12;
+    if (hi - lo <= 4.0 * tol) break;
+    bool parabolic = false;
+    if (std::abs(e) > tol && std::isfinite(fx) && std::isfinite(fw) && std::isfinite(fv) &&
+        w != x && v != x && v != w) {
+      const double r = (x - w) * (fx - fv);
+      double q = (x - v) * (fx - fw);
+      double p = (x - v) * q - (x - w) * r;
+      q = 2.0 * (q - r);
+      if (q > 0.0) p = -p;
+      q = std::abs(q);
+      if (std::abs(p) < std::abs(0.5 * q * e) && p > q * (lo - x) && p < q * (hi - x)) {
+        e = d;
+        d = p / q;
+        parabolic = true;
+      }
+    }
+    if (!parabolic) {
+      e = (x >= m ? lo : hi) - x;
+      d = kC * e;
+    }
+    const double u = x + (std::abs(d) >= tol ? d : std::copysign(tol, d));
+    const double fu = f(u);
+    if (fu <= fx) {
+      (u >= x ? lo : hi) = x;
+      v = w, fv = fw, w = x, fw = fx, x = u, fx = fu;
     } else {
-      lo = x1, x1 = x2, f1 = f2, x2 = lo + kG * (hi - lo), f2 = f(x2);
+      (u < x ? lo : hi) = u;
+      if (fu <= fw || w == x) {
+        v = w, fv = fw, w = u, fw = fu;
+      } else if (fu <= fv || v == x || v == w) {
+        v = u, fv = fu;
+      }
     }
   }
-  return f1 < f2 ? std::pair{x1, f1} : std::pair{x2, f2};
+  return {x, fx};
 }
 
 /// The translation of an online plan: path and arc length over time.
@@ -97,23 +140,28 @@ class OnlinePlanner {
     if (ahead) pick = Pick::kStraight, best_t = ahead->s.duration();
     // A coarse grid of turning speeds, then golden-section refinement around
     // the best one (duration is smooth in w where the geometry is feasible).
-    static constexpr double kGrid[] = {1.0, 0.6, 0.3, 0.1};
+    static constexpr double kGrid[] = {1.0, 0.5, 0.2};
     double best_w = -1.0, best_wt = kInf;
     auto eval = [&](double w) {
       const double t = turn_time(w);
       if (t < best_wt) best_wt = t, best_w = w;
       return t;
     };
+    double grid_t[std::size(kGrid)];
     if (wmax_ > 1e-6 * lim_.v)
-      for (double g : kGrid) eval(g * wmax_);
+      for (std::size_t i = 0; i < std::size(kGrid); ++i) grid_t[i] = eval(kGrid[i] * wmax_);
     if (best_w > 0.0) {
-      double lo = best_w, hi = best_w;
-      for (double g : kGrid) {
-        if (g * wmax_ > best_w) hi = hi == best_w ? g * wmax_ : std::min(hi, g * wmax_);
-        if (g * wmax_ < best_w) lo = std::max(lo == best_w ? 0.0 : lo, g * wmax_);
-      }
-      if (lo == best_w) lo = 0.5 * best_w;
-      golden_section(eval, lo, hi, 4);  // eval keeps the best of every probe in best_w
+      // Bracket the optimum by the best grid point's neighbours (below the
+      // lowest grid speed: half of it) and refine from the three best known.
+      constexpr int kN = std::size(kGrid);
+      int i = 0;
+      while (i + 1 < kN && kGrid[i] * wmax_ != best_w) ++i;
+      const double hi = i > 0 ? kGrid[i - 1] * wmax_ : best_w;
+      const double lo = i + 1 < kN ? kGrid[i + 1] * wmax_ : 0.5 * best_w;
+      const int j1 = i == 0 ? 1 : i == kN - 1 ? kN - 2 : i - 1;
+      const int j2 = i == 0 ? 2 : i == kN - 1 ? kN - 3 : i + 1;
+      brent_minimum(eval, lo, hi, best_w, best_wt, kGrid[j1] * wmax_, grid_t[j1],
+                    kGrid[j2] * wmax_, grid_t[j2], kTurnSteps);  // eval keeps the best probe in best_w
       if (best_wt < best_t) pick = Pick::kTurn, best_t = best_wt;
     }
     double curve_theta = 0.0, curve_side = 0.0;
@@ -129,10 +177,41 @@ class OnlinePlanner {
       // through via points the blend at the first one matters too: both sides.
       const double th_max = std::min(1.3, std::acos(std::min(1.0, std::abs(at_) / lim_.a)));
       const double goal_side = u_.cross(target_ - start_) >= 0.0 ? 1.0 : -1.0;
+      // Seed: for small theta the braking takes t0 (1 + theta^2 / 2) and the
+      // stop moves sideways by s0 theta / 3 (the clothoid turns by tan theta),
+      // shortening the distance D to the target by that times |y| / D (y: the
+      // target's offset across u); the rest-to-rest time falls by 1 / v_peak
+      // per mm, so the optimum is near theta = s0 |y| / (3 t0 D v_peak).
+      const double s0 = ramp_length(0.0), t0 = prefix_time(0.0);
+      const Vec2 S0 = start_ + u_ * s0;
+      const double D0 = (target_ - S0).norm(), y0 = std::abs(u_.cross(target_ - S0));
+      const double v_peak = std::min(std::min(lim_.v, cap0_), std::sqrt(lim_.a * D0));
+      double seed = D0 > 0.0 && t0 > 0.0 ? s0 * y0 / (3.0 * t0 * D0 * v_peak) : 0.0;
+      if (lim_.j > 0.0) {
+        // Jerk: the curvature on the plateau is also bounded by the jerk
+        // (curved_shape); a larger theta than the one where that bound takes
+        // over only slows the braking.
+        const BrakeTiming bt = brake_timing(w0_, at_, {std::max(w0_, lim_.v), lim_.a, lim_.j});
+        const double L = 0.5 * (bt.s2 - bt.s1), v1 = bt.v1;
+        if (L > 0.0 && v1 > 0.0) {
+          const double k1 = v1 * v1 * v1, k2 = k1 / L + 3.0 * v1 * lim_.a;
+          const double kp = 2.0 * lim_.j / (k2 + std::sqrt(k2 * k2 + 4.0 * k1 * lim_.j));
+          seed = std::min(seed, std::asin(std::min(1.0, kp * v1 * v1 / lim_.a)));
+        }
+      }
+      const double lo = std::log(1e-5), hi = std::log(th_max);
       for (double side : {goal_side, -goal_side}) {
         if (side != goal_side && req_.via.empty()) break;
         auto f = [&](double x) { return curved_time(std::exp(x), side); };
-        const auto [x, fx] = golden_section(f, std::log(1e-5), std::log(th_max), 6);
+        const double x0 = std::clamp(std::log(std::max(seed, 1e-300)), lo + 0.5, hi - 0.5);
+        const double xa = x0 - 0.5, xb = x0 + 0.5;
+        const double f0 = f(x0), fa = f(xa), fb = f(xb);
+        // The best of the three, the others as parabola support.
+        double x = x0, fx = f0, x1 = xa, f1 = fa, x2 = xb, f2 = fb;
+        if (fa < fx) std::swap(x, x1), std::swap(fx, f1);
+        if (fb < fx) std::swap(x, x2), std::swap(fx, f2);
+        std::tie(x, fx) = brent_minimum(f, lo, hi, x, fx, x1, f1, x2, f2,
+                                          lim_.j > 0.0 ? kCurvedStepsJerk : kCurvedStepsTrapezoid);
         if (fx < best_t) pick = Pick::kCurved, best_t = fx, curve_theta = std::exp(x),
                          curve_side = side;
       }
@@ -365,90 +444,107 @@ class OnlinePlanner {
   ///    deceleration, where the tangential jerk is zero and the jerk vector's
   ///    curvature terms |v^3 (c - kappa^2) + 3 kappa v A| may use all of j.
   /// The search needs only the duration and the stop point (closed-form
-  /// braking, no elements); `build` adds the braking profile and the elements,
-  /// their lengths taken from the integrated profile so that path and profile
-  /// meet exactly.
-  struct Curved {
-    double duration = 0.0;
-    Vec2 stop;
-    MotionProfile brake;
-    std::array<PathElement, 6> el;
-    std::size_t n = 0;
+  /// braking, no elements or profile: curved_shape); curved() builds the
+  /// braking profile and the elements, their lengths taken from the
+  /// integrated profile so that path and profile meet exactly.
+  struct CurvedShape {
+    double duration = 0.0, A = 0.0;
+    double s1 = 0.0, L = 0.0, s2 = 0.0, s_end = 0.0;  ///< jerk: line, clothoid pair, line
+    double sharp = 0.0;                                ///< clothoid curvature rate
+    Vec2 mid, d, B, stop;  ///< jerk: pair middle, exit direction, pair end; the stop
   };
-  std::optional<Curved> curved(double theta, double side, bool build) const {
+  /// With `segs` (the built braking's segments) the plateau is taken from
+  /// them, else from the closed form.
+  std::optional<CurvedShape> curved_shape(double theta, double side,
+                                          const MotionProfile* built) const {
     if (!(theta > 0.0)) return std::nullopt;
-    const double A = lim_.a * std::cos(theta), an = lim_.a * std::sin(theta);
-    const AxisLimits bl{std::max(w0_, lim_.v), A, lim_.j};
-    const BrakeTiming bt = brake_timing(w0_, at_, bl);
-    Curved c;
+    CurvedShape c;
+    c.A = lim_.a * std::cos(theta);
+    const double an = lim_.a * std::sin(theta);
+    const BrakeTiming bt = brake_timing(w0_, at_, {std::max(w0_, lim_.v), c.A, lim_.j});
     c.duration = bt.duration;
-    double s1 = bt.s1, v1 = bt.v1, s2 = bt.s2, s_end = bt.stop;
-    if (build) {
-      c.brake = brake(w0_, at_, bl);
-      s_end = c.brake.end().p;
-      const auto& segs = c.brake.segments();
+    double v1 = bt.v1;
+    c.s1 = bt.s1, c.s2 = bt.s2, c.s_end = bt.stop;
+    if (built) {
+      c.s_end = built->end().p;
+      const auto& segs = built->segments();
       // The plateau: the segment with zero jerk at -A.
       std::size_t k = 0;
       while (k < segs.size() && !(segs[k].j == 0.0 && segs[k].a0 < 0.0)) ++k;
       if (lim_.j > 0.0) {
         if (k + 1 >= segs.size()) return std::nullopt;
-        s1 = segs[k].p0, v1 = segs[k].v0, s2 = segs[k + 1].p0;
+        c.s1 = segs[k].p0, v1 = segs[k].v0, c.s2 = segs[k + 1].p0;
       }
     }
-    if (!(s_end > 0.0)) return std::nullopt;
+    if (!(c.s_end > 0.0)) return std::nullopt;
     const Vec2 left{-u_.y, u_.x};
-    PathElement e;
-    e.kind = PathElement::Kind::kClothoid;
-    e.turn = side;
     if (lim_.j <= 0.0) {
-      const double peak = w0_ * w0_ * w0_ * w0_ / (8.0 * A);  // max of s v^2, v^2 = w0^2 - 2 A s
-      e.length = s_end;
-      e.kappa_rate = std::min(an / peak, kPi / (s_end * s_end));  // turn <= pi / 2
-      e.start = e.anchor = start_;
-      e.dir = e.anchor_dir = u_;
-      const Vec2 q = clothoid_point(e.kappa_rate, s_end);
+      // max of s v^2 (v^2 = w0^2 - 2 A s) is w0^4 / (8 A); the turn stays <= pi / 2.
+      const double peak = w0_ * w0_ * w0_ * w0_ / (8.0 * c.A);
+      c.sharp = std::min(an / peak, kPi / (c.s_end * c.s_end));
+      const Vec2 q = clothoid_point(c.sharp, c.s_end);
       c.stop = start_ + u_ * q.x + left * (side * q.y);
-      if (build) c.el[c.n++] = e;
       return c;
     }
     if (bt.reverses || !(bt.tp > 0.0)) return std::nullopt;  // no plateau to bend on
-    const double L = 0.5 * (s2 - s1);
-    if (!(L > 0.0)) return std::nullopt;
+    c.L = 0.5 * (c.s2 - c.s1);
+    if (!(c.L > 0.0)) return std::nullopt;
     // Peak curvature kp = c L: kp v1^2 <= an; v1^3 (c + kp^2) + 3 kp v1 A <= j.
-    const double k1 = v1 * v1 * v1, k2 = v1 * v1 * v1 / L + 3.0 * v1 * A;
-    const double kp = std::min({an / (v1 * v1), 0.5 * kPi / L,
+    const double k1 = v1 * v1 * v1, k2 = v1 * v1 * v1 / c.L + 3.0 * v1 * c.A;
+    const double kp = std::min({an / (v1 * v1), 0.5 * kPi / c.L,
                                 2.0 * lim_.j / (k2 + std::sqrt(k2 * k2 + 4.0 * k1 * lim_.j))});
-    const double sharp = kp / L;
+    c.sharp = kp / c.L;
     // The pair is symmetric about its middle: the second half is the first
     // mirrored, so one clothoid point gives the middle and the far end.
-    const Vec2 q = clothoid_point(sharp, L);
-    const Vec2 P1 = start_ + u_ * s1;
-    const Vec2 mid = P1 + u_ * q.x + left * (side * q.y);
-    const Vec2 d = rotate(u_, side * sharp * L * L);  // the pair turns by c L^2
-    const Vec2 B = mid + d * q.x - Vec2{-d.y, d.x} * (side * q.y);
-    c.stop = B + d * (s_end - s2);
-    if (!build) return c;
+    const Vec2 q = clothoid_point(c.sharp, c.L);
+    c.mid = start_ + u_ * (c.s1 + q.x) + left * (side * q.y);
+    c.d = rotate(u_, side * c.sharp * c.L * c.L);  // the pair turns by c L^2
+    c.B = c.mid + c.d * q.x - Vec2{-c.d.y, c.d.x} * (side * q.y);
+    c.stop = c.B + c.d * (c.s_end - c.s2);
+    return c;
+  }
+  struct Curved {
+    Vec2 stop;
+    MotionProfile brake;
+    std::array<PathElement, 6> el;
+    std::size_t n = 0;
+  };
+  std::optional<Curved> curved(double theta, double side) const {
+    Curved c;
+    c.brake = brake(w0_, at_, {std::max(w0_, lim_.v), lim_.a * std::cos(theta), lim_.j});
+    const auto sh = curved_shape(theta, side, &c.brake);
+    if (!sh) return std::nullopt;
+    c.stop = sh->stop;
+    PathElement e;
+    e.kind = PathElement::Kind::kClothoid;
+    e.turn = side;
+    e.kappa_rate = sh->sharp;
+    e.dir = e.anchor_dir = u_;
+    if (lim_.j <= 0.0) {
+      e.length = sh->s_end;
+      e.start = e.anchor = start_;
+      c.el[c.n++] = e;
+      return c;
+    }
     PathElement line;
     line.start = start_;
     line.dir = u_;
-    line.length = s1;
+    line.length = sh->s1;
     line.speed_cap = kInf;
-    if (s1 > 0.0) c.el[c.n++] = line;
-    e.length = L;
-    e.kappa_rate = sharp;
-    e.start = e.anchor = P1;
-    e.dir = e.anchor_dir = u_;
+    if (sh->s1 > 0.0) c.el[c.n++] = line;
+    e.length = sh->L;
+    e.start = e.anchor = start_ + u_ * sh->s1;
     c.el[c.n++] = e;
     PathElement out = e;
     out.leaving = true;
-    out.anchor = B;
-    out.anchor_dir = -d;
-    out.start = mid;
-    out.dir = e.tangent_at(L);
+    out.anchor = sh->B;
+    out.anchor_dir = -sh->d;
+    out.start = sh->mid;
+    out.dir = e.tangent_at(sh->L);
     c.el[c.n++] = out;
-    line.start = B;
-    line.dir = d;
-    line.length = s_end - s2;
+    line.start = sh->B;
+    line.dir = sh->d;
+    line.length = sh->s_end - sh->s2;
     c.el[c.n++] = line;
     return c;
   }
@@ -457,14 +553,14 @@ class OnlinePlanner {
       auto t = curved_cusp(theta, side);
       return t ? t->s.duration() : kInf;
     }
-    auto c = curved(theta, side, false);
+    const auto c = curved_shape(theta, side, nullptr);
     if (!c) return kInf;
     AxisLimits l = lim_;
     l.v = std::min(l.v, cap0_);
     return c->duration + rest_to_rest_duration((target_ - c->stop).norm(), l);
   }
   std::optional<Translation> curved_cusp(double theta, double side) const {
-    auto c = curved(theta, side, true);
+    auto c = curved(theta, side);
     if (!c) return std::nullopt;
     MotionProfile::Builder b;
     b.start_velocity(w0_);
