@@ -169,8 +169,29 @@ Case random_case(std::mt19937_64& rng, int i, bool jerk) {
   return c;
 }
 
+/// Time-optimal rest-to-rest motion over |d| under (V, A, J) by its own
+/// closed form (J = 0: trapezoid): cruise when the distance allows V,
+/// else the peak speed from d = vp (vp / A + A / J) with a plateau of A,
+/// else from d = 2 vp sqrt(vp / J) (triangular acceleration).
+double rest_to_rest_time(double d, double V, double A, double J) {
+  d = std::abs(d);
+  if (d == 0) return 0;
+  if (J <= 0) {
+    const double vp = std::min(V, std::sqrt(A * d));
+    return vp / A + d / vp;
+  }
+  auto ramp = [&](double v) { return v >= A * A / J ? v / A + A / J : 2 * std::sqrt(v / J); };
+  if (d >= V * ramp(V)) return ramp(V) + d / V;  // a ramp's mean speed is v / 2
+  double vp = 0.5 * A * (-A / J + std::sqrt(A * A / (J * J) + 4 * d / A));
+  if (vp < A * A / J) vp = std::cbrt(d * d * J / 4);
+  return 2 * ramp(vp);
+}
+
 /// The baseline the online plan must beat: brake to rest along the current
-/// direction (and stop turning) at the limits, then plan from rest.
+/// direction (and stop turning) at the limits, then plan from rest. Point to
+/// point entirely by the closed forms above (independent of the planner);
+/// through via points the plan from rest is plan_trajectory's (the
+/// from-rest path, not the online candidates).
 double brake_then_plan(const TrajectoryRequest& r) {
   const double w = r.initial_velocity.linear().norm(), om = r.initial_velocity.omega;
   const AxisLimits rot = r.limits.rotation();
@@ -183,6 +204,14 @@ double brake_then_plan(const TrajectoryRequest& r) {
   rest.from.x += u.x * w * tb / 2;  // a symmetric ramp's mean speed is w / 2
   rest.from.y += u.y * w * tb / 2;
   rest.from.phi += om * tr / 2;
+  if (r.via.empty() && r.segment_speed.empty()) {
+    // Both parts from rest arrive together: the slower one's optimum.
+    const double dist = (rest.to.position() - rest.from.position()).norm();
+    const double turn = angle_diff(rest.to.phi, rest.from.phi);
+    return std::max(tb, tr) +
+           std::max(rest_to_rest_time(dist, r.limits.v, r.limits.a, r.limits.jerk),
+                    rest_to_rest_time(turn, rot.v, rot.a, rot.j));
+  }
   auto p = plan_trajectory(rest);
   EXPECT_TRUE(p) << p.error();
   return std::max(tb, tr) + (p ? p->duration() : 0.0);
@@ -300,34 +329,67 @@ TEST(Online, TrapezoidalFromRandomMovingStates) {
                mecanum::testing::kSanitized ? 0.9 : 0.99);
 }
 
-// With jerk limits a few goals behind the direction of travel still tie with
-// braking first — mostly slow starts whose braking has no plateau of constant
-// deceleration to bend on: 97.4 % faster measured.
+// With jerk limits 6 of 584 still tie with braking first (98.97 % faster
+// measured, the 99 % target missed by one case): slow starts with the goal to
+// the side (a constant-speed turn at low speed is no faster than stopping)
+// and goals behind a first via point whose gain is within 1e-9.
 TEST(Online, JerkLimitedFromRandomMovingStates) {
   check_online(true, mecanum::testing::sweep(1500), 2025,
-               mecanum::testing::kSanitized ? 0.75 : 0.97);
+               mecanum::testing::kSanitized ? 0.75 : 0.985);
 }
 
 TEST(Online, HairpinBrakesOnACurveTowardTheGoal) {
   // 200 mm/s along +x, goal 600 mm behind and 400 mm to the left: braking on a
-  // curve that bends left lands the stop nearer the goal than braking straight
-  // (with jerk limits only a little: the jerk bounds the curvature at speed).
-  for (double jerk : {0.0, 600.0}) {
-    TrajectoryRequest r{{0, 0, 0}, {}, {-600, 400, 0}, {}};
-    r.limits.jerk = jerk;
-    r.initial_velocity = {200, 0, 0};
-    auto tr = plan_trajectory(r);
-    ASSERT_TRUE(tr);
-    const double base = brake_then_plan(r);
-    EXPECT_LT(tr->duration(), base * (1 - 1e-6)) << jerk;
-    bool bends = false;  // the lead-in (up to the stop) contains a curve
-    for (const auto& e : tr->path().elements())
-      bends |= e.s0 < tr->lead_in_length() && e.kind != PathElement::Kind::kLine;
-    EXPECT_TRUE(bends) << jerk;
-    EXPECT_GT(tr->at(tr->duration() / 4).pose.y, 0.0) << "bends toward the goal's side";
-    std::printf("  hairpin (jerk %g): %.5f s, braking straight first %.5f s\n", jerk,
-                tr->duration(), base);
+  // curve that bends left lands the stop nearer the goal than braking straight.
+  TrajectoryRequest r{{0, 0, 0}, {}, {-600, 400, 0}, {}};
+  r.initial_velocity = {200, 0, 0};
+  auto tr = plan_trajectory(r);
+  ASSERT_TRUE(tr);
+  const double base = brake_then_plan(r);
+  EXPECT_LT(tr->duration(), base * (1 - 1e-6));
+  bool bends = false;  // the lead-in (up to the stop) contains a curve
+  for (const auto& e : tr->path().elements())
+    bends |= e.s0 < tr->lead_in_length() && e.kind != PathElement::Kind::kLine;
+  EXPECT_TRUE(bends);
+  EXPECT_GT(tr->at(tr->duration() / 4).pose.y, 0.0) << "bends toward the goal's side";
+  std::printf("  hairpin (trapezoid): %.5f s, braking straight first %.5f s\n", tr->duration(),
+              base);
+}
+
+TEST(Online, JerkLimitedHairpinReversesThroughZeroSpeed) {
+  // The same hairpin with jerk limits: braking to rest ramps the acceleration
+  // to zero and back up; reversing through zero speed keeps it at the limit.
+  // The velocity passes zero once, with |acceleration| = a there, and comes
+  // back along the line of travel.
+  TrajectoryRequest r{{0, 0, 0}, {}, {-600, 400, 0}, {}};
+  r.limits.jerk = Limits::kDefaultJerk;
+  r.initial_velocity = {200, 0, 0};
+  auto tr = plan_trajectory(r);
+  ASSERT_TRUE(tr);
+  const double base = brake_then_plan(r);
+  // (Braking on a curve gained 0.4 ms here; the reversal gains 48 ms, the
+  // turn at low speed after it costing part of the 2 a / j saved.)
+  EXPECT_LT(tr->duration(), base - 0.03);
+  // Find where the velocity along +x changes sign (sampled, then bisected).
+  double lo = 0, hi = 0;
+  for (int k = 1; k <= 2000; ++k) {
+    const double t = tr->duration() * k / 2000;
+    if (tr->at(t).velocity.vx < 0) {
+      hi = t, lo = tr->duration() * (k - 1) / 2000;
+      break;
+    }
   }
+  ASSERT_GT(hi, 0.0);
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (tr->at(mid).velocity.vx >= 0 ? lo : hi) = mid;
+  }
+  const TrajectoryState z = tr->at(hi);
+  EXPECT_LE(z.velocity.linear().norm(), 1e-6);
+  EXPECT_NEAR(z.acceleration.vx, -r.limits.a, 1e-6) << "full deceleration through zero speed";
+  EXPECT_NEAR(z.pose.y, 0.0, 1e-9) << "on the line of travel";
+  std::printf("  hairpin (jerk %g): %.5f s, braking straight first %.5f s\n", r.limits.jerk,
+              tr->duration(), base);
 }
 
 TEST(Online, RejectsBadInitialStates) {

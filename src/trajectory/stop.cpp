@@ -32,8 +32,22 @@ MotionProfile brake_to(double v, double a, double v1, const AxisLimits& lim) {
   return b.finish({b.state().p, v1, 0.0});
 }
 
-/// Arc length over time: brake along `path` from (p, v, a) to rest.
-MotionProfile stop_along(const Path& path, double p, double v, double a, const AxisLimits& lim) {
+/// Farthest position of brake(v, a, lim) from its start (v > 0): a braking
+/// that reverses (jerk, decelerating hard at low speed) first passes its end.
+double brake_reach(double v, double a, const AxisLimits& lim) {
+  const BrakeTiming bt = brake_timing(v, a, lim);
+  if (!bt.reverses) return bt.stop;
+  const double am = std::clamp(a, -lim.a, lim.a), j = lim.j;
+  const double t = (-am - std::sqrt(std::max(0.0, am * am - 2.0 * j * v))) / j;  // speed zero
+  return t * (v + t * (am / 2 + t * j / 6));
+}
+
+/// Arc length over time: brake along `path` from (p, v, a) to rest. `fits`
+/// is cleared where the braking would pass the end of a line that it must
+/// not leave (a reversing braking whose farthest point lies beyond it).
+MotionProfile stop_along(const Path& path, double p, double v, double a, const AxisLimits& lim,
+                         bool& fits) {
+  fits = true;
   MotionProfile::Builder b(1.0, {p, 0.0, 0.0});
   b.start_velocity(v);
   const bool jerk = lim.j > 0.0;
@@ -58,11 +72,13 @@ MotionProfile stop_along(const Path& path, double p, double v, double a, const A
         continue;
       }
       const MotionProfile full = brake(v, a, lim);
-      if (full.end().p <= room) {
+      const bool reach_ok = brake_reach(v, a, lim) <= room;
+      if (full.end().p <= room && reach_ok) {
         b.append(full);
         v = 0.0;
         break;
       }
+      if (!reach_ok && v + a * std::abs(a) / (2.0 * lim.j) <= 0.0) fits = false;
       // The line is too short to stop on: leave it as slowly as it allows,
       // with zero acceleration (the next element is curved or another line).
       auto dist = [&](double v1) { return brake_to(v, a, v1, lim).end().p; };
@@ -153,8 +169,9 @@ MotionProfile stop_from(const MotionProfile& plan, const Path& path, double t,
   for (int attempt = 0; attempt < 64; ++attempt) {
     const AxisState st = plan.at(t_cur);
     if (!(st.v > 0.0)) break;
-    MotionProfile own = stop_along(path, st.p, st.v, st.a, lim);
-    if (below_plan(own, plan, path, t_cur)) {
+    bool fits = true;
+    MotionProfile own = stop_along(path, st.p, st.v, st.a, lim, fits);
+    if (fits && below_plan(own, plan, path, t_cur)) {
       if (t_cur == t) return own;
       const MotionProfile lead = plan.window(t, t_cur);
       MotionProfile::Builder b(1.0, {lead.at(0).p, 0.0, 0.0});
@@ -163,16 +180,28 @@ MotionProfile stop_from(const MotionProfile& plan, const Path& path, double t,
       b.append(own.shifted(-st.p));
       return b.finish(own.end());
     }
-    // Follow the plan to the start of the next line after this element.
+    // Follow the plan to the start of the next line after this element —
+    // beyond a cusp that the plan passes with nonzero acceleration (a
+    // reversal through zero speed): no stop can end there.
     std::size_t k = path.element_at(st.p) + 1;
-    while (k < el.size() && el[k].kind != PathElement::Kind::kLine) ++k;
+    for (;;) {
+      while (k < el.size() && el[k].kind != PathElement::Kind::kLine) ++k;
+      if (k >= el.size()) break;
+      t_cur = time_at(plan, el[k].s0, t_cur);
+      // (With jerk limits a plan at rest has zero acceleration: the state
+      // near the cusp, rounding aside, tells the two apart.)
+      const bool through =
+          lim.j > 0.0 && el[k].stop_before && std::abs(plan.at(t_cur).a) > 1e-6 * lim.a;
+      if (!through) break;
+      ++k;
+    }
     if (k >= el.size()) break;
-    t_cur = time_at(plan, el[k].s0, t_cur);
   }
   // Follow the plan to its next rest.
   double t_rest = plan.duration();
   for (const auto& seg : plan.segments())
-    if (seg.t0 > t && std::abs(seg.v0) <= 1e-9 * std::max(1.0, lim.v)) {
+    if (seg.t0 > t && std::abs(seg.v0) <= 1e-9 * std::max(1.0, lim.v) &&
+        (lim.j <= 0.0 || seg.a0 == 0.0)) {  // not a reversal through zero speed
       t_rest = seg.t0;
       break;
     }

@@ -34,7 +34,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Evaluations after the seeds: the turning speed (after the grid) and the
 /// curved braking's share (after three around the analytic estimate).
 constexpr int kTurnSteps = 4;
-constexpr int kCurvedStepsTrapezoid = 2, kCurvedStepsJerk = 4;
+constexpr int kCurvedStepsTrapezoid = 6, kCurvedStepsJerk = 6;
 
 /// Brent's minimisation of f on [lo, hi] (safeguarded parabolic
 /// interpolation, golden-section steps where a parabola is not trusted),
@@ -132,7 +132,7 @@ class OnlinePlanner {
     const double along = d.dot(u_), across = u_.cross(d);
     // Candidates are compared by their durations (closed forms point to
     // point, no path or profile built) and only the winner is built.
-    enum class Pick { kNone, kStraight, kTurn, kCusp, kCurved };
+    enum class Pick { kNone, kStraight, kTurn, kReverse, kCusp, kCurved };
     Pick pick = Pick::kNone;
     double best_t = kInf;
     std::optional<Translation> ahead;
@@ -160,14 +160,39 @@ class OnlinePlanner {
       const double lo = i + 1 < kN ? kGrid[i + 1] * wmax_ : 0.5 * best_w;
       const int j1 = i == 0 ? 1 : i == kN - 1 ? kN - 2 : i - 1;
       const int j2 = i == 0 ? 2 : i == kN - 1 ? kN - 3 : i + 1;
-      brent_minimum(eval, lo, hi, best_w, best_wt, kGrid[j1] * wmax_, grid_t[j1],
-                    kGrid[j2] * wmax_, grid_t[j2], kTurnSteps);  // eval keeps the best probe in best_w
+      brent_minimum(eval, lo, hi, best_w, best_wt, kGrid[j1] * wmax_, grid_t[j1], kGrid[j2] * wmax_,
+                    grid_t[j2], kTurnSteps);  // eval keeps the best probe in best_w
       if (best_wt < best_t) pick = Pick::kTurn, best_t = best_wt;
+    }
+    double rev_w = -1.0;
+    if (lim_.j > 0.0 && along < 0.0) {
+      // Target behind (jerk limits): reversing through zero speed, the
+      // turning speed searched like the turn's.
+      const double vmax = std::min(lim_.v, cap0_);
+      double rev_t = kInf, grid_r[std::size(kGrid)];
+      auto rev_eval = [&](double w) {
+        const double t = reverse_time(w);
+        if (t < rev_t) rev_t = t, rev_w = w;
+        return t;
+      };
+      for (std::size_t i = 0; i < std::size(kGrid); ++i) grid_r[i] = rev_eval(kGrid[i] * vmax);
+      if (rev_w > 0.0) {
+        constexpr int kN = std::size(kGrid);
+        int i = 0;
+        while (i + 1 < kN && kGrid[i] * vmax != rev_w) ++i;
+        const double hi = i > 0 ? kGrid[i - 1] * vmax : rev_w;
+        const double lo = i + 1 < kN ? kGrid[i + 1] * vmax : 0.5 * rev_w;
+        const int j1 = i == 0 ? 1 : i == kN - 1 ? kN - 2 : i - 1;
+        const int j2 = i == 0 ? 2 : i == kN - 1 ? kN - 3 : i + 1;
+        brent_minimum(rev_eval, lo, hi, rev_w, rev_t, kGrid[j1] * vmax, grid_r[j1],
+                      kGrid[j2] * vmax, grid_r[j2], kTurnSteps);
+        if (rev_t < best_t) pick = Pick::kReverse, best_t = rev_t;
+      }
     }
     double curve_theta = 0.0, curve_side = 0.0;
     const double t_cusp = cusp_time();
-    if (best_t >= t_cusp) {
-      pick = Pick::kCusp, best_t = t_cusp;
+    if (best_t >= t_cusp || pick == Pick::kReverse) {
+      if (t_cusp <= best_t) pick = Pick::kCusp, best_t = t_cusp;
       // Braking straight to rest is the best of the turns (hairpins, goals
       // close behind): brake on a curve toward the goal's side instead, which
       // lands the stop nearer the goal. Golden section over the share of the
@@ -206,14 +231,19 @@ class OnlinePlanner {
         const double x0 = std::clamp(std::log(std::max(seed, 1e-300)), lo + 0.5, hi - 0.5);
         const double xa = x0 - 0.5, xb = x0 + 0.5;
         const double f0 = f(x0), fa = f(xa), fb = f(xb);
-        // The best of the three, the others as parabola support.
-        double x = x0, fx = f0, x1 = xa, f1 = fa, x2 = xb, f2 = fb;
-        if (fa < fx) std::swap(x, x1), std::swap(fx, f1);
-        if (fb < fx) std::swap(x, x2), std::swap(fx, f2);
-        std::tie(x, fx) = brent_minimum(f, lo, hi, x, fx, x1, f1, x2, f2,
-                                          lim_.j > 0.0 ? kCurvedStepsJerk : kCurvedStepsTrapezoid);
-        if (fx < best_t) pick = Pick::kCurved, best_t = fx, curve_theta = std::exp(x),
-                         curve_side = side;
+        // The best of the three, the others as parabola support; the
+        // bracket: between the neighbours of the best (or to the range end).
+        double x = x0, fx = f0, x1 = xa, f1 = fa, x2 = xb, f2 = fb, b_lo = xa, b_hi = xb;
+        if (fa < fx && fa <= fb) {
+          x = xa, fx = fa, x1 = x0, f1 = f0, b_lo = lo, b_hi = x0;
+        } else if (fb < fx) {
+          x = xb, fx = fb, x2 = x0, f2 = f0, b_lo = x0, b_hi = hi;
+        }
+        if (!std::isfinite(fx)) b_lo = lo, b_hi = hi;  // nothing feasible near the seed
+        std::tie(x, fx) = brent_minimum(f, b_lo, b_hi, x, fx, x1, f1, x2, f2,
+                                        lim_.j > 0.0 ? kCurvedStepsJerk : kCurvedStepsTrapezoid);
+        if (fx < best_t)
+          pick = Pick::kCurved, best_t = fx, curve_theta = std::exp(x), curve_side = side;
       }
     }
     std::optional<Translation> best;
@@ -223,6 +253,9 @@ class OnlinePlanner {
         break;
       case Pick::kTurn:
         best = turn(best_w);
+        break;
+      case Pick::kReverse:
+        best = reverse(rev_w);
         break;
       case Pick::kCurved:
         best = curved_cusp(curve_theta, curve_side);
@@ -320,20 +353,147 @@ class OnlinePlanner {
     if (req_.via.empty()) {
       const auto tn = turn_lengths(start_ + u_ * d, u_, target_, w, req_.limits);
       if (!tn) return kInf;
-      const double vl = std::min(lim_.v, cap0_), L = tn->second, turn_len = tn->first;
-      if (lim_.j <= 0.0) {  // closed form of time_optimal_profile(L, w, 0).duration()
-        if (L < w * w / (2.0 * lim_.a) * (1.0 - 1e-12)) return kInf;
-        const double vp = std::clamp(std::sqrt(lim_.a * L + 0.5 * w * w), w, vl);
-        const double ramps = (vp * vp - w * w) / (2.0 * lim_.a) + vp * vp / (2.0 * lim_.a);
-        const double t_line = (2.0 * vp - w) / lim_.a + std::max(0.0, L - ramps) / vp;
-        return prefix_time(w) + turn_len / w + t_line;
-      }
-      auto line = time_optimal_profile(L, w, 0.0, {vl, lim_.a, lim_.j});
-      if (!line) return kInf;
-      return prefix_time(w) + turn_len / w + line->duration();
+      return prefix_time(w) + tn->first / w + exit_time(tn->second, w);
     }
     auto t = turn(w);
     return t ? t->s.duration() : kInf;
+  }
+
+  /// Time on the exit line of length L, entered at speed w, to rest at its end.
+  double exit_time(double L, double w) const {
+    const double vl = std::min(lim_.v, cap0_);
+    if (lim_.j <= 0.0) {  // closed form of time_optimal_profile(L, w, 0).duration()
+      if (L < w * w / (2.0 * lim_.a) * (1.0 - 1e-12)) return kInf;
+      const double vp = std::clamp(std::sqrt(lim_.a * L + 0.5 * w * w), w, vl);
+      const double ramps = (vp * vp - w * w) / (2.0 * lim_.a) + vp * vp / (2.0 * lim_.a);
+      return (2.0 * vp - w) / lim_.a + std::max(0.0, L - ramps) / vp;
+    }
+    auto line = time_optimal_profile(L, w, 0.0, {vl, lim_.a, lim_.j});
+    return line ? line->duration() : kInf;
+  }
+
+  /// Jerk limits, a target behind: reverse through zero speed without
+  /// stopping. Along u the velocity runs one jerk-limited ramp from |v0| to
+  /// -w, its acceleration staying at the limit through zero speed (braking
+  /// to rest first would ramp it to zero and back up: 2 a / j lost); the path
+  /// goes out along u and comes back on the same line (a cusp where the path
+  /// speed is zero but the acceleration vector -A u is continuous), then
+  /// turns toward the target at speed w. The path-speed profile is |v| of the
+  /// ramp: its phases mirrored after the zero crossing. Returns the builder
+  /// and the distances out and back.
+  struct Reversal {
+    MotionProfile::Builder b;
+    double out = 0.0, back = 0.0;
+  };
+  [[nodiscard]] Reversal reversal(double w) const {
+    struct Phase {
+      double dt, a0, j;
+    };
+    std::array<Phase, 4> ph{};
+    std::size_t n = 0;
+    if (at_ != 0.0) ph[n++] = {t_reset_, at_, at_ > 0 ? -lim_.j : lim_.j};
+    const double dv = w1_ + w, tj_full = lim_.a / lim_.j;
+    if (dv >= lim_.a * tj_full) {
+      ph[n++] = {tj_full, 0.0, -lim_.j};
+      ph[n++] = {dv / lim_.a - tj_full, -lim_.a, 0.0};
+      ph[n++] = {tj_full, -lim_.a, lim_.j};
+    } else {
+      const double tj = std::sqrt(dv / lim_.j);
+      ph[n++] = {tj, 0.0, -lim_.j};
+      ph[n++] = {tj, -lim_.j * tj, lim_.j};
+    }
+    Reversal r;
+    r.b.start_velocity(w0_);
+    double v = w0_;  // along u
+    bool crossed = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto [dt, a0, j] = ph[i];
+      if (crossed) {
+        r.b.phase(dt, -a0, -j);
+        continue;
+      }
+      const double v_end = v + dt * (a0 + dt * j / 2);
+      if (v_end > 0.0) {
+        r.b.phase(dt, a0, j);
+        v = v_end;
+        continue;
+      }
+      // Zero speed within this phase: the smallest root of v + a0 t + j t^2 / 2.
+      double t0 = dt;
+      if (j == 0.0) {
+        t0 = a0 < 0.0 ? -v / a0 : dt;
+      } else {
+        const double disc = std::max(0.0, a0 * a0 - 2.0 * j * v);
+        const double q = -0.5 * (a0 + std::copysign(std::sqrt(disc), a0 == 0.0 ? 1.0 : a0));
+        double best = dt;
+        for (double root : {q / (0.5 * j), q != 0.0 ? v / q : dt})
+          if (root > 0.0 && root < best) best = root;
+        t0 = best;
+      }
+      t0 = std::clamp(t0, 0.0, dt);
+      r.b.phase(t0, a0, j);
+      r.out = r.b.state().p;
+      r.b.phase(dt - t0, -(a0 + j * t0), -j);
+      crossed = true;
+    }
+    if (!crossed) r.out = r.b.state().p;
+    r.back = r.b.state().p - r.out;
+    return r;
+  }
+  /// Duration of the reversal candidate at speed w (point to point: closed
+  /// forms; with via points: the built candidate).
+  double reverse_time(double w) const {
+    if (!req_.via.empty()) {
+      auto t = reverse(w);
+      return t ? t->s.duration() : kInf;
+    }
+    const double net = d_reset_ + ramp_distance(w1_, -w, lim_);
+    const auto tn = turn_lengths(start_ + u_ * net, -u_, target_, w, req_.limits);
+    if (!tn) return kInf;
+    return t_reset_ + ramp_time(w1_, -w, lim_) + tn->first / w + exit_time(tn->second, w);
+  }
+  std::optional<Translation> reverse(double w) const {
+    Reversal r = reversal(w);
+    if (!(r.out > 0.0 && r.back > 0.0)) return std::nullopt;
+    const Vec2 C = start_ + u_ * r.out, S = C - u_ * r.back;
+    auto tn = turn_toward(S, -u_, target_, w, req_.limits);
+    if (!tn) return std::nullopt;
+    std::array<PathElement, 7> lead;
+    std::size_t n = 0;
+    lead[n++] = lead_line(r.out);
+    PathElement back = lead_line(r.back);
+    back.start = C;
+    back.dir = -u_;
+    back.stop_before = true;  // the cusp: zero path speed, the acceleration goes on
+    lead[n++] = back;
+    for (int i = 0; i < tn->count; ++i) {
+      tn->elements[i].speed_cap = cap0_;
+      lead[n++] = tn->elements[i];
+    }
+    const double s_turn = r.out + r.back, lead_in = s_turn + tn->length;
+    if (req_.via.empty()) {
+      auto line =
+          time_optimal_profile(tn->exit_length, w, 0.0, {std::min(lim_.v, cap0_), lim_.a, lim_.j});
+      if (!line) return std::nullopt;
+      PathElement exit = lead_line(tn->exit_length);
+      exit.start = tn->join;
+      exit.dir = tn->exit_dir;
+      exit.speed_cap = cap0_;
+      lead[n++] = exit;
+      Path path = Path::joined(start_, std::span(lead.data(), n), Path{}, req_.to.position());
+      r.b.cruise(tn->length / w);
+      r.b.append(*line);
+      const double length = path.length();
+      return Translation{std::move(path), r.b.finish({length, 0.0, 0.0}), lead_in};
+    }
+    auto rest = rest_from(tn->join, false);
+    if (!rest) return std::nullopt;
+    Path path = Path::joined(start_, std::span(lead.data(), n), *rest, req_.to.position());
+    auto s = profile_along(path, lim_, s_turn, w);
+    if (!s) return std::nullopt;
+    r.b.append(s->shifted(-s_turn));
+    const double length = path.length();
+    return Translation{std::move(path), r.b.finish({length, 0.0, 0.0}), lead_in};
   }
 
   std::optional<Translation> turn(double w) const {
@@ -450,7 +610,7 @@ class OnlinePlanner {
   struct CurvedShape {
     double duration = 0.0, A = 0.0;
     double s1 = 0.0, L = 0.0, s2 = 0.0, s_end = 0.0;  ///< jerk: line, clothoid pair, line
-    double sharp = 0.0;                                ///< clothoid curvature rate
+    double sharp = 0.0;                               ///< clothoid curvature rate
     Vec2 mid, d, B, stop;  ///< jerk: pair middle, exit direction, pair end; the stop
   };
   /// With `segs` (the built braking's segments) the plateau is taken from
