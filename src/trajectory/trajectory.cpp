@@ -34,7 +34,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Evaluations after the seeds: the turning speed (after the grid) and the
 /// curved braking's share (after three around the analytic estimate).
 constexpr int kTurnSteps = 4;
-constexpr int kCurvedStepsTrapezoid = 6, kCurvedStepsJerk = 6;
+constexpr int kCurvedStepsTrapezoid = 3, kCurvedStepsJerk = 6;
 
 /// Brent's minimisation of f on [lo, hi] (safeguarded parabolic
 /// interpolation, golden-section steps where a parabola is not trusted),
