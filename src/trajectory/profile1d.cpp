@@ -12,6 +12,36 @@ bool jerk_limited(const AxisLimits& lim) {
   return lim.j > 0.0;
 }
 
+/// The boundary of a monotone condition g(x) <= 0 between lo (where it
+/// holds) and hi (where it does not; hi may lie on either side of lo): the
+/// last x from lo's side where it holds, to ~1e-13 of the interval. Regula
+/// falsi with the Illinois correction — superlinear on the smooth distance
+/// functions here, where bisection needs ~45 halvings — with a bisection
+/// step whenever the interpolated point is not strictly inside.
+template <typename G>
+double boundary(double lo, double hi, G g) {
+  double glo = g(lo), ghi = g(hi);
+  if (!(glo <= 0.0)) return lo;
+  if (ghi <= 0.0) return hi;
+  int last = 0;  // which end moved last (Illinois: halve the other's value when one end sticks)
+  for (int it = 0; it < 200 && std::abs(hi - lo) > 1e-13 * std::max(1.0, std::abs(hi)); ++it) {
+    double x = (lo * ghi - hi * glo) / (ghi - glo);
+    if (!(std::min(lo, hi) < x && x < std::max(lo, hi))) x = 0.5 * (lo + hi);
+    const double gx = g(x);
+    if (gx <= 0.0) {
+      lo = x, glo = gx;
+      if (last < 0) ghi *= 0.5;
+      last = -1;
+      if (gx == 0.0) break;
+    } else {
+      hi = x, ghi = gx;
+      if (last > 0) glo *= 0.5;
+      last = 1;
+    }
+  }
+  return lo;
+}
+
 /// Appends the fastest ramp from v0 to v1 (either direction) to b.
 void append_ramp(MotionProfile::Builder& b, double v0, double v1, const AxisLimits& lim) {
   const double dv = std::abs(v1 - v0), s = v1 >= v0 ? 1.0 : -1.0;
@@ -118,12 +148,7 @@ double ramp_distance(double v0, double v1, const AxisLimits& lim) {
 double reachable_speed(double v0, double distance, const AxisLimits& lim) {
   if (ramp_distance(v0, lim.v, lim) <= distance) return lim.v;
   if (!jerk_limited(lim)) return std::sqrt(v0 * v0 + 2.0 * lim.a * distance);
-  double lo = v0, hi = lim.v;
-  for (int it = 0; it < 80 && hi - lo > 1e-12 * lim.v; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (ramp_distance(v0, mid, lim) <= distance ? lo : hi) = mid;
-  }
-  return lo;
+  return boundary(v0, lim.v, [&](double v) { return ramp_distance(v0, v, lim) - distance; });
 }
 
 double rest_to_rest_duration(double delta, const AxisLimits& lim) {
@@ -177,19 +202,9 @@ Result<MotionProfile> time_optimal_profile(double distance, double v0, double v1
     vp = std::clamp(std::sqrt(lim.a * distance + 0.5 * (v0 * v0 + v1 * v1)), std::max(v0, v1),
                     lim.v);
   } else {
-    auto fits = [&](double v) {
-      return ramp_distance(v0, v, lim) + ramp_distance(v, v1, lim) <= distance;
-    };
-    double lo = std::max(v0, v1), hi = lim.v;
-    if (fits(hi)) {
-      lo = hi;
-    } else {
-      for (int it = 0; it < 80 && hi - lo > 1e-12 * lim.v; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (fits(mid) ? lo : hi) = mid;
-      }
-    }
-    vp = lo;
+    vp = boundary(std::max(v0, v1), lim.v, [&](double v) {
+      return ramp_distance(v0, v, lim) + ramp_distance(v, v1, lim) - distance;
+    });
   }
   if (vp <= 0.0) return R::ok(MotionProfile::rest());
   return R::ok(build(1.0, distance, v0, vp, v1, lim));
@@ -198,21 +213,6 @@ Result<MotionProfile> time_optimal_profile(double distance, double v0, double v1
 }  // namespace mecanum
 
 namespace mecanum {
-namespace {
-
-/// Bisection for the boundary of a monotone predicate on [lo, hi]: returns the
-/// last x (from lo's side) where ok(x) holds, to ~1e-13 of the interval.
-template <typename Ok>
-double bisect(double lo, double hi, Ok ok) {
-  for (int it = 0; it < 200 && std::abs(hi - lo) > 1e-13 * std::max(1.0, std::abs(hi)); ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (ok(mid) ? lo : hi) = mid;
-  }
-  return lo;
-}
-
-}  // namespace
-
 double consistent_acceleration(double v0, double a0, const AxisLimits& lim, bool nonnegative) {
   if (!jerk_limited(lim) || !std::isfinite(a0)) return 0.0;
   double a = std::clamp(a0, -lim.a, lim.a);
@@ -251,7 +251,7 @@ MotionProfile to_rest(double delta, double v0, double a0, const AxisLimits& lim)
     } else if (!jerk_limited(lim)) {  // (2 w^2 - vm^2) / (2 a) = rm
       w = std::clamp(std::sqrt(0.5 * (2.0 * lim.a * rm + vm * vm)), std::max(vm, 0.0), vl);
     } else {
-      w = bisect(std::max(vm, 0.0), vl, [&](double x) { return covered(x) <= rm; });
+      w = boundary(std::max(vm, 0.0), vl, [&](double x) { return covered(x) - rm; });
     }
   } else {  // overshoot: come back at w < 0
     if (covered(-vl) >= rm) {
@@ -260,7 +260,7 @@ MotionProfile to_rest(double delta, double v0, double a0, const AxisLimits& lim)
     } else if (!jerk_limited(lim)) {  // (vm^2 - 2 w^2) / (2 a) = rm
       w = -std::min(vl, std::sqrt(std::max(0.0, 0.5 * (vm * vm - 2.0 * lim.a * rm))));
     } else {
-      w = bisect(0.0, -vl, [&](double x) { return covered(x) >= rm; });
+      w = boundary(0.0, -vl, [&](double x) { return rm - covered(x); });
     }
   }
   append_ramp(b, v, sg * w, lim);
