@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -182,6 +183,20 @@ Result<MotionProfile> rest_to_rest_in(double delta, double duration, const AxisL
   return R::ok(b.finish({delta, 0.0, 0.0}));
 }
 
+namespace {
+
+/// Peak speed of time_optimal_profile (v0, v1 already clipped to lim.v).
+double time_optimal_peak(double distance, double v0, double v1, const AxisLimits& lim) {
+  if (!jerk_limited(lim))
+    return std::clamp(std::sqrt(lim.a * distance + 0.5 * (v0 * v0 + v1 * v1)), std::max(v0, v1),
+                      lim.v);
+  return boundary(std::max(v0, v1), lim.v, [&](double v) {
+    return ramp_distance(v0, v, lim) + ramp_distance(v, v1, lim) - distance;
+  });
+}
+
+}  // namespace
+
 Result<MotionProfile> time_optimal_profile(double distance, double v0, double v1,
                                            const AxisLimits& lim) {
   using R = Result<MotionProfile>;
@@ -197,17 +212,26 @@ Result<MotionProfile> time_optimal_profile(double distance, double v0, double v1
     return R::fail(
         fmt::format("end speed {} unreachable from {} within {} (the limits need at least {})", v1,
                     v0, distance, needed));
-  double vp;
-  if (!jerk_limited(lim)) {
-    vp = std::clamp(std::sqrt(lim.a * distance + 0.5 * (v0 * v0 + v1 * v1)), std::max(v0, v1),
-                    lim.v);
-  } else {
-    vp = boundary(std::max(v0, v1), lim.v, [&](double v) {
-      return ramp_distance(v0, v, lim) + ramp_distance(v, v1, lim) - distance;
-    });
-  }
+  const double vp = time_optimal_peak(distance, v0, v1, lim);
   if (vp <= 0.0) return R::ok(MotionProfile::rest());
   return R::ok(build(1.0, distance, v0, vp, v1, lim));
+}
+
+double time_optimal_duration(double distance, double v0, double v1, const AxisLimits& lim) {
+  const double tol = 1e-9 * std::max(1.0, lim.v);
+  if (!(distance >= 0.0) || !std::isfinite(distance) || !(v0 >= 0.0 && v0 <= lim.v + tol) ||
+      !(v1 >= 0.0 && v1 <= lim.v + tol))
+    return std::numeric_limits<double>::infinity();
+  v0 = std::min(v0, lim.v);
+  v1 = std::min(v1, lim.v);
+  const double needed = ramp_distance(v0, v1, lim);
+  if (distance < needed - 1e-9 * std::max(1.0, needed))
+    return std::numeric_limits<double>::infinity();
+  const double vp = time_optimal_peak(distance, v0, v1, lim);
+  if (vp <= 0.0) return 0.0;
+  // As build(): ramp, cruise over what the ramps leave, ramp.
+  const double cruise = distance - ramp_distance(v0, vp, lim) - ramp_distance(vp, v1, lim);
+  return ramp_time(v0, vp, lim) + std::max(0.0, cruise) / vp + ramp_time(vp, v1, lim);
 }
 
 }  // namespace mecanum

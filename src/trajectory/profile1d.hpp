@@ -30,6 +30,10 @@ Result<MotionProfile> rest_to_rest_in(double delta, double duration, const AxisL
 Result<MotionProfile> time_optimal_profile(double distance, double v0, double v1,
                                            const AxisLimits& lim);
 
+/// Duration of time_optimal_profile(distance, v0, v1, lim) without building
+/// it (infinity where that fails): for candidate searches.
+double time_optimal_duration(double distance, double v0, double v1, const AxisLimits& lim);
+
 /// Time and distance of the fastest velocity change v0 -> v1 under lim.
 double ramp_time(double v0, double v1, const AxisLimits& lim);
 double ramp_distance(double v0, double v1, const AxisLimits& lim);

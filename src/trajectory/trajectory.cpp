@@ -368,8 +368,7 @@ class OnlinePlanner {
       const double ramps = (vp * vp - w * w) / (2.0 * lim_.a) + vp * vp / (2.0 * lim_.a);
       return (2.0 * vp - w) / lim_.a + std::max(0.0, L - ramps) / vp;
     }
-    auto line = time_optimal_profile(L, w, 0.0, {vl, lim_.a, lim_.j});
-    return line ? line->duration() : kInf;
+    return time_optimal_duration(L, w, 0.0, {vl, lim_.a, lim_.j});
   }
 
   /// Jerk limits, a target behind: reverse through zero speed without
