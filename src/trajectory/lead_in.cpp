@@ -9,35 +9,6 @@
 namespace mecanum {
 namespace {
 
-/// atan2 for the candidate search, without the libm call (which is most of a
-/// candidate's cost): two argument reductions by tan(pi/8) and tan(pi/16)
-/// leave |z| <= 0.199, where the series to z^15 is accurate to 8e-14 rad.
-/// Built turns use std::atan2.
-double search_atan2(double y, double x) {
-  constexpr double kT8 = 0.41421356237309503;   // tan(pi / 8)
-  constexpr double kT16 = 0.19891236737965800;  // tan(pi / 16)
-  const double ax = std::abs(x), ay = std::abs(y);
-  const bool swapped = ay > ax;
-  const double big = swapped ? ay : ax;
-  if (!(big > 0.0)) return std::atan2(y, x);  // origin, NaN
-  double z = (swapped ? ax : ay) / big, base = 0.0;
-  if (z > kT8) z = (z - 1.0) / (z + 1.0), base = 0.25 * kPi;
-  if (std::abs(z) > kT16) {
-    const double t = std::copysign(kT8, z);
-    z = (z - t) / (1.0 + z * t);
-    base += std::copysign(0.125 * kPi, t);
-  }
-  const double z2 = z * z;
-  // atan z = z (1 - z^2 / 3 + z^4 / 5 - ... - z^14 / 15), Horner in z^2.
-  double p = -1.0 / 15.0;
-  for (double c : {1.0 / 13.0, -1.0 / 11.0, 1.0 / 9.0, -1.0 / 7.0, 1.0 / 5.0, -1.0 / 3.0, 1.0})
-    p = p * z2 + c;
-  double a = base + z * p;
-  if (swapped) a = 0.5 * kPi - a;
-  if (x < 0.0) a = kPi - a;
-  return y < 0.0 ? -a : a;
-}
-
 /// Sizing a turn for constant speed w: peak curvature and clothoid sharpness.
 struct Sizing {
   double radius;     ///< arc radius (1 / peak curvature)
@@ -91,7 +62,7 @@ std::optional<std::conditional_t<kBuild, Turn, TurnSize>> solve(Vec2 start, Vec2
   const double k = rho / (D * D);
   const Vec2 T = C + Vec2{qc.x * rho + qc.y * tangent, qc.y * rho - qc.x * tangent} * k;
   const Vec2 exit_dir = (q - T) / tangent;
-  double delta = kBuild ? std::atan2(exit_dir.y, exit_dir.x) : search_atan2(exit_dir.y, exit_dir.x);
+  double delta = std::atan2(exit_dir.y, exit_dir.x);
   if (delta < 0.0) delta += kTwoPi;
 
   std::conditional_t<kBuild, Turn, TurnSize> t;
@@ -159,7 +130,7 @@ std::optional<std::conditional_t<kBuild, Turn, TurnSize>> solve(Vec2 start, Vec2
   };
   double e = 0.0;
   for (int it = 0; it < 60; ++it) {
-    const double dp = search_atan2(q.y, q.x - e);  // the fixed point is refined below
+    const double dp = std::atan2(q.y, q.x - e);
     if (!(dp < 0.5 * kPi)) return std::nullopt;
     const double next = footprint(dp);
     const bool done = std::abs(next - e) <= 1e-12 * (1.0 + next);
