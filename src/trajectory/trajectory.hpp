@@ -23,7 +23,9 @@
 // Online (a moving start, docs/trajectory.md): with initial_velocity != 0 the
 // path begins with a lead-in along the current direction of travel (brake to
 // a turning speed, turn at constant speed, join the straight line to the
-// first via point or the goal), so the velocity is continuous at t = 0; the
+// first via point or the goal; with jerk limits and a target behind, possibly
+// reversing through zero speed on the line of travel first, the acceleration
+// staying at the limit), so the velocity is continuous at t = 0; the
 // heading runs a time-optimal 1-D profile from (phi, omega) to rest at the
 // goal heading. A part that starts moving runs time-optimally and holds its
 // end state when it finishes first; a part that starts at rest is stretched
@@ -102,7 +104,9 @@ class Trajectory {
   /// jerk limits jerk-limited braking on lines and constant speed through
   /// curves. Where that would enter an element faster than this trajectory
   /// did, the stop follows this trajectory to the next line first (and at
-  /// the latest rests where it rests: a cusp, a sharp corner, the goal). The
+  /// the latest rests where it rests: a cusp, a sharp corner, the goal — not
+  /// a cusp it passes with nonzero acceleration, a reversal through zero
+  /// speed, which it follows to the next line). The
   /// heading brakes to rest at alpha. path_position stays the arc length on
   /// path(); goal() stays this trajectory's goal (for resume_along).
   [[nodiscard]] Trajectory stop_at(double t) const;
