@@ -19,6 +19,7 @@ target_sources(test_core PRIVATE test_expected.cpp)
 mecanum_test(test_kinematics SOURCES test_mecanum.cpp LIBS mecanum_kinematics)
 mecanum_test(test_control
   SOURCES test_legacy_convention.cpp test_marker_mount.cpp test_pose_controller.cpp test_estimator.cpp
+  test_vehicle_truth.cpp
   LIBS mecanum_control)
 
 # The firmware core must stay C++14 without the standard library: compile it so.

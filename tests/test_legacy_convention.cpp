@@ -57,12 +57,14 @@ TEST(Legacy, RoundTripWithinQuantisation) {
       const Twist2 back = decode_legacy(conv, cmd);
       ASSERT_NEAR(std::hypot(back.vx - t.vx, back.vy - t.vy), 0.0, 0.5 + 1e-9);  // SPEED integer
       ASSERT_NEAR(back.omega, t.omega, 1e-12);
-      // Through the text line: 4 decimals cost at most 5e-5 rad of direction.
+      // Through the text line: 4 decimals cost at most 5e-5 rad of direction, and the
+      // firmware's float parser (which the host uses) adds a few float ulps of 2 pi
+      // (4.8e-7 each): 5e-5 + 2e-6.
       const auto parsed = parse_legacy_line(format_legacy_line(cmd) + "\n");
       ASSERT_TRUE(parsed) << parsed.error();
       ASSERT_EQ(parsed->speed, cmd.speed);
-      ASSERT_NEAR(parsed->rad, cmd.rad, 5e-5 + 1e-12);
-      ASSERT_NEAR(parsed->omega, cmd.omega, 5e-5 + 1e-12);
+      ASSERT_NEAR(parsed->rad, cmd.rad, 5e-5 + 2e-6);
+      ASSERT_NEAR(parsed->omega, cmd.omega, 5e-5 + 2e-6);
     }
   }
 }
@@ -84,8 +86,10 @@ TEST(Legacy, DecodedLineDrivesTheVendorWheelsLikeSetCarMove) {
   const MecanumConfig nexus = MecanumConfig::nexus_vendor();
   const auto parsed = parse_legacy_line("200:1.5708:0.0000");
   ASSERT_TRUE(parsed);
+  ASSERT_NEAR(parsed->rad, 1.5708, 1e-6);  // parsed as the firmware does, in float
   const auto wheels = inverse_kinematics(nexus, decode_legacy(LegacyConvention::vendor(), *parsed));
-  const double s = 200 * std::sin(1.5708), c = 200 * std::cos(1.5708);
+  // The vendor's setCarMove: forward component sin(rad), rightward cos(rad).
+  const double s = 200 * std::sin(parsed->rad), c = 200 * std::cos(parsed->rad);
   EXPECT_NEAR(wheels[0], s + c, 1e-9);     // UL
   EXPECT_NEAR(wheels[1], s - c, 1e-9);     // LL
   EXPECT_NEAR(wheels[2], -(s + c), 1e-9);  // LR
@@ -95,7 +99,9 @@ TEST(Legacy, DecodedLineDrivesTheVendorWheelsLikeSetCarMove) {
 TEST(Legacy, ParserRejectsBadLines) {
   for (const char* bad :
        {"", "200", "200:1.5", "200:1.5:0:1", "abc:1:0", "200:x:0", "200:1.5:", ":1.5:0", "256:0:0",
-        "-1:0:0", "200:nan:0", "200:1:inf", "20 0:1:0", "200:1.5:0.0junk", "2.5:1:0", "200::0"}) {
+        "-1:0:0", "200:nan:0", "200:1:inf", "20 0:1:0", "200:1.5:0.0junk", "2.5:1:0", "200::0",
+        // The firmware refuses exponents and |RAD|, |OMEGA| > 100; so does the host now.
+        "200:1e-3:0", "200:101:0", "200:0:-100.5", "200:1.5:0*00", "1234567890:0:0"}) {
     const auto r = parse_legacy_line(bad);
     EXPECT_FALSE(r) << "accepted '" << bad << "'";
     EXPECT_FALSE(r.error().empty());

@@ -25,7 +25,7 @@ int run_legacy(const LegacyOptions& o) {
     fmt::print("{}\n", format_legacy_line(encode_legacy(conv, parse_twist(o.twist, "--twist"))));
     return 0;
   }
-  const auto cmd = parse_legacy_line(o.line, conv.max_speed);
+  const auto cmd = parse_legacy_line(o.line);
   if (!cmd) throw UsageError("--line: " + cmd.error());
   const Twist2 t = decode_legacy(conv, *cmd);
   fmt::print(

@@ -53,6 +53,27 @@ void mecanum_inverse(const MecanumGeometry<Real>& g, Real vx, Real vy, Real omeg
   }
 }
 
+/// The control tick's inverse kinematics in fixed point, adds only: vx, vy and
+/// l_omega = L * omega in one integer unit (the firmware's Q8 encoder counts per
+/// tick) -> channel setpoints in that unit, channel signs applied. Exact integer
+/// arithmetic: it equals mecanum_inverse of the same (already quantised) twist,
+/// so the only difference to the real-valued kinematics is the rounding of the
+/// three inputs (at most 3 x 0.5 units per channel).
+inline void mecanum_inverse_fixed(const uint8_t channel_wheel[kWheelCount],
+                                  const int8_t channel_sign[kWheelCount], int32_t vx, int32_t vy,
+                                  int32_t l_omega, int32_t out[kWheelCount]) {
+  // The row signs are fixed per channel: no multiply (an int32 multiply by +-1
+  // costs ~40 cycles on the AVR).
+  const int32_t plus = vx + vy, minus = vx - vy;
+  for (uint8_t i = 0; i < kWheelCount; ++i) {
+    const uint8_t wheel = channel_wheel[i];
+    const bool cross = wheel == kFrontLeft || wheel == kRearRight;  // vx - vy
+    const bool left = wheel == kFrontLeft || wheel == kRearLeft;    // - L w
+    int32_t sp = (cross ? minus : plus) + (left ? -l_omega : l_omega);
+    out[i] = channel_sign[i] < 0 ? -sp : sp;
+  }
+}
+
 /// Forward kinematics: channel surface speeds -> body twist. This is the exact
 /// least-squares solution (J^T J is diagonal for the mecanum Jacobian, so the
 /// pseudo-inverse is J^T scaled per column); a wheel set that no rigid motion

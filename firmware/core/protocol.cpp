@@ -128,7 +128,8 @@ uint8_t parse_line(const char* line, uint8_t len, Command& out) {
     float f[3];
     if (!parse_fields(p, end, ':', f, 3)) return kErrBadNumber;
     if (f[0] != static_cast<float>(static_cast<int32_t>(f[0]))) return kErrBadNumber;
-    if (f[0] < 0 || f[0] > 255 || f[1] < -100 || f[1] > 100 || f[2] < -100 || f[2] > 100)
+    if (f[0] < 0 || f[0] > kLegacyMaxSpeed || f[1] < -kLegacyMaxRad || f[1] > kLegacyMaxRad ||
+        f[2] < -kMaxOmega || f[2] > kMaxOmega)
       return kErrOutOfRange;
     out.type = CommandType::kLegacy;
     out.a = f[0], out.b = f[1], out.c = f[2];
@@ -139,8 +140,8 @@ uint8_t parse_line(const char* line, uint8_t len, Command& out) {
     float f[3];
     if (!parse_fields(p, end, ' ', f, 3)) return kErrBadNumber;
     for (uint8_t i = 0; i < 2; ++i)
-      if (f[i] < -5000 || f[i] > 5000) return kErrOutOfRange;
-    if (f[2] < -100 || f[2] > 100) return kErrOutOfRange;
+      if (f[i] < -kMaxLinear || f[i] > kMaxLinear) return kErrOutOfRange;
+    if (f[2] < -kMaxOmega || f[2] > kMaxOmega) return kErrOutOfRange;
     out.type = CommandType::kVelocity;
     out.a = f[0], out.b = f[1], out.c = f[2];
     return 0;

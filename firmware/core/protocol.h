@@ -4,11 +4,19 @@
 // no heap: the same code runs on the AVR, in the simulator and in host tests,
 // so the host's protocol client and the firmware cannot drift apart.
 
+#include <math.h>
 #include <stdint.h>
 
 namespace mecanum_fw {
 
 static const uint8_t kMaxLine = 63;  ///< characters before the newline
+
+// Command ranges (docs/protocol.md): the firmware refuses anything outside
+// with kErrOutOfRange; the host's encoders and decoders use the same numbers.
+static const uint8_t kLegacyMaxSpeed = 255;  ///< SPEED of the legacy line, mm/s (whole number)
+static const float kLegacyMaxRad = 100.0f;   ///< |RAD| of the legacy line, rad
+static const float kMaxOmega = 100.0f;       ///< |OMEGA| of the legacy line and of V, rad/s
+static const float kMaxLinear = 5000.0f;     ///< |vx|, |vy| of V, mm/s
 
 /// Reply codes of `error:N`.
 enum ErrorCode : uint8_t {
@@ -42,6 +50,18 @@ struct Command {
   float a, b, c;    ///< legacy: speed, rad, omega; velocity: vx, vy, omega; setting: value in a
   uint8_t setting;  ///< $N
 };
+
+/// The legacy line's meaning (the vendor's, docs/conventions.md): RAD is the
+/// direction of travel measured from the vehicle's right side towards its
+/// front (pi/2 = ahead), OMEGA counter-clockwise. Body twist in the vehicle
+/// frame (x forward, y left). Shared by the firmware (Real = float) and the
+/// host's decoder (Real = double), so both read a line the same way.
+template <typename Real>
+inline void legacy_body_twist(Real speed, Real rad, Real omega, Real& vx, Real& vy, Real& w) {
+  vx = speed * static_cast<Real>(sin(rad));
+  vy = -speed * static_cast<Real>(cos(rad));
+  w = omega;
+}
 
 /// Parses one line (without the newline; a trailing '\r' is ignored).
 /// Returns 0 and fills `out`, or an ErrorCode.

@@ -218,8 +218,9 @@ uint8_t VehicleCore::execute(const Command& cmd, uint32_t now_ms) {
     case CommandType::kLegacy: {
       // Vendor meaning: rad from the vehicle's right side, pi/2 = ahead (docs/conventions.md).
       // The trigonometry runs here, in the main loop, not in the control tick.
-      const float speed = cmd.a;
-      hold_motion(speed * sinf(cmd.b), -speed * cosf(cmd.b), cmd.c, false, now_ms);
+      float vx, vy, omega;
+      legacy_body_twist(cmd.a, cmd.b, cmd.c, vx, vy, omega);
+      hold_motion(vx, vy, omega, false, now_ms);
       break;
     }
     case CommandType::kVelocity:
@@ -376,17 +377,11 @@ void VehicleCore::control(uint32_t now_ms, const int32_t counts[4], int16_t pwm[
     }
     return;
   }
-  // Inverse kinematics with adds only (the row signs are fixed per channel;
-  // an int32 multiply by +-1 would cost ~40 cycles each on the AVR).
-  const int32_t plus = current_.vx + current_.vy, minus = current_.vx - current_.vy;
-  for (uint8_t i = 0; i < 4; ++i) {
-    const uint8_t wheel = geometry_.channel_wheel[i];
-    const bool cross = wheel == kFrontLeft || wheel == kRearRight;  // vx - vy
-    const bool left = wheel == kFrontLeft || wheel == kRearLeft;    // - L w
-    int32_t sp = (cross ? minus : plus) + (left ? -current_.w : current_.w);
-    if (geometry_.channel_sign[i] < 0) sp = -sp;
-    pwm[i] = pi_[i].update(sp, static_cast<int32_t>(delta_[i]) * 256);
-  }
+  int32_t setpoint[4];
+  mecanum_inverse_fixed(geometry_.channel_wheel, geometry_.channel_sign, current_.vx, current_.vy,
+                        current_.w, setpoint);
+  for (uint8_t i = 0; i < 4; ++i)
+    pwm[i] = pi_[i].update(setpoint[i], static_cast<int32_t>(delta_[i]) * 256);
 }
 
 void VehicleCore::integrate_odometry() {

@@ -1,11 +1,11 @@
 #include "control/legacy_convention.hpp"
 
-#include <charconv>
 #include <cmath>
 
 #include <fmt/format.h>
 
 #include "core/angle.hpp"
+#include "protocol.h"
 
 namespace mecanum {
 
@@ -22,46 +22,38 @@ LegacyCommand encode_legacy(const LegacyConvention& conv, const Twist2& body) {
 }
 
 Twist2 decode_legacy(const LegacyConvention& conv, const LegacyCommand& cmd) {
-  const double forward = cmd.speed * std::sin(cmd.rad);
-  const double right = cmd.speed * std::cos(cmd.rad);
-  return {forward, conv.mirror_lateral ? right : -right,
-          conv.mirror_rotation ? -cmd.omega : cmd.omega};
+  Twist2 t;  // the vendor's meaning, computed by the firmware's own decoder
+  mecanum_fw::legacy_body_twist<double>(cmd.speed, cmd.rad, cmd.omega, t.vx, t.vy, t.omega);
+  if (conv.mirror_lateral) t.vy = -t.vy;
+  if (conv.mirror_rotation) t.omega = -t.omega;
+  return t;
 }
 
 std::string format_legacy_line(const LegacyCommand& cmd) {
   return fmt::format("{}:{:.4f}:{:.4f}", cmd.speed, cmd.rad, cmd.omega);
 }
 
-namespace {
-
-// Parses one whole field as T; false on empty field, junk or out-of-range.
-template <typename T>
-bool parse_field(std::string_view s, T& out) {
-  if (s.empty()) return false;
-  if (s.front() == '+') s.remove_prefix(1);  // from_chars rejects a leading '+'
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
-  return ec == std::errc{} && end == s.data() + s.size();
-}
-
-}  // namespace
-
-Result<LegacyCommand> parse_legacy_line(std::string_view line, int max_speed) {
+Result<LegacyCommand> parse_legacy_line(std::string_view line) {
   using R = Result<LegacyCommand>;
   if (line.ends_with('\n')) line.remove_suffix(1);
-  if (line.ends_with('\r')) line.remove_suffix(1);
-  const auto c1 = line.find(':');
-  const auto c2 = c1 == std::string_view::npos ? c1 : line.find(':', c1 + 1);
-  if (c2 == std::string_view::npos || line.find(':', c2 + 1) != std::string_view::npos)
-    return R::fail("legacy line needs exactly three fields SPEED:RAD:OMEGA");
+  if (line.size() > mecanum_fw::kMaxLine)
+    return R::fail(fmt::format("legacy line longer than {} characters", mecanum_fw::kMaxLine));
+  // The firmware's parser decides: one definition of what a legacy line is.
+  mecanum_fw::Command c{};
+  const uint8_t err = mecanum_fw::parse_line(line.data(), static_cast<uint8_t>(line.size()), c);
+  if (err == mecanum_fw::kErrOutOfRange)
+    return R::fail(fmt::format("SPEED must be 0..{} mm/s, |RAD| <= {} rad, |OMEGA| <= {} rad/s",
+                               mecanum_fw::kLegacyMaxSpeed, mecanum_fw::kLegacyMaxRad,
+                               mecanum_fw::kMaxOmega));
+  if (err == mecanum_fw::kErrChecksum) return R::fail("the line's *HH checksum does not match");
+  if (err != 0 || c.type != mecanum_fw::CommandType::kLegacy)
+    return R::fail(
+        "legacy line needs exactly three fields SPEED:RAD:OMEGA: SPEED a whole number, each a "
+        "plain decimal (no exponent, at most 9 integer digits)");
   LegacyCommand cmd;
-  if (!parse_field(line.substr(0, c1), cmd.speed))
-    return R::fail("SPEED must be an integer (mm/s)");
-  if (cmd.speed < 0 || cmd.speed > max_speed)
-    return R::fail(fmt::format("SPEED {} outside 0..{} mm/s", cmd.speed, max_speed));
-  if (!parse_field(line.substr(c1 + 1, c2 - c1 - 1), cmd.rad) || !std::isfinite(cmd.rad))
-    return R::fail("RAD must be a finite number (rad)");
-  if (!parse_field(line.substr(c2 + 1), cmd.omega) || !std::isfinite(cmd.omega))
-    return R::fail("OMEGA must be a finite number (rad/s)");
+  cmd.speed = static_cast<int>(c.a);
+  cmd.rad = c.b;
+  cmd.omega = c.c;
   return R::ok(cmd);
 }
 

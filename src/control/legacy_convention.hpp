@@ -20,18 +20,19 @@
 
 #include "core/result.hpp"
 #include "core/twist2.hpp"
+#include "protocol.h"
 
 namespace mecanum {
 
 struct LegacyConvention {
   bool mirror_lateral = false;   ///< the line's "right" is the vehicle's left
   bool mirror_rotation = false;  ///< the line's OMEGA > 0 is clockwise
-  int max_speed = 255;           ///< mm/s, largest SPEED the firmware accepts
+  int max_speed = mecanum_fw::kLegacyMaxSpeed;  ///< mm/s, largest SPEED encode_legacy sends
 
   /// Vendor meaning, counter-clockwise world: the default.
   static LegacyConvention vendor() { return {}; }
   /// What the thesis' host script sends for the same motion (lateral axis mirrored).
-  static LegacyConvention thesis() { return {true, false, 255}; }
+  static LegacyConvention thesis() { return {true, false, mecanum_fw::kLegacyMaxSpeed}; }
 };
 
 struct LegacyCommand {
@@ -52,8 +53,10 @@ Twist2 decode_legacy(const LegacyConvention& conv, const LegacyCommand& cmd);
 /// "SPEED:RAD:OMEGA" with 4 decimals, as the thesis sends it (no newline).
 std::string format_legacy_line(const LegacyCommand& cmd);
 
-/// Parses "SPEED:RAD:OMEGA" (a trailing "\n" or "\r\n" is allowed). Rejects
-/// missing fields, trailing garbage, SPEED outside 0..max_speed, non-finite numbers.
-Result<LegacyCommand> parse_legacy_line(std::string_view line, int max_speed = 255);
+/// Parses "SPEED:RAD:OMEGA" (a trailing "\n" or "\r\n" is allowed) with the
+/// firmware's own parser (firmware/core/protocol.h), so the host accepts
+/// exactly the lines the vehicle accepts: SPEED a whole number 0..255, RAD and
+/// OMEGA plain decimals within +-100, no exponents, an optional *HH checksum.
+Result<LegacyCommand> parse_legacy_line(std::string_view line);
 
 }  // namespace mecanum

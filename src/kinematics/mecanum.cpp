@@ -19,12 +19,30 @@ mecanum_fw::MecanumGeometry<double> geometry(const MecanumConfig& cfg) {
 
 }  // namespace
 
-MecanumConfig MecanumConfig::nexus_vendor() {
+Result<MecanumConfig> mecanum_config(const mecanum_fw::Settings& s) {
+  uint8_t wheel[4];
+  int8_t sign[4];
+  if (!mecanum_fw::settings_channels(s, wheel, sign))
+    return Result<MecanumConfig>::fail(
+        "firmware settings: the channel order ($13) must name each wheel exactly once");
   MecanumConfig cfg;
-  cfg.order = {mecanum_fw::kFrontLeft, mecanum_fw::kRearLeft, mecanum_fw::kRearRight,
-               mecanum_fw::kFrontRight};
-  cfg.sign = {1, 1, -1, -1};
-  return cfg;
+  cfg.half_base = s.half_base;
+  cfg.half_span = s.half_span;
+  cfg.wheel_diameter = s.wheel_diameter;
+  cfg.wheel_limit = s.wheel_limit;
+  for (std::size_t i = 0; i < 4; ++i) {
+    cfg.order[i] = static_cast<WheelPosition>(wheel[i]);
+    cfg.sign[i] = sign[i];
+  }
+  if (const std::string e = cfg.validate(); !e.empty())
+    return Result<MecanumConfig>::fail("firmware settings: " + e);
+  return Result<MecanumConfig>::ok(cfg);
+}
+
+MecanumConfig MecanumConfig::nexus_vendor() {
+  mecanum_fw::Settings s;
+  mecanum_fw::settings_defaults(s);
+  return *mecanum_config(s);  // the factory settings are valid (tested)
 }
 
 std::string MecanumConfig::validate() const {

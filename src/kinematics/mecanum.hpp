@@ -6,8 +6,10 @@
 #include <array>
 #include <string>
 
+#include "core/result.hpp"
 #include "core/twist2.hpp"
 #include "mecanum_kinematics.h"
+#include "settings.h"
 
 namespace mecanum {
 
@@ -29,11 +31,18 @@ struct MecanumConfig {
 
   /// The Nexus kit as wired by the vendor: motors 1..4 = upper-left, lower-left,
   /// lower-right, upper-right, right side mirrored (Omni4WD, DIGEST section 4).
+  /// Built from the firmware's factory settings (mecanum_fw::settings_defaults).
   static MecanumConfig nexus_vendor();
 
   /// Empty when valid, else the reason (positive finite lengths, each wheel once, signs +-1).
   [[nodiscard]] std::string validate() const;
 };
+
+/// The host's view of a vehicle whose firmware runs with `s`: geometry, wheel
+/// limit, and the wiring (channel order $13, mirrored channels $14) decoded by
+/// the firmware's own settings_channels, so host and vehicle cannot disagree.
+/// Fails when the settings name a wheel twice (the firmware refuses them too).
+Result<MecanumConfig> mecanum_config(const mecanum_fw::Settings& s);
 
 /// Body twist (vehicle frame) -> channel surface speeds. No saturation.
 WheelSpeeds inverse_kinematics(const MecanumConfig& cfg, const Twist2& body);
