@@ -10,6 +10,25 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(MECANUM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MECANUM_BENCH "Build the Google Benchmark suites" ON)
+# `make test` runs every test: a missing test tool (simavr, clang/libFuzzer, OMPL, node/chromium,
+# mosquitto, curl, gcc-avr) stops the configure instead of silently dropping its tests.
+# Packagers who cannot install them turn this off; the affected tests are then skipped with a warning.
+option(MECANUM_REQUIRE_TEST_TOOLS "A missing test tool is a configure error" ON)
+
+# mecanum_require_test_tool(<found-variable> <what> <Debian packages>): configure error (or, with
+# MECANUM_REQUIRE_TEST_TOOLS=OFF, a warning) unless the variable is true.
+function(mecanum_require_test_tool found what packages)
+  if(${found})
+    return()
+  endif()
+  if(MECANUM_REQUIRE_TEST_TOOLS)
+    message(FATAL_ERROR "${what} not found; the tests need it. Install the Debian package(s) "
+      "'${packages}' (scripts/deps.sh installs all of them), or configure with "
+      "-DMECANUM_REQUIRE_TEST_TOOLS=OFF to build without these tests.")
+  endif()
+  message(WARNING "${what} not found (Debian: ${packages}): its tests are NOT built "
+    "(MECANUM_REQUIRE_TEST_TOOLS=OFF)")
+endfunction()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Werror)
 if(MECANUM_SANITIZE)

@@ -45,17 +45,24 @@ mecanum_test(test_firmware_core
   SOURCES firmware/test_fw_protocol.cpp firmware/test_fw_vehicle.cpp
   LIBS mecanum_fw_core)
 
-# The real firmware ELF in simavr (needs the firmware target and libsimavr).
-find_package(PkgConfig)
-pkg_check_modules(SIMAVR QUIET IMPORTED_TARGET simavr)
+# The real firmware ELF in simavr (needs the firmware target and libsimavr). The sanitizer build
+# has no firmware (avr-g++ is not instrumented): the release build runs these.
+if(NOT MECANUM_SANITIZE)
+  if(MECANUM_FIRMWARE_ELF)
+    set(MECANUM_HAVE_FIRMWARE TRUE)
+  endif()
+  mecanum_require_test_tool(MECANUM_HAVE_FIRMWARE "avr-g++ (the firmware build)" "gcc-avr avr-libc")
+  find_package(PkgConfig)
+  pkg_check_modules(SIMAVR QUIET IMPORTED_TARGET simavr)
+  mecanum_require_test_tool(SIMAVR_FOUND "simavr (the firmware ELF in a simulated ATmega328P)"
+    "simavr libsimavr-dev libelf-dev")
+endif()
 if(SIMAVR_FOUND AND MECANUM_FIRMWARE_ELF)
   add_executable(test_firmware_simavr firmware/test_fw_simavr.cpp)
   target_link_libraries(test_firmware_simavr PRIVATE PkgConfig::SIMAVR elf GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_firmware_simavr PRIVATE MECANUM_FIRMWARE_ELF="${MECANUM_FIRMWARE_ELF}")
   add_dependencies(test_firmware_simavr firmware)
   gtest_discover_tests(test_firmware_simavr DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS simavr)
-else()
-  message(STATUS "simavr or the firmware is missing: firmware simulation tests are not built")
 endif()
 
 # Flash <= 16 KB and static RAM <= 1 KB, asserted on the built ELF.
@@ -66,26 +73,69 @@ if(MECANUM_FIRMWARE_ELF AND AVR_SIZE)
   set_tests_properties(firmware_budget PROPERTIES TIMEOUT 30 LABELS simavr)
 endif()
 
-# libFuzzer target for the firmware's protocol (clang only), run for a bounded
-# time in make test. Built with clang directly: the rest of the project is g++.
-find_program(CLANGXX clang++)
-if(CLANGXX AND NOT MECANUM_SANITIZE)
-  set(FUZZ_BIN ${CMAKE_BINARY_DIR}/bin/fuzz_fw_protocol)
-  file(GLOB FUZZ_CORE CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/firmware/core/*.cpp)
-  file(GLOB FUZZ_CORE_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/firmware/core/*.h)
+# libFuzzer targets, each run for a bounded time in make test (seed corpora committed under
+# tests/fuzz_seeds/ and tests/firmware/fuzz_seeds/; what the fuzzer finds grows build/fuzz-corpus/).
+# Built with clang directly (the rest of the project is g++), ASan + UBSan, from the sources under
+# test; the sanitizer build does not build them again.
+if(NOT MECANUM_SANITIZE)
+  find_program(CLANGXX clang++)
+  if(CLANGXX)
+    file(WRITE ${CMAKE_BINARY_DIR}/libfuzzer_probe.cpp
+      "#include <cstddef>\n#include <cstdint>\nextern \"C\" int LLVMFuzzerTestOneInput(const uint8_t*, size_t) { return 0; }\n")
+    execute_process(COMMAND ${CLANGXX} -fsanitize=fuzzer ${CMAKE_BINARY_DIR}/libfuzzer_probe.cpp
+                            -o ${CMAKE_BINARY_DIR}/libfuzzer_probe
+                    RESULT_VARIABLE LIBFUZZER_PROBE OUTPUT_QUIET ERROR_QUIET)
+    if(LIBFUZZER_PROBE EQUAL 0)
+      set(MECANUM_HAVE_LIBFUZZER TRUE)
+    endif()
+  endif()
+  mecanum_require_test_tool(MECANUM_HAVE_LIBFUZZER "clang++ with libFuzzer (the fuzz tests)"
+    "clang libclang-rt-14-dev")
+endif()
+
+# mecanum_fuzz(<name> STD <c++ std> SECONDS <s> MAX_LEN <bytes> SOURCES ... LIBS ... SEEDS <dir>)
+file(GLOB_RECURSE FUZZ_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.hpp
+     ${PROJECT_SOURCE_DIR}/firmware/core/*.h)
+function(mecanum_fuzz name)
+  cmake_parse_arguments(F "" "STD;SECONDS;MAX_LEN;SEEDS" "SOURCES;LIBS" ${ARGN})
+  set(bin ${CMAKE_BINARY_DIR}/bin/${name})
   add_custom_command(
-    OUTPUT ${FUZZ_BIN}
-    COMMAND ${CLANGXX} -std=c++14 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
-            -I${PROJECT_SOURCE_DIR}/firmware/core ${CMAKE_CURRENT_SOURCE_DIR}/firmware/fuzz_protocol.cpp
-            ${FUZZ_CORE} -o ${FUZZ_BIN}
-    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/fuzz_protocol.cpp ${FUZZ_CORE} ${FUZZ_CORE_HEADERS}
-    COMMENT "Building the firmware protocol fuzzer (clang, libFuzzer)"
+    OUTPUT ${bin}
+    COMMAND ${CLANGXX} -std=${F_STD} -O1 -g -fsanitize=fuzzer,address,undefined
+            -fno-sanitize-recover=all -I${PROJECT_SOURCE_DIR}/src -I${PROJECT_SOURCE_DIR}/firmware/core
+            ${F_SOURCES} ${F_LIBS} -o ${bin}
+    DEPENDS ${F_SOURCES} ${FUZZ_HEADERS}
+    COMMENT "Building the fuzzer ${name} (clang, libFuzzer)"
     VERBATIM)
-  add_custom_target(fuzz_fw_protocol ALL DEPENDS ${FUZZ_BIN})
-  add_test(NAME fuzz_fw_protocol
+  add_custom_target(${name} ALL DEPENDS ${bin})
+  set(corpus ${CMAKE_BINARY_DIR}/fuzz-corpus/${name})
+  add_test(NAME ${name}
     COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
-            sh -c "mkdir -p ${CMAKE_BINARY_DIR}/fuzz-corpus && exec ${FUZZ_BIN} -max_total_time=20 -max_len=256 -print_final_stats=1 -artifact_prefix=${CMAKE_BINARY_DIR}/fuzz- ${CMAKE_BINARY_DIR}/fuzz-corpus ${CMAKE_CURRENT_SOURCE_DIR}/firmware/fuzz_seeds")
-  set_tests_properties(fuzz_fw_protocol PROPERTIES TIMEOUT 120 LABELS fuzz)
+            sh -c "mkdir -p ${corpus} && exec ${bin} -max_total_time=${F_SECONDS} -max_len=${F_MAX_LEN} -timeout=5 -rss_limit_mb=1024 -print_final_stats=1 -artifact_prefix=${CMAKE_BINARY_DIR}/${name}- ${corpus} ${F_SEEDS}")
+  set_tests_properties(${name} PROPERTIES TIMEOUT 120 LABELS fuzz)
+endfunction()
+
+if(MECANUM_HAVE_LIBFUZZER)
+  file(GLOB FW_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/firmware/core/*.cpp)
+  # The firmware core: radio garbage interleaved with control ticks.
+  mecanum_fuzz(fuzz_fw_protocol STD c++14 SECONDS 20 MAX_LEN 256
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/firmware/fuzz_protocol.cpp ${FW_CORE_SOURCES}
+    SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/fuzz_seeds)
+  # Scene files (YAML): limits checked before the work.
+  mecanum_fuzz(fuzz_scene STD c++20 SECONDS 5 MAX_LEN 4096
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_scene.cpp ${PROJECT_SOURCE_DIR}/src/planning/scene.cpp
+            ${PROJECT_SOURCE_DIR}/src/trajectory/profile1d.cpp
+    LIBS -lyaml-cpp -lfmt SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/scene)
+  # The tracker's answers (status + JSON body).
+  mecanum_fuzz(fuzz_tracker_answer STD c++20 SECONDS 5 MAX_LEN 2048
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_tracker_answer.cpp
+            ${PROJECT_SOURCE_DIR}/src/io/tracker_answer.cpp
+    LIBS -lfmt SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/tracker)
+  # One line from the vehicle (replies, status reports).
+  mecanum_fuzz(fuzz_vehicle_reply STD c++20 SECONDS 5 MAX_LEN 256
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_vehicle_reply.cpp
+            ${PROJECT_SOURCE_DIR}/src/io/vehicle_reply.cpp
+    SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/reply)
 endif()
 
 mecanum_test(test_sim SOURCES test_sim.cpp LIBS mecanum_sim)

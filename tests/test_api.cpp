@@ -5,13 +5,22 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <sys/socket.h>
+#include <sys/time.h>
+#include <netinet/in.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
 #include <nlohmann/json.hpp>
 #include <thread>
 
 #include "api/api_server.hpp"
 #include "service_rig.hpp"
+#include "sweep.hpp"
 
 using namespace mecanum;
 using namespace mecanum::testing;
@@ -382,4 +391,140 @@ TEST(EngineWorkerThread, VirtualObstaclesChangeWhilePlansRunOnTheWorker) {
   for (std::size_t i = from; i < truth.size(); ++i)
     ASSERT_GT((truth[i].position() - Vec2{-1600, 0}).norm(), 150 + scene.vehicle_radius)
         << "the true vehicle touched the virtual pillar at tick " << i;
+}
+
+namespace {
+
+/// The committed seed bodies (tests/fuzz_seeds/api), mutated by byte flips, inserts, deletions,
+/// truncation and splices, as libFuzzer's mutators do.
+std::vector<std::string> api_seeds() {
+  std::vector<std::string> seeds;
+  for (const auto& e :
+       std::filesystem::directory_iterator(std::string(MECANUM_SOURCE_DIR) + "/tests/fuzz_seeds/api")) {
+    std::ifstream in(e.path(), std::ios::binary);
+    seeds.emplace_back(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  return seeds;
+}
+
+std::string mutate(std::string s, std::mt19937_64& rng, const std::vector<std::string>& seeds) {
+  static const std::string kBytes = "{}[]\",:0123456789.-+eE \\/nultrfa\x00\xff\n\r%";
+  std::uniform_int_distribution<int> op(0, 5), count(1, 4);
+  for (int k = count(rng); k > 0; --k) {
+    std::uniform_int_distribution<std::size_t> at(0, s.size());
+    std::uniform_int_distribution<std::size_t> byte(0, kBytes.size() - 1);
+    const std::size_t i = at(rng);
+    switch (op(rng)) {
+      case 0:
+        if (i < s.size()) s[i] = kBytes[byte(rng)];
+        break;
+      case 1:
+        s.insert(i, 1, kBytes[byte(rng)]);
+        break;
+      case 2:
+        if (i < s.size()) s.erase(i, 1 + i % 8);
+        break;
+      case 3:
+        s.resize(i);
+        break;
+      case 4: {
+        const std::string& other = seeds[i % seeds.size()];
+        s = s.substr(0, i) + other.substr(std::min(other.size(), i));
+        break;
+      }
+      default:
+        if (i < s.size() && s[i] >= '0' && s[i] <= '9') s.insert(i, "99999999999999999999");
+    }
+  }
+  return s;
+}
+
+/// One raw request over a fresh loopback connection: the first line of the answer, or "" when the
+/// server closed without one. Bounded by a 5 s receive timeout.
+std::string raw_exchange(int port, const std::string& request) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  timeval tv{5, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  std::string answer;
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) {
+    (void)::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
+    ::shutdown(fd, SHUT_WR);  // the request ends here: the server must answer or close
+    char buf[512];
+    for (ssize_t n; answer.find("\r\n") == std::string::npos &&
+                    (n = ::recv(fd, buf, sizeof buf, 0)) > 0;)
+      answer.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return answer.substr(0, answer.find("\r\n"));
+}
+
+}  // namespace
+
+// Fuzzed requests to the real handlers over loopback, bounded (a few seconds): mutated JSON bodies
+// on every body-taking endpoint, mutated paths and raw request bytes. Every answer is a
+// well-formed HTTP answer below 500 (a refusal is the client's fault, never a crash or a server
+// error), an /api refusal is JSON naming the problem, and the service keeps answering.
+TEST_F(ApiTest, FuzzedRequestsAreAnsweredAndNeverBreakTheService) {
+  const auto seeds = api_seeds();
+  ASSERT_GE(seeds.size(), 3u);
+  std::mt19937_64 rng(1214);
+  auto c = client();
+  const char* posts[] = {"/api/missions", "/api/pause", "/api/resume", "/api/cancel",
+                         "/api/estop", "/api/unlock"};  // not /api/scene/save: it writes files
+  const char* gets[] = {"/api/state", "/api/missions", "/api/scene", "/api/obstacles", "/api/x"};
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(4);
+  const int rounds = sweep(300);
+  int answered = 0;
+  for (int n = 0; n < rounds && std::chrono::steady_clock::now() < deadline; ++n) {
+    const std::string body = mutate(seeds[static_cast<std::size_t>(n) % seeds.size()], rng, seeds);
+    httplib::Result r;
+    std::string what;
+    switch (n % 4) {
+      case 0:
+      case 1: {
+        const char* path = posts[static_cast<std::size_t>(n / 4) % std::size(posts)];
+        what = std::string("POST ") + path + " " + body;
+        r = c.Post(path, body, "application/json");
+        break;
+      }
+      case 2:
+        what = "PUT /api/obstacles " + body;
+        r = c.Put("/api/obstacles", body, "application/json");
+        break;
+      default: {
+        std::string path = mutate(gets[static_cast<std::size_t>(n / 4) % std::size(gets)], rng, seeds);
+        for (char& ch : path)  // a request target has no blanks or control bytes (raw case below)
+          if (static_cast<unsigned char>(ch) <= ' ' || static_cast<unsigned char>(ch) >= 0x7f) ch = '%';
+        if (path.empty() || path[0] != '/') path.insert(0, "/");
+        what = "GET " + path;
+        r = c.Get(path);
+      }
+    }
+    ASSERT_TRUE(r) << what << ": no answer (" << httplib::to_string(r.error()) << ")";
+    ASSERT_LT(r->status, 500) << what << " -> " << r->body;
+    if (r->status >= 400 && what.find(" /api/") != std::string::npos) {
+      const json j = json::parse(r->body, nullptr, false);
+      ASSERT_TRUE(j.is_object() && j.contains("error")) << what << " -> " << r->body;
+    }
+    ++answered;
+    // Raw bytes: a mutated request line and headers straight onto the socket.
+    if (n % 10 == 0) {
+      const std::string raw = mutate("POST /api/missions HTTP/1.1\r\nHost: x\r\nContent-Length: " +
+                                         std::to_string(body.size()) + "\r\n\r\n" + body,
+                                     rng, seeds);
+      const std::string line = raw_exchange(port_, raw);
+      if (!line.empty()) {
+        ASSERT_EQ(line.rfind("HTTP/1.1 ", 0), 0u) << "'" << line << "' for " << raw;
+        ASSERT_LT(std::atoi(line.c_str() + 9), 500) << "'" << line << "' for " << raw;
+      }
+    }
+  }
+  EXPECT_GE(answered, std::min(rounds, 100));
+  // Still serving, in a consistent state.
+  const json s = get_state();
+  EXPECT_TRUE(s.contains("mode")) << s.dump();
 }

@@ -18,10 +18,13 @@ int hex_value(char c) {
   return -1;
 }
 
-/// n numbers separated by `sep` (' ' also skips runs of blanks), nothing after.
+/// n numbers separated by `sep` (' ': one or more blanks), nothing after. A
+/// separator is required: "V 100-50 0" or "V 1.2.3 0" are not three numbers.
 bool parse_fields(const char* p, const char* end, char sep, float* out, uint8_t n) {
   for (uint8_t i = 0; i < n; ++i) {
+    const char* field = p;
     skip_spaces(p, end);
+    if (i > 0 && sep == ' ' && p == field) return false;
     if (i > 0 && sep != ' ') {
       if (p >= end || *p != sep) return false;
       ++p;

@@ -1,5 +1,7 @@
 #include "io/tracker_client.hpp"
 
+#include "io/tracker_answer.hpp"
+
 #include <httplib.h>
 
 #include <cmath>
@@ -29,18 +31,6 @@ const char* tracker_error_name(TrackerError e) {
 bool is_dropout(TrackerError e) {
   return e != TrackerError::kGarbage && e != TrackerError::kBadUrl;
 }
-
-namespace {
-
-/// At most `n` characters of an answer for a message, without control bytes.
-std::string excerpt(const std::string& s, std::size_t n = 120) {
-  std::string out = s.substr(0, n);
-  for (char& c : out)
-    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
-  return s.size() > n ? out + "..." : out;
-}
-
-}  // namespace
 
 TrackerResult<std::unique_ptr<TrackerClient>> TrackerClient::connect(
     const std::string& url, std::chrono::milliseconds timeout) {
@@ -128,22 +118,7 @@ TrackerResult<nlohmann::json> TrackerClient::get_json(const std::string& target)
                    fmt::format("tracker {} does not answer {} ({}{})", base_, target,
                                httplib::to_string(err), timed_out ? ", timeout" : ""));
   }
-  const int status = res->status;
-  nlohmann::json j = nlohmann::json::parse(body, nullptr, false);
-  if (status != 200) {
-    // Any body, JSON or not: the status decides (a 500 page is server trouble, not garbage).
-    const std::string why =
-        !j.is_discarded() && j.is_object() && j.contains("error") && j["error"].is_string()
-            ? j["error"].get<std::string>()
-            : excerpt(body);
-    return R::fail(status == 404 ? TrackerError::kNotFound : TrackerError::kHttpStatus,
-                   fmt::format("tracker: HTTP {} for {}: {}", status, target, why));
-  }
-  if (j.is_discarded())
-    return R::fail(TrackerError::kGarbage,
-                   fmt::format("tracker answered {} with something that is not JSON (garbage): {}",
-                               target, excerpt(body, 60)));
-  return R::ok(std::move(j));
+  return tracker_json_answer(target, res->status, body);
 }
 
 TrackerResult<TrackerBody> TrackerClient::body(double dist, double tol) {
@@ -155,23 +130,11 @@ TrackerResult<TrackerBody> TrackerClient::body(double dist, double tol) {
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (!j) return R::fail(j.kind(), j.error());
-  auto number = [&](const char* key, double& out, double limit) {
-    if (!j->is_object()) return false;
-    const auto it = j->find(key);
-    if (it == j->end() || !it->is_number()) return false;
-    out = it->get<double>();
-    return std::isfinite(out) && std::abs(out) <= limit;
-  };
-  TrackerBody b;
-  // phi within a few turns: the documented answer is wrapped; anything else is not a heading.
-  if (!number("x", b.pose.x, kMaxCoordinate) || !number("y", b.pose.y, kMaxCoordinate) ||
-      !number("phi", b.pose.phi, 4 * M_PI))
-    return R::fail(TrackerError::kGarbage, fmt::format("tracker answered garbage for {}: {}",
-                                                       target, excerpt(j->dump(), 120)));
-  if (!number("dist", b.dist, kMaxCoordinate)) b.dist = dist;
-  if (double t = 0; number("t", t, 1e12)) b.t_server = t;
-  b.round_trip_ms = ms;
-  return R::ok(b);
+  auto b = tracker_body_from_json(target, *j, dist);
+  if (!b) return b;
+  TrackerBody out = *b;
+  out.round_trip_ms = ms;
+  return R::ok(out);
 }
 
 TrackerPoller::TrackerPoller(std::unique_ptr<TrackerClient> client, double dist, double tol,

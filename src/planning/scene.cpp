@@ -3,9 +3,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
-#include <sstream>
 
 #include <fmt/format.h>
 
@@ -89,6 +89,8 @@ PolygonObstacle polygon(const YAML::Node& n, const std::string& path) {
   const YAML::Node pts = require(n, path, "points");
   const std::string pp = join(path, "points");
   if (!pts.IsSequence()) fail(pp, "must be a list of [x, y] pairs");
+  if (pts.size() > kMaxPolygonPoints)
+    fail(pp, fmt::format("has {} points, at most {} allowed", pts.size(), kMaxPolygonPoints));
   PolygonObstacle poly;
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const std::string ip = fmt::format("{}[{}]", pp, i);
@@ -143,6 +145,9 @@ Scene parse(const YAML::Node& root) {
 
   const YAML::Node obs = require(root, "", "obstacles");
   if (!obs.IsSequence() && !(obs.IsNull())) fail("obstacles", "must be a list");
+  if (obs.IsSequence() && obs.size() > kMaxObstacles)
+    fail("obstacles", fmt::format("has {} entries, at most {} allowed", obs.size(), kMaxObstacles));
+  std::size_t vertices = 0;
   for (std::size_t i = 0; obs.IsSequence() && i < obs.size(); ++i) {
     const std::string p = fmt::format("obstacles[{}]", i);
     const YAML::Node o = obs[i];
@@ -157,6 +162,9 @@ Scene parse(const YAML::Node& root) {
     } else if (t == "polygon") {
       only_keys(o, p, {"type", "points", "name"});
       s.obstacles.emplace_back(polygon(o, p));
+      vertices += std::get<PolygonObstacle>(s.obstacles.back()).points.size();
+      if (vertices > kMaxSceneVertices)
+        fail(p, fmt::format("the polygons have more than {} points in all", kMaxSceneVertices));
     } else {
       fail(p + ".type", fmt::format("must be 'circle' or 'polygon', got '{}'", t));
     }
@@ -180,6 +188,8 @@ Scene parse(const YAML::Node& root) {
 
 Result<Scene> parse_scene(const std::string& yaml_text, const std::string& origin) {
   using R = Result<Scene>;
+  if (yaml_text.size() > kMaxSceneBytes)
+    return R::fail(fmt::format("{}: larger than {} bytes: not a scene", origin, kMaxSceneBytes));
   try {
     Scene s = parse(YAML::Load(yaml_text));
     if (s.name.empty()) s.name = origin;
@@ -192,19 +202,32 @@ Result<Scene> parse_scene(const std::string& yaml_text, const std::string& origi
 }
 
 Result<Scene> load_scene(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Result<Scene>::fail(fmt::format("cannot open scene file '{}'", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
+  using R = Result<Scene>;
+  // Checked before reading: /dev/zero or a FIFO would never end, a huge file would fill memory.
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status))
+    return R::fail(fmt::format("cannot open scene file '{}'", path));
+  if (!std::filesystem::is_regular_file(status))
+    return R::fail(fmt::format("scene file '{}' is not a regular file", path));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return R::fail(fmt::format("cannot open scene file '{}'", path));
+  // At most one byte more than allowed: tells a larger file (it may have grown since the check).
+  std::string text(kMaxSceneBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxSceneBytes)
+    return R::fail(
+        fmt::format("scene file '{}' is larger than {} bytes: not a scene", path, kMaxSceneBytes));
   std::string name = path;
   if (const auto slash = name.find_last_of('/'); slash != std::string::npos)
     name = name.substr(slash + 1);
   if (name.ends_with(".yaml")) name.resize(name.size() - 5);
-  auto scene = parse_scene(ss.str(), path);
+  auto scene = parse_scene(text, path);
   if (!scene) return scene;
   Scene out = *scene;
   if (out.name == path) out.name = name;  // no `name` key: the file's stem
-  return Result<Scene>::ok(std::move(out));
+  return R::ok(std::move(out));
 }
 
 }  // namespace mecanum

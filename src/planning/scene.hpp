@@ -3,6 +3,7 @@
 // limits). Format: docs/scene-format.md. Loading validates every key and
 // reports the key path and reason ("obstacles[2].r: must be >= 0").
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <variant>
@@ -20,6 +21,15 @@ namespace mecanum {
 /// margin goes to corner blends (the default blend tolerance), the other half
 /// must hold twice that error, 4 x 13.04 = 52.2, rounded up to 60.
 inline constexpr double kDefaultSafetyMargin = 60.0;
+
+/// What a scene may cost, checked before the work (docs/scene-format.md,
+/// "Limits"): a file is read only up to kMaxSceneBytes (+1, to tell a larger one),
+/// and lists are counted before their elements are parsed. The polygon checks
+/// are quadratic in the vertices of one polygon; 1000 of them cost ~5 ms.
+inline constexpr std::size_t kMaxSceneBytes = 256 * 1024;  // the shipped scenes are < 1 KiB
+inline constexpr std::size_t kMaxObstacles = 1000;
+inline constexpr std::size_t kMaxPolygonPoints = 1000;
+inline constexpr std::size_t kMaxSceneVertices = 20000;  ///< polygon points of all obstacles
 
 /// Limits for the vehicle centre, mm.
 struct Workspace {
@@ -54,9 +64,11 @@ struct Scene {
 };
 
 /// Parses a scene from YAML text; `origin` names the source in messages.
+/// Refuses text longer than kMaxSceneBytes and lists beyond the counts above.
 Result<Scene> parse_scene(const std::string& yaml_text, const std::string& origin = "scene");
 
-/// Reads and parses a scene file.
+/// Reads and parses a scene file. Refuses, before reading, what is not a
+/// regular file (a directory, /dev/zero, a FIFO) or is larger than kMaxSceneBytes.
 Result<Scene> load_scene(const std::string& path);
 
 }  // namespace mecanum

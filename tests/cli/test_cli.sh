@@ -198,5 +198,37 @@ kill "$sw" 2>/dev/null; wait "$sw" 2>/dev/null
 check tracker-unreachable 1 "$bin" tracker markers --url http://127.0.0.1:1 --timeout 100
 check sim-world-bad-scene 2 "$bin" sim-world --scene "$tmp/nope.yaml"
 
+# Oversized input is refused up front with a message and exit 2, well within 2 s (before the
+# limits, a 1e5-vertex polygon ran past --max-time 2 and /dev/zero ended in bad_alloc after 7 s).
+refused_quickly() {  # refused_quickly NAME SCENE MESSAGE
+  local t0 t1
+  t0=$(date +%s%N)
+  timeout 10 "$bin" plan --scene "$2" --max-time 2 >"$tmp/out" 2>"$tmp/err"
+  local rc=$?
+  t1=$(date +%s%N)
+  local ms=$(((t1 - t0) / 1000000))
+  if [ "$rc" -eq 2 ] && grep -q -- "$3" "$tmp/err" && [ "$ms" -lt 2000 ]; then
+    pass=$((pass + 1))
+  else
+    echo "FAIL $1: exit $rc after $ms ms: $(head -c 300 "$tmp/err")"; fail=$((fail + 1))
+  fi
+}
+polygon_scene() {  # polygon_scene N FILE: a scene whose one polygon has N vertices (a fan, valid)
+  {
+    printf 'workspace: {xmin: -5000, xmax: 5000, ymin: -5000, ymax: 5000}\nvehicle_radius: 100\n'
+    printf 'start: {x: -4000, y: -4000}\ngoal: {x: 4000, y: 4000}\nobstacles:\n'
+    printf '  - type: polygon\n    points: ['
+    awk -v n="$1" 'BEGIN { for (i = 0; i < n; i++) { a = 6.283185 * i / n;
+      printf "%s[%.1f,%.1f]", (i ? "," : ""), 2000 * cos(a), 2000 * sin(a) } }'
+    printf ']\n'
+  } >"$2"
+}
+polygon_scene 100000 "$tmp/huge-polygon.yaml"
+refused_quickly scene-1e5-vertices "$tmp/huge-polygon.yaml" "larger than 262144 bytes"
+polygon_scene 5000 "$tmp/many-vertices.yaml"
+refused_quickly scene-5000-vertices "$tmp/many-vertices.yaml" "at most 1000 allowed"
+refused_quickly scene-dev-zero /dev/zero "not a regular file"
+refused_quickly scene-directory "$tmp" "not a regular file"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
