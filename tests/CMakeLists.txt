@@ -124,7 +124,7 @@ if(MECANUM_HAVE_LIBFUZZER)
   # Scene files (YAML): limits checked before the work.
   mecanum_fuzz(fuzz_scene STD c++20 SECONDS 5 MAX_LEN 4096
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_scene.cpp ${PROJECT_SOURCE_DIR}/src/planning/scene.cpp
-            ${PROJECT_SOURCE_DIR}/src/trajectory/profile1d.cpp
+            ${PROJECT_SOURCE_DIR}/src/trajectory/profile1d.cpp ${PROJECT_SOURCE_DIR}/src/trajectory/motion_profile.cpp
     LIBS -lyaml-cpp -lfmt SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/scene)
   # The tracker's answers (status + JSON body).
   mecanum_fuzz(fuzz_tracker_answer STD c++20 SECONDS 5 MAX_LEN 2048

@@ -477,33 +477,35 @@ TEST_F(ApiTest, FuzzedRequestsAreAnsweredAndNeverBreakTheService) {
                          "/api/estop", "/api/unlock"};  // not /api/scene/save: it writes files
   const char* gets[] = {"/api/state", "/api/missions", "/api/scene", "/api/obstacles", "/api/x"};
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(4);
-  const int rounds = sweep(300);
+  const int rounds = sweep(2000);
   int answered = 0;
   for (int n = 0; n < rounds && std::chrono::steady_clock::now() < deadline; ++n) {
     const std::string body = mutate(seeds[static_cast<std::size_t>(n) % seeds.size()], rng, seeds);
-    httplib::Result r;
     std::string what;
-    switch (n % 4) {
-      case 0:
-      case 1: {
-        const char* path = posts[static_cast<std::size_t>(n / 4) % std::size(posts)];
-        what = std::string("POST ") + path + " " + body;
-        r = c.Post(path, body, "application/json");
-        break;
+    auto send = [&]() -> httplib::Result {
+      switch (n % 4) {
+        case 0:
+        case 1: {
+          const char* path = posts[static_cast<std::size_t>(n / 4) % std::size(posts)];
+          what = std::string("POST ") + path + " " + body;
+          return c.Post(path, body, "application/json");
+        }
+        case 2:
+          what = "PUT /api/obstacles " + body;
+          return c.Put("/api/obstacles", body, "application/json");
+        default: {
+          std::string path =
+              mutate(gets[static_cast<std::size_t>(n / 4) % std::size(gets)], rng, seeds);
+          for (char& ch : path)  // a request target has no blanks or control bytes (raw: below)
+            if (static_cast<unsigned char>(ch) <= ' ' || static_cast<unsigned char>(ch) >= 0x7f)
+              ch = '%';
+          if (path.empty() || path[0] != '/') path.insert(path.begin(), '/');
+          what = "GET " + path;
+          return c.Get(path);
+        }
       }
-      case 2:
-        what = "PUT /api/obstacles " + body;
-        r = c.Put("/api/obstacles", body, "application/json");
-        break;
-      default: {
-        std::string path = mutate(gets[static_cast<std::size_t>(n / 4) % std::size(gets)], rng, seeds);
-        for (char& ch : path)  // a request target has no blanks or control bytes (raw case below)
-          if (static_cast<unsigned char>(ch) <= ' ' || static_cast<unsigned char>(ch) >= 0x7f) ch = '%';
-        if (path.empty() || path[0] != '/') path.insert(0, "/");
-        what = "GET " + path;
-        r = c.Get(path);
-      }
-    }
+    };
+    const httplib::Result r = send();
     ASSERT_TRUE(r) << what << ": no answer (" << httplib::to_string(r.error()) << ")";
     ASSERT_LT(r->status, 500) << what << " -> " << r->body;
     if (r->status >= 400 && what.find(" /api/") != std::string::npos) {

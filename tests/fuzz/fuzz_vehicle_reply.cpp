@@ -21,7 +21,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace mecanum::io;
   const Reply r = parse_reply(line);
   check_printable(printable(line));
-  if (printable(line, 20).size() > 23) std::abort();  // cut to max plus "..."
+  // Cut after max characters; the last escape (\xNN) may cross max by 3, then "...".
+  if (printable(line, 20).size() > 20 + 3 + 3) std::abort();
   if (r.kind == ReplyKind::kGarbage) check_printable(r.text);
   if (r.kind == ReplyKind::kSetting && !std::isfinite(r.value)) std::abort();
   if (r.kind == ReplyKind::kStatus) {
