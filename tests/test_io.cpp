@@ -136,10 +136,11 @@ std::unique_ptr<sim::SimWorldServer> sim_world() {
 
 TEST(TrackerClient, ReadsBodiesAndReportsErrorsClearly) {
   auto world = sim_world();
-  std::this_thread::sleep_for(30ms);
   auto c = io::TrackerClient::connect(fmt::format("http://127.0.0.1:{}", world->port()));
   ASSERT_TRUE(c) << c.error();
   auto client = std::move(c).take();
+  // Ready once the first camera frame is served (readiness, not a guessed delay).
+  ASSERT_TRUE(eventually([&] { return client->body(53, 5).has_value(); }));
   const auto b = client->body(53, 5);
   ASSERT_TRUE(b) << b.error();
   EXPECT_NEAR(b->pose.x, 100, 1e-6);

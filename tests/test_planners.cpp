@@ -230,21 +230,22 @@ TEST(Visibility, MatchesBruteForceOnSmallScenes) {
   EXPECT_GE(compared, 10);
 }
 
-TEST(Visibility, BenchmarkScenesHaveThePublishedOptimum) {
-  // bench-scenes/README.md: lab 3098, clutter 4780, narrow 3284 mm.
-  const std::pair<const char*, double> cases[] = {
-      {"ompl-lab", 3098}, {"ompl-clutter", 4780}, {"ompl-narrow", 3284}};
-  for (const auto& [name, optimum] : cases) {
+TEST(Visibility, BenchmarkScenesReachTheBruteForceOptimum) {
+  // The OMPL anchor scenes (bench/scenes), checked against the brute-force reference above, not
+  // against the lengths this planner once printed (bench-scenes/README.md quotes those).
+  for (const char* name : {"ompl-lab", "ompl-clutter", "ompl-narrow"}) {
     auto s = load_scene(std::string(MECANUM_SOURCE_DIR) + "/bench/scenes/" + name + ".yaml");
     ASSERT_TRUE(s) << s.error();
     // The benchmark scenes have no safety_margin key; the OMPL anchor was
-    // measured without a margin, so the published optima are at 0.
+    // measured without a margin.
     Scene sc = *s;
     sc.safety_margin = 0;
     const ConfigurationSpace cs(sc);
     const auto r = plan({&cs, s->start.position(), s->goal.position()}, budget("visibility", 1));
     ASSERT_TRUE(r.ok()) << r.message;
-    EXPECT_NEAR(r.optimal_length, optimum, 0.5) << name;
+    const double brute = brute_force_shortest(sc, 180);
+    EXPECT_LE(r.optimal_length, brute + 1e-6) << name;  // exact <= any feasible path
+    EXPECT_LE(brute, r.optimal_length * 1.002 + 0.5) << name;
     expect_valid_path(sc, r, name);
   }
 }

@@ -74,7 +74,13 @@ class SimWorldTest : public ::testing::Test {
     client = std::make_unique<httplib::Client>("127.0.0.1", server->port());
     client->set_connection_timeout(2, 0);
     client->set_read_timeout(2, 0);
-    sleep_ms(50);  // the first tracker frame
+    // Ready once the tracker serves its first frame (a readiness signal, not a guessed delay).
+    for (int k = 0; k < 200; ++k) {
+      auto r = client->Get("/data?body=53$5");
+      if (r && r->status == 200) return;
+      sleep_ms(5);
+    }
+    FAIL() << "the simulated tracker served no frame within 1 s";
   }
   json get_json(const std::string& target, int want_status = 200) {
     auto r = client->Get(target.c_str());
@@ -185,7 +191,11 @@ TEST_F(SimWorldTest, SerialClientDrivesTheVehicleAndTheWatchdogStopsIt) {
     sleep_ms(100);
     replies += port.read();
   }
-  EXPECT_GE(std::count(replies.begin(), replies.end(), 'k'), 9) << replies;  // "ok" per line
+  // Each line answered with a whole "ok" line (the last may still be on its way).
+  std::size_t oks = 0;
+  for (std::size_t at = 0; (at = replies.find("ok\r\n", at)) != std::string::npos; at += 4) ++oks;
+  EXPECT_GE(oks, 9u) << replies;
+  EXPECT_EQ(replies.find("error"), std::string::npos) << replies;
   const json moved = get_json("/data?body=53");
   EXPECT_GT(moved["x"].get<double>(), -1000.0 + 80.0);  // real time: generous bound
   EXPECT_NEAR(moved["y"].get<double>(), -500.0, 2.0);
@@ -195,11 +205,24 @@ TEST_F(SimWorldTest, SerialClientDrivesTheVehicleAndTheWatchdogStopsIt) {
   }
   const json left = get_json("/data?body=53");
   EXPECT_GT(left["y"].get<double>(), -500.0 + 80.0);
-  sleep_ms(1200);  // silence: stopped after 500 ms + 300 ms
+  // Silence: wait for the firmware's own word that its watchdog stops the vehicle (bounded),
+  // then the physical outcome: the vehicle at rest within the promised 300 ms of braking.
+  const auto silent_since = std::chrono::steady_clock::now();
+  std::string heard;
+  while (heard.find("[MSG:link timeout, stopping]") == std::string::npos &&
+         std::chrono::steady_clock::now() - silent_since < std::chrono::seconds(3)) {
+    heard += port.read();
+    sleep_ms(5);
+  }
+  ASSERT_NE(heard.find("[MSG:link timeout, stopping]"), std::string::npos) << heard;
+  const double waited_ms = std::chrono::duration<double, std::milli>(
+                               std::chrono::steady_clock::now() - silent_since)
+                               .count();
+  EXPECT_LT(waited_ms, 500 + 200) << "watchdog timeout is 500 ms";
+  sleep_ms(300);  // the braking the watchdog promises
   const double x1 = get_json("/data?body=53")["x"].get<double>();
-  sleep_ms(300);
+  sleep_ms(100);  // an interval to measure a speed over
   EXPECT_NEAR(get_json("/data?body=53")["x"].get<double>(), x1, 0.5);
-  EXPECT_NE(port.read().find("[MSG:link timeout, stopping]"), std::string::npos);
 }
 
 TEST_F(SimWorldTest, KeepAliveTrackerRequestsTakeMillisecondsNotDelayedAcks) {
