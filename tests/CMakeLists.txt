@@ -31,6 +31,9 @@ mecanum_test(test_trajectory
   SOURCES test_profile1d.cpp test_trajectory.cpp test_multipoint.cpp test_jerk_limited.cpp
   LIBS mecanum_trajectory)
 
+# The CLI test talks to `mecanum serve` over HTTP with curl, as a user would.
+find_program(MECANUM_CURL curl)
+mecanum_require_test_tool(MECANUM_CURL "curl (the CLI test's HTTP client)" "curl")
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:mecanum>)
 # Real time against sim-world (a 100 Hz loop, a radio link with a 0.3 s acknowledgement
 # timeout): alone, so that a test saturating both cores cannot stall it.
@@ -170,10 +173,14 @@ if(NOT MECANUM_SANITIZE)
   find_program(MECANUM_CHROMIUM NAMES chromium PATHS /usr/bin NO_DEFAULT_PATH)
   find_program(MECANUM_NODE node)
   find_program(MECANUM_NPM npm)
-  if(NOT MECANUM_CHROMIUM OR NOT MECANUM_NODE OR NOT MECANUM_NPM)
-    message(FATAL_ERROR "the console's browser test needs Debian's chromium, node and npm "
-      "(chromium: ${MECANUM_CHROMIUM}, node: ${MECANUM_NODE}, npm: ${MECANUM_NPM}): run scripts/deps.sh")
+  if(MECANUM_CHROMIUM AND MECANUM_NODE AND MECANUM_NPM)
+    set(MECANUM_HAVE_BROWSER TRUE)
   endif()
+  mecanum_require_test_tool(MECANUM_HAVE_BROWSER
+    "chromium, node or npm (the console's browser test; chromium: ${MECANUM_CHROMIUM}, node: ${MECANUM_NODE}, npm: ${MECANUM_NPM})"
+    "chromium nodejs npm")
+endif()
+if(MECANUM_HAVE_BROWSER)
   # npm ci only when node_modules is missing or the lock file changed (idempotent).
   add_test(NAME browser_npm_ci COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/npm-ci.sh)
   set_tests_properties(browser_npm_ci PROPERTIES FIXTURES_SETUP browser_deps TIMEOUT 300 LABELS browser)
@@ -191,10 +198,10 @@ mecanum_test(test_planner_alloc SOURCES test_planner_alloc.cpp LIBS mecanum_plan
 target_compile_definitions(test_planner_alloc PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # VDA 5050 over MQTT against a real broker: a missing mosquitto is a configure error, not a skip.
 find_program(MOSQUITTO_BIN mosquitto PATHS /usr/sbin /usr/local/sbin)
-if(NOT MOSQUITTO_BIN)
-  message(FATAL_ERROR "mosquitto (the MQTT broker the VDA 5050 tests start) not found: scripts/deps.sh")
+mecanum_require_test_tool(MOSQUITTO_BIN "mosquitto (the MQTT broker the VDA 5050 tests start)" "mosquitto")
+if(MOSQUITTO_BIN)
+  mecanum_test(test_vda5050 SOURCES test_vda5050.cpp LIBS mecanum_vda5050 mecanum_sim_backend fmt::fmt)
+  target_compile_definitions(test_vda5050 PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    MOSQUITTO_BIN="${MOSQUITTO_BIN}" MECANUM_BIN="$<TARGET_FILE:mecanum>")
+  add_dependencies(test_vda5050 mecanum)
 endif()
-mecanum_test(test_vda5050 SOURCES test_vda5050.cpp LIBS mecanum_vda5050 mecanum_sim_backend fmt::fmt)
-target_compile_definitions(test_vda5050 PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  MOSQUITTO_BIN="${MOSQUITTO_BIN}" MECANUM_BIN="$<TARGET_FILE:mecanum>")
-add_dependencies(test_vda5050 mecanum)
