@@ -5,17 +5,17 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <netinet/in.h>
 #include <sys/socket.h>
 #include <sys/time.h>
-#include <netinet/in.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <thread>
 
 #include "api/api_server.hpp"
@@ -399,8 +399,8 @@ namespace {
 /// truncation and splices, as libFuzzer's mutators do.
 std::vector<std::string> api_seeds() {
   std::vector<std::string> seeds;
-  for (const auto& e :
-       std::filesystem::directory_iterator(std::string(MECANUM_SOURCE_DIR) + "/tests/fuzz_seeds/api")) {
+  for (const auto& e : std::filesystem::directory_iterator(std::string(MECANUM_SOURCE_DIR) +
+                                                           "/tests/fuzz_seeds/api")) {
     std::ifstream in(e.path(), std::ios::binary);
     seeds.emplace_back(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   }
@@ -454,8 +454,8 @@ std::string raw_exchange(int port, const std::string& request) {
     (void)::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
     ::shutdown(fd, SHUT_WR);  // the request ends here: the server must answer or close
     char buf[512];
-    for (ssize_t n; answer.find("\r\n") == std::string::npos &&
-                    (n = ::recv(fd, buf, sizeof buf, 0)) > 0;)
+    for (ssize_t n;
+         answer.find("\r\n") == std::string::npos && (n = ::recv(fd, buf, sizeof buf, 0)) > 0;)
       answer.append(buf, static_cast<std::size_t>(n));
   }
   ::close(fd);
@@ -474,7 +474,7 @@ TEST_F(ApiTest, FuzzedRequestsAreAnsweredAndNeverBreakTheService) {
   std::mt19937_64 rng(1214);
   auto c = client();
   const char* posts[] = {"/api/missions", "/api/pause", "/api/resume", "/api/cancel",
-                         "/api/estop", "/api/unlock"};  // not /api/scene/save: it writes files
+                         "/api/estop",    "/api/unlock"};  // not /api/scene/save: it writes files
   const char* gets[] = {"/api/state", "/api/missions", "/api/scene", "/api/obstacles", "/api/x"};
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(4);
   const int rounds = sweep(2000);

@@ -215,9 +215,9 @@ TEST_F(SimWorldTest, SerialClientDrivesTheVehicleAndTheWatchdogStopsIt) {
     sleep_ms(5);
   }
   ASSERT_NE(heard.find("[MSG:link timeout, stopping]"), std::string::npos) << heard;
-  const double waited_ms = std::chrono::duration<double, std::milli>(
-                               std::chrono::steady_clock::now() - silent_since)
-                               .count();
+  const double waited_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - silent_since)
+          .count();
   EXPECT_LT(waited_ms, 500 + 200) << "watchdog timeout is 500 ms";
   sleep_ms(300);  // the braking the watchdog promises
   const double x1 = get_json("/data?body=53")["x"].get<double>();

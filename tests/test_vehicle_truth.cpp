@@ -119,10 +119,9 @@ TEST(VehicleTruth, FixedPointKinematicsEqualHostInverseKinematics) {
         const auto fvx = static_cast<float>(t.vx), fvy = static_cast<float>(t.vy),
                    fw = static_cast<float>(t.omega);
         int32_t fixed[4];
-        mecanum_fw::mecanum_inverse_fixed(
-            wheel, sign, static_cast<int32_t>(lroundf(fvx * q)),
-            static_cast<int32_t>(lroundf(fvy * q)), static_cast<int32_t>(lroundf(fw * l * q)),
-            fixed);
+        mecanum_fw::mecanum_inverse_fixed(wheel, sign, static_cast<int32_t>(lroundf(fvx * q)),
+                                          static_cast<int32_t>(lroundf(fvy * q)),
+                                          static_cast<int32_t>(lroundf(fw * l * q)), fixed);
         const auto host = inverse_kinematics(*cfg, t);
         for (int i = 0; i < 4; ++i) {
           const double err = std::abs(fixed[i] - host[i] * q);
@@ -144,14 +143,16 @@ namespace {
 /// A random line over the legacy line's alphabet and its near misses (exponents, spaces,
 /// checksums, signs, letters, other commands' first characters).
 std::string random_line(std::mt19937_64& rng) {
-  static const std::string kAlphabet = "0123456789012345678901234567890123456789::::...--+eE ?*xVS$\t";
+  static const std::string kAlphabet =
+      "0123456789012345678901234567890123456789::::...--+eE ?*xVS$\t";
   std::uniform_int_distribution<int> kind(0, 3), len(0, 24), pick(0, int(kAlphabet.size()) - 1);
   std::uniform_int_distribution<int> speed(-20, 280), digits(0, 5);
   std::uniform_real_distribution<double> value(-130, 130);
   std::string line;
   if (kind(rng) != 0) {  // mostly well-formed numbers, near and beyond the ranges
-    line = std::to_string(speed(rng)) + ":" + std::to_string(value(rng)).substr(0, 3 + digits(rng)) +
-           ":" + std::to_string(value(rng)).substr(0, 2 + digits(rng));
+    line = std::to_string(speed(rng)) + ":" +
+           std::to_string(value(rng)).substr(0, 3 + digits(rng)) + ":" +
+           std::to_string(value(rng)).substr(0, 2 + digits(rng));
     std::uniform_int_distribution<std::size_t> at(0, line.size());
     for (int m = kind(rng) - 1; m > 0; --m)  // then a mutation or two
       line.insert(at(rng), 1, kAlphabet[static_cast<std::size_t>(pick(rng))]);
@@ -174,7 +175,7 @@ TEST(VehicleTruth, HostAndFirmwareAgreeOnFuzzedLegacyLines) {
   for (int n = 0; n < lines; ++n) {
     const std::string line = random_line(rng);
     if (line.find_first_of("?!") != std::string::npos) continue;  // real-time bytes act at once
-    fwtest::Bench bench;                                            // a fresh vehicle, at rest
+    fwtest::Bench bench;                                          // a fresh vehicle, at rest
     bench.send(line + "\n");
     bench.now += 50;  // the link goes quiet: the held line takes effect
     bench.flush();
@@ -195,8 +196,8 @@ TEST(VehicleTruth, HostAndFirmwareAgreeOnFuzzedLegacyLines) {
       ASSERT_NEAR(got.vx, want.vx, 0.5 / q + 1e-3) << line;
       ASSERT_NEAR(got.vy, want.vy, 0.5 / q + 1e-3) << line;
       ASSERT_NEAR(got.omega, want.omega, 0.5 / (q * l) + 1e-5) << line;
-    } else if (line.find_first_not_of("0123456789:.-+ \t") == std::string::npos &&
-               !line.empty() && line.find_first_not_of(" \t") != std::string::npos) {
+    } else if (line.find_first_not_of("0123456789:.-+ \t") == std::string::npos && !line.empty() &&
+               line.find_first_not_of(" \t") != std::string::npos) {
       // Only legacy characters: the firmware reads it as a legacy line and must refuse it too.
       ASSERT_TRUE(fw_error) << "host refuses '" << line << "' (" << host.error()
                             << "), firmware answers '" << reply << "'";

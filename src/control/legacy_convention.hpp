@@ -25,8 +25,8 @@
 namespace mecanum {
 
 struct LegacyConvention {
-  bool mirror_lateral = false;   ///< the line's "right" is the vehicle's left
-  bool mirror_rotation = false;  ///< the line's OMEGA > 0 is clockwise
+  bool mirror_lateral = false;                  ///< the line's "right" is the vehicle's left
+  bool mirror_rotation = false;                 ///< the line's OMEGA > 0 is clockwise
   int max_speed = mecanum_fw::kLegacyMaxSpeed;  ///< mm/s, largest SPEED encode_legacy sends
 
   /// Vendor meaning, counter-clockwise world: the default.

@@ -155,7 +155,8 @@ bool oracle_motion(const std::string& line, CommandType& type, float v[3]) {
 // the same values (within float parsing), and never crashes on the rest.
 TEST(FwProtocol, RandomLinesParseExactlyAsTheGrammarSays) {
   std::mt19937 rng(11);
-  static const std::string kAlphabet = "0123456789012345678901234567890123456789::::....--++  \tVv\r";
+  static const std::string kAlphabet =
+      "0123456789012345678901234567890123456789::::....--++  \tVv\r";
   std::uniform_int_distribution<int> len(0, 30), byte(0, 255), raw(0, 9);
   std::uniform_int_distribution<std::size_t> pick(0, kAlphabet.size() - 1);
   int accepted = 0, refused = 0;
@@ -165,7 +166,8 @@ TEST(FwProtocol, RandomLinesParseExactlyAsTheGrammarSays) {
     n.push_back("+- 0"[raw(rng) % 4]);
     for (int k = digits(rng); k > 0; --k) n.push_back(kAlphabet[pick(rng) % 40]);
     if (raw(rng) < 5) {
-      const auto at = static_cast<std::ptrdiff_t>(std::min(n.size(), std::size_t(1 + raw(rng) % 4)));
+      const auto at =
+          static_cast<std::ptrdiff_t>(std::min(n.size(), std::size_t(1 + raw(rng) % 4)));
       n.insert(n.begin() + at, '.');
     }
     return n;

@@ -16,7 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return 0;
   }
   const auto& s = *scene;
-  if (!(s.workspace.xmin < s.workspace.xmax) || !(s.workspace.ymin < s.workspace.ymax)) std::abort();
+  if (!(s.workspace.xmin < s.workspace.xmax) || !(s.workspace.ymin < s.workspace.ymax))
+    std::abort();
   if (s.obstacles.size() > mecanum::kMaxObstacles) std::abort();
   if (!(s.vehicle_radius >= 0) || !(s.safety_margin >= 0)) std::abort();
   for (const auto& o : s.obstacles) {

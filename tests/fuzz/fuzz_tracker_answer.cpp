@@ -29,7 +29,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   const auto& p = b->pose;
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.phi)) std::abort();
-  if (std::abs(p.x) > TrackerClient::kMaxCoordinate || std::abs(p.y) > TrackerClient::kMaxCoordinate)
+  if (std::abs(p.x) > TrackerClient::kMaxCoordinate ||
+      std::abs(p.y) > TrackerClient::kMaxCoordinate)
     std::abort();
   return 0;
 }

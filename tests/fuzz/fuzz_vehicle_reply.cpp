@@ -27,7 +27,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (r.kind == ReplyKind::kSetting && !std::isfinite(r.value)) std::abort();
   if (r.kind == ReplyKind::kStatus) {
     const auto& s = r.status;
-    if (!std::isfinite(s.ramped.vx) || !std::isfinite(s.ramped.vy) || !std::isfinite(s.ramped.omega))
+    if (!std::isfinite(s.ramped.vx) || !std::isfinite(s.ramped.vy) ||
+        !std::isfinite(s.ramped.omega))
       std::abort();
     for (double w : s.wheel_speed)
       if (!std::isfinite(w)) std::abort();
