@@ -79,9 +79,10 @@ void VisibilityPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
   }
   // Disc-to-disc common tangents: two outer, two inner.
   bool timed_out = false;
+  // The deadline is polled per pair, not per disc: with a 1000-vertex polygon one disc's row of
+  // pairs costs ~10 ms of segment tests, and a whole phase must not overrun max_time.
   for (std::size_t i = 0; i < discs.size() && !timed_out; ++i) {
-    timed_out = deadline.expired();
-    for (std::size_t j = i + 1; j < discs.size(); ++j) {
+    for (std::size_t j = i + 1; j < discs.size() && !(timed_out = deadline.expired()); ++j) {
       const Vec2 d = discs[j].c - discs[i].c;
       const double dist = d.norm(), base = std::atan2(d.y, d.x);
       const double ri = discs[i].r, rj = discs[j].r;
@@ -112,7 +113,7 @@ void VisibilityPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
            wrap_angle_positive(nodes[static_cast<std::size_t>(b.second)].angle);
   });
   auto& poly = poly_;
-  for (std::size_t lo = 0; lo < on.size();) {
+  for (std::size_t lo = 0; lo < on.size() && !(timed_out = timed_out || deadline.expired());) {
     std::size_t hi = lo;
     while (hi < on.size() && on[hi].first == on[lo].first) ++hi;
     const std::size_t count = hi - lo;
