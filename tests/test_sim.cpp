@@ -33,21 +33,26 @@ void drive(LockstepWorld& w, const std::string& line, double seconds) {
 TEST(SimVehicle, ExtendedCommandMovesAsTheKinematicsPredict) {
   LockstepWorld w(open_hall(), WorldConfig::ideal_world());
   drive(w, "V 100 0 0\n", 3.0);
-  // 3 s at 100 mm/s, minus what the ramp (v^2 / 2a = 6.3 mm at 800 mm/s^2) and
-  // the wheel lag (v * tau = 5 mm) cost.
-  EXPECT_NEAR(w.vehicle().pose().x, 300.0 - 6.3 - 5.0, 5.0);
-  EXPECT_NEAR(w.vehicle().pose().y, 0.0, 3.0);
-  EXPECT_NEAR(w.vehicle().pose().phi, 0.0, 0.01);
+  // 3 s at 100 mm/s, minus what the ramp (v^2 / 2a = 6.25 mm at 800 mm/s^2), the wheel lag
+  // (v * tau = 5 mm) and the late start cost: the line's 10 bytes on the wire (1.74 ms at 57600
+  // baud) and the firmware's 2 ms quiet gap, 0.37 mm. What is left for the wheel PI loop and the
+  // encoder quantisation: 1 mm (it measures 0.05 mm).
+  EXPECT_NEAR(w.vehicle().pose().x, 300.0 - 6.25 - 5.0 - 100 * 0.00374, 1.0);
+  EXPECT_NEAR(w.vehicle().pose().y, 0.0, 0.5);
+  EXPECT_NEAR(w.vehicle().pose().phi, 0.0, 0.002);
   EXPECT_NE(w.host_read().find("ok"), std::string::npos);
 }
 
 TEST(SimVehicle, LegacyLineAndRotation) {
   LockstepWorld w(open_hall(), WorldConfig::ideal_world());
   drive(w, "150:3.1416:0.0000\n", 2.0);  // rad pi = to the vehicle's left
-  EXPECT_NEAR(w.vehicle().pose().x, 0.0, 5.0);
-  EXPECT_NEAR(w.vehicle().pose().y, 300.0 - 14.1 - 7.5, 5.0);  // ramp and lag as above
+  // As above at 150 mm/s: ramp 14.06 mm, lag 7.5 mm, 18 bytes + quiet gap 5.1 ms = 0.77 mm.
+  EXPECT_NEAR(w.vehicle().pose().x, 0.0, 0.5);
+  EXPECT_NEAR(w.vehicle().pose().y, 300.0 - 14.06 - 7.5 - 150 * 0.0051, 1.0);
   drive(w, "V 0 0 0.5\n", 2.0);
-  EXPECT_NEAR(w.vehicle().pose().phi, 1.0, 0.06);
+  // 2 s at 0.5 rad/s: ramp w^2 / 2 alpha = 0.0156 rad at 8 rad/s^2, lag w * tau = 0.025 rad,
+  // late start 3.74 ms = 0.0019 rad.
+  EXPECT_NEAR(w.vehicle().pose().phi, 1.0 - 0.0156 - 0.025 - 0.0019, 0.005);
 }
 
 TEST(SimVehicle, WatchdogStopsTheVehicleWhenTheLinkGoesSilent) {
