@@ -75,6 +75,13 @@ check help 0 "$bin" --help
 check legacy-encode 0 "$bin" legacy --twist 100,0,0
 expect_line legacy-line "$tmp/out" 1 "100:1.5708:0.0000"
 check legacy-bad 2 "$bin" legacy --line 300:1:0
+# The host reads a legacy line as the firmware does (one parser): no exponents, |RAD| <= 100.
+check legacy-exponent 2 "$bin" legacy --line 200:1e-3:0
+grep -q "no exponent" "$tmp/err" && pass=$((pass + 1)) || { echo "FAIL legacy-exponent message: $(cat "$tmp/err")"; fail=$((fail + 1)); }
+check legacy-rad-range 2 "$bin" legacy --line 200:101:0
+# vx = 200 sin(1.5708) = 200.000, vy = -200 cos(1.5708) = 0.00073 (closed form)
+check legacy-decode 0 "$bin" legacy --line 200:1.5708:0
+grep -q "^vx 200.000 mm/s  vy 0.001 mm/s" "$tmp/out" && pass=$((pass + 1)) || { echo "FAIL legacy-decode: $(cat "$tmp/out")"; fail=$((fail + 1)); }
 check kinematics 0 "$bin" kinematics --twist 100,0,0 --vendor
 check kinematics-bad 2 "$bin" kinematics --twist 1,2
 
