@@ -96,11 +96,11 @@ if(NOT MECANUM_SANITIZE)
     "clang libclang-rt-14-dev")
 endif()
 
-# mecanum_fuzz(<name> STD <c++ std> SECONDS <s> MAX_LEN <bytes> SOURCES ... LIBS ... SEEDS <dir>)
+# mecanum_fuzz(<name> STD <c++ std> SECONDS <s> MAX_LEN <bytes> SOURCES ... LIBS ... SEEDS <dirs>)
 file(GLOB_RECURSE FUZZ_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.hpp
      ${PROJECT_SOURCE_DIR}/firmware/core/*.h)
 function(mecanum_fuzz name)
-  cmake_parse_arguments(F "" "STD;SECONDS;MAX_LEN;SEEDS" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(F "" "STD;SECONDS;MAX_LEN" "SOURCES;LIBS;SEEDS" ${ARGN})
   set(bin ${CMAKE_BINARY_DIR}/bin/${name})
   add_custom_command(
     OUTPUT ${bin}
@@ -112,9 +112,10 @@ function(mecanum_fuzz name)
     VERBATIM)
   add_custom_target(${name} ALL DEPENDS ${bin})
   set(corpus ${CMAKE_BINARY_DIR}/fuzz-corpus/${name})
+  list(JOIN F_SEEDS " " seeds)
   add_test(NAME ${name}
     COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
-            sh -c "mkdir -p ${corpus} && exec ${bin} -max_total_time=${F_SECONDS} -max_len=${F_MAX_LEN} -timeout=5 -rss_limit_mb=1024 -print_final_stats=1 -artifact_prefix=${CMAKE_BINARY_DIR}/${name}- ${corpus} ${F_SEEDS}")
+            sh -c "mkdir -p ${corpus} && exec ${bin} -max_total_time=${F_SECONDS} -max_len=${F_MAX_LEN} -timeout=5 -rss_limit_mb=1024 -print_final_stats=1 -artifact_prefix=${CMAKE_BINARY_DIR}/${name}- ${corpus} ${seeds}")
   set_tests_properties(${name} PROPERTIES TIMEOUT 120 LABELS fuzz)
 endfunction()
 
@@ -128,7 +129,8 @@ if(MECANUM_HAVE_LIBFUZZER)
   mecanum_fuzz(fuzz_scene STD c++20 SECONDS 5 MAX_LEN 4096
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_scene.cpp ${PROJECT_SOURCE_DIR}/src/planning/scene.cpp
             ${PROJECT_SOURCE_DIR}/src/trajectory/profile1d.cpp ${PROJECT_SOURCE_DIR}/src/trajectory/motion_profile.cpp
-    LIBS -lyaml-cpp -lfmt SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/scene)
+    LIBS -lyaml-cpp -lfmt
+    SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/scene ${PROJECT_SOURCE_DIR}/scenes ${PROJECT_SOURCE_DIR}/bench/scenes)
   # The tracker's answers (status + JSON body).
   mecanum_fuzz(fuzz_tracker_answer STD c++20 SECONDS 5 MAX_LEN 2048
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_tracker_answer.cpp
