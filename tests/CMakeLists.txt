@@ -19,6 +19,7 @@ target_sources(test_core PRIVATE test_expected.cpp)
 mecanum_test(test_kinematics SOURCES test_mecanum.cpp LIBS mecanum_kinematics)
 mecanum_test(test_control
   SOURCES test_legacy_convention.cpp test_marker_mount.cpp test_pose_controller.cpp test_estimator.cpp
+  test_vehicle_truth.cpp
   LIBS mecanum_control)
 
 # The firmware core must stay C++14 without the standard library: compile it so.
@@ -30,6 +31,9 @@ mecanum_test(test_trajectory
   SOURCES test_profile1d.cpp test_trajectory.cpp test_multipoint.cpp test_jerk_limited.cpp
   LIBS mecanum_trajectory)
 
+# The CLI test talks to `mecanum serve` over HTTP with curl, as a user would.
+find_program(MECANUM_CURL curl)
+mecanum_require_test_tool(MECANUM_CURL "curl (the CLI test's HTTP client)" "curl")
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:mecanum>)
 # Real time against sim-world (a 100 Hz loop, a radio link with a 0.3 s acknowledgement
 # timeout): alone, so that a test saturating both cores cannot stall it.
@@ -44,17 +48,24 @@ mecanum_test(test_firmware_core
   SOURCES firmware/test_fw_protocol.cpp firmware/test_fw_vehicle.cpp
   LIBS mecanum_fw_core)
 
-# The real firmware ELF in simavr (needs the firmware target and libsimavr).
-find_package(PkgConfig)
-pkg_check_modules(SIMAVR QUIET IMPORTED_TARGET simavr)
+# The real firmware ELF in simavr (needs the firmware target and libsimavr). The sanitizer build
+# has no firmware (avr-g++ is not instrumented): the release build runs these.
+if(NOT MECANUM_SANITIZE)
+  if(MECANUM_FIRMWARE_ELF)
+    set(MECANUM_HAVE_FIRMWARE TRUE)
+  endif()
+  mecanum_require_test_tool(MECANUM_HAVE_FIRMWARE "avr-g++ (the firmware build)" "gcc-avr avr-libc")
+  find_package(PkgConfig)
+  pkg_check_modules(SIMAVR QUIET IMPORTED_TARGET simavr)
+  mecanum_require_test_tool(SIMAVR_FOUND "simavr (the firmware ELF in a simulated ATmega328P)"
+    "simavr libsimavr-dev libelf-dev")
+endif()
 if(SIMAVR_FOUND AND MECANUM_FIRMWARE_ELF)
   add_executable(test_firmware_simavr firmware/test_fw_simavr.cpp)
   target_link_libraries(test_firmware_simavr PRIVATE PkgConfig::SIMAVR elf GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_firmware_simavr PRIVATE MECANUM_FIRMWARE_ELF="${MECANUM_FIRMWARE_ELF}")
   add_dependencies(test_firmware_simavr firmware)
   gtest_discover_tests(test_firmware_simavr DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS simavr)
-else()
-  message(STATUS "simavr or the firmware is missing: firmware simulation tests are not built")
 endif()
 
 # Flash <= 16 KB and static RAM <= 1 KB, asserted on the built ELF.
@@ -65,26 +76,71 @@ if(MECANUM_FIRMWARE_ELF AND AVR_SIZE)
   set_tests_properties(firmware_budget PROPERTIES TIMEOUT 30 LABELS simavr)
 endif()
 
-# libFuzzer target for the firmware's protocol (clang only), run for a bounded
-# time in make test. Built with clang directly: the rest of the project is g++.
-find_program(CLANGXX clang++)
-if(CLANGXX AND NOT MECANUM_SANITIZE)
-  set(FUZZ_BIN ${CMAKE_BINARY_DIR}/bin/fuzz_fw_protocol)
-  file(GLOB FUZZ_CORE CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/firmware/core/*.cpp)
-  file(GLOB FUZZ_CORE_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/firmware/core/*.h)
+# libFuzzer targets, each run for a bounded time in make test (seed corpora committed under
+# tests/fuzz_seeds/ and tests/firmware/fuzz_seeds/; what the fuzzer finds grows build/fuzz-corpus/).
+# Built with clang directly (the rest of the project is g++), ASan + UBSan, from the sources under
+# test; the sanitizer build does not build them again.
+if(NOT MECANUM_SANITIZE)
+  find_program(CLANGXX clang++)
+  if(CLANGXX)
+    file(WRITE ${CMAKE_BINARY_DIR}/libfuzzer_probe.cpp
+      "#include <cstddef>\n#include <cstdint>\nextern \"C\" int LLVMFuzzerTestOneInput(const uint8_t*, size_t) { return 0; }\n")
+    execute_process(COMMAND ${CLANGXX} -fsanitize=fuzzer ${CMAKE_BINARY_DIR}/libfuzzer_probe.cpp
+                            -o ${CMAKE_BINARY_DIR}/libfuzzer_probe
+                    RESULT_VARIABLE LIBFUZZER_PROBE OUTPUT_QUIET ERROR_QUIET)
+    if(LIBFUZZER_PROBE EQUAL 0)
+      set(MECANUM_HAVE_LIBFUZZER TRUE)
+    endif()
+  endif()
+  mecanum_require_test_tool(MECANUM_HAVE_LIBFUZZER "clang++ with libFuzzer (the fuzz tests)"
+    "clang libclang-rt-14-dev")
+endif()
+
+# mecanum_fuzz(<name> STD <c++ std> SECONDS <s> MAX_LEN <bytes> SOURCES ... LIBS ... SEEDS <dirs>)
+file(GLOB_RECURSE FUZZ_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.hpp
+     ${PROJECT_SOURCE_DIR}/firmware/core/*.h)
+function(mecanum_fuzz name)
+  cmake_parse_arguments(F "" "STD;SECONDS;MAX_LEN" "SOURCES;LIBS;SEEDS" ${ARGN})
+  set(bin ${CMAKE_BINARY_DIR}/bin/${name})
   add_custom_command(
-    OUTPUT ${FUZZ_BIN}
-    COMMAND ${CLANGXX} -std=c++14 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
-            -I${PROJECT_SOURCE_DIR}/firmware/core ${CMAKE_CURRENT_SOURCE_DIR}/firmware/fuzz_protocol.cpp
-            ${FUZZ_CORE} -o ${FUZZ_BIN}
-    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/fuzz_protocol.cpp ${FUZZ_CORE} ${FUZZ_CORE_HEADERS}
-    COMMENT "Building the firmware protocol fuzzer (clang, libFuzzer)"
+    OUTPUT ${bin}
+    COMMAND ${CLANGXX} -std=${F_STD} -O1 -g -fsanitize=fuzzer,address,undefined
+            -fno-sanitize-recover=all -I${PROJECT_SOURCE_DIR}/src -I${PROJECT_SOURCE_DIR}/firmware/core
+            ${F_SOURCES} ${F_LIBS} -o ${bin}
+    DEPENDS ${F_SOURCES} ${FUZZ_HEADERS}
+    COMMENT "Building the fuzzer ${name} (clang, libFuzzer)"
     VERBATIM)
-  add_custom_target(fuzz_fw_protocol ALL DEPENDS ${FUZZ_BIN})
-  add_test(NAME fuzz_fw_protocol
+  add_custom_target(${name} ALL DEPENDS ${bin})
+  set(corpus ${CMAKE_BINARY_DIR}/fuzz-corpus/${name})
+  list(JOIN F_SEEDS " " seeds)
+  add_test(NAME ${name}
     COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
-            sh -c "mkdir -p ${CMAKE_BINARY_DIR}/fuzz-corpus && exec ${FUZZ_BIN} -max_total_time=20 -max_len=256 -print_final_stats=1 -artifact_prefix=${CMAKE_BINARY_DIR}/fuzz- ${CMAKE_BINARY_DIR}/fuzz-corpus ${CMAKE_CURRENT_SOURCE_DIR}/firmware/fuzz_seeds")
-  set_tests_properties(fuzz_fw_protocol PROPERTIES TIMEOUT 120 LABELS fuzz)
+            sh -c "mkdir -p ${corpus} && exec ${bin} -max_total_time=${F_SECONDS} -max_len=${F_MAX_LEN} -timeout=5 -rss_limit_mb=1024 -print_final_stats=1 -artifact_prefix=${CMAKE_BINARY_DIR}/${name}- ${corpus} ${seeds}")
+  set_tests_properties(${name} PROPERTIES TIMEOUT 120 LABELS fuzz)
+endfunction()
+
+if(MECANUM_HAVE_LIBFUZZER)
+  file(GLOB FW_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/firmware/core/*.cpp)
+  # The firmware core: radio garbage interleaved with control ticks.
+  mecanum_fuzz(fuzz_fw_protocol STD c++14 SECONDS 20 MAX_LEN 256
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/firmware/fuzz_protocol.cpp ${FW_CORE_SOURCES}
+    SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/fuzz_seeds)
+  # Scene files (YAML): limits checked before the work.
+  mecanum_fuzz(fuzz_scene STD c++20 SECONDS 5 MAX_LEN 4096
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_scene.cpp ${PROJECT_SOURCE_DIR}/src/planning/scene.cpp
+            ${PROJECT_SOURCE_DIR}/src/trajectory/profile1d.cpp ${PROJECT_SOURCE_DIR}/src/trajectory/motion_profile.cpp
+    LIBS -lyaml-cpp -lfmt
+    SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/scene ${PROJECT_SOURCE_DIR}/scenes ${PROJECT_SOURCE_DIR}/bench/scenes)
+  # The tracker's answers (status + JSON body).
+  mecanum_fuzz(fuzz_tracker_answer STD c++20 SECONDS 5 MAX_LEN 2048
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_tracker_answer.cpp
+            ${PROJECT_SOURCE_DIR}/src/io/tracker_answer.cpp
+    LIBS -lfmt SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/tracker)
+  # One line from the vehicle (replies, status reports).
+  mecanum_fuzz(fuzz_vehicle_reply STD c++20 SECONDS 5 MAX_LEN 256
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_vehicle_reply.cpp
+            ${PROJECT_SOURCE_DIR}/src/io/vehicle_reply.cpp
+    SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/reply)
 endif()
 
 mecanum_test(test_sim SOURCES test_sim.cpp LIBS mecanum_sim)
@@ -119,10 +175,14 @@ if(NOT MECANUM_SANITIZE)
   find_program(MECANUM_CHROMIUM NAMES chromium PATHS /usr/bin NO_DEFAULT_PATH)
   find_program(MECANUM_NODE node)
   find_program(MECANUM_NPM npm)
-  if(NOT MECANUM_CHROMIUM OR NOT MECANUM_NODE OR NOT MECANUM_NPM)
-    message(FATAL_ERROR "the console's browser test needs Debian's chromium, node and npm "
-      "(chromium: ${MECANUM_CHROMIUM}, node: ${MECANUM_NODE}, npm: ${MECANUM_NPM}): run scripts/deps.sh")
+  if(MECANUM_CHROMIUM AND MECANUM_NODE AND MECANUM_NPM)
+    set(MECANUM_HAVE_BROWSER TRUE)
   endif()
+  mecanum_require_test_tool(MECANUM_HAVE_BROWSER
+    "chromium, node or npm (the console's browser test; chromium: ${MECANUM_CHROMIUM}, node: ${MECANUM_NODE}, npm: ${MECANUM_NPM})"
+    "chromium nodejs npm")
+endif()
+if(MECANUM_HAVE_BROWSER)
   # npm ci only when node_modules is missing or the lock file changed (idempotent).
   add_test(NAME browser_npm_ci COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/npm-ci.sh)
   set_tests_properties(browser_npm_ci PROPERTIES FIXTURES_SETUP browser_deps TIMEOUT 300 LABELS browser)
@@ -140,10 +200,10 @@ mecanum_test(test_planner_alloc SOURCES test_planner_alloc.cpp LIBS mecanum_plan
 target_compile_definitions(test_planner_alloc PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # VDA 5050 over MQTT against a real broker: a missing mosquitto is a configure error, not a skip.
 find_program(MOSQUITTO_BIN mosquitto PATHS /usr/sbin /usr/local/sbin)
-if(NOT MOSQUITTO_BIN)
-  message(FATAL_ERROR "mosquitto (the MQTT broker the VDA 5050 tests start) not found: scripts/deps.sh")
+mecanum_require_test_tool(MOSQUITTO_BIN "mosquitto (the MQTT broker the VDA 5050 tests start)" "mosquitto")
+if(MOSQUITTO_BIN)
+  mecanum_test(test_vda5050 SOURCES test_vda5050.cpp LIBS mecanum_vda5050 mecanum_sim_backend fmt::fmt)
+  target_compile_definitions(test_vda5050 PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    MOSQUITTO_BIN="${MOSQUITTO_BIN}" MECANUM_BIN="$<TARGET_FILE:mecanum>")
+  add_dependencies(test_vda5050 mecanum)
 endif()
-mecanum_test(test_vda5050 SOURCES test_vda5050.cpp LIBS mecanum_vda5050 mecanum_sim_backend fmt::fmt)
-target_compile_definitions(test_vda5050 PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  MOSQUITTO_BIN="${MOSQUITTO_BIN}" MECANUM_BIN="$<TARGET_FILE:mecanum>")
-add_dependencies(test_vda5050 mecanum)
