@@ -8,6 +8,8 @@ target_include_directories(mecanum_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 add_library(mecanum_fw_core STATIC
   ${PROJECT_SOURCE_DIR}/firmware/core/protocol.cpp
   ${PROJECT_SOURCE_DIR}/firmware/core/settings.cpp
+  ${PROJECT_SOURCE_DIR}/firmware/core/sonar_protocol.cpp
+  ${PROJECT_SOURCE_DIR}/firmware/core/sonar_bus.cpp
   ${PROJECT_SOURCE_DIR}/firmware/core/vehicle_core.cpp)
 set_target_properties(mecanum_fw_core PROPERTIES CXX_STANDARD 14)
 target_include_directories(mecanum_fw_core PUBLIC ${PROJECT_SOURCE_DIR}/firmware/core)

@@ -41,7 +41,7 @@ mecanum_test(test_planning
 target_compile_definitions(test_planning PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 mecanum_test(test_firmware_core
-  SOURCES firmware/test_fw_protocol.cpp firmware/test_fw_vehicle.cpp
+  SOURCES firmware/test_fw_protocol.cpp firmware/test_fw_vehicle.cpp firmware/test_fw_sonar.cpp
   LIBS mecanum_fw_core)
 
 # The real firmware ELF in simavr (needs the firmware target and libsimavr).

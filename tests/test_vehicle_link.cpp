@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <iterator>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -216,6 +217,49 @@ TEST(VehicleReply, UnknownStatusFieldsAreToleratedAndKept) {
   EXPECT_EQ(r.status.extra[1].second, "3");
   EXPECT_EQ(r.status.extra[2].first, "Z9");
   EXPECT_DOUBLE_EQ(r.status.odometry.phi, -3.1);
+}
+
+TEST(VehicleReply, SonarRangesAndAges) {
+  // Firmware 0.3.0: |U:d0..d3|UA:a0..a3 after |R:, sensors 0x11..0x14 in order.
+  const std::string head = "<Run|V:1.0,2.0,3.000|W:1.0,2.0,3.0,4.0|C:1,2,3,4|O:1.0,2.0,3.000|R:0";
+  const auto r = io::parse_reply(head + "|U:1230,0,-1,40|UA:12,180,65535,0>");
+  ASSERT_EQ(r.kind, ReplyKind::kStatus);
+  ASSERT_TRUE(r.status.has_sonar);
+  using K = io::SonarReading::Kind;
+  EXPECT_EQ(r.status.sonar[0].kind, K::kRange);
+  EXPECT_DOUBLE_EQ(r.status.sonar[0].range_mm, 1230.0);
+  EXPECT_DOUBLE_EQ(r.status.sonar[0].age_s, 0.012);
+  EXPECT_EQ(r.status.sonar[1].kind, K::kNoEcho);
+  EXPECT_DOUBLE_EQ(r.status.sonar[1].age_s, 0.18);
+  EXPECT_EQ(r.status.sonar[2].kind, K::kDead);
+  EXPECT_DOUBLE_EQ(r.status.sonar[2].age_s, 65.535);
+  EXPECT_EQ(r.status.sonar[3].kind, K::kRange);
+  EXPECT_DOUBLE_EQ(r.status.sonar[3].range_mm, 40.0);
+  EXPECT_TRUE(r.status.extra.size() == 1 && r.status.extra[0].first == "R");
+  // A 0.2.0 report has no sonar.
+  EXPECT_FALSE(io::parse_reply(head + ">").status.has_sonar);
+  EXPECT_EQ(io::parse_reply(head + ">").kind, ReplyKind::kStatus);
+  // Malformed sonar fields reject the whole report, like any other damaged field.
+  for (const std::string bad : {
+           "|U:1,2,3|UA:1,2,3,4",                         // three ranges
+           "|U:1,2,3,4,5|UA:1,2,3,4",                     // five
+           "|U:1,2,3,4|UA:1,2,3",                         // three ages
+           "|U:1,2,3,4",                                  // range without age
+           "|UA:1,2,3,4",                                 // age without range
+           "|U:1.5,2,3,4|UA:1,2,3,4",                     // not an integer
+           "|U:-2,2,3,4|UA:1,2,3,4",                      // below -1
+           "|U:10000,2,3,4|UA:1,2,3,4",                   // beyond the 4-digit range
+           "|U:1,2,3,4|UA:65536,2,3,4",                   // age beyond 16 bit
+           "|U:1,2,3,4|UA:-1,2,3,4",                      // negative age
+           "|U:+1,2,3,4|UA:1,2,3,4",                      // not the firmware's format
+           "|U:01,2,3,4|UA:1,2,3,4",                      // leading zero
+           "|U:-0,2,3,4|UA:1,2,3,4",                      // minus zero
+           "|U:,2,3,4|UA:1,2,3,4",                        // empty
+           "|U:1,2,3,4|UA:1,2,3,4|U:1,2,3,4|UA:1,2,3,4",  // twice
+           "|U:1,2,3,4 |UA:1,2,3,4",                      // trailing blank
+       }) {
+    EXPECT_EQ(io::parse_reply(head + bad + ">").kind, ReplyKind::kGarbage) << bad;
+  }
 }
 
 TEST(VehicleReply, AnythingElseIsGarbage) {
@@ -1211,4 +1255,124 @@ TEST(VehicleCommands, MotionLinesParseInTheFirmwareCore) {
     EXPECT_NEAR(c.c, std::clamp(t.omega, -100.0, 100.0), 1e-4);
   }
   EXPECT_EQ(io::velocity_line({100, 0, 0}), "V 100.0 0.0 0.0000*69");
+}
+
+// ---------------------------------------------------------------------------------------------
+// The simulated sonar bus: the firmware core's driver against the bus slaves, byte by byte
+
+namespace {
+
+struct SonarRig {
+  sim::VehicleModel vehicle{sim::VehicleModelConfig{}, nullptr, Pose2{0, 0, 0}};
+  std::vector<std::pair<std::uint8_t, double>> pings;  // (address, t) of every echo query
+
+  /// Runs `seconds`, asking for a report every `every` s; returns the parsed reports with
+  /// the time they were asked.
+  std::vector<std::pair<double, io::StatusReport>> run(double seconds, double every = 0.01) {
+    std::vector<std::pair<double, io::StatusReport>> out;
+    std::string pending;
+    const int steps = static_cast<int>(std::lround(seconds * 1000));
+    const int ask = static_cast<int>(std::lround(every * 1000));
+    for (int k = 1; k <= steps; ++k) {
+      vehicle.step();
+      if (k % ask == 0) vehicle.receive('?');
+      pending += vehicle.take_output();
+      for (std::size_t nl; (nl = pending.find('\n')) != std::string::npos;) {
+        std::string line = pending.substr(0, nl);
+        pending.erase(0, nl + 1);
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        const io::Reply r = io::parse_reply(line);
+        if (r.kind == ReplyKind::kStatus) out.emplace_back(vehicle.time(), r.status);
+      }
+    }
+    return out;
+  }
+};
+
+}  // namespace
+
+TEST(SimSonarBus, RangesReachTheHostWithTheirAge) {
+  SonarRig rig;
+  rig.vehicle.set_sonar_echo([&](std::uint8_t a, double t) -> std::optional<double> {
+    rig.pings.emplace_back(a, t);
+    if (a == 0x13) return std::nullopt;        // nothing in its cone
+    return 400.0 + 1000.0 * (a - 0x11) + 3.0;  // 403, 1403, _, 3403 mm
+  });
+  const auto reports = rig.run(3.0);
+  ASSERT_GT(reports.size(), 250u);
+  // Round robin at >= 35 ms between pings (cross-talk), in address order.
+  ASSERT_GT(rig.pings.size(), 50u);
+  for (std::size_t k = 1; k < rig.pings.size(); ++k) {
+    EXPECT_GE(rig.pings[k].second - rig.pings[k - 1].second, 0.035 - 1e-9) << k;
+    EXPECT_EQ(rig.pings[k].first, 0x11 + k % 4) << k;
+  }
+  const auto& last = reports.back().second;
+  ASSERT_TRUE(last.has_sonar);
+  using K = io::SonarReading::Kind;
+  EXPECT_EQ(last.sonar[0].kind, K::kRange);
+  EXPECT_DOUBLE_EQ(last.sonar[0].range_mm, 400.0);  // the sensor measures whole cm
+  EXPECT_DOUBLE_EQ(last.sonar[1].range_mm, 1400.0);
+  EXPECT_EQ(last.sonar[2].kind, K::kNoEcho);
+  EXPECT_EQ(last.sonar[3].kind, K::kRange);
+  EXPECT_DOUBLE_EQ(last.sonar[3].range_mm, 3400.0);
+  // Age progression: report time minus age is always the time of one of that sensor's pings
+  // (the firmware dates a reading by the start of its trigger frame; the sensor measures once
+  // it has heard the frame, 6 bytes at 19200 baud = 3.1 ms later; +-1 ms of the firmware's
+  // clock), and never older than a round plus its own cycle.
+  for (const auto& [t, rep] : reports) {
+    if (t < 0.5) continue;
+    for (int i = 0; i < 4; ++i) {
+      const double taken = t - rep.sonar[i].age_s;
+      const bool matches = std::any_of(rig.pings.begin(), rig.pings.end(), [&](const auto& p) {
+        return p.first == 0x11 + i && std::abs(p.second - taken - 60.0 / 19200) <= 0.0011;
+      });
+      EXPECT_TRUE(matches) << "sensor " << i << " at t " << t << " age " << rep.sonar[i].age_s;
+      EXPECT_LE(rep.sonar[i].age_s, 0.25) << t;
+      EXPECT_GE(rep.sonar[i].age_s, 0.035) << t;  // a reading is reported after its getDist
+    }
+  }
+}
+
+TEST(SimSonarBus, ABrokenSensorTurnsDeadAndTheOthersGoOn) {
+  SonarRig rig;
+  double broken_from = 1e9;
+  rig.vehicle.set_sonar_echo([&](std::uint8_t a, double t) -> std::optional<double> {
+    rig.pings.emplace_back(a, t);
+    if (a == 0x12 && t >= broken_from) return std::nan("");
+    return 800.0;
+  });
+  auto reports = rig.run(1.0);
+  ASSERT_EQ(reports.back().second.sonar[1].kind, io::SonarReading::Kind::kRange);
+  broken_from = rig.vehicle.time();
+  reports = rig.run(2.0);
+  // Dead within three missed rounds (3 x ~0.2 s), and reported so from then on.
+  double dead_at = -1;
+  for (const auto& [t, rep] : reports) {
+    const bool dead = rep.sonar[1].kind == io::SonarReading::Kind::kDead;
+    if (dead && dead_at < 0) dead_at = t;
+    if (dead_at >= 0) {
+      EXPECT_TRUE(dead) << t;
+      EXPECT_GE(rep.sonar[1].age_s, t - broken_from - 0.25);  // since its last good reading
+    }
+    for (int i : {0, 2, 3}) EXPECT_EQ(rep.sonar[i].kind, io::SonarReading::Kind::kRange) << t;
+  }
+  ASSERT_GE(dead_at, 0.0);
+  EXPECT_LE(dead_at - broken_from, 0.75);
+  // Skipped, then re-probed about every 2 s: far fewer pings than the live ones.
+  const auto count = [&](std::uint8_t a, double from) {
+    return std::count_if(rig.pings.begin(), rig.pings.end(),
+                         [&](const auto& p) { return p.first == a && p.second >= from; });
+  };
+  EXPECT_LE(count(0x12, dead_at), 2);
+  EXPECT_GE(count(0x11, dead_at), 5);
+}
+
+TEST(SimSonarBus, WithoutAnEchoNobodyAnswers) {
+  SonarRig rig;
+  const auto reports = rig.run(1.0);
+  ASSERT_FALSE(reports.empty());
+  for (const auto& s : reports.back().second.sonar) {
+    EXPECT_EQ(s.kind, io::SonarReading::Kind::kDead);
+    EXPECT_DOUBLE_EQ(s.age_s, 65.535);
+  }
 }

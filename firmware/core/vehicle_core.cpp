@@ -16,6 +16,11 @@ void put_number(Sink& out, float v, uint8_t decimals) {
   out.write(buf);
 }
 
+/// A report value clamped to +-limit first: its width is then bounded (kStatusMax).
+void put_bounded(Sink& out, float v, uint8_t decimals, float limit) {
+  put_number(out, v > limit ? limit : v < -limit ? -limit : v, decimals);
+}
+
 void put_int(Sink& out, int32_t v) {
   char buf[16];
   format_fixed(buf, v, 0);
@@ -76,7 +81,10 @@ void VehicleCore::begin(const Settings& s, uint32_t now_ms, bool latched) {
   dropped_ = 0;
   settings_changed_ = false;
   notes_ = 0;
+  report_waiting_ = false;
+  report_since_ms_ = now_ms;
   reply_first_ = reply_count_ = list_next_ = 0;
+  sonar_.begin(now_ms);
 }
 
 void VehicleCore::apply_settings() {
@@ -284,10 +292,18 @@ bool VehicleCore::poll(uint32_t now_ms, Sink& out) {
   }
   // A status report waiting for room does not hold up the replies (a '?'
   // every line would starve them); it stays pending, and requests coalesce.
-  if ((notes_ & kNoteStatus) && fits(out, kStatusMax)) {
-    notes_ &= static_cast<uint8_t>(~kNoteStatus);
-    report_status(out);
-    return true;  // one long item per call
+  // But replies back to back (a $$ listing, a burst of lines) would keep the
+  // buffer from draining to kStatusMax for ever: once the report has waited
+  // kReportWaitMs, the replies wait for it.
+  if (notes_ & kNoteStatus) {
+    if (fits(out, kStatusMax)) {
+      notes_ &= static_cast<uint8_t>(~kNoteStatus);
+      report_waiting_ = false;
+      report_status(out, now_ms);
+      return true;  // one long item per call
+    }
+    if (!report_waiting_) report_waiting_ = true, report_since_ms_ = now_ms;
+    if (static_cast<uint32_t>(now_ms - report_since_ms_) >= kReportWaitMs) return true;
   }
   while (reply_count_ != 0) {
     const uint8_t token = replies_[reply_first_];
@@ -411,18 +427,20 @@ void VehicleCore::integrate_odometry() {
   if (odom_phi_ <= -3.14159265f) odom_phi_ += 6.28318531f;
 }
 
-void VehicleCore::report_status(Sink& out) const {
+void VehicleCore::report_status(Sink& out, uint32_t now_ms) const {
   out.text(MFW_F("<"));
   out.text(state_name(state_));
   const BodyTwist v = ramped();
+  // The ramped twist is saturated (wheel limit <= 5000 mm/s, L >= 2 mm): the
+  // clamps never bind; they bound the report's length.
   out.text(MFW_F("|V:"));
-  put_number(out, v.vx, 1), out.text(MFW_F(",")), put_number(out, v.vy, 1);
+  put_bounded(out, v.vx, 1, 9999.9f), out.text(MFW_F(",")), put_bounded(out, v.vy, 1, 9999.9f);
   out.text(MFW_F(","));
-  put_number(out, v.omega, 3);
+  put_bounded(out, v.omega, 3, 9999.999f);
   out.text(MFW_F("|W:"));
   for (uint8_t i = 0; i < 4; ++i) {
     if (i) out.text(MFW_F(","));
-    put_number(out, wheel_speed_[i], 1);
+    put_bounded(out, wheel_speed_[i], 1, 99999.9f);  // 100 m/s: never a real wheel
   }
   out.text(MFW_F("|C:"));
   for (uint8_t i = 0; i < 4; ++i) {
@@ -435,6 +453,16 @@ void VehicleCore::report_status(Sink& out) const {
   put_number(out, odom_phi_, 3);
   out.text(MFW_F("|R:"));
   put_int(out, rx_overruns_);
+  out.text(MFW_F("|U:"));
+  for (uint8_t i = 0; i < kSonarCount; ++i) {
+    if (i) out.text(MFW_F(","));
+    put_int(out, sonar_.range_mm(i));
+  }
+  out.text(MFW_F("|UA:"));
+  for (uint8_t i = 0; i < kSonarCount; ++i) {
+    if (i) out.text(MFW_F(","));
+    put_int(out, sonar_.age_ms(i, now_ms));
+  }
   out.text(MFW_F(">\r\n"));
 }
 

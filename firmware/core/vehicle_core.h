@@ -25,9 +25,10 @@
 #include "mecanum_kinematics.h"
 #include "protocol.h"
 #include "settings.h"
+#include "sonar_bus.h"
 #include "wheel_pi.h"
 
-#define MECANUM_FW_VERSION "mecanum-fw 0.2.0"
+#define MECANUM_FW_VERSION "mecanum-fw 0.3.0"
 
 namespace mecanum_fw {
 
@@ -42,10 +43,15 @@ static const uint8_t kQuietMs = 2;
 /// 48 bytes arrives in less).
 static const uint16_t kHoldMaxMs = 250;
 /// Largest status report (bytes): the sink must have this much room for it.
-/// Each number prints in at most 12 characters (sign, 10 digits, point: a
-/// larger one prints "nan"), so "<Timeout" 8 + V 3+38 + W 3+51 + C 3+47 +
-/// O 3+38 + R 3+5 + ">\r\n" 3 = 205.
-static const uint8_t kStatusMax = 210;
+/// V and W are clamped (vx, vy to +-9999.9: "-9999.9" 7; omega +-9999.999: 9;
+/// wheels +-99999.9: 8), O's x, y print in at most 12 characters (a larger
+/// value prints "nan"), phi in 6, a count in 11: "<Timeout" 8 + V 3+25 +
+/// W 3+35 + C 3+47 + O 3+32 + R 3+5 + U 3+19 (-1 or 0..9990) + UA 4+23 +
+/// ">\r\n" 3 = 219 (the AVR's transmit buffer holds 255).
+static const uint8_t kStatusMax = 219;
+/// A status report that waited this long for room holds back further replies
+/// (ms; a 219-byte report takes 38 ms on the wire at 57600 baud).
+static const uint8_t kReportWaitMs = 40;
 
 /// Where replies go (the UART on the AVR, a buffer in tests and the simulator).
 class Sink {
@@ -129,8 +135,12 @@ class VehicleCore {
   float odom_phi() const { return odom_phi_; }
   /// Motion lines acknowledged but superseded by a newer one before they took effect.
   uint16_t superseded() const { return superseded_; }
-  /// Writes the status report <State|V:..|W:..|C:..|O:..|R:..> (docs/protocol.md).
-  void report_status(Sink& out) const;
+  /// The sonar bus master (the HAL polls it with its port; its ranges go into the report).
+  SonarBus& sonar() { return sonar_; }
+  const SonarBus& sonar() const { return sonar_; }
+  /// Writes the status report <State|V:..|W:..|C:..|O:..|R:..|U:..|UA:..>
+  /// (docs/protocol.md); now_ms dates the sonar ranges.
+  void report_status(Sink& out, uint32_t now_ms) const;
 
  private:
   /// A twist in the wheel loop's units: Q8 encoder counts per tick; w is the
@@ -183,8 +193,11 @@ class VehicleCore {
   uint8_t line_len_;
   uint8_t dropped_;  ///< error code of a line being dropped (too long, bad byte), 0 = none
   bool settings_changed_;
-  uint8_t notes_;  ///< kNote* bits: pending asynchronous messages
+  uint8_t notes_;             ///< kNote* bits: pending asynchronous messages
+  bool report_waiting_;       ///< a status report is pending without room ...
+  uint32_t report_since_ms_;  ///< ... since then
   uint8_t replies_[kReplyQueue], reply_first_, reply_count_, list_next_;
+  SonarBus sonar_;
 };
 
 }  // namespace mecanum_fw

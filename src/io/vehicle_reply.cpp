@@ -65,6 +65,25 @@ bool number_list(std::string_view s, std::array<double, N>& out) {
   return true;
 }
 
+/// Exactly N comma-separated plain integers in [lo, hi] (no sign but '-', no leading zeros).
+template <std::size_t N>
+bool int_list(std::string_view s, long lo, long hi, std::array<long, N>& out) {
+  for (std::size_t i = 0; i < N; ++i) {
+    const std::size_t comma = s.find(',');
+    const bool last = i + 1 == N;
+    if (last != (comma == std::string_view::npos)) return false;
+    const std::string_view item = s.substr(0, comma);
+    const std::size_t digits = item.size() - (item.starts_with('-') ? 1 : 0);
+    if (digits == 0 || digits > 6 || (digits > 1 && item[item.size() - digits] == '0'))
+      return false;
+    const auto r = std::from_chars(item.data(), item.data() + item.size(), out[i]);
+    if (r.ec != std::errc() || r.ptr != item.data() + item.size()) return false;
+    if (out[i] < lo || out[i] > hi || (out[i] == 0 && item[0] == '-')) return false;
+    if (!last) s.remove_prefix(comma + 1);
+  }
+  return true;
+}
+
 bool parse_state(std::string_view s, FirmwareState& out) {
   if (s == "Idle") return out = FirmwareState::kIdle, true;
   if (s == "Run") return out = FirmwareState::kRun, true;
@@ -76,7 +95,8 @@ bool parse_state(std::string_view s, FirmwareState& out) {
 bool parse_status(std::string_view body, StatusReport& r) {
   std::size_t bar = body.find('|');
   if (!parse_state(body.substr(0, bar), r.state)) return false;
-  bool seen_v = false, seen_w = false, seen_c = false, seen_o = false;
+  bool seen_v = false, seen_w = false, seen_c = false, seen_o = false, seen_u = false,
+       seen_ua = false;
   while (bar != std::string_view::npos) {
     body = body.substr(bar + 1);
     bar = body.find('|');
@@ -105,12 +125,29 @@ bool parse_status(std::string_view body, StatusReport& r) {
       std::array<double, 3> o{};
       if (!once(seen_o) || !number_list(value, o)) return false;
       r.odometry = {o[0], o[1], o[2]};
+    } else if (name == "U") {
+      // -1 dead, 0 no echo, else mm; the firmware measures whole cm below 10 m.
+      std::array<long, 4> d{};
+      if (!once(seen_u) || !int_list(value, -1, 9990, d)) return false;
+      for (std::size_t i = 0; i < 4; ++i) {
+        auto& reading = r.sonar[i];
+        reading.kind = d[i] < 0    ? SonarReading::Kind::kDead
+                       : d[i] == 0 ? SonarReading::Kind::kNoEcho
+                                   : SonarReading::Kind::kRange;
+        reading.range_mm = d[i] > 0 ? static_cast<double>(d[i]) : 0.0;
+      }
+    } else if (name == "UA") {
+      std::array<long, 4> a{};
+      if (!once(seen_ua) || !int_list(value, 0, 65535, a)) return false;
+      for (std::size_t i = 0; i < 4; ++i) r.sonar[i].age_s = static_cast<double>(a[i]) * 1e-3;
     } else {
       // A field a newer firmware added (overruns, a reset reason): tolerated, kept for the log.
       if (r.extra.size() >= 8) return false;
       r.extra.emplace_back(std::string(name), std::string(value));
     }
   }
+  if (seen_u != seen_ua) return false;  // a range without its age (or the reverse) is damaged
+  r.has_sonar = seen_u;
   return seen_v && seen_w && seen_c && seen_o;
 }
 

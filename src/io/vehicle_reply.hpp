@@ -19,6 +19,20 @@ namespace mecanum::io {
 /// The firmware's state as it reports it (firmware/core/vehicle_core.h); kUnknown until heard.
 enum class FirmwareState { kUnknown, kIdle, kRun, kTimeout, kAlarm };
 
+/// One sonar's newest reading from `|U:d|UA:a` (firmware 0.3.0, docs/protocol.md).
+struct SonarReading {
+  enum class Kind {
+    kRange,   ///< an echo at range_mm
+    kNoEcho,  ///< nothing within the sensor's range (d = 0)
+    kDead,    ///< the sensor does not answer (d = -1); skipped by the firmware, re-probed
+  };
+  Kind kind = Kind::kDead;
+  double range_mm = 0.0;  ///< kRange only
+  /// s since the reading was taken (at its ping), as the firmware counts it; for kDead since
+  /// the last good reading. Saturates at 65.535 s (then also "never").
+  double age_s = 65.535;
+};
+
 /// `<State|V:..|W:..|C:..|O:..>`: what the firmware executes and measures.
 struct StatusReport {
   FirmwareState state = FirmwareState::kUnknown;
@@ -26,6 +40,9 @@ struct StatusReport {
   std::array<double, 4> wheel_speed{};   ///< W: measured wheel surface speed per channel, mm/s
   std::array<std::int64_t, 4> counts{};  ///< C: cumulative encoder counts per channel
   Pose2 odometry;                        ///< O: x, y (mm), phi (rad) since power-up
+  /// U: and UA: (firmware 0.3.0): sonar i = bus address 0x11 + i. Both fields or neither.
+  std::array<SonarReading, 4> sonar{};
+  bool has_sonar = false;  ///< false when the report has no |U: (a 0.2.0 firmware)
   /// Fields this host does not know (`|R:wdt`), kept verbatim for the log, in order.
   std::vector<std::pair<std::string, std::string>> extra;
 };

@@ -660,6 +660,9 @@ void MissionEngine::publish(double t, const Twist2& command) {
   if (tel) {
     for (int i = 0; i < 4; ++i) s.firmware.wheel_speed[i] = tel->report.wheel_speed[i];
     s.firmware.odometry = tel->report.odometry;
+    s.firmware.sonar = tel->report.sonar;
+    s.firmware.has_sonar = tel->report.has_sonar;
+    s.firmware.sonar_report_t = tel->t;
   }
   s.tracker.ok = estimator_.initialised() && !estimator_.lost(t);
   s.tracker.age_ms = estimator_.initialised() ? 1e3 * (t - last_accepted_t_) : -1;

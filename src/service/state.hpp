@@ -3,6 +3,7 @@
 // every tick and every front end (HTTP API, event stream, console, VDA 5050)
 // reads. A plain value: copied out of the loop, never shared with it.
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -11,6 +12,7 @@
 
 #include "core/pose2.hpp"
 #include "core/twist2.hpp"
+#include "io/vehicle_reply.hpp"
 #include "planning/scene.hpp"
 
 namespace mecanum::service {
@@ -86,6 +88,11 @@ struct FirmwareInfo {
   bool have_telemetry = false;
   double wheel_speed[4] = {0, 0, 0, 0};  ///< mm/s per channel, from the status report
   Pose2 odometry;                        ///< the firmware's own odometry frame
+  /// The sonars of the newest status report (sensor i = bus address 0x11 + i; ages as the
+  /// firmware counted them when it sent the report). has_sonar: the firmware reports them.
+  std::array<io::SonarReading, 4> sonar{};
+  bool has_sonar = false;
+  double sonar_report_t = 0;  ///< s, service time the report carrying them arrived
 };
 
 struct TrackerInfo {

@@ -1,5 +1,6 @@
 add_library(mecanum_sim STATIC
   vehicle_model.cpp
+  sonar_bus_model.cpp
   tracker_model.cpp
   link_model.cpp
   lockstep_world.cpp

@@ -69,9 +69,14 @@ void VehicleModel::step() {
     for (int i = 0; i < 4; ++i) counts[i] = static_cast<int32_t>(std::floor(encoder_[i]));
     core_.tick(static_cast<uint32_t>(std::lround(time() * 1e3)), counts, pwm_);
   }
-  // As the AVR main loop between ticks: the newest motion line takes effect
-  // once the link is quiet; replies (unbounded room here) are written at once.
-  while (core_.poll(static_cast<uint32_t>(std::lround(time() * 1e3)), out_)) {
+  // As the AVR main loop between ticks: the sonar bus is served, the newest
+  // motion line takes effect once the link is quiet; replies (unbounded room
+  // here) are written at once.
+  const auto now_ms = static_cast<uint32_t>(std::lround(time() * 1e3));
+  sonar_wire_.bus = &sonar_bus_;  // here, not once: the model may have been moved
+  sonar_wire_.t = time();
+  core_.sonar().poll(now_ms, sonar_wire_);
+  while (core_.poll(now_ms, out_)) {
   }
 }
 

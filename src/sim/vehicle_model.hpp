@@ -3,15 +3,19 @@
 // fixed-point wheel PI) drives four first-order motors; encoders quantise the
 // wheel rotation; the body moves by the wheels' forward kinematics with
 // seeded slip (Mecanum rollers lose more sideways); obstacles and the
-// workspace border stop it.
+// workspace border stop it. The firmware's sonar bus master talks, byte by
+// byte and in bus time, to simulated sensors (sim/sonar_bus_model.hpp) that
+// hear what the world's SonarEcho says.
 
 #include <cstdint>
 #include <random>
 #include <string>
+#include <utility>
 
 #include "core/pose2.hpp"
 #include "kinematics/mecanum.hpp"
 #include "planning/cspace.hpp"
+#include "sim/sonar_bus_model.hpp"
 #include "vehicle_core.h"
 
 namespace mecanum::sim {
@@ -50,17 +54,29 @@ class VehicleModel {
   [[nodiscard]] const int16_t* pwm() const { return pwm_; }
   /// The wheels stop turning from now on (held or jammed); encoders read no motion.
   void block() { blocked_ = true; }
+  /// What each sonar hears (sim/sonar_bus_model.hpp: SonarEcho, called at ping time; a NaN
+  /// range = that sensor is broken). Unset: no sensor answers on the bus (all dead).
+  void set_sonar_echo(SonarEcho echo) { sonar_bus_.set_echo(std::move(echo)); }
 
  private:
   struct Sink final : mecanum_fw::Sink {
     std::string text;
     void write(const char* s) override { text += s; }
   };
+  /// The firmware's sonar port, wired to the simulated bus at the model's time.
+  struct SonarWire final : mecanum_fw::SonarPort {
+    SonarBusModel* bus = nullptr;
+    double t = 0.0;
+    bool send(const uint8_t* bytes, uint8_t n) override { return bus->master_send(bytes, n, t); }
+    bool read(uint8_t& byte) override { return bus->master_read(byte, t); }
+  };
 
   VehicleModelConfig cfg_;
   const ConfigurationSpace* space_;
   mecanum_fw::VehicleCore core_;
   Sink out_;
+  SonarBusModel sonar_bus_;
+  SonarWire sonar_wire_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> unit_{0.0, 1.0};
   Pose2 pose_;

@@ -418,7 +418,7 @@ TEST(FwSimavr, DriveLinesInterleavedWithStatusAtFullLinkRateThenEStop) {
   f->run_ms(30);
   const std::string out = f->take_output();
   EXPECT_EQ(count(out, "ok\r\n"), 40) << out;
-  EXPECT_NE(out.find("|R:0>"), std::string::npos) << out;  // nothing was lost
+  EXPECT_NE(out.find("|R:0|U:"), std::string::npos) << out;  // nothing was lost
 }
 
 TEST(FwSimavr, SettingsListAndStatusNeverStretchTheControlPeriod) {
@@ -488,13 +488,19 @@ TEST(FwSimavr, StatusEvery10msFor2sNoWatchdogReset) {
     f->send(k % 5 == 0 ? "V 150 0 0\n?" : "?");
     f->run_ms(10);
   }
-  f->run_ms(50);
+  f->run_ms(100);
   const std::string out = f->take_output();
   EXPECT_EQ(out.find("[VER:"), std::string::npos) << "the MCU was reset";
   const int reports = count(out, "<Run|");
-  std::printf("'?' every 10 ms for 2 s: %d reports (the link carries ~55/s), %d resets\n", reports,
-              count(out, "[VER:"));
-  EXPECT_GE(reports, 80);
+  // The reports keep the link busy: at least 80 % of what 2 s at 57143 baud carry.
+  const double report_bytes = static_cast<double>(out.size() - 4 * 40);  // less the oks
+  std::printf("'?' every 10 ms for 2 s: %d reports of %.0f bytes, %d resets\n", reports,
+              report_bytes / std::max(reports, 1), count(out, "[VER:"));
+  EXPECT_GE(report_bytes, 0.8 * 2.0 * 5714.0);
+  for (std::size_t p = out.find('<'); p != std::string::npos; p = out.find('<', p + 1)) {
+    const std::size_t next = out.find('<', p + 1), end = out.find(">\r\n", p);
+    EXPECT_TRUE(end != std::string::npos && end < next) << out.substr(p, 300);
+  }
   EXPECT_EQ(count(out, "<"), count(out, ">\r\n"));  // every report whole
   EXPECT_EQ(count(out, "ok\r\n"), 40);
 }

@@ -177,7 +177,7 @@ TEST(FwVehicle, SettingsListSetAndUse) {
   b.send("$13=1123\n");  // channel order naming a wheel twice
   EXPECT_EQ(b.out.take().substr(0, 7), "error:8");
   b.send("$I\n");
-  EXPECT_EQ(b.out.take(), "[VER:mecanum-fw 0.2.0]\r\nok\r\n");
+  EXPECT_EQ(b.out.take(), "[VER:mecanum-fw 0.3.0]\r\nok\r\n");
   b.send("$RST\n");
   EXPECT_EQ(b.out.take(), "ok\r\n");
   EXPECT_FLOAT_EQ(b.core.settings().timeout_ms, 500);
@@ -439,7 +439,7 @@ TEST(FwRealtime, OverrunIsReportedAndAMarkedLineIsDropped) {
   const std::string r = b.out.take();
   EXPECT_NE(r.find("[MSG:receive overrun]\r\n"), std::string::npos) << r;
   EXPECT_NE(r.find("error:9\r\n"), std::string::npos) << r;
-  EXPECT_NE(r.find("|R:3>\r\n"), std::string::npos) << r;
+  EXPECT_NE(r.find("|R:3|U:-1,-1,-1,-1|UA:65535,65535,65535,65535>\r\n"), std::string::npos) << r;
   b.run(0.1);
   EXPECT_TRUE(b.all_pwm_zero());
   b.core.set_rx_overruns(3);  // no new loss: no new message
