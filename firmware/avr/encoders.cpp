@@ -3,6 +3,8 @@
 #include <avr/interrupt.h>
 #include <avr/io.h>
 
+#include "soft_uart.h"
+
 namespace {
 
 // 8-bit edge counters: cheap to update in the ISR; the main loop reads them
@@ -19,12 +21,15 @@ int32_t total[4];
 // +1 when new A differs from old B, else -1 (A leads B going forward:
 // 00 -> 01 -> 11 -> 10, A = bit 0, B = bit 1 of each pair).
 
-// Motor 1 on PD4/PD5.
+// Motor 1 on PD4/PD5; PD6 is the sonar bus (soft_uart.h: a start bit).
 ISR(PCINT2_vect) {
   const uint8_t now = PIND;
   const uint8_t changed = static_cast<uint8_t>(now ^ last_d);
   const uint8_t fwd = static_cast<uint8_t>(now ^ (last_d >> 1));
   last_d = now;
+#if MECANUM_FW_SONAR
+  if (changed & _BV(PD6)) soft_uart::on_pin_change(now);
+#endif
   if (changed & 0x30) {
     if (fwd & 0x10)
       ++count1;

@@ -5,114 +5,113 @@ namespace mecanum_fw {
 void SonarBus::begin(uint32_t now_ms) {
   for (uint8_t i = 0; i < kSonarCount; ++i) {
     Sensor& s = sensors_[i];
-    s.taken_ms = s.probed_ms = now_ms;
+    s.taken_ms = now_ms;
+    s.probed_ms = static_cast<uint16_t>(now_ms);
     s.range_mm = 0;
-    s.misses = 0;
-    s.valid = s.dead = false;  // pinged at once; dead only after kDeadAfterMisses misses
+    s.misses = 0;  // pinged at once; dead only after kDeadAfterMisses misses
+    s.valid = false;
   }
-  decoder_.reset();
-  ping_ms_ = asked_ms_ = now_ms;
-  pings_ = 0;
+  ping_ms_ = now_ms;
+  asked_ms_ = static_cast<uint16_t>(now_ms);
+  pings_ = sum_ = 0;
+  matched_ = 0;
+  dist_ = 0;
   phase_ = kIdle;
-  current_ = next_ = 0;
+  current_ = kSonarCount - 1;  // the round robin starts at sensor 0
   pinged_ = false;
 }
 
-bool SonarBus::choose(uint32_t now_ms) {
-  for (uint8_t k = 0; k < kSonarCount; ++k) {
-    const uint8_t i = static_cast<uint8_t>((next_ + k) % kSonarCount);
-    const Sensor& s = sensors_[i];
-    if (!s.dead || static_cast<uint32_t>(now_ms - s.probed_ms) >= kReprobeMs) {
-      current_ = i;
-      next_ = static_cast<uint8_t>((i + 1) % kSonarCount);
-      return true;
-    }
-  }
-  return false;
+bool SonarBus::command(SonarPort& port, uint8_t cmd) {
+  uint8_t frame[kSonarMaxFrame];
+  const uint8_t n =
+      sonar_encode(frame, static_cast<uint8_t>(kSonarFirstAddress + current_), cmd, 0, 0);
+  return port.send(frame, n);
 }
 
 void SonarBus::poll(uint32_t now_ms, SonarPort& port) {
+  const uint16_t now = static_cast<uint16_t>(now_ms);
   uint8_t byte;
-  if (phase_ != kAwaiting) {
+  if (phase_ == kIdle) {
+    if (pinged_ && now_ms - ping_ms_ < kPingGapMs) return;
+    // Round robin: the next sensor that is alive, or dead with its re-probe due.
+    uint8_t next = current_;
+    for (uint8_t k = 0; k < kSonarCount; ++k) {
+      next = static_cast<uint8_t>((next + 1) & (kSonarCount - 1));
+      const Sensor& s = sensors_[next];
+      if (s.misses < kDeadAfterMisses || static_cast<uint16_t>(now - s.probed_ms) >= kReprobeMs)
+        break;
+      if (k == kSonarCount - 1) return;  // all dead, none due
+    }
+    const uint8_t previous = current_;
+    current_ = next;
+    if (!command(port, kSonarTrigger)) {
+      current_ = previous;  // the port is busy: the same choice next time
+      return;
+    }
+    ping_ms_ = now_ms;
+    pinged_ = true;
+    sensors_[current_].probed_ms = now;
+    ++pings_;
+    phase_ = kMeasuring;
+    return;
+  }
+  if (phase_ == kMeasuring) {
     // Nobody should talk now: whatever arrives is noise (or a late answer); drop it.
     for (uint8_t n = 0; n < kMaxBytesPerPoll && port.read(byte); ++n) {
     }
+    if (now_ms - ping_ms_ < kAskAfterMs || !command(port, kSonarGetDist)) return;
+    asked_ms_ = now;
+    matched_ = 0;
+    phase_ = kAwaiting;
+    return;
   }
-  switch (phase_) {
-    case kIdle: {
-      if (pinged_ && static_cast<uint32_t>(now_ms - ping_ms_) < kPingGapMs) return;
-      if (!choose(now_ms)) return;
-      uint8_t frame[kSonarMaxFrame];
-      const uint8_t n = sonar_encode(frame, static_cast<uint8_t>(kSonarFirstAddress + current_),
-                                     kSonarTrigger, 0, 0);
-      if (!port.send(frame, n)) {
-        next_ = current_;  // the port is busy: the same sensor next time
-        return;
-      }
-      ping_ms_ = now_ms;
-      pinged_ = true;
-      sensors_[current_].probed_ms = now_ms;
-      ++pings_;
-      phase_ = kMeasuring;
-      return;
+  // Awaiting the answer 55 AA address 02 02 H L sum from the asked sensor;
+  // anything else (our own getDist, other addresses, damaged frames) is skipped.
+  Sensor& s = sensors_[current_];
+  for (uint8_t n = 0; n < kMaxBytesPerPoll && port.read(byte); ++n) {
+    const uint8_t i = matched_;
+    uint8_t expected = kSonarGetDist;  // positions 3 (length 2) and 4 (command 2)
+    if (i == 0) expected = kSonarHeader0;
+    if (i == 1) expected = kSonarHeader1;
+    if (i == 2) expected = static_cast<uint8_t>(kSonarFirstAddress + current_);
+    if (i < 5 && byte != expected) {  // resynchronise: this byte may start a frame
+      matched_ = byte == kSonarHeader0 ? 1 : 0;
+      sum_ = byte;
+      continue;
     }
-    case kMeasuring: {
-      if (static_cast<uint32_t>(now_ms - ping_ms_) < kAskAfterMs) return;
-      uint8_t frame[kSonarMaxFrame];
-      const uint8_t n = sonar_encode(frame, static_cast<uint8_t>(kSonarFirstAddress + current_),
-                                     kSonarGetDist, 0, 0);
-      if (!port.send(frame, n)) return;
-      decoder_.reset();
-      asked_ms_ = now_ms;
-      phase_ = kAwaiting;
-      return;
+    if (i == 0) sum_ = 0;
+    if (i == 5) dist_ = static_cast<uint16_t>(byte << 8);
+    if (i == 6) dist_ = static_cast<uint16_t>(dist_ | byte);
+    if (i < 7) {
+      sum_ = static_cast<uint16_t>(sum_ + byte);
+      matched_ = static_cast<uint8_t>(i + 1);
+      continue;
     }
-    case kAwaiting: {
-      SonarFrame f;
-      for (uint8_t n = 0; n < kMaxBytesPerPoll && port.read(byte); ++n) {
-        // Only the asked sensor's distance answer counts; our own getDist
-        // (length 0), other addresses and damaged frames are ignored.
-        if (decoder_.feed(byte, f) && f.command == kSonarGetDist && f.length == 2 &&
-            f.address == kSonarFirstAddress + current_) {
-          store(f.word());
-          phase_ = kIdle;
-          return;
-        }
-      }
-      if (static_cast<uint32_t>(now_ms - asked_ms_) >= kReplyTimeoutMs) {
-        miss();
-        phase_ = kIdle;
-      }
-      return;
-    }
+    matched_ = 0;
+    if (static_cast<uint8_t>(sum_) != byte) continue;  // damaged: a miss unless a good one follows
+    // 0xFFFF (no echo) and anything from kMaxCm on: no trusted echo.
+    s.range_mm = dist_ >= kMaxCm ? 0 : static_cast<int16_t>(dist_ * 10);
+    s.taken_ms = ping_ms_;  // the echo was measured at the trigger
+    s.valid = true;
+    s.misses = 0;
+    phase_ = kIdle;
+    return;
   }
-}
-
-void SonarBus::store(uint16_t cm) {
-  Sensor& s = sensors_[current_];
-  s.taken_ms = ping_ms_;  // the echo was measured at the trigger
-  s.range_mm = cm == kSonarNoEcho || cm >= kMaxCm ? 0 : static_cast<int16_t>(cm * 10);
-  s.valid = true;
-  s.dead = false;
-  s.misses = 0;
-}
-
-void SonarBus::miss() {
-  Sensor& s = sensors_[current_];
-  if (s.misses < kDeadAfterMisses) ++s.misses;
-  if (s.misses >= kDeadAfterMisses) s.dead = true;
+  if (static_cast<uint16_t>(now - asked_ms_) >= kReplyTimeoutMs) {
+    if (s.misses < kDeadAfterMisses) ++s.misses;
+    phase_ = kIdle;
+  }
 }
 
 int16_t SonarBus::range_mm(uint8_t i) const {
   const Sensor& s = sensors_[i];
-  return s.dead || !s.valid ? kDead : s.range_mm;
+  return s.misses >= kDeadAfterMisses || !s.valid ? kDead : s.range_mm;
 }
 
 uint16_t SonarBus::age_ms(uint8_t i, uint32_t now_ms) const {
   const Sensor& s = sensors_[i];
-  if (!s.valid) return kAgeMax;
   const uint32_t age = now_ms - s.taken_ms;
-  return age >= kAgeMax ? kAgeMax : static_cast<uint16_t>(age);
+  return !s.valid || age >= kAgeMax ? kAgeMax : static_cast<uint16_t>(age);
 }
 
 }  // namespace mecanum_fw

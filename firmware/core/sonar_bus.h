@@ -60,32 +60,35 @@ class SonarBus {
   /// ms since sensor i's newest reading was taken (at its trigger), saturating
   /// at kAgeMax; kAgeMax when it never answered.
   uint16_t age_ms(uint8_t i, uint32_t now_ms) const;
-  bool dead(uint8_t i) const { return sensors_[i].dead; }
+  bool dead(uint8_t i) const { return sensors_[i].misses >= kDeadAfterMisses; }
   /// Triggers sent since begin() (for tests and the simavr harness).
   uint16_t pings() const { return pings_; }
 
  private:
+  // Compact on purpose (flash): 16-bit times for the bus's own intervals
+  // (all < 65 s), 32 bit only for a reading's age; the answer is matched
+  // against the one frame expected, byte by byte, instead of a general decoder.
   enum Phase : uint8_t { kIdle, kMeasuring, kAwaiting };
   struct Sensor {
     uint32_t taken_ms;   ///< trigger time of the newest reading
-    uint32_t probed_ms;  ///< last trigger (for re-probing a dead sensor)
+    uint16_t probed_ms;  ///< last trigger (for re-probing a dead sensor)
     int16_t range_mm;    ///< newest reading (0 = no echo); valid when `valid`
-    uint8_t misses;      ///< unanswered getDist in a row
-    bool valid, dead;
+    uint8_t misses;      ///< unanswered getDist in a row (kDeadAfterMisses: dead)
+    bool valid;
   };
 
-  /// Picks the next sensor to ping at now_ms (round robin, dead ones only
-  /// when their re-probe is due); false if none is due.
-  bool choose(uint32_t now_ms);
-  void miss();
-  void store(uint16_t cm);
+  /// Sends the command to the current sensor; false while the port is busy.
+  bool command(SonarPort& port, uint8_t cmd);
 
   Sensor sensors_[kSonarCount];
-  SonarDecoder decoder_;
-  uint32_t ping_ms_, asked_ms_;
+  uint32_t ping_ms_;   ///< the current cycle's trigger
+  uint16_t asked_ms_;  ///< its getDist
   uint16_t pings_;
+  uint16_t sum_;     ///< running sum of the answer so far
+  uint8_t matched_;  ///< bytes of the expected answer seen so far
+  uint16_t dist_;    ///< the answer's distance (cm) so far
   Phase phase_;
-  uint8_t current_, next_;
+  uint8_t current_;
   bool pinged_;  ///< any trigger sent yet (ping_ms_ valid)
 };
 

@@ -17,14 +17,36 @@ void put_number(Sink& out, float v, uint8_t decimals) {
 }
 
 /// A report value clamped to +-limit first: its width is then bounded (kStatusMax).
-void put_bounded(Sink& out, float v, uint8_t decimals, float limit) {
+/// Not inlined: its float compares would be repeated at every call.
+__attribute__((noinline)) void put_bounded(Sink& out, float v, uint8_t decimals, float limit) {
   put_number(out, v > limit ? limit : v < -limit ? -limit : v, decimals);
 }
 
-void put_int(Sink& out, int32_t v) {
+/// Four values with one decimal, comma-separated.
+void put_floats(Sink& out, const float* v, float limit) {
+  for (uint8_t i = 0; i < 4; ++i) {
+    if (i) out.write(",");
+    put_bounded(out, v[i], 1, limit);
+  }
+}
+
+/// "name" then x, y with one decimal and an angle (or rate) with three.
+void put_triple(Sink& out, FStr name, float x, float y, float a, float limit) {
+  out.text(name);
+  put_bounded(out, x, 1, limit);
+  out.write(",");
+  put_bounded(out, y, 1, limit);
+  out.write(",");
+  put_bounded(out, a, 3, limit);
+}
+
+void put_ints(Sink& out, const int32_t* v, uint8_t n) {
   char buf[16];
-  format_fixed(buf, v, 0);
-  out.write(buf);
+  for (uint8_t i = 0; i < n; ++i) {
+    if (i) out.write(",");
+    format_fixed(buf, v[i], 0);
+    out.write(buf);
+  }
 }
 
 FStr state_name(State s) {
@@ -326,7 +348,8 @@ bool VehicleCore::poll(uint32_t now_ms, Sink& out) {
     } else if (token != kReplyOk && token != kReplyList) {
       if (!fits(out, 10)) return true;
       out.text(MFW_F("error:"));
-      put_int(out, token);
+      const int32_t code = token;
+      put_ints(out, &code, 1);
       out.text(MFW_F("\r\n"));
     }
     if (token == kReplyOk || token >= kReplyList) {
@@ -428,41 +451,31 @@ void VehicleCore::integrate_odometry() {
 }
 
 void VehicleCore::report_status(Sink& out, uint32_t now_ms) const {
+  // Few calls, each shared (flash is the scarce resource): a field is its
+  // name and a comma-separated list.
   out.text(MFW_F("<"));
   out.text(state_name(state_));
   const BodyTwist v = ramped();
   // The ramped twist is saturated (wheel limit <= 5000 mm/s, L >= 2 mm): the
   // clamps never bind; they bound the report's length.
-  out.text(MFW_F("|V:"));
-  put_bounded(out, v.vx, 1, 9999.9f), out.text(MFW_F(",")), put_bounded(out, v.vy, 1, 9999.9f);
-  out.text(MFW_F(","));
-  put_bounded(out, v.omega, 3, 9999.999f);
+  put_triple(out, MFW_F("|V:"), v.vx, v.vy, v.omega, 9999.9f);
   out.text(MFW_F("|W:"));
-  for (uint8_t i = 0; i < 4; ++i) {
-    if (i) out.text(MFW_F(","));
-    put_bounded(out, wheel_speed_[i], 1, 99999.9f);  // 100 m/s: never a real wheel
-  }
+  put_floats(out, wheel_speed_, 99999.9f);  // 100 m/s: never a real wheel
   out.text(MFW_F("|C:"));
-  for (uint8_t i = 0; i < 4; ++i) {
-    if (i) out.text(MFW_F(","));
-    put_int(out, counts_[i]);
-  }
-  out.text(MFW_F("|O:"));
-  put_number(out, odom_x_, 1), out.text(MFW_F(",")), put_number(out, odom_y_, 1);
-  out.text(MFW_F(","));
-  put_number(out, odom_phi_, 3);
+  put_ints(out, counts_, 4);
+  put_triple(out, MFW_F("|O:"), odom_x_, odom_y_, odom_phi_, 3e38f);
   out.text(MFW_F("|R:"));
-  put_int(out, rx_overruns_);
+  const int32_t overruns = rx_overruns_;
+  put_ints(out, &overruns, 1);
+  int32_t range[kSonarCount], age[kSonarCount];
+  for (uint8_t i = 0; i < kSonarCount; ++i) {
+    range[i] = sonar_.range_mm(i);
+    age[i] = sonar_.age_ms(i, now_ms);
+  }
   out.text(MFW_F("|U:"));
-  for (uint8_t i = 0; i < kSonarCount; ++i) {
-    if (i) out.text(MFW_F(","));
-    put_int(out, sonar_.range_mm(i));
-  }
+  put_ints(out, range, kSonarCount);
   out.text(MFW_F("|UA:"));
-  for (uint8_t i = 0; i < kSonarCount; ++i) {
-    if (i) out.text(MFW_F(","));
-    put_int(out, sonar_.age_ms(i, now_ms));
-  }
+  put_ints(out, age, kSonarCount);
   out.text(MFW_F(">\r\n"));
 }
 
