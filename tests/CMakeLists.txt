@@ -49,7 +49,7 @@ find_package(PkgConfig)
 pkg_check_modules(SIMAVR QUIET IMPORTED_TARGET simavr)
 if(SIMAVR_FOUND AND MECANUM_FIRMWARE_ELF)
   add_executable(test_firmware_simavr firmware/test_fw_simavr.cpp)
-  target_link_libraries(test_firmware_simavr PRIVATE PkgConfig::SIMAVR elf GTest::gtest GTest::gtest_main)
+  target_link_libraries(test_firmware_simavr PRIVATE PkgConfig::SIMAVR elf GTest::gtest GTest::gtest_main mecanum_fw_core)
   target_compile_definitions(test_firmware_simavr PRIVATE MECANUM_FIRMWARE_ELF="${MECANUM_FIRMWARE_ELF}"
     MECANUM_FIRMWARE_SONAR_ELF="${MECANUM_FIRMWARE_SONAR_ELF}")
   add_dependencies(test_firmware_simavr firmware)

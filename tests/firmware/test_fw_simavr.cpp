@@ -6,9 +6,12 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
+#include <memory>
 #include <random>
 
 #include "avr_sim.hpp"
+#include "sonar_protocol.h"
 
 using avrsim::Firmware;
 
@@ -790,4 +793,231 @@ TEST(FwSimavr, BacklogAfterAStallStopsSoonerThanTheStaleLinesWouldDrive) {
   EXPECT_LT(travel_mm, 45.0);
   EXPECT_LT(stopped_at, burst_ms + 50);
   EXPECT_EQ(count(f->take_output(), "ok\r\n"), 30);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The sonar build (mecanum-fw-sonar.elf) against four sensors emulated bit by bit on D6/D13.
+// NOT FINISHED (disabled): with the bus pins attached the simulation hangs in avr_reset (the MCU
+// seems to reset in a loop, which restarts simavr's cycle count); the cause is not found yet.
+// Before the OCR0B patch below the bits came out right except every ~19th (simavr restarting
+// Timer0's period on each OCR0B write), so the software UART's bit clock itself is plausible.
+
+namespace {
+
+/// The sensors' side of the RS485 transceiver: samples the firmware's D6 while it drives the
+/// bus (D13 high), decodes 19200-baud 8N1 from the samples, and answers getDist by driving D6
+/// bit by bit (the kit's frames, built with the firmware core's encoder; the decoder, the bit
+/// timing and the slaves' behaviour are this test's own).
+/// simavr restarts a CTC timer's period whenever an OCR register is written (avr_timer_write_ocr
+/// reconfigures the timer); the chip does not: its compare unit B simply matches when TCNT0 next
+/// equals OCR0B. The software UART rewrites OCR0B every bit, so this takes over OCR0B's writes
+/// and raises TIMER0_COMPB as the chip would (Timer0: CTC, clk/64, 250 counts = 16000 cycles).
+struct Ocr0bAsOnTheChip {
+  static constexpr avr_io_addr_t kOcr0b = 0x48;
+  avr_t* avr;
+  avr_timer_t* timer;
+  explicit Ocr0bAsOnTheChip(avr_t* a) : avr(a) {
+    auto& w = avr->io[AVR_DATA_TO_IO(kOcr0b)].w;
+    timer = static_cast<avr_timer_t*>(w.param);
+    w.c = on_write;
+    w.param = this;
+  }
+  static void on_write(avr_t* avr, avr_io_addr_t addr, uint8_t v, void* p) {
+    auto* self = static_cast<Ocr0bAsOnTheChip*>(p);
+    avr->data[addr] = v;
+    self->timer->comp[AVR_TIMER_COMPB].comp_cycles = 0;  // simavr's own compare B stays off
+    avr_cycle_timer_cancel(avr, fire, self);
+    const avr_cycle_count_t period = self->timer->tov_cycles;
+    if (period == 0) return;
+    avr_cycle_count_t when = self->timer->tov_base + v * period / 250;
+    while (when <= avr->cycle) when += period;
+    avr_cycle_timer_register(avr, when - avr->cycle, fire, self);
+  }
+  static avr_cycle_count_t fire(avr_t* avr, avr_cycle_count_t when, void* p) {
+    auto* self = static_cast<Ocr0bAsOnTheChip*>(p);
+    avr_raise_interrupt(avr, &self->timer->comp[AVR_TIMER_COMPB].interrupt);
+    return when + self->timer->tov_cycles;  // again each period until OCR0B changes
+  }
+};
+
+struct SonarPins {
+  static constexpr double kBit = 16e6 / 19200.0;  // cycles per bit
+  static constexpr avr_cycle_count_t kSample = 32;
+
+  Firmware& f;
+  Ocr0bAsOnTheChip ocr0b{f.avr()};
+  std::map<uint8_t, uint16_t> cm;                    // sensors that answer, and their distance
+  std::vector<std::pair<double, uint8_t>> triggers;  // (ms, address) of every trigger heard
+  std::vector<std::pair<double, uint8_t>> asks;      // ... and every getDist
+  std::map<uint8_t, double> measured_ms;
+  int bad_bytes = 0;
+  avr_irq_t* pin6;
+  bool was_tx = false;
+  std::vector<std::pair<avr_cycle_count_t, int>> line;
+  std::deque<std::pair<avr_cycle_count_t, int>> drive;
+  mecanum_fw::SonarDecoder decoder{};
+
+  explicit SonarPins(Firmware& fw) : f(fw) {
+    pin6 = avr_io_getirq(f.avr(), AVR_IOCTL_IOPORT_GETIRQ('D'), 6);
+    avr_raise_irq(pin6, 1);  // the idle bus
+    decoder.reset();
+    avr_cycle_timer_register(f.avr(), kSample, on_sample, this);
+  }
+  static avr_cycle_count_t on_sample(avr_t*, avr_cycle_count_t when, void* p) {
+    static_cast<SonarPins*>(p)->sample(when);
+    return when + kSample;
+  }
+  void sample(avr_cycle_count_t now) {
+    const bool tx = f.reg(0x25) & (1 << 5);                  // PORTB5 = D13: DE and /RE
+    if (tx) line.emplace_back(now, (f.reg(0x2B) >> 6) & 1);  // PORTD6 while it drives
+    if (!tx && was_tx) {
+      decode(now);
+      line.clear();
+    }
+    was_tx = tx;
+    while (!drive.empty() && drive.front().first <= now) {
+      avr_raise_irq(pin6, static_cast<uint32_t>(drive.front().second));
+      drive.pop_front();
+    }
+  }
+  int level_at(double cycle) const {
+    int v = 1;
+    for (const auto& [c, l] : line) {
+      if (static_cast<double>(c) > cycle) break;
+      v = l;
+    }
+    return v;
+  }
+  void decode(avr_cycle_count_t now) {
+    for (std::size_t i = 1; i < line.size(); ++i) {
+      if (!(line[i - 1].second == 1 && line[i].second == 0)) continue;
+      const double start = static_cast<double>(line[i].first);
+      int byte = 0;
+      for (int k = 0; k < 8; ++k) byte |= level_at(start + (1.5 + k) * kBit) << k;
+      if (level_at(start + 9.5 * kBit) != 1) ++bad_bytes;
+      mecanum_fw::SonarFrame fr{};
+      if (decoder.feed(static_cast<uint8_t>(byte), fr)) heard(fr, now);
+      while (i < line.size() && static_cast<double>(line[i].first) < start + 9.5 * kBit) ++i;
+    }
+  }
+  void heard(const mecanum_fw::SonarFrame& fr, avr_cycle_count_t now) {
+    const double ms = static_cast<double>(now) / 16e3;
+    if (fr.command == mecanum_fw::kSonarTrigger) {
+      triggers.emplace_back(ms, fr.address);
+      measured_ms[fr.address] = ms;
+      return;
+    }
+    if (fr.command != mecanum_fw::kSonarGetDist) return;
+    asks.emplace_back(ms, fr.address);
+    const auto it = cm.find(fr.address);
+    if (it == cm.end() || !measured_ms.count(fr.address) || ms < measured_ms[fr.address] + 30)
+      return;  // silent, or not measured yet
+    const uint8_t data[2] = {static_cast<uint8_t>(it->second >> 8),
+                             static_cast<uint8_t>(it->second & 0xFF)};
+    uint8_t frame[mecanum_fw::kSonarMaxFrame];
+    const uint8_t n =
+        mecanum_fw::sonar_encode(frame, fr.address, mecanum_fw::kSonarGetDist, data, 2);
+    const double t0 = static_cast<double>(now) + 16e3;  // answers 1 ms later
+    for (uint8_t k = 0; k < n; ++k) {
+      const double b0 = t0 + k * 10 * kBit;
+      drive.emplace_back(static_cast<avr_cycle_count_t>(b0), 0);  // start bit
+      for (int j = 0; j < 8; ++j)
+        drive.emplace_back(static_cast<avr_cycle_count_t>(b0 + (1 + j) * kBit),
+                           (frame[k] >> j) & 1);
+      drive.emplace_back(static_cast<avr_cycle_count_t>(b0 + 9 * kBit), 1);  // stop bit
+    }
+  }
+  int count_triggers(uint8_t address, double from_ms) const {
+    return static_cast<int>(std::count_if(triggers.begin(), triggers.end(), [&](const auto& t) {
+      return t.second == address && t.first >= from_ms;
+    }));
+  }
+};
+
+/// The sonar build with its bus attached from power-on.
+struct SonarRig {
+  std::unique_ptr<Firmware> f = std::make_unique<Firmware>(MECANUM_FIRMWARE_SONAR_ELF);
+  std::unique_ptr<SonarPins> pins;
+  SonarPins& bus;
+  // The pins attach after simavr's power-on reset (the first instructions; cycle timers
+  // registered before it are lost), long before the firmware first talks on the bus.
+  SonarRig() : pins((f->run_ms(0.05), std::make_unique<SonarPins>(*f))), bus(*pins) {
+    f->run_ms(30);
+    EXPECT_NE(f->output().find("[VER:mecanum-fw"), std::string::npos) << f->output();
+    f->take_output();
+  }
+};
+
+/// The last complete status report in `out`, from '<' to '>'.
+std::string last_report(const std::string& out) {
+  const std::size_t end = out.rfind(">\r\n");
+  if (end == std::string::npos) return "";
+  const std::size_t begin = out.rfind('<', end);
+  return begin == std::string::npos ? "" : out.substr(begin, end - begin + 1);
+}
+
+}  // namespace
+
+TEST(FwSimavrSonar, DISABLED_RangesAppearInTheStatusReportAndADeadSensorIsSkipped) {
+  SonarRig rig;
+  auto& f = rig.f;
+  auto& bus = rig.bus;
+  bus.cm = {{0x11, 42}, {0x12, 150}, {0x13, 0xFFFF}, {0x14, 299}};
+  f->run_ms(1000);
+  f->send("?");
+  f->run_ms(40);
+  std::string r = last_report(f->take_output());
+  std::printf("sonar report: %s\n", r.c_str());
+  EXPECT_NE(r.find("|U:420,1500,0,2990|UA:"), std::string::npos) << r;
+  EXPECT_EQ(bus.bad_bytes, 0);
+  // The firmware's round robin: in address order, >= 35 ms between triggers.
+  ASSERT_GE(bus.triggers.size(), 16u);
+  for (std::size_t k = 1; k < bus.triggers.size(); ++k) {
+    EXPECT_EQ(bus.triggers[k].second, 0x11 + (bus.triggers[0].second - 0x11 + k) % 4) << k;
+    EXPECT_GE(bus.triggers[k].first - bus.triggers[k - 1].first, 35.0 - 0.1) << k;
+  }
+  // 0x13 falls silent: dead within three missed rounds, then only re-probed (every 2 s).
+  bus.cm.erase(0x13);
+  const double silent = f->time_ms();
+  f->run_ms(1000);
+  f->send("?");
+  f->run_ms(40);
+  r = last_report(f->take_output());
+  EXPECT_NE(r.find("|U:420,1500,-1,2990|UA:"), std::string::npos) << r;
+  const double dead = f->time_ms();
+  f->run_ms(3000);
+  EXPECT_LE(bus.count_triggers(0x13, dead), 2);
+  EXPECT_GE(bus.count_triggers(0x11, dead), 10);
+  (void)silent;
+}
+
+TEST(FwSimavrSonar, DISABLED_EStopAndControlPeriodWhileTheBusIsBusy) {
+  SonarRig rig;
+  auto& f = rig.f;
+  auto& bus = rig.bus;
+  bus.cm = {{0x11, 42}, {0x12, 150}, {0x13, 80}, {0x14, 299}};
+  f->motors = true;
+  drive(*f, "V 300 0 0\n", 300);
+  f->probe_pc = f->symbol("_ZN6motors3set");
+  f->probe_hits.clear();
+  drive(*f, "V 300 0 0\n", 500);
+  const double worst = longest_control_period(*f);
+  std::printf("sonar build: longest control period while the bus is busy: %.2f ms\n", worst);
+  EXPECT_LE(worst, 11.0);
+  ASSERT_FALSE(all_zero(*f));
+  // '!' at several phases of the bus traffic: PWM off within 2 ms every time.
+  for (int k = 0; k < 5; ++k) {
+    f->run_ms(7.3);
+    f->send("$X\nV 300 0 0\n");
+    f->run_ms(300);
+    ASSERT_FALSE(all_zero(*f)) << k;
+    f->clear_fed();
+    f->send("!");
+    const double bang = f->time_ms();
+    const double off = run_until_stopped(*f, 10);
+    ASSERT_GT(off, 0) << k;
+    EXPECT_LE(off - bang, 2.0) << k;
+  }
+  EXPECT_GE(bus.triggers.size(), 20u);
+  EXPECT_EQ(bus.bad_bytes, 0);
 }
