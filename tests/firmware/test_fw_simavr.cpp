@@ -797,8 +797,10 @@ TEST(FwSimavr, BacklogAfterAStallStopsSoonerThanTheStaleLinesWouldDrive) {
 
 // ---------------------------------------------------------------------------------------------
 // The sonar build (mecanum-fw-sonar.elf) against four sensors emulated bit by bit on D6/D13.
-// NOT FINISHED (disabled): with the bus pins attached the simulation hangs in avr_reset (the MCU
-// seems to reset in a loop, which restarts simavr's cycle count); the cause is not found yet.
+// NOT FINISHED (disabled): with the bus pins attached and sensors answering, the run proceeds
+// (frames go out, the main loop runs) until about 257 ms after boot, then simavr hangs inside
+// avr_reset (called from avr_run); the cause (a reset of the MCU, and why simavr then loops) is
+// not found yet.
 // Before the OCR0B patch below the bits came out right except every ~19th (simavr restarting
 // Timer0's period on each OCR0B write), so the software UART's bit clock itself is plausible.
 
