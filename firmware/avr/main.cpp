@@ -136,7 +136,7 @@ int main() {
     settings_store::poll();
     if (ahead < kJobSlackMs) continue;  // a job now could delay the tick
 #if MECANUM_FW_SONAR
-    core.sonar().poll(now, sonar_wire);  // < 0.1 ms: at most 16 bytes, one frame queued
+    core.sonar().poll(now, sonar_wire);  // bounded: at most 16 bytes, one frame queued
 #endif
     core.set_rx_overruns(uart::overruns());
     if (uart::available()) core.link_busy(now);  // unread bytes: a backlog, not a quiet link
