@@ -10,6 +10,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(MECANUM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MECANUM_BENCH "Build the Google Benchmark suites" ON)
+option(MECANUM_PIL "Processor in the loop: the simulator can run the real AVR firmware in libsimavr" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Werror)
 if(MECANUM_SANITIZE)
@@ -23,6 +24,10 @@ find_package(fmt REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+if(MECANUM_PIL)
+  # A missing simavr is a configure error (scripts/deps.sh installs libsimavr-dev), not a silent skip.
+  pkg_check_modules(SIMAVR REQUIRED IMPORTED_TARGET simavr)
+endif()
 
 add_subdirectory(src)
 add_subdirectory(apps)

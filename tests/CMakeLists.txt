@@ -147,3 +147,10 @@ mecanum_test(test_vda5050 SOURCES test_vda5050.cpp LIBS mecanum_vda5050 mecanum_
 target_compile_definitions(test_vda5050 PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MOSQUITTO_BIN="${MOSQUITTO_BIN}" MECANUM_BIN="$<TARGET_FILE:mecanum>")
 add_dependencies(test_vda5050 mecanum)
+
+# Processor in the loop: the real firmware ELF in simavr as the simulated vehicle.
+if(MECANUM_PIL AND MECANUM_FIRMWARE_ELF)
+  mecanum_test(test_pil SOURCES test_pil.cpp LIBS mecanum_sim mecanum_io mecanum_service mecanum_sim_backend fmt::fmt)
+  target_compile_definitions(test_pil PRIVATE MECANUM_FIRMWARE_ELF="${MECANUM_FIRMWARE_ELF}" MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(test_pil firmware)
+endif()

@@ -1,6 +1,7 @@
 #include "sim/vehicle_model.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -10,30 +11,24 @@ namespace mecanum::sim {
 
 VehicleModel::VehicleModel(const VehicleModelConfig& cfg, const ConfigurationSpace* space,
                            const Pose2& start)
-    : cfg_(cfg), space_(space), rng_(cfg.seed), pose_(start) {
-  mecanum_fw::Settings s;
-  mecanum_fw::settings_defaults(s);
-  s.counts_per_rev = static_cast<uint32_t>(std::lround(cfg.counts_per_rev));
-  core_.begin(s, 0);
-  steps_per_tick_ =
-      std::max(1, static_cast<int>(std::lround(mecanum_fw::kTickMs * 1e-3 / cfg.physics_dt)));
+    : cfg_(cfg),
+      space_(space),
+      firmware_(make_vehicle_firmware(cfg.firmware_elf, cfg.counts_per_rev)),
+      rng_(cfg.seed),
+      pose_(start) {}
+
+const mecanum_fw::VehicleCore& VehicleModel::firmware() const {
+  const auto* core = firmware_->host_core();
+  if (!core) throw std::logic_error("the vehicle runs " + firmware_->describe() + ", not the host core");
+  return *core;
 }
 
 void VehicleModel::receive(char c) {
-  const auto now = static_cast<uint32_t>(std::lround(time() * 1e3));
-  // As the AVR's main loop: no byte while the reply queue is full (the sink
-  // here has unbounded room, so writing the queue out empties it).
-  if (!core_.accepting()) {
-    while (core_.poll(now, out_)) {
-    }
-  }
-  core_.receive(c, now);
+  firmware_->receive(static_cast<uint8_t>(c));
 }
 
 std::string VehicleModel::take_output() {
-  std::string t;
-  t.swap(out_.text);
-  return t;
+  return firmware_->take_output();
 }
 
 void VehicleModel::step() {
@@ -64,15 +59,10 @@ void VehicleModel::step() {
   }
   twist_ = collided() ? Twist2{} : body;
   ++steps_;
-  if (steps_ % static_cast<std::uint64_t>(steps_per_tick_) == 0) {
-    int32_t counts[4];
-    for (int i = 0; i < 4; ++i) counts[i] = static_cast<int32_t>(std::floor(encoder_[i]));
-    core_.tick(static_cast<uint32_t>(std::lround(time() * 1e3)), counts, pwm_);
-  }
-  // As the AVR main loop between ticks: the newest motion line takes effect
-  // once the link is quiet; replies (unbounded room here) are written at once.
-  while (core_.poll(static_cast<uint32_t>(std::lround(time() * 1e3)), out_)) {
-  }
+  // The firmware runs through this step while the encoders turn; the motors
+  // take its new duty from the next step on.
+  firmware_->run_until(time(), encoder_);
+  firmware_->pwm(pwm_);
 }
 
 }  // namespace mecanum::sim

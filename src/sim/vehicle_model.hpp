@@ -1,17 +1,20 @@
 #pragma once
-// Simulated Nexus vehicle: the firmware's own core (protocol, watchdog, ramps,
-// fixed-point wheel PI) drives four first-order motors; encoders quantise the
-// wheel rotation; the body moves by the wheels' forward kinematics with
-// seeded slip (Mecanum rollers lose more sideways); obstacles and the
-// workspace border stop it.
+// Simulated Nexus vehicle: the firmware (its portable core compiled for the
+// host, or the real AVR binary in simavr: sim/vehicle_firmware.hpp) drives
+// four first-order motors; encoders quantise the wheel rotation; the body
+// moves by the wheels' forward kinematics with seeded slip (Mecanum rollers
+// lose more sideways); obstacles and the workspace border stop it.
 
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <random>
 #include <string>
 
 #include "core/pose2.hpp"
 #include "kinematics/mecanum.hpp"
 #include "planning/cspace.hpp"
+#include "sim/vehicle_firmware.hpp"
 #include "vehicle_core.h"
 
 namespace mecanum::sim {
@@ -26,12 +29,16 @@ struct VehicleModelConfig {
   double physics_dt = 0.001;          ///< s
   std::uint64_t seed = 1;
   bool ideal = false;  ///< no slip, no sideways loss
+  /// Empty: the host-compiled firmware core; else the AVR firmware ELF run in
+  /// simavr (processor in the loop; validate it first with check_avr_elf).
+  std::string firmware_elf;
 };
 
 class VehicleModel {
  public:
   /// `space` (may be null) detects collisions of the vehicle disc; it must
-  /// outlive the model. The firmware starts with its default settings.
+  /// outlive the model. The firmware starts with its default settings; an
+  /// unusable `cfg.firmware_elf` throws std::runtime_error.
   VehicleModel(const VehicleModelConfig& cfg, const ConfigurationSpace* space, const Pose2& start);
 
   /// A byte arriving at the vehicle's UART.
@@ -46,21 +53,23 @@ class VehicleModel {
   [[nodiscard]] const Twist2& body_twist() const { return twist_; }  ///< vehicle frame, true
   [[nodiscard]] bool collided() const { return !collision_.empty(); }
   [[nodiscard]] const std::string& collision() const { return collision_; }
-  [[nodiscard]] const mecanum_fw::VehicleCore& firmware() const { return core_; }
+  /// The host-compiled core (throws std::logic_error with the AVR binary: its
+  /// state lives in the AVR's RAM).
+  [[nodiscard]] const mecanum_fw::VehicleCore& firmware() const;
+  /// The firmware's state where it is visible without the protocol (host core only).
+  [[nodiscard]] std::optional<mecanum_fw::State> firmware_state() const {
+    return firmware_->state();
+  }
+  /// Which firmware runs the vehicle (for people).
+  [[nodiscard]] std::string firmware_description() const { return firmware_->describe(); }
   [[nodiscard]] const int16_t* pwm() const { return pwm_; }
   /// The wheels stop turning from now on (held or jammed); encoders read no motion.
   void block() { blocked_ = true; }
 
  private:
-  struct Sink final : mecanum_fw::Sink {
-    std::string text;
-    void write(const char* s) override { text += s; }
-  };
-
   VehicleModelConfig cfg_;
   const ConfigurationSpace* space_;
-  mecanum_fw::VehicleCore core_;
-  Sink out_;
+  std::unique_ptr<VehicleFirmware> firmware_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> unit_{0.0, 1.0};
   Pose2 pose_;
@@ -69,7 +78,6 @@ class VehicleModel {
   double encoder_[4] = {0, 0, 0, 0};  ///< fractional counts
   int16_t pwm_[4] = {0, 0, 0, 0};
   std::uint64_t steps_ = 0;
-  int steps_per_tick_;
   std::string collision_;
   bool blocked_ = false;
 };

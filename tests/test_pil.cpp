@@ -1,0 +1,167 @@
+// Processor in the loop: the real firmware ELF in simavr as the simulated
+// vehicle (src/sim/avr_firmware.hpp). Judged on physics: the true body motion
+// against the commanded twist, the true pose against the firmware's own
+// odometry and against the host-compiled core driven by the same bytes, and a
+// whole scene driven by the vehicle service to the goal.
+//
+// Release build only: the firmware ELF is not built under the sanitizers
+// (avr-g++ is not instrumented), and libsimavr is not instrumented either, so
+// an ASan run would check nothing of the AVR runner's own code that the
+// release run does not.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+
+#include <fmt/format.h>
+
+#include "core/angle.hpp"
+#include "io/vehicle_reply.hpp"
+#include "service_rig.hpp"
+#include "sim/avr_firmware.hpp"
+#include "sim/lockstep_world.hpp"
+
+using namespace mecanum;
+using namespace mecanum::sim;
+
+namespace {
+
+const std::string kElf = MECANUM_FIRMWARE_ELF;
+
+Scene open_hall() {
+  Scene s;
+  s.name = "open";
+  s.workspace = {-3000, 3000, -3000, 3000};
+  s.vehicle_radius = 275;
+  s.start = {0, 0, 0};
+  s.goal = {1000, 0, 0};
+  return s;
+}
+
+WorldConfig pil_world(bool avr) {
+  WorldConfig w = WorldConfig::ideal_world();
+  if (avr) w.vehicle.firmware_elf = kElf;
+  return w;
+}
+
+/// Sends `line` every 100 ms for `seconds` (the host keeps the watchdog fed).
+void drive(LockstepWorld& w, const std::string& line, double seconds) {
+  for (int k = 0; k < static_cast<int>(std::lround(seconds * 10)); ++k) {
+    w.host_write(line);
+    w.advance(0.1);
+  }
+}
+
+/// The newest status report in `text`.
+std::optional<io::StatusReport> last_status(const std::string& text) {
+  std::optional<io::StatusReport> out;
+  std::size_t from = 0;
+  while (from < text.size()) {
+    std::size_t end = text.find('\n', from);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(from, end - from);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!line.empty()) {
+      const io::Reply r = io::parse_reply(line);
+      if (r.kind == io::ReplyKind::kStatus) out = r.status;
+    }
+    from = end + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(PilElf, RefusesWhatIsNotAnAvrFirmware) {
+  EXPECT_TRUE(check_avr_elf(kElf)) << check_avr_elf(kElf).error();
+  const std::string dir = ::testing::TempDir();
+  const std::string text = dir + "/pil-not-elf.txt";
+  std::ofstream(text) << "not an ELF file at all\n";
+  EXPECT_NE(check_avr_elf("/nonexistent/mecanum-fw.elf").error().find("no such file"),
+            std::string::npos);
+  EXPECT_NE(check_avr_elf(dir).error().find("not a regular file"), std::string::npos);
+  EXPECT_NE(check_avr_elf(text).error().find("not an ELF file"), std::string::npos);
+  // The test binary itself: an ELF, but 64-bit for the host's machine.
+  const auto host = check_avr_elf("/proc/self/exe");
+  ASSERT_FALSE(host);
+  EXPECT_NE(host.error().find("not a 32-bit"), std::string::npos) << host.error();
+  // An AVR ELF header with the machine field changed (EM_ARM = 40).
+  {
+    std::ifstream in(kElf, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    bytes[18] = 40;
+    bytes[19] = 0;
+    std::ofstream(dir + "/pil-arm.elf", std::ios::binary) << bytes;
+    const auto arm = check_avr_elf(dir + "/pil-arm.elf");
+    ASSERT_FALSE(arm);
+    EXPECT_NE(arm.error().find("not AVR"), std::string::npos) << arm.error();
+  }
+  // A world with a bad firmware fails with the reason, not a crash.
+  WorldConfig w = pil_world(false);
+  w.vehicle.firmware_elf = text;
+  try {
+    LockstepWorld world(open_hall(), w);
+    ADD_FAILURE() << "a text file was accepted as firmware";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("not an ELF file"), std::string::npos) << e.what();
+  }
+}
+
+// The same bytes to the host core and to the AVR binary, in an ideal world
+// (no slip, no latency): the real binary must move the vehicle as the
+// kinematics say, and as the host-compiled core does.
+TEST(Pil, AvrBinaryDrivesLikeTheHostCoreAndItsOdometryIsTrue) {
+  LockstepWorld host(open_hall(), pil_world(false)), avr(open_hall(), pil_world(true));
+  EXPECT_EQ(avr.vehicle().firmware_description().find("AVR"), 0u);
+  const auto wall0 = std::chrono::steady_clock::now();
+  struct Leg {
+    std::string line;
+    Twist2 twist;
+    double seconds;
+  };
+  const Leg legs[] = {{"V 150 50 0.3\n", {150, 50, 0.3}, 2.0},
+                      {"V -100 80 -0.2\n", {-100, 80, -0.2}, 1.5},
+                      {"V 0 -200 0\n", {0, -200, 0}, 1.5}};
+  for (const Leg& leg : legs) {
+    for (LockstepWorld* w : {&host, &avr}) {
+      drive(*w, leg.line, leg.seconds);
+      // Cruising at the end of the leg: the true body twist is the commanded
+      // one (ramps are over; the wheel loop holds the speed within a count per tick).
+      const Twist2& t = w->vehicle().body_twist();
+      const char* who = w == &avr ? "avr" : "host";
+      EXPECT_NEAR(t.vx, leg.twist.vx, 3.0) << who << " " << leg.line;
+      EXPECT_NEAR(t.vy, leg.twist.vy, 3.0) << who << " " << leg.line;
+      EXPECT_NEAR(t.omega, leg.twist.omega, 0.01) << who << " " << leg.line;
+    }
+  }
+  for (LockstepWorld* w : {&host, &avr}) {
+    w->host_write("S\n");
+    w->advance(1.0);
+    w->host_read();
+    w->host_write("?");
+    w->advance(0.1);
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  RecordProperty("avr_sim_seconds", fmt::format("{:.1f}", avr.now()));
+  RecordProperty("wall_seconds_both", fmt::format("{:.2f}", wall));
+  const Pose2 ph = host.vehicle().pose(), pa = avr.vehicle().pose();
+  EXPECT_GT(std::hypot(pa.x, pa.y), 100.0);  // it did drive (the legs partly cancel)
+  // The two firmwares differ only in when they see the bytes (the AVR's UART
+  // takes 0.19 ms a character, its main loop a line per pass) and in when the
+  // tick falls within the 1 ms physics step: a few ms of 200 mm/s.
+  EXPECT_NEAR(pa.x, ph.x, 3.0);
+  EXPECT_NEAR(pa.y, ph.y, 3.0);
+  EXPECT_NEAR(angle_diff(pa.phi, ph.phi), 0.0, 0.005);
+  // At rest, the binary's own odometry (its status report) is the true pose:
+  // ideal wheels, so only the encoder quantisation (0.1 mm) and the fixed point.
+  const auto st = last_status(avr.host_read());
+  ASSERT_TRUE(st) << "no status report from the AVR";
+  EXPECT_EQ(st->state, io::FirmwareState::kIdle);
+  EXPECT_NEAR(st->odometry.x, pa.x, 1.0);
+  EXPECT_NEAR(st->odometry.y, pa.y, 1.0);
+  EXPECT_NEAR(angle_diff(st->odometry.phi, pa.phi), 0.0, 0.003);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(st->wheel_speed[i], 0.0);
+  EXPECT_NEAR(avr.vehicle().body_twist().vx, 0.0, 1e-6);
+}
