@@ -1,6 +1,6 @@
 # Front door of mecanum. Every target installs missing Debian packages first
 # (scripts/deps.sh is idempotent), then builds into build/.
-#   make demo    - the main job
+#   make demo    - the main job;  make demo PIL=1 - the same on the real firmware binary in simavr
 #   make console - the simulated lab with the operator console (prints its URL; Ctrl-C ends)
 #   make test    - the whole suite: release build + ASan/UBSan build
 #   make build   - release build only (build/bin/mecanum)
@@ -45,8 +45,10 @@ firmware: deps
 flash: firmware
 	avrdude -p atmega328p -c arduino -P $(PORT) -b $(FLASH_BAUD) -D -U flash:w:build/firmware/mecanum-fw.hex:i
 
+# PIL=1: processor in the loop, the simulated vehicle runs build/firmware/mecanum-fw.elf (built by build).
+DEMO_ARGS = $(if $(filter 1,$(PIL)),--firmware build/firmware/mecanum-fw.elf)
 demo: build
-	@./build/bin/mecanum demo
+	@./build/bin/mecanum demo $(DEMO_ARGS)
 
 console: build
 	@./build/bin/mecanum demo --interactive

@@ -11,6 +11,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -30,7 +31,8 @@ struct TruthSample {
   double t;
   Pose2 pose;
   Twist2 twist;  ///< vehicle frame, true
-  mecanum_fw::State firmware;
+  /// The firmware's own state (nullopt with the AVR binary: it lives in its RAM).
+  std::optional<mecanum_fw::State> firmware;
 };
 
 class ServiceRig {
@@ -51,7 +53,7 @@ class ServiceRig {
       std::lock_guard lock(mutex_);
       if (fault_) fault_(t, sim_->world());
       const auto& v = sim_->world().vehicle();
-      truth_.push_back({t, v.pose(), v.body_twist(), v.firmware().state()});
+      truth_.push_back({t, v.pose(), v.body_twist(), v.firmware_state()});
     });
   }
   ~ServiceRig() { svc_->shutdown(); }

@@ -165,3 +165,45 @@ TEST(Pil, AvrBinaryDrivesLikeTheHostCoreAndItsOdometryIsTrue) {
   for (int i = 0; i < 4; ++i) EXPECT_EQ(st->wheel_speed[i], 0.0);
   EXPECT_NEAR(avr.vehicle().body_twist().vx, 0.0, 1e-6);
 }
+
+// A whole scene on the real binary through the vehicle service (the same code
+// as `mecanum serve --sim --firmware ELF`), with the default noisy world:
+// the goal metrics of the host-compiled core.
+TEST(Pil, ServiceDrivesASceneToTheGoalOnTheRealBinary) {
+  using namespace mecanum::testing;
+  const Scene scene = load_test_scene("thesis-lab");
+  const auto outline = ConfigurationSpace::vehicle_outline(scene);
+  const auto wall0 = std::chrono::steady_clock::now();
+  ServiceRig rig(scene, 1, false, 1e9, {},
+                 [](WorldConfig& w) { w.vehicle.firmware_elf = kElf; });
+  rig.start();
+  const auto r = rig.svc().submit({scene.goal, {}});
+  ASSERT_TRUE(r.ok()) << r.message;
+  const auto m = rig.wait_mission(r.mission_id);
+  rig.svc().shutdown();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  ASSERT_EQ(m.status, service::MissionStatus::kReached) << m.end_reason;
+  const TruthSample end = rig.last_truth();
+  EXPECT_LE((end.pose.position() - scene.goal.position()).norm(), 5.0);
+  EXPECT_LE(std::abs(angle_diff(end.pose.phi, scene.goal.phi)), 0.01);
+  EXPECT_FALSE(end.firmware);  // the state is the AVR's own, not visible here
+  for (const auto& s : rig.truth()) ASSERT_GT(outline.clearance(s.pose.position()), 0.0);
+  // Tracking, judged on the truth: the true pose against the reference the
+  // service commanded, every tick while the mission moved the vehicle.
+  double sum = 0;
+  long n = 0;
+  for (const auto& s : rig.svc().log()) {
+    if (!s.truth || s.tick.mode != service::Mode::kMoving || s.tick.mission != r.mission_id)
+      continue;
+    sum += (s.truth->position() - s.tick.reference.position()).norm_sq();
+    ++n;
+  }
+  ASSERT_GT(n, 100);
+  const double rms = std::sqrt(sum / static_cast<double>(n));
+  EXPECT_LE(rms, 10.0);
+  RecordProperty("simulated_s", fmt::format("{:.1f}", m.ended_t));
+  RecordProperty("wall_s", fmt::format("{:.1f}", wall));
+  RecordProperty("true_rms_mm", fmt::format("{:.2f}", rms));
+  std::printf("thesis-lab on the AVR binary: %.1f s simulated in %.1f s wall, true RMS %.2f mm\n",
+              m.ended_t, wall, rms);
+}

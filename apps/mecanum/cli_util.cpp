@@ -5,6 +5,9 @@
 #include <ctime>
 
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include "sim/vehicle_firmware.hpp"
 
 namespace mecanum::cli {
 
@@ -62,6 +65,17 @@ void require_positive(double value, const std::string& what, bool allow_zero) {
   if (!std::isfinite(value) || value < 0.0 || (!allow_zero && value == 0.0))
     throw UsageError(fmt::format("{} must be a finite number {} 0 (got {})", what,
                                  allow_zero ? ">=" : ">", value));
+}
+
+void add_firmware_option(CLI::App& app, std::string& elf) {
+  app.add_option("--firmware", elf,
+                 "simulated vehicle runs this AVR firmware ELF in simavr (processor in the loop, "
+                 "e.g. build/firmware/mecanum-fw.elf); default: the host-compiled core");
+}
+
+void require_firmware(const std::string& elf) {
+  if (elf.empty()) return;
+  if (auto ok = sim::check_avr_elf(elf); !ok) throw UsageError("--firmware: " + ok.error());
 }
 
 }  // namespace mecanum::cli

@@ -8,6 +8,10 @@
 #include "core/pose2.hpp"
 #include "core/twist2.hpp"
 
+namespace CLI {
+class App;
+}
+
 namespace mecanum::cli {
 
 /// Bad command-line input: main prints "mecanum <cmd>: <what>" and exits 2.
@@ -28,5 +32,11 @@ std::string default_report_dir();
 
 /// Throws UsageError unless value is finite and > 0 (or >= 0 with allow_zero).
 void require_positive(double value, const std::string& what, bool allow_zero = false);
+
+/// --firmware ELF of the simulated lab (processor in the loop: the real AVR binary in
+/// simavr as the vehicle's firmware; without it the host-compiled core runs).
+void add_firmware_option(CLI::App& app, std::string& elf);
+/// Throws UsageError with the reason unless `elf` is empty or can be the AVR firmware.
+void require_firmware(const std::string& elf);
 
 }  // namespace mecanum::cli

@@ -35,6 +35,7 @@ struct DemoOptions {
   std::uint64_t seed = 1;
   bool interactive = false;
   std::string scene_out;
+  std::string firmware;  ///< AVR ELF for the simulated vehicle (processor in the loop)
 };
 
 /// 127.0.0.1:8080 when it is free, else any free port (the URL is printed).
@@ -64,6 +65,7 @@ int run_interactive(const DemoOptions& o) {
              scene->name);
   sim::WorldConfig w;
   w.seed = o.seed;
+  w.vehicle.firmware_elf = o.firmware;
   service::ServiceConfig cfg;
   cfg.engine.planner.planner = o.planner;
   cfg.engine.planner.seed = o.seed;
@@ -75,7 +77,8 @@ int run_interactive(const DemoOptions& o) {
 /// The simulator child process; stopped (SIGTERM, then SIGKILL) when destroyed.
 class SimWorldProcess {
  public:
-  SimWorldProcess(const std::string& scene, const std::string& link, std::uint64_t seed) {
+  SimWorldProcess(const std::string& scene, const std::string& link, std::uint64_t seed,
+                  const std::string& firmware) {
     int fds[2];
     if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
     pid_ = fork();
@@ -85,8 +88,13 @@ class SimWorldProcess {
       close(fds[0]);
       close(fds[1]);
       const std::string s = std::to_string(seed);
-      execl("/proc/self/exe", "mecanum", "sim-world", "--scene", scene.c_str(), "--port", "0",
-            "--link", link.c_str(), "--seed", s.c_str(), static_cast<char*>(nullptr));
+      if (firmware.empty())
+        execl("/proc/self/exe", "mecanum", "sim-world", "--scene", scene.c_str(), "--port", "0",
+              "--link", link.c_str(), "--seed", s.c_str(), static_cast<char*>(nullptr));
+      else
+        execl("/proc/self/exe", "mecanum", "sim-world", "--scene", scene.c_str(), "--port", "0",
+              "--link", link.c_str(), "--seed", s.c_str(), "--firmware", firmware.c_str(),
+              static_cast<char*>(nullptr));
       _exit(127);
     }
     close(fds[1]);
@@ -125,6 +133,7 @@ class SimWorldProcess {
 };
 
 int run_demo(const DemoOptions& o) {
+  require_firmware(o.firmware);
   if (o.interactive) return run_interactive(o);
   const auto scene = load_scene(o.scene);
   if (!scene) throw UsageError(scene.error());
@@ -135,12 +144,13 @@ int run_demo(const DemoOptions& o) {
   parse_listen(o.listen, "--listen");
   install_signal_handlers();
 
-  fmt::print("mecanum demo: scene '{}' ({:.0f} x {:.0f} mm, {} obstacles), simulated lab\n",
+  fmt::print("mecanum demo: scene '{}' ({:.0f} x {:.0f} mm, {} obstacles), simulated lab{}\n",
              scene->name, scene->workspace.xmax - scene->workspace.xmin,
-             scene->workspace.ymax - scene->workspace.ymin, scene->obstacles.size());
+             scene->workspace.ymax - scene->workspace.ymin, scene->obstacles.size(),
+             o.firmware.empty() ? "" : ", vehicle firmware " + o.firmware + " in simavr");
   int code = 0;
   {
-    SimWorldProcess world(o.scene, link, o.seed);
+    SimWorldProcess world(o.scene, link, o.seed, o.firmware);
     const std::string banner = world.wait_ready(std::chrono::seconds(5));
     const auto at = banner.find("tracker: ");
     const auto slash = at == std::string::npos ? at : banner.find("/index.html", at);
@@ -188,6 +198,7 @@ Command add_demo(CLI::App& parent) {
   app->add_flag("--interactive", o->interactive,
                 "the simulated lab with the operator console, no missions of its own, until "
                 "Ctrl-C (listens on 127.0.0.1:8080, or a free port)");
+  add_firmware_option(*app, o->firmware);
   app->add_option("--scene-out", o->scene_out,
                   "with --interactive: where the console's \"save scene\" writes");
   return {app, [o] { return run_demo(*o); }};

@@ -16,7 +16,7 @@ namespace mecanum::cli {
 namespace {
 
 struct ServeCli {
-  std::string scene, report, scene_out, listen = "127.0.0.1:8080", planner = "visibility";
+  std::string scene, report, scene_out, listen = "127.0.0.1:8080", planner = "visibility", firmware;
   bool sim = false, ideal = false, legacy = false;
   std::uint64_t seed = 1;
   double speed = 1.0, body = 0, tol = 5.0;
@@ -42,8 +42,11 @@ int run_serve(ServeCli o) {
     if (!(o.speed > 0 && o.speed <= 1000)) throw UsageError("--speed: must be in (0, 1000]");
     sim::WorldConfig w = o.ideal ? sim::WorldConfig::ideal_world(o.seed) : sim::WorldConfig{};
     w.seed = o.seed;
+    require_firmware(o.firmware);
+    w.vehicle.firmware_elf = o.firmware;
     backend = std::make_unique<sim::SimBackend>(*scene, w, o.speed);
   } else {
+    if (!o.firmware.empty()) throw UsageError("--firmware needs --sim (it is the simulated vehicle's)");
     if (o.lab.tracker_url.empty() || o.body <= 0 || o.lab.serial.empty())
       throw UsageError("without --sim, --tracker URL, --body DIST and --serial DEV are required");
     o.lab.body_distance = o.body;
@@ -90,6 +93,7 @@ Command add_serve(CLI::App& parent) {
   auto* sim = app->add_flag("--sim", o->sim, "the simulated lab in this process");
   app->add_option("--seed", o->seed, "random seed (simulation, planner)")->capture_default_str();
   app->add_flag("--ideal", o->ideal, "simulation without noise, latency or slip");
+  add_firmware_option(*app, o->firmware);
   app->add_option("--speed", o->speed, "simulated seconds per wall-clock second")
       ->capture_default_str();
   auto* tracker = app->add_option("--tracker", o->lab.tracker_url, "2dTracker URL (lab)");

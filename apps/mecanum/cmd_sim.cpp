@@ -14,7 +14,7 @@ namespace mecanum::cli {
 namespace {
 
 struct SimCli {
-  std::string scene, report, listen, planner = "visibility";
+  std::string scene, report, listen, planner = "visibility", firmware;
   std::uint64_t seed = 1;
   bool ideal = false;
   double speed = 0, tol = 5.0;
@@ -29,6 +29,8 @@ int run_sim(const SimCli& o) {
   if (!o.listen.empty()) parse_listen(o.listen, "--listen");
   sim::WorldConfig w = o.ideal ? sim::WorldConfig::ideal_world(o.seed) : sim::WorldConfig{};
   w.seed = o.seed;
+  require_firmware(o.firmware);
+  w.vehicle.firmware_elf = o.firmware;
   service::ServiceConfig cfg;
   cfg.engine.planner.planner = o.planner;
   cfg.engine.planner.seed = o.seed;
@@ -49,6 +51,7 @@ Command add_sim(CLI::App& parent) {
   app->add_option("--seed", o->seed, "random seed (noise, slip, link, planner)")
       ->capture_default_str();
   app->add_flag("--ideal", o->ideal, "no noise, latency or slip");
+  add_firmware_option(*app, o->firmware);
   app->add_option("--speed", o->speed, "simulated seconds per wall second (0: as fast as possible)")
       ->capture_default_str();
   app->add_option("--listen", o->listen, "also serve the HTTP API on HOST:PORT");

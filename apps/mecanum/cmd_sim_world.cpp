@@ -22,7 +22,7 @@ void on_signal(int) {
 }
 
 struct SimWorldCli {
-  std::string scene, link;
+  std::string scene, link, firmware;
   int port = 1201;
   std::uint64_t seed = 1;
   bool ideal = false;
@@ -35,11 +35,13 @@ int run_sim_world(const SimWorldCli& o) {
   if (o.port < 0 || o.port > 65535)
     throw UsageError(fmt::format("--port {} is not a TCP port", o.port));
   require_positive(o.duration, "--duration", true);
+  require_firmware(o.firmware);
   sim::SimWorldOptions opt;
   opt.port = o.port;
   opt.link = o.link;
   opt.world = o.ideal ? sim::WorldConfig::ideal_world(o.seed) : sim::WorldConfig{};
   opt.world.seed = o.seed;
+  opt.world.vehicle.firmware_elf = o.firmware;
   auto server = sim::SimWorldServer::start(*scene, opt);
   if (!server) {
     std::fprintf(stderr, "mecanum sim-world: %s\n", server.error().c_str());
@@ -50,6 +52,7 @@ int run_sim_world(const SimWorldCli& o) {
   std::signal(SIGTERM, on_signal);
   fmt::print("sim-world: scene '{}', vehicle at ({:.0f}, {:.0f}, {:.3f}), seed {}{}\n", scene->name,
              scene->start.x, scene->start.y, scene->start.phi, o.seed, o.ideal ? ", ideal" : "");
+  if (!o.firmware.empty()) fmt::print("firmware: {} in simavr (real time)\n", o.firmware);
   fmt::print("tracker: http://127.0.0.1:{}/index.html\n", s->port());
   fmt::print("serial: {}{}\n", s->serial_path(),
              o.link.empty() ? "" : " (linked at " + o.link + ")");
@@ -88,6 +91,7 @@ Command add_sim_world(CLI::App& parent) {
   app->add_option("--seed", o->seed, "random seed of noise, slip and link")->capture_default_str();
   app->add_flag("--ideal", o->ideal, "no noise, latency, dropouts, outliers or slip");
   app->add_option("--duration", o->duration, "stop after S seconds (default: until Ctrl-C)");
+  add_firmware_option(*app, o->firmware);
   return {app, [o] { return run_sim_world(*o); }};
 }
 
