@@ -153,4 +153,7 @@ if(MECANUM_PIL AND MECANUM_FIRMWARE_ELF)
   mecanum_test(test_pil SOURCES test_pil.cpp LIBS mecanum_sim mecanum_io mecanum_service mecanum_sim_backend fmt::fmt)
   target_compile_definitions(test_pil PRIVATE MECANUM_FIRMWARE_ELF="${MECANUM_FIRMWARE_ELF}" MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(test_pil firmware)
+  add_test(NAME pil_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_pil_cli.sh
+           $<TARGET_FILE:mecanum> ${MECANUM_FIRMWARE_ELF} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(pil_cli PROPERTIES TIMEOUT 180 LABELS simavr)
 endif()

@@ -143,7 +143,8 @@ TEST(Pil, AvrBinaryDrivesLikeTheHostCoreAndItsOdometryIsTrue) {
     w->host_write("?");
     w->advance(0.1);
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   RecordProperty("avr_sim_seconds", fmt::format("{:.1f}", avr.now()));
   RecordProperty("wall_seconds_both", fmt::format("{:.2f}", wall));
   const Pose2 ph = host.vehicle().pose(), pa = avr.vehicle().pose();
@@ -174,14 +175,14 @@ TEST(Pil, ServiceDrivesASceneToTheGoalOnTheRealBinary) {
   const Scene scene = load_test_scene("thesis-lab");
   const auto outline = ConfigurationSpace::vehicle_outline(scene);
   const auto wall0 = std::chrono::steady_clock::now();
-  ServiceRig rig(scene, 1, false, 1e9, {},
-                 [](WorldConfig& w) { w.vehicle.firmware_elf = kElf; });
+  ServiceRig rig(scene, 1, false, 1e9, {}, [](WorldConfig& w) { w.vehicle.firmware_elf = kElf; });
   rig.start();
   const auto r = rig.svc().submit({scene.goal, {}});
   ASSERT_TRUE(r.ok()) << r.message;
   const auto m = rig.wait_mission(r.mission_id);
   rig.svc().shutdown();
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   ASSERT_EQ(m.status, service::MissionStatus::kReached) << m.end_reason;
   const TruthSample end = rig.last_truth();
   EXPECT_LE((end.pose.position() - scene.goal.position()).norm(), 5.0);

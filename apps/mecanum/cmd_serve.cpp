@@ -46,7 +46,8 @@ int run_serve(ServeCli o) {
     w.vehicle.firmware_elf = o.firmware;
     backend = std::make_unique<sim::SimBackend>(*scene, w, o.speed);
   } else {
-    if (!o.firmware.empty()) throw UsageError("--firmware needs --sim (it is the simulated vehicle's)");
+    if (!o.firmware.empty())
+      throw UsageError("--firmware needs --sim (it is the simulated vehicle's)");
     if (o.lab.tracker_url.empty() || o.body <= 0 || o.lab.serial.empty())
       throw UsageError("without --sim, --tracker URL, --body DIST and --serial DEV are required");
     o.lab.body_distance = o.body;

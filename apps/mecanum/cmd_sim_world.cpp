@@ -74,6 +74,9 @@ int run_sim_world(const SimWorldCli& o) {
   const Pose2 p = s->true_pose();
   fmt::print("sim-world: stopped after {:.1f} s, vehicle at ({:.1f}, {:.1f}, {:.3f})\n",
              s->sim_time(), p.x, p.y, p.phi);
+  if (s->dropped_time() > 0)
+    fmt::print("sim-world: the simulation ran {:.1f} s behind real time (too slow a CPU for it)\n",
+               s->dropped_time());
   return 0;
 }
 

@@ -49,7 +49,8 @@ struct AvrFirmware::Impl final : AvrPinDriver {
   bool xon = false;
   std::deque<uint8_t> rx;  ///< bytes arrived at the pin while simavr's receive FIFO is full
   std::string out;
-  double position[4] = {0, 0, 0, 0};  ///< encoder positions (fractional counts) at the last run_until
+  double position[4] = {0, 0, 0,
+                        0};  ///< encoder positions (fractional counts) at the last run_until
   long long count[4] = {0, 0, 0, 0};  ///< whole counts the pins show
   int crashes = 0;
   struct Device {
@@ -85,7 +86,8 @@ struct AvrFirmware::Impl final : AvrPinDriver {
     const int k = pin.port - 'B';
     const auto bit = static_cast<uint8_t>(1u << pin.bit);
     external_mask[k] |= bit;
-    external_value[k] = static_cast<uint8_t>(level ? external_value[k] | bit : external_value[k] & ~bit);
+    external_value[k] =
+        static_cast<uint8_t>(level ? external_value[k] | bit : external_value[k] & ~bit);
     avr_ioport_external_t e{};
     e.name = static_cast<unsigned char>(pin.port);
     e.mask = external_mask[k];
@@ -205,8 +207,8 @@ void AvrFirmware::run_until(double t, const double counts[4]) {
     const double p0 = m.position[i], p1 = counts[i];
     const auto target = static_cast<long long>(std::floor(p1));
     if (target == m.count[i] || p1 == p0) return kNever;
-    const double boundary = target > m.count[i] ? static_cast<double>(m.count[i] + 1)
-                                                : static_cast<double>(m.count[i]);
+    const double boundary =
+        target > m.count[i] ? static_cast<double>(m.count[i] + 1) : static_cast<double>(m.count[i]);
     const double f = std::clamp((boundary - p0) / (p1 - p0), 0.0, 1.0);
     return start + static_cast<avr_cycle_count_t>(std::ceil(f * span));
   };
@@ -218,7 +220,8 @@ void AvrFirmware::run_until(double t, const double counts[4]) {
     for (int i = 0; i < 4; ++i) next = std::min(next, edge[i]);
     for (AvrPinDevice* d : m.devices) {
       const double e = d->next_event();
-      if (std::isfinite(e)) next = std::min(next, static_cast<avr_cycle_count_t>(std::max(0.0, e * kHz)));
+      if (std::isfinite(e))
+        next = std::min(next, static_cast<avr_cycle_count_t>(std::max(0.0, e * kHz)));
     }
     while (avr->cycle < next) m.step_cpu();
     for (int i = 0; i < 4; ++i) {

@@ -46,7 +46,9 @@ class AvrPinDevice {
   /// A watched pin changed at simulated time t (s).
   virtual void on_pin(AvrPin pin, bool level, double t, AvrPinDriver& driver) = 0;
   /// When it next wants to act (s); infinity: not before a pin change.
-  [[nodiscard]] virtual double next_event() const { return std::numeric_limits<double>::infinity(); }
+  [[nodiscard]] virtual double next_event() const {
+    return std::numeric_limits<double>::infinity();
+  }
   /// Called at next_event() (within one instruction).
   virtual void on_event(double /*t*/, AvrPinDriver& /*driver*/) {}
 };

@@ -67,8 +67,9 @@ std::optional<Pose2> SimBackend::truth() const {
 }
 
 std::string SimBackend::describe() const {
-  const std::string fw = world_.vehicle().firmware_state() ? std::string()
-                                                          : ", " + world_.vehicle().firmware_description();
+  const std::string fw = world_.vehicle().firmware_state()
+                             ? std::string()
+                             : ", " + world_.vehicle().firmware_description();
   return fmt::format("simulation (seed {}{}, {}x real time{})", seed_, ideal_ ? ", ideal" : "",
                      speed_, fw);
 }

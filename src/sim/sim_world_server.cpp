@@ -62,6 +62,11 @@ std::string SimWorldServer::collision() const {
 
 void SimWorldServer::loop() {
   using Clock = std::chrono::steady_clock;
+  // The world may fall behind the wall clock by at most this much; what it
+  // cannot catch up beyond (a CPU-bound world: the AVR binary in simavr on a
+  // busy machine) is dropped, so the host sees a slower vehicle, never a
+  // backlog of stale replies.
+  constexpr double kMaxBehind = 0.1;
   const auto t0 = Clock::now();
   auto next = t0;
   while (running_) {
@@ -72,17 +77,33 @@ void SimWorldServer::loop() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       world_.host_write(in);
-      const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-      // Catch up with the wall clock, at most 50 ms per pass (a stalled host
-      // process must not make the simulation jump).
-      const double lag = std::min(wall - world_.now(), 0.05);
-      if (lag >= 0.001) world_.advance(std::floor(lag * 1000.0) / 1000.0);
-      out = world_.host_read();
+    }
+    const double wall = std::chrono::duration<double>(Clock::now() - t0).count() - dropped_;
+    // Catch up with the wall clock, at most 50 ms per pass (a stalled host
+    // process must not make the simulation jump), in slices of 10 ms so that
+    // a tracker request never waits long for the lock.
+    double lag = std::min(wall - sim_time(), 0.05);
+    while (lag >= 0.001) {
+      const double slice = std::min(lag, 0.01);
+      std::lock_guard<std::mutex> lock(mutex_);
+      world_.advance(std::floor(slice * 1000.0) / 1000.0);
+      out += world_.host_read();
+      lag -= std::floor(slice * 1000.0) / 1000.0;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      out += world_.host_read();
+      if (wall - world_.now() > kMaxBehind) dropped_ += wall - world_.now() - kMaxBehind;
     }
     if (!out.empty()) pty_.write(out);
     if (Clock::now() - next > std::chrono::milliseconds(100))
       next = Clock::now();  // overrun: resync
   }
+}
+
+double SimWorldServer::dropped_time() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return dropped_;
 }
 
 std::string SimWorldServer::render_image() const {

@@ -33,6 +33,9 @@ class SimWorldServer {
   [[nodiscard]] const std::string& serial_path() const { return pty_.path(); }
   [[nodiscard]] Pose2 true_pose() const;
   [[nodiscard]] double sim_time() const;
+  /// Wall-clock seconds the world could not keep up with and skipped (it then
+  /// runs slower than real time; 0 unless the machine is too slow for it).
+  [[nodiscard]] double dropped_time() const;
   /// Why the vehicle stopped against an obstacle or the border (empty while free).
   [[nodiscard]] std::string collision() const;
   void stop();
@@ -51,6 +54,7 @@ class SimWorldServer {
   io::HttpServer http_;
   int port_ = 0;
   std::atomic<bool> running_{true};
+  double dropped_ = 0;  ///< guarded by mutex_
   std::thread thread_;
 };
 

@@ -76,7 +76,8 @@ Result<bool> check_avr_elf(const std::string& path) {
   if (h[0] != 0x7F || h[1] != 'E' || h[2] != 'L' || h[3] != 'F')
     return R::fail(fmt::format("{}: not an ELF file (build it with `make firmware`)", path));
   // e_ident[EI_CLASS] 1 = 32 bit, [EI_DATA] 1 = little endian: what avr-gcc writes.
-  if (h[4] != 1 || h[5] != 1) return R::fail(fmt::format("{}: not a 32-bit little-endian ELF", path));
+  if (h[4] != 1 || h[5] != 1)
+    return R::fail(fmt::format("{}: not a 32-bit little-endian ELF", path));
   constexpr unsigned kEmAvr = 83;
   const unsigned machine = h[18] | (h[19] << 8);
   if (machine != kEmAvr)

@@ -19,7 +19,8 @@ VehicleModel::VehicleModel(const VehicleModelConfig& cfg, const ConfigurationSpa
 
 const mecanum_fw::VehicleCore& VehicleModel::firmware() const {
   const auto* core = firmware_->host_core();
-  if (!core) throw std::logic_error("the vehicle runs " + firmware_->describe() + ", not the host core");
+  if (!core)
+    throw std::logic_error("the vehicle runs " + firmware_->describe() + ", not the host core");
   return *core;
 }
 
