@@ -14,6 +14,9 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <limits>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -207,4 +210,51 @@ TEST(Pil, ServiceDrivesASceneToTheGoalOnTheRealBinary) {
   RecordProperty("true_rms_mm", fmt::format("{:.2f}", rms));
   std::printf("thesis-lab on the AVR binary: %.1f s simulated in %.1f s wall, true RMS %.2f mm\n",
               m.ended_t, wall, rms);
+}
+
+// The seam for more hardware on the AVR's pins (the sonar bus later): a device
+// hears the firmware's output pins change and acts at the times it asks for.
+TEST(PilPins, DeviceHearsOutputPinsAndActsOnTime) {
+  // Watches motor 3's DIR pin (D8 = PB0, channel 2): that side is mirrored, so driving
+  // forward sets it low.
+  struct DirProbe final : AvrPinDevice {
+    std::vector<std::pair<double, bool>> changes;
+    double wake = 0.25, woke = -1;
+    [[nodiscard]] std::vector<AvrPin> watched() const override { return {{'B', 0}}; }
+    void on_pin(AvrPin pin, bool level, double t, AvrPinDriver&) override {
+      EXPECT_EQ(pin.port, 'B');
+      EXPECT_EQ(pin.bit, 0);
+      changes.emplace_back(t, level);
+    }
+    [[nodiscard]] double next_event() const override {
+      return woke < 0 ? wake : std::numeric_limits<double>::infinity();
+    }
+    void on_event(double t, AvrPinDriver&) override { woke = t; }
+  };
+  auto fw = AvrFirmware::load(kElf);
+  DirProbe probe;
+  fw->attach(probe);
+  const double counts[4] = {0, 0, 0, 0};
+  double t = 0;
+  auto run = [&](double seconds) {
+    for (const double end = t + seconds; t < end - 1e-9;) {
+      t += 0.001;
+      fw->run_until(t, counts);
+    }
+  };
+  run(0.3);
+  EXPECT_NEAR(probe.woke, 0.25, 1e-6);  // within a few instructions of its time
+  ASSERT_FALSE(probe.changes.empty());
+  EXPECT_TRUE(probe.changes.back().second);  // at rest: duty 0 counts as positive
+  for (char c : std::string("V 100 0 0\n")) fw->receive(static_cast<uint8_t>(c));
+  run(0.2);
+  ASSERT_GE(probe.changes.size(), 2u);
+  EXPECT_FALSE(probe.changes.back().second);
+  EXPECT_GT(probe.changes.back().first, 0.3);         // after the line arrived
+  EXPECT_LT(probe.changes.back().first, 0.3 + 0.02);  // within two ticks of it
+  int16_t duty[4];
+  fw->pwm(duty);
+  EXPECT_LT(duty[2], 0);  // the pin and the duty the runner reads agree
+  EXPECT_GT(duty[0], 0);
+  EXPECT_NE(fw->take_output().find("ok"), std::string::npos);
 }
