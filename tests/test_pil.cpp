@@ -12,6 +12,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <iterator>
 #include <limits>
@@ -119,6 +121,7 @@ TEST(Pil, AvrBinaryDrivesLikeTheHostCoreAndItsOdometryIsTrue) {
   LockstepWorld host(open_hall(), pil_world(false)), avr(open_hall(), pil_world(true));
   EXPECT_EQ(avr.vehicle().firmware_description().find("AVR"), 0u);
   const auto wall0 = std::chrono::steady_clock::now();
+  const std::clock_t cpu0 = std::clock();
   struct Leg {
     std::string line;
     Twist2 twist;
@@ -148,8 +151,12 @@ TEST(Pil, AvrBinaryDrivesLikeTheHostCoreAndItsOdometryIsTrue) {
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   RecordProperty("avr_sim_seconds", fmt::format("{:.1f}", avr.now()));
   RecordProperty("wall_seconds_both", fmt::format("{:.2f}", wall));
+  // How fast simavr runs the binary here (the host core's share is negligible).
+  std::printf("AVR binary: %.1f s simulated in %.2f s of CPU (%.1fx real time), %.2f s wall\n",
+              avr.now(), cpu, avr.now() / cpu, wall);
   const Pose2 ph = host.vehicle().pose(), pa = avr.vehicle().pose();
   EXPECT_GT(std::hypot(pa.x, pa.y), 100.0);  // it did drive (the legs partly cancel)
   // The two firmwares differ only in when they see the bytes (the AVR's UART
