@@ -1,5 +1,6 @@
 #include "sim/sim_world_server.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -72,30 +73,28 @@ void SimWorldServer::loop() {
   while (running_) {
     next += std::chrono::milliseconds(1);
     std::this_thread::sleep_until(next);
-    const std::string in = pty_.read();
-    std::string out;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      world_.host_write(in);
-    }
-    const double wall = std::chrono::duration<double>(Clock::now() - t0).count() - dropped_;
+    const double wall = std::chrono::duration<double>(Clock::now() - t0).count() - dropped_time();
     // Catch up with the wall clock, at most 50 ms per pass (a stalled host
-    // process must not make the simulation jump), in slices of 10 ms so that
-    // a tracker request never waits long for the lock.
-    double lag = std::min(wall - sim_time(), 0.05);
-    while (lag >= 0.001) {
-      const double slice = std::min(lag, 0.01);
-      std::lock_guard<std::mutex> lock(mutex_);
-      world_.advance(std::floor(slice * 1000.0) / 1000.0);
-      out += world_.host_read();
-      lag -= std::floor(slice * 1000.0) / 1000.0;
-    }
+    // process must not make the simulation jump), one physics millisecond at
+    // a time: the host's bytes enter the link when they were written (lines
+    // read together would arrive back to back, a backlog to the firmware),
+    // and a tracker request never waits long for the lock.
+    int steps = static_cast<int>(std::clamp(std::floor((wall - sim_time()) * 1000.0), 0.0, 50.0));
+    do {
+      const std::string in = pty_.read();
+      std::string out;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        world_.host_write(in);
+        if (steps > 0) world_.advance(0.001);
+        out = world_.host_read();
+      }
+      if (!out.empty()) pty_.write(out);
+    } while (--steps > 0 && running_);
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      out += world_.host_read();
       if (wall - world_.now() > kMaxBehind) dropped_ += wall - world_.now() - kMaxBehind;
     }
-    if (!out.empty()) pty_.write(out);
     if (Clock::now() - next > std::chrono::milliseconds(100))
       next = Clock::now();  // overrun: resync
   }
