@@ -47,10 +47,15 @@ struct AvrFirmware::Impl final : AvrPinDriver {
   avr_t* avr = nullptr;
   avr_irq_t* uart_in = nullptr;
   bool xon = false;
-  std::deque<uint8_t> rx;  ///< bytes arrived at the pin while simavr's receive FIFO is full
+  /// Bytes arrived at the pin while simavr's receive FIFO is full. simavr
+  /// counts 11 bits a character, the link model 10: a host sending without
+  /// pause gains on it, so the queue is bounded (beyond, bytes are lost, as a
+  /// UART overrun loses them).
+  std::deque<uint8_t> rx;
+  static constexpr std::size_t kMaxRx = 1024;
   std::string out;
-  double position[4] = {0, 0, 0,
-                        0};  ///< encoder positions (fractional counts) at the last run_until
+  /// Encoder positions (fractional counts) at the last run_until.
+  double position[4] = {0, 0, 0, 0};
   long long count[4] = {0, 0, 0, 0};  ///< whole counts the pins show
   int crashes = 0;
   struct Device {
@@ -184,7 +189,7 @@ AvrFirmware::AvrFirmware(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 AvrFirmware::~AvrFirmware() = default;
 
 void AvrFirmware::receive(uint8_t byte) {
-  impl_->rx.push_back(byte);
+  if (impl_->rx.size() < Impl::kMaxRx) impl_->rx.push_back(byte);
   impl_->feed_uart();
 }
 
