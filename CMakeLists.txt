@@ -29,6 +29,7 @@ function(mecanum_require_test_tool found what packages)
   message(WARNING "${what} not found (Debian: ${packages}): its tests are NOT built "
     "(MECANUM_REQUIRE_TEST_TOOLS=OFF)")
 endfunction()
+option(MECANUM_PIL "Processor in the loop: the simulator can run the real AVR firmware in libsimavr" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Werror)
 if(MECANUM_SANITIZE)
@@ -42,6 +43,10 @@ find_package(fmt REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+if(MECANUM_PIL)
+  # A missing simavr is a configure error (scripts/deps.sh installs libsimavr-dev), not a silent skip.
+  pkg_check_modules(SIMAVR REQUIRED IMPORTED_TARGET simavr)
+endif()
 
 add_subdirectory(src)
 add_subdirectory(apps)

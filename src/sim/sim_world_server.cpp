@@ -1,5 +1,6 @@
 #include "sim/sim_world_server.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -62,27 +63,46 @@ std::string SimWorldServer::collision() const {
 
 void SimWorldServer::loop() {
   using Clock = std::chrono::steady_clock;
+  // The world may fall behind the wall clock by at most this much; what it
+  // cannot catch up beyond (a CPU-bound world: the AVR binary in simavr on a
+  // busy machine) is dropped, so the host sees a slower vehicle, never a
+  // backlog of stale replies.
+  constexpr double kMaxBehind = 0.1;
   const auto t0 = Clock::now();
   auto next = t0;
   while (running_) {
     next += std::chrono::milliseconds(1);
     std::this_thread::sleep_until(next);
-    const std::string in = pty_.read();
-    std::string out;
+    const double wall = std::chrono::duration<double>(Clock::now() - t0).count() - dropped_time();
+    // Catch up with the wall clock, at most 50 ms per pass (a stalled host
+    // process must not make the simulation jump), one physics millisecond at
+    // a time: the host's bytes enter the link when they were written (lines
+    // read together would arrive back to back, a backlog to the firmware),
+    // and a tracker request never waits long for the lock.
+    int steps = static_cast<int>(std::clamp(std::floor((wall - sim_time()) * 1000.0), 0.0, 50.0));
+    do {
+      const std::string in = pty_.read();
+      std::string out;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        world_.host_write(in);
+        if (steps > 0) world_.advance(0.001);
+        out = world_.host_read();
+      }
+      if (!out.empty()) pty_.write(out);
+    } while (--steps > 0 && running_);
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      world_.host_write(in);
-      const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-      // Catch up with the wall clock, at most 50 ms per pass (a stalled host
-      // process must not make the simulation jump).
-      const double lag = std::min(wall - world_.now(), 0.05);
-      if (lag >= 0.001) world_.advance(std::floor(lag * 1000.0) / 1000.0);
-      out = world_.host_read();
+      if (wall - world_.now() > kMaxBehind) dropped_ += wall - world_.now() - kMaxBehind;
     }
-    if (!out.empty()) pty_.write(out);
     if (Clock::now() - next > std::chrono::milliseconds(100))
       next = Clock::now();  // overrun: resync
   }
+}
+
+double SimWorldServer::dropped_time() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return dropped_;
 }
 
 std::string SimWorldServer::render_image() const {
