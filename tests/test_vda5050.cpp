@@ -151,6 +151,22 @@ TEST(Vda5050Order, RejectsBrokenGraphsWithTheVersionsErrorType) {
          return order_msg(Version::k2_1, "o", 0, {n}, json::array());
        }(),
        "orderError", "UNKNOWN_MAP_ID"},
+      // The heading turns along the whole way between nodes: a fixed heading or rotation
+      // rate on an edge cannot be honoured, so it is rejected (not ignored).
+      {"edge orientation",
+       [] {
+         json e = edge("ab", 1, "a", "b");
+         e["orientation"] = 0.5;
+         return order_msg(Version::k2_1, "o", 0, {node("a", 0, 0, 0), node("b", 2, 1, 0)}, {e});
+       }(),
+       "orderError", "UNSUPPORTED_PARAMETER"},
+      {"edge maxRotationSpeed",
+       [] {
+         json e = edge("ab", 1, "a", "b");
+         e["maxRotationSpeed"] = 0.5;
+         return order_msg(Version::k2_1, "o", 0, {node("a", 0, 0, 0), node("b", 2, 1, 0)}, {e});
+       }(),
+       "orderError", "UNSUPPORTED_PARAMETER"},
   };
   for (const auto& c : cases)
     for (Version v : {Version::k2_1, Version::k3_0}) {
@@ -173,6 +189,33 @@ TEST(Vda5050Order, RejectsBrokenGraphsWithTheVersionsErrorType) {
   auto big = vda5050::parse_order(std::string(70000, ' '), Version::k2_1, "acme", "v1", "hall");
   ASSERT_FALSE(big);
   EXPECT_EQ(big.error().type, "validationError");
+}
+
+TEST(Vda5050Order, EdgeSpeedIsKeptPerVersionAndRotationForbiddenIsRejected) {
+  for (Version v : {Version::k2_1, Version::k3_0}) {
+    json e = edge("ab", 1, "a", "b");
+    e[v == Version::k2_1 ? "maxSpeed" : "maximumSpeed"] = 0.08;
+    json m = order_msg(v, "o", 0, {node("a", 0, 0, 0, true, {}, v), node("b", 2, 1, 0, true, {}, v)},
+                       {e});
+    auto o = vda5050::parse_order(m.dump(), v, "acme", "v1", "hall");
+    ASSERT_TRUE(o) << o.error().description;
+    ASSERT_TRUE(o->edges[0].max_speed);
+    EXPECT_DOUBLE_EQ(*o->edges[0].max_speed, 0.08);  // m/s: the adapter converts
+    m["edges"][0][v == Version::k2_1 ? "maxSpeed" : "maximumSpeed"] = 0.0;
+    auto zero = vda5050::parse_order(m.dump(), v, "acme", "v1", "hall");
+    ASSERT_FALSE(zero);
+    EXPECT_EQ(zero.error().type, v == Version::k2_1 ? "validationError" : "VALIDATION_FAILURE");
+  }
+  // 2.1: rotationAllowed = false cannot be honoured (true is what the vehicle does anyway).
+  json e = edge("ab", 1, "a", "b");
+  e["rotationAllowed"] = true;
+  json m = order_msg(Version::k2_1, "o", 0, {node("a", 0, 0, 0), node("b", 2, 1, 0)}, {e});
+  EXPECT_TRUE(vda5050::parse_order(m.dump(), Version::k2_1, "acme", "v1", "hall"));
+  m["edges"][0]["rotationAllowed"] = false;
+  auto o = vda5050::parse_order(m.dump(), Version::k2_1, "acme", "v1", "hall");
+  ASSERT_FALSE(o);
+  EXPECT_EQ(o.error().type, "orderError");
+  EXPECT_NE(o.error().description.find("rotationAllowed"), std::string::npos);
 }
 
 // ------------------------------------------------------------ against the broker
@@ -397,6 +440,63 @@ TEST_P(Vda, ThreeNodeOrderIsDrivenNodeByNodeToItsLastNode) {
   ASSERT_TRUE(fleet_->wait_state(
       [&](const json& s) { return s["orderId"] == "o2" && idle_at(s, "n6"); }, 30));
   expect_at(-1.6, -0.5, 1.5708, 0.01, 0.02, "n6");
+}
+
+TEST_P(Vda, NodeThetaAndEdgeMaxSpeedAreHonouredOnTheTrueVehicle) {
+  // e1 capped at 0.08 m/s; n2 asks for a quarter turn (the vehicle starts at heading 0), n4 for 0
+  // again; e3 uncapped. Without theta a node keeps the free heading (the other tests).
+  const double cap = 0.08;
+  json e1 = edge("e1", 1, "n0", "n2");
+  e1[v3() ? "maximumSpeed" : "maxSpeed"] = cap;
+  fleet_->send("order", order("o1", 0,
+                              {node("n0", 0, -1.6, -1.1), node("n2", 2, -0.9, -1.1, true, 1.5708),
+                               node("n4", 4, -0.9, -0.5, true, 0.0)},
+                              {e1, edge("e3", 3, "n2", "n4")}));
+  ASSERT_TRUE(fleet_->wait_state(
+      [&](const json& s) { return s["orderId"] == "o1" && idle_at(s, "n4"); }, 40))
+      << fleet_->state().dump();
+  expect_at(-0.9, -0.5, 0.0, 0.01, 0.02, "n4");
+  // The true vehicle: on e1 (before it first comes within 10 mm of n2) never faster than the cap
+  // (+ 10 % tracking), but near it (the cap binds, not something else); at n2 (its closest
+  // approach) the heading n2 asks for, within allowedDeviationTheta; on e3 faster than the cap.
+  const auto truth = rig_->truth();
+  const Vec2 n2{-900, -1100};
+  std::size_t closest = 0;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    if ((truth[i].pose.position() - n2).norm() < (truth[closest].pose.position() - n2).norm())
+      closest = i;
+  std::size_t reach = closest;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    if ((truth[i].pose.position() - n2).norm() < 10.0) {
+      reach = i;
+      break;
+    }
+  double fastest_e1 = 0, fastest_e3 = 0;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    (i < reach ? fastest_e1 : fastest_e3) =
+        std::max(i < reach ? fastest_e1 : fastest_e3, true_speed(truth[i]));
+  EXPECT_LE(fastest_e1, cap * 1000 * 1.1) << "mm/s on the capped edge";
+  EXPECT_GE(fastest_e1, cap * 1000 * 0.8) << "mm/s on the capped edge";
+  EXPECT_GT(fastest_e3, cap * 1000 * 1.5) << "mm/s on the uncapped edge";
+  EXPECT_LE((truth[closest].pose.position() - n2).norm(), 10.0) << "mm from n2";
+  EXPECT_LE(std::abs(angle_diff(truth[closest].pose.phi, 1.5708)), 0.02) << "rad at n2";
+  RecordProperty("fastest_on_capped_edge_mm_s", static_cast<int>(fastest_e1));
+  RecordProperty("heading_error_at_n2_mrad",
+                 static_cast<int>(1000 * std::abs(angle_diff(truth[closest].pose.phi, 1.5708))));
+  // A theta equal to the heading needs no turn: such a node is passed without a stop.
+  fleet_->send("order", order("o2", 0,
+                              {node("n4", 0, -0.9, -0.5), node("n6", 2, -1.3, -0.5, true, 0.0),
+                               node("n8", 4, -1.6, -0.8, true, 0.0)},
+                              {edge("e5", 1, "n4", "n6"), edge("e7", 3, "n6", "n8")}));
+  ASSERT_TRUE(fleet_->wait_state(
+      [&](const json& s) { return s["orderId"] == "o2" && idle_at(s, "n8"); }, 40))
+      << fleet_->state().dump();
+  expect_at(-1.6, -0.8, 0.0, 0.01, 0.02, "n8");
+  double slowest_n6 = 1e9;
+  for (const auto& t : rig_->truth())
+    if (t.t > truth.back().t && (t.pose.position() - Vec2{-1300, -500}).norm() < 50)
+      slowest_n6 = std::min(slowest_n6, true_speed(t));
+  EXPECT_GT(slowest_n6, 30.0) << "mm/s at n6";
 }
 
 TEST_P(Vda, AnUpdateExtendsTheOrderWithoutAStopAtTheStitchingNode) {

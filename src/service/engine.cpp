@@ -255,6 +255,7 @@ void MissionEngine::request_plan(double t, const TrajectoryState& from, double h
   job.from = from;
   job.goal = mission_->goal;
   job.via = mission_->via;
+  job.leg_speed = mission_->leg_speed;
   plan_ticket_ = job.ticket;
   plan_handover_ = handover_t;
   plan_requested_t_ = t;
@@ -376,6 +377,12 @@ std::pair<std::string, std::string> MissionEngine::validate(const MissionRequest
     const std::string name = fmt::format("via[{}]", i);
     if (auto e = check(req.via[i]); !e.empty()) return {name, e};
   }
+  if (!req.leg_speed.empty() && req.leg_speed.size() != req.via.size() + 1)
+    return {"leg_speed", fmt::format("needs {} entries (one per leg), got {}", req.via.size() + 1,
+                                     req.leg_speed.size())};
+  for (std::size_t i = 0; i < req.leg_speed.size(); ++i)
+    if (!std::isfinite(req.leg_speed[i]) || req.leg_speed[i] < 0)
+      return {fmt::format("leg_speed[{}]", i), "must be a finite speed >= 0 (0: no cap)"};
   return {};
 }
 
@@ -401,6 +408,7 @@ CommandResult MissionEngine::submit(const MissionRequest& req, double t) {
   m.id = next_id_++;
   m.goal = req.goal;
   m.via = req.via;
+  m.leg_speed = req.leg_speed;
   m.started_t = t;
   mission_ = m;
   via_closest_ = 1e300;

@@ -84,6 +84,9 @@ struct EngineConfig {
 struct MissionRequest {
   Pose2 goal;
   std::vector<Vec2> via;
+  /// Optional speed cap (mm/s) per leg start -> via[0] -> ... -> goal: empty = none, else
+  /// via.size() + 1 entries, each > 0 or 0 = no cap on that leg (e.g. VDA 5050's edge maxSpeed).
+  std::vector<double> leg_speed{};
 };
 
 /// The answer to a command: accepted, or why not (front ends map kind to a status code).

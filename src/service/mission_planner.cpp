@@ -39,6 +39,8 @@ PlanOutcome MissionPlanner::operator()(const PlanJob& job, const TerminationCond
   stops.insert(stops.end(), job.via.begin(), job.via.end());
   stops.push_back(job.goal.position());
   out.path.push_back(stops.front());
+  // A leg's speed cap holds on every polyline segment the planner made of it.
+  std::vector<double> segment_speed;
   for (std::size_t i = 0; i + 1 < stops.size(); ++i) {
     const PlanResult leg = plan({space, stops[i], stops[i + 1]}, options, stop);
     if (!leg.ok()) {
@@ -47,12 +49,17 @@ PlanOutcome MissionPlanner::operator()(const PlanJob& job, const TerminationCond
       return done();
     }
     out.path.insert(out.path.end(), leg.path.begin() + 1, leg.path.end());
+    const double cap = i < job.leg_speed.size() && job.leg_speed[i] > 0
+                           ? std::min(job.leg_speed[i], scene->limits.v)
+                           : scene->limits.v;
+    segment_speed.insert(segment_speed.end(), leg.path.size() - 1, cap);
   }
   TrajectoryRequest req{
       job.from.pose, {out.path.begin() + 1, out.path.end() - 1}, job.goal, scene->limits};
   req.blend_radius = scene->blend_radius;
   req.blend_tolerance = scene->blend_tolerance;
   req.initial_velocity = job.from.velocity;
+  if (!job.leg_speed.empty()) req.segment_speed = std::move(segment_speed);
   auto traj = plan_trajectory(req);
   if (!traj) {
     out.message = "trajectory: " + traj.error();

@@ -29,6 +29,7 @@ struct PlanJob {
   TrajectoryState from;  ///< where the new trajectory starts (pose, velocity)
   Pose2 goal;
   std::vector<Vec2> via;
+  std::vector<double> leg_speed{};  ///< mm/s per leg from -> via... -> goal (0: none); empty = none
 };
 
 struct PlanOutcome {

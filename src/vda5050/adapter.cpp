@@ -198,7 +198,8 @@ void VdaAdapter::on_order(const std::string& payload) {
     more.push_back({"orderUpdateId", std::to_string(o.update_id)});
     return more;
   };
-  // The decision point's tolerance must be one the engine can meet.
+  // The decision point's tolerance, and the heading tolerance of every base node with a theta
+  // (the vehicle arrives at those with that heading), must be ones the engine can meet.
   const OrderNode& goal = o.nodes[o.base_nodes - 1];
   const double tol_m = m_from_mm(5.0);
   if (goal.deviation_xy && *goal.deviation_xy > 0 && *goal.deviation_xy < tol_m) {
@@ -208,13 +209,16 @@ void VdaAdapter::on_order(const std::string& payload) {
                ref({{"nodeId", goal.id}})});
     return;
   }
-  if (goal.deviation_theta && *goal.deviation_theta > 0 && *goal.deviation_theta < 0.01) {
-    add_error(
-        {w_.unsupported, "WARNING",
-         fmt::format("node '{}': allowedDeviationTheta {} rad is below the vehicle's 0.01 rad",
-                     goal.id, *goal.deviation_theta),
-         ref({{"nodeId", goal.id}})});
-    return;
+  for (std::size_t i = 0; i < o.base_nodes; ++i) {
+    const OrderNode& n = o.nodes[i];
+    if (n.theta && n.deviation_theta && *n.deviation_theta > 0 && *n.deviation_theta < 0.01) {
+      add_error(
+          {w_.unsupported, "WARNING",
+           fmt::format("node '{}': allowedDeviationTheta {} rad is below the vehicle's 0.01 rad",
+                       n.id, *n.deviation_theta),
+           ref({{"nodeId", n.id}})});
+      return;
+    }
   }
 
   const bool same = !order_id_.empty() && o.order_id == order_id_;
@@ -335,40 +339,75 @@ void VdaAdapter::on_order(const std::string& payload) {
 }
 
 std::optional<VdaError> VdaAdapter::drive_base(const service::ServiceState& s) {
-  if (targets_.empty()) {
+  if (targets_done_ >= targets_.size()) {
     mission_id_ = 0;
     return std::nullopt;  // the order's base is where the vehicle stands: nothing to drive
   }
-  service::MissionRequest req;
   auto node_of = [&](const Target& t) -> const OrderNode* {
     for (const auto& n : nodes_)
       if (n.id == t.node_id && n.sequence == t.sequence) return &n;
     return nullptr;
   };
-  for (std::size_t i = 0; i + 1 < targets_.size(); ++i) {
-    const OrderNode* n = node_of(targets_[i]);
-    if (!n)
+  std::vector<const OrderNode*> ns;
+  for (std::size_t i = targets_done_; i < targets_.size(); ++i) {
+    ns.push_back(node_of(targets_[i]));
+    if (!ns.back())
       return VdaError{
           w_.invalid_order, "WARNING", "internal: lost node " + targets_[i].node_id, {}};
-    req.via.push_back({mm_from_m(n->x), mm_from_m(n->y)});
   }
-  const OrderNode* g = node_of(targets_.back());
-  if (!g)
-    return VdaError{
-        w_.invalid_order, "WARNING", "internal: lost node " + targets_.back().node_id, {}};
-  // No theta on the decision point: keep the current heading (an omnidirectional vehicle may).
-  req.goal = world_from_map(g->x, g->y, g->theta.value_or(s.pose.phi));
+  // The engine's trajectory has one heading profile per mission, free at via points. So a node
+  // with a theta is a via point only while the heading needs no turn up to the mission's goal
+  // (theta equal to the heading now and at the goal, within the node's allowedDeviationTheta);
+  // a node whose theta needs a turn ends the mission: the vehicle arrives with that heading
+  // and the next mission continues from there. Nodes without theta: heading free (the goal
+  // keeps the current heading).
+  const double h = s.pose.phi;
+  const auto dev = [](const OrderNode& n) { return n.deviation_theta.value_or(0.01); };
+  const auto turns = [&](const OrderNode& n, double from) {
+    return n.theta && std::abs(angle_diff(*n.theta, from)) > dev(n);
+  };
+  std::size_t end = ns.size();
+  std::optional<std::size_t> last_theta_via;
+  for (std::size_t i = 0; i + 1 < ns.size(); ++i) {
+    if (turns(*ns[i], h)) {
+      end = i + 1;
+      break;
+    }
+    if (ns[i]->theta) last_theta_via = i;
+  }
+  // A goal that turns would turn the heading at the theta nodes before it too: end at the last.
+  if (last_theta_via && *last_theta_via + 1 < end) {
+    const OrderNode& goal = *ns[end - 1];
+    if (goal.theta && turns(*ns[*last_theta_via], *goal.theta)) end = *last_theta_via + 1;
+  }
+  service::MissionRequest req;
+  for (std::size_t i = 0; i + 1 < end; ++i)
+    req.via.push_back({mm_from_m(ns[i]->x), mm_from_m(ns[i]->y)});
+  const OrderNode* g = ns[end - 1];
+  req.goal = world_from_map(g->x, g->y, g->theta.value_or(h));
+  // Edge maxSpeed caps the leg that ends at the edge's end node (the edge before it).
+  bool capped = false;
+  for (std::size_t i = 0; i < end; ++i) {
+    double cap = 0;
+    for (const auto& e : edges_)
+      if (e.sequence + 1 == ns[i]->sequence && e.max_speed) cap = mm_from_m(*e.max_speed);
+    capped = capped || cap > 0;
+    req.leg_speed.push_back(cap);
+  }
+  if (!capped) req.leg_speed.clear();
   const service::CommandResult r = svc_.submit(req);
   if (r.ok()) {
     mission_id_ = r.mission_id;
+    mission_first_ = targets_done_;
+    mission_end_ = targets_done_ + end;
     return std::nullopt;
   }
   if (r.kind == service::CommandResult::Kind::kInvalid) {
     // "goal" or "via[i]": name the node.
-    std::string node = targets_.back().node_id;
+    std::string node = g->id;
     if (r.field.rfind("via[", 0) == 0) {
       const std::size_t i = std::stoul(r.field.substr(4));
-      if (i < targets_.size()) node = targets_[i].node_id;
+      if (i < end) node = ns[i]->id;
     }
     return VdaError{w_.unreachable,
                     "WARNING",
@@ -393,8 +432,8 @@ void VdaAdapter::traverse(const std::string& node_id, std::int64_t sequence) {
 void VdaAdapter::track(const service::ServiceState& s) {
   if (mission_id_ != 0 && s.mission && s.mission->id == mission_id_) {
     const auto& m = *s.mission;
-    std::size_t passed = std::min(m.via_passed, targets_.size() - 1);
-    if (m.status == service::MissionStatus::kReached) passed = targets_.size();
+    std::size_t passed = mission_first_ + std::min(m.via_passed, mission_end_ - mission_first_ - 1);
+    if (m.status == service::MissionStatus::kReached) passed = mission_end_;
     while (targets_done_ < passed) {
       traverse(targets_[targets_done_].node_id, targets_[targets_done_].sequence);
       ++targets_done_;
@@ -408,11 +447,19 @@ void VdaAdapter::track(const service::ServiceState& s) {
                    fmt::format("order '{}': {}", order_id_, m.end_reason),
                    {{"orderId", order_id_}}});
       }
-      if (m.status != service::MissionStatus::kReached) {
+      mission_id_ = 0;
+      if (m.status == service::MissionStatus::kReached && targets_done_ < targets_.size()) {
+        // A node with a theta ended the mission: the next one takes the rest of the base.
+        if (auto err = drive_base(s)) {
+          err->references.insert(err->references.begin(), {"orderId", order_id_});
+          add_error(*err);
+          nodes_.clear();
+          edges_.clear();
+        }
+      } else if (m.status != service::MissionStatus::kReached) {
         nodes_.clear();
         edges_.clear();
       }
-      mission_id_ = 0;
     }
   }
   if (cancel_action_ && !s.driving && s.mode != service::Mode::kStopping &&

@@ -89,7 +89,8 @@ class VdaAdapter {
   /// Node progress, mission outcome, pending actions, from a new snapshot.
   void track(const service::ServiceState& s);
   void traverse(const std::string& node_id, std::int64_t sequence);
-  /// Starts the engine mission for the untraversed base nodes; an error when the engine refuses.
+  /// Starts the engine mission for the next untraversed base nodes; an error when the engine
+  /// refuses.
   std::optional<VdaError> drive_base(const service::ServiceState& s);
   [[nodiscard]] bool order_active() const;
   void add_error(VdaError e);
@@ -124,8 +125,11 @@ class VdaAdapter {
   std::int64_t last_node_sequence_ = 0;
   OrderNode last_base_;           ///< the decision point of the current order (stitching node)
   std::uint64_t mission_id_ = 0;  ///< the engine mission driving the base (0: none)
-  std::vector<Target> targets_;   ///< the mission's via points then its goal
+  std::vector<Target> targets_;   ///< the base nodes left to drive, in order
   std::size_t targets_done_ = 0;
+  /// The engine mission drives targets_[mission_first_, mission_end_): a node with a theta
+  /// the vehicle must turn to ends a mission (see drive_base), the next one follows.
+  std::size_t mission_first_ = 0, mission_end_ = 0;
   bool paused_ = false;
   /// An order that arrived while paused: taken when the pause ends (a paused vehicle does not
   /// start).

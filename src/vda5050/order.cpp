@@ -146,6 +146,30 @@ void check_actions(const Reader& r, const char* what, const std::string& id, Ver
                  {{"actionType", type}, {std::string(what) + "Id", id}}};
 }
 
+/// Edge attributes that constrain the heading or its rate between nodes. The
+/// trajectory turns the heading smoothly along the whole way from node to node
+/// (free navigation), so none of them can be honoured: rejected, not ignored.
+void check_edge_motion(const Reader& e, const std::string& id, Version v) {
+  // 2.1 has no UNSUPPORTED_PARAMETER; its orderError covers an order the vehicle cannot take.
+  const char* type = v == Version::k2_1 ? "orderError" : "UNSUPPORTED_PARAMETER";
+  auto reject = [&](const char* key, const std::string& why) {
+    throw VdaError{type,
+                   "WARNING",
+                   fmt::format("edge '{}': {} {}", id, key, why),
+                   {{"edgeId", id}, {"field", e.at(key)}}};
+  };
+  if (e.number("orientation"))
+    reject("orientation", "is not supported (the heading is free between nodes; give the "
+                          "heading as the nodes' theta)");
+  if (e.number("maxRotationSpeed"))
+    reject("maxRotationSpeed", "is not supported (the factsheet's maximum applies)");
+  if (v == Version::k2_1) {
+    if (const json* f = e.field("rotationAllowed", false, json::value_t::boolean);
+        f && !f->get<bool>())
+      reject("rotationAllowed", "= false is not supported (the vehicle turns on the edge)");
+  }
+}
+
 }  // namespace
 
 Expected<Order, VdaError> parse_order(const std::string& payload, Version v,
@@ -202,6 +226,10 @@ Expected<Order, VdaError> parse_order(const std::string& payload, Version v,
       edge.released = e.boolean("released");
       edge.start = e.str("startNodeId", lim.max_id, v == Version::k2_1);
       edge.end = e.str("endNodeId", lim.max_id, v == Version::k2_1);
+      edge.max_speed = e.number(v == Version::k2_1 ? "maxSpeed" : "maximumSpeed");
+      if (edge.max_speed && *edge.max_speed <= 0)
+        throw Bad{e.at(v == Version::k2_1 ? "maxSpeed" : "maximumSpeed"), "must be positive"};
+      check_edge_motion(e, edge.id, v);
       check_actions(e, "edge", edge.id, v);
       o.edges.push_back(std::move(edge));
     }

@@ -47,6 +47,7 @@ struct OrderEdge {
   std::int64_t sequence = 0;
   bool released = false;
   std::string start, end;  ///< node ids (2.1: required; 3.0: implied by the sequence)
+  std::optional<double> max_speed;  ///< m/s (2.1 maxSpeed, 3.0 maximumSpeed), > 0
 };
 
 struct Order {
@@ -68,6 +69,9 @@ struct InstantAction {
 /// alternate even/odd and increase by one, edges connect the nodes around
 /// them, the base is a prefix, at least one node), positions on `map_id`,
 /// and node/edge actions (none are supported: each is an error, not ignored).
+/// Edges: maxSpeed (3.0: maximumSpeed) is kept; what the vehicle cannot honour
+/// is rejected: a fixed orientation on the edge, rotationAllowed = false (2.1;
+/// the heading turns along the whole way between nodes) and maxRotationSpeed.
 Expected<Order, VdaError> parse_order(const std::string& payload, Version v,
                                       const std::string& manufacturer, const std::string& serial,
                                       const std::string& map_id, const Limits& limits = {});
