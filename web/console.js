@@ -160,16 +160,39 @@ function drawVirtual() {
   });
 }
 
-// Detected obstacles and sonar cones come from the sensors (a later issue):
-// drawn when the state has them.
-function drawDetected(st) {
-  const layer = $('layer-detected');
-  layer.replaceChildren();
-  for (const o of st.detected_obstacles || []) obstacleShape(o, 'detected', layer);
-  for (const c of st.sonar || []) {
-    const a0 = c.phi - c.half_angle, a1 = c.phi + c.half_angle;
-    el('path', { class: 'sonar', d: `M ${c.x} ${c.y} L ${c.x + c.range * Math.cos(a0)} ${c.y + c.range * Math.sin(a0)} A ${c.range} ${c.range} 0 0 1 ${c.x + c.range * Math.cos(a1)} ${c.y + c.range * Math.sin(a1)} Z` }, layer);
+// The sensor layers of /api/state (docs/api.md): sonar cones, the obstacle
+// layer's points, the protective and warning fields. Drawn as the service
+// reports them (world frame); an older service without them draws nothing.
+const list = (v) => (Array.isArray(v) ? v : []);
+const isPoint = (p) => Array.isArray(p) && p.length >= 2 && isFinite(p[0]) && isFinite(p[1]);
+const arcPoint = (c, r, a) => `${c.x + r * Math.cos(a)} ${c.y + r * Math.sin(a)}`;
+
+function drawSensors(st) {
+  const fields = $('layer-fields'), sonars = $('layer-sonars'), det = $('layer-detected');
+  fields.replaceChildren(); sonars.replaceChildren(); det.replaceChildren();
+  const f = st.fields && typeof st.fields === 'object' ? st.fields : {};
+  // The warning field encloses the protective one: drawn first, below it.
+  for (const [key, cls] of [['warning', 'field-warning'], ['protective', 'field-protective']]) {
+    const poly = list(f[key]).filter(isPoint);
+    if (poly.length >= 3) el('polygon', { points: pts(poly), class: cls, 'data-field': key }, fields);
   }
+  for (const s of list(st.sonars)) {
+    const p = s && s.pose;
+    if (!p || !isFinite(p.x) || !isFinite(p.y) || !isFinite(p.phi) || !isFinite(s.range_max) || !isFinite(s.fov)) continue;
+    const status = ['echo', 'clear', 'dead', 'stale'].includes(s.status) ? s.status : 'stale';
+    const a0 = p.phi - s.fov / 2, a1 = p.phi + s.fov / 2, R = s.range_max;
+    const cone = el('path', { class: `sonar ${status}`, 'data-address': s.address, 'data-status': status,
+      d: `M ${p.x} ${p.y} L ${arcPoint(p, R, a0)} A ${R} ${R} 0 0 1 ${arcPoint(p, R, a1)} Z` }, sonars);
+    const t = document.createElementNS(SVGNS, 'title');
+    t.textContent = `sonar 0x${Number(s.address).toString(16)}: ${status}` +
+      (isFinite(s.range) && s.range !== null ? `, ${fmt(s.range)} mm` : '') + (isFinite(s.age_ms) ? `, ${fmt(s.age_ms)} ms old` : '');
+    cone.appendChild(t);
+    if (s.range !== null && isFinite(s.range) && s.range > 0)
+      el('path', { class: 'sonar-echo', 'data-address': s.address,
+        d: `M ${arcPoint(p, s.range, a0)} A ${s.range} ${s.range} 0 0 1 ${arcPoint(p, s.range, a1)}` }, sonars);
+  }
+  for (const q of list(st.detected_obstacles).filter(isPoint))
+    el('circle', { cx: q[0], cy: q[1], r: 25, class: 'detected' }, det);
 }
 
 function drawMarks(st) {
@@ -231,7 +254,7 @@ function render() {
   place($('vehicle'), st.pose, st.tracker.ok || st.tracker.accepted > 0);
   place($('vehicle-truth'), st.truth, !!st.truth);
   drawMarks(st);
-  drawDetected(st);
+  drawSensors(st);
   const fresh = JSON.stringify(st.virtual_obstacles || []);
   if (fresh !== ui.obstaclesJson) {
     ui.obstaclesJson = fresh;
@@ -247,6 +270,29 @@ function renderStatus(st) {
   const badge = $('badge');
   badge.dataset.mode = st.mode;
   badge.textContent = st.mode;
+  // The safety state (docs/api.md): a protective stop or a blocked path is said in the badge
+  // and in a banner, with the speed limit while slowed.
+  const safety = st.safety && typeof st.safety.state === 'string' ? st.safety : null;
+  const sb = $('safety');
+  if (safety && safety.state !== 'clear') {
+    const words = { slow: 'slowed', protective_stop: 'protective stop', blocked: 'blocked' };
+    const word = words[safety.state] || safety.state;
+    const sub = document.createElement('span');
+    sub.className = 'sub';
+    sub.textContent = word;
+    badge.appendChild(sub);
+    badge.dataset.safety = safety.state;
+    sb.dataset.state = safety.state;
+    sb.textContent = {
+      slow: `Slowed by the warning field: at most ${fmt(safety.speed_limit)} mm/s`,
+      protective_stop: 'PROTECTIVE STOP — an obstacle is in the protective field; the vehicle waits for it to clear',
+      blocked: 'BLOCKED — no way around the detected obstacle; the vehicle waits for it to clear',
+    }[safety.state] || `safety: ${safety.state}`;
+    sb.hidden = false;
+  } else {
+    delete badge.dataset.safety;
+    sb.hidden = true;
+  }
   $('clock').textContent = `t = ${fmt(st.t, 1)} s`;
   const alarm = $('alarm');
   if (st.errors.length) {
@@ -282,6 +328,8 @@ function renderStatus(st) {
     const li = document.createElement('li');
     li.textContent = `[${fmt(e.t, 1)} s] ${e.text}`;
     if (/FAULT|E-STOP|failed/.test(e.text)) li.className = 'fault';
+    else if (/protective|blocked|warning field|obstacle/i.test(e.text)) li.className = 'safety';
+    else if (/replan/i.test(e.text)) li.className = 'replan';
     log.prepend(li);
     while (log.children.length > 200) log.lastChild.remove();
   }
