@@ -10,7 +10,7 @@ add_library(mecanum_service STATIC
   session_report.cpp)
 target_include_directories(mecanum_service PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(mecanum_service
-  PUBLIC mecanum_control mecanum_trajectory mecanum_planning mecanum_io
+  PUBLIC mecanum_control mecanum_trajectory mecanum_planning mecanum_safety mecanum_io
   PRIVATE mecanum_report fmt::fmt nlohmann_json::nlohmann_json)
 
 # The lab: the tracker over HTTP and the vehicle on a serial port.

@@ -1,0 +1,29 @@
+#pragma once
+// The obstacle layer's points as temporary obstacles for the planner: points
+// clustered on a grid into circles that cover them plus point_radius (the
+// sonar's noise and the arc's spacing), at most max_obstacles (the nearest
+// to the vehicle first), so the planner's cost stays bounded. The planner
+// inflates them like the scene's own obstacles (vehicle radius + margin).
+
+#include <cstddef>
+#include <vector>
+
+#include "planning/scene.hpp"
+#include "safety/obstacle_layer.hpp"
+
+namespace mecanum::safety {
+
+struct DetectedObstacleConfig {
+  double cell = 200.0;         ///< mm: points closer than a cell share a circle
+  double point_radius = 50.0;  ///< mm around each point
+  std::size_t max_obstacles = 32;
+};
+
+/// Circles covering `points`; none of them, inflated by `inflation`, covers
+/// `vehicle` (shrunk, or left out when it would vanish): the vehicle must be
+/// able to plan out of where it stands.
+std::vector<Obstacle> detected_obstacles(const std::vector<ObstaclePoint>& points, Vec2 vehicle,
+                                         double inflation,
+                                         const DetectedObstacleConfig& cfg = {});
+
+}  // namespace mecanum::safety

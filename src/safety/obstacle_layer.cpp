@@ -1,0 +1,94 @@
+#include "safety/obstacle_layer.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/frames.hpp"
+
+namespace mecanum::safety {
+
+ObstacleLayer::ObstacleLayer(std::vector<SonarMount> mounts, ObstacleLayerConfig cfg,
+                             StaticDistance static_distance)
+    : mounts_(std::move(mounts)),
+      cfg_(cfg),
+      static_distance_(std::move(static_distance)),
+      sensors_(mounts_.size()) {
+  views_.resize(mounts_.size());
+  for (std::size_t i = 0; i < mounts_.size(); ++i) views_[i].mount = mounts_[i];
+}
+
+void ObstacleLayer::clear_cone(const Pose2& sensor, double fov, double range) {
+  std::erase_if(points_,
+                [&](const ObstaclePoint& q) { return in_cone(sensor, fov, range, q.p); });
+}
+
+void ObstacleLayer::add_report(double t_report, const std::vector<SonarReading>& readings,
+                               const PoseAt& pose_at) {
+  if (readings.size() != mounts_.size()) return;
+  for (std::size_t i = 0; i < mounts_.size(); ++i) {
+    const SonarReading& r = readings[i];
+    Sensor& s = sensors_[i];
+    const SonarMount& m = mounts_[i];
+    s.last = r;
+    s.ever = true;
+    if (r.kind == SonarReading::Kind::kDead || !std::isfinite(r.age_s) || r.age_s < 0) continue;
+    const double taken = t_report - r.age_s;
+    // The firmware repeats its newest reading in every report (older each
+    // time): the same capture time is the same reading.
+    if (std::abs(taken - s.taken_t) < 0.005) continue;
+    s.taken_t = taken;
+    s.good_t = std::max(s.good_t, taken);
+    const Pose2 sensor = compose(pose_at(taken), m.mount);
+    if (r.kind == SonarReading::Kind::kNoEcho || !std::isfinite(r.range_mm)) {
+      clear_cone(sensor, m.fov, m.range_max);
+      continue;
+    }
+    const double range = std::clamp(r.range_mm, m.range_min, m.range_max);
+    const double noise = 0.01 * range + 5.0;
+    // Nothing nearer than the echo (the sensor reports the nearest one).
+    clear_cone(sensor, m.fov, std::max(0.0, range - noise - cfg_.static_tolerance));
+    std::vector<Vec2> arc;
+    const int n = std::max(1, cfg_.arc_points);
+    bool explained = false;
+    for (int k = 0; k < n; ++k) {
+      const double a = n == 1 ? 0.0 : m.fov * (static_cast<double>(k) / (n - 1) - 0.5);
+      const Vec2 p = sensor.position() + rotate({range, 0.0}, sensor.phi + a);
+      if (static_distance_ && static_distance_(p) <= cfg_.static_tolerance + noise)
+        explained = true;
+      arc.push_back(p);
+    }
+    if (explained) {
+      ++explained_;
+      continue;
+    }
+    for (const Vec2& p : arc) points_.push_back({p, taken});
+  }
+  if (points_.size() > cfg_.max_points)
+    points_.erase(points_.begin(),
+                  points_.begin() + static_cast<long>(points_.size() - cfg_.max_points));
+}
+
+void ObstacleLayer::update(double t, const Pose2& pose) {
+  std::erase_if(points_, [&](const ObstaclePoint& q) { return t - q.t > cfg_.point_lifetime; });
+  const double stale_after = cfg_.stale_cycles * cfg_.sonar_cycle;
+  for (std::size_t i = 0; i < mounts_.size(); ++i) {
+    const Sensor& s = sensors_[i];
+    SonarView& v = views_[i];
+    v.pose = compose(pose, mounts_[i].mount);
+    v.range.reset();
+    v.age_s = s.ever ? t - s.good_t : 0.0;
+    if (s.ever && s.last.kind == SonarReading::Kind::kDead) {
+      v.status = SonarStatus::kDead;
+    } else if (!s.ever || t - s.good_t > stale_after) {
+      v.status = SonarStatus::kStale;
+    } else if (s.last.kind == SonarReading::Kind::kRange) {
+      v.status = SonarStatus::kEcho;
+      v.range = s.last.range_mm;
+    } else {
+      v.status = SonarStatus::kClear;
+    }
+    if (!s.ever) v.age_s = 0;
+  }
+}
+
+}  // namespace mecanum::safety

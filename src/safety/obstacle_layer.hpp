@@ -1,0 +1,93 @@
+#pragma once
+// The obstacle layer: what the sonars say about the world around the vehicle,
+// as world-frame points (like Nav2's range sensor layer).
+//
+// Each new reading with an echo becomes an arc of points across its cone at
+// the measured range, placed with the *estimated* pose at the time the reading
+// was taken (the report's arrival minus the reading's age), so a reading that
+// is 150 ms old lands where the obstacle was, not 150 ms of travel further on.
+// Echoes explained by the static scene (the arc passes within the tolerance of
+// a known obstacle) mark nothing: the planner already keeps clear of them.
+// Every reading clears the points inside its cone nearer than its range (no
+// echo: up to range_max), and points expire after point_lifetime.
+//
+// A sensor without a reading for more than stale_cycles of its cycle, or one
+// the firmware reports dead, is not seeing: its direction counts as blocked
+// (safety_field.hpp). Pure: time and the pose are arguments.
+
+#include <cstddef>
+#include <functional>
+#include <vector>
+
+#include "core/pose2.hpp"
+#include "safety/sonar.hpp"
+
+namespace mecanum::safety {
+
+struct ObstacleLayerConfig {
+  /// Points per arc: 7 across 30 deg is 5 deg apart, 87 mm at 1 m (less than a
+  /// person's width, so no gap in the arc lets a plan through).
+  int arc_points = 7;
+  /// s a point lives without being seen again: long enough to bridge a few
+  /// missed echoes (about 2 %) and to remember an obstacle that left the cone
+  /// beside the vehicle; short enough that a person gone blocks nothing for long.
+  double point_lifetime = 2.0;
+  /// mm: an echo within this (plus the sensor noise, 1 % + 5 mm) of a static
+  /// obstacle is explained by it; covers the tracker's pose error (~13 mm) and
+  /// the heading error's lever at range.
+  double static_tolerance = 30.0;
+  /// s between two readings of one sensor: four sensors round robin, >= 35 ms
+  /// apart against cross-talk, so 4 x 35 = 140 ms, plus the bus: 160 ms.
+  double sonar_cycle = 0.16;
+  int stale_cycles = 3;            ///< older than this many cycles: stale (fail safe)
+  std::size_t max_points = 1024;   ///< bounded memory: the oldest go first
+};
+
+struct ObstaclePoint {
+  Vec2 p;    ///< world frame, mm
+  double t;  ///< s, when the reading was taken
+};
+
+/// Distance (mm) from a world point to the nearest static obstacle (<= 0: inside one).
+using StaticDistance = std::function<double(Vec2)>;
+/// The estimated vehicle pose at a time (s).
+using PoseAt = std::function<Pose2(double)>;
+
+class ObstacleLayer {
+ public:
+  ObstacleLayer(std::vector<SonarMount> mounts, ObstacleLayerConfig cfg,
+                StaticDistance static_distance);
+
+  /// A status report: readings[i] belongs to mounts()[i]; t_report is when the
+  /// firmware sent it (host time). Readings already seen (same capture time)
+  /// are skipped; a size mismatch is ignored (validated by the caller).
+  void add_report(double t_report, const std::vector<SonarReading>& readings,
+                  const PoseAt& pose_at);
+  /// Expires points and classifies the sensors at time t; views at `pose`.
+  void update(double t, const Pose2& pose);
+
+  [[nodiscard]] const std::vector<SonarMount>& mounts() const { return mounts_; }
+  [[nodiscard]] const std::vector<ObstaclePoint>& points() const { return points_; }
+  [[nodiscard]] const std::vector<SonarView>& views() const { return views_; }
+  [[nodiscard]] const ObstacleLayerConfig& config() const { return cfg_; }
+  /// Echoes the static scene explained (for tests and the log).
+  [[nodiscard]] std::size_t explained() const { return explained_; }
+
+ private:
+  struct Sensor {
+    double taken_t = -1e300;  ///< capture time of the newest reading processed
+    double good_t = -1e300;   ///< capture time of the newest echo / no-echo reading
+    SonarReading last;
+    bool ever = false;
+  };
+  void clear_cone(const Pose2& sensor, double fov, double range);
+  std::vector<SonarMount> mounts_;
+  ObstacleLayerConfig cfg_;
+  StaticDistance static_distance_;
+  std::vector<Sensor> sensors_;
+  std::vector<ObstaclePoint> points_;
+  std::vector<SonarView> views_;
+  std::size_t explained_ = 0;
+};
+
+}  // namespace mecanum::safety

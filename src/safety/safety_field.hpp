@@ -1,0 +1,78 @@
+#pragma once
+// Protective and warning fields: speed-dependent rectangles in the direction
+// of travel, and what they say about the obstacle layer (docs/safety.md).
+//
+//   protective length  L_p(v) = v * latency + v^2 / (2 a_brake) + margin
+//   warning length     L_w(v) = L_p(v) + v * approach_time
+//
+// both measured from the vehicle's outline (a disc of vehicle_radius), width
+// 2 (vehicle_radius + lateral_margin). Something inside the protective field
+// means the vehicle, braking now, could not stop short of it: a controlled
+// stop. Inside the warning field: slow down to the speed whose warning field
+// ends before it (which also keeps the time to collision at the commanded
+// velocity >= approach_time, the approach limit). A sensor that is dead or
+// stale blocks the directions it is responsible for (the sector nearer its
+// axis than any other's): the free distance there is 0 (fail safe). A
+// direction no live cone covers (a blind sector between two cones) is limited
+// to the speed that can stop within blind_sensed_distance.
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "core/pose2.hpp"
+#include "safety/obstacle_layer.hpp"
+#include "safety/sonar.hpp"
+
+namespace mecanum::safety {
+
+struct SafetyFieldConfig {
+  /// s from an echo to the wheels braking, worst case (docs/safety.md):
+  /// the reading waits up to one sonar cycle (0.16 s) in the firmware until
+  /// the host asks ('?', every 0.1 s), the radio takes up to 30 ms each way,
+  /// the host's tick 10 ms, the motors' lag 50 ms: 0.16 + 0.1 + 0.03 + 0.01
+  /// + 0.03 + 0.05 = 0.38 s.
+  double latency = 0.38;
+  /// mm beyond the stopping distance: the tracking error (~13 mm), the sonar's
+  /// noise at 1 m (15 mm), the planner's safety margin (<= 60 mm) and the
+  /// obstacle points' radius (detected_obstacles.hpp), rounded up.
+  double margin = 120.0;
+  double approach_time = 1.0;     ///< s: time to collision at the commanded velocity, at least
+  double lateral_margin = 60.0;   ///< mm each side of the vehicle's outline
+  /// mm: in a blind sector the nearest cone's edge meets the vehicle's swept
+  /// corridor about this far beyond its outline (the kit's front cone from
+  /// (200, 0) at +-15 deg meets the 45 deg corridor's edge 416 mm from the
+  /// centre, 141 mm beyond a 275 mm outline).
+  double blind_sensed_distance = 140.0;
+  double min_speed = 20.0;  ///< mm/s: slower counts as at rest (no field)
+};
+
+/// v * latency + v^2 / (2 a): how far the vehicle travels from an echo to rest.
+double stopping_distance(double v, double latency, double a_brake);
+
+struct FieldInput {
+  Pose2 pose;           ///< estimate, world frame
+  Vec2 velocity;        ///< commanded (reference) velocity, world frame, mm/s
+  double vehicle_radius = 0;
+  double a_brake = 0;   ///< mm/s^2: the scene's acceleration limit (what stop_at brakes at)
+  double v_max = 0;     ///< mm/s: the scene's speed limit (the fields' speed when probing)
+};
+
+struct SafetyAssessment {
+  enum class Verdict { kClear, kSlow, kStop };
+  Verdict verdict = Verdict::kClear;
+  double speed_limit = std::numeric_limits<double>::infinity();  ///< mm/s the way ahead allows
+  double free_distance = std::numeric_limits<double>::infinity();  ///< mm beyond the outline
+  std::string reason;                   ///< what limits: an obstacle, a dead sonar, a blind sector
+  std::vector<Vec2> protective, warning;  ///< world polygons (empty at rest)
+};
+
+/// The fields for the velocity in `in` against the layer's points and sensors.
+SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
+                        const std::vector<ObstaclePoint>& points,
+                        const std::vector<SonarView>& sonars);
+
+/// Largest speed whose warning field (L_w) fits into `distance` mm (0 if none).
+double speed_for_distance(const SafetyFieldConfig& cfg, double distance, double a_brake);
+
+}  // namespace mecanum::safety

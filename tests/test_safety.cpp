@@ -1,0 +1,205 @@
+// The safety library alone: the obstacle layer, the fields and the detected
+// obstacles, with hand-made readings whose geometry is known.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "safety/detected_obstacles.hpp"
+#include "safety/obstacle_layer.hpp"
+#include "safety/safety_field.hpp"
+
+using namespace mecanum;
+using namespace mecanum::safety;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+SonarReading echo(double range, double age = 0) {
+  return {SonarReading::Kind::kRange, range, age};
+}
+SonarReading none(double age = 0) {
+  return {SonarReading::Kind::kNoEcho, 0, age};
+}
+SonarReading dead() {
+  return {SonarReading::Kind::kDead, 0, 0};
+}
+
+/// Four readings: the front one given, the others without echo.
+std::vector<SonarReading> front(SonarReading r) {
+  return {none(), r, none(), none()};
+}
+
+PoseAt still(Pose2 p) {
+  return [p](double) { return p; };
+}
+
+}  // namespace
+
+TEST(ObstacleLayer, AnEchoIsAnArcAcrossTheConeAtItsRange) {
+  ObstacleLayer layer(kit_sonars(), {}, {});
+  layer.add_report(1.0, front(echo(1000)), still({}));
+  layer.update(1.0, {});
+  ASSERT_EQ(layer.points().size(), 7u);
+  for (const auto& q : layer.points()) {
+    // 1000 mm from the front sensor at (200, 0), within +-15 deg of its axis.
+    EXPECT_NEAR((q.p - Vec2{200, 0}).norm(), 1000, 1e-6);
+    EXPECT_LE(std::abs(std::atan2(q.p.y, q.p.x - 200)), 0.5236 / 2 + 1e-9);
+  }
+  EXPECT_EQ(layer.views()[1].status, SonarStatus::kEcho);
+  EXPECT_EQ(layer.views()[0].status, SonarStatus::kClear);
+}
+
+TEST(ObstacleLayer, PointsArePlacedWithThePoseWhenTheReadingWasTaken) {
+  // Driving +x at 200 mm/s; a reading 0.25 s old was taken 50 mm further back.
+  const PoseAt moving = [](double t) { return Pose2{200.0 * t, 0, 0}; };
+  ObstacleLayer layer(kit_sonars(), {}, {});
+  layer.add_report(2.0, front(echo(800, 0.25)), moving);
+  layer.update(2.0, moving(2.0));
+  ASSERT_FALSE(layer.points().empty());
+  const Vec2 mid = layer.points()[3].p;  // the arc's middle: on the axis
+  EXPECT_NEAR(mid.x, 200.0 * 1.75 + 200 + 800, 1e-6);
+  EXPECT_NEAR(mid.y, 0, 1e-6);
+}
+
+TEST(ObstacleLayer, EchoesOfTheStaticSceneAreNotObstacles) {
+  // A wall at x = 1200: the front sensor's echo at 1000 mm is explained by it.
+  const StaticDistance wall = [](Vec2 p) { return std::abs(p.x - 1200); };
+  ObstacleLayer layer(kit_sonars(), {}, wall);
+  layer.add_report(1.0, front(echo(1000)), still({}));
+  EXPECT_TRUE(layer.points().empty());
+  EXPECT_EQ(layer.explained(), 1u);
+  // Something 400 mm nearer than the wall is not.
+  layer.add_report(1.2, front(echo(600)), still({}));
+  EXPECT_EQ(layer.points().size(), 7u);
+}
+
+TEST(ObstacleLayer, NoEchoClearsTheConeAndPointsExpire) {
+  ObstacleLayer layer(kit_sonars(), {}, {});
+  layer.add_report(1.0, front(echo(1000)), still({}));
+  layer.add_report(1.2, front(none()), still({}));
+  EXPECT_TRUE(layer.points().empty());
+  layer.add_report(1.4, front(echo(1000)), still({}));
+  layer.update(1.4 + layer.config().point_lifetime - 0.01, {});
+  EXPECT_EQ(layer.points().size(), 7u);
+  layer.update(1.4 + layer.config().point_lifetime + 0.01, {});
+  EXPECT_TRUE(layer.points().empty());
+}
+
+TEST(ObstacleLayer, ANearerEchoClearsWhatLiesBetween) {
+  ObstacleLayer layer(kit_sonars(), {}, {});
+  layer.add_report(1.0, front(echo(1500)), still({}));
+  layer.add_report(1.2, front(echo(1600)), still({}));  // moved away: 1500 is cleared
+  ASSERT_EQ(layer.points().size(), 7u);
+  for (const auto& q : layer.points()) EXPECT_NEAR((q.p - Vec2{200, 0}).norm(), 1600, 1e-6);
+}
+
+TEST(ObstacleLayer, SilentOrDeadSensorsAreNotSeeing) {
+  ObstacleLayer layer(kit_sonars(), {}, {});
+  layer.update(0.0, {});
+  for (const auto& v : layer.views()) EXPECT_EQ(v.status, SonarStatus::kStale);  // never heard
+  layer.add_report(1.0, {none(), none(), dead(), none()}, still({}));
+  const double stale = layer.config().stale_cycles * layer.config().sonar_cycle;
+  layer.update(1.0 + stale - 0.01, {});
+  EXPECT_EQ(layer.views()[0].status, SonarStatus::kClear);
+  EXPECT_EQ(layer.views()[2].status, SonarStatus::kDead);
+  layer.update(1.0 + stale + 0.01, {});
+  EXPECT_EQ(layer.views()[0].status, SonarStatus::kStale);
+  // The same reading repeated (older each report) does not refresh it.
+  layer.add_report(1.0 + stale + 0.05, {none(stale + 0.05), none(), none(), none()}, still({}));
+  layer.update(1.0 + stale + 0.05, {});
+  EXPECT_EQ(layer.views()[0].status, SonarStatus::kStale);
+  EXPECT_EQ(layer.views()[1].status, SonarStatus::kClear);
+}
+
+namespace {
+
+struct FieldRig {
+  SafetyFieldConfig cfg;
+  ObstacleLayer layer{kit_sonars(), {}, {}};
+  FieldInput in{{0, 0, 0}, {200, 0}, 275, 150, 200};
+  FieldRig() {
+    layer.add_report(1.0, {none(), none(), none(), none()}, still({}));
+    layer.update(1.0, {});
+  }
+  SafetyAssessment with_point(Vec2 p) {
+    std::vector<ObstaclePoint> pts{{p, 1.0}};
+    return assess(cfg, in, pts, layer.views());
+  }
+};
+
+}  // namespace
+
+TEST(SafetyField, ProtectiveAndWarningFieldsFollowTheStoppingDistance) {
+  FieldRig r;
+  // v = 200 mm/s, a = 150 mm/s^2: 200 * 0.38 + 200^2 / 300 + 120 = 329.3 mm
+  // protective, + 200 mm (1 s of approach) warning, beyond the 275 mm outline.
+  const double lp = 200 * 0.38 + 40000.0 / 300 + 120, lw = lp + 200;
+  EXPECT_EQ(r.with_point({275 + lp - 5, 0}).verdict, SafetyAssessment::Verdict::kStop);
+  EXPECT_EQ(r.with_point({275 + lp + 5, 0}).verdict, SafetyAssessment::Verdict::kSlow);
+  EXPECT_EQ(r.with_point({275 + lw + 5, 0}).verdict, SafetyAssessment::Verdict::kClear);
+  // Beside the corridor (outline + lateral margin) or behind: nothing.
+  EXPECT_EQ(r.with_point({400, 275 + 60 + 5}).verdict, SafetyAssessment::Verdict::kClear);
+  EXPECT_EQ(r.with_point({-400, 0}).verdict, SafetyAssessment::Verdict::kClear);
+  // Slowed to the speed limit, the warning field ends before the obstacle.
+  const SafetyAssessment a = r.with_point({275 + lp + 50, 0});
+  const double v = a.speed_limit;
+  EXPECT_LT(v, 200);
+  EXPECT_LE(v * 0.38 + v * v / 300 + 120 + v * 1.0, lp + 50 + 1e-6);
+  EXPECT_EQ(a.protective.size(), 4u);
+}
+
+TEST(SafetyField, ApproachLimitKeepsOneSecondToCollision) {
+  FieldRig r;
+  r.in.velocity = {50, 0};
+  const SafetyAssessment a = r.with_point({275 + 400, 0});
+  EXPECT_LE(a.speed_limit * 1.0, 400.0);
+}
+
+TEST(SafetyField, ADeadSonarBlocksItsDirectionOnly) {
+  FieldRig r;
+  r.layer.add_report(1.1, {none(), dead(), none(), none()}, still({}));
+  r.layer.update(1.1, {});
+  const auto ahead = assess(r.cfg, r.in, {}, r.layer.views());
+  EXPECT_EQ(ahead.verdict, SafetyAssessment::Verdict::kStop);
+  EXPECT_NE(ahead.reason.find("0x12 dead"), std::string::npos) << ahead.reason;
+  r.in.velocity = {0, 200};  // left: its own sensor sees
+  EXPECT_EQ(assess(r.cfg, r.in, {}, r.layer.views()).verdict, SafetyAssessment::Verdict::kClear);
+  r.in.velocity = {0, 0};  // at rest: no field
+  EXPECT_EQ(assess(r.cfg, r.in, {}, r.layer.views()).verdict, SafetyAssessment::Verdict::kClear);
+}
+
+TEST(SafetyField, BlindSectorsLimitTheSpeedToStopWithinTheSensedDistance) {
+  FieldRig r;
+  r.in.velocity = {141.4, 141.4};  // 45 deg: between the front and left cones
+  const SafetyAssessment a = assess(r.cfg, r.in, {}, r.layer.views());
+  EXPECT_EQ(a.verdict, SafetyAssessment::Verdict::kSlow);
+  const double v = a.speed_limit;
+  EXPECT_NEAR(v * 0.38 + v * v / 300, r.cfg.blind_sensed_distance, 1e-6);
+  r.in.velocity = {200, 20};  // 5.7 deg: inside the front cone
+  EXPECT_EQ(assess(r.cfg, r.in, {}, r.layer.views()).verdict, SafetyAssessment::Verdict::kClear);
+}
+
+TEST(DetectedObstacles, PointsBecomeCirclesThatLeaveTheVehicleFree) {
+  std::vector<ObstaclePoint> pts;
+  for (int k = 0; k < 7; ++k) pts.push_back({{1000, -90.0 + 30 * k}, 0});  // one arc
+  pts.push_back({{400, 0}, 0});                                           // at the vehicle
+  const auto obs = detected_obstacles(pts, {0, 0}, 375);
+  double covered = 0;
+  for (const auto& o : obs) {
+    const auto& c = std::get<CircleObstacle>(o);
+    EXPECT_GT((c.centre - Vec2{0, 0}).norm() - c.r, 375);  // the vehicle's start stays free
+    if ((c.centre - Vec2{1000, 0}).norm() < 200) covered += 1;
+  }
+  EXPECT_GE(covered, 1);
+  for (const auto& q : pts) {
+    if (q.p.x < 500) continue;
+    bool inside = false;
+    for (const auto& o : obs) {
+      const auto& c = std::get<CircleObstacle>(o);
+      inside |= (q.p - c.centre).norm() <= c.r - 49.9;
+    }
+    EXPECT_TRUE(inside) << q.p.x << "," << q.p.y;
+  }
+}
