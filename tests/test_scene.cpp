@@ -1,5 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "core/units.hpp"
 #include "planning/scene.hpp"
 
 using namespace mecanum;
@@ -122,5 +127,250 @@ TEST(Scene, ShippedScenesLoad) {
         "bench/scenes/ompl-clutter.yaml", "bench/scenes/ompl-narrow.yaml"}) {
     const auto s = load_scene(std::string(MECANUM_SOURCE_DIR) + "/" + f);
     EXPECT_TRUE(s) << f << ": " << s.error();
+  }
+}
+
+// ---- dynamic obstacles and sonars (docs/scene-format.md "Dynamic obstacles", "Sonars") ----
+
+namespace {
+
+const char* kDynamic = R"(
+workspace: {xmin: -2000, xmax: 2000, ymin: -1500, ymax: 1500}
+vehicle_radius: 275
+obstacles: []
+dynamic_obstacles:
+  - {type: circle, r: 150, path: [[0, 0, 0], [1000, 0, 10], [1000, 500, 15]], name: person}
+  - {type: polygon, points: [[500, -100], [700, -100], [700, 100], [500, 100]], appear: 5.0, vanish: 20.0}
+  - {type: circle, r: 50, path: [[0, 0, 2], [100, 0, 4], [0, 0, 6]], loop: true}
+  - {type: circle, r: 80, x: -300, y: 400, appear: 1}
+  - {type: circle, r: 10, path: [[0, 0, 0], [100, 0, 1], [200, 0, 1], [300, 0, 2]]}
+sonars:
+  - {address: 0x21, x: 200, y: 0, phi: 0.1, fov: 0.4, range_min: 30, range_max: 2500, fail_at: 12.5}
+  - {address: 34, x: -200, y: 0, phi: 3.14159}
+start: {x: -1500, y: -1000}
+goal:  {x: 1500, y: 1000}
+)";
+
+Vec2 centre_at(const DynamicObstacle& d, double t) {
+  const auto o = d.at(t);
+  EXPECT_TRUE(o.has_value()) << "absent at t = " << t;
+  return o ? std::get<CircleObstacle>(*o).centre : Vec2{NAN, NAN};
+}
+
+void expect_at(const DynamicObstacle& d, double t, Vec2 want) {
+  const Vec2 c = centre_at(d, t);
+  EXPECT_NEAR(c.x, want.x, 1e-9) << "t = " << t;
+  EXPECT_NEAR(c.y, want.y, 1e-9) << "t = " << t;
+}
+
+}  // namespace
+
+TEST(SceneDynamic, ParsesObstaclesAndSonars) {
+  const auto s = parse_scene(kDynamic);
+  ASSERT_TRUE(s) << s.error();
+  ASSERT_EQ(s->dynamic_obstacles.size(), 5u);
+  EXPECT_TRUE(s->obstacles.empty());  // the planner never sees dynamic obstacles
+  const auto& person = s->dynamic_obstacles[0];
+  EXPECT_EQ(person.name, "person");
+  EXPECT_EQ(std::get<CircleObstacle>(person.shape).r, 150);
+  EXPECT_EQ(std::get<CircleObstacle>(person.shape).centre, (Vec2{0, 0}));  // the first point
+  EXPECT_EQ(person.path.size(), 3u);
+  EXPECT_FALSE(person.loop);
+  EXPECT_EQ(person.appear, -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(person.vanish, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(std::get<PolygonObstacle>(s->dynamic_obstacles[1].shape).points.size(), 4u);
+  EXPECT_EQ(s->dynamic_obstacles[1].appear, 5.0);
+  EXPECT_EQ(s->dynamic_obstacles[1].vanish, 20.0);
+  EXPECT_TRUE(s->dynamic_obstacles[2].loop);
+  EXPECT_TRUE(s->dynamic_obstacles[3].path.empty());
+  EXPECT_EQ(std::get<CircleObstacle>(s->dynamic_obstacles[3].shape).centre, (Vec2{-300, 400}));
+  ASSERT_EQ(s->sonars.size(), 2u);
+  EXPECT_EQ(s->sonars[0].address, 0x21);  // hex
+  EXPECT_EQ(s->sonars[0].mount, (Pose2{200, 0, 0.1}));
+  EXPECT_EQ(s->sonars[0].fov, 0.4);
+  EXPECT_EQ(s->sonars[0].range_min, 30);
+  EXPECT_EQ(s->sonars[0].range_max, 2500);
+  EXPECT_EQ(s->sonars[0].fail_at, 12.5);
+  EXPECT_EQ(s->sonars[1].address, 34);  // decimal
+  EXPECT_NEAR(s->sonars[1].fov, 30 * kPi / 180, 1e-4);
+  EXPECT_EQ(s->sonars[1].range_min, 40);
+  EXPECT_EQ(s->sonars[1].range_max, 3000);
+  EXPECT_EQ(s->sonars[1].fail_at, std::numeric_limits<double>::infinity());
+}
+
+TEST(SceneDynamic, DefaultsAreTheKitsFourSonarsAndNoDynamicObstacles) {
+  const auto s = parse_scene(kGood);
+  ASSERT_TRUE(s) << s.error();
+  EXPECT_TRUE(s->dynamic_obstacles.empty());
+  ASSERT_EQ(s->sonars.size(), 4u);
+  const std::uint8_t addr[] = {0x11, 0x12, 0x13, 0x14};
+  const Pose2 mount[] = {{0, -180, -kPi / 2}, {200, 0, 0}, {0, 180, kPi / 2}, {-200, 0, kPi}};
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(s->sonars[i].address, addr[i]);
+    EXPECT_NEAR(s->sonars[i].mount.x, mount[i].x, 1e-12);
+    EXPECT_NEAR(s->sonars[i].mount.y, mount[i].y, 1e-12);
+    EXPECT_NEAR(s->sonars[i].mount.phi, mount[i].phi, 1e-12);
+    EXPECT_NEAR(s->sonars[i].fov, 0.5236, 1e-12);  // 30 degrees
+    EXPECT_EQ(s->sonars[i].range_min, 40);
+    EXPECT_EQ(s->sonars[i].range_max, 3000);
+  }
+  const auto none = parse_scene(std::string(kGood) + "sonars: []\n");
+  ASSERT_TRUE(none) << none.error();
+  EXPECT_TRUE(none->sonars.empty());
+}
+
+TEST(SceneDynamic, PositionIsPiecewiseLinearInTimeAndClampedAtTheEnds) {
+  const auto s = parse_scene(kDynamic);
+  ASSERT_TRUE(s) << s.error();
+  const auto& person = s->dynamic_obstacles[0];  // (0,0)@0 -> (1000,0)@10 -> (1000,500)@15
+  expect_at(person, -3.0, {0, 0});               // before the first t: at the first point
+  expect_at(person, 0.0, {0, 0});
+  expect_at(person, 5.0, {500, 0});      // half way along the first leg
+  expect_at(person, 10.0, {1000, 0});    // at a path point
+  expect_at(person, 12.5, {1000, 250});  // half way along the second leg
+  expect_at(person, 15.0, {1000, 500});
+  expect_at(person, 1e6, {1000, 500});  // after the last t: at the last point
+  EXPECT_EQ(std::get<CircleObstacle>(*person.at(5.0)).r, 150);
+
+  // Equal times are an instant jump: from that time on the later point holds.
+  const auto& jump = s->dynamic_obstacles[4];  // (0)@0 (100)@1 (200)@1 (300)@2
+  expect_at(jump, 0.5, {50, 0});
+  expect_at(jump, 1.0, {200, 0});
+  expect_at(jump, 1.5, {250, 0});
+}
+
+TEST(SceneDynamic, LoopRepeatsWithThePeriodOfItsPath) {
+  const auto s = parse_scene(kDynamic);
+  ASSERT_TRUE(s) << s.error();
+  const auto& d = s->dynamic_obstacles[2];  // (0,0)@2 -> (100,0)@4 -> (0,0)@6, period 4 s
+  expect_at(d, 0.0, {0, 0});                // before the first t: the first point, also in a loop
+  expect_at(d, 3.0, {50, 0});
+  expect_at(d, 4.0, {100, 0});
+  expect_at(d, 5.5, {25, 0});
+  expect_at(d, 7.0, {50, 0});    // 7 = 3 + one period
+  expect_at(d, 8.5, {75, 0});    // 8.5 = 4.5 + one period
+  expect_at(d, 10.0, {0, 0});    // two periods after the start
+  expect_at(d, 403.0, {50, 0});  // 100 periods later
+}
+
+TEST(SceneDynamic, AppearAndVanishBoundWhenTheObstacleIsThere) {
+  const auto s = parse_scene(kDynamic);
+  ASSERT_TRUE(s) << s.error();
+  const auto& box = s->dynamic_obstacles[1];  // [5, 20)
+  EXPECT_FALSE(box.at(0.0));
+  EXPECT_FALSE(box.at(4.999));
+  EXPECT_TRUE(box.at(5.0));
+  EXPECT_TRUE(box.at(19.999));
+  EXPECT_FALSE(box.at(20.0));
+  EXPECT_FALSE(box.at(1e9));
+  const auto& standing = s->dynamic_obstacles[3];  // from t = 1 on, forever
+  EXPECT_FALSE(standing.at(0.5));
+  expect_at(standing, 1.0, {-300, 400});
+  expect_at(standing, 1e9, {-300, 400});
+}
+
+TEST(SceneDynamic, DistanceToTheObstaclesPresentAtT) {
+  const auto s = parse_scene(kDynamic);
+  ASSERT_TRUE(s) << s.error();
+  const auto only = [&](std::size_t i) {
+    return std::vector<DynamicObstacle>{s->dynamic_obstacles[i]};
+  };
+  // The person (r 150) is at (500, 0) at t = 5: 500 mm from (0, 0) minus its radius = 350 mm;
+  // at (1000, 250) at t = 12.5: from (1000, -250) 500 - 150.
+  EXPECT_NEAR(dynamic_obstacle_distance(only(0), {0, 0}, 5.0), 350.0, 1e-9);
+  EXPECT_NEAR(dynamic_obstacle_distance(only(0), {1000, -250}, 12.5), 350.0, 1e-9);
+  EXPECT_EQ(dynamic_obstacle_distance(only(0), {500, 100}, 5.0), 0.0);  // inside
+  // The box [500, 700] x [-100, 100]: absent before 5 s, then 300 mm from (200, 0) and
+  // hypot(100, 100) from the corner's outside (800, 200); 0 inside.
+  EXPECT_EQ(dynamic_obstacle_distance(only(1), {200, 0}, 4.0),
+            std::numeric_limits<double>::infinity());
+  EXPECT_NEAR(dynamic_obstacle_distance(only(1), {200, 0}, 5.0), 300.0, 1e-9);
+  EXPECT_NEAR(dynamic_obstacle_distance(only(1), {800, 200}, 6.0), std::sqrt(2.0) * 100, 1e-9);
+  EXPECT_EQ(dynamic_obstacle_distance(only(1), {600, 0}, 6.0), 0.0);
+  // All of them: the nearest present one wins. At t = 0.5 from (-300, 0): the standing
+  // circle is not there yet; the person at (50, 0) is 350 - 150 = 200 away; the loop at (0,0)
+  // 300 - 50 = 250; the small one at (50, 0): 350 - 10 = 340.
+  EXPECT_NEAR(dynamic_obstacle_distance(s->dynamic_obstacles, {-300, 0}, 0.5), 200.0, 1e-9);
+  // At t = 2 the standing circle at (-300, 400), r 80, is 400 - 80 = 320 from (-300, 0); the
+  // person at (200, 0) 500 - 150 = 350; the loop at (0, 0) 250; the small one at (300, 0) 590.
+  EXPECT_NEAR(dynamic_obstacle_distance(s->dynamic_obstacles, {-300, 0}, 2.0), 250.0, 1e-9);
+}
+
+TEST(SceneDynamic, RejectsBadDynamicObstaclesAndSonarsWithKeyPathAndReason) {
+  struct Case {
+    std::string text, expect;
+  };
+  const std::string g = kDynamic;
+  const std::string person = "[[0, 0, 0], [1000, 0, 10], [1000, 500, 15]]";
+  const std::string sonar0 =
+      "{address: 0x21, x: 200, y: 0, phi: 0.1, fov: 0.4, range_min: 30, "
+      "range_max: 2500, fail_at: 12.5}";
+  std::string many_points = "[";
+  for (int i = 0; i < 10001; ++i)
+    many_points += (i ? ", [" : "[") + std::to_string(i) + ", 0, " + std::to_string(i) + "]";
+  many_points += "]";
+  std::string many_vertices = "[";
+  for (int i = 0; i < 10001; ++i)
+    many_vertices += (i ? ", [" : "[") + std::to_string(1000 * std::cos(i * 1e-3)) + ", " +
+                     std::to_string(1000 * std::sin(i * 1e-3)) + "]";
+  many_vertices += "]";
+  const Case cases[] = {
+      {replace(g, person, "[[0, 0, 0], [1000, 0, 10], [1000, 500, 9]]"),
+       "dynamic_obstacles[0].path[2][2]: time 9 s is before the previous point's 10 s"},
+      {replace(g, person, "[[0, 0, 0], [1000, .inf, 10]]"),
+       "dynamic_obstacles[0].path[1][1]: must be finite"},
+      {replace(g, person, "[[0, 0]]"), "dynamic_obstacles[0].path[0]: must be a triple"},
+      {replace(g, person, "[]"), "dynamic_obstacles[0].path: must be a non-empty list"},
+      {replace(g, person, many_points),
+       "dynamic_obstacles[0].path: has 10001 points, at most 10000"},
+      {replace(g, "[[500, -100], [700, -100], [700, 100], [500, 100]]", many_vertices),
+       "dynamic_obstacles[1].points: has 10001 points, at most 10000"},
+      {replace(g, "[[0, 0, 2], [100, 0, 4], [0, 0, 6]], loop: true", "[[0, 0, 2]], loop: true"),
+       "dynamic_obstacles[2].path: a loop needs at least 2 points"},
+      {replace(g, "[[0, 0, 2], [100, 0, 4], [0, 0, 6]], loop: true",
+               "[[0, 0, 2], [100, 0, 2]], loop: true"),
+       "dynamic_obstacles[2].path: a loop needs at least 2 points and a last t greater"},
+      {replace(g, "loop: true", "loop: sometimes"),
+       "dynamic_obstacles[2].loop: must be true or false"},
+      {replace(g, "x: -300, y: 400, appear: 1", "x: -300, y: 400, loop: true"),
+       "dynamic_obstacles[3].loop: needs a path"},
+      {replace(g, "x: -300, y: 400, appear: 1", "x: -300, appear: 1"),
+       "dynamic_obstacles[3].y: missing"},
+      {replace(g, "x: -300, y: 400, appear: 1", "x: -300, y: 400, path: [[0, 0, 0]]"),
+       "dynamic_obstacles[3]: give either x, y (standing) or path (moving), not both"},
+      {replace(g, "r: 150,", "r: -1,"), "dynamic_obstacles[0].r: must be >= 0 mm"},
+      {replace(g, "r: 150,", ""), "dynamic_obstacles[0].r: missing"},
+      {replace(g, "appear: 5.0, vanish: 20.0", "appear: 5.0, vanish: 5.0"),
+       "dynamic_obstacles[1].vanish: must be > appear"},
+      {replace(g, "appear: 5.0", "appear: 5.0, path: [[0, 0, 0]]"),
+       "dynamic_obstacles[1].path: unknown key"},
+      {replace(g, "name: person", "speed: 3"), "dynamic_obstacles[0].speed: unknown key"},
+      {replace(g, "type: polygon", "type: person"),
+       "dynamic_obstacles[1].type: must be 'circle' or 'polygon'"},
+      {replace(g, "[[500, -100], [700, -100], [700, 100], [500, 100]]",
+               "[[0, 0], [4, 2], [4, 0], [0, 3]]"),
+       "dynamic_obstacles[1].points: edges 0 and 2 cross"},
+      {std::string(kGood) + "dynamic_obstacles: 3\n", "dynamic_obstacles: must be a list"},
+      {std::string(kGood) + "sonars: {address: 1}\n", "sonars: must be a list"},
+      {replace(g, "address: 34", "address: 0x21"),
+       "sonars[1].address: 0x21 is already used by sonars[0]"},
+      {replace(g, "address: 34", "address: 0"), "sonars[1].address: must be in 0x01..0xFF"},
+      {replace(g, "address: 34", "address: 256"), "sonars[1].address: must be in 0x01..0xFF"},
+      {replace(g, "address: 34", "address: front"), "sonars[1].address: must be an integer"},
+      {replace(g, "address: 34", "address: 17.5"), "sonars[1].address: must be an integer"},
+      {replace(g, "{address: 34, ", "{"), "sonars[1].address: missing"},
+      {replace(g, "fov: 0.4", "fov: 0"), "sonars[0].fov: must be in (0, pi)"},
+      {replace(g, "fov: 0.4", "fov: 3.2"), "sonars[0].fov: must be in (0, pi)"},
+      {replace(g, "range_min: 30", "range_min: 2500"), "sonars[0].range_max: must be > range_min"},
+      {replace(g, "range_min: 30", "range_min: -1"), "sonars[0].range_min: must be >= 0"},
+      {replace(g, "fail_at: 12.5", "fail_at: .nan"), "sonars[0].fail_at: must be finite"},
+      {replace(g, "fail_at: 12.5", "range: 12.5"), "sonars[0].range: unknown key"},
+      {replace(g, sonar0, "[1, 2]"), "sonars[0]: must be a mapping"},
+  };
+  for (const auto& c : cases) {
+    const auto s = parse_scene(c.text, "s.yaml");
+    ASSERT_FALSE(s) << "accepted a scene that should fail with: " << c.expect;
+    EXPECT_NE(s.error().find(c.expect), std::string::npos)
+        << s.error() << "\n  expected: " << c.expect;
   }
 }

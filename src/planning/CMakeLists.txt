@@ -1,6 +1,7 @@
 find_package(yaml-cpp REQUIRED)
 add_library(mecanum_planning STATIC
   scene.cpp
+  dynamic_obstacle.cpp
   cspace.cpp
   kdtree.cpp
   rrt.cpp

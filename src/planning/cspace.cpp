@@ -11,14 +11,7 @@
 namespace mecanum {
 namespace {
 
-/// Distance from p to a polygon (0 inside).
-double polygon_distance(Vec2 p, const std::vector<Vec2>& poly) {
-  if (geom::point_in_polygon(p, poly)) return 0.0;
-  double d2 = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
-    d2 = std::min(d2, geom::point_segment_dist_sq(p, poly[j], poly[i]));
-  return std::sqrt(d2);
-}
+using geom::polygon_distance;
 
 double segment_polygon_distance(Vec2 a, Vec2 b, const std::vector<Vec2>& poly) {
   if (geom::point_in_polygon(a, poly) || geom::point_in_polygon(b, poly)) return 0.0;

@@ -2,6 +2,8 @@
 // Exact planar distance primitives used by the configuration space.
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <span>
 
 #include "core/vec2.hpp"
@@ -49,6 +51,15 @@ inline bool point_in_polygon(Vec2 p, std::span<const Vec2> poly) {
       inside = !inside;
   }
   return inside;
+}
+
+/// Distance from p to a polygon's region (0 inside).
+inline double polygon_distance(Vec2 p, std::span<const Vec2> poly) {
+  if (point_in_polygon(p, poly)) return 0.0;
+  double d2 = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
+    d2 = std::min(d2, point_segment_dist_sq(p, poly[j], poly[i]));
+  return std::sqrt(d2);
 }
 
 }  // namespace mecanum::geom

@@ -9,6 +9,8 @@
 
 #include <fmt/format.h>
 
+#include "core/units.hpp"
+
 namespace mecanum {
 namespace {
 
@@ -89,6 +91,9 @@ PolygonObstacle polygon(const YAML::Node& n, const std::string& path) {
   const YAML::Node pts = require(n, path, "points");
   const std::string pp = join(path, "points");
   if (!pts.IsSequence()) fail(pp, "must be a list of [x, y] pairs");
+  // Before looking at a single point: the simplicity check below is quadratic.
+  if (pts.size() > kMaxPolygonPoints)
+    fail(pp, fmt::format("has {} points, at most {} are allowed", pts.size(), kMaxPolygonPoints));
   PolygonObstacle poly;
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const std::string ip = fmt::format("{}[{}]", pp, i);
@@ -112,11 +117,112 @@ PolygonObstacle polygon(const YAML::Node& n, const std::string& path) {
   return poly;
 }
 
+/// A list key that may be absent (nullopt), null or `[]` (empty), else must be a sequence.
+std::optional<YAML::Node> optional_list(const YAML::Node& root, const std::string& key) {
+  const YAML::Node n = root[key];
+  if (!n) return std::nullopt;
+  if (!n.IsSequence() && !n.IsNull()) fail(key, "must be a list");
+  return n;
+}
+
+/// `appear` / `vanish`: present in [appear, vanish).
+void presence(const YAML::Node& o, const std::string& p, DynamicObstacle& d) {
+  d.appear = optional_number(o, p, "appear", d.appear);
+  d.vanish = optional_number(o, p, "vanish", d.vanish);
+  if (!(d.appear < d.vanish)) fail(p + ".vanish", fmt::format("must be > appear ({} s)", d.appear));
+}
+
+/// [[x, y, t], ...]: times non-decreasing; a loop needs a period > 0.
+std::vector<std::array<double, 3>> timed_path(const YAML::Node& n, const std::string& pp,
+                                              bool loop) {
+  if (!n.IsSequence() || n.size() == 0) fail(pp, "must be a non-empty list of [x, y, t]");
+  if (n.size() > kMaxPathPoints)
+    fail(pp, fmt::format("has {} points, at most {} are allowed", n.size(), kMaxPathPoints));
+  std::vector<std::array<double, 3>> path;
+  path.reserve(n.size());
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string ip = fmt::format("{}[{}]", pp, i);
+    if (!n[i].IsSequence() || n[i].size() != 3) fail(ip, "must be a triple [x, y, t]");
+    path.push_back(
+        {number(n[i][0], ip + "[0]"), number(n[i][1], ip + "[1]"), number(n[i][2], ip + "[2]")});
+    if (i > 0 && path[i][2] < path[i - 1][2])
+      fail(ip + "[2]", fmt::format("time {} s is before the previous point's {} s", path[i][2],
+                                   path[i - 1][2]));
+  }
+  if (loop && (path.size() < 2 || !(path.back()[2] > path.front()[2])))
+    fail(pp, "a loop needs at least 2 points and a last t greater than the first");
+  return path;
+}
+
+DynamicObstacle dynamic_obstacle(const YAML::Node& o, const std::string& p) {
+  require_map(o, p);
+  const YAML::Node type = require(o, p, "type");
+  const std::string t = type.IsScalar() ? type.Scalar() : "";
+  DynamicObstacle d;
+  if (o["name"]) d.name = o["name"].as<std::string>();
+  if (t == "circle") {
+    only_keys(o, p, {"type", "r", "x", "y", "path", "loop", "appear", "vanish", "name"});
+    CircleObstacle c;
+    c.r = number_key(o, p, "r");
+    if (c.r < 0) fail(p + ".r", "must be >= 0 mm");
+    if (o["loop"]) {
+      try {
+        d.loop = o["loop"].as<bool>();
+      } catch (const YAML::Exception&) {
+        fail(p + ".loop", "must be true or false");
+      }
+    }
+    const bool has_xy = o["x"] || o["y"];
+    if (o["path"]) {
+      if (has_xy) fail(p, "give either x, y (standing) or path (moving), not both");
+      d.path = timed_path(o["path"], p + ".path", d.loop);
+      c.centre = {d.path.front()[0], d.path.front()[1]};
+    } else {
+      if (d.loop) fail(p + ".loop", "needs a path");
+      c.centre = {number_key(o, p, "x"), number_key(o, p, "y")};
+    }
+    d.shape = c;
+  } else if (t == "polygon") {
+    only_keys(o, p, {"type", "points", "appear", "vanish", "name"});
+    d.shape = polygon(o, p);
+  } else {
+    fail(p + ".type", fmt::format("must be 'circle' or 'polygon', got '{}'", t));
+  }
+  presence(o, p, d);
+  return d;
+}
+
+SonarMount sonar(const YAML::Node& n, const std::string& p) {
+  require_map(n, p);
+  only_keys(n, p, {"address", "x", "y", "phi", "fov", "range_min", "range_max", "fail_at"});
+  SonarMount m;
+  const YAML::Node a = require(n, p, "address");
+  long long address = 0;
+  try {
+    address = a.as<long long>();  // yaml-cpp reads 0x11 as hex
+  } catch (const YAML::Exception&) {
+    fail(p + ".address", "must be an integer bus address, e.g. 0x11");
+  }
+  if (address < 0x01 || address > 0xFF) fail(p + ".address", "must be in 0x01..0xFF");
+  m.address = static_cast<std::uint8_t>(address);
+  m.mount = {number_key(n, p, "x"), number_key(n, p, "y"), optional_number(n, p, "phi", 0.0)};
+  m.fov = optional_number(n, p, "fov", m.fov);
+  if (!(m.fov > 0 && m.fov < kPi))
+    fail(p + ".fov", "must be in (0, pi) rad (the full opening angle)");
+  m.range_min = optional_number(n, p, "range_min", m.range_min);
+  m.range_max = optional_number(n, p, "range_max", m.range_max);
+  if (m.range_min < 0) fail(p + ".range_min", "must be >= 0 mm");
+  if (!(m.range_min < m.range_max)) fail(p + ".range_max", "must be > range_min");
+  m.fail_at = optional_number(n, p, "fail_at", m.fail_at);
+  return m;
+}
+
 Scene parse(const YAML::Node& root) {
   require_map(root, "");
   only_keys(root, "",
             {"name", "description", "workspace", "vehicle_radius", "obstacles", "start", "goal",
-             "limits", "safety_margin", "blend_radius", "blend_tolerance", "tracker", "vehicle"});
+             "limits", "safety_margin", "blend_radius", "blend_tolerance", "tracker", "vehicle",
+             "dynamic_obstacles", "sonars"});
   Scene s;
   if (root["name"]) s.name = root["name"].as<std::string>();
   const YAML::Node ws = require(root, "", "workspace");
@@ -161,6 +267,27 @@ Scene parse(const YAML::Node& root) {
       fail(p + ".type", fmt::format("must be 'circle' or 'polygon', got '{}'", t));
     }
   }
+  if (const auto dyn = optional_list(root, "dynamic_obstacles"); dyn && dyn->IsSequence()) {
+    if (dyn->size() > kMaxDynamicObstacles)
+      fail("dynamic_obstacles", fmt::format("has {} entries, at most {} are allowed", dyn->size(),
+                                            kMaxDynamicObstacles));
+    for (std::size_t i = 0; i < dyn->size(); ++i)
+      s.dynamic_obstacles.push_back(
+          dynamic_obstacle((*dyn)[i], fmt::format("dynamic_obstacles[{}]", i)));
+  }
+  if (const auto son = optional_list(root, "sonars")) {
+    s.sonars.clear();
+    // Addresses are unique bytes, so more than 255 entries cannot be valid.
+    if (son->size() > 255) fail("sonars", fmt::format("has {} entries, at most 255", son->size()));
+    for (std::size_t i = 0; son->IsSequence() && i < son->size(); ++i) {
+      const std::string p = fmt::format("sonars[{}]", i);
+      s.sonars.push_back(sonar((*son)[i], p));
+      for (std::size_t j = 0; j < i; ++j)
+        if (s.sonars[j].address == s.sonars[i].address)
+          fail(p + ".address",
+               fmt::format("0x{:02X} is already used by sonars[{}]", s.sonars[i].address, j));
+    }
+  }
   s.start = pose(require(root, "", "start"), "start");
   s.goal = pose(require(root, "", "goal"), "goal");
   if (const YAML::Node lim = root["limits"]) {
@@ -177,6 +304,13 @@ Scene parse(const YAML::Node& root) {
 }
 
 }  // namespace
+
+std::vector<SonarMount> default_sonars() {
+  return {{0x11, {0, -180, -kPi / 2}},
+          {0x12, {200, 0, 0}},
+          {0x13, {0, 180, kPi / 2}},
+          {0x14, {-200, 0, kPi}}};
+}
 
 Result<Scene> parse_scene(const std::string& yaml_text, const std::string& origin) {
   using R = Result<Scene>;

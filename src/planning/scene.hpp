@@ -3,6 +3,9 @@
 // limits). Format: docs/scene-format.md. Loading validates every key and
 // reports the key path and reason ("obstacles[2].r: must be >= 0").
 
+#include <array>
+#include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <variant>
@@ -37,6 +40,51 @@ struct PolygonObstacle {
 
 using Obstacle = std::variant<CircleObstacle, PolygonObstacle>;
 
+/// Bounds a scene may not exceed (refused up front: every loop over a scene
+/// stays bounded, and so does the cost of a sonar ping or a collision test).
+inline constexpr std::size_t kMaxPolygonPoints = 10000;  ///< vertices of one polygon
+inline constexpr std::size_t kMaxPathPoints = 10000;     ///< points of one obstacle's path
+inline constexpr std::size_t kMaxDynamicObstacles = 1000;
+
+/// An obstacle the planner does not know: it may move along a path (circles)
+/// and may be there only for a while. Times are s since the start of the run
+/// (the `t` of log.csv). docs/scene-format.md "Dynamic obstacles".
+struct DynamicObstacle {
+  Obstacle shape;  ///< circle: centre = first path point (or its x, y); polygon: its points
+  /// [x mm, y mm, t s], t non-decreasing; circles only; empty = does not move.
+  std::vector<std::array<double, 3>> path;
+  bool loop = false;  ///< the path repeats with period t_last - t_first
+  double appear = -std::numeric_limits<double>::infinity();  ///< present from this t on ...
+  double vanish = std::numeric_limits<double>::infinity();   ///< ... until (excluding) this t
+  std::string name;                                          ///< optional, for messages
+
+  /// Where the obstacle is at time t: piecewise linear in time along the path,
+  /// at the first point before the first t and at the last after the last t
+  /// (with `loop`: repeated); nullopt outside [appear, vanish).
+  [[nodiscard]] std::optional<Obstacle> at(double t) const;
+};
+
+/// Distance (mm) from p to an obstacle's physical outline; 0 inside it.
+double obstacle_distance(const Obstacle& o, Vec2 p);
+
+/// Distance (mm) from p to the nearest dynamic obstacle present at t; +inf
+/// when none is there. For a disc of radius r subtract r (<= 0: contact).
+double dynamic_obstacle_distance(const std::vector<DynamicObstacle>& obstacles, Vec2 p, double t);
+
+/// One ultrasonic sensor of the kit on the RS485 bus.
+struct SonarMount {
+  std::uint8_t address = 0;  ///< bus address, 0x01..0xFF, unique
+  Pose2 mount;               ///< vehicle frame, mm/rad: the sensor's origin and axis
+  double fov = 0.5236;       ///< rad, full opening angle of the cone, in (0, pi)
+  double range_min = 40;     ///< mm
+  double range_max = 3000;   ///< mm
+  /// Simulation only: from this t (s) on the sensor no longer answers on the bus.
+  double fail_at = std::numeric_limits<double>::infinity();
+};
+
+/// The kit's four sensors (DIGEST 1): 0x11 right, 0x12 front, 0x13 left, 0x14 back.
+std::vector<SonarMount> default_sonars();
+
 struct Scene {
   std::string name;  ///< optional `name` key, else the file name
   Workspace workspace;
@@ -46,6 +94,10 @@ struct Scene {
   double safety_margin = kDefaultSafetyMargin;
   bool safety_margin_set = false;  ///< the scene file has the key (else the default applies)
   std::vector<Obstacle> obstacles;
+  /// Unknown to the planner; only the simulation sees them (and the vehicle
+  /// through its sonars).
+  std::vector<DynamicObstacle> dynamic_obstacles;
+  std::vector<SonarMount> sonars = default_sonars();  ///< `sonars: []` = none
   Pose2 start, goal;
   Limits limits;                ///< `limits` key, defaults of the trajectory module when absent
   double blend_radius = 100.0;  ///< optional `blend_radius` key, mm
