@@ -38,7 +38,7 @@ PoseAt still(Pose2 p) {
 }  // namespace
 
 TEST(ObstacleLayer, AnEchoIsAnArcAcrossTheConeAtItsRange) {
-  ObstacleLayer layer(kit_sonars(), {}, {});
+  ObstacleLayer layer(default_sonars(), {}, {});
   layer.add_report(1.0, front(echo(1000)), still({}));
   layer.update(1.0, {});
   ASSERT_EQ(layer.points().size(), 7u);
@@ -54,7 +54,7 @@ TEST(ObstacleLayer, AnEchoIsAnArcAcrossTheConeAtItsRange) {
 TEST(ObstacleLayer, PointsArePlacedWithThePoseWhenTheReadingWasTaken) {
   // Driving +x at 200 mm/s; a reading 0.25 s old was taken 50 mm further back.
   const PoseAt moving = [](double t) { return Pose2{200.0 * t, 0, 0}; };
-  ObstacleLayer layer(kit_sonars(), {}, {});
+  ObstacleLayer layer(default_sonars(), {}, {});
   layer.add_report(2.0, front(echo(800, 0.25)), moving);
   layer.update(2.0, moving(2.0));
   ASSERT_FALSE(layer.points().empty());
@@ -66,7 +66,7 @@ TEST(ObstacleLayer, PointsArePlacedWithThePoseWhenTheReadingWasTaken) {
 TEST(ObstacleLayer, EchoesOfTheStaticSceneAreNotObstacles) {
   // A wall at x = 1200: the front sensor's echo at 1000 mm is explained by it.
   const StaticDistance wall = [](Vec2 p) { return std::abs(p.x - 1200); };
-  ObstacleLayer layer(kit_sonars(), {}, wall);
+  ObstacleLayer layer(default_sonars(), {}, wall);
   layer.add_report(1.0, front(echo(1000)), still({}));
   EXPECT_TRUE(layer.points().empty());
   EXPECT_EQ(layer.explained(), 1u);
@@ -76,7 +76,7 @@ TEST(ObstacleLayer, EchoesOfTheStaticSceneAreNotObstacles) {
 }
 
 TEST(ObstacleLayer, NoEchoClearsTheConeAndPointsExpire) {
-  ObstacleLayer layer(kit_sonars(), {}, {});
+  ObstacleLayer layer(default_sonars(), {}, {});
   layer.add_report(1.0, front(echo(1000)), still({}));
   layer.add_report(1.2, front(none()), still({}));
   EXPECT_TRUE(layer.points().empty());
@@ -88,7 +88,7 @@ TEST(ObstacleLayer, NoEchoClearsTheConeAndPointsExpire) {
 }
 
 TEST(ObstacleLayer, ANearerEchoClearsWhatLiesBetween) {
-  ObstacleLayer layer(kit_sonars(), {}, {});
+  ObstacleLayer layer(default_sonars(), {}, {});
   layer.add_report(1.0, front(echo(1500)), still({}));
   layer.add_report(1.2, front(echo(1600)), still({}));  // moved away: 1500 is cleared
   ASSERT_EQ(layer.points().size(), 7u);
@@ -96,7 +96,7 @@ TEST(ObstacleLayer, ANearerEchoClearsWhatLiesBetween) {
 }
 
 TEST(ObstacleLayer, SilentOrDeadSensorsAreNotSeeing) {
-  ObstacleLayer layer(kit_sonars(), {}, {});
+  ObstacleLayer layer(default_sonars(), {}, {});
   layer.update(0.0, {});
   for (const auto& v : layer.views()) EXPECT_EQ(v.status, SonarStatus::kStale);  // never heard
   layer.add_report(1.0, {none(), none(), dead(), none()}, still({}));
@@ -117,7 +117,7 @@ namespace {
 
 struct FieldRig {
   SafetyFieldConfig cfg;
-  ObstacleLayer layer{kit_sonars(), {}, {}};
+  ObstacleLayer layer{default_sonars(), {}, {}};
   FieldInput in{{0, 0, 0}, {200, 0}, 275, 150, 200};
   FieldRig() {
     layer.add_report(1.0, {none(), none(), none(), none()}, still({}));

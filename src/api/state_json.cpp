@@ -1,5 +1,6 @@
 #include "api/state_json.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -25,6 +26,31 @@ Result<double> number(const json& v, const std::string& field) {
   const double d = v.get<double>();
   if (!std::isfinite(d)) return Result<double>::fail(field + ": must be a finite number");
   return Result<double>::ok(d);
+}
+
+/// SONAR-INTERFACES section 4: the sonars, the obstacle layer, the fields, the safety state.
+void add_safety(json& j, const service::SafetyInfo& s) {
+  json sonars = json::array();
+  for (const auto& o : s.sonars)
+    sonars.push_back({{"address", o.address},
+                      {"pose", pose(o.pose)},
+                      {"fov", o.fov},
+                      {"range_min", o.range_min},
+                      {"range_max", o.range_max},
+                      {"range", o.range ? json(*o.range) : json(nullptr)},
+                      {"status", o.status},
+                      {"age_ms", std::lround(std::min(o.age_ms, 65535.0))}});
+  j["sonars"] = sonars;
+  j["detected_obstacles"] = points(s.detected);
+  j["fields"] = {{"protective", points(s.protective)}, {"warning", points(s.warning)}};
+  j["safety"] = {{"state", service::safety_mode_name(s.mode)},
+                 {"speed_limit", s.speed_limit},
+                 {"reason", s.reason},
+                 {"protection", s.protection},
+                 {"protective_stops", s.protective_stops},
+                 {"slowdowns", s.slowdowns},
+                 {"replans", s.replans},
+                 {"blocked_s", s.blocked_s}};
 }
 
 }  // namespace
@@ -82,6 +108,7 @@ json to_json(const service::ServiceState& s) {
       {"events", events}};
   if (s.truth) j["truth"] = pose(*s.truth);
   j["virtual_obstacles"] = s.virtual_obstacles ? to_json(*s.virtual_obstacles) : json::array();
+  add_safety(j, s.safety);
   return j;
 }
 

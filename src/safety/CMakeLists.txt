@@ -2,6 +2,7 @@
 # obstacles for the planner. Pure value types, no I/O, no clock.
 add_library(mecanum_safety STATIC
   sonar.cpp
+  pose_history.cpp
   obstacle_layer.cpp
   safety_field.cpp
   detected_obstacles.cpp)

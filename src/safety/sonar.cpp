@@ -1,19 +1,10 @@
 #include "safety/sonar.hpp"
 
 #include <cmath>
-#include <numbers>
 
 #include "core/angle.hpp"
 
 namespace mecanum::safety {
-
-std::vector<SonarMount> kit_sonars() {
-  constexpr double kHalfPi = std::numbers::pi / 2;
-  return {{0x11, {0, -180, -kHalfPi}},
-          {0x12, {200, 0, 0}},
-          {0x13, {0, 180, kHalfPi}},
-          {0x14, {-200, 0, std::numbers::pi}}};
-}
 
 const char* sonar_status_name(SonarStatus s) {
   switch (s) {

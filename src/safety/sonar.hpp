@@ -2,28 +2,20 @@
 // The sonars as the host sees them: where each one is mounted, what its newest
 // reading says, and the geometry of its cone. Pure value types.
 //
-// SonarMount mirrors the scene's (SONAR-INTERFACES section 3) and
-// SonarReading the parsed status report's (section 1) until those branches
-// are merged; the safety code only needs these fields.
+// The mounts are the scene's (planning/scene.hpp); SonarReading mirrors the
+// parsed status report's (io/vehicle_reply.hpp) so that this library needs
+// no protocol code.
 
 #include <cstdint>
 #include <optional>
 #include <vector>
 
 #include "core/pose2.hpp"
+#include "planning/scene.hpp"
 
 namespace mecanum::safety {
 
-struct SonarMount {
-  std::uint8_t address = 0x11;
-  Pose2 mount;              ///< vehicle frame: sensor origin and axis (mm, rad)
-  double fov = 0.5236;      ///< rad, full opening angle of the cone (30 deg)
-  double range_min = 40;    ///< mm
-  double range_max = 3000;  ///< mm
-};
-
-/// The kit's four sensors (DIGEST section 1): right, front, left, back.
-std::vector<SonarMount> kit_sonars();
+using mecanum::SonarMount;
 
 struct SonarReading {
   enum class Kind { kRange, kNoEcho, kDead };

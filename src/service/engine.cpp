@@ -30,7 +30,9 @@ TrajectoryState rest_state(const Pose2& p) {
 
 MissionEngine::MissionEngine(const Scene& scene, const EngineConfig& cfg, bool inline_planning)
     : scene_(scene), cfg_(cfg), estimator_(cfg.estimator), link_(cfg.link) {
-  world_ = std::make_shared<const PlanWorld>(scene_, std::vector<Obstacle>{}, cfg.planner);
+  world_ = std::make_shared<const PlanWorld>(scene_, std::vector<Obstacle>{},
+                                             std::vector<Obstacle>{}, cfg.planner);
+  safety_setup();
   // Each job plans in the world it finds when it starts: a later change of
   // the virtual obstacles swaps in a new one and asks again (never mutates).
   PlanFunction f = [this](const PlanJob& job, const TerminationCondition& stop) {
@@ -61,6 +63,7 @@ std::string MissionEngine::tick(const TickInput& in) {
   }
   if (!in.link_connected) link_.report_disconnected("the serial port is not open", t);
   tracker_input(in);
+  safety_feed(t);
 
   if (!ready_) {
     if (start_t_ < 0) {
@@ -99,6 +102,7 @@ std::string MissionEngine::tick(const TickInput& in) {
 
   apply_plan(t);
   check_faults(t);
+  safety_decide(t);
 
   Twist2 cmd{};
   if (mode_ == Mode::kMoving || mode_ == Mode::kPaused || mode_ == Mode::kStopping) {
@@ -114,7 +118,7 @@ std::string MissionEngine::tick(const TickInput& in) {
         } else {
           request_plan(t, rest_state(ref_->traj.at(ref_->traj.duration()).pose), -1);
         }
-      } else if (ended && mode_ == Mode::kMoving && plan_ticket_ == 0) {
+      } else if (ended && mode_ == Mode::kMoving && plan_ticket_ == 0 && !obstacle_hold_) {
         const Pose2 est = estimator_.pose_at(t);
         const Pose2& goal = mission_->goal;
         const bool at_goal = (est.position() - goal.position()).norm() <=
@@ -249,8 +253,12 @@ Twist2 MissionEngine::follow(double t, const TrajectoryState& ref) {
 
 // ---------------------------------------------------------------- planning
 
-void MissionEngine::request_plan(double t, const TrajectoryState& from, double handover_t) {
+void MissionEngine::request_plan(double t, const TrajectoryState& from, double handover_t,
+                                 double speed_cap, double max_time) {
   PlanJob job;
+  job.speed_cap = speed_cap;
+  job.max_time = max_time;
+  requested_cap_ = speed_cap;
   job.ticket = ++ticket_counter_;
   job.from = from;
   job.goal = mission_->goal;
@@ -284,7 +292,8 @@ void MissionEngine::apply_plan(double t) {
         return;
       }
       const double horizon = cfg_.handover * std::pow(2.0, late_plans_);
-      request_plan(t, ref_->at(t + horizon), t + horizon);
+      request_plan(t, ref_->at(t + horizon), t + horizon, requested_cap_,
+                   obstacle_plan_ ? cfg_.obstacle_plan_time : 0.0);
     }
     return;
   }
@@ -301,6 +310,10 @@ void MissionEngine::apply_plan(double t) {
     after_stop_ = After::kReplan;
     return;
   }
+  if (!o.ok && obstacle_plan_) {
+    obstacle_plan_failed(t, o.message);  // blocked, not failed: keep trying
+    return;
+  }
   if (!o.ok) {
     end_mission(MissionStatus::kFailed, "failed: planning: " + o.message, t);
     if (ref_ && mode_ == Mode::kMoving) {
@@ -312,6 +325,7 @@ void MissionEngine::apply_plan(double t) {
     return;
   }
   const double t0 = plan_handover_ >= 0 ? plan_handover_ : t;
+  obstacle_plan_applied();
   ref_ = ActiveReference{std::move(*o.trajectory), t0};
   paused_.reset();
   path_ = std::move(o.path);
@@ -430,9 +444,10 @@ CommandResult MissionEngine::pause(double t) {
   plan_ticket_ = 0;  // a pending replan is dropped; resume plans again if needed
   outcome_.reset();
   if (ref_) {
-    if (after_stop_ == After::kNothing) paused_ = ref_;
-    stop_along_path(t);
+    if (after_stop_ == After::kNothing && !obstacle_hold_) paused_ = ref_;
+    if (!obstacle_hold_ || t < ref_->end()) stop_along_path(t);
   }
+  obstacle_hold_ = false;
   after_stop_ = After::kNothing;
   mode_ = Mode::kPaused;
   if (mission_) mission_->status = MissionStatus::kPaused;
@@ -576,6 +591,9 @@ void MissionEngine::end_mission(MissionStatus status, const std::string& reason,
   mission_->final_position_error_mm = (est.position() - mission_->goal.position()).norm();
   mission_->final_heading_error_rad = std::abs(angle_diff(est.phi, mission_->goal.phi));
   if (status == MissionStatus::kReached) mission_->progress = 1.0;
+  obstacle_hold_ = false;
+  obstacle_plan_ = false;
+  speed_cap_ = 0;
   history_.push_back(*mission_);
   while (history_.size() > cfg_.history_limit) history_.pop_front();
   event(fmt::format("mission {} {}", mission_->id, reason), t);
@@ -670,6 +688,8 @@ void MissionEngine::publish(double t, const Twist2& command) {
   s.virtual_obstacles = world_->virtual_obstacles;
   s.events.assign(events_.size() > kStateEvents ? events_.end() - kStateEvents : events_.begin(),
                   events_.end());
+  publish_safety(t);
+  s.safety = safety_info_;
   record_ = {t,           mode_,   mission_ ? mission_->id : 0, s.pose,
              s.reference, command, estimator_.initialised()};
 }
@@ -704,9 +724,11 @@ Scene with_obstacles(const Scene& base, const std::vector<Obstacle>& extra) {
 }  // namespace
 
 MissionEngine::PlanWorld::PlanWorld(const Scene& base, const std::vector<Obstacle>& extra,
+                                    const std::vector<Obstacle>& detected_obstacles,
                                     const PlannerOptions& o)
-    : scene(with_obstacles(base, extra)),
+    : scene(with_obstacles(with_obstacles(base, extra), detected_obstacles)),
       virtual_obstacles(std::make_shared<const std::vector<Obstacle>>(extra)),
+      detected(detected_obstacles),
       space(scene),
       lead_in(scene, -0.5 * scene.safety_margin),
       drive(scene, std::min(0.0, kTrackingAllowance - scene.safety_margin)),
@@ -799,7 +821,7 @@ CommandResult MissionEngine::set_virtual_obstacles(const std::vector<Obstacle>& 
   using K = CommandResult::Kind;
   if (const auto [field, why] = validate_obstacles(obstacles, t); !field.empty())
     return result(K::kInvalid, fmt::format("{}: {}", field, why), field);
-  auto w = std::make_shared<const PlanWorld>(scene_, obstacles, cfg_.planner);
+  auto w = std::make_shared<const PlanWorld>(scene_, obstacles, world_->detected, cfg_.planner);
   {
     std::lock_guard lock(world_mutex_);
     world_ = w;

@@ -36,6 +36,9 @@
 #include "planning/cspace.hpp"
 #include "planning/planner.hpp"
 #include "planning/scene.hpp"
+#include "safety/obstacle_layer.hpp"
+#include "safety/pose_history.hpp"
+#include "safety/safety_field.hpp"
 #include "service/mission_planner.hpp"
 #include "service/plan_executor.hpp"
 #include "service/state.hpp"
@@ -79,6 +82,17 @@ struct EngineConfig {
   double link_latency = 0.02;       ///< s, assumed from the firmware's report to its arrival
   double telemetry_period = 0.1;    ///< s between status requests ('?'); 0 = none
   std::size_t history_limit = 100;  ///< ended missions kept
+  // Obstacle safety (docs/safety.md).
+  safety::ObstacleLayerConfig obstacle_layer;
+  safety::SafetyFieldConfig fields;
+  /// s an obstacle must stay in the way after a protective stop before the
+  /// mission is replanned around it (a person walking past needs no detour).
+  double obstacle_replan_delay = 1.0;
+  double obstacle_retry_period = 0.5;  ///< s between tries while blocked (bounded rate)
+  double obstacle_plan_time = 0.05;    ///< s: the deadline of a replan around detected obstacles
+  double slow_replan_period = 0.5;     ///< s between speed changes for the warning field
+  /// s stopped without a way before the mission fails ("blocked"); 0 = never.
+  double blocked_timeout = 60.0;
 };
 
 struct MissionRequest {
@@ -171,7 +185,8 @@ class MissionEngine {
   void tracker_input(const TickInput& in);
   void check_faults(double t);
   void apply_plan(double t);
-  void request_plan(double t, const TrajectoryState& from, double handover_t);
+  void request_plan(double t, const TrajectoryState& from, double handover_t,
+                    double speed_cap = 0, double max_time = 0);
   Twist2 follow(double t, const TrajectoryState& ref);
   void end_mission(MissionStatus status, const std::string& reason, double t);
   void raise(FaultCode code, const std::string& message, double t);
@@ -191,11 +206,13 @@ class MissionEngine {
   /// spaces. Immutable once built; a change builds a new one and swaps the
   /// pointer, so a planner running on the worker keeps the snapshot it took.
   struct PlanWorld {
-    PlanWorld(const Scene& base, const std::vector<Obstacle>& extra, const PlannerOptions& o);
+    PlanWorld(const Scene& base, const std::vector<Obstacle>& extra,
+              const std::vector<Obstacle>& detected, const PlannerOptions& o);
     PlanWorld(const PlanWorld&) = delete;
     PlanWorld& operator=(const PlanWorld&) = delete;
     Scene scene;
     std::shared_ptr<const std::vector<Obstacle>> virtual_obstacles;
+    std::vector<Obstacle> detected;  ///< the sonars' obstacles this world was built with
     ConfigurationSpace space, lead_in, drive;
     MissionPlanner planner;  ///< points into this object
   };
@@ -254,6 +271,35 @@ class MissionEngine {
   TickRecord record_;
   mutable std::mutex world_mutex_;  ///< guards the pointer world_ only (written by the loop)
   std::shared_ptr<const PlanWorld> world_;
+  // ---- obstacle safety (engine_safety.cpp): the sonars' layer, the fields,
+  // protective stops, slow-downs, replanning around detected obstacles.
+  void safety_setup();
+  void safety_feed(double t);
+  void safety_decide(double t);
+  /// An obstacle plan failed: stay (or come to) rest, blocked, and retry.
+  void obstacle_plan_failed(double t, const std::string& why);
+  void obstacle_plan_applied();
+  void safety_hold(double t, const std::string& why);
+  void safety_at_rest(double t);
+  void replan_around_obstacles(double t, bool moving);
+  void swap_world(std::vector<Obstacle> detected);
+  void publish_safety(double t);
+  [[nodiscard]] std::vector<Obstacle> current_detected(Vec2 vehicle) const;
+  std::optional<safety::ObstacleLayer> layer_;
+  safety::PoseHistory pose_history_;
+  bool sonar_reports_ = false;      ///< the firmware reports sonars (0.3.0)
+  bool protection_warned_ = false;  ///< the operator was told protection is off
+  double last_sonar_report_t_ = -1;
+  safety::SafetyAssessment assessment_;
+  SafetyMode safety_mode_ = SafetyMode::kClear;
+  std::string safety_reason_;
+  bool obstacle_hold_ = false;    ///< stopped (or braking) for an obstacle
+  bool obstacle_plan_ = false;    ///< the awaited plan goes around detected obstacles
+  double hold_since_ = 0, next_obstacle_try_t_ = 0, next_slow_t_ = 0;
+  double requested_cap_ = 0;      ///< the awaited plan's speed cap
+  double speed_cap_ = 0;          ///< the current trajectory's speed cap (0: none)
+  SafetyInfo safety_info_;
+  double last_safety_t_ = -1;
   /// Closest approach of the reference to the next via point not yet passed (mm).
   double via_closest_ = 1e300;
   void track_via(const Vec2& reference);

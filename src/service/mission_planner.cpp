@@ -1,6 +1,7 @@
 #include "service/mission_planner.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -39,8 +40,18 @@ PlanOutcome MissionPlanner::operator()(const PlanJob& job, const TerminationCond
   stops.insert(stops.end(), job.via.begin(), job.via.end());
   stops.push_back(job.goal.position());
   out.path.push_back(stops.front());
+  PlannerOptions opts = options;
+  // A deadline (replanning around detected obstacles): each search gets half
+  // of it and the whole job is cut at it, whatever the planner's own budget.
+  const auto deadline = t_begin + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                      std::chrono::duration<double>(job.max_time));
+  auto past_deadline = [&] {
+    return stop() || (job.max_time > 0 && std::chrono::steady_clock::now() >= deadline);
+  };
+  const TerminationCondition until(past_deadline);
+  if (job.max_time > 0) opts.max_time = std::min(opts.max_time, 0.5 * job.max_time);
   for (std::size_t i = 0; i + 1 < stops.size(); ++i) {
-    const PlanResult leg = plan({space, stops[i], stops[i + 1]}, options, stop);
+    const PlanResult leg = plan({space, stops[i], stops[i + 1]}, opts, until);
     if (!leg.ok()) {
       const std::string to = i + 2 == stops.size() ? "the goal" : fmt::format("via[{}]", i);
       out.message = fmt::format("no path to {}: {}", to, leg.message);
@@ -53,6 +64,7 @@ PlanOutcome MissionPlanner::operator()(const PlanJob& job, const TerminationCond
   req.blend_radius = scene->blend_radius;
   req.blend_tolerance = scene->blend_tolerance;
   req.initial_velocity = job.from.velocity;
+  if (job.speed_cap > 0) req.segment_speed.assign(out.path.size() - 1, job.speed_cap);
   auto traj = plan_trajectory(req);
   if (!traj) {
     out.message = "trajectory: " + traj.error();

@@ -29,6 +29,11 @@ struct PlanJob {
   TrajectoryState from;  ///< where the new trajectory starts (pose, velocity)
   Pose2 goal;
   std::vector<Vec2> via;
+  /// mm/s on every segment (0: the scene's limit): a warning field's slow-down.
+  double speed_cap = 0;
+  /// s of planner budget (0: the options'): replanning around detected
+  /// obstacles must answer within 50 ms (docs/safety.md).
+  double max_time = 0;
 };
 
 struct PlanOutcome {

@@ -72,4 +72,18 @@ const char* fault_code_name(FaultCode c) {
   return "?";
 }
 
+const char* safety_mode_name(SafetyMode m) {
+  switch (m) {
+    case SafetyMode::kClear:
+      return "clear";
+    case SafetyMode::kSlow:
+      return "slow";
+    case SafetyMode::kProtectiveStop:
+      return "protective_stop";
+    case SafetyMode::kBlocked:
+      return "blocked";
+  }
+  return "clear";
+}
+
 }  // namespace mecanum::service

@@ -94,6 +94,36 @@ struct TrackerInfo {
   long accepted = 0, rejected = 0, dropouts = 0;
 };
 
+/// Obstacle safety (the sonars' layer and fields, docs/safety.md).
+enum class SafetyMode {
+  kClear,           ///< nothing in the fields (or at rest)
+  kSlow,            ///< something in the warning field, a blind sector: driving slower
+  kProtectiveStop,  ///< something in the protective field: braking along the path, waiting
+  kBlocked,         ///< stopped, and no way around is known: retrying
+};
+const char* safety_mode_name(SafetyMode m);
+
+struct SonarState {
+  std::uint8_t address = 0;
+  Pose2 pose;  ///< world frame: sensor origin and axis
+  double fov = 0, range_min = 0, range_max = 0;
+  std::optional<double> range;  ///< mm; empty: no echo, dead or stale
+  std::string status;           ///< echo, clear, dead, stale
+  double age_ms = 0;
+};
+
+struct SafetyInfo {
+  bool protection = false;  ///< sonars configured and reporting
+  SafetyMode mode = SafetyMode::kClear;
+  double speed_limit = 0;  ///< mm/s the way ahead allows (the scene's limit when clear)
+  std::string reason;      ///< what limits or blocks
+  std::vector<SonarState> sonars;
+  std::vector<Vec2> detected;                ///< world points of the obstacle layer
+  std::vector<Vec2> protective, warning;     ///< world polygons; empty at rest
+  int protective_stops = 0, slowdowns = 0, replans = 0;
+  double blocked_s = 0;  ///< s spent stopped for obstacles (time lost, at rest)
+};
+
 struct ServiceState {
   double t = 0;  ///< service time, s
   Mode mode = Mode::kIdle;
@@ -116,6 +146,7 @@ struct ServiceState {
   /// The vehicle is commanded to move (a front end's "driving" flag; false at rest and paused at
   /// rest).
   bool driving = false;
+  SafetyInfo safety;
 };
 
 }  // namespace mecanum::service

@@ -1,0 +1,334 @@
+// The mission engine's obstacle safety (docs/safety.md): the sonars' readings
+// into the obstacle layer every tick, the protective and warning fields
+// against it, and what follows from them — a controlled stop along the path,
+// a slow-down (a replan with a speed cap), a replan around the detected
+// obstacles under a deadline, waiting "blocked", resuming once the way
+// clears. Kept apart from engine.cpp: the tick calls safety_feed and
+// safety_decide, apply_plan reports obstacle plans back.
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "safety/detected_obstacles.hpp"
+#include "service/engine.hpp"
+
+namespace mecanum::service {
+namespace {
+
+constexpr std::size_t kMaxStatePoints = 512;
+
+/// The bus index (0x11 -> 0, ... 0x14 -> 3) of a mount, or -1.
+int bus_index(std::uint8_t address) {
+  return address >= 0x11 && address <= 0x14 ? address - 0x11 : -1;
+}
+
+/// `|U:d0,d1,d2,d3|UA:a0,a1,a2,a3` (SONAR-INTERFACES section 1), strictly:
+/// four integers each, d in [-1, 65535], a in [0, 65535]; else nothing.
+std::optional<std::array<safety::SonarReading, 4>> sonar_fields(const io::StatusReport& r) {
+  const std::string *u = nullptr, *ua = nullptr;
+  for (const auto& [name, value] : r.extra) {
+    if (name == "U") u = &value;
+    if (name == "UA") ua = &value;
+  }
+  if (!u || !ua) return std::nullopt;
+  auto ints = [](const std::string& s, long lo, std::array<long, 4>& out) {
+    std::size_t pos = 0;
+    for (std::size_t i = 0; i < 4; ++i) {
+      const std::size_t end = s.find(',', pos);
+      if ((i == 3) != (end == std::string::npos)) return false;
+      const std::string item = s.substr(pos, end == std::string::npos ? end : end - pos);
+      if (item.empty() || item.size() > 6) return false;
+      for (std::size_t k = 0; k < item.size(); ++k)
+        if (!(std::isdigit(static_cast<unsigned char>(item[k])) || (k == 0 && item[k] == '-')))
+          return false;
+      if (item == "-") return false;
+      out[i] = std::stol(item);
+      if (out[i] < lo || out[i] > 65535) return false;
+      pos = end + 1;
+    }
+    return true;
+  };
+  std::array<long, 4> d{}, a{};
+  if (!ints(*u, -1, d) || !ints(*ua, 0, a)) return std::nullopt;
+  std::array<safety::SonarReading, 4> out{};
+  for (std::size_t i = 0; i < 4; ++i) {
+    using K = safety::SonarReading::Kind;
+    out[i].kind = d[i] < 0 ? K::kDead : d[i] == 0 ? K::kNoEcho : K::kRange;
+    out[i].range_mm = static_cast<double>(std::max(0L, d[i]));
+    out[i].age_s = 1e-3 * static_cast<double>(a[i]);
+  }
+  return out;
+}
+
+}  // namespace
+
+void MissionEngine::safety_setup() {
+  if (scene_.sonars.empty()) {
+    event("the scene has no sonars (sonars: []): obstacle protection is off", 0);
+    protection_warned_ = true;
+    return;
+  }
+  // Echoes of the scene's own obstacles are explained by them (not detected);
+  // the workspace border is no wall.
+  auto statics = std::make_shared<const std::vector<Obstacle>>(scene_.obstacles);
+  layer_.emplace(scene_.sonars, cfg_.obstacle_layer, [statics](Vec2 p) {
+    double d = std::numeric_limits<double>::infinity();
+    for (const Obstacle& o : *statics) d = std::min(d, obstacle_distance(o, p));
+    return d;
+  });
+}
+
+void MissionEngine::safety_feed(double t) {
+  if (!layer_ || !estimator_.initialised()) return;
+  pose_history_.add(t, estimator_.pose_at(t));
+  const auto& tel = link_.telemetry();
+  if (tel && tel->t > last_sonar_report_t_) {
+    last_sonar_report_t_ = tel->t;
+    if (const auto fields = sonar_fields(tel->report)) {
+      if (!sonar_reports_) event("sonars reporting: obstacle protection is on", t);
+      sonar_reports_ = true;
+      std::vector<safety::SonarReading> readings;
+      for (const SonarMount& m : layer_->mounts()) {
+        const int i = bus_index(m.address);
+        readings.push_back(i < 0 ? safety::SonarReading{} : (*fields)[static_cast<std::size_t>(i)]);
+      }
+      layer_->add_report(tel->t - cfg_.link_latency, readings,
+                         [this](double tt) { return pose_history_.at(tt); });
+    } else if (!sonar_reports_ && !protection_warned_) {
+      protection_warned_ = true;
+      event("the firmware reports no sonars (before 0.3.0): obstacle protection is off", t);
+    }
+  }
+  layer_->update(t, estimator_.pose_at(t));
+}
+
+std::vector<Obstacle> MissionEngine::current_detected(Vec2 vehicle) const {
+  if (!layer_) return {};
+  return safety::detected_obstacles(layer_->points(), vehicle,
+                                    scene_.vehicle_radius + scene_.safety_margin + 1.0);
+}
+
+void MissionEngine::swap_world(std::vector<Obstacle> detected) {
+  auto w = std::make_shared<const PlanWorld>(scene_, *world_->virtual_obstacles, detected,
+                                             cfg_.planner);
+  std::lock_guard lock(world_mutex_);
+  world_ = std::move(w);
+}
+
+void MissionEngine::safety_decide(double t) {
+  const double dt = last_safety_t_ < 0 ? 0.0 : std::clamp(t - last_safety_t_, 0.0, 0.1);
+  last_safety_t_ = t;
+  if (!layer_ || !sonar_reports_ || mode_ != Mode::kMoving || !ref_) {
+    assessment_ = {};
+    if (!obstacle_hold_) safety_mode_ = SafetyMode::kClear;
+    return;
+  }
+  if (obstacle_hold_) {
+    if (t >= ref_->end()) safety_info_.blocked_s += dt;
+    safety_at_rest(t);
+    return;
+  }
+  const TrajectoryState r = ref_->at(t);
+  const safety::FieldInput in{estimator_.pose_at(t), r.velocity.linear(), scene_.vehicle_radius,
+                              scene_.limits.a, scene_.limits.v};
+  assessment_ = safety::assess(cfg_.fields, in, layer_->points(), layer_->views());
+  if (after_stop_ != After::kNothing) return;  // already braking to plan from rest
+  using V = safety::SafetyAssessment::Verdict;
+  if (assessment_.verdict == V::kStop) {
+    ++safety_info_.protective_stops;
+    safety_hold(t, assessment_.reason);
+    return;
+  }
+  if (assessment_.verdict == V::kSlow) {
+    safety_mode_ = SafetyMode::kSlow;
+    safety_reason_ = assessment_.reason;
+    if (t < next_slow_t_ || plan_ticket_ != 0) return;
+    next_slow_t_ = t + cfg_.slow_replan_period;
+    const double cap = std::max(2.0 * cfg_.fields.min_speed, assessment_.speed_limit);
+    ++safety_info_.slowdowns;
+    // Something of the layer lies on the rest of the path: around it at once
+    // (from the moving state); else only slower.
+    Scene detected_only = scene_;
+    detected_only.obstacles = current_detected(r.pose.position());
+    const ConfigurationSpace space(detected_only, -0.5 * scene_.safety_margin);
+    if (!detected_only.obstacles.empty() &&
+        !remaining_collision(ref_->traj, r.path_position, space).empty()) {
+      requested_cap_ = cap;
+      replan_around_obstacles(t, true);
+      return;
+    }
+    event(fmt::format("mission {}: slowing to {:.0f} mm/s: {}", mission_->id, cap,
+                      assessment_.reason),
+          t);
+    const double th = t + cfg_.handover;
+    obstacle_plan_ = false;
+    request_plan(t, ref_->at(th), th, cap);
+    return;
+  }
+  safety_mode_ = SafetyMode::kClear;
+  safety_reason_.clear();
+  // Cleared again: back to the speed the way allows (probed at the scene's limit).
+  if (speed_cap_ > 0 && t >= next_slow_t_ && plan_ticket_ == 0 && r.velocity.linear().norm() > 1) {
+    safety::FieldInput probe = in;
+    probe.velocity = r.velocity.linear() * (scene_.limits.v / r.velocity.linear().norm());
+    const auto p = safety::assess(cfg_.fields, probe, layer_->points(), layer_->views());
+    if (p.speed_limit > 1.25 * speed_cap_) {
+      next_slow_t_ = t + cfg_.slow_replan_period;
+      const double cap = p.speed_limit >= scene_.limits.v ? 0.0 : p.speed_limit;
+      event(cap > 0 ? fmt::format("mission {}: speed up to {:.0f} mm/s", mission_->id, cap)
+                    : fmt::format("mission {}: the way is clear: full speed", mission_->id),
+            t);
+      const double th = t + cfg_.handover;
+      obstacle_plan_ = false;
+      request_plan(t, ref_->at(th), th, cap);
+    }
+  }
+}
+
+void MissionEngine::safety_hold(double t, const std::string& why) {
+  safety_mode_ = SafetyMode::kProtectiveStop;
+  safety_reason_ = why;
+  if (obstacle_hold_) return;
+  event(fmt::format("mission {}: protective stop: {}", mission_->id, why), t);
+  if (!paused_) paused_ = ref_;  // what resume continues along once the way is clear
+  stop_along_path(t);
+  plan_ticket_ = 0;
+  outcome_.reset();
+  obstacle_plan_ = false;
+  obstacle_hold_ = true;
+  hold_since_ = t;
+  next_obstacle_try_t_ = t + cfg_.obstacle_retry_period;
+}
+
+void MissionEngine::safety_at_rest(double t) {
+  if (t < ref_->end()) return;  // still braking
+  if (cfg_.blocked_timeout > 0 && t - hold_since_ > cfg_.blocked_timeout) {
+    safety_mode_ = SafetyMode::kBlocked;
+    const std::string why = safety_reason_;
+    end_mission(MissionStatus::kFailed,
+                fmt::format("failed: blocked: {} for {:.0f} s", why, cfg_.blocked_timeout), t);
+    safety_reason_ = why;
+    mode_ = Mode::kIdle;
+    ref_.reset();
+    paused_.reset();
+    return;
+  }
+  if (plan_ticket_ != 0 || t < next_obstacle_try_t_) return;
+  next_obstacle_try_t_ = t + cfg_.obstacle_retry_period;
+  const Pose2 here = ref_->at(t).pose;
+  // 1. The interrupted path is clear again (the person walked on): resume it.
+  if (paused_) {
+    const Path& path = paused_->traj.path();
+    const double s = ref_->at(t).path_position;
+    const Vec2 ahead = path.point_at(std::min(path.length(), s + 20.0)) - path.point_at(s);
+    bool clear = false;
+    std::string why;
+    if (ahead.norm() > 1e-6) {
+      const safety::FieldInput probe{estimator_.pose_at(t), ahead * (scene_.limits.v / ahead.norm()),
+                                     scene_.vehicle_radius, scene_.limits.a, scene_.limits.v};
+      const auto p = safety::assess(cfg_.fields, probe, layer_->points(), layer_->views());
+      why = p.reason;
+      Scene detected_only = scene_;
+      detected_only.obstacles = current_detected(here.position());
+      const ConfigurationSpace space(detected_only, -0.5 * scene_.safety_margin);
+      clear = p.verdict != safety::SafetyAssessment::Verdict::kStop &&
+              (detected_only.obstacles.empty() || remaining_collision(paused_->traj, s, space).empty());
+    } else {
+      clear = true;  // at the end of the path: only the final turn is left
+    }
+    if (clear) {
+      event(fmt::format("mission {}: the way is clear again: resuming", mission_->id), t);
+      obstacle_hold_ = false;
+      safety_mode_ = SafetyMode::kClear;
+      safety_reason_.clear();
+      speed_cap_ = 0;
+      start_resume(t);
+      return;
+    }
+    if (!why.empty()) safety_reason_ = why;
+    // A sensor that does not see cannot be planned around: wait for it.
+    if (why.find("fail safe") != std::string::npos) {
+      safety_mode_ = SafetyMode::kBlocked;
+      return;
+    }
+  }
+  // 2. It stays in the way: around it, from rest.
+  if (t - hold_since_ >= cfg_.obstacle_replan_delay) replan_around_obstacles(t, false);
+}
+
+void MissionEngine::replan_around_obstacles(double t, bool moving) {
+  late_plans_ = 0;
+  if (moving) {
+    const double th = t + cfg_.handover;
+    const TrajectoryState from = ref_->at(th);
+    swap_world(current_detected(from.pose.position()));
+    request_plan(t, from, th, requested_cap_, cfg_.obstacle_plan_time);
+  } else {
+    const Pose2 here = ref_->traj.at(ref_->traj.duration()).pose;
+    swap_world(current_detected(here.position()));
+    TrajectoryState at_rest;
+    at_rest.pose = here;
+    request_plan(t, at_rest, -1, 0, cfg_.obstacle_plan_time);
+  }
+  obstacle_plan_ = true;
+  ++safety_info_.replans;
+  ++mission_->replans;
+  event(fmt::format("mission {}: replanning around {} detected obstacles{}", mission_->id,
+                    world_->detected.size(), moving ? " (moving)" : ""),
+        t);
+}
+
+void MissionEngine::obstacle_plan_failed(double t, const std::string& why) {
+  obstacle_plan_ = false;
+  if (!obstacle_hold_ && ref_) safety_hold(t, why);
+  if (safety_mode_ != SafetyMode::kBlocked)
+    event(fmt::format("mission {}: blocked: no way around: {}", mission_->id, why), t);
+  safety_mode_ = SafetyMode::kBlocked;
+  safety_reason_ = "no way around the obstacle: " + why;
+  next_obstacle_try_t_ = t + cfg_.obstacle_retry_period;
+}
+
+void MissionEngine::obstacle_plan_applied() {
+  obstacle_plan_ = false;
+  obstacle_hold_ = false;
+  speed_cap_ = requested_cap_;
+  if (safety_mode_ != SafetyMode::kSlow) {
+    safety_mode_ = SafetyMode::kClear;
+    safety_reason_.clear();
+  }
+}
+
+void MissionEngine::publish_safety(double t) {
+  (void)t;
+  SafetyInfo& s = safety_info_;
+  s.protection = layer_.has_value() && sonar_reports_;
+  s.mode = s.protection ? safety_mode_ : SafetyMode::kClear;
+  s.reason = s.protection ? safety_reason_ : std::string{};
+  s.speed_limit = std::min(scene_.limits.v, assessment_.speed_limit);
+  s.protective = assessment_.protective;
+  s.warning = assessment_.warning;
+  s.sonars.clear();
+  s.detected.clear();
+  if (!layer_) return;
+  for (const safety::SonarView& v : layer_->views()) {
+    SonarState o;
+    o.address = v.mount.address;
+    o.pose = v.pose;
+    o.fov = v.mount.fov;
+    o.range_min = v.mount.range_min;
+    o.range_max = v.mount.range_max;
+    o.range = v.range;
+    o.status = safety::sonar_status_name(v.status);
+    o.age_ms = 1e3 * v.age_s;
+    s.sonars.push_back(o);
+  }
+  const auto& pts = layer_->points();
+  const std::size_t from = pts.size() > kMaxStatePoints ? pts.size() - kMaxStatePoints : 0;
+  for (std::size_t i = from; i < pts.size(); ++i) s.detected.push_back(pts[i].p);
+}
+
+}  // namespace mecanum::service
