@@ -1,6 +1,7 @@
 #include "service/mission_planner.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -39,10 +40,20 @@ PlanOutcome MissionPlanner::operator()(const PlanJob& job, const TerminationCond
   stops.insert(stops.end(), job.via.begin(), job.via.end());
   stops.push_back(job.goal.position());
   out.path.push_back(stops.front());
+  PlannerOptions opts = options;
+  // A deadline (replanning around detected obstacles): each search gets half
+  // of it and the whole job is cut at it, whatever the planner's own budget.
+  const auto deadline = t_begin + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                      std::chrono::duration<double>(job.max_time));
+  auto past_deadline = [&] {
+    return stop() || (job.max_time > 0 && std::chrono::steady_clock::now() >= deadline);
+  };
+  const TerminationCondition until(past_deadline);
+  if (job.max_time > 0) opts.max_time = std::min(opts.max_time, 0.5 * job.max_time);
   // A leg's speed cap holds on every polyline segment the planner made of it.
   std::vector<double> segment_speed;
   for (std::size_t i = 0; i + 1 < stops.size(); ++i) {
-    const PlanResult leg = plan({space, stops[i], stops[i + 1]}, options, stop);
+    const PlanResult leg = plan({space, stops[i], stops[i + 1]}, opts, until);
     if (!leg.ok()) {
       const std::string to = i + 2 == stops.size() ? "the goal" : fmt::format("via[{}]", i);
       out.message = fmt::format("no path to {}: {}", to, leg.message);
@@ -59,7 +70,12 @@ PlanOutcome MissionPlanner::operator()(const PlanJob& job, const TerminationCond
   req.blend_radius = scene->blend_radius;
   req.blend_tolerance = scene->blend_tolerance;
   req.initial_velocity = job.from.velocity;
-  if (!job.leg_speed.empty()) req.segment_speed = std::move(segment_speed);
+  // The mission's per-leg caps and a warning field's slow-down: the lower one holds.
+  if (!job.leg_speed.empty() || job.speed_cap > 0) {
+    if (job.speed_cap > 0)
+      for (double& v : segment_speed) v = std::min(v, job.speed_cap);
+    req.segment_speed = std::move(segment_speed);
+  }
   auto traj = plan_trajectory(req);
   if (!traj) {
     out.message = "trajectory: " + traj.error();
