@@ -5,7 +5,11 @@
 // enumerations and nesting of connection, state, visualization and factsheet.
 // Written for this project (the official files are not available in CI); a
 // failing check names the path, so a message that does not follow the
-// schema fails the test that received it.
+// schema fails the test that received it. Checked once against the official
+// files (session 3, jsonschema Draft 7 outside the project): every message of a
+// scripted session of both versions validates there, and ~1000 mutations per
+// version of them (each field deleted or given a wrong type) get the same
+// verdict here and there (docs/vda5050.md, "Schema check").
 
 #include <memory>
 #include <regex>
@@ -259,10 +263,21 @@ inline Node factsheet(bool v3) {
     action_req.push_back("cancelAllowed");
   }
   Node action = object({{"actionType", str()},
+                        {"actionDescription", str()},
                         {"actionScopes", scopes},
                         {"pauseAllowed", boolean()},
                         {"cancelAllowed", boolean()}},
                        action_req);
+  if (v3) action.props.push_back({"blockingTypes", array(oneof({"NONE", "SOFT", "SINGLE", "HARD"}))});
+  // The optional limits the vehicle publishes: integers (lengths) and numbers (intervals).
+  const auto integers = [](std::vector<std::string> keys) {
+    std::vector<std::pair<std::string, Node>> p;
+    for (auto& k : keys) p.push_back({std::move(k), integer()});
+    return object(p, {});
+  };
+  const std::vector<std::string> arrays{"order.nodes",    "order.edges",        "node.actions",
+                                        "edge.actions",   "instantActions",     "state.actionStates",
+                                        "state.errors",   "state.nodeStates",   "state.edgeStates"};
   // 2.1 declares blockingTypes "type: array" with a string enum: no value can validate, so a
   // vehicle must leave the optional field out.
   if (!v3) action.forbidden.push_back("blockingTypes");
@@ -270,6 +285,7 @@ inline Node factsheet(bool v3) {
   std::vector<std::string> r;
   if (v3) {
     p = {{"typeSpecification", object({{"seriesName", str()},
+                                       {"seriesDescription", str()},
                                        {"mobileRobotKinematics", str()},
                                        {"mobileRobotClass", str()},
                                        {"maximumLoadMass", number()},
@@ -280,6 +296,7 @@ inline Node factsheet(bool v3) {
          {"physicalParameters",
           object({{"minimumSpeed", number()},
                   {"maximumSpeed", number()},
+                  {"maximumAngularSpeed", number()},
                   {"maximumAcceleration", number()},
                   {"maximumDeceleration", number()},
                   {"minimumHeight", number()},
@@ -289,11 +306,13 @@ inline Node factsheet(bool v3) {
                  {"minimumSpeed", "maximumSpeed", "maximumAcceleration", "maximumDeceleration",
                   "minimumHeight", "maximumHeight", "width", "length"})},
          {"protocolLimits",
-          object({{"maximumStringLengths", object({}, {})},
-                  {"maximumArrayLengths", object({}, {})},
-                  {"timing",
-                   object({{"minimumOrderInterval", number()}, {"minimumStateInterval", number()}},
-                          {"minimumOrderInterval", "minimumStateInterval"})}},
+          object({{"maximumStringLengths", integers({"maximumMessageLength", "maximumIdLength"})},
+                  {"maximumArrayLengths", integers(arrays)},
+                  {"timing", object({{"minimumOrderInterval", number()},
+                                     {"minimumStateInterval", number()},
+                                     {"defaultStateInterval", number()},
+                                     {"visualizationInterval", number()}},
+                                    {"minimumOrderInterval", "minimumStateInterval"})}},
                  {"maximumStringLengths", "maximumArrayLengths", "timing"})},
          {"protocolFeatures",
           object({{"optionalParameters", array(object({}, {"parameter", "support"}))},
@@ -307,6 +326,7 @@ inline Node factsheet(bool v3) {
     p = {
         {"typeSpecification",
          object({{"seriesName", str()},
+                 {"seriesDescription", str()},
                  {"agvKinematic", oneof({"DIFF", "OMNI", "THREEWHEEL"})},
                  {"agvClass", oneof({"FORKLIFT", "CONVEYOR", "TUGGER", "CARRIER"})},
                  {"maxLoadMass", number()},
@@ -326,9 +346,12 @@ inline Node factsheet(bool v3) {
                                       {"speedMin", "speedMax", "accelerationMax", "decelerationMax",
                                        "heightMax", "width", "length"})},
         {"protocolLimits",
-         object({{"maxStringLens", object({}, {})},
-                 {"maxArrayLens", object({}, {})},
-                 {"timing", object({{"minOrderInterval", number()}, {"minStateInterval", number()}},
+         object({{"maxStringLens", integers({"msgLen", "idLen"})},
+                 {"maxArrayLens", integers(arrays)},
+                 {"timing", object({{"minOrderInterval", number()},
+                                    {"minStateInterval", number()},
+                                    {"defaultStateInterval", number()},
+                                    {"visualizationInterval", number()}},
                                    {"minOrderInterval", "minStateInterval"})}},
                 {"maxStringLens", "maxArrayLens", "timing"})},
         {"protocolFeatures",
