@@ -195,8 +195,8 @@ TEST(Vda5050Order, EdgeSpeedIsKeptPerVersionAndRotationForbiddenIsRejected) {
   for (Version v : {Version::k2_1, Version::k3_0}) {
     json e = edge("ab", 1, "a", "b");
     e[v == Version::k2_1 ? "maxSpeed" : "maximumSpeed"] = 0.08;
-    json m = order_msg(v, "o", 0, {node("a", 0, 0, 0, true, {}, v), node("b", 2, 1, 0, true, {}, v)},
-                       {e});
+    json m = order_msg(v, "o", 0,
+                       {node("a", 0, 0, 0, true, {}, v), node("b", 2, 1, 0, true, {}, v)}, {e});
     auto o = vda5050::parse_order(m.dump(), v, "acme", "v1", "hall");
     ASSERT_TRUE(o) << o.error().description;
     ASSERT_TRUE(o->edges[0].max_speed);

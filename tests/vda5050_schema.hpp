@@ -268,16 +268,17 @@ inline Node factsheet(bool v3) {
                         {"pauseAllowed", boolean()},
                         {"cancelAllowed", boolean()}},
                        action_req);
-  if (v3) action.props.push_back({"blockingTypes", array(oneof({"NONE", "SOFT", "SINGLE", "HARD"}))});
+  if (v3)
+    action.props.push_back({"blockingTypes", array(oneof({"NONE", "SOFT", "SINGLE", "HARD"}))});
   // The optional limits the vehicle publishes: integers (lengths) and numbers (intervals).
   const auto integers = [](std::vector<std::string> keys) {
     std::vector<std::pair<std::string, Node>> p;
     for (auto& k : keys) p.push_back({std::move(k), integer()});
     return object(p, {});
   };
-  const std::vector<std::string> arrays{"order.nodes",    "order.edges",        "node.actions",
-                                        "edge.actions",   "instantActions",     "state.actionStates",
-                                        "state.errors",   "state.nodeStates",   "state.edgeStates"};
+  const std::vector<std::string> arrays{"order.nodes",  "order.edges",      "node.actions",
+                                        "edge.actions", "instantActions",   "state.actionStates",
+                                        "state.errors", "state.nodeStates", "state.edgeStates"};
   // 2.1 declares blockingTypes "type: array" with a string enum: no value can validate, so a
   // vehicle must leave the optional field out.
   if (!v3) action.forbidden.push_back("blockingTypes");
@@ -323,43 +324,41 @@ inline Node factsheet(bool v3) {
     r = with_req({"typeSpecification", "physicalParameters", "protocolLimits", "protocolFeatures",
                   "mobileRobotGeometry", "loadSpecification"});
   } else {
-    p = {
-        {"typeSpecification",
-         object({{"seriesName", str()},
-                 {"seriesDescription", str()},
-                 {"agvKinematic", oneof({"DIFF", "OMNI", "THREEWHEEL"})},
-                 {"agvClass", oneof({"FORKLIFT", "CONVEYOR", "TUGGER", "CARRIER"})},
-                 {"maxLoadMass", number()},
-                 {"localizationTypes",
-                  array(oneof({"NATURAL", "REFLECTOR", "RFID", "DMC", "SPOT", "GRID"}))},
-                 {"navigationTypes",
-                  array(oneof({"PHYSICAL_LINE_GUIDED", "VIRTUAL_LINE_GUIDED", "AUTONOMOUS"}))}},
-                {"seriesName", "agvKinematic", "agvClass", "maxLoadMass", "localizationTypes",
-                 "navigationTypes"})},
-        {"physicalParameters", object({{"speedMin", number()},
-                                       {"speedMax", number()},
-                                       {"accelerationMax", number()},
-                                       {"decelerationMax", number()},
-                                       {"heightMax", number()},
-                                       {"width", number()},
-                                       {"length", number()}},
-                                      {"speedMin", "speedMax", "accelerationMax", "decelerationMax",
-                                       "heightMax", "width", "length"})},
-        {"protocolLimits",
-         object({{"maxStringLens", integers({"msgLen", "idLen"})},
-                 {"maxArrayLens", integers(arrays)},
-                 {"timing", object({{"minOrderInterval", number()},
-                                    {"minStateInterval", number()},
-                                    {"defaultStateInterval", number()},
-                                    {"visualizationInterval", number()}},
-                                   {"minOrderInterval", "minStateInterval"})}},
-                {"maxStringLens", "maxArrayLens", "timing"})},
-        {"protocolFeatures",
-         object({{"optionalParameters", array(object({}, {"parameter", "support"}))},
-                 {"agvActions", array(action)}},
-                {"optionalParameters", "agvActions"})},
-        {"agvGeometry", object({}, {})},
-        {"loadSpecification", object({}, {})}};
+    p = {{"typeSpecification",
+          object({{"seriesName", str()},
+                  {"seriesDescription", str()},
+                  {"agvKinematic", oneof({"DIFF", "OMNI", "THREEWHEEL"})},
+                  {"agvClass", oneof({"FORKLIFT", "CONVEYOR", "TUGGER", "CARRIER"})},
+                  {"maxLoadMass", number()},
+                  {"localizationTypes",
+                   array(oneof({"NATURAL", "REFLECTOR", "RFID", "DMC", "SPOT", "GRID"}))},
+                  {"navigationTypes",
+                   array(oneof({"PHYSICAL_LINE_GUIDED", "VIRTUAL_LINE_GUIDED", "AUTONOMOUS"}))}},
+                 {"seriesName", "agvKinematic", "agvClass", "maxLoadMass", "localizationTypes",
+                  "navigationTypes"})},
+         {"physicalParameters", object({{"speedMin", number()},
+                                        {"speedMax", number()},
+                                        {"accelerationMax", number()},
+                                        {"decelerationMax", number()},
+                                        {"heightMax", number()},
+                                        {"width", number()},
+                                        {"length", number()}},
+                                       {"speedMin", "speedMax", "accelerationMax",
+                                        "decelerationMax", "heightMax", "width", "length"})},
+         {"protocolLimits", object({{"maxStringLens", integers({"msgLen", "idLen"})},
+                                    {"maxArrayLens", integers(arrays)},
+                                    {"timing", object({{"minOrderInterval", number()},
+                                                       {"minStateInterval", number()},
+                                                       {"defaultStateInterval", number()},
+                                                       {"visualizationInterval", number()}},
+                                                      {"minOrderInterval", "minStateInterval"})}},
+                                   {"maxStringLens", "maxArrayLens", "timing"})},
+         {"protocolFeatures",
+          object({{"optionalParameters", array(object({}, {"parameter", "support"}))},
+                  {"agvActions", array(action)}},
+                 {"optionalParameters", "agvActions"})},
+         {"agvGeometry", object({}, {})},
+         {"loadSpecification", object({}, {})}};
     // 2.1's factsheet does not require headerId/timestamp, only the identification.
     r = {"version",           "manufacturer",       "serialNumber",
          "typeSpecification", "physicalParameters", "protocolLimits",

@@ -24,7 +24,7 @@ const ui = {
   samples: [],           // telemetry: {t, speed, error, wheels}
   frame: false,
 };
-window.mecanum = ui;     // for tests and curious operators
+window.mecanum = ui;     // for tests and curious operators (ui.render() draws ui.state)
 
 // ------------------------------------------------------------ helpers
 
@@ -265,6 +265,7 @@ function render() {
   renderStatus(st);
   drawPlots();
 }
+ui.render = render;
 
 function renderStatus(st) {
   const badge = $('badge');
@@ -328,8 +329,8 @@ function renderStatus(st) {
     const li = document.createElement('li');
     li.textContent = `[${fmt(e.t, 1)} s] ${e.text}`;
     if (/FAULT|E-STOP|failed/.test(e.text)) li.className = 'fault';
-    else if (/protective|blocked|warning field|obstacle/i.test(e.text)) li.className = 'safety';
     else if (/replan/i.test(e.text)) li.className = 'replan';
+    else if (/protective stop|blocked|slowing to|obstacle protection|clear again/i.test(e.text)) li.className = 'safety';
     log.prepend(li);
     while (log.children.length > 200) log.lastChild.remove();
   }

@@ -63,8 +63,8 @@ struct MissionInfo {
   Pose2 goal;
   std::vector<Vec2> via;
   std::vector<double> leg_speed{};  ///< mm/s per leg (0: none); empty = no caps
-  double progress = 0.0;  ///< 0..1 along the current path
-  double eta_s = 0.0;     ///< s until the reference ends (0 when paused or ended)
+  double progress = 0.0;            ///< 0..1 along the current path
+  double eta_s = 0.0;               ///< s until the reference ends (0 when paused or ended)
   double started_t = 0, ended_t = 0;
   int replans = 0;
   /// Via points the reference has passed, in order (per-node progress for
@@ -119,8 +119,8 @@ struct SafetyInfo {
   double speed_limit = 0;  ///< mm/s the way ahead allows (the scene's limit when clear)
   std::string reason;      ///< what limits or blocks
   std::vector<SonarState> sonars;
-  std::vector<Vec2> detected;                ///< world points of the obstacle layer
-  std::vector<Vec2> protective, warning;     ///< world polygons; empty at rest
+  std::vector<Vec2> detected;             ///< world points of the obstacle layer
+  std::vector<Vec2> protective, warning;  ///< world polygons; empty at rest
   int protective_stops = 0, slowdowns = 0, replans = 0;
   double blocked_s = 0;  ///< s spent stopped for obstacles (time lost, at rest)
 };

@@ -159,8 +159,9 @@ void check_edge_motion(const Reader& e, const std::string& id, Version v) {
                    {{"edgeId", id}, {"field", e.at(key)}}};
   };
   if (e.number("orientation"))
-    reject("orientation", "is not supported (the heading is free between nodes; give the "
-                          "heading as the nodes' theta)");
+    reject("orientation",
+           "is not supported (the heading is free between nodes; give the "
+           "heading as the nodes' theta)");
   if (e.number("maxRotationSpeed"))
     reject("maxRotationSpeed", "is not supported (the factsheet's maximum applies)");
   if (v == Version::k2_1) {

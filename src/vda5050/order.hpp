@@ -46,7 +46,7 @@ struct OrderEdge {
   std::string id;
   std::int64_t sequence = 0;
   bool released = false;
-  std::string start, end;  ///< node ids (2.1: required; 3.0: implied by the sequence)
+  std::string start, end;           ///< node ids (2.1: required; 3.0: implied by the sequence)
   std::optional<double> max_speed;  ///< m/s (2.1 maxSpeed, 3.0 maximumSpeed), > 0
 };
 

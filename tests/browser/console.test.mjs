@@ -3,8 +3,8 @@
 // loopback at 20x real time. Outcomes are checked on the simulated vehicle's
 // true pose (/api/state "truth"), not on what the page claims.
 // Usage: node console.test.mjs --bin build/bin/mecanum --scene scenes/demo-hall.yaml --out DIR
-import { spawn } from 'node:child_process';
-import { mkdirSync, rmSync } from 'node:fs';
+import { spawn, spawnSync } from 'node:child_process';
+import { mkdirSync, readFileSync, rmSync } from 'node:fs';
 import path from 'node:path';
 import { chromium } from 'playwright-core';
 
@@ -86,6 +86,31 @@ async function dragWorld(page, a, b) {
   await page.mouse.up();
 }
 
+// The message line's text once it shows something new (every refusal must be said there).
+async function nextMessage(page, action) {
+  await page.evaluate(() => { const m = document.getElementById('message'); m.hidden = true; m.textContent = ''; });
+  await action();
+  await page.waitForSelector('#message:not([hidden])', { timeout: 3000 });
+  return page.textContent('#message');
+}
+// A scene file loads when `mecanum plan` accepts it (exit 2 = invalid input).
+function sceneLoads(file) {
+  const r = spawnSync(BIN, ['plan', '--scene', file], { encoding: 'utf8', timeout: 20000 });
+  return { ok: r.status !== 2 && r.status !== null, detail: `plan exit ${r.status} ${(r.stderr || '').slice(0, 120)}` };
+}
+const obstacles = async () => (await api('/api/obstacles')).obstacles;
+// Distance from a point to a polyline [[x, y], ...].
+function polylineDistance(p, line) {
+  let d = Infinity;
+  for (let i = 1; i < line.length; ++i) {
+    const [ax, ay] = line[i - 1], [bx, by] = line[i];
+    const vx = bx - ax, vy = by - ay, L = vx * vx + vy * vy;
+    const u = L > 0 ? Math.max(0, Math.min(1, ((p.x - ax) * vx + (p.y - ay) * vy) / L)) : 0;
+    d = Math.min(d, Math.hypot(p.x - ax - u * vx, p.y - ay - u * vy));
+  }
+  return d;
+}
+
 async function main() {
   server = await startServer(0, 'first');
   port = server.port;
@@ -148,6 +173,28 @@ async function main() {
   check('click starts a mission to the clicked point',
     Math.abs(started.mission.goal.x - goal.x) < 15 && Math.abs(started.mission.goal.y - goal.y) < 15,
     `goal (${started.mission.goal.x}, ${started.mission.goal.y})`);
+  // The sonar layer while driving: one cone per sonar of /api/state, its apex where the state
+  // puts the sensor and its class the state's status (the service's own statuses, whatever they are).
+  const drive = await waitState((s) => s.mode === 'moving' && s.speed > 50, 5000, 'driving');
+  await page.waitForTimeout(100);
+  // Read in one go with the state the page drew (the service runs at 20x: a state fetched
+  // separately is already elsewhere); the service's /api/state names the same sonars.
+  const drawnSonars = await page.evaluate(() => {
+    window.mecanum.render();
+    return { state: window.mecanum.state.sonars || [],
+      cones: [...document.querySelectorAll('#layer-sonars path.sonar')].map((e) => ({
+        address: Number(e.dataset.address), status: e.dataset.status, d: e.getAttribute('d') })) };
+  });
+  const cones = drawnSonars.cones;
+  const sonarsNow = await api('/api/state');
+  const apexOk = cones.length === drawnSonars.state.length && cones.every((c) => {
+    const s = drawnSonars.state.find((x) => x.address === c.address);
+    const [, x, y] = c.d.match(/^M (\S+) (\S+)/);
+    return s && s.status === c.status && Math.hypot(Number(x) - s.pose.x, Number(y) - s.pose.y) < 0.5;
+  }) && sonarsNow.sonars.map((x) => x.address).join() === drawnSonars.state.map((x) => x.address).join();
+  check('sonar cones drawn from /api/state while driving', (sonarsNow.sonars || []).length === 4 && apexOk,
+    `${cones.length} cones (${cones.map((c) => `0x${c.address.toString(16)} ${c.status}`).join(', ')}), speed ${drive.speed.toFixed(0)} mm/s`);
+  await page.screenshot({ path: path.join(OUT, '2a-sonars-driving.png') });
   const done = await waitState((s) => s.mission && s.mission.ended_t !== null, 20000, 'mission end');
   const err = Math.hypot(done.truth.x - done.mission.goal.x, done.truth.y - done.mission.goal.y);
   check('vehicle reaches the clicked goal', done.mission.status === 'reached' && err <= 5,
@@ -201,6 +248,81 @@ async function main() {
   check('the true vehicle never enters the obstacle', clearTruth > 0 && bound > 0,
     `least true clearance ${clearTruth.toFixed(1)} mm over ${seen.length} samples, ${bound.toFixed(1)} mm at least between them`);
 
+  // 4b. A circle drawn across the path of a new mission: GET /api/obstacles has it, the service
+  //     replans (the path in /api/state changes and keeps clear of it); then it is moved and
+  //     deleted with the mouse, each reaching the service.
+  await page.click('button[data-tool="goal"]');
+  await clickWorld(page, -1000, -1100);
+  const m2 = await waitState((s) => s.mode === 'moving' && s.path.length >= 2 && s.trajectory.length > 10, 5000, 'moving back');
+  const tr2 = m2.trajectory, k2 = Math.floor(tr2.length * 0.6);
+  const cc = { x: Math.round(tr2[k2][0]), y: Math.round(tr2[k2][1]) }, cr = 120;
+  await page.click('button[data-tool="circle"]');
+  await dragWorld(page, [cc.x, cc.y], [cc.x + cr, cc.y]);
+  const withCircle = await waitState((s) => s.virtual_obstacles.length === 2, 3000, 'circle');
+  const circle = (await obstacles()).find((o) => o.type === 'circle');
+  check('a drawn circle reaches the service (GET /api/obstacles)',
+    circle && Math.hypot(circle.x - cc.x, circle.y - cc.y) < 15 && Math.abs(circle.r - cr) < 15,
+    circle ? `circle (${circle.x}, ${circle.y}) r ${circle.r}, drawn (${cc.x}, ${cc.y}) r ${cr}` : 'none');
+  const oldPath = m2.path;
+  const replanned2 = await waitState((s) => s.mission.id === m2.mission.id && s.mission.replans > m2.mission.replans, 5000, 'replan around the circle');
+  const pathClear = polylineDistance(circle, replanned2.path) - circle.r - radius;
+  const wasBlocked = polylineDistance(circle, oldPath) - circle.r - radius;
+  check('the service replans around the circle (path in /api/state changes)',
+    JSON.stringify(replanned2.path) !== JSON.stringify(oldPath) && wasBlocked < 0 && pathClear > 0,
+    `old path ${(-wasBlocked).toFixed(0)} mm into it, new path clears it by ${pathClear.toFixed(1)} mm`);
+  await page.screenshot({ path: path.join(OUT, '3a-circle.png') });
+  await waitState((s) => s.mission.id === m2.mission.id && s.mission.ended_t !== null, 30000, 'mission end');
+  // Move: drag the circle 300 mm along +y.
+  await page.click('button[data-tool="move"]');
+  await dragWorld(page, [circle.x, circle.y], [circle.x, circle.y + 300]);
+  await waitState((s) => s.virtual_obstacles.some((o) => o.type === 'circle' && o.y !== circle.y), 3000, 'moved');
+  const movedC = (await obstacles()).find((o) => o.type === 'circle');
+  check('moving a circle reaches the service', Math.abs(movedC.y - circle.y - 300) < 15 && Math.abs(movedC.x - circle.x) < 15 && movedC.r === circle.r,
+    `(${circle.x}, ${circle.y}) -> (${movedC.x}, ${movedC.y})`);
+  // Move the rectangle 100 mm along +x too.
+  const rect0 = (await obstacles()).find((o) => o.type === 'polygon');
+  const rc = { x: (drawn.x0 + drawn.x1) / 2, y: (drawn.y0 + drawn.y1) / 2 };
+  await dragWorld(page, [rc.x, rc.y], [rc.x + 100, rc.y]);
+  await waitState((s) => s.virtual_obstacles.some((o) => o.type === 'polygon' && o.points[0][0] !== rect0.points[0][0]), 3000, 'rectangle moved');
+  const rect1 = (await obstacles()).find((o) => o.type === 'polygon');
+  check('moving a rectangle reaches the service', rect1.points.every((p, i) => Math.abs(p[0] - rect0.points[i][0] - 100) < 15 && Math.abs(p[1] - rect0.points[i][1]) < 15),
+    `first corner (${rect0.points[0]}) -> (${rect1.points[0]})`);
+  // Save scene (server path, --scene-out) and download: both load and contain the obstacles.
+  const saidSaved = await nextMessage(page, () => page.click('#btn-save'));
+  const savedPath = path.join(OUT, 'saved-scene.yaml');
+  const saved = readFileSync(savedPath, 'utf8');
+  const savedLoads = sceneLoads(savedPath);
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#link-download')]);
+  const downPath = path.join(OUT, 'downloaded-scene.yaml');
+  await download.saveAs(downPath);
+  const down = readFileSync(downPath, 'utf8');
+  const downLoads = sceneLoads(downPath);
+  const hasBoth = (t) => (t.match(/virtual \d+/g) || []).length >= 2 && t.includes(`${movedC.r}`) && t.includes(`${movedC.y}`);
+  check('"save scene" writes the --scene-out file: it loads and holds the obstacles',
+    /saved to/.test(saidSaved) && savedLoads.ok && hasBoth(saved), `${saidSaved}; ${savedLoads.detail}`);
+  check('"download scene" gives a scene file that loads and holds the obstacles', downLoads.ok && hasBoth(down),
+    `${download.suggestedFilename()}, ${down.length} bytes; ${downLoads.detail}`);
+  // Delete: click each; the service's set empties.
+  await page.click('button[data-tool="delete"]');
+  await clickWorld(page, movedC.x, movedC.y);
+  await waitState((s) => s.virtual_obstacles.length === 1, 3000, 'circle deleted');
+  await clickWorld(page, rc.x + 100, rc.y);
+  await waitState((s) => s.virtual_obstacles.length === 0, 3000, 'rectangle deleted');
+  check('deleting circles and rectangles reaches the service', (await obstacles()).length === 0);
+  await page.click('button[data-tool="goal"]');
+  // Refusals: each shows the server's own message.
+  const refusals = [];
+  const inWall = await nextMessage(page, () => clickWorld(page, -100, 0));
+  refusals.push(['goal in the wall', inWall, /refused \(4\d\d\): goal: not reachable/]);
+  const pauseIdle = await nextMessage(page, () => page.keyboard.press(' '));
+  refusals.push(['space while idle', pauseIdle, /refused \(409\): cannot pause while idle/]);
+  const st2 = await api('/api/state');
+  await page.click('button[data-tool="circle"]');
+  const onVehicle = await nextMessage(page, () => dragWorld(page, [st2.pose.x, st2.pose.y], [st2.pose.x + 100, st2.pose.y]));
+  refusals.push(['obstacle on the vehicle', onVehicle, /refused \(4\d\d\): .*vehicle/]);
+  await page.click('button[data-tool="goal"]');
+  for (const [what, text, re] of refusals) check(`refused (${what}) shows the server's message`, re.test(text), text);
+
   // 5. The E-stop button stops the vehicle and shows the alarm.
   await page.click('button[data-tool="goal"]');
   await clickWorld(page, -1600, -1100);
@@ -234,12 +356,51 @@ async function main() {
   check('a refused action shows the server\'s message', /unlock first/.test(msg), msg);
   await page.click('#btn-unlock');
   await waitState((s) => s.mode === 'idle', 3000, 'unlocked');
+  // Esc is the E-stop too, from the keyboard, while driving.
+  await clickWorld(page, -1600, 1100);
+  await waitState((s) => s.mode === 'moving' && s.speed > 50, 5000, 'moving');
+  await page.keyboard.press('Escape');
+  const escStopped = await waitState((s) => s.mode === 'estop', 3000, 'estop by Esc');
+  await page.waitForSelector('#alarm:not([hidden])');
+  check('Esc latches the E-stop', escStopped.firmware.state === 'Alarm' || escStopped.mode === 'estop', `mode ${escStopped.mode}`);
+  await page.click('#btn-unlock');
+  await waitState((s) => s.mode === 'idle', 3000, 'unlocked');
+
 
   // 6. After a service restart the page reconnects by itself.
   await stopServer(server);
   await page.waitForSelector('body[data-connected="no"]');
   const offline = await page.textContent('#conn');
   await page.screenshot({ path: path.join(OUT, '5-disconnected.png') });
+  // The sensor layers for every status, fields and a protective stop: the page draws what a
+  // state says. Fed one state directly while the service is away (no event overwrites it; the
+  // simulated bus does not produce every status).
+  await page.evaluate(() => {
+    const st = JSON.parse(JSON.stringify(window.mecanum.state));
+    const P = st.pose;
+    st.sonars = ['echo', 'clear', 'dead', 'stale'].map((status, i) => ({ address: 17 + i,
+      pose: { x: P.x + 200 * Math.cos(P.phi + (i * Math.PI) / 2), y: P.y + 200 * Math.sin(P.phi + (i * Math.PI) / 2), phi: P.phi + (i * Math.PI) / 2 },
+      fov: 0.5236, range_min: 40, range_max: 3000, range: status === 'echo' ? 800 : null, status, age_ms: 20 }));
+    st.detected_obstacles = [[P.x + 1000, P.y], [P.x + 1000, P.y + 30]];
+    st.fields = { protective: [[P.x, P.y - 300], [P.x + 500, P.y - 300], [P.x + 500, P.y + 300], [P.x, P.y + 300]],
+      warning: [[P.x, P.y - 350], [P.x + 900, P.y - 350], [P.x + 900, P.y + 350], [P.x, P.y + 350]] };
+    st.safety = { state: 'protective_stop', speed_limit: 0 };
+    window.mecanum.state = st;
+    window.mecanum.render();
+  });
+  const layers = await page.evaluate(() => ({
+    statuses: [...document.querySelectorAll('#layer-sonars path.sonar')].map((e) => e.dataset.status).sort().join(','),
+    arcs: document.querySelectorAll('#layer-sonars path.sonar-echo').length,
+    detected: document.querySelectorAll('#layer-detected circle').length,
+    fields: [...document.querySelectorAll('#layer-fields polygon')].map((e) => e.dataset.field).join(','),
+    badge: document.getElementById('badge').textContent,
+    banner: document.getElementById('safety').hidden ? '' : document.getElementById('safety').textContent,
+  }));
+  await page.screenshot({ path: path.join(OUT, '4a-sensor-layers.png') });
+  check('sensor layers: cones by status, echo arc, detected points, fields, protective stop',
+    layers.statuses === 'clear,dead,echo,stale' && layers.arcs === 1 && layers.detected === 2 &&
+    layers.fields === 'warning,protective' && /protective stop/.test(layers.badge) && /PROTECTIVE STOP/.test(layers.banner),
+    JSON.stringify(layers));
   server = await startServer(port, 'second');
   await page.waitForSelector('body[data-connected="yes"]', { timeout: 15000 });
   await page.waitForFunction(() => document.getElementById('badge').textContent === 'idle');
