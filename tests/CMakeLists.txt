@@ -149,3 +149,6 @@ target_compile_definitions(test_vda5050 PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SO
 add_dependencies(test_vda5050 mecanum)
 
 mecanum_test(test_safety SOURCES test_safety.cpp LIBS mecanum_safety)
+mecanum_test(test_engine_safety SOURCES test_engine_safety.cpp
+  LIBS mecanum_service mecanum_sim_backend fmt::fmt)
+target_compile_definitions(test_engine_safety PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -11,54 +11,13 @@
 #include <fmt/format.h>
 
 #include "service/engine.hpp"
+#include "lockstep.hpp"
 #include "service_rig.hpp"
 #include "sim/sim_backend.hpp"
 
 using namespace mecanum;
 using namespace mecanum::testing;
 using service::Mode;
-
-namespace {
-
-struct Lockstep {
-  sim::SimBackend sim;
-  service::MissionEngine engine;
-  std::vector<service::TickRecord> log;
-  Lockstep(const Scene& scene, std::uint64_t seed)
-      : sim(
-            scene,
-            [&] {
-              sim::WorldConfig w;
-              w.seed = seed;
-              return w;
-            }(),
-            1e9),
-        engine(scene, service::EngineConfig{}, /*inline_planning=*/true) {}
-
-  std::vector<Pose2> truth;  ///< the true pose at every tick, for the tests
-  /// Runs ticks for `seconds` of simulated time; `edit` may change the input.
-  void run(double seconds, const std::function<void(service::TickInput&)>& edit = {}) {
-    const std::atomic<bool> never{false};
-    const double end = sim.now() + seconds;
-    while (sim.now() < end) {
-      sim.wait_until(sim.now() + 0.01, never);
-      service::TickInput in;
-      in.t = sim.now();
-      in.tracker = sim.tracker();
-      in.link_bytes = sim.receive();
-      if (edit) edit(in);
-      sim.send(engine.tick(in));
-      log.push_back(engine.last_record());
-      truth.push_back(sim.world().vehicle().pose());
-    }
-  }
-  void start() {
-    for (int i = 0; i < 300 && !engine.ready(); ++i) run(0.01);
-    ASSERT_TRUE(engine.ready()) << engine.startup_status(sim.now());
-  }
-};
-
-}  // namespace
 
 TEST(Engine, SameSeedSameDecisions) {
   const Scene scene = load_test_scene("demo-hall");

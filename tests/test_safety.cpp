@@ -134,26 +134,28 @@ struct FieldRig {
 TEST(SafetyField, ProtectiveAndWarningFieldsFollowTheStoppingDistance) {
   FieldRig r;
   // v = 200 mm/s, a = 150 mm/s^2: 200 * 0.38 + 200^2 / 300 + 120 = 329.3 mm
-  // protective, + 200 mm (1 s of approach) warning, beyond the 275 mm outline.
-  const double lp = 200 * 0.38 + 40000.0 / 300 + 120, lw = lp + 200;
-  EXPECT_EQ(r.with_point({275 + lp - 5, 0}).verdict, SafetyAssessment::Verdict::kStop);
-  EXPECT_EQ(r.with_point({275 + lp + 5, 0}).verdict, SafetyAssessment::Verdict::kSlow);
-  EXPECT_EQ(r.with_point({275 + lw + 5, 0}).verdict, SafetyAssessment::Verdict::kClear);
+  // protective, + 100 mm (0.5 s of travel) warning, beyond the 275 mm outline
+  // and the 60 mm lateral margin.
+  const double lp = 200 * 0.38 + 40000.0 / 300 + 120, lw = lp + 100;
+  EXPECT_EQ(r.with_point({335 + lp - 5, 0}).verdict, SafetyAssessment::Verdict::kStop);
+  EXPECT_EQ(r.with_point({335 + lp + 5, 0}).verdict, SafetyAssessment::Verdict::kSlow);
+  EXPECT_EQ(r.with_point({335 + lw + 5, 0}).verdict, SafetyAssessment::Verdict::kClear);
   // Beside the corridor (outline + lateral margin) or behind: nothing.
   EXPECT_EQ(r.with_point({400, 275 + 60 + 5}).verdict, SafetyAssessment::Verdict::kClear);
   EXPECT_EQ(r.with_point({-400, 0}).verdict, SafetyAssessment::Verdict::kClear);
   // Slowed to the speed limit, the warning field ends before the obstacle.
-  const SafetyAssessment a = r.with_point({275 + lp + 50, 0});
+  const SafetyAssessment a = r.with_point({335 + lp + 50, 0});
   const double v = a.speed_limit;
   EXPECT_LT(v, 200);
-  EXPECT_LE(v * 0.38 + v * v / 300 + 120 + v * 1.0, lp + 50 + 1e-6);
+  EXPECT_LE(v * 0.38 + v * v / 300 + 120 + v * 0.5, lp + 50 + 1e-6);
+  EXPECT_LE(v * 1.0, lp + 50 + 1e-6);  // time to collision >= 1 s
   EXPECT_EQ(a.protective.size(), 4u);
 }
 
 TEST(SafetyField, ApproachLimitKeepsOneSecondToCollision) {
   FieldRig r;
   r.in.velocity = {50, 0};
-  const SafetyAssessment a = r.with_point({275 + 400, 0});
+  const SafetyAssessment a = r.with_point({335 + 400, 0});
   EXPECT_LE(a.speed_limit * 1.0, 400.0);
 }
 
@@ -179,6 +181,9 @@ TEST(SafetyField, BlindSectorsLimitTheSpeedToStopWithinTheSensedDistance) {
   EXPECT_NEAR(v * 0.38 + v * v / 300, r.cfg.blind_sensed_distance, 1e-6);
   r.in.velocity = {200, 20};  // 5.7 deg: inside the front cone
   EXPECT_EQ(assess(r.cfg, r.in, {}, r.layer.views()).verdict, SafetyAssessment::Verdict::kClear);
+  // 17 deg: just beside the front cone, which an obstacle on the way reaches into.
+  r.in.velocity = {200 * std::cos(0.2967), 200 * std::sin(0.2967)};
+  EXPECT_EQ(assess(r.cfg, r.in, {}, r.layer.views()).verdict, SafetyAssessment::Verdict::kClear);
 }
 
 TEST(DetectedObstacles, PointsBecomeCirclesThatLeaveTheVehicleFree) {
@@ -198,7 +203,7 @@ TEST(DetectedObstacles, PointsBecomeCirclesThatLeaveTheVehicleFree) {
     bool inside = false;
     for (const auto& o : obs) {
       const auto& c = std::get<CircleObstacle>(o);
-      inside |= (q.p - c.centre).norm() <= c.r - 49.9;
+      inside |= (q.p - c.centre).norm() <= c.r - 99.9;
     }
     EXPECT_TRUE(inside) << q.p.x << "," << q.p.y;
   }

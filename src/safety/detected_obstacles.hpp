@@ -15,7 +15,10 @@ namespace mecanum::safety {
 
 struct DetectedObstacleConfig {
   double cell = 200.0;         ///< mm: points closer than a cell share a circle
-  double point_radius = 50.0;  ///< mm around each point
+  /// mm around each point: the sonar's noise (1 % + 5 mm, 35 mm at 3 m) plus
+  /// the fields' lateral margin (60 mm), so a path the planner finds passes
+  /// the obstacle outside the protective field's width.
+  double point_radius = 100.0;
   std::size_t max_obstacles = 32;
 };
 

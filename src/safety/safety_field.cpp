@@ -23,6 +23,22 @@ std::vector<Vec2> rectangle(Vec2 c, Vec2 u, double half_width, double length) {
           c - n * half_width};
 }
 
+/// Distance from p to the cone of a sensor (0 inside it), within its range.
+double cone_distance(const SonarView& s, Vec2 p) {
+  const Vec2 o = s.pose.position();
+  const double r = (p - o).norm();
+  if (r > s.mount.range_max) return r - s.mount.range_max;
+  if (in_cone(s.pose, s.mount.fov, s.mount.range_max, p)) return 0.0;
+  double best = std::numeric_limits<double>::infinity();
+  for (double side : {-0.5, 0.5}) {
+    const Vec2 e = o + rotate({s.mount.range_max, 0.0}, s.pose.phi + side * s.mount.fov);
+    const Vec2 d = e - o;
+    const double f = std::clamp((p - o).dot(d) / d.norm_sq(), 0.0, 1.0);
+    best = std::min(best, (p - (o + d * f)).norm());
+  }
+  return best;
+}
+
 }  // namespace
 
 double stopping_distance(double v, double latency, double a_brake) {
@@ -30,7 +46,9 @@ double stopping_distance(double v, double latency, double a_brake) {
 }
 
 double speed_for_distance(const SafetyFieldConfig& cfg, double distance, double a_brake) {
-  return largest_speed(distance - cfg.margin, cfg.latency + cfg.approach_time, a_brake);
+  if (!std::isfinite(distance)) return distance;
+  return std::min(largest_speed(distance - cfg.margin, cfg.latency + cfg.warning_time, a_brake),
+                  std::max(0.0, distance) / cfg.approach_time);
 }
 
 SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
@@ -50,7 +68,9 @@ SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
     const Vec2 d = q.p - c;
     const double s = d.dot(u), l = d.dot(n);
     if (s <= 0 || std::abs(l) > half_width) continue;
-    const double free = std::max(0.0, s - R);
+    // How far the disc (with the lateral margin) travels before it meets the
+    // point: a point beside the vehicle is farther than its s - R.
+    const double free = std::max(0.0, s - std::sqrt(half_width * half_width - l * l));
     if (free < out.free_distance) {
       out.free_distance = free;
       out.reason = fmt::format("obstacle {:.0f} mm ahead", free);
@@ -72,19 +92,37 @@ SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
   }
   out.speed_limit = speed_for_distance(cfg, out.free_distance, in.a_brake);
   if (!seen && out.free_distance > 0) {
-    const double blind = largest_speed(cfg.blind_sensed_distance, cfg.latency, in.a_brake);
+    // How far along the direction of travel an obstacle of min_obstacle_radius
+    // would reach into a live cone: from there on the way is sensed.
+    const double horizon = R + stopping_distance(in.v_max, cfg.latency, in.a_brake) +
+                           cfg.margin + in.v_max * cfg.approach_time;
+    double sensed = horizon - R;
+    for (double s = R; s <= horizon; s += 25.0) {
+      const Vec2 p = c + u * s;
+      bool covered = false;
+      for (const SonarView& v : sonars)
+        covered |= v.sees() && cone_distance(v, p) <= cfg.min_obstacle_radius;
+      if (!covered) {
+        sensed = s - R;
+        break;
+      }
+    }
+    sensed = std::max(sensed, cfg.blind_sensed_distance);
+    const double blind =
+        sensed >= horizon - R ? out.speed_limit : largest_speed(sensed, cfg.latency, in.a_brake);
     if (blind < out.speed_limit) {
       out.speed_limit = blind;
+      out.blind = true;
       out.reason = fmt::format("blind sector (no sonar looks {:.0f} deg)", alpha * 180 / std::numbers::pi);
     }
   }
   const double lp = stopping_distance(v, cfg.latency, in.a_brake) + cfg.margin;
-  const double lw = lp + v * cfg.approach_time;
+  const double lw = std::max(lp + v * cfg.warning_time, v * cfg.approach_time);
   out.protective = rectangle(c, u, half_width, R + lp);
   out.warning = rectangle(c, u, half_width, R + lw);
   if (out.free_distance < lp)
     out.verdict = SafetyAssessment::Verdict::kStop;
-  else if (v > 1.02 * out.speed_limit)
+  else if (v > 1.05 * out.speed_limit)
     out.verdict = SafetyAssessment::Verdict::kSlow;
   return out;
 }

@@ -594,6 +594,7 @@ void MissionEngine::end_mission(MissionStatus status, const std::string& reason,
   obstacle_hold_ = false;
   obstacle_plan_ = false;
   speed_cap_ = 0;
+  stuck_since_ = -1;
   history_.push_back(*mission_);
   while (history_.size() > cfg_.history_limit) history_.pop_front();
   event(fmt::format("mission {} {}", mission_->id, reason), t);

@@ -93,6 +93,9 @@ struct EngineConfig {
   double slow_replan_period = 0.5;     ///< s between speed changes for the warning field
   /// s stopped without a way before the mission fails ("blocked"); 0 = never.
   double blocked_timeout = 60.0;
+  /// mm driven away from where the vehicle first stopped that count as
+  /// progress (restart the blocked timeout).
+  double progress_distance = 500.0;
 };
 
 struct MissionRequest {
@@ -296,6 +299,8 @@ class MissionEngine {
   bool obstacle_hold_ = false;    ///< stopped (or braking) for an obstacle
   bool obstacle_plan_ = false;    ///< the awaited plan goes around detected obstacles
   double hold_since_ = 0, next_obstacle_try_t_ = 0, next_slow_t_ = 0;
+  double stuck_since_ = -1;  ///< first protective stop without progress since (-1: none)
+  Vec2 stuck_at_;
   double requested_cap_ = 0;      ///< the awaited plan's speed cap
   double speed_cap_ = 0;          ///< the current trajectory's speed cap (0: none)
   SafetyInfo safety_info_;

@@ -108,6 +108,8 @@ void MissionEngine::safety_feed(double t) {
 
 std::vector<Obstacle> MissionEngine::current_detected(Vec2 vehicle) const {
   if (!layer_) return {};
+  // The planner's inflation: the vehicle must be free where it stands (a
+  // protective stop keeps it the fields' lateral margin away from points).
   return safety::detected_obstacles(layer_->points(), vehicle,
                                     scene_.vehicle_radius + scene_.safety_margin + 1.0);
 }
@@ -176,9 +178,11 @@ void MissionEngine::safety_decide(double t) {
     safety::FieldInput probe = in;
     probe.velocity = r.velocity.linear() * (scene_.limits.v / r.velocity.linear().norm());
     const auto p = safety::assess(cfg_.fields, probe, layer_->points(), layer_->views());
-    if (p.speed_limit > 1.25 * speed_cap_) {
+    // Hysteresis: up only well above the cap, and to a little below the
+    // limit, so that the next tick's field does not slow down again at once.
+    if (p.speed_limit > 1.3 * speed_cap_) {
       next_slow_t_ = t + cfg_.slow_replan_period;
-      const double cap = p.speed_limit >= scene_.limits.v ? 0.0 : p.speed_limit;
+      const double cap = p.speed_limit >= scene_.limits.v ? 0.0 : 0.95 * p.speed_limit;
       event(cap > 0 ? fmt::format("mission {}: speed up to {:.0f} mm/s", mission_->id, cap)
                     : fmt::format("mission {}: the way is clear: full speed", mission_->id),
             t);
@@ -201,12 +205,19 @@ void MissionEngine::safety_hold(double t, const std::string& why) {
   obstacle_plan_ = false;
   obstacle_hold_ = true;
   hold_since_ = t;
+  // Stuck since the first stop here: a detour that stops again after a few
+  // centimetres is no progress (a wall seen one arc at a time).
+  const Vec2 here = estimator_.pose_at(t).position();
+  if (stuck_since_ < 0 || (here - stuck_at_).norm() > cfg_.progress_distance) {
+    stuck_since_ = t;
+    stuck_at_ = here;
+  }
   next_obstacle_try_t_ = t + cfg_.obstacle_retry_period;
 }
 
 void MissionEngine::safety_at_rest(double t) {
   if (t < ref_->end()) return;  // still braking
-  if (cfg_.blocked_timeout > 0 && t - hold_since_ > cfg_.blocked_timeout) {
+  if (cfg_.blocked_timeout > 0 && t - stuck_since_ > cfg_.blocked_timeout) {
     safety_mode_ = SafetyMode::kBlocked;
     const std::string why = safety_reason_;
     end_mission(MissionStatus::kFailed,
@@ -241,12 +252,16 @@ void MissionEngine::safety_at_rest(double t) {
       clear = true;  // at the end of the path: only the final turn is left
     }
     if (clear) {
+      // Planned afresh from rest at full speed (the interrupted trajectory
+      // may carry a slow-down's cap); an obstacle plan: failing it is "blocked".
       event(fmt::format("mission {}: the way is clear again: resuming", mission_->id), t);
-      obstacle_hold_ = false;
       safety_mode_ = SafetyMode::kClear;
       safety_reason_.clear();
-      speed_cap_ = 0;
-      start_resume(t);
+      TrajectoryState at_rest;
+      at_rest.pose = here;
+      swap_world(current_detected(here.position()));
+      request_plan(t, at_rest, -1, 0, cfg_.obstacle_plan_time);
+      obstacle_plan_ = true;
       return;
     }
     if (!why.empty()) safety_reason_ = why;
