@@ -87,7 +87,7 @@ if(CLANGXX AND NOT MECANUM_SANITIZE)
   set_tests_properties(fuzz_fw_protocol PROPERTIES TIMEOUT 120 LABELS fuzz)
 endif()
 
-mecanum_test(test_sim SOURCES test_sim.cpp LIBS mecanum_sim)
+mecanum_test(test_sim SOURCES test_sim.cpp test_sonar_model.cpp test_sim_obstacles.cpp LIBS mecanum_sim)
 
 mecanum_test(test_sim_world SOURCES test_sim_world.cpp LIBS mecanum_sim_server PkgConfig::CAIRO)
 target_link_libraries(test_sim_world PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)

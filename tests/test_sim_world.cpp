@@ -62,6 +62,38 @@ void sleep_ms(int ms) {
   std::this_thread::sleep_for(std::chrono::milliseconds(ms));
 }
 
+/// Pixels of a PNG (cairo ARGB32) whose colour is within 3 of `rgb` in every channel.
+int count_pixels(const std::string& png, std::array<int, 3> rgb) {
+  struct Reader {
+    const std::string* data;
+    std::size_t pos = 0;
+  } reader{&png};
+  cairo_surface_t* img = cairo_image_surface_create_from_png_stream(
+      [](void* c, unsigned char* out, unsigned int len) {
+        auto* rd = static_cast<Reader*>(c);
+        if (rd->pos + len > rd->data->size()) return CAIRO_STATUS_READ_ERROR;
+        std::memcpy(out, rd->data->data() + rd->pos, len);
+        rd->pos += len;
+        return CAIRO_STATUS_SUCCESS;
+      },
+      &reader);
+  if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS) return -1;
+  cairo_surface_flush(img);
+  const unsigned char* px = cairo_image_surface_get_data(img);
+  const int stride = cairo_image_surface_get_stride(img);
+  int n = 0;
+  for (int y = 0; y < cairo_image_surface_get_height(img); ++y)
+    for (int x = 0; x < cairo_image_surface_get_width(img); ++x) {
+      const uint32_t v = *reinterpret_cast<const uint32_t*>(px + y * stride + 4 * x);
+      const int c[3] = {static_cast<int>((v >> 16) & 255), static_cast<int>((v >> 8) & 255),
+                        static_cast<int>(v & 255)};
+      n += std::abs(c[0] - rgb[0]) <= 3 && std::abs(c[1] - rgb[1]) <= 3 &&
+           std::abs(c[2] - rgb[2]) <= 3;
+    }
+  cairo_surface_destroy(img);
+  return n;
+}
+
 class SimWorldTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -244,4 +276,38 @@ TEST_F(SimWorldTest, IdleConnectionsDoNotStarveTheTrackerApi) {
   for (int fd : idle) ::close(fd);
   RecordProperty("worst_us", static_cast<int>(worst_ms * 1000));
   EXPECT_LT(worst_ms, 50.0);
+}
+
+TEST(SimWorldImage, CameraImageShowsTheDynamicObstaclesPresentNow) {
+  Scene s = hall();
+  DynamicObstacle here, later;  // a standing circle, and a box that appears only much later
+  here.shape = CircleObstacle{{0, 0}, 250};
+  later.shape = PolygonObstacle{{{-1500, 800}, {-1000, 800}, {-1000, 1200}, {-1500, 1200}}};
+  later.appear = 1e6;
+  s.dynamic_obstacles = {here, later};
+  sim::SimWorldOptions o;
+  o.port = 0;
+  o.world = sim::WorldConfig::ideal_world(5);
+  auto server = sim::SimWorldServer::start(s, o);
+  ASSERT_TRUE(server) << server.error();
+  httplib::Client client("127.0.0.1", (*server)->port());
+  client.set_read_timeout(5, 0);
+  auto r = client.Get("/image.png");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200);
+  // The dynamic obstacles' orange (0.85, 0.45, 0.1): the circle of r 250 covers about
+  // pi * 250^2 mm^2; at ~0.17 px/mm (4.4 m of workspace over ~760 px) that is ~5500 px. The
+  // absent box would add ~5900 more.
+  const int orange = count_pixels(r->body, {217, 115, 26});
+  EXPECT_GT(orange, 3000);
+  EXPECT_LT(orange, 8000);
+  (*server)->stop();
+  // Without dynamic obstacles the image has none of that colour.
+  auto plain = sim::SimWorldServer::start(hall(), o);
+  ASSERT_TRUE(plain) << plain.error();
+  httplib::Client c2("127.0.0.1", (*plain)->port());
+  c2.set_read_timeout(5, 0);
+  auto r2 = c2.Get("/image.png");
+  ASSERT_TRUE(r2);
+  EXPECT_EQ(count_pixels(r2->body, {217, 115, 26}), 0);
 }

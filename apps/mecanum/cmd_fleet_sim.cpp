@@ -1,6 +1,7 @@
 // mecanum fleet-sim: N simulated vehicles, each its own vehicle service and
 // VDA 5050 adapter (serial numbers sim-001 ...), all on one MQTT broker, so
-// a fleet controller can be tested against them. --bench sends orders to all
+// a fleet controller can be tested against them. They share one hall: each
+// vehicle's simulated world sees the others (collisions, sonar echoes). --bench sends orders to all
 // of them and measures order-to-first-acknowledging-state latency and CPU.
 #include <fmt/format.h>
 #include <sys/resource.h>
@@ -210,15 +211,21 @@ int run_fleet(const FleetCli& o) {
   const vda5050::AdapterConfig base = *cfg;
   install_signal_handlers();
   std::vector<Vehicle> fleet(static_cast<std::size_t>(o.vehicles));
+  std::vector<std::string> serials;
+  for (int i = 0; i < o.vehicles; ++i) serials.push_back(fmt::format("sim-{:03d}", i + 1));
+  // One hall: every vehicle's world sees the others as moving discs (collisions, sonar echoes).
+  const auto hall = std::make_shared<sim::SharedHall>(serials, scene->vehicle_radius);
   std::atomic<bool> abort{false};
   for (int i = 0; i < o.vehicles; ++i) {
     auto& v = fleet[static_cast<std::size_t>(i)];
-    v.serial = fmt::format("sim-{:03d}", i + 1);
+    v.serial = serials[static_cast<std::size_t>(i)];
     v.start = poses[static_cast<std::size_t>(i)];
     Scene s = *scene;
     s.start = v.start;
     sim::WorldConfig w;
     w.seed = o.seed + static_cast<std::uint64_t>(i);
+    w.hall = hall;
+    w.hall_slot = static_cast<std::size_t>(i);
     service::ServiceConfig cfg;
     cfg.engine.planner.seed = w.seed;
     v.svc = std::make_unique<service::VehicleService>(

@@ -3,6 +3,8 @@ add_library(mecanum_sim STATIC
   tracker_model.cpp
   link_model.cpp
   lockstep_world.cpp
+  sonar_model.cpp
+  shared_hall.cpp
   tracker_api.cpp)
 target_include_directories(mecanum_sim PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(mecanum_sim PUBLIC mecanum_fw_core mecanum_kinematics mecanum_control mecanum_planning PRIVATE fmt::fmt nlohmann_json::nlohmann_json)

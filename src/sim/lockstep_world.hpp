@@ -5,12 +5,16 @@
 // real-time server (mecanum sim-world) wraps the same models.
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "planning/cspace.hpp"
 #include "planning/scene.hpp"
 #include "sim/link_model.hpp"
+#include "sim/shared_hall.hpp"
+#include "sim/sonar_model.hpp"
 #include "sim/tracker_model.hpp"
 #include "sim/vehicle_model.hpp"
 
@@ -23,6 +27,11 @@ struct WorldConfig {
   TrackerNoise tracker;
   LinkConfig link;
   MarkerMount mount;
+  SonarNoise sonar;
+  /// Other vehicles in the same hall (fleet-sim): this world publishes its
+  /// vehicle's true pose into `hall_slot` and sees the others as discs.
+  std::shared_ptr<SharedHall> hall;
+  std::size_t hall_slot = 0;
   /// The configuration with every effect off (--ideal).
   static WorldConfig ideal_world(std::uint64_t seed = 1);
 };
@@ -33,6 +42,9 @@ class LockstepWorld {
   /// the obstacles inflated by the vehicle radius (the safety margin is the
   /// planner's business, not physics).
   LockstepWorld(const Scene& scene, const WorldConfig& cfg);
+  // The vehicle's hooks point back here: the world stays where it was built.
+  LockstepWorld(const LockstepWorld&) = delete;
+  LockstepWorld& operator=(const LockstepWorld&) = delete;
 
   /// Bytes the host writes to the vehicle's serial port now.
   void host_write(const std::string& bytes);
@@ -45,6 +57,12 @@ class LockstepWorld {
   [[nodiscard]] const VehicleModel& vehicle() const { return vehicle_; }
   [[nodiscard]] std::optional<TrackerSample> tracker() const { return tracker_.latest(now()); }
   [[nodiscard]] const Scene& scene() const { return scene_; }
+  /// What the sonar with bus address `address` hears when it pings at t (the
+  /// true vehicle pose now, obstacles at t): range in mm or nullopt (no echo).
+  /// The vehicle's sonar bus calls this (VehicleModel::SonarEcho).
+  std::optional<double> sonar_echo(std::uint8_t address, double t);
+  /// The other vehicles of the hall as this world last saw them (refreshed every 10 ms).
+  [[nodiscard]] const std::vector<VehicleDisc>& other_vehicles() const { return others_; }
   // Fault injection (tests, what-if runs):
   /// Changes the host -> vehicle direction of the link (e.g. loss = 1: silence).
   void set_link(const LinkConfig& uplink) { to_vehicle_.set_config(uplink); }
@@ -67,11 +85,21 @@ class LockstepWorld {
   void block_vehicle() { vehicle_.block(); }
 
  private:
+  /// Why the vehicle disc at `centre` touches a dynamic obstacle present at t
+  /// or another vehicle; empty when it touches none.
+  [[nodiscard]] std::string contact(Vec2 centre, double t) const;
+  void share_with_hall();
+
   Scene scene_;
   ConfigurationSpace space_;
   VehicleModel vehicle_;
   TrackerModel tracker_;
   LinkModel to_vehicle_, to_host_;
+  SonarModel sonar_;
+  std::shared_ptr<SharedHall> hall_;
+  std::size_t hall_slot_;
+  std::vector<VehicleDisc> others_;
+  std::uint64_t hall_steps_ = 0;
   std::string host_inbox_;
   double default_dropout_;
 };

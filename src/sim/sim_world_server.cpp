@@ -89,6 +89,19 @@ std::string SimWorldServer::render_image() const {
   const ConfigurationSpace space = ConfigurationSpace::vehicle_outline(scene_);
   plot::Chart c = plot::scene_chart(
       scene_, space, fmt::format("2dTracker (simulated) t = {:.2f} s", world_.now()));
+  // What the camera sees now and the planner does not know: dynamic obstacles
+  // where they are, other vehicles of the hall.
+  const plot::Rgba moving{0.85, 0.45, 0.1, 1};
+  for (const DynamicObstacle& d : scene_.dynamic_obstacles) {
+    const auto o = d.at(world_.now());
+    if (!o) continue;
+    if (const auto* k = std::get_if<CircleObstacle>(&*o))
+      c.circles.push_back({k->centre, k->r, moving, moving, 1});
+    else
+      c.polygons.push_back({std::get<PolygonObstacle>(*o).points, moving, moving, 1});
+  }
+  for (const VehicleDisc& v : world_.other_vehicles())
+    c.circles.push_back({v.centre, v.r, {0.5, 0.5, 0.5, 0.35}, {0.3, 0.3, 0.3, 1}, 1});
   TrackerView view{world_.now(), world_.tracker(), options_.body_distance, true};
   for (const Marker& m : visible_markers(view))
     c.circles.push_back({{m.x, m.y}, std::max(m.r, 12.0), {0.1, 0.1, 0.1, 1}, {1, 1, 1, 1}, 2});

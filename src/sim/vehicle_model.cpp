@@ -54,9 +54,19 @@ void VehicleModel::step() {
   }
   if (!collided()) {
     const Pose2 next = integrate(pose_, body, dt);
+    std::string contact;
     if (space_ && !space_->point_free(next.position())) {
-      collision_ = fmt::format("collision at ({:.1f}, {:.1f}) mm: the vehicle {}", next.x, next.y,
-                               space_->explain(next.position()));
+      contact = space_->explain(next.position());
+    } else if (contact_) {
+      contact = contact_(next.position(), time() + dt);
+      if (!contact.empty() && std::hypot(body.vx, body.vy) <= kRestSpeed) {
+        ++contact_steps_at_rest_;  // run into while at rest: not the vehicle's collision
+        contact.clear();
+      }
+    }
+    if (!contact.empty()) {
+      collision_ =
+          fmt::format("collision at ({:.1f}, {:.1f}) mm: the vehicle {}", next.x, next.y, contact);
       body = {};
     } else {
       pose_ = next;

@@ -6,6 +6,7 @@
 // workspace border stop it.
 
 #include <cstdint>
+#include <functional>
 #include <random>
 #include <string>
 
@@ -51,6 +52,18 @@ class VehicleModel {
   /// The wheels stop turning from now on (held or jammed); encoders read no motion.
   void block() { blocked_ = true; }
 
+  /// Obstacles the configuration space does not hold (moving ones, other
+  /// vehicles): why the vehicle disc centred at `centre` touches one at time
+  /// t, empty when it touches none. Set by the world.
+  using ContactCheck = std::function<std::string(Vec2 centre, double t)>;
+  void set_contact_check(ContactCheck check) { contact_ = std::move(check); }
+  /// Planar speed (mm/s) up to which the vehicle counts as at rest: a moving
+  /// obstacle that runs into a vehicle at rest does not stop it (the judging
+  /// rule of docs/scene-format.md "Dynamic obstacles"); it is counted.
+  static constexpr double kRestSpeed = 20.0;
+  /// Contacts with moving obstacles that happened while at rest (physics steps).
+  [[nodiscard]] std::uint64_t contact_steps_at_rest() const { return contact_steps_at_rest_; }
+
  private:
   struct Sink final : mecanum_fw::Sink {
     std::string text;
@@ -72,6 +85,8 @@ class VehicleModel {
   int steps_per_tick_;
   std::string collision_;
   bool blocked_ = false;
+  ContactCheck contact_;
+  std::uint64_t contact_steps_at_rest_ = 0;
 };
 
 }  // namespace mecanum::sim
