@@ -124,7 +124,10 @@ TEST(Scene, ShippedScenesLoad) {
        {"scenes/thesis-lab.yaml", "scenes/demo-hall.yaml", "scenes/warehouse.yaml",
         "scenes/corridor.yaml", "scenes/untuned-gap.yaml", "scenes/untuned-aisles.yaml",
         "scenes/untuned-pillars.yaml", "bench/scenes/ompl-lab.yaml",
-        "bench/scenes/ompl-clutter.yaml", "bench/scenes/ompl-narrow.yaml"}) {
+        "bench/scenes/ompl-clutter.yaml", "bench/scenes/ompl-narrow.yaml",
+        "scenes/dynamic/crossing.yaml", "scenes/dynamic/box.yaml", "scenes/dynamic/head-on.yaml",
+        "scenes/dynamic/corridor-blocked.yaml", "scenes/dynamic/never-opens.yaml",
+        "scenes/dynamic/sonar-dies.yaml"}) {
     const auto s = load_scene(std::string(MECANUM_SOURCE_DIR) + "/" + f);
     EXPECT_TRUE(s) << f << ": " << s.error();
   }

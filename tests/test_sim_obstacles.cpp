@@ -207,3 +207,39 @@ TEST(SimFleet, HallSnapshotsAreConsistentUnderConcurrentWorlds) {
   EXPECT_EQ(a.other_vehicles()[0].slot, 1u);
   EXPECT_NEAR(*a.sonar_echo(0x12, a.now()), 2000 - 275 - 200, 1e-6);
 }
+
+TEST(SimDynamic, ASonarPastItsFailAtAndAMissingOneDoNotAnswer) {
+  Scene s = open_hall();
+  s.obstacles = {PolygonObstacle{{{700, -300}, {900, -300}, {900, 300}, {700, 300}}}};
+  s.sonars = default_sonars();
+  s.sonars[1].fail_at = 3.0;  // 0x12, the front sensor
+  s.sonars.pop_back();        // no 0x14
+  LockstepWorld w(s, WorldConfig::ideal_world());
+  EXPECT_NEAR(*w.sonar_echo(0x12, 2.999), 500.0, 1e-6);
+  EXPECT_TRUE(std::isnan(*w.sonar_echo(0x12, 3.0)));  // dead from fail_at on
+  EXPECT_TRUE(std::isnan(*w.sonar_echo(0x12, 100.0)));
+  EXPECT_TRUE(std::isnan(*w.sonar_echo(0x14, 0.0)));  // not mounted
+  EXPECT_FALSE(w.sonar_echo(0x13, 0.0));              // mounted, alive, nothing in range
+}
+
+TEST(SimDynamic, ShippedDynamicScenesBlockTheStraightPath) {
+  // Each scene of scenes/dynamic is a real threat: a vehicle that drives straight at 200 mm/s
+  // and does not look (no host, no sonars) runs into its dynamic obstacle.
+  struct Case {
+    const char* file;
+    const char* hits;
+  };
+  for (const Case c :
+       {Case{"crossing", "'person' (circle)"}, Case{"box", "'box' (polygon)"},
+        Case{"head-on", "'trolley' (circle)"}, Case{"corridor-blocked", "'box' (polygon)"},
+        Case{"never-opens", "'box' (polygon)"}, Case{"sonar-dies", "'box'"}}) {
+    const auto scene =
+        load_scene(std::string(MECANUM_SOURCE_DIR) + "/scenes/dynamic/" + c.file + ".yaml");
+    ASSERT_TRUE(scene) << scene.error();
+    LockstepWorld w(*scene, WorldConfig::ideal_world());
+    drive(w, "V 200 0 0\n", 25.0);
+    ASSERT_TRUE(w.vehicle().collided()) << c.file;
+    EXPECT_NE(w.vehicle().collision().find(c.hits), std::string::npos)
+        << c.file << ": " << w.vehicle().collision();
+  }
+}

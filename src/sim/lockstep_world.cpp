@@ -1,6 +1,8 @@
 #include "sim/lockstep_world.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <fmt/format.h>
@@ -88,6 +90,12 @@ std::string LockstepWorld::contact(Vec2 centre, double t) const {
 }
 
 std::optional<double> LockstepWorld::sonar_echo(std::uint8_t address, double t) {
+  // No such sensor on this vehicle (scene `sonars: []`, another address) or one past its
+  // fail_at: nothing answers on the bus, which the bus model hears as NaN.
+  const auto& mounts = sonar_.sonars();
+  const auto it = std::find_if(mounts.begin(), mounts.end(),
+                               [&](const SonarMount& m) { return m.address == address; });
+  if (it == mounts.end() || t >= it->fail_at) return std::numeric_limits<double>::quiet_NaN();
   return sonar_.ping(address, vehicle_.pose(), t, others_);
 }
 

@@ -58,8 +58,9 @@ class LockstepWorld {
   [[nodiscard]] std::optional<TrackerSample> tracker() const { return tracker_.latest(now()); }
   [[nodiscard]] const Scene& scene() const { return scene_; }
   /// What the sonar with bus address `address` hears when it pings at t (the
-  /// true vehicle pose now, obstacles at t): range in mm or nullopt (no echo).
-  /// The vehicle's sonar bus calls this (VehicleModel::SonarEcho).
+  /// true vehicle pose now, obstacles at t): range in mm or nullopt (no echo);
+  /// NaN when no sensor answers (none with that address in the scene, or it
+  /// is past its `fail_at`). The vehicle's sonar bus calls this (SonarEcho).
   std::optional<double> sonar_echo(std::uint8_t address, double t);
   /// The other vehicles of the hall as this world last saw them (refreshed every 10 ms).
   [[nodiscard]] const std::vector<VehicleDisc>& other_vehicles() const { return others_; }
