@@ -46,7 +46,9 @@ std::vector<Pose2> start_poses(const Scene& scene, int n) {
   const auto& w = scene.workspace;
   for (double y = w.ymin + step / 2; y < w.ymax && static_cast<int>(out.size()) < n; y += step)
     for (double x = w.xmin + step / 2; x < w.xmax && static_cast<int>(out.size()) < n; x += step)
-      if (space.point_free({x, y})) out.push_back({x, y, 0.0});
+      if (space.point_free({x, y}) &&  // and not inside what stands there when the run starts
+          dynamic_obstacle_distance(scene.dynamic_obstacles, {x, y}, 0.0) > space.inflation())
+        out.push_back({x, y, 0.0});
   return out;
 }
 
