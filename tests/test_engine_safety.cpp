@@ -1,8 +1,6 @@
 // Obstacle safety through the mission engine, in lockstep with the simulated
-// lab. The sonar readings are injected into the firmware's status reports
-// (`|U:..|UA:..`, SONAR-INTERFACES section 1) by a test-side cone model of the
-// kit's four sensors against the scene's static and dynamic obstacles at the
-// true pose; everything after the bytes is the real engine. Judged from the
+// lab: the simulated sonars (cone model, noise, missed echoes, the bus in the
+// firmware core) report in the status report, the real engine decides. Judged from the
 // truth: the vehicle disc never touches an obstacle while it moves, the goal
 // is reached, or the mission ends "blocked" at rest.
 #include <gtest/gtest.h>
@@ -38,57 +36,12 @@ double nearest(const Scene& scene, Vec2 p, double t) {
   return d;
 }
 
-/// The test's sonar: the nearest echo in the cone (11 rays, sphere tracing),
-/// 0 = none; -1 once the sensor is dead.
-long ping(const Scene& scene, const Pose2& sensor, const SonarMount& m, double t) {
-  double best = 0;
-  for (int k = 0; k <= 10; ++k) {
-    const double a = sensor.phi + m.fov * (k / 10.0 - 0.5);
-    const Vec2 dir{std::cos(a), std::sin(a)};
-    for (double s = m.range_min; s <= m.range_max;) {
-      const double d = nearest(scene, sensor.position() + dir * s, t);
-      if (d < 2.0) {
-        if (best == 0 || s < best) best = s;
-        break;
-      }
-      s += std::max(d, 2.0);
-    }
-  }
-  return std::lround(best);
-}
-
-/// Appends the sonar fields to every status report in `bytes`.
-struct SonarInjector {
-  const Scene* scene;
-  std::function<Pose2()> truth;
-  double dead_from = 1e300;  ///< the front sensor (0x12) dies at this t
-  void operator()(service::TickInput& in) const {
-    if (in.link_bytes.find('>') == std::string::npos) return;
-    const Pose2 p = truth();
-    std::string u = "|U:", ua = "|UA:";
-    const auto mounts = default_sonars();
-    for (std::size_t i = 0; i < 4; ++i) {
-      const bool dead = mounts[i].address == 0x12 && in.t >= dead_from;
-      const long d = dead ? -1 : ping(*scene, compose(p, mounts[i].mount), mounts[i], in.t);
-      u += fmt::format("{}{}", i ? "," : "", d);
-      ua += fmt::format("{}{}", i ? "," : "", dead ? 65535 : 40);
-    }
-    std::string out;
-    for (char c : in.link_bytes) {
-      if (c == '>') out += u + ua;
-      out += c;
-    }
-    in.link_bytes = out;
-  }
-};
-
 struct SafetyRun {
   Lockstep l;
   Scene scene;
-  SonarInjector inject;
   SafetyRun(const Scene& s, std::uint64_t seed, const service::EngineConfig& cfg = {})
-      : l(s, seed, cfg), scene(s), inject{&scene, [this] { return l.sim.world().vehicle().pose(); }} {}
-  void run(double seconds) { l.run(seconds, inject); }
+      : l(s, seed, cfg), scene(s) {}
+  void run(double seconds) { l.run(seconds); }
   /// Smallest clearance of the true disc to any obstacle while moving (> 20 mm/s).
   [[nodiscard]] double moving_clearance() const {
     double c = 1e300;
@@ -248,8 +201,9 @@ TEST(EngineSafety, ASonarThatDiesStopsTravelInItsDirection) {
   Scene scene = open_hall();
   service::EngineConfig cfg;
   cfg.blocked_timeout = 5.0;
+  for (SonarMount& m : scene.sonars)
+    if (m.address == 0x12) m.fail_at = 6.0;  // the front sensor
   SafetyRun r(scene, 3, cfg);
-  r.inject.dead_from = 6.0;
   r.l.start();
   ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
   r.until_ended(60);

@@ -7,7 +7,6 @@
 // safety_decide, apply_plan reports obstacle plans back.
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <cmath>
 #include <limits>
 
@@ -26,40 +25,18 @@ int bus_index(std::uint8_t address) {
   return address >= 0x11 && address <= 0x14 ? address - 0x11 : -1;
 }
 
-/// `|U:d0,d1,d2,d3|UA:a0,a1,a2,a3` (SONAR-INTERFACES section 1), strictly:
-/// four integers each, d in [-1, 65535], a in [0, 65535]; else nothing.
+/// The parsed status report's sonars (io) as the safety library's readings.
 std::optional<std::array<safety::SonarReading, 4>> sonar_fields(const io::StatusReport& r) {
-  const std::string *u = nullptr, *ua = nullptr;
-  for (const auto& [name, value] : r.extra) {
-    if (name == "U") u = &value;
-    if (name == "UA") ua = &value;
-  }
-  if (!u || !ua) return std::nullopt;
-  auto ints = [](const std::string& s, long lo, std::array<long, 4>& out) {
-    std::size_t pos = 0;
-    for (std::size_t i = 0; i < 4; ++i) {
-      const std::size_t end = s.find(',', pos);
-      if ((i == 3) != (end == std::string::npos)) return false;
-      const std::string item = s.substr(pos, end == std::string::npos ? end : end - pos);
-      if (item.empty() || item.size() > 6) return false;
-      for (std::size_t k = 0; k < item.size(); ++k)
-        if (!(std::isdigit(static_cast<unsigned char>(item[k])) || (k == 0 && item[k] == '-')))
-          return false;
-      if (item == "-") return false;
-      out[i] = std::stol(item);
-      if (out[i] < lo || out[i] > 65535) return false;
-      pos = end + 1;
-    }
-    return true;
-  };
-  std::array<long, 4> d{}, a{};
-  if (!ints(*u, -1, d) || !ints(*ua, 0, a)) return std::nullopt;
+  if (!r.has_sonar) return std::nullopt;
   std::array<safety::SonarReading, 4> out{};
   for (std::size_t i = 0; i < 4; ++i) {
     using K = safety::SonarReading::Kind;
-    out[i].kind = d[i] < 0 ? K::kDead : d[i] == 0 ? K::kNoEcho : K::kRange;
-    out[i].range_mm = static_cast<double>(std::max(0L, d[i]));
-    out[i].age_s = 1e-3 * static_cast<double>(a[i]);
+    const io::SonarReading& s = r.sonar[i];
+    out[i].kind = s.kind == io::SonarReading::Kind::kDead     ? K::kDead
+                  : s.kind == io::SonarReading::Kind::kNoEcho ? K::kNoEcho
+                                                              : K::kRange;
+    out[i].range_mm = s.range_mm;
+    out[i].age_s = s.age_s;
   }
   return out;
 }
