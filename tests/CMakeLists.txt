@@ -41,7 +41,7 @@ mecanum_test(test_planning
 target_compile_definitions(test_planning PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 mecanum_test(test_firmware_core
-  SOURCES firmware/test_fw_protocol.cpp firmware/test_fw_vehicle.cpp
+  SOURCES firmware/test_fw_protocol.cpp firmware/test_fw_vehicle.cpp firmware/test_fw_sonar.cpp
   LIBS mecanum_fw_core)
 
 # The real firmware ELF in simavr (needs the firmware target and libsimavr).
@@ -87,7 +87,8 @@ if(CLANGXX AND NOT MECANUM_SANITIZE)
   set_tests_properties(fuzz_fw_protocol PROPERTIES TIMEOUT 120 LABELS fuzz)
 endif()
 
-mecanum_test(test_sim SOURCES test_sim.cpp LIBS mecanum_sim)
+mecanum_test(test_sim SOURCES test_sim.cpp test_sonar_model.cpp test_sim_obstacles.cpp LIBS mecanum_sim)
+target_compile_definitions(test_sim PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 mecanum_test(test_sim_world SOURCES test_sim_world.cpp LIBS mecanum_sim_server PkgConfig::CAIRO)
 target_link_libraries(test_sim_world PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
@@ -149,3 +150,6 @@ target_compile_definitions(test_vda5050 PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SO
 add_dependencies(test_vda5050 mecanum)
 
 mecanum_test(test_safety SOURCES test_safety.cpp LIBS mecanum_safety)
+mecanum_test(test_engine_safety SOURCES test_engine_safety.cpp
+  LIBS mecanum_service mecanum_sim_backend fmt::fmt)
+target_compile_definitions(test_engine_safety PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -602,6 +602,7 @@ void MissionEngine::end_mission(MissionStatus status, const std::string& reason,
   obstacle_hold_ = false;
   obstacle_plan_ = false;
   speed_cap_ = 0;
+  stuck_since_ = -1;
   history_.push_back(*mission_);
   while (history_.size() > cfg_.history_limit) history_.pop_front();
   event(fmt::format("mission {} {}", mission_->id, reason), t);
@@ -686,6 +687,9 @@ void MissionEngine::publish(double t, const Twist2& command) {
   if (tel) {
     for (int i = 0; i < 4; ++i) s.firmware.wheel_speed[i] = tel->report.wheel_speed[i];
     s.firmware.odometry = tel->report.odometry;
+    s.firmware.sonar = tel->report.sonar;
+    s.firmware.has_sonar = tel->report.has_sonar;
+    s.firmware.sonar_report_t = tel->t;
   }
   s.tracker.ok = estimator_.initialised() && !estimator_.lost(t);
   s.tracker.age_ms = estimator_.initialised() ? 1e3 * (t - last_accepted_t_) : -1;

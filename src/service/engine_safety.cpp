@@ -7,7 +7,6 @@
 // safety_decide, apply_plan reports obstacle plans back.
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <cmath>
 #include <limits>
 
@@ -26,40 +25,18 @@ int bus_index(std::uint8_t address) {
   return address >= 0x11 && address <= 0x14 ? address - 0x11 : -1;
 }
 
-/// `|U:d0,d1,d2,d3|UA:a0,a1,a2,a3` (SONAR-INTERFACES section 1), strictly:
-/// four integers each, d in [-1, 65535], a in [0, 65535]; else nothing.
+/// The parsed status report's sonars (io) as the safety library's readings.
 std::optional<std::array<safety::SonarReading, 4>> sonar_fields(const io::StatusReport& r) {
-  const std::string *u = nullptr, *ua = nullptr;
-  for (const auto& [name, value] : r.extra) {
-    if (name == "U") u = &value;
-    if (name == "UA") ua = &value;
-  }
-  if (!u || !ua) return std::nullopt;
-  auto ints = [](const std::string& s, long lo, std::array<long, 4>& out) {
-    std::size_t pos = 0;
-    for (std::size_t i = 0; i < 4; ++i) {
-      const std::size_t end = s.find(',', pos);
-      if ((i == 3) != (end == std::string::npos)) return false;
-      const std::string item = s.substr(pos, end == std::string::npos ? end : end - pos);
-      if (item.empty() || item.size() > 6) return false;
-      for (std::size_t k = 0; k < item.size(); ++k)
-        if (!(std::isdigit(static_cast<unsigned char>(item[k])) || (k == 0 && item[k] == '-')))
-          return false;
-      if (item == "-") return false;
-      out[i] = std::stol(item);
-      if (out[i] < lo || out[i] > 65535) return false;
-      pos = end + 1;
-    }
-    return true;
-  };
-  std::array<long, 4> d{}, a{};
-  if (!ints(*u, -1, d) || !ints(*ua, 0, a)) return std::nullopt;
+  if (!r.has_sonar) return std::nullopt;
   std::array<safety::SonarReading, 4> out{};
   for (std::size_t i = 0; i < 4; ++i) {
     using K = safety::SonarReading::Kind;
-    out[i].kind = d[i] < 0 ? K::kDead : d[i] == 0 ? K::kNoEcho : K::kRange;
-    out[i].range_mm = static_cast<double>(std::max(0L, d[i]));
-    out[i].age_s = 1e-3 * static_cast<double>(a[i]);
+    const io::SonarReading& s = r.sonar[i];
+    out[i].kind = s.kind == io::SonarReading::Kind::kDead     ? K::kDead
+                  : s.kind == io::SonarReading::Kind::kNoEcho ? K::kNoEcho
+                                                              : K::kRange;
+    out[i].range_mm = s.range_mm;
+    out[i].age_s = s.age_s;
   }
   return out;
 }
@@ -108,6 +85,8 @@ void MissionEngine::safety_feed(double t) {
 
 std::vector<Obstacle> MissionEngine::current_detected(Vec2 vehicle) const {
   if (!layer_) return {};
+  // The planner's inflation: the vehicle must be free where it stands (a
+  // protective stop keeps it the fields' lateral margin away from points).
   return safety::detected_obstacles(layer_->points(), vehicle,
                                     scene_.vehicle_radius + scene_.safety_margin + 1.0);
 }
@@ -176,9 +155,11 @@ void MissionEngine::safety_decide(double t) {
     safety::FieldInput probe = in;
     probe.velocity = r.velocity.linear() * (scene_.limits.v / r.velocity.linear().norm());
     const auto p = safety::assess(cfg_.fields, probe, layer_->points(), layer_->views());
-    if (p.speed_limit > 1.25 * speed_cap_) {
+    // Hysteresis: up only well above the cap, and to a little below the
+    // limit, so that the next tick's field does not slow down again at once.
+    if (p.speed_limit > 1.3 * speed_cap_) {
       next_slow_t_ = t + cfg_.slow_replan_period;
-      const double cap = p.speed_limit >= scene_.limits.v ? 0.0 : p.speed_limit;
+      const double cap = p.speed_limit >= scene_.limits.v ? 0.0 : 0.95 * p.speed_limit;
       event(cap > 0 ? fmt::format("mission {}: speed up to {:.0f} mm/s", mission_->id, cap)
                     : fmt::format("mission {}: the way is clear: full speed", mission_->id),
             t);
@@ -201,12 +182,19 @@ void MissionEngine::safety_hold(double t, const std::string& why) {
   obstacle_plan_ = false;
   obstacle_hold_ = true;
   hold_since_ = t;
+  // Stuck since the first stop here: a detour that stops again after a few
+  // centimetres is no progress (a wall seen one arc at a time).
+  const Vec2 here = estimator_.pose_at(t).position();
+  if (stuck_since_ < 0 || (here - stuck_at_).norm() > cfg_.progress_distance) {
+    stuck_since_ = t;
+    stuck_at_ = here;
+  }
   next_obstacle_try_t_ = t + cfg_.obstacle_retry_period;
 }
 
 void MissionEngine::safety_at_rest(double t) {
   if (t < ref_->end()) return;  // still braking
-  if (cfg_.blocked_timeout > 0 && t - hold_since_ > cfg_.blocked_timeout) {
+  if (cfg_.blocked_timeout > 0 && t - stuck_since_ > cfg_.blocked_timeout) {
     safety_mode_ = SafetyMode::kBlocked;
     const std::string why = safety_reason_;
     end_mission(MissionStatus::kFailed,
@@ -241,12 +229,16 @@ void MissionEngine::safety_at_rest(double t) {
       clear = true;  // at the end of the path: only the final turn is left
     }
     if (clear) {
+      // Planned afresh from rest at full speed (the interrupted trajectory
+      // may carry a slow-down's cap); an obstacle plan: failing it is "blocked".
       event(fmt::format("mission {}: the way is clear again: resuming", mission_->id), t);
-      obstacle_hold_ = false;
       safety_mode_ = SafetyMode::kClear;
       safety_reason_.clear();
-      speed_cap_ = 0;
-      start_resume(t);
+      TrajectoryState at_rest;
+      at_rest.pose = here;
+      swap_world(current_detected(here.position()));
+      request_plan(t, at_rest, -1, 0, cfg_.obstacle_plan_time);
+      obstacle_plan_ = true;
       return;
     }
     if (!why.empty()) safety_reason_ = why;
