@@ -181,7 +181,9 @@ async function main() {
   // separately is already elsewhere); the service's /api/state names the same sonars.
   const drawnSonars = await page.evaluate(() => {
     window.mecanum.render();
-    return { state: window.mecanum.state.sonars || [],
+    const st = window.mecanum.state;
+    return { state: st.sonars || [], fields: st.fields || {},
+      drawnFields: Object.fromEntries([...document.querySelectorAll('#layer-fields polygon')].map((e) => [e.dataset.field, e.getAttribute('points')])),
       cones: [...document.querySelectorAll('#layer-sonars path.sonar')].map((e) => ({
         address: Number(e.dataset.address), status: e.dataset.status, d: e.getAttribute('d') })) };
   });
@@ -194,6 +196,13 @@ async function main() {
   }) && sonarsNow.sonars.map((x) => x.address).join() === drawnSonars.state.map((x) => x.address).join();
   check('sonar cones drawn from /api/state while driving', (sonarsNow.sonars || []).length === 4 && apexOk,
     `${cones.length} cones (${cones.map((c) => `0x${c.address.toString(16)} ${c.status}`).join(', ')}), speed ${drive.speed.toFixed(0)} mm/s`);
+  // The simulated sonar bus answers (scene default: the kit's four sonars), so the service
+  // protects the drive: its protective and warning fields are drawn as it reports them.
+  const f = drawnSonars.fields, df = drawnSonars.drawnFields;
+  const samePoly = (poly, attr) => poly && poly.length >= 3 && attr === poly.map((p) => `${p[0]},${p[1]}`).join(' ');
+  check('protective and warning fields drawn from /api/state while driving',
+    samePoly(f.protective, df.protective) && samePoly(f.warning, df.warning) && cones.every((c) => c.status !== 'dead'),
+    `protective ${(f.protective || []).length} points, warning ${(f.warning || []).length} points; sonars ${cones.map((c) => c.status).join(', ')}`);
   await page.screenshot({ path: path.join(OUT, '2a-sonars-driving.png') });
   const done = await waitState((s) => s.mission && s.mission.ended_t !== null, 20000, 'mission end');
   const err = Math.hypot(done.truth.x - done.mission.goal.x, done.truth.y - done.mission.goal.y);
@@ -325,7 +334,8 @@ async function main() {
 
   // 5. The E-stop button stops the vehicle and shows the alarm.
   await page.click('button[data-tool="goal"]');
-  await clickWorld(page, -1600, -1100);
+  // The long way round the wall: still driving when the E-stop is pressed (the sim runs at 20x).
+  await clickWorld(page, 1500, -1100);
   await waitState((s) => s.mode === 'moving' && s.speed > 100, 10000, 'moving');
   // Space pauses and resumes (along the same path).
   await page.keyboard.press(' ');
@@ -334,6 +344,7 @@ async function main() {
   await page.keyboard.press(' ');
   await waitState((s) => s.mode === 'moving' && s.speed > 50, 5000, 'resumed by space');
   check('space pauses and resumes', true);
+  const pressSpeed = (await api('/api/state')).speed;
   await page.click('#btn-estop');
   const stopped = await waitState((s) => s.mode === 'estop' && s.firmware.state === 'Alarm', 3000, 'estop');
   await page.waitForSelector('#alarm:not([hidden])');
@@ -347,7 +358,7 @@ async function main() {
   const drift = Math.hypot(later.truth.x - settled.truth.x, later.truth.y - settled.truth.y);
   check('E-stop button stops the vehicle and shows the alarm',
     /E-STOP/.test(alarm) && badge === 'estop' && coast < 50 && drift < 0.5 && later.mission.end_reason === 'failed: estop',
-    `badge "${badge}", banner "${alarm.slice(0, 40)}…", ${coast.toFixed(1)} mm run-down, then ${drift.toFixed(2)} mm in 1 s`);
+    `badge "${badge}", banner "${alarm.slice(0, 40)}…", ${coast.toFixed(1)} mm run-down, then ${drift.toFixed(2)} mm in 1 s, mission ${later.mission.id} ${later.mission.end_reason}, speed at the press ${pressSpeed.toFixed(0)} mm/s, safety ${JSON.stringify(later.safety && later.safety.state)}`);
   await page.screenshot({ path: path.join(OUT, '4-estop.png') });
   // Rejected actions show the server's message.
   await clickWorld(page, 1500, -1100);
