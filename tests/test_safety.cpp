@@ -174,6 +174,7 @@ TEST(SafetyField, ADeadSonarBlocksItsDirectionOnly) {
 
 TEST(SafetyField, BlindSectorsLimitTheSpeedToStopWithinTheSensedDistance) {
   FieldRig r;
+  r.cfg.limit_blind_sectors = true;
   r.in.velocity = {141.4, 141.4};  // 45 deg: between the front and left cones
   const SafetyAssessment a = assess(r.cfg, r.in, {}, r.layer.views());
   EXPECT_EQ(a.verdict, SafetyAssessment::Verdict::kSlow);

@@ -33,9 +33,12 @@ struct ObstacleLayerConfig {
   /// beside the vehicle; short enough that a person gone blocks nothing for long.
   double point_lifetime = 2.0;
   /// mm: an echo within this (plus the sensor noise, 1 % + 5 mm) of a static
-  /// obstacle is explained by it; covers the tracker's pose error (~13 mm) and
-  /// the heading error's lever at range.
-  double static_tolerance = 30.0;
+  /// obstacle is explained by it: the firmware's whole centimetres (10 mm),
+  /// the tracker's pose error (~13 mm), the heading error's lever at range
+  /// (0.01 rad at 2 m: 20 mm), the vehicle's travel within one report's age
+  /// uncertainty (~10 mm); measured: a wall's echo at 1.2 m landed 48 mm off
+  /// with 30 mm (demo-hall, seed 7).
+  double static_tolerance = 60.0;
   /// s between two readings of one sensor: four sensors round robin, >= 35 ms
   /// apart against cross-talk, so 4 x 35 = 140 ms, plus the bus: 160 ms.
   double sonar_cycle = 0.16;

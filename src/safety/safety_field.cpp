@@ -91,7 +91,7 @@ SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
                              sonar_status_name(nearest->status));
   }
   out.speed_limit = speed_for_distance(cfg, out.free_distance, in.a_brake);
-  if (!seen && out.free_distance > 0) {
+  if (cfg.limit_blind_sectors && !seen && out.free_distance > 0) {
     // How far along the direction of travel an obstacle of min_obstacle_radius
     // would reach into a live cone: from there on the way is sensed.
     const double horizon = R + stopping_distance(in.v_max, cfg.latency, in.a_brake) +

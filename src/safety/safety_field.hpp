@@ -56,6 +56,10 @@ struct SafetyFieldConfig {
   /// table leg: 100 mm); part of it inside a cone is an echo.
   double min_obstacle_radius = 100.0;
   double min_speed = 20.0;  ///< mm/s: slower counts as at rest (no field)
+  /// Limit travel into blind sectors (above). Off by default: docs/safety.md
+  /// "Blind sectors" says why (every diagonal leg replanned slower, missions
+  /// 20-30 % longer, while the fields still stop for what the cones see).
+  bool limit_blind_sectors = false;
 };
 
 /// v * latency + v^2 / (2 a): how far the vehicle travels from an echo to rest.
