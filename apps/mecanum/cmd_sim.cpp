@@ -18,6 +18,7 @@ struct SimCli {
   std::uint64_t seed = 1;
   bool ideal = false;
   double speed = 0, tol = 5.0;
+  double blocked_timeout = 60.0;
 };
 
 int run_sim(const SimCli& o) {
@@ -33,6 +34,9 @@ int run_sim(const SimCli& o) {
   cfg.engine.planner.planner = o.planner;
   cfg.engine.planner.seed = o.seed;
   cfg.engine.position_tolerance = o.tol;
+  if (!(o.blocked_timeout > 0) || o.blocked_timeout > 86400)
+    throw UsageError("--blocked-timeout: must be > 0 and <= 86400 s");
+  cfg.engine.blocked_timeout = o.blocked_timeout;
   install_signal_handlers();
   return run_session(
       *scene, std::make_unique<sim::SimBackend>(*scene, w, o.speed > 0 ? o.speed : 1e9), cfg,
@@ -54,6 +58,9 @@ Command add_sim(CLI::App& parent) {
   app->add_option("--listen", o->listen, "also serve the HTTP API on HOST:PORT");
   app->add_option("--report", o->report, "report directory (default reports/<timestamp>)");
   app->add_option("--tol", o->tol, "goal position tolerance, mm")->capture_default_str();
+  app->add_option("--blocked-timeout", o->blocked_timeout,
+                  "s the way may stay blocked by obstacles before the mission fails (exit 6)")
+      ->capture_default_str();
   app->add_option("--planner", o->planner, "path planner")
       ->check(CLI::IsMember(planner_names()))
       ->capture_default_str();

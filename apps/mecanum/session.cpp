@@ -186,6 +186,13 @@ int run_session(const Scene& scene, std::unique_ptr<service::VehicleBackend> bac
             code = s->errors.empty() || s->errors.back().code != service::FaultCode::kNotSettled
                        ? 5
                        : 4;
+          // The way stayed blocked by obstacles past the timeout (after a controlled stop).
+          if (s->mission->end_reason.rfind("failed: blocked", 0) == 0) {
+            code = 6;
+            console.clear_line();
+            std::fprintf(stderr, "mecanum %s: goal unreachable: %s\n", job.name.c_str(),
+                         s->mission->end_reason.c_str());
+          }
           break;
         }
         // Short: a simulation running faster than real time should not drive

@@ -696,6 +696,7 @@ void MissionEngine::publish(double t, const Twist2& command) {
   s.safety = safety_info_;
   record_ = {t,           mode_,   mission_ ? mission_->id : 0, s.pose,
              s.reference, command, estimator_.initialised()};
+  record_safety();
 }
 
 // ---------------------------------------------------------------- virtual obstacles

@@ -19,6 +19,8 @@
 // Planning runs on a PlanExecutor (inline in simulation, a worker thread in
 // the lab) and never blocks the tick.
 
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -129,6 +131,11 @@ struct TickRecord {
   Pose2 estimate, reference;
   Twist2 command;  ///< vehicle frame
   bool have_pose = false;
+  // Obstacle safety (cumulative counters: the report takes the last).
+  SafetyMode safety = SafetyMode::kClear;
+  std::array<double, 4> sonar_range{NAN, NAN, NAN, NAN};  ///< mm per scene sonar; NaN: none
+  int protective_stops = 0, slowdowns = 0, obstacle_replans = 0;
+  double blocked_s = 0;
 };
 
 class MissionEngine {
@@ -287,6 +294,7 @@ class MissionEngine {
   void replan_around_obstacles(double t, bool moving);
   void swap_world(std::vector<Obstacle> detected);
   void publish_safety(double t);
+  void record_safety();
   [[nodiscard]] std::vector<Obstacle> current_detected(Vec2 vehicle) const;
   std::optional<safety::ObstacleLayer> layer_;
   safety::PoseHistory pose_history_;

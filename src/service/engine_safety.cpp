@@ -323,4 +323,15 @@ void MissionEngine::publish_safety(double t) {
   for (std::size_t i = from; i < pts.size(); ++i) s.detected.push_back(pts[i].p);
 }
 
+void MissionEngine::record_safety() {
+  const SafetyInfo& s = safety_info_;
+  record_.safety = s.mode;
+  for (std::size_t i = 0; i < record_.sonar_range.size(); ++i)
+    record_.sonar_range[i] = i < s.sonars.size() && s.sonars[i].range ? *s.sonars[i].range : NAN;
+  record_.protective_stops = s.protective_stops;
+  record_.slowdowns = s.slowdowns;
+  record_.obstacle_replans = s.replans;
+  record_.blocked_s = s.blocked_s;
+}
+
 }  // namespace mecanum::service

@@ -66,6 +66,22 @@ SessionMetrics evaluate_session(const Scene& scene, const std::vector<SessionSam
     m.max_tracking_error_mm = std::max(m.max_tracking_error_mm, e);
   }
   if (n > 0) m.rms_tracking_error_mm = std::sqrt(sum_sq / static_cast<double>(n));
+  m.dynamic_min_clearance_mm = std::numeric_limits<double>::infinity();
+  for (const SessionSample& s : log)
+    if (s.truth && !scene.dynamic_obstacles.empty())
+      m.dynamic_min_clearance_mm =
+          std::min(m.dynamic_min_clearance_mm,
+                   dynamic_obstacle_distance(scene.dynamic_obstacles, s.truth->position(),
+                                             s.tick.t) -
+                       scene.vehicle_radius);
+  if (!std::isfinite(m.dynamic_min_clearance_mm)) m.dynamic_min_clearance_mm = NAN;
+  if (!log.empty()) {
+    const TickRecord& last = log.back().tick;
+    m.protective_stops = last.protective_stops;
+    m.slowdowns = last.slowdowns;
+    m.replans = last.obstacle_replans;
+    m.time_lost_s = last.blocked_s;
+  }
   if (!std::isfinite(m.min_clearance_mm)) m.min_clearance_mm = NAN;
   m.contact = std::isfinite(m.min_clearance_mm) && m.min_clearance_mm <= 0;
   for (const MissionInfo& mi : missions) {
@@ -97,6 +113,56 @@ SessionMetrics evaluate_session(const Scene& scene, const std::vector<SessionSam
 }
 
 namespace {
+
+/// plan.png: the dynamic obstacles as traces (circles every second along
+/// their motion while the session ran, polygons once, dashed while absent
+/// is not drawn) and the sonar hits (echo points at the estimated pose, every
+/// tenth tick).
+void add_obstacle_traces(plot::Chart& view, const Scene& scene,
+                         const std::vector<SessionSample>& log) {
+  if (log.empty()) return;
+  const double t0 = log.front().tick.t, t1 = log.back().tick.t;
+  const plot::Rgba stroke = plot::palette(5);
+  plot::Rgba fill = stroke;
+  fill.a = 0.12;
+  for (const DynamicObstacle& d : scene.dynamic_obstacles) {
+    plot::Series trace("", stroke);
+    trace.width = 1.0;
+    trace.dashed = true;
+    const double step = std::max(1.0, (t1 - t0) / 200.0);
+    for (double t = t0; t <= t1; t += step) {
+      const auto o = d.at(t);
+      if (!o) {
+        trace.x.push_back(NAN), trace.y.push_back(NAN);
+        continue;
+      }
+      if (const auto* c = std::get_if<CircleObstacle>(&*o)) {
+        view.circles.push_back({c->centre, c->r, fill, stroke, 1});
+        trace.x.push_back(c->centre.x), trace.y.push_back(c->centre.y);
+      } else {
+        view.polygons.push_back({std::get<PolygonObstacle>(*o).points, fill, stroke, 1});
+        break;  // polygons do not move
+      }
+    }
+    if (!trace.x.empty()) view.series.push_back(trace);
+  }
+  if (!view.series.empty() && !scene.dynamic_obstacles.empty())
+    view.series.back().label = "dynamic obstacles";
+  plot::Series hits("sonar hits", plot::palette(4));
+  hits.markers = true;
+  hits.width = 0;
+  for (std::size_t i = 0; i < log.size(); i += 10) {
+    const TickRecord& k = log[i].tick;
+    for (std::size_t j = 0; j < scene.sonars.size() && j < k.sonar_range.size(); ++j) {
+      if (!std::isfinite(k.sonar_range[j])) continue;
+      const Pose2& m = scene.sonars[j].mount;
+      const Vec2 origin = k.estimate.position() + rotate(m.position(), k.estimate.phi);
+      const Vec2 p = origin + rotate({k.sonar_range[j], 0.0}, k.estimate.phi + m.phi);
+      hits.x.push_back(p.x), hits.y.push_back(p.y);
+    }
+  }
+  if (!hits.x.empty()) view.series.push_back(hits);
+}
 
 nlohmann::json to_json(const SessionMetrics& m) {
   nlohmann::json missions = nlohmann::json::array();
@@ -136,6 +202,11 @@ nlohmann::json to_json(const SessionMetrics& m) {
           {"max_tracking_error_mm", m.max_tracking_error_mm},
           {"min_clearance_mm", num(m.min_clearance_mm)},
           {"contact", m.contact},
+          {"dynamic_min_clearance_mm", num(m.dynamic_min_clearance_mm)},
+          {"protective_stops", m.protective_stops},
+          {"slowdowns", m.slowdowns},
+          {"replans", m.replans},
+          {"time_lost_s", m.time_lost_s},
           {"tracker",
            {{"accepted", m.tracker.accepted},
             {"rejected", m.tracker.rejected},
@@ -160,15 +231,17 @@ Result<bool> write_session_report(const std::string& dir, const Scene& scene,
   {
     std::ofstream f(dir + "/log.csv");
     f << "t,mode,mission,x_true,y_true,phi_true,x_est,y_est,phi_est,x_ref,y_ref,phi_ref,vx_cmd,"
-         "vy_cmd,omega_cmd\n";
+         "vy_cmd,omega_cmd,sonar0,sonar1,sonar2,sonar3,safety\n";
     for (const auto& s : log) {
       const Pose2 tr = s.truth.value_or(Pose2{NAN, NAN, NAN});
       const auto& k = s.tick;
-      f << fmt::format("{:.4f},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", k.t, mode_name(k.mode),
+      f << fmt::format("{:.4f},{},{},{},{},{},{},{},{},{},{},{},{},{},{}", k.t, mode_name(k.mode),
                        k.mission, csv(tr.x), csv(tr.y), csv(tr.phi), csv(k.estimate.x),
                        csv(k.estimate.y), csv(k.estimate.phi), csv(k.reference.x),
                        csv(k.reference.y), csv(k.reference.phi), csv(k.command.vx),
-                       csv(k.command.vy), csv(k.command.omega));
+                       csv(k.command.vy), csv(k.command.omega))
+        << fmt::format(",{},{},{},{},{}\n", csv(k.sonar_range[0]), csv(k.sonar_range[1]),
+                       csv(k.sonar_range[2]), csv(k.sonar_range[3]), safety_mode_name(k.safety));
     }
     if (!f) return R::fail("cannot write " + dir + "/log.csv");
   }
@@ -187,6 +260,7 @@ Result<bool> write_session_report(const std::string& dir, const Scene& scene,
   }
   view.series.push_back(plot::polyline("reference", ref, plot::palette(0), 2.0));
   view.series.push_back(plot::polyline("driven", driven, plot::palette(1), 1.2));
+  add_obstacle_traces(view, scene, log);
   plot::Series goals("goals", plot::palette(3));
   goals.markers = true;
   goals.width = 0;

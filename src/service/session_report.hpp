@@ -28,6 +28,10 @@ struct SessionMetrics {
   double rms_tracking_error_mm = 0, max_tracking_error_mm = 0;  ///< while moving
   double min_clearance_mm = NAN;  ///< true (else estimated) centre to the physical obstacles
   bool contact = false;           ///< min_clearance <= 0
+  /// True vehicle disc to the nearest dynamic obstacle present (simulation; NaN: none).
+  double dynamic_min_clearance_mm = NAN;
+  int protective_stops = 0, slowdowns = 0, replans = 0;  ///< obstacle safety
+  double time_lost_s = 0;  ///< s at rest for obstacles (protective stops, blocked)
   TrackerInfo tracker;
   std::vector<ServiceError> errors;
   std::vector<MissionMetrics> missions;
