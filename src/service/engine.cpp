@@ -262,8 +262,13 @@ void MissionEngine::request_plan(double t, const TrajectoryState& from, double h
   job.ticket = ++ticket_counter_;
   job.from = from;
   job.goal = mission_->goal;
-  job.via = mission_->via;
-  job.leg_speed = mission_->leg_speed;
+  // A replan (new speed cap, obstacles) starts where the reference is: the via points it has
+  // passed are behind it and must not be driven to again; so must their legs' caps.
+  const std::size_t passed = std::min(mission_->via_passed, mission_->via.size());
+  job.via.assign(mission_->via.begin() + static_cast<std::ptrdiff_t>(passed), mission_->via.end());
+  if (!mission_->leg_speed.empty())
+    job.leg_speed.assign(mission_->leg_speed.begin() + static_cast<std::ptrdiff_t>(passed),
+                         mission_->leg_speed.end());
   plan_ticket_ = job.ticket;
   plan_handover_ = handover_t;
   plan_requested_t_ = t;
