@@ -144,7 +144,8 @@ if(MECANUM_HAVE_LIBFUZZER)
     SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/reply)
 endif()
 
-mecanum_test(test_sim SOURCES test_sim.cpp LIBS mecanum_sim)
+mecanum_test(test_sim SOURCES test_sim.cpp test_sonar_model.cpp test_sim_obstacles.cpp LIBS mecanum_sim)
+target_compile_definitions(test_sim PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 mecanum_test(test_sim_world SOURCES test_sim_world.cpp LIBS mecanum_sim_server PkgConfig::CAIRO)
 target_link_libraries(test_sim_world PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
@@ -218,3 +219,8 @@ if(MECANUM_PIL AND MECANUM_FIRMWARE_ELF)
            $<TARGET_FILE:mecanum> ${MECANUM_FIRMWARE_ELF} ${PROJECT_SOURCE_DIR})
   set_tests_properties(pil_cli PROPERTIES TIMEOUT 180 LABELS simavr)
 endif()
+
+mecanum_test(test_safety SOURCES test_safety.cpp LIBS mecanum_safety)
+mecanum_test(test_engine_safety SOURCES test_engine_safety.cpp
+  LIBS mecanum_service mecanum_sim_backend fmt::fmt)
+target_compile_definitions(test_engine_safety PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -8,6 +8,7 @@
 // world's SonarEcho says (sim/sonar_bus_model.hpp).
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <random>
@@ -72,6 +73,18 @@ class VehicleModel {
   /// range = that sensor is broken). Unset: no sensor answers on the bus (all dead).
   void set_sonar_echo(SonarEcho echo) { firmware_->set_sonar_echo(std::move(echo)); }
 
+  /// Obstacles the configuration space does not hold (moving ones, other
+  /// vehicles): why the vehicle disc centred at `centre` touches one at time
+  /// t, empty when it touches none. Set by the world.
+  using ContactCheck = std::function<std::string(Vec2 centre, double t)>;
+  void set_contact_check(ContactCheck check) { contact_ = std::move(check); }
+  /// Planar speed (mm/s) up to which the vehicle counts as at rest: a moving
+  /// obstacle that runs into a vehicle at rest does not stop it (the judging
+  /// rule of docs/scene-format.md "Dynamic obstacles"); it is counted.
+  static constexpr double kRestSpeed = 20.0;
+  /// Contacts with moving obstacles that happened while at rest (physics steps).
+  [[nodiscard]] std::uint64_t contact_steps_at_rest() const { return contact_steps_at_rest_; }
+
  private:
   VehicleModelConfig cfg_;
   const ConfigurationSpace* space_;
@@ -86,6 +99,8 @@ class VehicleModel {
   std::uint64_t steps_ = 0;
   std::string collision_;
   bool blocked_ = false;
+  ContactCheck contact_;
+  std::uint64_t contact_steps_at_rest_ = 0;
 };
 
 }  // namespace mecanum::sim

@@ -1,0 +1,130 @@
+#include "safety/safety_field.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <fmt/format.h>
+
+#include "core/angle.hpp"
+
+namespace mecanum::safety {
+namespace {
+
+/// Largest v >= 0 with v^2 / (2 a) + v * b <= d.
+double largest_speed(double d, double b, double a) {
+  if (d <= 0 || a <= 0) return 0.0;
+  return a * (-b + std::sqrt(b * b + 2.0 * d / a));
+}
+
+std::vector<Vec2> rectangle(Vec2 c, Vec2 u, double half_width, double length) {
+  const Vec2 n{-u.y, u.x};
+  return {c + n * half_width, c + n * half_width + u * length, c - n * half_width + u * length,
+          c - n * half_width};
+}
+
+/// Distance from p to the cone of a sensor (0 inside it), within its range.
+double cone_distance(const SonarView& s, Vec2 p) {
+  const Vec2 o = s.pose.position();
+  const double r = (p - o).norm();
+  if (r > s.mount.range_max) return r - s.mount.range_max;
+  if (in_cone(s.pose, s.mount.fov, s.mount.range_max, p)) return 0.0;
+  double best = std::numeric_limits<double>::infinity();
+  for (double side : {-0.5, 0.5}) {
+    const Vec2 e = o + rotate({s.mount.range_max, 0.0}, s.pose.phi + side * s.mount.fov);
+    const Vec2 d = e - o;
+    const double f = std::clamp((p - o).dot(d) / d.norm_sq(), 0.0, 1.0);
+    best = std::min(best, (p - (o + d * f)).norm());
+  }
+  return best;
+}
+
+}  // namespace
+
+double stopping_distance(double v, double latency, double a_brake) {
+  return v * latency + (a_brake > 0 ? v * v / (2.0 * a_brake) : 0.0);
+}
+
+double speed_for_distance(const SafetyFieldConfig& cfg, double distance, double a_brake) {
+  if (!std::isfinite(distance)) return distance;
+  return std::min(largest_speed(distance - cfg.margin, cfg.latency + cfg.warning_time, a_brake),
+                  std::max(0.0, distance) / cfg.approach_time);
+}
+
+SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
+                        const std::vector<ObstaclePoint>& points,
+                        const std::vector<SonarView>& sonars) {
+  SafetyAssessment out;
+  const double v = in.velocity.norm();
+  if (v < cfg.min_speed || sonars.empty()) return out;
+  const Vec2 u = in.velocity / v;
+  const Vec2 n{-u.y, u.x};
+  const Vec2 c = in.pose.position();
+  const double R = in.vehicle_radius;
+  const double half_width = R + cfg.lateral_margin;
+
+  // Obstacle points in the corridor ahead.
+  for (const ObstaclePoint& q : points) {
+    const Vec2 d = q.p - c;
+    const double s = d.dot(u), l = d.dot(n);
+    if (s <= 0 || std::abs(l) > half_width) continue;
+    // How far the disc (with the lateral margin) travels before it meets the
+    // point: a point beside the vehicle is farther than its s - R.
+    const double free = std::max(0.0, s - std::sqrt(half_width * half_width - l * l));
+    if (free < out.free_distance) {
+      out.free_distance = free;
+      out.reason = fmt::format("obstacle {:.0f} mm ahead", free);
+    }
+  }
+  // The sensors responsible for this direction (vehicle frame).
+  const double alpha = wrap_angle(u.angle() - in.pose.phi);
+  const SonarView* nearest = nullptr;
+  bool seen = false;
+  for (const SonarView& s : sonars) {
+    const double off = std::abs(angle_diff(alpha, s.mount.mount.phi));
+    if (!nearest || off < std::abs(angle_diff(alpha, nearest->mount.mount.phi))) nearest = &s;
+    if (s.sees() && off <= 0.5 * s.mount.fov) seen = true;
+  }
+  if (nearest && !nearest->sees()) {
+    out.free_distance = 0;
+    out.reason = fmt::format("sonar 0x{:02x} {} (fail safe)", nearest->mount.address,
+                             sonar_status_name(nearest->status));
+  }
+  out.speed_limit = speed_for_distance(cfg, out.free_distance, in.a_brake);
+  if (cfg.limit_blind_sectors && !seen && out.free_distance > 0) {
+    // How far along the direction of travel an obstacle of min_obstacle_radius
+    // would reach into a live cone: from there on the way is sensed.
+    const double horizon = R + stopping_distance(in.v_max, cfg.latency, in.a_brake) +
+                           cfg.margin + in.v_max * cfg.approach_time;
+    double sensed = horizon - R;
+    for (double s = R; s <= horizon; s += 25.0) {
+      const Vec2 p = c + u * s;
+      bool covered = false;
+      for (const SonarView& v : sonars)
+        covered |= v.sees() && cone_distance(v, p) <= cfg.min_obstacle_radius;
+      if (!covered) {
+        sensed = s - R;
+        break;
+      }
+    }
+    sensed = std::max(sensed, cfg.blind_sensed_distance);
+    const double blind =
+        sensed >= horizon - R ? out.speed_limit : largest_speed(sensed, cfg.latency, in.a_brake);
+    if (blind < out.speed_limit) {
+      out.speed_limit = blind;
+      out.blind = true;
+      out.reason = fmt::format("blind sector (no sonar looks {:.0f} deg)", alpha * 180 / std::numbers::pi);
+    }
+  }
+  const double lp = stopping_distance(v, cfg.latency, in.a_brake) + cfg.margin;
+  const double lw = std::max(lp + v * cfg.warning_time, v * cfg.approach_time);
+  out.protective = rectangle(c, u, half_width, R + lp);
+  out.warning = rectangle(c, u, half_width, R + lw);
+  if (out.free_distance < lp)
+    out.verdict = SafetyAssessment::Verdict::kStop;
+  else if (v > 1.05 * out.speed_limit)
+    out.verdict = SafetyAssessment::Verdict::kSlow;
+  return out;
+}
+
+}  // namespace mecanum::safety

@@ -1,0 +1,31 @@
+#include "safety/sonar.hpp"
+
+#include <cmath>
+
+#include "core/angle.hpp"
+
+namespace mecanum::safety {
+
+const char* sonar_status_name(SonarStatus s) {
+  switch (s) {
+    case SonarStatus::kEcho:
+      return "echo";
+    case SonarStatus::kClear:
+      return "clear";
+    case SonarStatus::kDead:
+      return "dead";
+    case SonarStatus::kStale:
+      return "stale";
+  }
+  return "stale";
+}
+
+bool in_cone(const Pose2& sensor, double fov, double range, Vec2 p) {
+  const Vec2 d = p - sensor.position();
+  const double r = d.norm();
+  if (r > range) return false;
+  if (r < 1e-9) return true;
+  return std::abs(angle_diff(d.angle(), sensor.phi)) <= 0.5 * fov;
+}
+
+}  // namespace mecanum::safety
