@@ -18,6 +18,7 @@ target_link_libraries(mecanum_kinematics PUBLIC mecanum_core mecanum_fw_core)
 add_library(mecanum_control STATIC
   control/legacy_convention.cpp
   control/pose_controller.cpp
+  control/docking.cpp
   control/estimator.cpp)
 target_link_libraries(mecanum_control PUBLIC mecanum_kinematics PRIVATE fmt::fmt)
 # Start pose from several agreeing tracker samples.

@@ -19,7 +19,7 @@ struct ServeCli {
   std::string scene, report, scene_out, listen = "127.0.0.1:8080", planner = "visibility";
   bool sim = false, ideal = false, legacy = false;
   std::uint64_t seed = 1;
-  double speed = 1.0, body = 0, tol = 5.0;
+  double speed = 1.0, body = 0, tol = service::EngineConfig{}.position_tolerance;
   service::LabConfig lab;
   // VDA 5050 (docs/vda5050.md)
   std::string vda_url, manufacturer = "mecanum", serial, vda_version = "2.1", interface_name,
@@ -101,7 +101,7 @@ Command add_serve(CLI::App& parent) {
   app->add_option("--report", o->report, "report directory (default reports/<timestamp>)");
   app->add_option("--scene-out", o->scene_out,
                   "where the console's \"save scene\" writes the scene with its virtual obstacles");
-  app->add_option("--tol", o->tol, "goal position tolerance, mm")->capture_default_str();
+  app->add_option("--tol", o->tol, "goal position tolerance, mm (95 % bound after docking)")->capture_default_str();
   app->add_option("--planner", o->planner, "path planner")
       ->check(CLI::IsMember(planner_names()))
       ->capture_default_str();

@@ -17,7 +17,7 @@ struct SimCli {
   std::string scene, report, listen, planner = "visibility";
   std::uint64_t seed = 1;
   bool ideal = false;
-  double speed = 0, tol = 5.0;
+  double speed = 0, tol = service::EngineConfig{}.position_tolerance;
 };
 
 int run_sim(const SimCli& o) {
@@ -53,7 +53,7 @@ Command add_sim(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--listen", o->listen, "also serve the HTTP API on HOST:PORT");
   app->add_option("--report", o->report, "report directory (default reports/<timestamp>)");
-  app->add_option("--tol", o->tol, "goal position tolerance, mm")->capture_default_str();
+  app->add_option("--tol", o->tol, "goal position tolerance, mm (95 % bound after docking)")->capture_default_str();
   app->add_option("--planner", o->planner, "path planner")
       ->check(CLI::IsMember(planner_names()))
       ->capture_default_str();

@@ -6,6 +6,7 @@ add_library(mecanum_service STATIC
   plan_executor.cpp
   mission_planner.cpp
   engine.cpp
+  engine_docking.cpp
   vehicle_service.cpp
   session_report.cpp)
 target_include_directories(mecanum_service PUBLIC ${PROJECT_SOURCE_DIR}/src)

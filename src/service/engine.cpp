@@ -58,6 +58,7 @@ std::string MissionEngine::tick(const TickInput& in) {
   if (const auto& tel = link_.telemetry(); tel && tel->t > last_odometry_t_) {
     last_odometry_t_ = tel->t;
     estimator_.odometry(tel->t - cfg_.link_latency, tel->report.odometry);
+    docking_odometry(tel->t - cfg_.link_latency, tel->report.odometry);
   }
   if (!in.link_connected) link_.report_disconnected("the serial port is not open", t);
   tracker_input(in);
@@ -115,24 +116,7 @@ std::string MissionEngine::tick(const TickInput& in) {
           request_plan(t, rest_state(ref_->traj.at(ref_->traj.duration()).pose), -1);
         }
       } else if (ended && mode_ == Mode::kMoving && plan_ticket_ == 0) {
-        const Pose2 est = estimator_.pose_at(t);
-        const Pose2& goal = mission_->goal;
-        const bool at_goal = (est.position() - goal.position()).norm() <=
-                                 cfg_.position_tolerance - cfg_.goal_margin_position &&
-                             std::abs(angle_diff(est.phi, goal.phi)) <=
-                                 cfg_.heading_tolerance - cfg_.goal_margin_heading;
-        if (at_goal) {
-          end_mission(MissionStatus::kReached, "reached", t);
-          mode_ = Mode::kIdle;
-          ref_.reset();
-          cmd = {};
-        } else if (t > ref_->end() + cfg_.settle_limit) {
-          raise(FaultCode::kNotSettled,
-                fmt::format("the goal tolerance ({} mm, {} rad) was not reached within {} s",
-                            cfg_.position_tolerance, cfg_.heading_tolerance, cfg_.settle_limit),
-                t);
-          cmd = {};
-        }
+        cmd = at_goal(t);
       } else if (ended && mode_ == Mode::kStopping) {
         mode_ = Mode::kIdle;
         ref_.reset();
@@ -172,6 +156,7 @@ void MissionEngine::tracker_input(const TickInput& in) {
         const auto u = estimator_.measurement(tc, vehicle);
         if (u == Estimator::Update::kAccepted || u == Estimator::Update::kResynced)
           last_accepted_t_ = tc;
+        if (u == Estimator::Update::kAccepted) docking_sample(tc, vehicle);
       }
       break;
     }
@@ -371,6 +356,10 @@ std::pair<std::string, std::string> MissionEngine::validate(const MissionRequest
   };
   if (!finite(req.goal)) return {"goal", "must be finite numbers"};
   if (auto e = check(req.goal.position()); !e.empty()) return {"goal", e};
+  for (const auto& [name, tol] : {std::pair{"position_tolerance", req.position_tolerance},
+                                  std::pair{"heading_tolerance", req.heading_tolerance}})
+    if (tol && !(std::isfinite(*tol) && *tol > 0))
+      return {name, "must be a finite number > 0"};
   if (req.via.size() > kMaxVia) return {"via", fmt::format("at most {} via points", kMaxVia)};
   for (std::size_t i = 0; i < req.via.size(); ++i) {
     const std::string name = fmt::format("via[{}]", i);
@@ -402,7 +391,10 @@ CommandResult MissionEngine::submit(const MissionRequest& req, double t) {
   m.goal = req.goal;
   m.via = req.via;
   m.started_t = t;
+  m.position_tolerance_mm = req.position_tolerance.value_or(cfg_.position_tolerance);
+  m.heading_tolerance_rad = req.heading_tolerance.value_or(cfg_.heading_tolerance);
   mission_ = m;
+  docking_.reset();
   via_closest_ = 1e300;
   after_stop_ = After::kNothing;
   late_plans_ = 0;
@@ -427,6 +419,7 @@ CommandResult MissionEngine::pause(double t) {
   using K = CommandResult::Kind;
   if (mode_ != Mode::kMoving)
     return result(K::kConflict, fmt::format("cannot pause while {}", mode_name(mode_)));
+  docking_.reset();  // resume drives to the goal again and docks afresh
   plan_ticket_ = 0;  // a pending replan is dropped; resume plans again if needed
   outcome_.reset();
   if (ref_) {
@@ -542,7 +535,10 @@ std::string MissionEngine::startup_status(double t) const {
 
 std::string MissionEngine::telemetry_request(double t) {
   if (cfg_.link.legacy || cfg_.telemetry_period <= 0 || t < next_telemetry_t_) return {};
-  next_telemetry_t_ = t + cfg_.telemetry_period;
+  // Docking asks more often: rest is seen sooner from the wheels.
+  next_telemetry_t_ =
+      t + (docking_ ? std::min(cfg_.telemetry_period, cfg_.docking.telemetry_period)
+                    : cfg_.telemetry_period);
   return link_.status_request(t);
 }
 
@@ -568,6 +564,7 @@ FaultCode MissionEngine::fault_code_of(const io::LinkFault& f) {
 
 void MissionEngine::end_mission(MissionStatus status, const std::string& reason, double t) {
   if (!mission_ || mission_->ended()) return;
+  docking_.reset();
   mission_->status = status;
   mission_->end_reason = reason;
   mission_->ended_t = t;

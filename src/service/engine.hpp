@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "control/docking.hpp"
 #include "control/estimator.hpp"
 #include "control/marker_mount.hpp"
 #include "control/pose_acquisition.hpp"
@@ -62,12 +63,19 @@ struct EngineConfig {
   }();
   double tracker_latency = 0.020;   ///< s between capture and availability (assumed)
   double max_deviation = 100.0;     ///< mm from the reference before a controlled stop
-  double position_tolerance = 5.0;  ///< mm at the goal
-  double heading_tolerance = 0.01;  ///< rad at the goal
-  /// The estimate must be this much inside the tolerances before a mission
-  /// counts as reached, so that the true pose is inside them too.
+  /// At the goal the vehicle docks (control/docking.hpp): the mission is
+  /// reached when the 95 % bound of the pose error, estimated from tracker
+  /// samples averaged at rest, is inside these (a mission may bring its own).
+  double position_tolerance = 0.8;  ///< mm at the goal
+  double heading_tolerance = 0.002;  ///< rad at the goal
+  /// Docking's statistics and correction moves; its timeout ends the mission
+  /// with the fault not_settled (tolerances come from the fields above).
+  DockingConfig docking;
+  bool dock_at_goal = true;  ///< false: the thesis' end (hold until inside, no docking)
+  /// Controllers without docking (the thesis' baseline): the estimate must be
+  /// this much inside these tolerances before a mission counts as reached.
   double goal_margin_position = 2.0, goal_margin_heading = 0.003;
-  double settle_limit = 5.0;        ///< s after the reference ends to reach the tolerance
+  double settle_limit = 5.0;        ///< s after the reference ends to reach the tolerance (no docking)
   double feedforward_lead = 0.08;   ///< s: feed-forward taken ahead (wheel lag)
   double ki = 3.0;                  ///< 1/s^2, integral on the position error while moving (slip)
   double integral_limit = 20.0;     ///< mm*s: at most ki * 20 = 60 mm/s of correction
@@ -84,6 +92,9 @@ struct EngineConfig {
 struct MissionRequest {
   Pose2 goal;
   std::vector<Vec2> via;
+  /// The mission's own goal tolerances (e.g. VDA 5050 allowedDeviationXY/Theta);
+  /// unset: EngineConfig's.
+  std::optional<double> position_tolerance{}, heading_tolerance{};
 };
 
 /// The answer to a command: accepted, or why not (front ends map kind to a status code).
@@ -173,6 +184,12 @@ class MissionEngine {
   void apply_plan(double t);
   void request_plan(double t, const TrajectoryState& from, double handover_t);
   Twist2 follow(double t, const TrajectoryState& ref);
+  /// At the goal, the reference ended: docking's command, and the mission's end (engine_docking.cpp).
+  Twist2 at_goal(double t);
+  /// Tracker samples and odometry for docking while it runs.
+  void docking_sample(double t_capture, const Pose2& vehicle);
+  void docking_odometry(double t, const Pose2& odom);
+  std::optional<Docking> docking_;
   void end_mission(MissionStatus status, const std::string& reason, double t);
   void raise(FaultCode code, const std::string& message, double t);
   static FaultCode fault_code_of(const io::LinkFault& f);

@@ -72,6 +72,14 @@ struct MissionInfo {
   double total_length = 0;  ///< mm of the mission's first path (progress is measured against it)
   /// Set when the mission ended: true pose error is not known here (only the estimate).
   double final_position_error_mm = 0, final_heading_error_rad = 0;
+  /// Goal tolerances of this mission (mm, rad): the 95 % bound docking must reach.
+  double position_tolerance_mm = 0, heading_tolerance_rad = 0;
+  /// Docking at the goal: "" (not yet), "settling", "averaging", "correcting", "docked",
+  /// "timed_out"; its 95 % bounds (mm, rad), samples averaged and corrections made.
+  std::string docking;
+  double docking_bound_mm = 0, docking_bound_rad = 0;
+  std::size_t docking_samples = 0;
+  int docking_moves = 0;
   [[nodiscard]] bool ended() const {
     return status == MissionStatus::kReached || status == MissionStatus::kCancelled ||
            status == MissionStatus::kFailed;
