@@ -147,3 +147,6 @@ mecanum_test(test_vda5050 SOURCES test_vda5050.cpp LIBS mecanum_vda5050 mecanum_
 target_compile_definitions(test_vda5050 PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MOSQUITTO_BIN="${MOSQUITTO_BIN}" MECANUM_BIN="$<TARGET_FILE:mecanum>")
 add_dependencies(test_vda5050 mecanum)
+
+mecanum_test(test_docking SOURCES test_docking.cpp LIBS mecanum_service mecanum_sim_backend fmt::fmt)
+target_compile_definitions(test_docking PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

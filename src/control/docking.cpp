@@ -218,14 +218,14 @@ Twist2 Docking::tick(double t) {
     phase_ = Phase::kDocked;
     return {};
   }
-  // Correct when the error is real (beyond twice its standard error: else a
+  // Correct when the error is real (beyond three standard errors: else a
   // move adds as much error as it removes) and even one more second of
   // samples (100) could not bring the bound inside; otherwise keep averaging.
   auto needs_move = [&](int k, double err, double se_now, double z, double tol) {
     const double se =
         std::sqrt(1.0 / (1.0 / prior_carried_[k].var +
                          (static_cast<double>(window_samples_) + 100.0) / per_sample_var_[k]));
-    return err > 2.0 * se_now && err + z * se > tol;
+    return err > 3.0 * se_now && err + z * se > tol;
   };
   const double pos_err = (est_.mean.position() - goal_.position()).norm();
   const double phi_err = std::abs(angle_diff(est_.mean.phi, goal_.phi));
