@@ -19,8 +19,9 @@ add_library(mecanum_control STATIC
   control/legacy_convention.cpp
   control/pose_controller.cpp
   control/docking.cpp
+  control/tracking_controller.cpp
   control/estimator.cpp)
-target_link_libraries(mecanum_control PUBLIC mecanum_kinematics PRIVATE fmt::fmt)
+target_link_libraries(mecanum_control PUBLIC mecanum_kinematics mecanum_trajectory PRIVATE fmt::fmt)
 # Start pose from several agreeing tracker samples.
 target_sources(mecanum_control PRIVATE control/pose_acquisition.cpp)
 

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <memory>
+#include <optional>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -14,16 +15,17 @@ namespace mecanum::cli {
 namespace {
 
 struct SimCli {
-  std::string scene, report, listen, planner = "visibility";
+  std::string scene, report, listen, planner = "visibility", controller = "ours";
   std::uint64_t seed = 1;
   bool ideal = false;
-  double speed = 0, tol = service::EngineConfig{}.position_tolerance;
+  double speed = 0;
+  std::optional<double> tol;
 };
 
 int run_sim(const SimCli& o) {
   const auto scene = load_scene(o.scene);
   if (!scene) throw UsageError(scene.error());
-  require_positive(o.tol, "--tol");
+  if (o.tol) require_positive(*o.tol, "--tol");
   if (o.speed < 0 || o.speed > 1000)
     throw UsageError("--speed: must be 0 (as fast as possible) .. 1000");
   if (!o.listen.empty()) parse_listen(o.listen, "--listen");
@@ -32,7 +34,13 @@ int run_sim(const SimCli& o) {
   service::ServiceConfig cfg;
   cfg.engine.planner.planner = o.planner;
   cfg.engine.planner.seed = o.seed;
-  cfg.engine.position_tolerance = o.tol;
+  cfg.engine.controller = o.controller;
+  if (o.controller == "thesis") {
+    // The thesis holds the goal with its P loop: stage 1's tolerances (it has no docking).
+    cfg.engine.position_tolerance = 5.0;
+    cfg.engine.heading_tolerance = 0.01;
+  }
+  if (o.tol) cfg.engine.position_tolerance = *o.tol;
   install_signal_handlers();
   return run_session(
       *scene, std::make_unique<sim::SimBackend>(*scene, w, o.speed > 0 ? o.speed : 1e9), cfg,
@@ -53,7 +61,15 @@ Command add_sim(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--listen", o->listen, "also serve the HTTP API on HOST:PORT");
   app->add_option("--report", o->report, "report directory (default reports/<timestamp>)");
-  app->add_option("--tol", o->tol, "goal position tolerance, mm (95 % bound after docking)")->capture_default_str();
+  app->add_option("--tol", o->tol,
+                  fmt::format("goal position tolerance, mm (default {}: the 95 % bound after "
+                              "docking; 5 with --controller thesis)",
+                              service::EngineConfig{}.position_tolerance));
+  app->add_option("--controller", o->controller,
+                  "trajectory follower: ours, or the thesis' design as a baseline "
+                  "(docs/control.md)")
+      ->check(CLI::IsMember({"ours", "thesis"}))
+      ->capture_default_str();
   app->add_option("--planner", o->planner, "path planner")
       ->check(CLI::IsMember(planner_names()))
       ->capture_default_str();

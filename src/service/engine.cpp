@@ -30,6 +30,14 @@ TrajectoryState rest_state(const Pose2& p) {
 
 MissionEngine::MissionEngine(const Scene& scene, const EngineConfig& cfg, bool inline_planning)
     : scene_(scene), cfg_(cfg), estimator_(cfg.estimator), link_(cfg.link) {
+  controller_ = make_controller(cfg.controller, {cfg.gains, cfg.feedforward_lead, cfg.ki, cfg.integral_limit}, cfg.thesis);
+  if (!controller_) controller_ = make_controller("ours", {cfg.gains, cfg.feedforward_lead, cfg.ki, cfg.integral_limit}, cfg.thesis);
+  if (!controller_->docks()) {
+    // The thesis' trajectories: trapezoidal profiles (no jerk limit) and a
+    // stop at every via point (no blending), within the same limits.
+    scene_.blend_radius = 0.0;
+    scene_.limits.jerk = 0.0;
+  }
   world_ = std::make_shared<const PlanWorld>(scene_, std::vector<Obstacle>{}, cfg.planner);
   // Each job plans in the world it finds when it starts: a later change of
   // the virtual obstacles swaps in a new one and asks again (never mutates).
@@ -216,20 +224,9 @@ void MissionEngine::check_faults(double t) {
 }
 
 Twist2 MissionEngine::follow(double t, const TrajectoryState& ref) {
-  const Pose2 est = estimator_.pose_at(t);
   // Feed-forward taken ahead on the reference, to make up for the wheels' lag.
-  Twist2 ff = ref_->at(std::min(t + cfg_.feedforward_lead, ref_->end())).velocity;
-  const double dt = std::clamp(t - last_t_, 0.0, 0.1);
-  last_t_ = t;
-  // Integral action only while the reference moves (slip is a loss of
-  // motion); at rest it would only push the vehicle past the goal.
-  const double moving = std::clamp(ref.velocity.linear().norm() / 50.0, 0.0, 1.0);
-  integral_ += (ref.pose.position() - est.position()) * (dt * moving);
-  if (const double n = integral_.norm(); n > cfg_.integral_limit)
-    integral_ = integral_ * (cfg_.integral_limit / n);
-  ff.vx += cfg_.ki * moving * integral_.x;
-  ff.vy += cfg_.ki * moving * integral_.y;
-  return pose_control(cfg_.gains, cfg_.kinematics, {ref.pose, ff}, est).body;
+  const Twist2 ff = ref_->at(std::min(t + controller_->lead(), ref_->end())).velocity;
+  return controller_->command({t, ref, ff, estimator_.pose_at(t)}, cfg_.kinematics);
 }
 
 // ---------------------------------------------------------------- planning
@@ -395,6 +392,7 @@ CommandResult MissionEngine::submit(const MissionRequest& req, double t) {
   m.heading_tolerance_rad = req.heading_tolerance.value_or(cfg_.heading_tolerance);
   mission_ = m;
   docking_.reset();
+  if (mode_ == Mode::kIdle) controller_->reset();  // nothing held over from the last mission
   via_closest_ = 1e300;
   after_stop_ = After::kNothing;
   late_plans_ = 0;
@@ -492,7 +490,7 @@ CommandResult MissionEngine::unlock(double t) {
   // The first acknowledgement after the unlock is on its way: no "silent" before it is due.
   link_grace_until_ = t + cfg_.link.ack_timeout;
   errors_.clear();
-  integral_ = {};
+  controller_->reset();
   mode_ = Mode::kIdle;
   ref_.reset();
   event("unlocked", t);

@@ -32,6 +32,7 @@
 #include "control/marker_mount.hpp"
 #include "control/pose_acquisition.hpp"
 #include "control/pose_controller.hpp"
+#include "control/tracking_controller.hpp"
 #include "io/vehicle_link.hpp"
 #include "kinematics/mecanum.hpp"
 #include "planning/cspace.hpp"
@@ -71,7 +72,12 @@ struct EngineConfig {
   /// Docking's statistics and correction moves; its timeout ends the mission
   /// with the fault not_settled (tolerances come from the fields above).
   DockingConfig docking;
-  bool dock_at_goal = true;  ///< false: the thesis' end (hold until inside, no docking)
+  /// The trajectory follower (control/tracking_controller.hpp): "ours" (the
+  /// gains above, docking at the goal) or "thesis" (its P loop at 10 Hz with
+  /// its frame error, its trapezoids with a stop at every via point, holding
+  /// the goal instead of docking). Anything else is refused by the front ends.
+  std::string controller = "ours";
+  ThesisGains thesis;
   /// Controllers without docking (the thesis' baseline): the estimate must be
   /// this much inside these tolerances before a mission counts as reached.
   double goal_margin_position = 2.0, goal_margin_heading = 0.003;
@@ -255,8 +261,7 @@ class MissionEngine {
   std::optional<PlanOutcome> outcome_;  ///< arrived, waiting for its handover time
   std::vector<Vec2> path_;
   std::vector<Vec2> trajectory_samples_;  ///< the reference's geometry for the state (cached)
-  Vec2 integral_{};
-  double last_t_ = 0;
+  std::unique_ptr<TrackingController> controller_;
   std::vector<ServiceError> errors_;
   std::deque<ServiceEvent> events_;
   std::uint64_t event_seq_ = 0;

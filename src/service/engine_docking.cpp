@@ -22,7 +22,7 @@ void MissionEngine::docking_odometry(double t, const Pose2& odom) {
 
 Twist2 MissionEngine::at_goal(double t) {
   MissionInfo& m = *mission_;
-  if (!cfg_.dock_at_goal) {
+  if (!controller_->docks()) {
     // Without docking (the thesis' controller): hold the goal with the
     // controller until the estimate is inside the tolerances by a margin.
     const Pose2 est = estimator_.pose_at(t);
@@ -50,7 +50,7 @@ Twist2 MissionEngine::at_goal(double t) {
     dc.position_tolerance = m.position_tolerance_mm;
     dc.heading_tolerance = m.heading_tolerance_rad;
     docking_.emplace(dc, m.goal, t);
-    integral_ = {};
+    controller_->reset();
     event(fmt::format("mission {}: docking (tolerance {:.2f} mm, {:.4f} rad, 95 %)", m.id,
                       dc.position_tolerance, dc.heading_tolerance),
           t);
