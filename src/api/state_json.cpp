@@ -40,7 +40,15 @@ json to_json(const service::MissionInfo& m) {
           {"eta_s", m.eta_s},
           {"started_t", m.started_t},
           {"ended_t", m.ended() ? json(m.ended_t) : json(nullptr)},
-          {"replans", m.replans}};
+          {"replans", m.replans},
+          {"docking",
+           {{"phase", m.docking},
+            {"position_tolerance_mm", m.position_tolerance_mm},
+            {"heading_tolerance_rad", m.heading_tolerance_rad},
+            {"bound_mm", m.docking.empty() ? json(nullptr) : json(m.docking_bound_mm)},
+            {"bound_rad", m.docking.empty() ? json(nullptr) : json(m.docking_bound_rad)},
+            {"samples", m.docking_samples},
+            {"corrections", m.docking_moves}}}};
 }
 
 json to_json(const service::ServiceState& s) {

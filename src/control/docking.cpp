@@ -102,7 +102,9 @@ void Docking::update_estimate() {
       const auto o = odometry_at(s.t);
       if (!o) continue;
       const Pose2 rel = compose(inverse(*o), rest);
-      if (rel.position().norm() > cfg_.max_compensation) continue;
+      if (rel.position().norm() > cfg_.max_compensation ||
+          std::abs(rel.phi) > cfg_.max_compensation_heading)
+        continue;
       p = compose(s.pose, rel);
     }
     axis[0].push_back(p.x);

@@ -57,6 +57,9 @@ struct DockingConfig {
   /// Samples captured while the vehicle still rolled out are brought to its
   /// rest pose along the wheels' odometry, if that moved them by at most this.
   double max_compensation = 0.5;  ///< mm
+  /// rad; the odometry's time stamps are late by the report's own transfer
+  /// (up to 36 ms at 57600 baud), which matters while the vehicle still turns.
+  double max_compensation_heading = 3e-4;
   /// s after the last moving command before odometry can show rest (radio latency, ramp).
   double command_delay = 0.03;
   double telemetry_period = 0.04;  ///< s between status requests while docking

@@ -63,11 +63,11 @@ Twist2 MissionEngine::at_goal(double t) {
   m.docking_samples = e.samples;
   m.docking_moves = e.moves;
   if (docking_->phase() == Docking::Phase::kDocked) {
-    const std::string why =
-        fmt::format("reached (docked: 95 % within {:.2f} mm / {:.4f} rad, {} samples, {} "
-                    "corrections)",
-                    e.position_bound, e.heading_bound, e.samples, e.moves);
-    end_mission(MissionStatus::kReached, why, t);
+    event(fmt::format("mission {}: docked: 95 % within {:.2f} mm / {:.4f} rad ({} samples, {} "
+                      "corrections)",
+                      m.id, e.position_bound, e.heading_bound, e.samples, e.moves),
+          t);
+    end_mission(MissionStatus::kReached, "reached", t);
     mode_ = Mode::kIdle;
     ref_.reset();
     return {};
