@@ -5,6 +5,7 @@
 set -euo pipefail
 
 packages=(
+  jq                # scripts/compare-controllers.sh reads metrics.json
   build-essential   # g++ 12, make
   cmake             # >= 3.25, presets
   ninja-build       # fast parallel builds

@@ -60,7 +60,8 @@ Command add_run(CLI::App& parent) {
   app->add_option("--serial", o->lab.serial, "the vehicle's serial port")->capture_default_str();
   app->add_option("--baud", o->lab.baud, "baud rate")->capture_default_str();
   app->add_flag("--legacy", o->legacy, "the thesis' firmware: SPEED:RAD:OMEGA lines, no replies");
-  app->add_option("--tol", o->tol, "goal position tolerance, mm (95 % bound after docking)")->capture_default_str();
+  app->add_option("--tol", o->tol, "goal position tolerance, mm (95 % bound after docking)")
+      ->capture_default_str();
   app->add_option("--planner", o->planner, "path planner")
       ->check(CLI::IsMember(planner_names()))
       ->capture_default_str();

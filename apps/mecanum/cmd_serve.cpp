@@ -101,7 +101,8 @@ Command add_serve(CLI::App& parent) {
   app->add_option("--report", o->report, "report directory (default reports/<timestamp>)");
   app->add_option("--scene-out", o->scene_out,
                   "where the console's \"save scene\" writes the scene with its virtual obstacles");
-  app->add_option("--tol", o->tol, "goal position tolerance, mm (95 % bound after docking)")->capture_default_str();
+  app->add_option("--tol", o->tol, "goal position tolerance, mm (95 % bound after docking)")
+      ->capture_default_str();
   app->add_option("--planner", o->planner, "path planner")
       ->check(CLI::IsMember(planner_names()))
       ->capture_default_str();

@@ -164,8 +164,8 @@ void Docking::update_estimate() {
   est_.mean = {current_[0].mean, current_[1].mean, goal_.phi + current_[2].mean};
   est_.position_se = std::sqrt(0.5 * (current_[0].var + current_[1].var));
   est_.heading_se = std::sqrt(current_[2].var);
-  est_.position_bound = (est_.mean.position() - goal_.position()).norm() +
-                        cfg_.position_z * est_.position_se;
+  est_.position_bound =
+      (est_.mean.position() - goal_.position()).norm() + cfg_.position_z * est_.position_se;
   est_.heading_bound = std::abs(current_[2].mean) + cfg_.heading_z * est_.heading_se;
   est_.samples = prior_samples_ + kept;
 }
@@ -212,7 +212,8 @@ Twist2 Docking::tick(double t) {
     return {};
   }
   phase_ = Phase::kAveraging;
-  if (blind) std::erase_if(samples_, [&](const Stamped& s) { return s.t < window_ + kBlindSettle; });
+  if (blind)
+    std::erase_if(samples_, [&](const Stamped& s) { return s.t < window_ + kBlindSettle; });
   update_estimate();
   if (window_samples_ < cfg_.min_samples) return {};
   if (est_.position_bound <= cfg_.position_tolerance &&

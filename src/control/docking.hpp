@@ -47,8 +47,8 @@ struct DockingConfig {
   double outlier_sigmas = 4.0;
   double outlier_floor_position = 0.3, outlier_floor_heading = 0.002;  ///< mm, rad
   /// The correction: a triangular speed profile in the vehicle frame.
-  double move_accel = 300.0;   ///< mm/s^2
-  double move_alpha = 0.5;     ///< rad/s^2
+  double move_accel = 300.0;    ///< mm/s^2
+  double move_alpha = 0.5;      ///< rad/s^2
   double min_move_time = 0.16;  ///< s (16 commands: the radio's latency jitter averages out)
   /// Relative error of a move as the wheels report it (slip 2 %, sideways loss 8 %).
   double move_position_error = 0.12, move_heading_error = 0.05;
@@ -67,14 +67,14 @@ struct DockingConfig {
 
 /// What docking knows about the pose at rest.
 struct DockingEstimate {
-  Pose2 mean;                        ///< world frame
-  double position_se = 0;            ///< mm, standard error per axis
-  double heading_se = 0;             ///< rad
-  double position_bound = 1e9;       ///< mm, 95 % bound of |mean - goal| error (as above)
-  double heading_bound = 1e9;        ///< rad
-  std::size_t samples = 0;           ///< used (all rest periods), outliers excluded
-  std::size_t outliers = 0;          ///< dropped
-  int moves = 0;                     ///< corrections so far
+  Pose2 mean;                   ///< world frame
+  double position_se = 0;       ///< mm, standard error per axis
+  double heading_se = 0;        ///< rad
+  double position_bound = 1e9;  ///< mm, 95 % bound of |mean - goal| error (as above)
+  double heading_bound = 1e9;   ///< rad
+  std::size_t samples = 0;      ///< used (all rest periods), outliers excluded
+  std::size_t outliers = 0;     ///< dropped
+  int moves = 0;                ///< corrections so far
 };
 
 class Docking {
@@ -91,7 +91,9 @@ class Docking {
   Twist2 tick(double t);
 
   [[nodiscard]] Phase phase() const { return phase_; }
-  [[nodiscard]] bool finished() const { return phase_ == Phase::kDocked || phase_ == Phase::kTimedOut; }
+  [[nodiscard]] bool finished() const {
+    return phase_ == Phase::kDocked || phase_ == Phase::kTimedOut;
+  }
   [[nodiscard]] const DockingEstimate& estimate() const { return est_; }
   [[nodiscard]] const DockingConfig& config() const { return cfg_; }
 
@@ -116,7 +118,7 @@ class Docking {
   Phase phase_ = Phase::kSettling;
   std::vector<Stamped> odometry_;  ///< readings since the window opened (bounded)
   std::vector<Stamped> samples_;   ///< tracker samples since the window opened (bounded)
-  double window_ = 0;  ///< samples and odometry from here on belong to this rest
+  double window_ = 0;              ///< samples and odometry from here on belong to this rest
   /// What was learnt before the last correction, at the odometry reading it referred to.
   std::optional<Pose2> prior_odometry_;
   Axis prior_[3];

@@ -29,13 +29,12 @@ Twist2 ThesisController::command(const ControlInput& in, const MecanumConfig& ki
   next_t_ = in.t + g_.period;
   const TrajectoryState& ref = in.reference;
   // Correction: P on the position, rotated into the vehicle frame (eq. 6-25..6-30).
-  const Vec2 correction = world_to_vehicle_dir(
-      in.estimate, (ref.pose.position() - in.estimate.position()) * g_.kp);
+  const Vec2 correction =
+      world_to_vehicle_dir(in.estimate, (ref.pose.position() - in.estimate.position()) * g_.kp);
   // Its frame error: the feed-forward stays in world axes.
   Vec2 v = correction + ref.velocity.linear();
   if (const double n = v.norm(); n > g_.max_speed) v = v * (g_.max_speed / n);
-  Twist2 body{v.x, v.y,
-              ref.velocity.omega + g_.kphi * angle_diff(ref.pose.phi, in.estimate.phi)};
+  Twist2 body{v.x, v.y, ref.velocity.omega + g_.kphi * angle_diff(ref.pose.phi, in.estimate.phi)};
   // The firmware's saturation is the same for both controllers.
   held_ = body * saturation_scale(kinematics, body);
   return held_;

@@ -64,10 +64,10 @@ class CascadeController final : public TrackingController {
 };
 
 struct ThesisGains {
-  double kp = 1.2;            ///< 1/s (DIGEST 5)
-  double kphi = 0.7;          ///< 1/s (0.7..1.0 documented; the lower end)
-  double period = 0.1;        ///< s, its sampling of the trajectory and its loop
-  double max_speed = 255.0;   ///< mm/s, translation cap (rotation never capped)
+  double kp = 1.2;           ///< 1/s (DIGEST 5)
+  double kphi = 0.7;         ///< 1/s (0.7..1.0 documented; the lower end)
+  double period = 0.1;       ///< s, its sampling of the trajectory and its loop
+  double max_speed = 255.0;  ///< mm/s, translation cap (rotation never capped)
 };
 
 class ThesisController final : public TrackingController {

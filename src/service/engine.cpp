@@ -30,8 +30,11 @@ TrajectoryState rest_state(const Pose2& p) {
 
 MissionEngine::MissionEngine(const Scene& scene, const EngineConfig& cfg, bool inline_planning)
     : scene_(scene), cfg_(cfg), estimator_(cfg.estimator), link_(cfg.link) {
-  controller_ = make_controller(cfg.controller, {cfg.gains, cfg.feedforward_lead, cfg.ki, cfg.integral_limit}, cfg.thesis);
-  if (!controller_) controller_ = make_controller("ours", {cfg.gains, cfg.feedforward_lead, cfg.ki, cfg.integral_limit}, cfg.thesis);
+  controller_ = make_controller(
+      cfg.controller, {cfg.gains, cfg.feedforward_lead, cfg.ki, cfg.integral_limit}, cfg.thesis);
+  if (!controller_)
+    controller_ = make_controller(
+        "ours", {cfg.gains, cfg.feedforward_lead, cfg.ki, cfg.integral_limit}, cfg.thesis);
   if (!controller_->docks()) {
     // The thesis' trajectories: trapezoidal profiles (no jerk limit) and a
     // stop at every via point (no blending), within the same limits.
@@ -355,8 +358,7 @@ std::pair<std::string, std::string> MissionEngine::validate(const MissionRequest
   if (auto e = check(req.goal.position()); !e.empty()) return {"goal", e};
   for (const auto& [name, tol] : {std::pair{"position_tolerance", req.position_tolerance},
                                   std::pair{"heading_tolerance", req.heading_tolerance}})
-    if (tol && !(std::isfinite(*tol) && *tol > 0))
-      return {name, "must be a finite number > 0"};
+    if (tol && !(std::isfinite(*tol) && *tol > 0)) return {name, "must be a finite number > 0"};
   if (req.via.size() > kMaxVia) return {"via", fmt::format("at most {} via points", kMaxVia)};
   for (std::size_t i = 0; i < req.via.size(); ++i) {
     const std::string name = fmt::format("via[{}]", i);
@@ -534,9 +536,8 @@ std::string MissionEngine::startup_status(double t) const {
 std::string MissionEngine::telemetry_request(double t) {
   if (cfg_.link.legacy || cfg_.telemetry_period <= 0 || t < next_telemetry_t_) return {};
   // Docking asks more often: rest is seen sooner from the wheels.
-  next_telemetry_t_ =
-      t + (docking_ ? std::min(cfg_.telemetry_period, cfg_.docking.telemetry_period)
-                    : cfg_.telemetry_period);
+  next_telemetry_t_ = t + (docking_ ? std::min(cfg_.telemetry_period, cfg_.docking.telemetry_period)
+                                    : cfg_.telemetry_period);
   return link_.status_request(t);
 }
 

@@ -62,12 +62,12 @@ struct EngineConfig {
     p.planner = "visibility";  // the optimum, deterministic
     return p;
   }();
-  double tracker_latency = 0.020;   ///< s between capture and availability (assumed)
-  double max_deviation = 100.0;     ///< mm from the reference before a controlled stop
+  double tracker_latency = 0.020;  ///< s between capture and availability (assumed)
+  double max_deviation = 100.0;    ///< mm from the reference before a controlled stop
   /// At the goal the vehicle docks (control/docking.hpp): the mission is
   /// reached when the 95 % bound of the pose error, estimated from tracker
   /// samples averaged at rest, is inside these (a mission may bring its own).
-  double position_tolerance = 0.8;  ///< mm at the goal
+  double position_tolerance = 0.8;   ///< mm at the goal
   double heading_tolerance = 0.002;  ///< rad at the goal
   /// Docking's statistics and correction moves; its timeout ends the mission
   /// with the fault not_settled (tolerances come from the fields above).
@@ -81,7 +81,7 @@ struct EngineConfig {
   /// Controllers without docking (the thesis' baseline): the estimate must be
   /// this much inside these tolerances before a mission counts as reached.
   double goal_margin_position = 2.0, goal_margin_heading = 0.003;
-  double settle_limit = 5.0;        ///< s after the reference ends to reach the tolerance (no docking)
+  double settle_limit = 5.0;  ///< s after the reference ends to reach the tolerance (no docking)
   double feedforward_lead = 0.08;   ///< s: feed-forward taken ahead (wheel lag)
   double ki = 3.0;                  ///< 1/s^2, integral on the position error while moving (slip)
   double integral_limit = 20.0;     ///< mm*s: at most ki * 20 = 60 mm/s of correction
@@ -190,7 +190,8 @@ class MissionEngine {
   void apply_plan(double t);
   void request_plan(double t, const TrajectoryState& from, double handover_t);
   Twist2 follow(double t, const TrajectoryState& ref);
-  /// At the goal, the reference ended: docking's command, and the mission's end (engine_docking.cpp).
+  /// At the goal, the reference ended: docking's command, and the mission's end
+  /// (engine_docking.cpp).
   Twist2 at_goal(double t);
   /// Tracker samples and odometry for docking while it runs.
   void docking_sample(double t_capture, const Pose2& vehicle);

@@ -26,10 +26,10 @@ Twist2 MissionEngine::at_goal(double t) {
     // Without docking (the thesis' controller): hold the goal with the
     // controller until the estimate is inside the tolerances by a margin.
     const Pose2 est = estimator_.pose_at(t);
-    const bool inside =
-        (est.position() - m.goal.position()).norm() <=
-            m.position_tolerance_mm - cfg_.goal_margin_position &&
-        std::abs(angle_diff(est.phi, m.goal.phi)) <= m.heading_tolerance_rad - cfg_.goal_margin_heading;
+    const bool inside = (est.position() - m.goal.position()).norm() <=
+                            m.position_tolerance_mm - cfg_.goal_margin_position &&
+                        std::abs(angle_diff(est.phi, m.goal.phi)) <=
+                            m.heading_tolerance_rad - cfg_.goal_margin_heading;
     if (inside) {
       end_mission(MissionStatus::kReached, "reached", t);
       mode_ = Mode::kIdle;
