@@ -127,6 +127,10 @@ sed -n 2p "$tmp/sim-report/log.csv" | grep -Eq '^[0-9.]+,[a-z]+,[0-9]+,-?[0-9]' 
 check sim-untuned 0 "$bin" sim --scene "$src/scenes/untuned-gap.yaml" --seed 3 --report "$tmp/sim-untuned"
 grep -q '"contact": false' "$tmp/sim-untuned/metrics.json" && pass=$((pass + 1)) || { echo "FAIL sim-untuned contact"; fail=$((fail + 1)); }
 check sim-bad-scene 2 "$bin" sim --scene "$tmp/nope.yaml"
+# The thesis' controller as a baseline through the same service (docs/control.md).
+check sim-thesis 0 "$bin" sim --scene "$src/scenes/corridor.yaml" --controller thesis --report "$tmp/sim-thesis"
+grep -q '"missions_reached": 1' "$tmp/sim-thesis/metrics.json" && pass=$((pass + 1)) || { echo "FAIL thesis controller not reached"; fail=$((fail + 1)); }
+check sim-bad-controller 2 "$bin" sim --scene "$src/scenes/corridor.yaml" --controller pid
 # run: a tracker that is not there ends in a named error, not a hang.
 check run-no-tracker 5 "$bin" run --scene "$src/scenes/thesis-lab.yaml" --tracker http://127.0.0.1:1 --serial /dev/null --report "$tmp/r0"
 grep -q "the tracker does not see the vehicle" "$tmp/out" "$tmp/err" && pass=$((pass + 1)) || { echo "FAIL run-no-tracker message: $(cat "$tmp/out" "$tmp/err")"; fail=$((fail + 1)); }
