@@ -358,6 +358,9 @@ std::optional<VdaError> VdaAdapter::drive_base(const service::ServiceState& s) {
         w_.invalid_order, "WARNING", "internal: lost node " + targets_.back().node_id, {}};
   // No theta on the decision point: keep the current heading (an omnidirectional vehicle may).
   req.goal = world_from_map(g->x, g->y, g->theta.value_or(s.pose.phi));
+  // The decision point's own deviations are the mission's docking tolerances.
+  if (g->deviation_xy && *g->deviation_xy > 0) req.position_tolerance = mm_from_m(*g->deviation_xy);
+  if (g->deviation_theta && *g->deviation_theta > 0) req.heading_tolerance = *g->deviation_theta;
   const service::CommandResult r = svc_.submit(req);
   if (r.ok()) {
     mission_id_ = r.mission_id;
