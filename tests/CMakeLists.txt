@@ -224,3 +224,6 @@ mecanum_test(test_safety SOURCES test_safety.cpp LIBS mecanum_safety)
 mecanum_test(test_engine_safety SOURCES test_engine_safety.cpp
   LIBS mecanum_service mecanum_sim_backend fmt::fmt)
 target_compile_definitions(test_engine_safety PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+mecanum_test(test_docking SOURCES test_docking.cpp LIBS mecanum_service mecanum_sim_backend fmt::fmt)
+target_compile_definitions(test_docking PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -30,6 +30,17 @@ TrajectoryState rest_state(const Pose2& p) {
 
 MissionEngine::MissionEngine(const Scene& scene, const EngineConfig& cfg, bool inline_planning)
     : scene_(scene), cfg_(cfg), estimator_(cfg.estimator), link_(cfg.link) {
+  controller_ = make_controller(
+      cfg.controller, {cfg.gains, cfg.feedforward_lead, cfg.ki, cfg.integral_limit}, cfg.thesis);
+  if (!controller_)
+    controller_ = make_controller(
+        "ours", {cfg.gains, cfg.feedforward_lead, cfg.ki, cfg.integral_limit}, cfg.thesis);
+  if (!controller_->docks()) {
+    // The thesis' trajectories: trapezoidal profiles (no jerk limit) and a
+    // stop at every via point (no blending), within the same limits.
+    scene_.blend_radius = 0.0;
+    scene_.limits.jerk = 0.0;
+  }
   world_ = std::make_shared<const PlanWorld>(scene_, std::vector<Obstacle>{},
                                              std::vector<Obstacle>{}, cfg.planner);
   safety_setup();
@@ -60,6 +71,7 @@ std::string MissionEngine::tick(const TickInput& in) {
   if (const auto& tel = link_.telemetry(); tel && tel->t > last_odometry_t_) {
     last_odometry_t_ = tel->t;
     estimator_.odometry(tel->t - cfg_.link_latency, tel->report.odometry);
+    docking_odometry(tel->t - cfg_.link_latency, tel->report.odometry);
   }
   if (!in.link_connected) link_.report_disconnected("the serial port is not open", t);
   tracker_input(in);
@@ -119,24 +131,7 @@ std::string MissionEngine::tick(const TickInput& in) {
           request_plan(t, rest_state(ref_->traj.at(ref_->traj.duration()).pose), -1);
         }
       } else if (ended && mode_ == Mode::kMoving && plan_ticket_ == 0 && !obstacle_hold_) {
-        const Pose2 est = estimator_.pose_at(t);
-        const Pose2& goal = mission_->goal;
-        const bool at_goal = (est.position() - goal.position()).norm() <=
-                                 cfg_.position_tolerance - cfg_.goal_margin_position &&
-                             std::abs(angle_diff(est.phi, goal.phi)) <=
-                                 cfg_.heading_tolerance - cfg_.goal_margin_heading;
-        if (at_goal) {
-          end_mission(MissionStatus::kReached, "reached", t);
-          mode_ = Mode::kIdle;
-          ref_.reset();
-          cmd = {};
-        } else if (t > ref_->end() + cfg_.settle_limit) {
-          raise(FaultCode::kNotSettled,
-                fmt::format("the goal tolerance ({} mm, {} rad) was not reached within {} s",
-                            cfg_.position_tolerance, cfg_.heading_tolerance, cfg_.settle_limit),
-                t);
-          cmd = {};
-        }
+        cmd = at_goal(t);
       } else if (ended && mode_ == Mode::kStopping) {
         mode_ = Mode::kIdle;
         ref_.reset();
@@ -176,6 +171,7 @@ void MissionEngine::tracker_input(const TickInput& in) {
         const auto u = estimator_.measurement(tc, vehicle);
         if (u == Estimator::Update::kAccepted || u == Estimator::Update::kResynced)
           last_accepted_t_ = tc;
+        if (u == Estimator::Update::kAccepted) docking_sample(tc, vehicle);
       }
       break;
     }
@@ -235,20 +231,9 @@ void MissionEngine::check_faults(double t) {
 }
 
 Twist2 MissionEngine::follow(double t, const TrajectoryState& ref) {
-  const Pose2 est = estimator_.pose_at(t);
   // Feed-forward taken ahead on the reference, to make up for the wheels' lag.
-  Twist2 ff = ref_->at(std::min(t + cfg_.feedforward_lead, ref_->end())).velocity;
-  const double dt = std::clamp(t - last_t_, 0.0, 0.1);
-  last_t_ = t;
-  // Integral action only while the reference moves (slip is a loss of
-  // motion); at rest it would only push the vehicle past the goal.
-  const double moving = std::clamp(ref.velocity.linear().norm() / 50.0, 0.0, 1.0);
-  integral_ += (ref.pose.position() - est.position()) * (dt * moving);
-  if (const double n = integral_.norm(); n > cfg_.integral_limit)
-    integral_ = integral_ * (cfg_.integral_limit / n);
-  ff.vx += cfg_.ki * moving * integral_.x;
-  ff.vy += cfg_.ki * moving * integral_.y;
-  return pose_control(cfg_.gains, cfg_.kinematics, {ref.pose, ff}, est).body;
+  const Twist2 ff = ref_->at(std::min(t + controller_->lead(), ref_->end())).velocity;
+  return controller_->command({t, ref, ff, estimator_.pose_at(t)}, cfg_.kinematics);
 }
 
 // ---------------------------------------------------------------- planning
@@ -391,6 +376,9 @@ std::pair<std::string, std::string> MissionEngine::validate(const MissionRequest
   };
   if (!finite(req.goal)) return {"goal", "must be finite numbers"};
   if (auto e = check(req.goal.position()); !e.empty()) return {"goal", e};
+  for (const auto& [name, tol] : {std::pair{"position_tolerance", req.position_tolerance},
+                                  std::pair{"heading_tolerance", req.heading_tolerance}})
+    if (tol && !(std::isfinite(*tol) && *tol > 0)) return {name, "must be a finite number > 0"};
   if (req.via.size() > kMaxVia) return {"via", fmt::format("at most {} via points", kMaxVia)};
   for (std::size_t i = 0; i < req.via.size(); ++i) {
     const std::string name = fmt::format("via[{}]", i);
@@ -429,7 +417,11 @@ CommandResult MissionEngine::submit(const MissionRequest& req, double t) {
   m.via = req.via;
   m.leg_speed = req.leg_speed;
   m.started_t = t;
+  m.position_tolerance_mm = req.position_tolerance.value_or(cfg_.position_tolerance);
+  m.heading_tolerance_rad = req.heading_tolerance.value_or(cfg_.heading_tolerance);
   mission_ = m;
+  docking_.reset();
+  if (mode_ == Mode::kIdle) controller_->reset();  // nothing held over from the last mission
   via_closest_ = 1e300;
   after_stop_ = After::kNothing;
   late_plans_ = 0;
@@ -454,6 +446,7 @@ CommandResult MissionEngine::pause(double t) {
   using K = CommandResult::Kind;
   if (mode_ != Mode::kMoving)
     return result(K::kConflict, fmt::format("cannot pause while {}", mode_name(mode_)));
+  docking_.reset();  // resume drives to the goal again and docks afresh
   plan_ticket_ = 0;  // a pending replan is dropped; resume plans again if needed
   outcome_.reset();
   if (ref_) {
@@ -527,7 +520,7 @@ CommandResult MissionEngine::unlock(double t) {
   // The first acknowledgement after the unlock is on its way: no "silent" before it is due.
   link_grace_until_ = t + cfg_.link.ack_timeout;
   errors_.clear();
-  integral_ = {};
+  controller_->reset();
   mode_ = Mode::kIdle;
   ref_.reset();
   event("unlocked", t);
@@ -570,7 +563,9 @@ std::string MissionEngine::startup_status(double t) const {
 
 std::string MissionEngine::telemetry_request(double t) {
   if (cfg_.link.legacy || cfg_.telemetry_period <= 0 || t < next_telemetry_t_) return {};
-  next_telemetry_t_ = t + cfg_.telemetry_period;
+  // Docking asks more often: rest is seen sooner from the wheels.
+  next_telemetry_t_ = t + (docking_ ? std::min(cfg_.telemetry_period, cfg_.docking.telemetry_period)
+                                    : cfg_.telemetry_period);
   return link_.status_request(t);
 }
 
@@ -596,6 +591,7 @@ FaultCode MissionEngine::fault_code_of(const io::LinkFault& f) {
 
 void MissionEngine::end_mission(MissionStatus status, const std::string& reason, double t) {
   if (!mission_ || mission_->ended()) return;
+  docking_.reset();
   mission_->status = status;
   mission_->end_reason = reason;
   mission_->ended_t = t;

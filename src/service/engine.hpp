@@ -29,10 +29,12 @@
 #include <string>
 #include <vector>
 
+#include "control/docking.hpp"
 #include "control/estimator.hpp"
 #include "control/marker_mount.hpp"
 #include "control/pose_acquisition.hpp"
 #include "control/pose_controller.hpp"
+#include "control/tracking_controller.hpp"
 #include "io/vehicle_link.hpp"
 #include "kinematics/mecanum.hpp"
 #include "planning/cspace.hpp"
@@ -65,14 +67,26 @@ struct EngineConfig {
     p.planner = "visibility";  // the optimum, deterministic
     return p;
   }();
-  double tracker_latency = 0.020;   ///< s between capture and availability (assumed)
-  double max_deviation = 100.0;     ///< mm from the reference before a controlled stop
-  double position_tolerance = 5.0;  ///< mm at the goal
-  double heading_tolerance = 0.01;  ///< rad at the goal
-  /// The estimate must be this much inside the tolerances before a mission
-  /// counts as reached, so that the true pose is inside them too.
+  double tracker_latency = 0.020;  ///< s between capture and availability (assumed)
+  double max_deviation = 100.0;    ///< mm from the reference before a controlled stop
+  /// At the goal the vehicle docks (control/docking.hpp): the mission is
+  /// reached when the 95 % bound of the pose error, estimated from tracker
+  /// samples averaged at rest, is inside these (a mission may bring its own).
+  double position_tolerance = 0.8;   ///< mm at the goal
+  double heading_tolerance = 0.002;  ///< rad at the goal
+  /// Docking's statistics and correction moves; its timeout ends the mission
+  /// with the fault not_settled (tolerances come from the fields above).
+  DockingConfig docking;
+  /// The trajectory follower (control/tracking_controller.hpp): "ours" (the
+  /// gains above, docking at the goal) or "thesis" (its P loop at 10 Hz with
+  /// its frame error, its trapezoids with a stop at every via point, holding
+  /// the goal instead of docking). Anything else is refused by the front ends.
+  std::string controller = "ours";
+  ThesisGains thesis;
+  /// Controllers without docking (the thesis' baseline): the estimate must be
+  /// this much inside these tolerances before a mission counts as reached.
   double goal_margin_position = 2.0, goal_margin_heading = 0.003;
-  double settle_limit = 5.0;        ///< s after the reference ends to reach the tolerance
+  double settle_limit = 5.0;  ///< s after the reference ends to reach the tolerance (no docking)
   double feedforward_lead = 0.08;   ///< s: feed-forward taken ahead (wheel lag)
   double ki = 3.0;                  ///< 1/s^2, integral on the position error while moving (slip)
   double integral_limit = 20.0;     ///< mm*s: at most ki * 20 = 60 mm/s of correction
@@ -106,6 +120,9 @@ struct MissionRequest {
   /// Optional speed cap (mm/s) per leg start -> via[0] -> ... -> goal: empty = none, else
   /// via.size() + 1 entries, each > 0 or 0 = no cap on that leg (e.g. VDA 5050's edge maxSpeed).
   std::vector<double> leg_speed{};
+  /// The mission's own goal tolerances (e.g. VDA 5050 allowedDeviationXY/Theta);
+  /// unset: EngineConfig's.
+  std::optional<double> position_tolerance{}, heading_tolerance{};
 };
 
 /// The answer to a command: accepted, or why not (front ends map kind to a status code).
@@ -201,6 +218,13 @@ class MissionEngine {
   void request_plan(double t, const TrajectoryState& from, double handover_t, double speed_cap = 0,
                     double max_time = 0);
   Twist2 follow(double t, const TrajectoryState& ref);
+  /// At the goal, the reference ended: docking's command, and the mission's end
+  /// (engine_docking.cpp).
+  Twist2 at_goal(double t);
+  /// Tracker samples and odometry for docking while it runs.
+  void docking_sample(double t_capture, const Pose2& vehicle);
+  void docking_odometry(double t, const Pose2& odom);
+  std::optional<Docking> docking_;
   void end_mission(MissionStatus status, const std::string& reason, double t);
   void raise(FaultCode code, const std::string& message, double t);
   static FaultCode fault_code_of(const io::LinkFault& f);
@@ -268,8 +292,7 @@ class MissionEngine {
   std::optional<PlanOutcome> outcome_;  ///< arrived, waiting for its handover time
   std::vector<Vec2> path_;
   std::vector<Vec2> trajectory_samples_;  ///< the reference's geometry for the state (cached)
-  Vec2 integral_{};
-  double last_t_ = 0;
+  std::unique_ptr<TrackingController> controller_;
   std::vector<ServiceError> errors_;
   std::deque<ServiceEvent> events_;
   std::uint64_t event_seq_ = 0;

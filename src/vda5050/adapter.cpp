@@ -395,6 +395,9 @@ std::optional<VdaError> VdaAdapter::drive_base(const service::ServiceState& s) {
     req.leg_speed.push_back(cap);
   }
   if (!capped) req.leg_speed.clear();
+  // The mission's goal node's own deviations are its docking tolerances.
+  if (g->deviation_xy && *g->deviation_xy > 0) req.position_tolerance = mm_from_m(*g->deviation_xy);
+  if (g->deviation_theta && *g->deviation_theta > 0) req.heading_tolerance = *g->deviation_theta;
   const service::CommandResult r = svc_.submit(req);
   if (r.ok()) {
     mission_id_ = r.mission_id;
