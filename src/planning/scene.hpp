@@ -52,7 +52,7 @@ using Obstacle = std::variant<CircleObstacle, PolygonObstacle>;
 
 /// More bounds for dynamic obstacles (refused up front: every loop over a scene
 /// stays bounded, and so does the cost of a sonar ping or a collision test).
-inline constexpr std::size_t kMaxPathPoints = 10000;     ///< points of one obstacle's path
+inline constexpr std::size_t kMaxPathPoints = 10000;  ///< points of one obstacle's path
 inline constexpr std::size_t kMaxDynamicObstacles = 1000;
 
 /// An obstacle the planner does not know: it may move along a path (circles)

@@ -335,8 +335,8 @@ class MissionEngine {
   double hold_since_ = 0, next_obstacle_try_t_ = 0, next_slow_t_ = 0;
   double stuck_since_ = -1;  ///< first protective stop without progress since (-1: none)
   Vec2 stuck_at_;
-  double requested_cap_ = 0;      ///< the awaited plan's speed cap
-  double speed_cap_ = 0;          ///< the current trajectory's speed cap (0: none)
+  double requested_cap_ = 0;  ///< the awaited plan's speed cap
+  double speed_cap_ = 0;      ///< the current trajectory's speed cap (0: none)
   SafetyInfo safety_info_;
   double last_safety_t_ = -1;
   /// Closest approach of the reference to the next via point not yet passed (mm).
