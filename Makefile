@@ -46,7 +46,8 @@ flash: firmware
 	avrdude -p atmega328p -c arduino -P $(PORT) -b $(FLASH_BAUD) -D -U flash:w:build/firmware/mecanum-fw.hex:i
 
 # PIL=1: processor in the loop, the simulated vehicle runs build/firmware/mecanum-fw.elf (built by build).
-DEMO_ARGS = $(if $(filter 1,$(PIL)),--firmware build/firmware/mecanum-fw.elf)
+# The AVR runner has no sonar bus on the binary's pins yet: its sensors would read dead (fail safe).
+DEMO_ARGS = $(if $(filter 1,$(PIL)),--firmware build/firmware/mecanum-fw.elf --no-sonars)
 demo: build
 	@./build/bin/mecanum demo $(DEMO_ARGS)
 

@@ -155,7 +155,8 @@ TEST(EngineSafety, ACorridorBlockedForAWhileIsWaitedForOrDrivenAround) {
     r.until_ended(80);
     EXPECT_GT(r.moving_clearance(), 0.0) << "seed " << seed << "\n" << r.events();
     EXPECT_TRUE(r.reached()) << "seed " << seed << "\n" << r.events();
-    EXPECT_TRUE(r.in_time()) << "seed " << seed << "\n" << r.events();
+    // Judged: planned + the time the way was blocked (the wall stands 10 s) + 10 s.
+    EXPECT_TRUE(r.in_time(10.0 + 10.0)) << "seed " << seed << "\n" << r.events();
   }
 }
 

@@ -182,7 +182,11 @@ TEST(Pil, AvrBinaryDrivesLikeTheHostCoreAndItsOdometryIsTrue) {
 // the goal metrics of the host-compiled core.
 TEST(Pil, ServiceDrivesASceneToTheGoalOnTheRealBinary) {
   using namespace mecanum::testing;
-  const Scene scene = load_test_scene("thesis-lab");
+  // The AVR runner has no sonar bus on the binary's pins yet (its sensors read
+  // dead, and the service would hold the vehicle, fail safe): no sonars wired,
+  // as `--no-sonars` says on the command line.
+  Scene scene = load_test_scene("thesis-lab");
+  scene.sonars.clear();
   const auto outline = ConfigurationSpace::vehicle_outline(scene);
   const auto wall0 = std::chrono::steady_clock::now();
   ServiceRig rig(scene, 1, false, 1e9, {}, [](WorldConfig& w) { w.vehicle.firmware_elf = kElf; });

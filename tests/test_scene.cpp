@@ -1,3 +1,4 @@
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -313,7 +314,7 @@ TEST(SceneDynamic, RejectsBadDynamicObstaclesAndSonarsWithKeyPathAndReason) {
     many_points += (i ? ", [" : "[") + std::to_string(i) + ", 0, " + std::to_string(i) + "]";
   many_points += "]";
   std::string many_vertices = "[";
-  for (int i = 0; i < 10001; ++i)
+  for (std::size_t i = 0; i <= kMaxPolygonPoints; ++i)
     many_vertices += (i ? ", [" : "[") + std::to_string(1000 * std::cos(i * 1e-3)) + ", " +
                      std::to_string(1000 * std::sin(i * 1e-3)) + "]";
   many_vertices += "]";
@@ -327,7 +328,8 @@ TEST(SceneDynamic, RejectsBadDynamicObstaclesAndSonarsWithKeyPathAndReason) {
       {replace(g, person, many_points),
        "dynamic_obstacles[0].path: has 10001 points, at most 10000"},
       {replace(g, "[[500, -100], [700, -100], [700, 100], [500, 100]]", many_vertices),
-       "dynamic_obstacles[1].points: has 10001 points, at most 10000"},
+       fmt::format("dynamic_obstacles[1].points: has {} points, at most {}", kMaxPolygonPoints + 1,
+                   kMaxPolygonPoints)},
       {replace(g, "[[0, 0, 2], [100, 0, 4], [0, 0, 6]], loop: true", "[[0, 0, 2]], loop: true"),
        "dynamic_obstacles[2].path: a loop needs at least 2 points"},
       {replace(g, "[[0, 0, 2], [100, 0, 4], [0, 0, 6]], loop: true",

@@ -78,4 +78,20 @@ void require_firmware(const std::string& elf) {
   if (auto ok = sim::check_avr_elf(elf); !ok) throw UsageError("--firmware: " + ok.error());
 }
 
+void add_no_sonars_option(CLI::App& app, bool& no_sonars) {
+  app.add_flag("--no-sonars", no_sonars,
+               "drive without the sonars (none wired): no protection against obstacles the "
+               "scene does not hold");
+}
+
+Result<Scene> load_session_scene(const std::string& path, bool no_sonars) {
+  auto loaded = load_scene(path);
+  if (!loaded || !no_sonars || loaded->sonars.empty()) return loaded;
+  Scene scene = std::move(loaded).take();
+  scene.sonars.clear();
+  fmt::print(stderr,
+             "--no-sonars: obstacle protection is OFF; only the scene's obstacles are avoided\n");
+  return Result<Scene>::ok(std::move(scene));
+}
+
 }  // namespace mecanum::cli

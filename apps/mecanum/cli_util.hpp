@@ -7,6 +7,7 @@
 
 #include "core/pose2.hpp"
 #include "core/twist2.hpp"
+#include "planning/scene.hpp"
 
 namespace CLI {
 class App;
@@ -38,5 +39,13 @@ void require_positive(double value, const std::string& what, bool allow_zero = f
 void add_firmware_option(CLI::App& app, std::string& elf);
 /// Throws UsageError with the reason unless `elf` is empty or can be the AVR firmware.
 void require_firmware(const std::string& elf);
+
+/// --no-sonars: the vehicle has no sonars wired (the thesis' vehicle has its RS485 jumpers
+/// on the Bluetooth socket; the AVR binary in simavr has no sonar bus yet). Without it, a
+/// vehicle whose sensors all read dead stays blocked (fail safe).
+void add_no_sonars_option(CLI::App& app, bool& no_sonars);
+/// load_scene(), and with `no_sonars` the scene's sonars cleared (obstacle protection off,
+/// said on stderr).
+Result<Scene> load_session_scene(const std::string& path, bool no_sonars);
 
 }  // namespace mecanum::cli

@@ -36,6 +36,7 @@ struct DemoOptions {
   bool interactive = false;
   std::string scene_out;
   std::string firmware;  ///< AVR ELF for the simulated vehicle (processor in the loop)
+  bool no_sonars = false;
 };
 
 /// 127.0.0.1:8080 when it is free, else any free port (the URL is printed).
@@ -56,7 +57,7 @@ std::string interactive_listen() {
 /// demo --interactive: the simulated lab in this process (the true pose shows on the
 /// console) with the console open, no missions of its own, until Ctrl-C.
 int run_interactive(const DemoOptions& o) {
-  const auto scene = load_scene(o.scene);
+  const auto scene = load_session_scene(o.scene, o.no_sonars);
   if (!scene) throw UsageError(scene.error());
   const std::string listen = o.listen == "127.0.0.1:0" ? interactive_listen() : o.listen;
   parse_listen(listen, "--listen");
@@ -135,7 +136,7 @@ class SimWorldProcess {
 int run_demo(const DemoOptions& o) {
   require_firmware(o.firmware);
   if (o.interactive) return run_interactive(o);
-  const auto scene = load_scene(o.scene);
+  const auto scene = load_session_scene(o.scene, o.no_sonars);
   if (!scene) throw UsageError(scene.error());
   char dir_template[] = "/tmp/mecanum-demo-XXXXXX";
   const char* tmp = mkdtemp(dir_template);
@@ -199,6 +200,7 @@ Command add_demo(CLI::App& parent) {
                 "the simulated lab with the operator console, no missions of its own, until "
                 "Ctrl-C (listens on 127.0.0.1:8080, or a free port)");
   add_firmware_option(*app, o->firmware);
+  add_no_sonars_option(*app, o->no_sonars);
   app->add_option("--scene-out", o->scene_out,
                   "with --interactive: where the console's \"save scene\" writes");
   return {app, [o] { return run_demo(*o); }};

@@ -16,12 +16,12 @@ namespace {
 struct RunCli {
   std::string scene, report, listen, planner = "visibility";
   service::LabConfig lab;
-  bool legacy = false;
+  bool legacy = false, no_sonars = false;
   double tol = service::EngineConfig{}.position_tolerance;
 };
 
 int run_run(RunCli o) {
-  const auto scene = load_scene(o.scene);
+  const auto scene = load_session_scene(o.scene, o.no_sonars);
   if (!scene) throw UsageError(scene.error());
   require_positive(o.lab.body_distance, "--body");
   require_positive(o.lab.body_tolerance, "--body-tol");
@@ -51,6 +51,7 @@ Command add_run(CLI::App& parent) {
   app->add_option("--scene", o->scene,
                   "scene file (its start is ignored: the tracker says where the vehicle is)")
       ->required();
+  add_no_sonars_option(*app, o->no_sonars);
   app->add_option("--tracker", o->lab.tracker_url, "2dTracker base URL")->capture_default_str();
   app->add_option("--body", o->lab.body_distance, "marker distance of the vehicle's body, mm")
       ->capture_default_str();

@@ -25,10 +25,11 @@ struct ServeCli {
   std::string vda_url, manufacturer = "mecanum", serial, vda_version = "2.1", interface_name,
                        map_id = "hall";
   double vda_state_period = 30.0, vda_visualization_period = 0.1;
+  bool no_sonars = false;
 };
 
 int run_serve(ServeCli o) {
-  const auto scene = load_scene(o.scene);
+  const auto scene = load_session_scene(o.scene, o.no_sonars);
   if (!scene) throw UsageError(scene.error());
   require_positive(o.tol, "--tol");
   parse_listen(o.listen, "--listen");
@@ -95,6 +96,7 @@ Command add_serve(CLI::App& parent) {
   app->add_option("--seed", o->seed, "random seed (simulation, planner)")->capture_default_str();
   app->add_flag("--ideal", o->ideal, "simulation without noise, latency or slip");
   add_firmware_option(*app, o->firmware);
+  add_no_sonars_option(*app, o->no_sonars);
   app->add_option("--speed", o->speed, "simulated seconds per wall-clock second")
       ->capture_default_str();
   auto* tracker = app->add_option("--tracker", o->lab.tracker_url, "2dTracker URL (lab)");

@@ -17,14 +17,14 @@ namespace {
 struct SimCli {
   std::string scene, report, listen, planner = "visibility", controller = "ours", firmware;
   std::uint64_t seed = 1;
-  bool ideal = false;
+  bool ideal = false, no_sonars = false;
   double speed = 0;
   std::optional<double> tol;
   double blocked_timeout = 60.0;
 };
 
 int run_sim(const SimCli& o) {
-  const auto scene = load_scene(o.scene);
+  const auto scene = load_session_scene(o.scene, o.no_sonars);
   if (!scene) throw UsageError(scene.error());
   if (o.tol) require_positive(*o.tol, "--tol");
   if (o.speed < 0 || o.speed > 1000)
@@ -64,6 +64,7 @@ Command add_sim(CLI::App& parent) {
       ->capture_default_str();
   app->add_flag("--ideal", o->ideal, "no noise, latency or slip");
   add_firmware_option(*app, o->firmware);
+  add_no_sonars_option(*app, o->no_sonars);
   app->add_option("--speed", o->speed, "simulated seconds per wall second (0: as fast as possible)")
       ->capture_default_str();
   app->add_option("--listen", o->listen, "also serve the HTTP API on HOST:PORT");

@@ -32,7 +32,7 @@ refused demo-huge "more than an AVR firmware" "$bin" demo --scene "$scene" --fir
 refused serve-lab "needs --sim" "$bin" serve --scene "$scene" --tracker http://127.0.0.1:1 --body 53 --serial /dev/null --firmware "$elf"
 
 # The real binary: the goal reached, the true final error within 5 mm.
-timeout 120 "$bin" sim --scene "$scene" --firmware "$elf" --report "$tmp/report" >"$tmp/out" 2>"$tmp/err"
+timeout 120 "$bin" sim --scene "$scene" --firmware "$elf" --no-sonars --report "$tmp/report" >"$tmp/out" 2>"$tmp/err"
 got=$?
 if [ "$got" -ne 0 ] || ! grep -q "AVR firmware" "$tmp/out" || ! grep -q "(true)" "$tmp/out"; then
   echo "FAIL sim-on-the-binary: exit $got"; sed 's/^/  /' "$tmp/out" "$tmp/err"; fail=$((fail + 1))
