@@ -45,7 +45,7 @@ mecanum_test(test_planning
 target_compile_definitions(test_planning PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 mecanum_test(test_firmware_core
-  SOURCES firmware/test_fw_protocol.cpp firmware/test_fw_vehicle.cpp
+  SOURCES firmware/test_fw_protocol.cpp firmware/test_fw_vehicle.cpp firmware/test_fw_sonar.cpp
   LIBS mecanum_fw_core)
 
 # The real firmware ELF in simavr (needs the firmware target and libsimavr). The sanitizer build
@@ -62,8 +62,9 @@ if(NOT MECANUM_SANITIZE)
 endif()
 if(SIMAVR_FOUND AND MECANUM_FIRMWARE_ELF)
   add_executable(test_firmware_simavr firmware/test_fw_simavr.cpp)
-  target_link_libraries(test_firmware_simavr PRIVATE PkgConfig::SIMAVR elf GTest::gtest GTest::gtest_main)
-  target_compile_definitions(test_firmware_simavr PRIVATE MECANUM_FIRMWARE_ELF="${MECANUM_FIRMWARE_ELF}")
+  target_link_libraries(test_firmware_simavr PRIVATE PkgConfig::SIMAVR elf GTest::gtest GTest::gtest_main mecanum_fw_core)
+  target_compile_definitions(test_firmware_simavr PRIVATE MECANUM_FIRMWARE_ELF="${MECANUM_FIRMWARE_ELF}"
+    MECANUM_FIRMWARE_SONAR_ELF="${MECANUM_FIRMWARE_SONAR_ELF}")
   add_dependencies(test_firmware_simavr firmware)
   gtest_discover_tests(test_firmware_simavr DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS simavr)
 endif()

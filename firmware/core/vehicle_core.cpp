@@ -16,10 +16,37 @@ void put_number(Sink& out, float v, uint8_t decimals) {
   out.write(buf);
 }
 
-void put_int(Sink& out, int32_t v) {
+/// A report value clamped to +-limit first: its width is then bounded (kStatusMax).
+/// Not inlined: its float compares would be repeated at every call.
+__attribute__((noinline)) void put_bounded(Sink& out, float v, uint8_t decimals, float limit) {
+  put_number(out, v > limit ? limit : v < -limit ? -limit : v, decimals);
+}
+
+/// Four values with one decimal, comma-separated.
+void put_floats(Sink& out, const float* v, float limit) {
+  for (uint8_t i = 0; i < 4; ++i) {
+    if (i) out.write(",");
+    put_bounded(out, v[i], 1, limit);
+  }
+}
+
+/// "name" then x, y with one decimal and an angle (or rate) with three.
+void put_triple(Sink& out, FStr name, float x, float y, float a, float limit) {
+  out.text(name);
+  put_bounded(out, x, 1, limit);
+  out.write(",");
+  put_bounded(out, y, 1, limit);
+  out.write(",");
+  put_bounded(out, a, 3, limit);
+}
+
+void put_ints(Sink& out, const int32_t* v, uint8_t n) {
   char buf[16];
-  format_fixed(buf, v, 0);
-  out.write(buf);
+  for (uint8_t i = 0; i < n; ++i) {
+    if (i) out.write(",");
+    format_fixed(buf, v[i], 0);
+    out.write(buf);
+  }
 }
 
 FStr state_name(State s) {
@@ -76,7 +103,10 @@ void VehicleCore::begin(const Settings& s, uint32_t now_ms, bool latched) {
   dropped_ = 0;
   settings_changed_ = false;
   notes_ = 0;
+  report_waiting_ = false;
+  report_since_ms_ = now_ms;
   reply_first_ = reply_count_ = list_next_ = 0;
+  sonar_.begin(now_ms);
 }
 
 void VehicleCore::apply_settings() {
@@ -285,10 +315,18 @@ bool VehicleCore::poll(uint32_t now_ms, Sink& out) {
   }
   // A status report waiting for room does not hold up the replies (a '?'
   // every line would starve them); it stays pending, and requests coalesce.
-  if ((notes_ & kNoteStatus) && fits(out, kStatusMax)) {
-    notes_ &= static_cast<uint8_t>(~kNoteStatus);
-    report_status(out);
-    return true;  // one long item per call
+  // But replies back to back (a $$ listing, a burst of lines) would keep the
+  // buffer from draining to kStatusMax for ever: once the report has waited
+  // kReportWaitMs, the replies wait for it.
+  if (notes_ & kNoteStatus) {
+    if (fits(out, kStatusMax)) {
+      notes_ &= static_cast<uint8_t>(~kNoteStatus);
+      report_waiting_ = false;
+      report_status(out, now_ms);
+      return true;  // one long item per call
+    }
+    if (!report_waiting_) report_waiting_ = true, report_since_ms_ = now_ms;
+    if (static_cast<uint32_t>(now_ms - report_since_ms_) >= kReportWaitMs) return true;
   }
   while (reply_count_ != 0) {
     const uint8_t token = replies_[reply_first_];
@@ -311,7 +349,8 @@ bool VehicleCore::poll(uint32_t now_ms, Sink& out) {
     } else if (token != kReplyOk && token != kReplyList) {
       if (!fits(out, 10)) return true;
       out.text(MFW_F("error:"));
-      put_int(out, token);
+      const int32_t code = token;
+      put_ints(out, &code, 1);
       out.text(MFW_F("\r\n"));
     }
     if (token == kReplyOk || token >= kReplyList) {
@@ -406,30 +445,32 @@ void VehicleCore::integrate_odometry() {
   if (odom_phi_ <= -3.14159265f) odom_phi_ += 6.28318531f;
 }
 
-void VehicleCore::report_status(Sink& out) const {
+void VehicleCore::report_status(Sink& out, uint32_t now_ms) const {
+  // Few calls, each shared (flash is the scarce resource): a field is its
+  // name and a comma-separated list.
   out.text(MFW_F("<"));
   out.text(state_name(state_));
   const BodyTwist v = ramped();
-  out.text(MFW_F("|V:"));
-  put_number(out, v.vx, 1), out.text(MFW_F(",")), put_number(out, v.vy, 1);
-  out.text(MFW_F(","));
-  put_number(out, v.omega, 3);
+  // The ramped twist is saturated (wheel limit <= 5000 mm/s, L >= 2 mm): the
+  // clamps never bind; they bound the report's length.
+  put_triple(out, MFW_F("|V:"), v.vx, v.vy, v.omega, 9999.9f);
   out.text(MFW_F("|W:"));
-  for (uint8_t i = 0; i < 4; ++i) {
-    if (i) out.text(MFW_F(","));
-    put_number(out, wheel_speed_[i], 1);
-  }
+  put_floats(out, wheel_speed_, 99999.9f);  // 100 m/s: never a real wheel
   out.text(MFW_F("|C:"));
-  for (uint8_t i = 0; i < 4; ++i) {
-    if (i) out.text(MFW_F(","));
-    put_int(out, counts_[i]);
-  }
-  out.text(MFW_F("|O:"));
-  put_number(out, odom_x_, 1), out.text(MFW_F(",")), put_number(out, odom_y_, 1);
-  out.text(MFW_F(","));
-  put_number(out, odom_phi_, 3);
+  put_ints(out, counts_, 4);
+  put_triple(out, MFW_F("|O:"), odom_x_, odom_y_, odom_phi_, 3e38f);
   out.text(MFW_F("|R:"));
-  put_int(out, rx_overruns_);
+  const int32_t overruns = rx_overruns_;
+  put_ints(out, &overruns, 1);
+  int32_t range[kSonarCount], age[kSonarCount];
+  for (uint8_t i = 0; i < kSonarCount; ++i) {
+    range[i] = sonar_.range_mm(i);
+    age[i] = sonar_.age_ms(i, now_ms);
+  }
+  out.text(MFW_F("|U:"));
+  put_ints(out, range, kSonarCount);
+  out.text(MFW_F("|UA:"));
+  put_ints(out, age, kSonarCount);
   out.text(MFW_F(">\r\n"));
 }
 
