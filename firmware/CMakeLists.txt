@@ -22,6 +22,13 @@ set(FW_FLAGS
   # (-mcall-prologues, ~950 bytes; ISRs are not affected) and call -> rcall
   # relaxation by the linker (-mrelax, ~270 bytes).
   -mcall-prologues -mrelax
+  # Whole-program optimisation (-flto) with inlining only where it saves
+  # (small and called-once functions stay calls: inlined, they are copied
+  # into each caller) and without GCSE/loop-invariant hoisting (they spill
+  # registers on the AVR): ~600 bytes together. -mstrict-X: pointer accesses
+  # through X only where the chip can (no emulated displacement, ~120 bytes).
+  -flto -fno-inline-small-functions -fno-inline-functions-called-once
+  -fno-gcse -fno-move-loop-invariants -mstrict-X
   -ffunction-sections -fdata-sections -Wall -Wextra -Werror
   -I${CMAKE_CURRENT_SOURCE_DIR}/core -I${CMAKE_CURRENT_SOURCE_DIR}/avr)
 add_custom_command(
@@ -33,21 +40,5 @@ add_custom_command(
   DEPENDS ${FW_SOURCES} ${FW_HEADERS}
   COMMENT "Building firmware mecanum-fw.elf (ATmega328P)"
   VERBATIM)
-# The same firmware serving the sonar bus (software UART on D6/D13,
-# docs/hardware.md). It does not fit the project's 16 KB flash budget yet
-# (about 17.8 KB of the chip's 32 KB), so it is a second build: the budgeted
-# mecanum-fw.elf reports every sonar dead (-1) until it is made to fit.
-set(FW_SONAR_ELF ${FW_DIR}/mecanum-fw-sonar.elf)
-set(FW_SONAR_HEX ${FW_DIR}/mecanum-fw-sonar.hex)
-add_custom_command(
-  OUTPUT ${FW_SONAR_ELF} ${FW_SONAR_HEX}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${FW_DIR}
-  COMMAND ${AVR_GXX} ${FW_FLAGS} -DMECANUM_FW_SONAR=1 ${FW_SOURCES} -Wl,--gc-sections -o ${FW_SONAR_ELF}
-  COMMAND ${AVR_OBJCOPY} -O ihex -R .eeprom ${FW_SONAR_ELF} ${FW_SONAR_HEX}
-  COMMAND ${AVR_SIZE} -C --mcu=atmega328p ${FW_SONAR_ELF}
-  DEPENDS ${FW_SOURCES} ${FW_HEADERS}
-  COMMENT "Building firmware mecanum-fw-sonar.elf (ATmega328P, sonar bus)"
-  VERBATIM)
-add_custom_target(firmware ALL DEPENDS ${FW_ELF} ${FW_HEX} ${FW_SONAR_ELF} ${FW_SONAR_HEX})
+add_custom_target(firmware ALL DEPENDS ${FW_ELF} ${FW_HEX})
 set(MECANUM_FIRMWARE_ELF ${FW_ELF} PARENT_SCOPE)
-set(MECANUM_FIRMWARE_SONAR_ELF ${FW_SONAR_ELF} PARENT_SCOPE)

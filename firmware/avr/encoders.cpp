@@ -27,9 +27,7 @@ ISR(PCINT2_vect) {
   const uint8_t changed = static_cast<uint8_t>(now ^ last_d);
   const uint8_t fwd = static_cast<uint8_t>(now ^ (last_d >> 1));
   last_d = now;
-#if MECANUM_FW_SONAR
   if (changed & _BV(PD6)) soft_uart::on_pin_change(now);
-#endif
   if (changed & 0x30) {
     if (fwd & 0x10)
       ++count1;

@@ -28,7 +28,6 @@ class UartSink final : public mecanum_fw::Sink {
 mecanum_fw::VehicleCore core;
 UartSink sink;
 
-#if MECANUM_FW_SONAR
 /// The sonar bus master's port: the software UART on D6/D13.
 class SonarWire final : public mecanum_fw::SonarPort {
  public:
@@ -36,7 +35,6 @@ class SonarWire final : public mecanum_fw::SonarPort {
   bool read(uint8_t& byte) override { return soft_uart::read(byte); }
 };
 SonarWire sonar_wire;
-#endif
 
 }  // namespace
 
@@ -75,16 +73,11 @@ mecanum_fw::FStr reset_cause(uint8_t f) {
 }  // namespace
 
 int main() {
-#if !MECANUM_FW_SONAR
-  DDRB |= _BV(PB5);  // D13: the heartbeat LED (with the sonar bus: the transceiver's direction)
-#endif
   motors::init();
   encoders::init();  // before soft_uart::init(): both use PCMSK2
   clock::init();     // before soft_uart::init(): it runs the bit clock
   uart::init();
-#if MECANUM_FW_SONAR
-  soft_uart::init();
-#endif
+  soft_uart::init();  // D13 is the transceiver's direction (no heartbeat LED)
   mecanum_fw::Settings settings;
   const bool stored = settings_store::load(settings);
   sei();
@@ -106,9 +99,6 @@ int main() {
   wdt_enable(WDTO_250MS);  // a hung loop resets the MCU (motors off at reset)
 
   uint32_t next_tick = clock::millis() + mecanum_fw::kTickMs;
-#if !MECANUM_FW_SONAR
-  uint8_t heartbeat = 0;
-#endif
   for (;;) {
     wdt_reset();
     if (motors::take_estop()) core.estop();  // the ISR already switched the motors off
@@ -125,19 +115,11 @@ int main() {
       core.tick_control(now, counts, pwm);
       motors::set(pwm);  // before the odometry: encoders to PWM in ~0.2 ms
       core.tick_rest(now);
-#if !MECANUM_FW_SONAR
-      if (++heartbeat >= 50) {  // 1 Hz blink: the loop is alive
-        heartbeat = 0;
-        PORTB ^= _BV(PB5);
-      }
-#endif
       continue;
     }
     settings_store::poll();
     if (ahead < kJobSlackMs) continue;  // a job now could delay the tick
-#if MECANUM_FW_SONAR
     core.sonar().poll(now, sonar_wire);  // bounded: at most 16 bytes, one frame queued
-#endif
     core.set_rx_overruns(uart::overruns());
     if (uart::available()) core.link_busy(now);  // unread bytes: a backlog, not a quiet link
     if (ahead >= kOutputSlackMs) core.poll(now, sink);

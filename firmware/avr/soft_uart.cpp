@@ -2,8 +2,6 @@
 
 #include <avr/interrupt.h>
 
-#if MECANUM_FW_SONAR
-
 namespace {
 
 constexpr uint8_t kRxBit = _BV(PD6), kDirBit = _BV(PB5);
@@ -133,4 +131,3 @@ uint8_t errors() {
 
 }  // namespace soft_uart
 
-#endif  // MECANUM_FW_SONAR

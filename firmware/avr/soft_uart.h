@@ -14,12 +14,6 @@
 #include <avr/io.h>
 #include <stdint.h>
 
-/// 1: the sonar bus is served (the mecanum-fw-sonar build); 0: the core
-/// reports every sonar dead (-1). See firmware/CMakeLists.txt for why two builds.
-#ifndef MECANUM_FW_SONAR
-#define MECANUM_FW_SONAR 0
-#endif
-
 namespace soft_uart {
 
 void init();

@@ -52,22 +52,31 @@ uint8_t setting_decimals(uint8_t id) {
   return id < kSettingCount && desc(id).type == kReal ? 4 : 0;
 }
 
+namespace {
+
+// A record in flash copied at once (flash: ~130 bytes less than a store per field).
+const Settings kDefaults MFW_FLASH = {
+    0.1363f,  // kp
+    6.82f,    // ki
+    100.0f,   // wheel_diameter
+    600.0f,   // wheel_limit
+    150.0f,   // half_base
+    150.0f,   // half_span
+    800.0f,   // accel
+    8.0f,     // alpha
+    2500.0f,  // stop_decel: 600 mm/s to rest in 0.24 s, inside the 300 ms the watchdog promises
+    3072,     // counts_per_rev
+    500,      // timeout_ms
+    0,        // telemetry_ms
+    231,      // channel_order: 0,2,3,1: motors 1..4 = FL, RL, RR, FR (vendor wiring)
+    255,      // max_pwm
+    12,       // channel_signs: channels 3 and 4 (the right side) mirrored
+};
+
+}  // namespace
+
 void settings_defaults(Settings& s) {
-  s.kp = 0.1363f;
-  s.ki = 6.82f;
-  s.wheel_diameter = 100.0f;
-  s.counts_per_rev = 3072;
-  s.wheel_limit = 600.0f;
-  s.half_base = 150.0f;
-  s.half_span = 150.0f;
-  s.accel = 800.0f;
-  s.alpha = 8.0f;
-  s.stop_decel = 2500.0f;  // 600 mm/s to rest in 0.24 s: inside the 300 ms the watchdog promises
-  s.timeout_ms = 500;
-  s.telemetry_ms = 0;
-  s.max_pwm = 255;
-  s.channel_order = 231;  // 0,2,3,1: motors 1..4 = FL, RL, RR, FR (vendor wiring)
-  s.channel_signs = 12;   // channels 3 and 4 (the right side) mirrored
+  flash_copy(&s, &kDefaults, sizeof s);
 }
 
 float setting_get(const Settings& s, uint8_t id) {

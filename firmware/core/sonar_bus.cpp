@@ -1,24 +1,21 @@
 #include "sonar_bus.h"
 
+#include <string.h>
+
 namespace mecanum_fw {
 
 void SonarBus::begin(uint32_t now_ms) {
+  // All zero (no reading, no misses: pinged at once, dead only after
+  // kDeadAfterMisses misses; idle), then the clocks.
+  static_assert(__is_trivially_copyable(SonarBus), "begin() zero-fills the bus");
+  memset(static_cast<void*>(this), 0, sizeof *this);
   for (uint8_t i = 0; i < kSonarCount; ++i) {
-    Sensor& s = sensors_[i];
-    s.taken_ms = now_ms;
-    s.probed_ms = static_cast<uint16_t>(now_ms);
-    s.range_mm = 0;
-    s.misses = 0;  // pinged at once; dead only after kDeadAfterMisses misses
-    s.valid = false;
+    sensors_[i].taken_ms = now_ms;
+    sensors_[i].probed_ms = static_cast<uint16_t>(now_ms);
   }
   ping_ms_ = now_ms;
   asked_ms_ = static_cast<uint16_t>(now_ms);
-  pings_ = sum_ = 0;
-  matched_ = 0;
-  dist_ = 0;
-  phase_ = kIdle;
   current_ = kSonarCount - 1;  // the round robin starts at sensor 0
-  pinged_ = false;
 }
 
 bool SonarBus::command(SonarPort& port, uint8_t cmd) {

@@ -1,9 +1,16 @@
 #include "vehicle_core.h"
 
 #include <math.h>
+#include <string.h>
 
 namespace mecanum_fw {
 namespace {
+
+/// x to the nearest integer, halves away from zero: lroundf without the
+/// library's general version (flash); |x| < 2^31 (the callers' ranges).
+__attribute__((noinline)) int32_t round_int(float x) {
+  return static_cast<int32_t>(x < 0 ? x - 0.5f : x + 0.5f);
+}
 
 /// Room a reply needs; the core writes it only when the sink has that much.
 bool fits(const Sink& out, uint8_t n) {
@@ -83,29 +90,14 @@ void Sink::text(FStr s) {
 }
 
 void VehicleCore::begin(const Settings& s, uint32_t now_ms, bool latched) {
+  // All state zero first (one loop instead of a store per member: flash),
+  // then what is not: the settings, the state and the clocks.
+  static_assert(__is_trivially_copyable(VehicleCore), "begin() zero-fills the core");
+  memset(static_cast<void*>(this), 0, sizeof *this);
   settings_ = s;
-  target_ = current_ = step_ = FixedTwist{0, 0, 0};
-  q_per_mmps_ = 0;
-  apply_settings();
+  apply_settings();  // q_per_mmps_ == 0: starts at rest
   state_ = latched ? State::kAlarm : State::kIdle;
-  last_motion_ms_ = last_telemetry_ms_ = last_rx_ms_ = held_since_ms_ = now_ms;
-  have_counts_ = false;
-  for (uint8_t i = 0; i < 4; ++i) {
-    delta_[i] = 0;
-    last_counts_[i] = counts_[i] = 0;
-    wheel_speed_[i] = 0;
-  }
-  cos_phi_ = 1, sin_phi_ = 0;
-  odom_x_ = odom_y_ = odom_phi_ = 0;
-  held_ = held_stop_ = draining_ = false;
-  superseded_ = rx_overruns_ = 0;
-  line_len_ = 0;
-  dropped_ = 0;
-  settings_changed_ = false;
-  notes_ = 0;
-  report_waiting_ = false;
-  report_since_ms_ = now_ms;
-  reply_first_ = reply_count_ = list_next_ = 0;
+  last_motion_ms_ = last_telemetry_ms_ = last_rx_ms_ = held_since_ms_ = report_since_ms_ = now_ms;
   sonar_.begin(now_ms);
 }
 
@@ -118,17 +110,24 @@ void VehicleCore::apply_settings() {
   geometry_.wheel_limit = settings_.wheel_limit;
   settings_channels(settings_, geometry_.channel_wheel, geometry_.channel_sign);
   const float dt = kTickMs * 0.001f;
-  q_per_mmps_ = settings_.counts_per_rev / (3.14159265f * settings_.wheel_diameter) * dt * 256.0f;
-  const int32_t gain_p = static_cast<int32_t>(lroundf(settings_.kp / q_per_mmps_ * 65536.0f));
-  const int32_t gain_i = static_cast<int32_t>(lroundf(settings_.ki * dt / q_per_mmps_ * 65536.0f));
+  const float mm_per_count = 3.14159265f * settings_.wheel_diameter / settings_.counts_per_rev;
+  q_per_mmps_ = dt * 256.0f / mm_per_count;
+  mmps_per_count_ = mm_per_count / dt;
+  mm_per_4counts_ = 0.25f * mm_per_count;  // the forward kinematics' sums are 4 x
+  const int32_t gain_p = round_int(settings_.kp / q_per_mmps_ * 65536.0f);
+  const int32_t gain_i = round_int(settings_.ki * dt / q_per_mmps_ * 65536.0f);
   for (uint8_t i = 0; i < 4; ++i) {
     pi_[i].configure(gain_p, gain_i, settings_.max_pwm);
   }
-  const float l = settings_.half_base + settings_.half_span;
-  current_ = FixedTwist{static_cast<int32_t>(lroundf(current.vx * q_per_mmps_)),
-                        static_cast<int32_t>(lroundf(current.vy * q_per_mmps_)),
-                        static_cast<int32_t>(lroundf(current.omega * l * q_per_mmps_))};
+  rad_per_4counts_ = mm_per_4counts_ / (settings_.half_base + settings_.half_span);
+  current_ = to_fixed(current.vx, current.vy, current.omega);
   set_target(target.vx, target.vy, target.omega, state_ != State::kRun);
+}
+
+VehicleCore::FixedTwist VehicleCore::to_fixed(float vx, float vy, float omega) const {
+  const float q = q_per_mmps_;
+  return FixedTwist{round_int(vx * q), round_int(vy * q),
+                    round_int(omega * (settings_.half_base + settings_.half_span) * q)};
 }
 
 BodyTwist VehicleCore::to_body(const FixedTwist& t) const {
@@ -141,14 +140,13 @@ void VehicleCore::set_target(float vx, float vy, float omega, bool stopping) {
   // feasible twists, and the wheel-speed peak |vx| + |vy| + L|w| is convex, so
   // every ramped twist is feasible too): no division in the control tick.
   const float scale = mecanum_saturation_scale(geometry_, vx, vy, omega);
-  const float l = settings_.half_base + settings_.half_span, q = q_per_mmps_;
-  target_ = FixedTwist{static_cast<int32_t>(lroundf(vx * scale * q)),
-                       static_cast<int32_t>(lroundf(vy * scale * q)),
-                       static_cast<int32_t>(lroundf(omega * scale * l * q))};
+  target_ = to_fixed(vx * scale, vy * scale, omega * scale);
   // Per-tick step towards it: translation by accel (direction kept), rotation by alpha.
-  const float dt = kTickMs * 0.001f;
-  const float lin = (stopping ? settings_.stop_decel : settings_.accel) * dt * q;
-  const float rot = (stopping ? settings_.stop_decel : settings_.alpha * l) * dt * q;
+  const float per_tick = kTickMs * 0.001f * q_per_mmps_;  // mm/s^2 -> Q8 counts/tick per tick
+  const float lin = (stopping ? settings_.stop_decel : settings_.accel) * per_tick;
+  const float rot =
+      (stopping ? settings_.stop_decel : settings_.alpha * (settings_.half_base + settings_.half_span)) *
+      per_tick;
   const float dx = static_cast<float>(target_.vx - current_.vx),
               dy = static_cast<float>(target_.vy - current_.vy);
   const float d = sqrtf(dx * dx + dy * dy);
@@ -167,8 +165,9 @@ void VehicleCore::estop() {
 }
 
 bool VehicleCore::at_rest() const {
-  return state_ != State::kRun && !held_ && current_.vx == 0 && current_.vy == 0 &&
-         current_.w == 0 && target_.vx == 0 && target_.vy == 0 && target_.w == 0;
+  // One OR of the six words instead of six compares (flash).
+  return state_ != State::kRun && !held_ &&
+         (current_.vx | current_.vy | current_.w | target_.vx | target_.vy | target_.w) == 0;
 }
 
 void VehicleCore::receive(char c, uint32_t now_ms) {
@@ -409,7 +408,7 @@ void VehicleCore::control(uint32_t now_ms, const int32_t counts[4], int16_t pwm[
   current_.vy = approach(current_.vy, target_.vy, step_.vy);
   current_.w = approach(current_.w, target_.w, step_.w);
 
-  if (state_ == State::kAlarm || (current_.vx == 0 && current_.vy == 0 && current_.w == 0)) {
+  if (state_ == State::kAlarm || (current_.vx | current_.vy | current_.w) == 0) {
     for (uint8_t i = 0; i < 4; ++i) {
       pwm[i] = 0;  // no command: motors off, not held by the PI
       pi_[i].reset();
@@ -424,22 +423,28 @@ void VehicleCore::control(uint32_t now_ms, const int32_t counts[4], int16_t pwm[
 }
 
 void VehicleCore::integrate_odometry() {
-  const float dt = kTickMs * 0.001f;
-  const float mm_per_count = 3.14159265f * settings_.wheel_diameter / settings_.counts_per_rev;
-  for (uint8_t i = 0; i < 4; ++i)
-    wheel_speed_[i] = static_cast<float>(delta_[i]) * mm_per_count / dt;
-  float vx, vy, w;
-  mecanum_forward(geometry_, wheel_speed_, vx, vy, w);
-  // Heading as a unit vector, rotated by a small angle each tick (no sin/cos
-  // per tick), renormalised to stop drift; position with the midpoint heading.
-  const float dphi = w * dt;
-  const float c_new = cos_phi_ - sin_phi_ * dphi, s_new = sin_phi_ + cos_phi_ * dphi;
-  const float norm = 1.5f - 0.5f * (c_new * c_new + s_new * s_new);
-  const float cm = 0.5f * (cos_phi_ + c_new * norm), sm = 0.5f * (sin_phi_ + s_new * norm);
-  odom_x_ += (cm * vx - sm * vy) * dt;
-  odom_y_ += (sm * vx + cm * vy) * dt;
-  cos_phi_ = c_new * norm;
-  sin_phi_ = s_new * norm;
+  // The forward kinematics (mecanum_forward's rows) on the tick's encoder
+  // counts, in integer adds; floats only for the three sums' scaling and the
+  // heading (an int8 row sign times a float wheel speed costs a float multiply).
+  int32_t sx = 0, sy = 0, sw = 0;
+  for (uint8_t i = 0; i < 4; ++i) {
+    wheel_speed_[i] = static_cast<float>(delta_[i]) * mmps_per_count_;
+    int8_t a, b, c;
+    mecanum_row(geometry_.channel_wheel[i], a, b, c);
+    const int32_t d = geometry_.channel_sign[i] < 0 ? -delta_[i] : delta_[i];
+    sx += d;  // a is +1 for every wheel
+    sy += b < 0 ? -d : d;
+    sw += c < 0 ? -d : d;
+  }
+  const float dx = static_cast<float>(sx) * mm_per_4counts_;  // this tick's travel, vehicle frame
+  const float dy = static_cast<float>(sy) * mm_per_4counts_;
+  const float dphi = static_cast<float>(sw) * rad_per_4counts_;
+  // Position with the midpoint heading. sin/cos of the heading itself (~0.2 ms
+  // together, after the PWM is written): fewer float operations, and so less
+  // flash, than rotating and renormalising a unit vector each tick.
+  const float mid = odom_phi_ + 0.5f * dphi, c = cosf(mid), s = sinf(mid);
+  odom_x_ += c * dx - s * dy;
+  odom_y_ += s * dx + c * dy;
   odom_phi_ += dphi;
   if (odom_phi_ > 3.14159265f) odom_phi_ -= 6.28318531f;
   if (odom_phi_ <= -3.14159265f) odom_phi_ += 6.28318531f;

@@ -166,6 +166,8 @@ class VehicleCore {
   /// Odometry from the measured wheels (float, after the control part).
   void integrate_odometry();
   BodyTwist to_body(const FixedTwist& t) const;
+  /// mm/s, rad/s -> the wheel loop's units (rounded); the inverse of to_body.
+  __attribute__((noinline)) FixedTwist to_fixed(float vx, float vy, float omega) const;
 
   // No default member initializers: the AVR's static instance is then
   // zero-initialized in .bss instead of by start-up code; begin() sets everything.
@@ -176,9 +178,12 @@ class VehicleCore {
   // Fixed-point wheel loop (set by apply_settings): mm/s -> Q8 counts/tick,
   // PI gains in Q16 PWM per Q8 count/tick, integrals in Q16 PWM.
   float q_per_mmps_;
+  // Odometry scales (set by apply_settings): wheel speed (mm/s) per count in a
+  // tick, and a quarter count's travel (mm) and turn (rad): the forward
+  // kinematics' sums are 4 x the body motion.
+  float mmps_per_count_, mm_per_4counts_, rad_per_4counts_;
   WheelPi pi_[4];
   int16_t delta_[4];
-  float cos_phi_, sin_phi_;
   uint32_t last_motion_ms_, last_telemetry_ms_, last_rx_ms_, held_since_ms_;
   int32_t last_counts_[4], counts_[4];
   bool have_counts_;

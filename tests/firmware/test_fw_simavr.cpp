@@ -233,18 +233,28 @@ TEST(FwSimavr, SettingsPersistInEepromAndInvalidEepromLoadsDefaults) {
   EXPECT_NE(f.take_output().find("$10=500\r\n"), std::string::npos);
 }
 
-TEST(FwSimavr, HeartbeatLedBlinksAt1Hz) {
+// D13 was the heartbeat LED; with the sonar bus it is the RS485 transceiver's
+// direction (docs/hardware.md): an output, driving only while a frame goes out
+// (a trigger or getDist frame every ~36 ms, 2.6 ms each at 19200 baud).
+TEST(FwSimavr, D13DrivesTheSonarTransceiverOnlyWhileAFrameGoesOut) {
   auto f = booted();
-  int toggles = 0;
+  ASSERT_TRUE(f->reg(0x24) & (1 << 5)) << "DDRB5: D13 not an output";
+  int high = 0, rises = 0, samples = 0;
   bool last = f->reg(0x25) & (1 << 5);
-  for (int k = 0; k < 250; ++k) {  // 2.5 s
-    f->run_ms(10);
+  for (; samples < 20000; ++samples) {  // 2 s in 0.1 ms steps
+    f->run_ms(0.1);
     const bool now = f->reg(0x25) & (1 << 5);
-    toggles += now != last;
+    high += now;
+    rises += now && !last;
     last = now;
   }
-  EXPECT_GE(toggles, 4);  // every 0.5 s
-  EXPECT_LE(toggles, 6);
+  // No sensor answers here: every frame is a ping or a getDist of the round
+  // robin (dead sensors are re-probed every 2 s), so the bus is driven a few
+  // percent of the time and never held.
+  EXPECT_GE(rises, 5);
+  EXPECT_GT(high, 0);
+  EXPECT_LT(high, samples / 5);
+  EXPECT_FALSE(last && high == samples);
 }
 
 // ---------------------------------------------------------------------------
