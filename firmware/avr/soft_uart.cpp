@@ -14,9 +14,16 @@ volatile uint8_t rx_buf[kRxSize], rx_head, rx_tail;
 volatile uint8_t shift, bit;  // the byte in flight and its bit (0 = start)
 volatile uint8_t sending, receiving, lost;
 
+/// Timer0 count `ticks` after `from`, modulo the period. In 16 bits: OCR0B +
+/// 13 and TCNT0 + 19 pass 255 near the end of the period (in 8 bits they
+/// wrapped there and the bit clock slipped by half a bit).
+uint8_t ahead(uint8_t from, uint8_t ticks) {
+  const uint16_t t = static_cast<uint16_t>(from + ticks);
+  return static_cast<uint8_t>(t >= kTop ? t - kTop : t);
+}
+
 uint8_t after(uint8_t ticks) {
-  const uint8_t t = static_cast<uint8_t>(OCR0B + ticks);
-  return t >= kTop ? static_cast<uint8_t>(t - kTop) : t;
+  return ahead(OCR0B, ticks);
 }
 
 void listen() {
@@ -79,9 +86,7 @@ namespace soft_uart {
 void on_pin_change(uint8_t pind) {
   if (sending || receiving || (pind & kRxBit)) return;  // not a start bit's falling edge
   // Now (within a few us of the edge) + 1.5 bits = the middle of data bit 1.
-  uint8_t t = static_cast<uint8_t>(TCNT0 + kBitTicks + kBitTicks / 2);
-  if (t >= kTop) t = static_cast<uint8_t>(t - kTop);
-  OCR0B = t;
+  OCR0B = ahead(TCNT0, kBitTicks + kBitTicks / 2);
   receiving = 1;
   bit = 0;
   PCMSK2 &= static_cast<uint8_t>(~_BV(PCINT22));
@@ -109,9 +114,7 @@ bool send(const uint8_t* bytes, uint8_t n) {
   shift = bytes[0];
   bit = 0;
   sending = 1;
-  uint8_t t = static_cast<uint8_t>(TCNT0 + 2);  // the start bit in 8 us
-  if (t >= kTop) t = static_cast<uint8_t>(t - kTop);
-  OCR0B = t;
+  OCR0B = ahead(TCNT0, 2);  // the start bit in 8 us
   TIFR0 = _BV(OCF0B);
   TIMSK0 |= _BV(OCIE0B);
   SREG = sreg;

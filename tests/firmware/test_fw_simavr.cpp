@@ -830,7 +830,12 @@ struct Ocr0bAsOnTheChip {
   avr_timer_t* timer;
   explicit Ocr0bAsOnTheChip(avr_t* a) : avr(a) {
     auto& w = avr->io[AVR_DATA_TO_IO(kOcr0b)].w;
-    timer = static_cast<avr_timer_t*>(w.param);
+    // simavr registers an OCR's write handler with its comparator (not the
+    // timer) as the parameter; the timer is the comparator's parent.
+    auto* comp = static_cast<avr_timer_comp_t*>(w.param);
+    if (comp == nullptr || comp->r_ocr != kOcr0b || &comp->timer->comp[AVR_TIMER_COMPB] != comp)
+      throw std::runtime_error("simavr: OCR0B's write handler is not Timer0's comparator B");
+    timer = comp->timer;
     w.c = on_write;
     w.param = this;
   }
@@ -901,12 +906,18 @@ struct SonarPins {
     return v;
   }
   void decode(avr_cycle_count_t now) {
+    if (getenv("SONAR_DEBUG")) {
+      int last = -1; double t0 = line.empty() ? 0 : static_cast<double>(line[0].first);
+      for (const auto& [c, l] : line) if (l != last) { std::printf("  %d@%.2f", l, (c - t0) / kBit); last = l; }
+      std::printf("\n");
+    }
     for (std::size_t i = 1; i < line.size(); ++i) {
       if (!(line[i - 1].second == 1 && line[i].second == 0)) continue;
       const double start = static_cast<double>(line[i].first);
       int byte = 0;
       for (int k = 0; k < 8; ++k) byte |= level_at(start + (1.5 + k) * kBit) << k;
       if (level_at(start + 9.5 * kBit) != 1) ++bad_bytes;
+      if (getenv("SONAR_DEBUG")) std::printf("byte %02x stop %d at %.3f ms\n", byte, level_at(start + 9.5 * kBit), start / 16e3);
       mecanum_fw::SonarFrame fr{};
       if (decoder.feed(static_cast<uint8_t>(byte), fr)) heard(fr, now);
       while (i < line.size() && static_cast<double>(line[i].first) < start + 9.5 * kBit) ++i;
@@ -948,7 +959,7 @@ struct SonarPins {
 
 /// The sonar build with its bus attached from power-on.
 struct SonarRig {
-  std::unique_ptr<Firmware> f = std::make_unique<Firmware>(MECANUM_FIRMWARE_SONAR_ELF);
+  std::unique_ptr<Firmware> f = std::make_unique<Firmware>(MECANUM_FIRMWARE_ELF);
   std::unique_ptr<SonarPins> pins;
   SonarPins& bus;
   // The pins attach after simavr's power-on reset (the first instructions; cycle timers
@@ -970,7 +981,7 @@ std::string last_report(const std::string& out) {
 
 }  // namespace
 
-TEST(FwSimavrSonar, DISABLED_RangesAppearInTheStatusReportAndADeadSensorIsSkipped) {
+TEST(FwSimavrSonar, RangesAppearInTheStatusReportAndADeadSensorIsSkipped) {
   SonarRig rig;
   auto& f = rig.f;
   auto& bus = rig.bus;
@@ -1003,7 +1014,7 @@ TEST(FwSimavrSonar, DISABLED_RangesAppearInTheStatusReportAndADeadSensorIsSkippe
   (void)silent;
 }
 
-TEST(FwSimavrSonar, DISABLED_EStopAndControlPeriodWhileTheBusIsBusy) {
+TEST(FwSimavrSonar, EStopAndControlPeriodWhileTheBusIsBusy) {
   SonarRig rig;
   auto& f = rig.f;
   auto& bus = rig.bus;
@@ -1032,4 +1043,18 @@ TEST(FwSimavrSonar, DISABLED_EStopAndControlPeriodWhileTheBusIsBusy) {
   }
   EXPECT_GE(bus.triggers.size(), 20u);
   EXPECT_EQ(bus.bad_bytes, 0);
+}
+TEST(FwSimavrSonar, ZzDebug) {
+  SonarRig rig;
+  auto& f = rig.f;
+  auto& bus = rig.bus;
+  bus.cm = {{0x11, 42}, {0x12, 150}, {0x13, 0xFFFF}, {0x14, 299}};
+  uint32_t wdr = f->symbol("main");
+  (void)wdr;
+  f->run_ms(250);
+  for (int k = 0; k < 2000; ++k) {
+    f->run_ms(0.01);
+    std::printf("t=%.1f pc=%04x sp=%02x%02x trig=%zu asks=%zu out=%zu\n", f->time_ms(), f->avr()->pc, f->reg(0x5E), f->reg(0x5D), bus.triggers.size(), bus.asks.size(), f->output().size());
+    std::fflush(stdout);
+  }
 }
