@@ -27,7 +27,11 @@ ISR(PCINT2_vect) {
   const uint8_t changed = static_cast<uint8_t>(now ^ last_d);
   const uint8_t fwd = static_cast<uint8_t>(now ^ (last_d >> 1));
   last_d = now;
-  if (changed & _BV(PD6)) soft_uart::on_pin_change(now);
+  // D6 low: maybe a start bit. Not `changed`: PCINT22 is masked while a byte
+  // is received, so last_d still holds the previous start bit's 0 and the
+  // next start bit would look like no change (every second byte was lost).
+  // on_pin_change() ignores a low level while it sends or receives.
+  if (!(now & _BV(PD6))) soft_uart::on_pin_change(now);
   if (changed & 0x30) {
     if (fwd & 0x10)
       ++count1;

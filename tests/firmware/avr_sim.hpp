@@ -149,7 +149,21 @@ class Firmware {
   }
 
   /// Sets encoder pins directly (port 'C' or 'D', bit) for ISR measurements.
+  /// The pin is then driven from outside: simavr re-raises an input pin with
+  /// its pull-up on to 1 at every write of its PORT register unless the pin is
+  /// declared external (with its level), so an encoder or bus pin the firmware
+  /// pulls up would read 1 again whenever the firmware writes another bit of
+  /// the port (the soft UART writes PORTD every bit).
   void set_pin(char port, int bit, int level) {
+    const int k = port - 'A';
+    external_mask_[k] = static_cast<uint8_t>(external_mask_[k] | (1u << bit));
+    external_value_[k] = static_cast<uint8_t>(level ? external_value_[k] | (1u << bit)
+                                                    : external_value_[k] & ~(1u << bit));
+    avr_ioport_external_t ext{};
+    ext.name = static_cast<unsigned long>(port);
+    ext.mask = external_mask_[k];
+    ext.value = external_value_[k];
+    avr_ioctl(avr_, AVR_IOCTL_IOPORT_SET_EXTERNAL(port), &ext);
     avr_raise_irq(avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(port), bit), level);
   }
 
@@ -245,6 +259,7 @@ class Firmware {
   std::vector<uint32_t> wdr_at_;
   double position_[4] = {0, 0, 0, 0};
   int phase_[4] = {0, 0, 0, 0};
+  uint8_t external_mask_[8] = {}, external_value_[8] = {};  // ports A..H, set_pin()
 };
 
 }  // namespace avrsim

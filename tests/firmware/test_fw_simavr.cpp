@@ -46,6 +46,19 @@ long cycles_of_next_call(Firmware& f, const char* symbol, long wait_cycles = 160
   return static_cast<long>(f.avr()->cycle - start);
 }
 
+/// Cycles of the next run of the interrupt at `vector` (its number): from the
+/// vector to past its reti, + 4 for the hardware's entry; -1 if none comes.
+long cycles_of_next_isr(Firmware& f, uint32_t vector, long wait_cycles = 16000 * 20) {
+  if (!f.run_until_pc(vector * 4, wait_cycles)) return -1;
+  const auto start = f.avr()->cycle;
+  for (int guard = 0; guard < 2000; ++guard) {
+    const bool reti = f.word_at(f.avr()->pc) == 0x9518;
+    avr_run(f.avr());
+    if (reti) return static_cast<long>(f.avr()->cycle - start) + 4;
+  }
+  return -1;
+}
+
 int count(const std::string& s, const std::string& what) {
   int n = 0;
   for (auto p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
@@ -155,20 +168,10 @@ TEST(FwSimavr, NoLostByteAtA21ByteCommandEvery10ms) {
 TEST(FwSimavr, CycleBudgetsOfEncoderIsrAndControlTick) {
   auto f = booted();
   // Encoder ISR (PCINT1, three encoders on port C): from the vector to past its reti.
-  const uint32_t vector = 4 * 4;  // PCINT1 is vector 4, 4 bytes per entry
   long isr_cycles = -1;
   for (int attempt = 0; attempt < 3 && isr_cycles < 0; ++attempt) {
     f->set_pin('C', 0, attempt % 2 == 0 ? 1 : 0);
-    if (!f->run_until_pc(vector, 2000)) continue;
-    const auto start = f->avr()->cycle;
-    for (int guard = 0; guard < 500; ++guard) {
-      const bool reti = f->word_at(f->avr()->pc) == 0x9518;
-      avr_run(f->avr());
-      if (reti) {
-        isr_cycles = static_cast<long>(f->avr()->cycle - start) + 4;  // + hardware entry
-        break;
-      }
-    }
+    isr_cycles = cycles_of_next_isr(*f, 4, 2000);  // PCINT1 is vector 4
   }
   ASSERT_GT(isr_cycles, 0) << "ISR not observed";
   RecordProperty("encoder_isr_cycles", static_cast<int>(isr_cycles));
@@ -806,13 +809,10 @@ TEST(FwSimavr, BacklogAfterAStallStopsSoonerThanTheStaleLinesWouldDrive) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The sonar build (mecanum-fw-sonar.elf) against four sensors emulated bit by bit on D6/D13.
-// NOT FINISHED (disabled): with the bus pins attached and sensors answering, the run proceeds
-// (frames go out, the main loop runs) until about 257 ms after boot, then simavr hangs inside
-// avr_reset (called from avr_run); the cause (a reset of the MCU, and why simavr then loops) is
-// not found yet.
-// Before the OCR0B patch below the bits came out right except every ~19th (simavr restarting
-// Timer0's period on each OCR0B write), so the software UART's bit clock itself is plausible.
+// The firmware's sonar bus master and software UART against four sensors emulated bit by bit
+// on D6/D13. Found with these tests: the bit clock slipped by half a bit near the end of Timer0's
+// period (8-bit arithmetic), and every second received byte was lost (PCINT2 saw no change of D6
+// between two start bits); both fixed in firmware/avr/.
 
 namespace {
 
@@ -868,15 +868,13 @@ struct SonarPins {
   std::vector<std::pair<double, uint8_t>> asks;      // ... and every getDist
   std::map<uint8_t, double> measured_ms;
   int bad_bytes = 0;
-  avr_irq_t* pin6;
   bool was_tx = false;
   std::vector<std::pair<avr_cycle_count_t, int>> line;
   std::deque<std::pair<avr_cycle_count_t, int>> drive;
   mecanum_fw::SonarDecoder decoder{};
 
   explicit SonarPins(Firmware& fw) : f(fw) {
-    pin6 = avr_io_getirq(f.avr(), AVR_IOCTL_IOPORT_GETIRQ('D'), 6);
-    avr_raise_irq(pin6, 1);  // the idle bus
+    f.set_pin('D', 6, 1);  // the idle bus
     decoder.reset();
     avr_cycle_timer_register(f.avr(), kSample, on_sample, this);
   }
@@ -893,7 +891,7 @@ struct SonarPins {
     }
     was_tx = tx;
     while (!drive.empty() && drive.front().first <= now) {
-      avr_raise_irq(pin6, static_cast<uint32_t>(drive.front().second));
+      f.set_pin('D', 6, drive.front().second);
       drive.pop_front();
     }
   }
@@ -906,18 +904,12 @@ struct SonarPins {
     return v;
   }
   void decode(avr_cycle_count_t now) {
-    if (getenv("SONAR_DEBUG")) {
-      int last = -1; double t0 = line.empty() ? 0 : static_cast<double>(line[0].first);
-      for (const auto& [c, l] : line) if (l != last) { std::printf("  %d@%.2f", l, (c - t0) / kBit); last = l; }
-      std::printf("\n");
-    }
     for (std::size_t i = 1; i < line.size(); ++i) {
       if (!(line[i - 1].second == 1 && line[i].second == 0)) continue;
       const double start = static_cast<double>(line[i].first);
       int byte = 0;
       for (int k = 0; k < 8; ++k) byte |= level_at(start + (1.5 + k) * kBit) << k;
       if (level_at(start + 9.5 * kBit) != 1) ++bad_bytes;
-      if (getenv("SONAR_DEBUG")) std::printf("byte %02x stop %d at %.3f ms\n", byte, level_at(start + 9.5 * kBit), start / 16e3);
       mecanum_fw::SonarFrame fr{};
       if (decoder.feed(static_cast<uint8_t>(byte), fr)) heard(fr, now);
       while (i < line.size() && static_cast<double>(line[i].first) < start + 9.5 * kBit) ++i;
@@ -957,7 +949,7 @@ struct SonarPins {
   }
 };
 
-/// The sonar build with its bus attached from power-on.
+/// The firmware with its sonar bus attached from power-on.
 struct SonarRig {
   std::unique_ptr<Firmware> f = std::make_unique<Firmware>(MECANUM_FIRMWARE_ELF);
   std::unique_ptr<SonarPins> pins;
@@ -1025,7 +1017,7 @@ TEST(FwSimavrSonar, EStopAndControlPeriodWhileTheBusIsBusy) {
   f->probe_hits.clear();
   drive(*f, "V 300 0 0\n", 500);
   const double worst = longest_control_period(*f);
-  std::printf("sonar build: longest control period while the bus is busy: %.2f ms\n", worst);
+  std::printf("longest control period while the sonar bus is busy: %.2f ms\n", worst);
   EXPECT_LE(worst, 11.0);
   ASSERT_FALSE(all_zero(*f));
   // '!' at several phases of the bus traffic: PWM off within 2 ms every time.
@@ -1044,17 +1036,35 @@ TEST(FwSimavrSonar, EStopAndControlPeriodWhileTheBusIsBusy) {
   EXPECT_GE(bus.triggers.size(), 20u);
   EXPECT_EQ(bus.bad_bytes, 0);
 }
-TEST(FwSimavrSonar, ZzDebug) {
+
+// The software UART's interrupts, measured while the bus is busy (a frame out every ~36 ms,
+// answers in): TIMER0_COMPB runs once per bit (every 833 cycles at 19200 baud), PCINT2 once per
+// received start bit (and for motor 1's encoder). Budget: each at most 200 cycles (24 % of a bit):
+// one of them delaying the other (or an encoder or radio interrupt of <= 80 cycles waiting behind
+// it) still samples a received bit within 0.35 bit of its middle, and '!' waits 12.5 us at most.
+TEST(FwSimavrSonar, SoftUartInterruptsStayWithinTheirBudget) {
   SonarRig rig;
   auto& f = rig.f;
-  auto& bus = rig.bus;
-  bus.cm = {{0x11, 42}, {0x12, 150}, {0x13, 0xFFFF}, {0x14, 299}};
-  uint32_t wdr = f->symbol("main");
-  (void)wdr;
-  f->run_ms(250);
-  for (int k = 0; k < 2000; ++k) {
-    f->run_ms(0.01);
-    std::printf("t=%.1f pc=%04x sp=%02x%02x trig=%zu asks=%zu out=%zu\n", f->time_ms(), f->avr()->pc, f->reg(0x5E), f->reg(0x5D), bus.triggers.size(), bus.asks.size(), f->output().size());
-    std::fflush(stdout);
+  rig.bus.cm = {{0x11, 42}, {0x12, 150}, {0x13, 80}, {0x14, 299}};
+  long bit_isr = 0, start_isr = 0;
+  int bits = 0, starts = 0;
+  const double end = f->time_ms() + 400;
+  while (f->time_ms() < end) {
+    const long c = cycles_of_next_isr(*f, 15, 16000 * 50);  // TIMER0_COMPB
+    if (c > 0) bit_isr = std::max(bit_isr, c), ++bits;
+    if (bits % 8 == 0) {
+      const long p = cycles_of_next_isr(*f, 5, 16000 * 50);  // PCINT2
+      if (p > 0) start_isr = std::max(start_isr, p), ++starts;
+    }
   }
+  std::printf("soft UART: bit ISR (TIMER0_COMPB) worst %ld cycles of %d, start-bit ISR (PCINT2) "
+              "worst %ld cycles of %d\n",
+              bit_isr, bits, start_isr, starts);
+  RecordProperty("soft_uart_bit_isr_cycles", static_cast<int>(bit_isr));
+  RecordProperty("soft_uart_start_isr_cycles", static_cast<int>(start_isr));
+  ASSERT_GE(bits, 200);
+  ASSERT_GE(starts, 10);
+  EXPECT_LE(bit_isr, 200);
+  EXPECT_LE(start_isr, 200);
+  EXPECT_EQ(rig.bus.bad_bytes, 0);
 }
