@@ -118,7 +118,7 @@ int main() {
       continue;
     }
     settings_store::poll();
-    if (ahead < kJobSlackMs) continue;  // a job now could delay the tick
+    if (ahead < kJobSlackMs) continue;   // a job now could delay the tick
     core.sonar().poll(now, sonar_wire);  // bounded: at most 16 bytes, one frame queued
     core.set_rx_overruns(uart::overruns());
     if (uart::available()) core.link_busy(now);  // unread bytes: a backlog, not a quiet link

@@ -133,4 +133,3 @@ uint8_t errors() {
 }
 
 }  // namespace soft_uart
-

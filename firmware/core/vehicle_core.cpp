@@ -144,9 +144,9 @@ void VehicleCore::set_target(float vx, float vy, float omega, bool stopping) {
   // Per-tick step towards it: translation by accel (direction kept), rotation by alpha.
   const float per_tick = kTickMs * 0.001f * q_per_mmps_;  // mm/s^2 -> Q8 counts/tick per tick
   const float lin = (stopping ? settings_.stop_decel : settings_.accel) * per_tick;
-  const float rot =
-      (stopping ? settings_.stop_decel : settings_.alpha * (settings_.half_base + settings_.half_span)) *
-      per_tick;
+  const float rot = (stopping ? settings_.stop_decel
+                              : settings_.alpha * (settings_.half_base + settings_.half_span)) *
+                    per_tick;
   const float dx = static_cast<float>(target_.vx - current_.vx),
               dy = static_cast<float>(target_.vy - current_.vy);
   const float d = sqrtf(dx * dx + dy * dy);

@@ -171,10 +171,14 @@ class Firmware {
     return static_cast<uint16_t>(avr_->flash[byte_addr] | (avr_->flash[byte_addr + 1] << 8));
   }
 
-  /// Byte address of the first symbol whose (mangled) name contains `part`.
-  uint32_t symbol(const char* part) const {
-    for (uint32_t i = 0; i < fw_.symbolcount; ++i)
-      if (std::strstr(fw_.symbol[i]->symbol, part)) return fw_.symbol[i]->addr;
+  /// Byte address of the first symbol whose (mangled) name contains `part`
+  /// (`exact`: whose name is `part`).
+  uint32_t symbol(const char* part, bool exact = false) const {
+    for (uint32_t i = 0; i < fw_.symbolcount; ++i) {
+      const char* name = fw_.symbol[i]->symbol;
+      if (exact ? std::strcmp(name, part) == 0 : std::strstr(name, part) != nullptr)
+        return fw_.symbol[i]->addr;
+    }
     throw std::runtime_error(std::string("no symbol ") + part);
   }
 

@@ -868,6 +868,7 @@ struct SonarPins {
   std::vector<std::pair<double, uint8_t>> asks;      // ... and every getDist
   std::map<uint8_t, double> measured_ms;
   int bad_bytes = 0;
+  int min_sp = 0x8FF;  // RAMEND
   bool was_tx = false;
   std::vector<std::pair<avr_cycle_count_t, int>> line;
   std::deque<std::pair<avr_cycle_count_t, int>> drive;
@@ -883,8 +884,9 @@ struct SonarPins {
     return when + kSample;
   }
   void sample(avr_cycle_count_t now) {
-    const bool tx = f.reg(0x25) & (1 << 5);                  // PORTB5 = D13: DE and /RE
-    if (tx) line.emplace_back(now, (f.reg(0x2B) >> 6) & 1);  // PORTD6 while it drives
+    min_sp = std::min<int>(min_sp, f.reg(0x5D) | (f.reg(0x5E) << 8));  // stack low-water mark
+    const bool tx = f.reg(0x25) & (1 << 5);                            // PORTB5 = D13: DE and /RE
+    if (tx) line.emplace_back(now, (f.reg(0x2B) >> 6) & 1);            // PORTD6 while it drives
     if (!tx && was_tx) {
       decode(now);
       line.clear();
@@ -1035,6 +1037,13 @@ TEST(FwSimavrSonar, EStopAndControlPeriodWhileTheBusIsBusy) {
   }
   EXPECT_GE(bus.triggers.size(), 20u);
   EXPECT_EQ(bus.bad_bytes, 0);
+  // Stack headroom with everything running (driving, reports, the bus, E-stops): the deepest
+  // stack (sampled every 2 us) stays far above the static RAM's end (.data + .bss + .noinit).
+  const int static_end = static_cast<int>(f->symbol("_end", true) & 0xFFFF);
+  std::printf("stack: deepest SP 0x%03x, static RAM ends at 0x%03x: %d bytes of headroom\n",
+              bus.min_sp, static_end, bus.min_sp - static_end);
+  RecordProperty("stack_headroom_bytes", bus.min_sp - static_end);
+  EXPECT_GE(bus.min_sp - static_end, 512);
 }
 
 // The software UART's interrupts, measured while the bus is busy (a frame out every ~36 ms,
@@ -1057,9 +1066,10 @@ TEST(FwSimavrSonar, SoftUartInterruptsStayWithinTheirBudget) {
       if (p > 0) start_isr = std::max(start_isr, p), ++starts;
     }
   }
-  std::printf("soft UART: bit ISR (TIMER0_COMPB) worst %ld cycles of %d, start-bit ISR (PCINT2) "
-              "worst %ld cycles of %d\n",
-              bit_isr, bits, start_isr, starts);
+  std::printf(
+      "soft UART: bit ISR (TIMER0_COMPB) worst %ld cycles of %d, start-bit ISR (PCINT2) "
+      "worst %ld cycles of %d\n",
+      bit_isr, bits, start_isr, starts);
   RecordProperty("soft_uart_bit_isr_cycles", static_cast<int>(bit_isr));
   RecordProperty("soft_uart_start_isr_cycles", static_cast<int>(start_isr));
   ASSERT_GE(bits, 200);
