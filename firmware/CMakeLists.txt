@@ -27,8 +27,11 @@ set(FW_FLAGS
   # into each caller) and without GCSE/loop-invariant hoisting (they spill
   # registers on the AVR): ~600 bytes together. -mstrict-X: pointer accesses
   # through X only where the chip can (no emulated displacement, ~120 bytes).
+  # No loop counter rewriting and no dominator-based jump threading (they
+  # duplicate code here: ~65 bytes).
   -flto -fno-inline-small-functions -fno-inline-functions-called-once
   -fno-gcse -fno-move-loop-invariants -mstrict-X
+  -fno-tree-loop-ivcanon -fno-tree-dominator-opts
   -ffunction-sections -fdata-sections -Wall -Wextra -Werror
   -I${CMAKE_CURRENT_SOURCE_DIR}/core -I${CMAKE_CURRENT_SOURCE_DIR}/avr)
 add_custom_command(
