@@ -1,6 +1,6 @@
 find_package(benchmark REQUIRED)
-add_executable(mecanum-bench bench_trajectory.cpp bench_planning.cpp bench_sim.cpp)
-target_link_libraries(mecanum-bench PRIVATE mecanum_trajectory mecanum_planning mecanum_sim benchmark::benchmark_main)
+add_executable(mecanum-bench bench_trajectory.cpp bench_planning.cpp bench_sim.cpp bench_safety.cpp)
+target_link_libraries(mecanum-bench PRIVATE mecanum_trajectory mecanum_planning mecanum_sim mecanum_safety mecanum_service benchmark::benchmark_main)
 target_compile_definitions(mecanum-bench PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # OMPL is a benchmark peer only: linked here and nowhere else.

@@ -31,7 +31,7 @@ struct Lockstep {
             1e9),
         engine(scene, cfg, /*inline_planning=*/true) {}
 
-  std::vector<Pose2> truth;  ///< the true pose at every tick, for the tests
+  std::vector<Pose2> truth;                  ///< the true pose at every tick, for the tests
   std::vector<double> truth_t, truth_speed;  ///< its time (s) and true speed (mm/s)
   /// Runs ticks for `seconds` of simulated time; `edit` may change the input.
   void run(double seconds, const std::function<void(service::TickInput&)>& edit = {}) {

@@ -10,8 +10,8 @@
 
 #include <fmt/format.h>
 
-#include "service/engine.hpp"
 #include "lockstep.hpp"
+#include "service/engine.hpp"
 #include "service_rig.hpp"
 #include "sim/sim_backend.hpp"
 

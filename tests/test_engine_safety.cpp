@@ -67,8 +67,8 @@ struct SafetyRun {
     const auto& st = l.engine.state();
     const double L = (scene.goal.position() - scene.start.position()).norm();
     const double planned = L / scene.limits.v + scene.limits.v / scene.limits.a;
-    return st.mission && st.mission->ended_t - st.mission->started_t <=
-                             planned + st.safety.blocked_s + slack;
+    return st.mission &&
+           st.mission->ended_t - st.mission->started_t <= planned + st.safety.blocked_s + slack;
   }
   /// Runs until the mission ends (bounded).
   void until_ended(double limit) {
@@ -138,8 +138,7 @@ TEST(EngineSafety, APersonCrossingThePathStopsTheVehicleUntilGone) {
     ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, t0).ok());
     r.until_ended(80);
     EXPECT_GT(r.moving_clearance(), 0.0) << "seed " << seed << "\n" << r.events();
-    EXPECT_TRUE(r.reached()) << "seed " << seed << ": "
-                             << r.l.engine.state().mission->end_reason;
+    EXPECT_TRUE(r.reached()) << "seed " << seed << ": " << r.l.engine.state().mission->end_reason;
     // Known gap: up to 2 s beyond the judged 10 s (slow-downs before the stop).
     EXPECT_TRUE(r.in_time(12.0)) << "seed " << seed << "\n" << r.events();
   }
@@ -211,7 +210,8 @@ TEST(EngineSafety, ASonarThatDiesStopsTravelInItsDirection) {
   ASSERT_TRUE(st.mission && st.mission->ended());
   EXPECT_EQ(st.mission->status, service::MissionStatus::kFailed);
   EXPECT_NE(st.mission->end_reason.find("0x12 dead"), std::string::npos)
-      << st.mission->end_reason << "\n" << r.events();
+      << st.mission->end_reason << "\n"
+      << r.events();
   r.run(1.0);
   EXPECT_LT(r.l.truth_speed.back(), 1.0);
 }

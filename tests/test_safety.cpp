@@ -190,7 +190,7 @@ TEST(SafetyField, BlindSectorsLimitTheSpeedToStopWithinTheSensedDistance) {
 TEST(DetectedObstacles, PointsBecomeCirclesThatLeaveTheVehicleFree) {
   std::vector<ObstaclePoint> pts;
   for (int k = 0; k < 7; ++k) pts.push_back({{1000, -90.0 + 30 * k}, 0});  // one arc
-  pts.push_back({{400, 0}, 0});                                           // at the vehicle
+  pts.push_back({{400, 0}, 0});                                            // at the vehicle
   const auto obs = detected_obstacles(pts, {0, 0}, 375);
   double covered = 0;
   for (const auto& o : obs) {

@@ -14,7 +14,7 @@
 namespace mecanum::safety {
 
 struct DetectedObstacleConfig {
-  double cell = 200.0;         ///< mm: points closer than a cell share a circle
+  double cell = 200.0;  ///< mm: points closer than a cell share a circle
   /// mm around each point: the sonar's noise (1 % + 5 mm, 35 mm at 3 m) plus
   /// the fields' lateral margin (60 mm), so a path the planner finds passes
   /// the obstacle outside the protective field's width.
@@ -26,7 +26,6 @@ struct DetectedObstacleConfig {
 /// `vehicle` (shrunk, or left out when it would vanish): the vehicle must be
 /// able to plan out of where it stands.
 std::vector<Obstacle> detected_obstacles(const std::vector<ObstaclePoint>& points, Vec2 vehicle,
-                                         double inflation,
-                                         const DetectedObstacleConfig& cfg = {});
+                                         double inflation, const DetectedObstacleConfig& cfg = {});
 
 }  // namespace mecanum::safety

@@ -18,8 +18,7 @@ ObstacleLayer::ObstacleLayer(std::vector<SonarMount> mounts, ObstacleLayerConfig
 }
 
 void ObstacleLayer::clear_cone(const Pose2& sensor, double fov, double range) {
-  std::erase_if(points_,
-                [&](const ObstaclePoint& q) { return in_cone(sensor, fov, range, q.p); });
+  std::erase_if(points_, [&](const ObstaclePoint& q) { return in_cone(sensor, fov, range, q.p); });
 }
 
 void ObstacleLayer::add_report(double t_report, const std::vector<SonarReading>& readings,

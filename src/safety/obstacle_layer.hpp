@@ -42,8 +42,8 @@ struct ObstacleLayerConfig {
   /// s between two readings of one sensor: four sensors round robin, >= 35 ms
   /// apart against cross-talk, so 4 x 35 = 140 ms, plus the bus: 160 ms.
   double sonar_cycle = 0.16;
-  int stale_cycles = 3;            ///< older than this many cycles: stale (fail safe)
-  std::size_t max_points = 1024;   ///< bounded memory: the oldest go first
+  int stale_cycles = 3;           ///< older than this many cycles: stale (fail safe)
+  std::size_t max_points = 1024;  ///< bounded memory: the oldest go first
 };
 
 struct ObstaclePoint {

@@ -94,8 +94,8 @@ SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
   if (cfg.limit_blind_sectors && !seen && out.free_distance > 0) {
     // How far along the direction of travel an obstacle of min_obstacle_radius
     // would reach into a live cone: from there on the way is sensed.
-    const double horizon = R + stopping_distance(in.v_max, cfg.latency, in.a_brake) +
-                           cfg.margin + in.v_max * cfg.approach_time;
+    const double horizon = R + stopping_distance(in.v_max, cfg.latency, in.a_brake) + cfg.margin +
+                           in.v_max * cfg.approach_time;
     double sensed = horizon - R;
     for (double s = R; s <= horizon; s += 25.0) {
       const Vec2 p = c + u * s;
@@ -113,7 +113,8 @@ SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
     if (blind < out.speed_limit) {
       out.speed_limit = blind;
       out.blind = true;
-      out.reason = fmt::format("blind sector (no sonar looks {:.0f} deg)", alpha * 180 / std::numbers::pi);
+      out.reason =
+          fmt::format("blind sector (no sonar looks {:.0f} deg)", alpha * 180 / std::numbers::pi);
     }
   }
   const double lp = stopping_distance(v, cfg.latency, in.a_brake) + cfg.margin;

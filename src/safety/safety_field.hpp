@@ -7,19 +7,16 @@
 //
 // both measured from the vehicle's outline (a disc of vehicle_radius), width
 // 2 (vehicle_radius + lateral_margin); a point's distance is how far that
-// disc (radius + lateral margin) travels before it meets the point. Something inside the protective field
-// means the vehicle, braking now, could not stop short of it: a controlled
-// stop. Inside the warning field: slow down to the speed whose warning field
-// ends before it: warning_time of travel before the protective field would
-// fire, and the time to collision at the commanded velocity >= approach_time
-// (the approach limit). A sensor that is dead or
-// stale blocks the directions it is responsible for (the sector nearer its
-// axis than any other's): the free distance there is 0 (fail safe). A
-// direction outside every live cone (a blind sector between two cones) is
-// limited to the speed that can stop within the sensed distance: how far along
-// it an obstacle of min_obstacle_radius would still reach into a live cone
-// (just beside a cone: all the way; at 45 deg between two: nowhere, and then
-// blind_sensed_distance).
+// disc (radius + lateral margin) travels before it meets the point. Something inside the protective
+// field means the vehicle, braking now, could not stop short of it: a controlled stop. Inside the
+// warning field: slow down to the speed whose warning field ends before it: warning_time of travel
+// before the protective field would fire, and the time to collision at the commanded velocity >=
+// approach_time (the approach limit). A sensor that is dead or stale blocks the directions it is
+// responsible for (the sector nearer its axis than any other's): the free distance there is 0 (fail
+// safe). A direction outside every live cone (a blind sector between two cones) is limited to the
+// speed that can stop within the sensed distance: how far along it an obstacle of
+// min_obstacle_radius would still reach into a live cone (just beside a cone: all the way; at 45
+// deg between two: nowhere, and then blind_sensed_distance).
 
 #include <limits>
 #include <string>
@@ -42,15 +39,15 @@ struct SafetyFieldConfig {
   /// noise at 1 m (15 mm), the planner's safety margin (<= 60 mm) and the
   /// obstacle points' radius (detected_obstacles.hpp), rounded up.
   double margin = 120.0;
-  double approach_time = 1.0;     ///< s: time to collision at the commanded velocity, at least
+  double approach_time = 1.0;  ///< s: time to collision at the commanded velocity, at least
   /// s of travel between the warning and the protective field: time for a
   /// slow-down (a replan with a speed cap, 50 ms handover) to take effect.
   double warning_time = 0.5;
-  double lateral_margin = 60.0;   ///< mm each side of the vehicle's outline
-  /// mm, the floor of the sensed distance: in a blind sector the nearest cone's edge meets the vehicle's swept
-  /// corridor about this far beyond its outline (the kit's front cone from
-  /// (200, 0) at +-15 deg meets the 45 deg corridor's edge 416 mm from the
-  /// centre, 141 mm beyond a 275 mm outline).
+  double lateral_margin = 60.0;  ///< mm each side of the vehicle's outline
+  /// mm, the floor of the sensed distance: in a blind sector the nearest cone's edge meets the
+  /// vehicle's swept corridor about this far beyond its outline (the kit's front cone from (200, 0)
+  /// at +-15 deg meets the 45 deg corridor's edge 416 mm from the centre, 141 mm beyond a 275 mm
+  /// outline).
   double blind_sensed_distance = 140.0;
   /// mm: the smallest obstacle the blind-sector rule counts on (a leg, a
   /// table leg: 100 mm); part of it inside a cone is an echo.
@@ -66,20 +63,20 @@ struct SafetyFieldConfig {
 double stopping_distance(double v, double latency, double a_brake);
 
 struct FieldInput {
-  Pose2 pose;           ///< estimate, world frame
-  Vec2 velocity;        ///< commanded (reference) velocity, world frame, mm/s
+  Pose2 pose;     ///< estimate, world frame
+  Vec2 velocity;  ///< commanded (reference) velocity, world frame, mm/s
   double vehicle_radius = 0;
-  double a_brake = 0;   ///< mm/s^2: the scene's acceleration limit (what stop_at brakes at)
-  double v_max = 0;     ///< mm/s: the scene's speed limit (the fields' speed when probing)
+  double a_brake = 0;  ///< mm/s^2: the scene's acceleration limit (what stop_at brakes at)
+  double v_max = 0;    ///< mm/s: the scene's speed limit (the fields' speed when probing)
 };
 
 struct SafetyAssessment {
   enum class Verdict { kClear, kSlow, kStop };
   Verdict verdict = Verdict::kClear;
-  double speed_limit = std::numeric_limits<double>::infinity();  ///< mm/s the way ahead allows
+  double speed_limit = std::numeric_limits<double>::infinity();    ///< mm/s the way ahead allows
   double free_distance = std::numeric_limits<double>::infinity();  ///< mm beyond the outline
-  std::string reason;                   ///< what limits: an obstacle, a dead sonar, a blind sector
-  bool blind = false;                   ///< the speed limit is the blind sector's (no obstacle)
+  std::string reason;  ///< what limits: an obstacle, a dead sonar, a blind sector
+  bool blind = false;  ///< the speed limit is the blind sector's (no obstacle)
   std::vector<Vec2> protective, warning;  ///< world polygons (empty at rest)
 };
 

@@ -195,8 +195,8 @@ class MissionEngine {
   void tracker_input(const TickInput& in);
   void check_faults(double t);
   void apply_plan(double t);
-  void request_plan(double t, const TrajectoryState& from, double handover_t,
-                    double speed_cap = 0, double max_time = 0);
+  void request_plan(double t, const TrajectoryState& from, double handover_t, double speed_cap = 0,
+                    double max_time = 0);
   Twist2 follow(double t, const TrajectoryState& ref);
   void end_mission(MissionStatus status, const std::string& reason, double t);
   void raise(FaultCode code, const std::string& message, double t);
@@ -304,13 +304,13 @@ class MissionEngine {
   safety::SafetyAssessment assessment_;
   SafetyMode safety_mode_ = SafetyMode::kClear;
   std::string safety_reason_;
-  bool obstacle_hold_ = false;    ///< stopped (or braking) for an obstacle
-  bool obstacle_plan_ = false;    ///< the awaited plan goes around detected obstacles
+  bool obstacle_hold_ = false;  ///< stopped (or braking) for an obstacle
+  bool obstacle_plan_ = false;  ///< the awaited plan goes around detected obstacles
   double hold_since_ = 0, next_obstacle_try_t_ = 0, next_slow_t_ = 0;
   double stuck_since_ = -1;  ///< first protective stop without progress since (-1: none)
   Vec2 stuck_at_;
-  double requested_cap_ = 0;      ///< the awaited plan's speed cap
-  double speed_cap_ = 0;          ///< the current trajectory's speed cap (0: none)
+  double requested_cap_ = 0;  ///< the awaited plan's speed cap
+  double speed_cap_ = 0;      ///< the current trajectory's speed cap (0: none)
   SafetyInfo safety_info_;
   double last_safety_t_ = -1;
   /// Closest approach of the reference to the next via point not yet passed (mm).

@@ -92,8 +92,8 @@ std::vector<Obstacle> MissionEngine::current_detected(Vec2 vehicle) const {
 }
 
 void MissionEngine::swap_world(std::vector<Obstacle> detected) {
-  auto w = std::make_shared<const PlanWorld>(scene_, *world_->virtual_obstacles, detected,
-                                             cfg_.planner);
+  auto w =
+      std::make_shared<const PlanWorld>(scene_, *world_->virtual_obstacles, detected, cfg_.planner);
   std::lock_guard lock(world_mutex_);
   world_ = std::move(w);
 }
@@ -216,15 +216,17 @@ void MissionEngine::safety_at_rest(double t) {
     bool clear = false;
     std::string why;
     if (ahead.norm() > 1e-6) {
-      const safety::FieldInput probe{estimator_.pose_at(t), ahead * (scene_.limits.v / ahead.norm()),
+      const safety::FieldInput probe{estimator_.pose_at(t),
+                                     ahead * (scene_.limits.v / ahead.norm()),
                                      scene_.vehicle_radius, scene_.limits.a, scene_.limits.v};
       const auto p = safety::assess(cfg_.fields, probe, layer_->points(), layer_->views());
       why = p.reason;
       Scene detected_only = scene_;
       detected_only.obstacles = current_detected(here.position());
       const ConfigurationSpace space(detected_only, -0.5 * scene_.safety_margin);
-      clear = p.verdict != safety::SafetyAssessment::Verdict::kStop &&
-              (detected_only.obstacles.empty() || remaining_collision(paused_->traj, s, space).empty());
+      clear =
+          p.verdict != safety::SafetyAssessment::Verdict::kStop &&
+          (detected_only.obstacles.empty() || remaining_collision(paused_->traj, s, space).empty());
     } else {
       clear = true;  // at the end of the path: only the final turn is left
     }

@@ -1,7 +1,7 @@
 #include "service/mission_planner.hpp"
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include <fmt/format.h>

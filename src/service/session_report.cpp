@@ -69,11 +69,10 @@ SessionMetrics evaluate_session(const Scene& scene, const std::vector<SessionSam
   m.dynamic_min_clearance_mm = std::numeric_limits<double>::infinity();
   for (const SessionSample& s : log)
     if (s.truth && !scene.dynamic_obstacles.empty())
-      m.dynamic_min_clearance_mm =
-          std::min(m.dynamic_min_clearance_mm,
-                   dynamic_obstacle_distance(scene.dynamic_obstacles, s.truth->position(),
-                                             s.tick.t) -
-                       scene.vehicle_radius);
+      m.dynamic_min_clearance_mm = std::min(
+          m.dynamic_min_clearance_mm,
+          dynamic_obstacle_distance(scene.dynamic_obstacles, s.truth->position(), s.tick.t) -
+              scene.vehicle_radius);
   if (!std::isfinite(m.dynamic_min_clearance_mm)) m.dynamic_min_clearance_mm = NAN;
   if (!log.empty()) {
     const TickRecord& last = log.back().tick;

@@ -125,8 +125,8 @@ struct SafetyInfo {
   double speed_limit = 0;  ///< mm/s the way ahead allows (the scene's limit when clear)
   std::string reason;      ///< what limits or blocks
   std::vector<SonarState> sonars;
-  std::vector<Vec2> detected;                ///< world points of the obstacle layer
-  std::vector<Vec2> protective, warning;     ///< world polygons; empty at rest
+  std::vector<Vec2> detected;             ///< world points of the obstacle layer
+  std::vector<Vec2> protective, warning;  ///< world polygons; empty at rest
   int protective_stops = 0, slowdowns = 0, replans = 0;
   double blocked_s = 0;  ///< s spent stopped for obstacles (time lost, at rest)
 };

@@ -59,7 +59,8 @@ LockstepWorld::LockstepWorld(const Scene& scene, const WorldConfig& cfg)
       default_dropout_(cfg.ideal ? 0.0 : cfg.tracker.dropout) {
   tracker_.observe(0.0, vehicle_.pose());
   // The vehicle's sonar bus hears what the sonar model says (this world owns both).
-  vehicle_.set_sonar_echo([this](std::uint8_t address, double t) { return sonar_echo(address, t); });
+  vehicle_.set_sonar_echo(
+      [this](std::uint8_t address, double t) { return sonar_echo(address, t); });
   if (!scene_.dynamic_obstacles.empty() || hall_)
     vehicle_.set_contact_check([this](Vec2 c, double t) { return contact(c, t); });
   share_with_hall();
