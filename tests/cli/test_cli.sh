@@ -123,6 +123,12 @@ check sim 0 "$bin" sim --scene "$src/scenes/thesis-lab.yaml" --seed 2 --report "
 grep -q '"missions_reached": 1' "$tmp/sim-report/metrics.json" && grep -q '"contact": false' "$tmp/sim-report/metrics.json" \
   && pass=$((pass + 1)) || { echo "FAIL sim not reached"; fail=$((fail + 1)); }
 sed -n 2p "$tmp/sim-report/log.csv" | grep -Eq '^[0-9.]+,[a-z]+,[0-9]+,-?[0-9]' && pass=$((pass + 1)) || { echo "FAIL sim log has no true pose"; fail=$((fail + 1)); }
+# A way that never opens: a controlled stop, then exit 6 with the reason once the timeout passes.
+check sim-blocked 6 "$bin" sim --scene "$src/scenes/dynamic/never-opens.yaml" --blocked-timeout 5 \
+  --report "$tmp/sim-blocked"
+grep -q 'goal unreachable: failed: blocked' "$tmp/err" && grep -q '"protective_stops"' "$tmp/sim-blocked/metrics.json" \
+  && pass=$((pass + 1)) || { echo "FAIL sim-blocked: $(cat "$tmp/err")"; fail=$((fail + 1)); }
+check sim-blocked-timeout 2 "$bin" sim --scene "$src/scenes/dynamic/never-opens.yaml" --blocked-timeout 0
 # A scene nobody tuned (no safety_margin, a 110 mm free gap) is driven without contact.
 check sim-untuned 0 "$bin" sim --scene "$src/scenes/untuned-gap.yaml" --seed 3 --report "$tmp/sim-untuned"
 grep -q '"contact": false' "$tmp/sim-untuned/metrics.json" && pass=$((pass + 1)) || { echo "FAIL sim-untuned contact"; fail=$((fail + 1)); }
