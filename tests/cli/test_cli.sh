@@ -169,7 +169,7 @@ for f in metrics.json log.csv plan.svg plan.png run.svg run.png; do
 done
 grep -q '"missions_reached": 2' "$tmp/report/metrics.json" && pass=$((pass + 1)) || { echo "FAIL demo not reached"; fail=$((fail + 1)); }
 grep -q "API *http://127.0.0.1:" "$tmp/out" && pass=$((pass + 1)) || { echo "FAIL demo did not print the API address"; fail=$((fail + 1)); }
-expect_line demo-log-header "$tmp/report/log.csv" 1 "t,mode,mission,x_true,y_true,phi_true,x_est,y_est,phi_est,x_ref,y_ref,phi_ref,vx_cmd,vy_cmd,omega_cmd"
+expect_line demo-log-header "$tmp/report/log.csv" 1 "t,mode,mission,x_true,y_true,phi_true,x_est,y_est,phi_est,x_ref,y_ref,phi_ref,vx_cmd,vy_cmd,omega_cmd,sonar0,sonar1,sonar2,sonar3,safety"
 
 # sim-world as a real process: addresses printed, the tracker answers, the pty exists.
 "$bin" sim-world --scene "$src/scenes/demo-hall.yaml" --port 0 --duration 15 --link "$tmp/vehicle" >"$tmp/sw.out" 2>&1 &
