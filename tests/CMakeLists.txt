@@ -87,7 +87,8 @@ if(CLANGXX AND NOT MECANUM_SANITIZE)
   set_tests_properties(fuzz_fw_protocol PROPERTIES TIMEOUT 120 LABELS fuzz)
 endif()
 
-mecanum_test(test_sim SOURCES test_sim.cpp test_sonar_model.cpp test_sim_obstacles.cpp LIBS mecanum_sim)
+mecanum_test(test_sim SOURCES test_sim.cpp test_sonar_model.cpp test_sim_obstacles.cpp test_sim_sonars.cpp
+  LIBS mecanum_sim mecanum_vehicle_link)
 target_compile_definitions(test_sim PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 mecanum_test(test_sim_world SOURCES test_sim_world.cpp LIBS mecanum_sim_server PkgConfig::CAIRO)

@@ -60,6 +60,8 @@ LockstepWorld::LockstepWorld(const Scene& scene, const WorldConfig& cfg)
   tracker_.observe(0.0, vehicle_.pose());
   if (!scene_.dynamic_obstacles.empty() || hall_)
     vehicle_.set_contact_check([this](Vec2 c, double t) { return contact(c, t); });
+  vehicle_.set_sonar_echo(
+      [this](std::uint8_t address, double t) { return sonar_echo(address, t); });
   share_with_hall();
 }
 
