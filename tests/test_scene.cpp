@@ -377,3 +377,16 @@ TEST(SceneDynamic, RejectsBadDynamicObstaclesAndSonarsWithKeyPathAndReason) {
         << s.error() << "\n  expected: " << c.expect;
   }
 }
+
+TEST(SceneDynamic, BoundingCircleHoldsTheWholeShape) {
+  const PolygonObstacle l{{{0, 0}, {400, 0}, {400, 100}, {100, 100}, {100, 300}, {0, 300}}};
+  const auto b = bounding_circle(l);
+  // The bounding box is 400 x 300 around (200, 150): every vertex within half its diagonal.
+  EXPECT_NEAR(b.centre.x, 200, 1e-12);
+  EXPECT_NEAR(b.centre.y, 150, 1e-12);
+  EXPECT_NEAR(b.r, 250, 1e-9);
+  for (const Vec2& p : l.points) EXPECT_LE((p - b.centre).norm(), b.r + 1e-9);
+  const auto c = bounding_circle(CircleObstacle{{5, 6}, 7});
+  EXPECT_EQ(c.centre, (Vec2{5, 6}));
+  EXPECT_EQ(c.r, 7);
+}

@@ -41,6 +41,21 @@ double obstacle_distance(const Obstacle& o, Vec2 p) {
   return geom::polygon_distance(p, std::get<PolygonObstacle>(o).points);
 }
 
+BoundingCircle bounding_circle(const Obstacle& o) {
+  if (const auto* c = std::get_if<CircleObstacle>(&o)) return {c->centre, c->r};
+  // Centre of the bounding box: not the smallest circle, but within sqrt(2) of it.
+  const auto& p = std::get<PolygonObstacle>(o).points;
+  Vec2 lo = p.front(), hi = p.front();
+  for (const Vec2& q : p) {
+    lo = {std::min(lo.x, q.x), std::min(lo.y, q.y)};
+    hi = {std::max(hi.x, q.x), std::max(hi.y, q.y)};
+  }
+  const Vec2 mid = (lo + hi) * 0.5;
+  double r = 0;
+  for (const Vec2& q : p) r = std::max(r, (q - mid).norm());
+  return {mid, r};
+}
+
 double dynamic_obstacle_distance(const std::vector<DynamicObstacle>& obstacles, Vec2 p, double t) {
   double best = std::numeric_limits<double>::infinity();
   for (const auto& d : obstacles)

@@ -67,6 +67,13 @@ struct DynamicObstacle {
 /// Distance (mm) from p to an obstacle's physical outline; 0 inside it.
 double obstacle_distance(const Obstacle& o, Vec2 p);
 
+/// A circle holding the whole obstacle, for cheap "too far to matter" tests.
+struct BoundingCircle {
+  Vec2 centre;
+  double r = 0;
+};
+BoundingCircle bounding_circle(const Obstacle& o);
+
 /// Distance (mm) from p to the nearest dynamic obstacle present at t; +inf
 /// when none is there. For a disc of radius r subtract r (<= 0: contact).
 double dynamic_obstacle_distance(const std::vector<DynamicObstacle>& obstacles, Vec2 p, double t);

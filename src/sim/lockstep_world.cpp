@@ -58,6 +58,8 @@ LockstepWorld::LockstepWorld(const Scene& scene, const WorldConfig& cfg)
       hall_slot_(cfg.hall_slot),
       default_dropout_(cfg.ideal ? 0.0 : cfg.tracker.dropout) {
   tracker_.observe(0.0, vehicle_.pose());
+  for (const DynamicObstacle& d : scene_.dynamic_obstacles)
+    dynamic_bounds_.push_back(bounding_circle(d.shape));
   if (!scene_.dynamic_obstacles.empty() || hall_)
     vehicle_.set_contact_check([this](Vec2 c, double t) { return contact(c, t); });
   vehicle_.set_sonar_echo(
@@ -77,6 +79,10 @@ std::string LockstepWorld::contact(Vec2 centre, double t) const {
     const DynamicObstacle& d = scene_.dynamic_obstacles[i];
     const auto o = d.at(t);
     if (!o) continue;
+    // Polygons stand still: their bounding circle skips the edge loop while far away.
+    const BoundingCircle& b = dynamic_bounds_[i];
+    if (std::holds_alternative<PolygonObstacle>(*o) && (centre - b.centre).norm() > b.r + r)
+      continue;
     const double gap = obstacle_distance(*o, centre) - r;
     if (gap <= 0)
       return fmt::format("touches dynamic obstacle {}{} ({}) by {:.1f} mm at t = {:.3f} s", i,

@@ -100,6 +100,7 @@ class LockstepWorld {
   std::shared_ptr<SharedHall> hall_;
   std::size_t hall_slot_;
   std::vector<VehicleDisc> others_;
+  std::vector<BoundingCircle> dynamic_bounds_;  ///< of each dynamic obstacle's shape
   std::uint64_t hall_steps_ = 0;
   std::string host_inbox_;
   double default_dropout_;

@@ -75,20 +75,6 @@ std::optional<double> nearest_in(const Cone& k, const Obstacle& shape) {
   return best;
 }
 
-/// A circle around the shape (centre of its bounding box), for the range pre-check.
-std::pair<Vec2, double> bounding_circle(const Obstacle& o) {
-  if (const auto* c = std::get_if<CircleObstacle>(&o)) return {c->centre, c->r};
-  const auto& p = std::get<PolygonObstacle>(o).points;
-  Vec2 lo = p.front(), hi = p.front();
-  for (const Vec2& q : p)
-    lo = {std::min(lo.x, q.x), std::min(lo.y, q.y)},
-    hi = {std::max(hi.x, q.x), std::max(hi.y, q.y)};
-  const Vec2 mid = (lo + hi) * 0.5;
-  double r = 0;
-  for (const Vec2& q : p) r = std::max(r, (q - mid).norm());
-  return {mid, r};
-}
-
 }  // namespace
 
 std::optional<double> nearest_in_cone(Vec2 apex, double axis, double half_fov,
@@ -98,10 +84,7 @@ std::optional<double> nearest_in_cone(Vec2 apex, double axis, double half_fov,
 
 SonarModel::SonarModel(const Scene& scene, const SonarNoise& noise, std::uint64_t seed)
     : sonars_(scene.sonars), dynamic_(scene.dynamic_obstacles), noise_(noise), rng_(seed) {
-  for (const Obstacle& o : scene.obstacles) {
-    const auto [c, r] = bounding_circle(o);
-    static_.push_back({o, c, r});
-  }
+  for (const Obstacle& o : scene.obstacles) static_.push_back({o, bounding_circle(o)});
 }
 
 std::optional<double> SonarModel::true_range(const SonarMount& sonar, const Pose2& vehicle,
@@ -113,7 +96,7 @@ std::optional<double> SonarModel::true_range(const SonarMount& sonar, const Pose
     if (const auto d = nearest_in(cone, o)) best = std::min(best, *d);
   };
   for (const Shape& s : static_)
-    if ((s.centre - apex).norm() - s.radius <= sonar.range_max) consider(s.obstacle);
+    if ((s.bound.centre - apex).norm() - s.bound.r <= sonar.range_max) consider(s.obstacle);
   for (const DynamicObstacle& d : dynamic_)
     if (const auto o = d.at(t)) consider(*o);
   for (const VehicleDisc& v : others) consider(CircleObstacle{v.centre, v.r});

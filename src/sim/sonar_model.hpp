@@ -54,8 +54,7 @@ class SonarModel {
  private:
   struct Shape {
     Obstacle obstacle;
-    Vec2 centre;  ///< bounding circle, to skip shapes out of range cheaply
-    double radius;
+    BoundingCircle bound;  ///< to skip shapes out of range cheaply
   };
   std::vector<SonarMount> sonars_;
   std::vector<Shape> static_;
