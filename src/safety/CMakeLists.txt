@@ -4,6 +4,7 @@ add_library(mecanum_safety STATIC
   sonar.cpp
   pose_history.cpp
   obstacle_layer.cpp
+  obstacle_tracks.cpp
   safety_field.cpp
   detected_obstacles.cpp)
 target_include_directories(mecanum_safety PUBLIC ${PROJECT_SOURCE_DIR}/src)

@@ -12,7 +12,8 @@ ObstacleLayer::ObstacleLayer(std::vector<SonarMount> mounts, ObstacleLayerConfig
     : mounts_(std::move(mounts)),
       cfg_(cfg),
       static_distance_(std::move(static_distance)),
-      sensors_(mounts_.size()) {
+      sensors_(mounts_.size()),
+      tracker_(cfg_.tracks) {
   views_.resize(mounts_.size());
   for (std::size_t i = 0; i < mounts_.size(); ++i) views_[i].mount = mounts_[i];
 }
@@ -61,6 +62,10 @@ void ObstacleLayer::add_report(double t_report, const std::vector<SonarReading>&
       continue;
     }
     for (const Vec2& p : arc) points_.push_back({p, taken});
+    const Vec2 axis = rotate({1.0, 0.0}, sensor.phi);
+    const Pose2 before = compose(pose_at(taken - 0.1), m.mount);
+    tracker_.observe(sensor.position() + axis * range, taken, static_cast<int>(i), axis,
+                     (sensor.position() - before.position()) / 0.1);
   }
   if (points_.size() > cfg_.max_points)
     points_.erase(points_.begin(),
@@ -69,6 +74,7 @@ void ObstacleLayer::add_report(double t_report, const std::vector<SonarReading>&
 
 void ObstacleLayer::update(double t, const Pose2& pose) {
   std::erase_if(points_, [&](const ObstaclePoint& q) { return t - q.t > cfg_.point_lifetime; });
+  tracker_.update(t);
   const double stale_after = cfg_.stale_cycles * cfg_.sonar_cycle;
   for (std::size_t i = 0; i < mounts_.size(); ++i) {
     const Sensor& s = sensors_[i];

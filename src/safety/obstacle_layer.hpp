@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/pose2.hpp"
+#include "safety/obstacle_tracks.hpp"
 #include "safety/sonar.hpp"
 
 namespace mecanum::safety {
@@ -44,6 +45,7 @@ struct ObstacleLayerConfig {
   double sonar_cycle = 0.16;
   int stale_cycles = 3;           ///< older than this many cycles: stale (fail safe)
   std::size_t max_points = 1024;  ///< bounded memory: the oldest go first
+  TrackConfig tracks;             ///< the unexplained echoes over time (obstacle_tracks.hpp)
 };
 
 struct ObstaclePoint {
@@ -72,6 +74,8 @@ class ObstacleLayer {
   [[nodiscard]] const std::vector<SonarMount>& mounts() const { return mounts_; }
   [[nodiscard]] const std::vector<ObstaclePoint>& points() const { return points_; }
   [[nodiscard]] const std::vector<SonarView>& views() const { return views_; }
+  /// The unexplained echoes tracked over time (their velocity).
+  [[nodiscard]] const ObstacleTracker& tracker() const { return tracker_; }
   [[nodiscard]] const ObstacleLayerConfig& config() const { return cfg_; }
   /// Echoes the static scene explained (for tests and the log).
   [[nodiscard]] std::size_t explained() const { return explained_; }
@@ -90,6 +94,7 @@ class ObstacleLayer {
   std::vector<Sensor> sensors_;
   std::vector<ObstaclePoint> points_;
   std::vector<SonarView> views_;
+  ObstacleTracker tracker_;
   std::size_t explained_ = 0;
 };
 

@@ -51,9 +51,37 @@ double speed_for_distance(const SafetyFieldConfig& cfg, double distance, double 
                   std::max(0.0, distance) / cfg.approach_time);
 }
 
+namespace {
+
+/// The first moving track that comes within `clearance` of the vehicle while
+/// it runs on at `speed` for `coast` + latency and then brakes to rest.
+const Track* meets_while_stopping(const SafetyFieldConfig& cfg, const FieldInput& in, Vec2 u,
+                                  double speed, double coast, double clearance,
+                                  const std::vector<Track>& tracks) {
+  const Vec2 c = in.pose.position();
+  const double t_run = coast + cfg.latency;
+  const double t_end = t_run + (in.a_brake > 0 ? speed / in.a_brake : 0.0);
+  const double step = std::max(0.01, cfg.track_step);
+  for (const Track& k : tracks) {
+    // Only an obstacle that itself moves towards the vehicle.
+    if (k.v.dot(c - k.at(in.t)) <= 0) continue;
+    for (double tau = 0; tau <= t_end + 1e-9; tau += step) {
+      const double b = std::max(0.0, tau - t_run);
+      const double s = speed * std::min(tau, t_run) + speed * b - 0.5 * in.a_brake * b * b;
+      const Vec2 vehicle = c + u * s;
+      const Vec2 d = k.at(in.t + tau) - vehicle;
+      if (d.norm() < clearance && d.dot(u) >= 0) return &k;
+    }
+  }
+  return nullptr;
+}
+
+}  // namespace
+
 SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
                         const std::vector<ObstaclePoint>& points,
-                        const std::vector<SonarView>& sonars) {
+                        const std::vector<SonarView>& sonars,
+                        const std::vector<Track>& moving_tracks) {
   SafetyAssessment out;
   const double v = in.velocity.norm();
   if (v < cfg.min_speed || sonars.empty()) return out;
@@ -117,11 +145,37 @@ SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
           fmt::format("blind sector (no sonar looks {:.0f} deg)", alpha * 180 / std::numbers::pi);
     }
   }
+  // Moving obstacles: where they will be while the vehicle stops.
+  bool track_stop = false;
+  if (!moving_tracks.empty()) {
+    const double clearance = half_width + cfg.track_margin;
+    if (const Track* k = meets_while_stopping(cfg, in, u, v, 0.0, clearance, moving_tracks)) {
+      track_stop = true;
+      out.reason = fmt::format("obstacle approaching at {:.0f} mm/s", k->v.norm());
+    } else if (const Track* w = meets_while_stopping(cfg, in, u, v, cfg.warning_time, clearance,
+                                                     moving_tracks)) {
+      // The largest speed at which warning_time more of travel still stops
+      // clear of it (bisection; 0 when it comes to the vehicle anyway).
+      double lo = 0.0, hi = v;
+      for (int i = 0; i < 8; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        if (meets_while_stopping(cfg, in, u, mid, cfg.warning_time, clearance, moving_tracks))
+          hi = mid;
+        else
+          lo = mid;
+      }
+      if (lo < out.speed_limit) {
+        out.speed_limit = lo;
+        out.blind = false;
+        out.reason = fmt::format("obstacle approaching at {:.0f} mm/s", w->v.norm());
+      }
+    }
+  }
   const double lp = stopping_distance(v, cfg.latency, in.a_brake) + cfg.margin;
   const double lw = std::max(lp + v * cfg.warning_time, v * cfg.approach_time);
   out.protective = rectangle(c, u, half_width, R + lp);
   out.warning = rectangle(c, u, half_width, R + lw);
-  if (out.free_distance < lp)
+  if (out.free_distance < lp || track_stop)
     out.verdict = SafetyAssessment::Verdict::kStop;
   else if (v > 1.05 * out.speed_limit)
     out.verdict = SafetyAssessment::Verdict::kSlow;

@@ -24,6 +24,7 @@
 
 #include "core/pose2.hpp"
 #include "safety/obstacle_layer.hpp"
+#include "safety/obstacle_tracks.hpp"
 #include "safety/sonar.hpp"
 
 namespace mecanum::safety {
@@ -57,6 +58,12 @@ struct SafetyFieldConfig {
   /// "Blind sectors" says why (every diagonal leg replanned slower, missions
   /// 20-30 % longer, while the fields still stop for what the cones see).
   bool limit_blind_sectors = false;
+  /// mm beyond the fields' half width that a moving obstacle's predicted echo
+  /// must keep from the braking vehicle's centre line: the echo is the
+  /// obstacle's near surface (+-1 % + 5 mm), the track's prediction error over
+  /// ~1.5 s (~50 mm at 30 mm/s velocity error) and the tracking error (~13).
+  double track_margin = 100.0;
+  double track_step = 0.05;  ///< s between the predicted instants checked
 };
 
 /// v * latency + v^2 / (2 a): how far the vehicle travels from an echo to rest.
@@ -68,6 +75,7 @@ struct FieldInput {
   double vehicle_radius = 0;
   double a_brake = 0;  ///< mm/s^2: the scene's acceleration limit (what stop_at brakes at)
   double v_max = 0;    ///< mm/s: the scene's speed limit (the fields' speed when probing)
+  double t = 0;        ///< s, now (the tracks' predictions are taken from here)
 };
 
 struct SafetyAssessment {
@@ -80,10 +88,17 @@ struct SafetyAssessment {
   std::vector<Vec2> protective, warning;  ///< world polygons (empty at rest)
 };
 
-/// The fields for the velocity in `in` against the layer's points and sensors.
+/// The fields for the velocity in `in` against the layer's points and sensors,
+/// and against the moving obstacles' tracks (closing speed): a track whose
+/// predicted position meets the vehicle while it brakes from now (latency, then
+/// a_brake) is a stop; one it would meet after warning_time more of travel
+/// limits the speed to the largest that avoids that. Only obstacles that
+/// approach the vehicle and meet it ahead of its centre count (stopping does
+/// not help against one coming from behind).
 SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
                         const std::vector<ObstaclePoint>& points,
-                        const std::vector<SonarView>& sonars);
+                        const std::vector<SonarView>& sonars,
+                        const std::vector<Track>& moving_tracks = {});
 
 /// Largest speed whose warning field (L_w) fits into `distance` mm (0 if none).
 double speed_for_distance(const SafetyFieldConfig& cfg, double distance, double a_brake);

@@ -91,6 +91,16 @@ struct EngineConfig {
   /// mission is replanned around it (a person walking past needs no detour).
   double obstacle_replan_delay = 1.0;
   double obstacle_retry_period = 0.5;  ///< s between tries while blocked (bounded rate)
+  /// At rest, a tracked obstacle moving towards the vehicle that will pass
+  /// within this (mm beyond the vehicle's radius: the fields' lateral margin +
+  /// a person's radius + the track's error) during the next horizon (s: the
+  /// time to start, brake and be at rest again at the scene's limits) holds
+  /// the vehicle where it is (docs/safety.md "Closing speed").
+  double approach_hold_distance = 400.0;
+  double approach_hold_horizon = 3.0;
+  /// mm either side of a moving obstacle's track that a detour keeps clear of
+  /// along its predicted way (the echo gives its near surface, not its width).
+  double track_half_width = 200.0;
   double obstacle_plan_time = 0.05;    ///< s: the deadline of a replan around detected obstacles
   double slow_replan_period = 0.5;     ///< s between speed changes for the warning field
   /// s stopped without a way before the mission fails ("blocked"); 0 = never.

@@ -85,9 +85,23 @@ void MissionEngine::safety_feed(double t) {
 
 std::vector<Obstacle> MissionEngine::current_detected(Vec2 vehicle) const {
   if (!layer_) return {};
+  // A moving obstacle also blocks where it is going: its track's predicted
+  // positions over the next approach_hold_horizon (one point per ~100 mm), so
+  // a detour keeps out of its way instead of meeting it (docs/safety.md).
+  std::vector<safety::ObstaclePoint> points = layer_->points();
+  const double now = std::max(0.0, last_safety_t_);
+  for (const safety::Track& k : layer_->tracker().moving()) {
+    if (k.v.dot(vehicle - k.at(now)) <= 0) continue;  // moving away: where it is is enough
+    const double step = std::clamp(100.0 / k.v.norm(), 0.05, 1.0);
+    // The echo is the obstacle's near surface on one axis: its extent across
+    // its motion is unknown, counted as a person's or a trolley's half width.
+    const Vec2 across = Vec2{-k.v.y, k.v.x} * (cfg_.track_half_width / k.v.norm());
+    for (double tau = 0; tau <= cfg_.approach_hold_horizon; tau += step)
+      for (double side : {-1.0, 0.0, 1.0}) points.push_back({k.at(now + tau) + across * side, now});
+  }
   // The planner's inflation: the vehicle must be free where it stands (a
   // protective stop keeps it the fields' lateral margin away from points).
-  return safety::detected_obstacles(layer_->points(), vehicle,
+  return safety::detected_obstacles(points, vehicle,
                                     scene_.vehicle_radius + scene_.safety_margin + 1.0);
 }
 
@@ -113,12 +127,29 @@ void MissionEngine::safety_decide(double t) {
   }
   const TrajectoryState r = ref_->at(t);
   const safety::FieldInput in{estimator_.pose_at(t), r.velocity.linear(), scene_.vehicle_radius,
-                              scene_.limits.a, scene_.limits.v};
-  assessment_ = safety::assess(cfg_.fields, in, layer_->points(), layer_->views());
+                              scene_.limits.a,           scene_.limits.v,    t};
+  const std::vector<safety::Track> moving = layer_->tracker().moving();
+  assessment_ = safety::assess(cfg_.fields, in, layer_->points(), layer_->views(), moving);
   if (after_stop_ != After::kNothing) return;  // already braking to plan from rest
   using V = safety::SafetyAssessment::Verdict;
+  // Something comes at the vehicle and its way (the next approach_hold_horizon)
+  // crosses the rest of the path: around it now, while there is time.
+  if (assessment_.verdict != V::kStop && t >= next_slow_t_ && plan_ticket_ == 0 &&
+      safety::approaching(moving, r.pose.position(), t,
+                          scene_.vehicle_radius + cfg_.approach_hold_distance,
+                          2.0 * cfg_.approach_hold_horizon)) {
+    Scene detected_only = scene_;
+    detected_only.obstacles = current_detected(r.pose.position());
+    const ConfigurationSpace space(detected_only, -0.5 * scene_.safety_margin);
+    if (!detected_only.obstacles.empty() &&
+        !remaining_collision(ref_->traj, r.path_position, space).empty()) {
+      next_slow_t_ = t + cfg_.slow_replan_period;
+      requested_cap_ = speed_cap_;
+      replan_around_obstacles(t, true);
+      return;
+    }
+  }
   if (assessment_.verdict == V::kStop) {
-    ++safety_info_.protective_stops;
     safety_hold(t, assessment_.reason);
     return;
   }
@@ -154,7 +185,7 @@ void MissionEngine::safety_decide(double t) {
   if (speed_cap_ > 0 && t >= next_slow_t_ && plan_ticket_ == 0 && r.velocity.linear().norm() > 1) {
     safety::FieldInput probe = in;
     probe.velocity = r.velocity.linear() * (scene_.limits.v / r.velocity.linear().norm());
-    const auto p = safety::assess(cfg_.fields, probe, layer_->points(), layer_->views());
+    const auto p = safety::assess(cfg_.fields, probe, layer_->points(), layer_->views(), moving);
     // Hysteresis: up only well above the cap, and to a little below the
     // limit, so that the next tick's field does not slow down again at once.
     if (p.speed_limit > 1.3 * speed_cap_) {
@@ -174,6 +205,8 @@ void MissionEngine::safety_hold(double t, const std::string& why) {
   safety_mode_ = SafetyMode::kProtectiveStop;
   safety_reason_ = why;
   if (obstacle_hold_) return;
+  // Every stop from motion counts: the fields' and a failed replan's.
+  ++safety_info_.protective_stops;
   event(fmt::format("mission {}: protective stop: {}", mission_->id, why), t);
   if (!paused_) paused_ = ref_;  // what resume continues along once the way is clear
   stop_along_path(t);
@@ -208,6 +241,18 @@ void MissionEngine::safety_at_rest(double t) {
   if (plan_ticket_ != 0 || t < next_obstacle_try_t_) return;
   next_obstacle_try_t_ = t + cfg_.obstacle_retry_period;
   const Pose2 here = ref_->at(t).pose;
+  const std::vector<safety::Track> moving = layer_->tracker().moving();
+  // Something keeps coming at the stopped vehicle: any motion now could meet
+  // it while moving; wait at rest until it has passed or turned away (it may
+  // pass a vehicle at rest; docs/safety.md "Closing speed").
+  if (const safety::Track* k = safety::approaching(
+          moving, here.position(), t, scene_.vehicle_radius + cfg_.approach_hold_distance,
+          cfg_.approach_hold_horizon)) {
+    safety_mode_ = SafetyMode::kProtectiveStop;
+    safety_reason_ = fmt::format("obstacle approaching at {:.0f} mm/s", k->v.norm());
+    hold_since_ = t;
+    return;
+  }
   // 1. The interrupted path is clear again (the person walked on): resume it.
   if (paused_) {
     const Path& path = paused_->traj.path();
@@ -218,8 +263,11 @@ void MissionEngine::safety_at_rest(double t) {
     if (ahead.norm() > 1e-6) {
       const safety::FieldInput probe{estimator_.pose_at(t),
                                      ahead * (scene_.limits.v / ahead.norm()),
-                                     scene_.vehicle_radius, scene_.limits.a, scene_.limits.v};
-      const auto p = safety::assess(cfg_.fields, probe, layer_->points(), layer_->views());
+                                     scene_.vehicle_radius,
+                                     scene_.limits.a,
+                                     scene_.limits.v,
+                                     t};
+      const auto p = safety::assess(cfg_.fields, probe, layer_->points(), layer_->views(), moving);
       why = p.reason;
       Scene detected_only = scene_;
       detected_only.obstacles = current_detected(here.position());

@@ -1,0 +1,88 @@
+#pragma once
+// Detected obstacles over time: each new unexplained echo (the point on its
+// sensor's axis at the measured range, world frame) is associated with the
+// nearest track whose prediction lies within a gate, else it starts a new one.
+// Each track's position and velocity follow a bounded alpha-beta filter, so
+// the fields can size themselves with how fast an obstacle closes in
+// (safety_field.hpp), not only with the vehicle's own speed.
+//
+// The echo lies on the sensor's axis, so a track measures mostly the range
+// rate along that axis: the component that matters for an approach. The
+// vehicle's own motion is already taken out (echoes are placed with the pose
+// at capture time, obstacle_layer.hpp). Pure: time is an argument.
+
+#include <cstddef>
+#include <vector>
+
+#include "core/pose2.hpp"
+
+namespace mecanum::safety {
+
+struct TrackConfig {
+  /// mm: an echo this near a track's prediction belongs to it. Two sensors'
+  /// axes meet one object up to ~an arc apart (30 deg at 600 mm: 310 mm).
+  double gate = 350.0;
+  /// mm/s: no obstacle of the judged kinds is faster (a running person is
+  /// ~3 m/s, a walking one 1.4 m/s); bounds what noise can make of a track.
+  double max_speed = 2000.0;
+  /// Filter gains: position 0.5 follows within two readings; velocity 0.25
+  /// converges within ~6 readings (one sensor: ~1 s) and halves the noise of
+  /// the raw range rate (cm quantisation over 0.16 s: +-60 mm/s).
+  double alpha = 0.5, beta = 0.25;
+  /// s: the velocity update uses at least this interval (two sensors may
+  /// report the same object a few ms apart: no 1/dt blow-up).
+  double min_dt = 0.12;
+  /// s without an echo before the track is gone: an obstacle passing over or
+  /// close beside the vehicle is not seen by any cone for a few seconds, and
+  /// its extrapolation is the best guess of where it is meanwhile.
+  double lifetime = 2.5;
+  std::size_t max_tracks = 16;
+  /// mm/s: slower tracks count as standing: the filter's residual noise, and the
+  /// apparent range rate of a standing wall seen obliquely while the cone sweeps along it.
+  double min_moving_speed = 120.0;
+  int min_updates = 4;  ///< echoes before a track's velocity is trusted
+};
+
+struct Track {
+  Vec2 p;            ///< world frame, mm, at time t
+  Vec2 v;            ///< world frame, mm/s
+  double t = 0;      ///< s, the newest echo
+  int updates = 0;   ///< echoes associated so far
+  int sensor = -1;   ///< the one sensor whose echoes feed it
+  /// mm/s: how fast the sensor swept sideways across its axis lately (decaying
+  /// maximum): an echo sliding along a standing object while the cone sweeps
+  /// shows up to about this much apparent range rate, so only a track faster
+  /// than min_moving_speed + sweep counts as moving.
+  double sweep = 0;
+  [[nodiscard]] Vec2 at(double time) const { return p + v * (time - t); }
+};
+
+/// The first of `tracks` within `distance` of `c` at time t, or moving towards
+/// `c` and coming within `distance` of it during the next `horizon` seconds
+/// (nullptr if none).
+const Track* approaching(const std::vector<Track>& tracks, Vec2 c, double t, double distance,
+                         double horizon);
+
+class ObstacleTracker {
+ public:
+  explicit ObstacleTracker(TrackConfig cfg = {}) : cfg_(cfg) {}
+  /// A new unexplained echo at world point p taken at time t by `sensor`,
+  /// whose axis points along the unit vector `axis` (world frame). A track
+  /// follows one sensor and keeps only the velocity along its axis: the range
+  /// rate, what the sensor measures; the apparent sideways motion of an echo
+  /// while the cone sweeps along a standing object is no motion.
+  /// `sensor_velocity` (world, mm/s) is the sensor's own motion then.
+  void observe(Vec2 p, double t, int sensor, Vec2 axis, Vec2 sensor_velocity = {});
+  /// Forgets tracks older than the lifetime at time t.
+  void update(double t);
+  [[nodiscard]] const std::vector<Track>& tracks() const { return tracks_; }
+  /// The tracks whose velocity is trusted and above min_moving_speed.
+  [[nodiscard]] std::vector<Track> moving() const;
+  [[nodiscard]] const TrackConfig& config() const { return cfg_; }
+
+ private:
+  TrackConfig cfg_;
+  std::vector<Track> tracks_;
+};
+
+}  // namespace mecanum::safety
