@@ -209,3 +209,55 @@ TEST(DetectedObstacles, PointsBecomeCirclesThatLeaveTheVehicleFree) {
     EXPECT_TRUE(inside) << q.p.x << "," << q.p.y;
   }
 }
+
+// Tracks: the velocity of a moving echo from noisy, quantised readings, bounded.
+TEST(ObstacleTracks, AnEchoClosingInAt300MmPerSecondIsTrackedAsMovingAndAStandingOneIsNot) {
+  ObstacleTracker tracker;
+  const Vec2 axis{1, 0};
+  std::uint32_t noise = 12345;
+  for (int i = 0; i < 20; ++i) {
+    const double t = 0.16 * i;
+    noise = noise * 1664525u + 1013904223u;
+    const double jitter = 10.0 * (static_cast<double>(noise >> 8) / (1u << 24) - 0.5) * 2.0;
+    // cm quantised, like the firmware's ranges.
+    const double closing = std::round((2000.0 - 300.0 * t + jitter) / 10.0) * 10.0;
+    tracker.observe({closing, 0}, t, 1, axis);
+    tracker.observe({std::round((1500.0 + jitter) / 10.0) * 10.0, 1500}, t, 2, axis);
+  }
+  const auto moving = tracker.moving();
+  ASSERT_EQ(moving.size(), 1u);
+  EXPECT_NEAR(moving[0].v.x, -300.0, 60.0);
+  EXPECT_NEAR(moving[0].v.y, 0.0, 1e-9);  // along the sensor's axis only
+  // Bounded: an echo jumping 1 m per reading is no faster than max_speed.
+  ObstacleTracker jumpy;
+  for (int i = 0; i < 10; ++i) jumpy.observe({(i % 2) * 300.0, 0}, 0.01 * i, 0, axis);
+  for (const Track& k : jumpy.tracks()) EXPECT_LE(k.v.norm(), jumpy.config().max_speed + 1e-9);
+  // Gone after the lifetime without echoes.
+  tracker.update(0.16 * 19 + tracker.config().lifetime + 0.01);
+  EXPECT_TRUE(tracker.tracks().empty());
+}
+
+TEST(ObstacleTracks, AnApproachingObstacleStopsTheVehicleEarlierThanAStandingOne) {
+  SafetyFieldConfig cfg;
+  FieldInput in{{0, 0, 0}, {200, 0}, 275, 150, 200, 0.0};
+  // Standing 900 mm ahead of the centre (565 mm beyond the field's half
+  // width): clear at 200 mm/s (L_p = 329 mm).
+  Track standing{{900, 0}, {0, 0}, 0.0, 10, 1};
+  // The same place closing in head-on at 200 mm/s: while the vehicle stops
+  // (0.38 s + 1.33 s, 209 mm) it comes 342 mm nearer: 349 mm left, less than
+  // the 335 mm half width + 100 mm track margin: a stop.
+  Track coming{{900, 0}, {-200, 0}, 0.0, 10, 1};
+  SonarView front;
+  front.status = SonarStatus::kClear;
+  front.mount.fov = 0.5236;
+  const std::vector<SonarView> views{front};
+  EXPECT_EQ(assess(cfg, in, {}, views, {standing}).verdict, SafetyAssessment::Verdict::kClear);
+  EXPECT_EQ(assess(cfg, in, {}, views, {coming}).verdict, SafetyAssessment::Verdict::kStop);
+  // One coming from behind is no reason to stop.
+  Track behind{{-900, 0}, {400, 0}, 0.0, 10, 1};
+  EXPECT_NE(assess(cfg, in, {}, views, {behind}).verdict, SafetyAssessment::Verdict::kStop);
+  // At rest: the vehicle holds for what comes at it, not for what walks away.
+  EXPECT_NE(approaching({coming}, {0, 0}, 0.0, 675, 6.0), nullptr);
+  Track leaving{{1200, 0}, {200, 0}, 0.0, 10, 1};
+  EXPECT_EQ(approaching({leaving}, {0, 0}, 0.0, 675, 6.0), nullptr);
+}
