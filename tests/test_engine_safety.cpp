@@ -9,9 +9,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <set>
 #include <numbers>
 #include <optional>
+#include <set>
 
 #include <fmt/format.h>
 
@@ -74,9 +74,8 @@ struct SafetyRun {
     const auto& st = l.engine.state();
     const double L = (scene.goal.position() - scene.start.position()).norm();
     const double planned = L / scene.limits.v + scene.limits.v / scene.limits.a;
-    return st.mission &&
-           st.mission->ended_t - st.mission->started_t <=
-               planned + std::max(st.safety.blocked_s, scene_blocked) + slack;
+    return st.mission && st.mission->ended_t - st.mission->started_t <=
+                             planned + std::max(st.safety.blocked_s, scene_blocked) + slack;
   }
   /// Runs until the mission ends (bounded).
   void until_ended(double limit) {
@@ -272,9 +271,10 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
       ASSERT_TRUE(st.mission && st.mission->ended()) << scene.name << " seed " << seed;
       const double clearance = r.moving_clearance();
       const bool reached = r.reached();
-      std::printf("%-24s seed %d: %-50.50s clearance while moving %6.0f mm, %5.1f s, blocked %4.1f s\n",
-                  scene.name.c_str(), seed, st.mission->end_reason.c_str(), std::min(clearance, 1e5),
-                  st.mission->ended_t - st.mission->started_t, st.safety.blocked_s);
+      std::printf(
+          "%-24s seed %d: %-50.50s clearance while moving %6.0f mm, %5.1f s, blocked %4.1f s\n",
+          scene.name.c_str(), seed, st.mission->end_reason.c_str(), std::min(clearance, 1e5),
+          st.mission->ended_t - st.mission->started_t, st.safety.blocked_s);
       if (known_gaps.contains(scene.name)) continue;
       ++judged;
       const std::string ctx = fmt::format("{} seed {}\n{}", scene.name, seed, r.events());

@@ -67,7 +67,8 @@ const Track* approaching(const std::vector<Track>& tracks, Vec2 c, double t, dou
 std::vector<Track> ObstacleTracker::moving() const {
   std::vector<Track> out;
   for (const Track& k : tracks_)
-    if (k.updates >= cfg_.min_updates && k.v.norm() >= cfg_.min_moving_speed + k.sweep) out.push_back(k);
+    if (k.updates >= cfg_.min_updates && k.v.norm() >= cfg_.min_moving_speed + k.sweep)
+      out.push_back(k);
   return out;
 }
 

@@ -44,11 +44,11 @@ struct TrackConfig {
 };
 
 struct Track {
-  Vec2 p;            ///< world frame, mm, at time t
-  Vec2 v;            ///< world frame, mm/s
-  double t = 0;      ///< s, the newest echo
-  int updates = 0;   ///< echoes associated so far
-  int sensor = -1;   ///< the one sensor whose echoes feed it
+  Vec2 p;           ///< world frame, mm, at time t
+  Vec2 v;           ///< world frame, mm/s
+  double t = 0;     ///< s, the newest echo
+  int updates = 0;  ///< echoes associated so far
+  int sensor = -1;  ///< the one sensor whose echoes feed it
   /// mm/s: how fast the sensor swept sideways across its axis lately (decaying
   /// maximum): an echo sliding along a standing object while the cone sweeps
   /// shows up to about this much apparent range rate, so only a track faster

@@ -101,8 +101,8 @@ struct EngineConfig {
   /// mm either side of a moving obstacle's track that a detour keeps clear of
   /// along its predicted way (the echo gives its near surface, not its width).
   double track_half_width = 200.0;
-  double obstacle_plan_time = 0.05;    ///< s: the deadline of a replan around detected obstacles
-  double slow_replan_period = 0.5;     ///< s between speed changes for the warning field
+  double obstacle_plan_time = 0.05;  ///< s: the deadline of a replan around detected obstacles
+  double slow_replan_period = 0.5;   ///< s between speed changes for the warning field
   /// s stopped without a way before the mission fails ("blocked"); 0 = never.
   double blocked_timeout = 60.0;
   /// mm driven away from where the vehicle first stopped that count as

@@ -127,7 +127,7 @@ void MissionEngine::safety_decide(double t) {
   }
   const TrajectoryState r = ref_->at(t);
   const safety::FieldInput in{estimator_.pose_at(t), r.velocity.linear(), scene_.vehicle_radius,
-                              scene_.limits.a,           scene_.limits.v,    t};
+                              scene_.limits.a,       scene_.limits.v,     t};
   const std::vector<safety::Track> moving = layer_->tracker().moving();
   assessment_ = safety::assess(cfg_.fields, in, layer_->points(), layer_->views(), moving);
   if (after_stop_ != After::kNothing) return;  // already braking to plan from rest
@@ -261,12 +261,10 @@ void MissionEngine::safety_at_rest(double t) {
     bool clear = false;
     std::string why;
     if (ahead.norm() > 1e-6) {
-      const safety::FieldInput probe{estimator_.pose_at(t),
-                                     ahead * (scene_.limits.v / ahead.norm()),
-                                     scene_.vehicle_radius,
-                                     scene_.limits.a,
-                                     scene_.limits.v,
-                                     t};
+      const safety::FieldInput probe{
+          estimator_.pose_at(t), ahead * (scene_.limits.v / ahead.norm()),
+          scene_.vehicle_radius, scene_.limits.a,
+          scene_.limits.v,       t};
       const auto p = safety::assess(cfg_.fields, probe, layer_->points(), layer_->views(), moving);
       why = p.reason;
       Scene detected_only = scene_;
