@@ -101,6 +101,9 @@ struct EngineConfig {
   /// mm either side of a moving obstacle's track that a detour keeps clear of
   /// along its predicted way (the echo gives its near surface, not its width).
   double track_half_width = 200.0;
+  /// mm beyond the vehicle's radius: a layer point this near at rest is
+  /// something touching the vehicle (the fields stop >= 100 mm before points).
+  double touch_distance = 30.0;
   double obstacle_plan_time = 0.05;  ///< s: the deadline of a replan around detected obstacles
   double slow_replan_period = 0.5;   ///< s between speed changes for the warning field
   /// s stopped without a way before the mission fails ("blocked"); 0 = never.

@@ -253,6 +253,16 @@ void MissionEngine::safety_at_rest(double t) {
     hold_since_ = t;
     return;
   }
+  // Something touches the vehicle at rest (an obstacle passing over it): no
+  // plan can leave through it; wait until it has gone.
+  for (const safety::ObstaclePoint& q : layer_->points()) {
+    if ((q.p - here.position()).norm() < scene_.vehicle_radius + cfg_.touch_distance) {
+      safety_mode_ = SafetyMode::kProtectiveStop;
+      safety_reason_ = "an obstacle touches the vehicle";
+      hold_since_ = t;
+      return;
+    }
+  }
   // 1. The interrupted path is clear again (the person walked on): resume it.
   if (paused_) {
     const Path& path = paused_->traj.path();
