@@ -143,7 +143,8 @@ if(MECANUM_HAVE_LIBFUZZER)
     SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/reply)
 endif()
 
-mecanum_test(test_sim SOURCES test_sim.cpp test_sonar_model.cpp test_sim_obstacles.cpp LIBS mecanum_sim)
+mecanum_test(test_sim SOURCES test_sim.cpp test_sonar_model.cpp test_sim_obstacles.cpp test_sim_sonars.cpp
+  LIBS mecanum_sim mecanum_vehicle_link)
 target_compile_definitions(test_sim PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 mecanum_test(test_sim_world SOURCES test_sim_world.cpp LIBS mecanum_sim_server PkgConfig::CAIRO)

@@ -130,6 +130,12 @@ check sim 0 "$bin" sim --scene "$src/scenes/thesis-lab.yaml" --seed 2 --report "
 grep -q '"missions_reached": 1' "$tmp/sim-report/metrics.json" && grep -q '"contact": false' "$tmp/sim-report/metrics.json" \
   && pass=$((pass + 1)) || { echo "FAIL sim not reached"; fail=$((fail + 1)); }
 sed -n 2p "$tmp/sim-report/log.csv" | grep -Eq '^[0-9.]+,[a-z]+,[0-9]+,-?[0-9]' && pass=$((pass + 1)) || { echo "FAIL sim log has no true pose"; fail=$((fail + 1)); }
+# A way that never opens: a controlled stop, then exit 6 with the reason once the timeout passes.
+check sim-blocked 6 "$bin" sim --scene "$src/scenes/dynamic/never-opens.yaml" --blocked-timeout 5 \
+  --report "$tmp/sim-blocked"
+grep -q 'goal unreachable: failed: blocked' "$tmp/err" && grep -q '"protective_stops"' "$tmp/sim-blocked/metrics.json" \
+  && pass=$((pass + 1)) || { echo "FAIL sim-blocked: $(cat "$tmp/err")"; fail=$((fail + 1)); }
+check sim-blocked-timeout 2 "$bin" sim --scene "$src/scenes/dynamic/never-opens.yaml" --blocked-timeout 0
 # A scene nobody tuned (no safety_margin, a 110 mm free gap) is driven without contact.
 check sim-untuned 0 "$bin" sim --scene "$src/scenes/untuned-gap.yaml" --seed 3 --report "$tmp/sim-untuned"
 grep -q '"contact": false' "$tmp/sim-untuned/metrics.json" && pass=$((pass + 1)) || { echo "FAIL sim-untuned contact"; fail=$((fail + 1)); }
@@ -174,7 +180,7 @@ for f in metrics.json log.csv plan.svg plan.png run.svg run.png; do
 done
 grep -q '"missions_reached": 2' "$tmp/report/metrics.json" && pass=$((pass + 1)) || { echo "FAIL demo not reached"; fail=$((fail + 1)); }
 grep -q "API *http://127.0.0.1:" "$tmp/out" && pass=$((pass + 1)) || { echo "FAIL demo did not print the API address"; fail=$((fail + 1)); }
-expect_line demo-log-header "$tmp/report/log.csv" 1 "t,mode,mission,x_true,y_true,phi_true,x_est,y_est,phi_est,x_ref,y_ref,phi_ref,vx_cmd,vy_cmd,omega_cmd"
+expect_line demo-log-header "$tmp/report/log.csv" 1 "t,mode,mission,x_true,y_true,phi_true,x_est,y_est,phi_est,x_ref,y_ref,phi_ref,vx_cmd,vy_cmd,omega_cmd,sonar0,sonar1,sonar2,sonar3,safety"
 
 # sim-world as a real process: addresses printed, the tracker answers, the pty exists.
 "$bin" sim-world --scene "$src/scenes/demo-hall.yaml" --port 0 --duration 15 --link "$tmp/vehicle" >"$tmp/sw.out" 2>&1 &
