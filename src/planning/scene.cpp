@@ -93,7 +93,7 @@ PolygonObstacle polygon(const YAML::Node& n, const std::string& path) {
   if (!pts.IsSequence()) fail(pp, "must be a list of [x, y] pairs");
   // Before looking at a single point: the simplicity check below is quadratic.
   if (pts.size() > kMaxPolygonPoints)
-    fail(pp, fmt::format("has {} points, at most {} are allowed", pts.size(), kMaxPolygonPoints));
+    fail(pp, fmt::format("has {} points, at most {} allowed", pts.size(), kMaxPolygonPoints));
   PolygonObstacle poly;
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const std::string ip = fmt::format("{}[{}]", pp, i);
@@ -137,7 +137,7 @@ std::vector<std::array<double, 3>> timed_path(const YAML::Node& n, const std::st
                                               bool loop) {
   if (!n.IsSequence() || n.size() == 0) fail(pp, "must be a non-empty list of [x, y, t]");
   if (n.size() > kMaxPathPoints)
-    fail(pp, fmt::format("has {} points, at most {} are allowed", n.size(), kMaxPathPoints));
+    fail(pp, fmt::format("has {} points, at most {} allowed", n.size(), kMaxPathPoints));
   std::vector<std::array<double, 3>> path;
   path.reserve(n.size());
   for (std::size_t i = 0; i < n.size(); ++i) {
@@ -275,7 +275,7 @@ Scene parse(const YAML::Node& root) {
   }
   if (const auto dyn = optional_list(root, "dynamic_obstacles"); dyn && dyn->IsSequence()) {
     if (dyn->size() > kMaxDynamicObstacles)
-      fail("dynamic_obstacles", fmt::format("has {} entries, at most {} are allowed", dyn->size(),
+      fail("dynamic_obstacles", fmt::format("has {} entries, at most {} allowed", dyn->size(),
                                             kMaxDynamicObstacles));
     for (std::size_t i = 0; i < dyn->size(); ++i)
       s.dynamic_obstacles.push_back(
