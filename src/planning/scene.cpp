@@ -275,8 +275,8 @@ Scene parse(const YAML::Node& root) {
   }
   if (const auto dyn = optional_list(root, "dynamic_obstacles"); dyn && dyn->IsSequence()) {
     if (dyn->size() > kMaxDynamicObstacles)
-      fail("dynamic_obstacles", fmt::format("has {} entries, at most {} allowed", dyn->size(),
-                                            kMaxDynamicObstacles));
+      fail("dynamic_obstacles",
+           fmt::format("has {} entries, at most {} allowed", dyn->size(), kMaxDynamicObstacles));
     for (std::size_t i = 0; i < dyn->size(); ++i)
       s.dynamic_obstacles.push_back(
           dynamic_obstacle((*dyn)[i], fmt::format("dynamic_obstacles[{}]", i)));
