@@ -20,7 +20,8 @@ add_library(mecanum_control STATIC
   control/pose_controller.cpp
   control/docking.cpp
   control/tracking_controller.cpp
-  control/estimator.cpp)
+  control/estimator.cpp
+  control/plant_identification.cpp)
 target_link_libraries(mecanum_control PUBLIC mecanum_kinematics mecanum_trajectory PRIVATE fmt::fmt)
 # Start pose from several agreeing tracker samples.
 target_sources(mecanum_control PRIVATE control/pose_acquisition.cpp)

@@ -150,3 +150,6 @@ add_dependencies(test_vda5050 mecanum)
 
 mecanum_test(test_docking SOURCES test_docking.cpp LIBS mecanum_service mecanum_sim_backend fmt::fmt)
 target_compile_definitions(test_docking PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+mecanum_test(test_plant_identification SOURCES test_plant_identification.cpp
+  LIBS mecanum_service mecanum_sim_backend fmt::fmt)
+target_compile_definitions(test_plant_identification PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -12,6 +12,7 @@ add_executable(mecanum
   cmd_run.cpp
   cmd_serve.cpp
   cmd_fleet_sim.cpp
+  cmd_identify.cpp
   session.cpp)
 target_link_libraries(mecanum PRIVATE
   mecanum_control mecanum_trajectory mecanum_planning mecanum_report mecanum_sim_server

@@ -26,5 +26,6 @@ Command add_sim(CLI::App& parent);
 Command add_run(CLI::App& parent);
 Command add_serve(CLI::App& parent);
 Command add_fleet_sim(CLI::App& parent);
+Command add_identify(CLI::App& parent);
 
 }  // namespace mecanum::cli

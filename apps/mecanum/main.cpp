@@ -13,10 +13,10 @@ int main(int argc, char** argv) {
   using namespace mecanum::cli;
   CLI::App app{"mecanum - motion control for omnidirectional (Mecanum) vehicles"};
   app.require_subcommand(1);
-  std::vector<Command> commands{add_traj(app),    add_plan(app),     add_kinematics(app),
-                                add_legacy(app),  add_demo(app),     add_sim_world(app),
-                                add_tracker(app), add_sim(app),      add_run(app),
-                                add_serve(app),   add_fleet_sim(app)};
+  std::vector<Command> commands{add_traj(app),    add_plan(app),      add_kinematics(app),
+                                add_legacy(app),  add_demo(app),      add_sim_world(app),
+                                add_tracker(app), add_sim(app),       add_run(app),
+                                add_serve(app),   add_fleet_sim(app), add_identify(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

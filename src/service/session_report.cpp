@@ -160,15 +160,26 @@ Result<bool> write_session_report(const std::string& dir, const Scene& scene,
   {
     std::ofstream f(dir + "/log.csv");
     f << "t,mode,mission,x_true,y_true,phi_true,x_est,y_est,phi_est,x_ref,y_ref,phi_ref,vx_cmd,"
-         "vy_cmd,omega_cmd\n";
+         "vy_cmd,omega_cmd,x_tracker,y_tracker,phi_tracker,t_telemetry,vx_ramped,vy_ramped,"
+         "omega_ramped,wheel_1,wheel_2,wheel_3,wheel_4,x_odometry,y_odometry,phi_odometry\n";
     for (const auto& s : log) {
       const Pose2 tr = s.truth.value_or(Pose2{NAN, NAN, NAN});
       const auto& k = s.tick;
-      f << fmt::format("{:.4f},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", k.t, mode_name(k.mode),
+      f << fmt::format("{:.4f},{},{},{},{},{},{},{},{},{},{},{},{},{},{}", k.t, mode_name(k.mode),
                        k.mission, csv(tr.x), csv(tr.y), csv(tr.phi), csv(k.estimate.x),
                        csv(k.estimate.y), csv(k.estimate.phi), csv(k.reference.x),
                        csv(k.reference.y), csv(k.reference.phi), csv(k.command.vx),
                        csv(k.command.vy), csv(k.command.omega));
+      const Pose2 tk = s.tracker.value_or(Pose2{NAN, NAN, NAN});
+      f << fmt::format(",{},{},{}", csv(tk.x), csv(tk.y), csv(tk.phi));
+      if (const auto& m = s.telemetry)
+        f << fmt::format(",{:.4f},{},{},{},{},{},{},{},{},{},{}", m->t, csv(m->ramped.vx),
+                         csv(m->ramped.vy), csv(m->ramped.omega), csv(m->wheel_speed[0]),
+                         csv(m->wheel_speed[1]), csv(m->wheel_speed[2]), csv(m->wheel_speed[3]),
+                         csv(m->odometry.x), csv(m->odometry.y), csv(m->odometry.phi));
+      else
+        f << ",,,,,,,,,,,";
+      f << "\n";
     }
     if (!f) return R::fail("cannot write " + dir + "/log.csv");
   }

@@ -103,9 +103,15 @@ VehicleService::drain(double t) {
   return answers;
 }
 
-void VehicleService::record() {
+void VehicleService::record(const std::optional<TrackerReading>& tracker) {
   if (log_skip_++ % log_stride_ != 0) return;
-  log_.push_back({engine_.last_record(), backend_->truth()});
+  SessionSample s{engine_.last_record(), backend_->truth(), std::nullopt, std::nullopt};
+  if (tracker && tracker->kind == TrackerReading::Kind::kPose)
+    s.tracker = vehicle_pose_from_body(cfg_.engine.mount, tracker->body);
+  if (const auto& tel = engine_.link().telemetry())
+    s.telemetry =
+        TelemetrySample{tel->t, tel->report.ramped, tel->report.wheel_speed, tel->report.odometry};
+  log_.push_back(std::move(s));
   if (log_.size() >= cfg_.log_limit) {
     // Thin out evenly: keep every second sample, record half as often from now on.
     std::size_t j = 0;
@@ -135,7 +141,7 @@ void VehicleService::loop() {
     in.link_connected = backend_->link_connected();
     const std::string out = engine_.tick(in);
     if (!out.empty()) backend_->send(out);
-    record();
+    record(in.tracker);
     auto snap = std::make_shared<ServiceState>(engine_.state());
     snap->truth = backend_->truth();
     const bool ready = engine_.ready();

@@ -9,6 +9,7 @@
 // caller waits for the answer (bounded). Snapshots are immutable values
 // handed over by pointer swap. Nothing the loop waits on is held by I/O.
 
+#include <array>
 #include <atomic>
 #include <condition_variable>
 #include <deque>
@@ -35,9 +36,20 @@ struct ServiceConfig {
 };
 
 /// One control tick of the session log.
+/// The firmware's newest status report at a tick (plant identification reads it).
+struct TelemetrySample {
+  double t = 0;                         ///< s, service time it arrived
+  Twist2 ramped;                        ///< the firmware's ramped twist, vehicle frame
+  std::array<double, 4> wheel_speed{};  ///< measured, mm/s per channel
+  Pose2 odometry;                       ///< the firmware's odometry frame
+};
+
 struct SessionSample {
   TickRecord tick;
   std::optional<Pose2> truth;  ///< simulation only
+  /// This tick's tracker answer as the vehicle pose (raw, before the estimator), if one came.
+  std::optional<Pose2> tracker;
+  std::optional<TelemetrySample> telemetry;
 };
 
 class VehicleService {
@@ -91,7 +103,7 @@ class VehicleService {
   void loop();
   /// Applies the queued commands; their answers are given after the tick.
   std::vector<std::pair<std::shared_ptr<Pending>, CommandResult>> drain(double t);
-  void record();
+  void record(const std::optional<TrackerReading>& tracker);
 
   ServiceConfig cfg_;
   std::unique_ptr<VehicleBackend> backend_;

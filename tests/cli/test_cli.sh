@@ -123,6 +123,20 @@ check sim 0 "$bin" sim --scene "$src/scenes/thesis-lab.yaml" --seed 2 --report "
 grep -q '"missions_reached": 1' "$tmp/sim-report/metrics.json" && grep -q '"contact": false' "$tmp/sim-report/metrics.json" \
   && pass=$((pass + 1)) || { echo "FAIL sim not reached"; fail=$((fail + 1)); }
 sed -n 2p "$tmp/sim-report/log.csv" | grep -Eq '^[0-9.]+,[a-z]+,[0-9]+,-?[0-9]' && pass=$((pass + 1)) || { echo "FAIL sim log has no true pose"; fail=$((fail + 1)); }
+# identify: the plant from that log (model JSON and plot written); bad logs are usage errors (exit 2).
+check identify 0 "$bin" identify "$tmp/sim-report/log.csv" --out "$tmp/plant.json" --plot "$tmp/plant.svg"
+grep -q '"motor_tau_s"' "$tmp/plant.json" && [ -s "$tmp/plant.svg" ] && pass=$((pass + 1)) \
+  || { echo "FAIL identify: no model JSON or plot"; fail=$((fail + 1)); }
+check identify-missing-file 2 "$bin" identify "$tmp/nope.csv"
+printf 't,vx_cmd\n0.01,1\n' >"$tmp/bad-columns.csv"
+check identify-missing-columns 2 "$bin" identify "$tmp/bad-columns.csv"
+grep -q "lacks the column(s) vy_cmd" "$tmp/err" && pass=$((pass + 1)) || { echo "FAIL identify-missing-columns message: $(cat "$tmp/err")"; fail=$((fail + 1)); }
+head -n 50 "$tmp/sim-report/log.csv" >"$tmp/short.csv"
+check identify-too-short 2 "$bin" identify "$tmp/short.csv"
+grep -q "too short" "$tmp/err" && pass=$((pass + 1)) || { echo "FAIL identify-too-short message: $(cat "$tmp/err")"; fail=$((fail + 1)); }
+awk -F, 'NR==40{$13="nan"}1' OFS=, "$tmp/sim-report/log.csv" >"$tmp/nonfinite.csv"
+check identify-non-finite 2 "$bin" identify "$tmp/nonfinite.csv"
+grep -q "row 40, column vx_cmd: 'nan' is not finite" "$tmp/err" && pass=$((pass + 1)) || { echo "FAIL identify-non-finite message: $(cat "$tmp/err")"; fail=$((fail + 1)); }
 # A scene nobody tuned (no safety_margin, a 110 mm free gap) is driven without contact.
 check sim-untuned 0 "$bin" sim --scene "$src/scenes/untuned-gap.yaml" --seed 3 --report "$tmp/sim-untuned"
 grep -q '"contact": false' "$tmp/sim-untuned/metrics.json" && pass=$((pass + 1)) || { echo "FAIL sim-untuned contact"; fail=$((fail + 1)); }
@@ -167,7 +181,7 @@ for f in metrics.json log.csv plan.svg plan.png run.svg run.png; do
 done
 grep -q '"missions_reached": 2' "$tmp/report/metrics.json" && pass=$((pass + 1)) || { echo "FAIL demo not reached"; fail=$((fail + 1)); }
 grep -q "API *http://127.0.0.1:" "$tmp/out" && pass=$((pass + 1)) || { echo "FAIL demo did not print the API address"; fail=$((fail + 1)); }
-expect_line demo-log-header "$tmp/report/log.csv" 1 "t,mode,mission,x_true,y_true,phi_true,x_est,y_est,phi_est,x_ref,y_ref,phi_ref,vx_cmd,vy_cmd,omega_cmd"
+expect_line demo-log-header "$tmp/report/log.csv" 1 "t,mode,mission,x_true,y_true,phi_true,x_est,y_est,phi_est,x_ref,y_ref,phi_ref,vx_cmd,vy_cmd,omega_cmd,x_tracker,y_tracker,phi_tracker,t_telemetry,vx_ramped,vy_ramped,omega_ramped,wheel_1,wheel_2,wheel_3,wheel_4,x_odometry,y_odometry,phi_odometry"
 
 # sim-world as a real process: addresses printed, the tracker answers, the pty exists.
 "$bin" sim-world --scene "$src/scenes/demo-hall.yaml" --port 0 --duration 15 --link "$tmp/vehicle" >"$tmp/sw.out" 2>&1 &
