@@ -69,10 +69,8 @@ TEST(DockingService, TrueFinalErrorBelowTheTrackerNoiseOnScenesAndSeeds) {
       ASSERT_EQ(o.mission.status, MissionStatus::kReached) << what;
       EXPECT_EQ(o.mission.docking, "docked") << what;
       EXPECT_LE(o.position_error, 1.0) << what;
-      // The target is 0.002 rad; a rare run ends at 0.0021-0.0022 rad true with
-      // its 95 % bound inside 0.002 (a small heading bias, docs/control.md), hence
-      // the allowance.
-      EXPECT_LE(o.heading_error, 0.0025) << what;
+      // The target: half the tracker's per-sample heading noise.
+      EXPECT_LE(o.heading_error, 0.002) << what;
       EXPECT_GT(o.min_clearance, 0.0) << what;
       // Bounded by the docking timeout always; within 1.5 s of the planned end nearly always
       // (a second correction costs about 0.5 s).

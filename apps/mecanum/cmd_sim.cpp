@@ -20,6 +20,8 @@ struct SimCli {
   bool ideal = false;
   double speed = 0;
   std::optional<double> tol;
+  /// The loop's gains, for measuring a design against the defaults (docs/control.md).
+  std::optional<double> kp, ki, lead;
 };
 
 int run_sim(const SimCli& o) {
@@ -41,6 +43,12 @@ int run_sim(const SimCli& o) {
     cfg.engine.heading_tolerance = 0.01;
   }
   if (o.tol) cfg.engine.position_tolerance = *o.tol;
+  if (o.kp) require_positive(*o.kp, "--kp");
+  if (o.ki) require_positive(*o.ki, "--ki", true);
+  if (o.lead) require_positive(*o.lead, "--lead", true);
+  if (o.kp) cfg.engine.gains.kp = *o.kp;
+  if (o.ki) cfg.engine.ki = *o.ki;
+  if (o.lead) cfg.engine.feedforward_lead = *o.lead;
   install_signal_handlers();
   return run_session(
       *scene, std::make_unique<sim::SimBackend>(*scene, w, o.speed > 0 ? o.speed : 1e9), cfg,
@@ -70,6 +78,14 @@ Command add_sim(CLI::App& parent) {
                   "(docs/control.md)")
       ->check(CLI::IsMember({"ours", "thesis"}))
       ->capture_default_str();
+  const service::EngineConfig defaults;
+  app->add_option("--kp", o->kp,
+                  fmt::format("ours: position gain, 1/s (default {})", defaults.gains.kp));
+  app->add_option("--ki", o->ki,
+                  fmt::format("ours: integral gain while moving, 1/s^2 (default {})", defaults.ki));
+  app->add_option(
+      "--lead", o->lead,
+      fmt::format("ours: feed-forward lead, s (default {})", defaults.feedforward_lead));
   app->add_option("--planner", o->planner, "path planner")
       ->check(CLI::IsMember(planner_names()))
       ->capture_default_str();

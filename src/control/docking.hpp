@@ -22,8 +22,8 @@
 //
 // The end criterion is on the estimate's own uncertainty: the 95 % bound of
 // the position error (|mean - goal| + 2.45 standard errors, chi-square with
-// two degrees of freedom) and of the heading error (|mean - goal| + 1.96
-// standard errors) inside the tolerances. Pure: time is an argument.
+// two degrees of freedom) and the 99 % bound of the heading error (|mean -
+// goal| + 2.58 standard errors) inside the tolerances. Pure: time is an argument.
 
 #include <cstddef>
 #include <optional>
@@ -41,7 +41,7 @@ struct DockingConfig {
   std::size_t min_samples = 20;      ///< at rest before any decision
   std::size_t max_samples = 300;     ///< kept per rest period (bounded memory and cost)
   double position_z = 2.45;          ///< 95 % of a 2-D normal error (chi-square, 2 dof)
-  double heading_z = 1.96;           ///< 95 % of a 1-D normal error
+  double heading_z = 2.58;  ///< 99 %: at 95 % about one run in 40 ended above the tolerance (true)
   /// A sample farther than this many robust standard deviations (1.4826 MAD)
   /// from the median of its rest period is an outlier.
   double outlier_sigmas = 4.0;

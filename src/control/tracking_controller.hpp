@@ -43,10 +43,10 @@ class TrackingController {
 };
 
 struct CascadeGains {
-  PoseControllerGains pose{3.0, 0.7};
-  double lead = 0.08;            ///< s
-  double ki = 3.0;               ///< 1/s^2
-  double integral_limit = 20.0;  ///< mm*s
+  PoseControllerGains pose{5.0, 0.7};  ///< the engine's defaults (service/engine.hpp)
+  double lead = 0.10;                  ///< s
+  double ki = 5.0;                     ///< 1/s^2
+  double integral_limit = 20.0;        ///< mm*s
 };
 
 class CascadeController final : public TrackingController {

@@ -48,12 +48,13 @@ namespace mecanum::service {
 
 struct EngineConfig {
   double rate_hz = 100.0;
-  /// Tuned on the simulated plant (motor lag 50 ms, radio 10-30 ms, 8 % sideways
-  /// slip) over the shipped scenes x seeds: kp 3/s, ki 3/s^2 and a 80 ms lead
-  /// cut the largest tracking error from 12.7 to 4.5 mm (RMS 5.2 -> 1.5 mm)
-  /// against stage 1's 1.2 / 0.5 / 60 ms; the PI zero at 1 rad/s leaves ~55 deg
-  /// of phase margin at the 3 rad/s crossover with 0.1 s of lag.
-  PoseControllerGains gains{3.0, 0.7};
+  /// Designed from the identified plant (docs/control.md "The loop's gains from
+  /// the plant": delay ~25 ms, wheel lag ~62 ms, estimator ~15 ms): kp 5/s,
+  /// ki 5/s^2 cross over at 4.9 rad/s with 50 deg of phase margin, the
+  /// feed-forward 0.10 s ahead. Measured over the shipped scenes x seeds 1-5
+  /// (scripts/sweep-gains.sh) against the previous 3 / 3 / 0.08 s: RMS tracking
+  /// 1.36 -> 0.97 mm, worst max 4.82 -> 3.11 mm.
+  PoseControllerGains gains{5.0, 0.7};
   MecanumConfig kinematics = MecanumConfig::nexus_vendor();
   MarkerMount mount;
   EstimatorConfig estimator;
@@ -65,8 +66,8 @@ struct EngineConfig {
   double tracker_latency = 0.020;  ///< s between capture and availability (assumed)
   double max_deviation = 100.0;    ///< mm from the reference before a controlled stop
   /// At the goal the vehicle docks (control/docking.hpp): the mission is
-  /// reached when the 95 % bound of the pose error, estimated from tracker
-  /// samples averaged at rest, is inside these (a mission may bring its own).
+  /// reached when the 95 % (position) / 99 % (heading) bound of the pose error, estimated from
+  /// tracker samples averaged at rest, is inside these (a mission may bring its own).
   double position_tolerance = 0.8;   ///< mm at the goal
   double heading_tolerance = 0.002;  ///< rad at the goal
   /// Docking's statistics and correction moves; its timeout ends the mission
@@ -82,15 +83,20 @@ struct EngineConfig {
   /// this much inside these tolerances before a mission counts as reached.
   double goal_margin_position = 2.0, goal_margin_heading = 0.003;
   double settle_limit = 5.0;  ///< s after the reference ends to reach the tolerance (no docking)
-  double feedforward_lead = 0.08;   ///< s: feed-forward taken ahead (wheel lag)
-  double ki = 3.0;                  ///< 1/s^2, integral on the position error while moving (slip)
-  double integral_limit = 20.0;     ///< mm*s: at most ki * 20 = 60 mm/s of correction
+  double feedforward_lead = 0.10;   ///< s: feed-forward taken ahead (delay + wheel lag)
+  double ki = 5.0;                  ///< 1/s^2, integral on the position error while moving (slip)
+  double integral_limit = 20.0;     ///< mm*s: at most ki * 20 = 100 mm/s of correction
   double handover = 0.05;           ///< s ahead at which a replanned trajectory takes over
   double first_pose_timeout = 3.0;  ///< s to find the vehicle at start-up
   double version_timeout = 2.0;     ///< s for the firmware to answer $I at start-up
   int start_samples = 5;            ///< agreeing tracker samples that make the first pose
   io::VehicleLinkConfig link;
-  double link_latency = 0.02;       ///< s, assumed from the firmware's report to its arrival
+  /// s from the firmware writing a status report to its arrival: the report's
+  /// ~90 characters at 57600 baud (16 ms), the radio one way, the service's
+  /// polling. Identified in the simulated lab (`mecanum identify`: round trip
+  /// 80-82 ms less the 25 ms from command to body, docs/control.md); 20 ms
+  /// stamped odometry ~30 ms late, which biased docking's heading.
+  double link_latency = 0.05;
   double telemetry_period = 0.1;    ///< s between status requests ('?'); 0 = none
   std::size_t history_limit = 100;  ///< ended missions kept
 };
