@@ -1,5 +1,5 @@
 // The end of a mission: the reference has ended at the goal, the vehicle docks
-// (control/docking.hpp) until the 95 % bound of its pose error is inside the
+// (control/docking.hpp) until the 95 % / 99 % bound of its pose error is inside the
 // mission's tolerances, or its timeout ends the mission with not_settled.
 // Kept apart from engine.cpp: everything that happens after the last
 // trajectory sample lives here.
@@ -51,8 +51,8 @@ Twist2 MissionEngine::at_goal(double t) {
     dc.heading_tolerance = m.heading_tolerance_rad;
     docking_.emplace(dc, m.goal, t);
     controller_->reset();
-    event(fmt::format("mission {}: docking (tolerance {:.2f} mm, {:.4f} rad, 95 %)", m.id,
-                      dc.position_tolerance, dc.heading_tolerance),
+    event(fmt::format("mission {}: docking (tolerance {:.2f} mm, {:.4f} rad; bounds 95 % / 99 %)",
+                      m.id, dc.position_tolerance, dc.heading_tolerance),
           t);
   }
   const Twist2 cmd = docking_->tick(t);
@@ -63,9 +63,10 @@ Twist2 MissionEngine::at_goal(double t) {
   m.docking_samples = e.samples;
   m.docking_moves = e.moves;
   if (docking_->phase() == Docking::Phase::kDocked) {
-    event(fmt::format("mission {}: docked: 95 % within {:.2f} mm / {:.4f} rad ({} samples, {} "
-                      "corrections)",
-                      m.id, e.position_bound, e.heading_bound, e.samples, e.moves),
+    event(fmt::format(
+              "mission {}: docked: within {:.2f} mm (95 %) / {:.4f} rad (99 %) ({} samples, {} "
+              "corrections)",
+              m.id, e.position_bound, e.heading_bound, e.samples, e.moves),
           t);
     end_mission(MissionStatus::kReached, "reached", t);
     mode_ = Mode::kIdle;
@@ -75,7 +76,7 @@ Twist2 MissionEngine::at_goal(double t) {
   if (docking_->phase() == Docking::Phase::kTimedOut) {
     const double timeout = docking_->config().timeout;
     raise(FaultCode::kNotSettled,
-          fmt::format("docking timed out after {} s: the 95 % bound {:.2f} mm / {:.4f} rad is not "
+          fmt::format("docking timed out after {} s: the bound {:.2f} mm / {:.4f} rad is not "
                       "inside the tolerance {} mm / {} rad ({} samples, {} corrections)",
                       timeout, e.position_bound, e.heading_bound, m.position_tolerance_mm,
                       m.heading_tolerance_rad, e.samples, e.moves),
