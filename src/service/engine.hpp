@@ -95,8 +95,9 @@ struct EngineConfig {
   /// ~90 characters at 57600 baud (16 ms), the radio one way, the service's
   /// polling. Identified in the simulated lab (`mecanum identify`: round trip
   /// 80-82 ms less the 25 ms from command to body, docs/control.md); 20 ms
-  /// stamped odometry ~30 ms late, which biased docking's heading.
-  double link_latency = 0.05;
+  /// stamped odometry ~35 ms late, which biased docking's heading (DockingService
+  /// sweep: 3 of 6 repetitions above 0.002 rad at 20 ms, 1 of 6 at 50, 0 of 24 at 55).
+  double link_latency = 0.055;
   double telemetry_period = 0.1;    ///< s between status requests ('?'); 0 = none
   std::size_t history_limit = 100;  ///< ended missions kept
 };
