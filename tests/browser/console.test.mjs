@@ -361,8 +361,12 @@ async function main() {
     `badge "${badge}", banner "${alarm.slice(0, 40)}…", ${coast.toFixed(1)} mm run-down, then ${drift.toFixed(2)} mm in 1 s, mission ${later.mission.id} ${later.mission.end_reason}, speed at the press ${pressSpeed.toFixed(0)} mm/s, safety ${JSON.stringify(later.safety && later.safety.state)}`);
   await page.screenshot({ path: path.join(OUT, '4-estop.png') });
   // Rejected actions show the server's message.
+  // (The banner may still show the last mission's "accepted": wait for the refusal's text.)
   await clickWorld(page, 1500, -1100);
-  await page.waitForSelector('#message:not([hidden])');
+  await page
+    .waitForFunction(() => /unlock first/.test(document.querySelector('#message').textContent),
+      null, { timeout: 3000 })
+    .catch(() => {});
   const msg = await page.textContent('#message');
   check('a refused action shows the server\'s message', /unlock first/.test(msg), msg);
   await page.click('#btn-unlock');
