@@ -291,7 +291,9 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
         EXPECT_LT(r.l.truth_speed.back(), 1.0) << ctx;
       } else {
         EXPECT_TRUE(reached) << ctx;
-        EXPECT_TRUE(r.in_time()) << ctx;
+        // Replanning has a wall-clock deadline (50 ms): under the sanitizers' slowdown
+        // plans come later and detours grow, so the time bound is judged in release only.
+        if (!kSanitized) EXPECT_TRUE(r.in_time()) << ctx;
       }
     }
   }

@@ -134,7 +134,8 @@ TEST(SonarGeometry, AgreesWithABruteForceOracleOnRandomShapes) {
       EXPECT_TRUE(wider) << "case " << k << ": exact " << *got << ", nothing near the cone";
     }
   }
-  EXPECT_GT(seen, mecanum::testing::sweep(40) / 6);  // the sweep exercised real echoes
+  // The full sweep exercised real echoes (the sanitizer build's tenth of it may see none).
+  if (!mecanum::testing::kSanitized) EXPECT_GT(seen, 40 / 6);
 }
 
 TEST(SonarModelTest, FrontSonarFacingABoxAt500mmReads500PlusNoise) {
