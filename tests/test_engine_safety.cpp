@@ -293,7 +293,9 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
         EXPECT_TRUE(reached) << ctx;
         // Replanning has a wall-clock deadline (50 ms): under the sanitizers' slowdown
         // plans come later and detours grow, so the time bound is judged in release only.
-        if (!kSanitized) EXPECT_TRUE(r.in_time()) << ctx;
+        if (!kSanitized) {
+          EXPECT_TRUE(r.in_time()) << ctx;
+        }
       }
     }
   }

@@ -135,7 +135,9 @@ TEST(SonarGeometry, AgreesWithABruteForceOracleOnRandomShapes) {
     }
   }
   // The full sweep exercised real echoes (the sanitizer build's tenth of it may see none).
-  if (!mecanum::testing::kSanitized) EXPECT_GT(seen, 40 / 6);
+  if (!mecanum::testing::kSanitized) {
+    EXPECT_GT(seen, 40 / 6);
+  }
 }
 
 TEST(SonarModelTest, FrontSonarFacingABoxAt500mmReads500PlusNoise) {
