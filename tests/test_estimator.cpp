@@ -70,6 +70,24 @@ TEST(Estimator, BridgesDropoutsThenDeclaresThePoseLost) {
   EXPECT_FALSE(est.lost(0.31));
 }
 
+TEST(Estimator, ALoneReflectionBeforeTheCameraGoesBlindIsALostPoseNotADisagreement) {
+  // One spurious sample, then nothing: the tracker does not "keep reporting"
+  // poses the wheels cannot explain, it reports nothing. Seen in the service's
+  // fault sweep (tracker blind right after a reflection), named wrongly.
+  EstimatorConfig cfg;
+  Estimator est(cfg);
+  for (int k = 0; k <= 10; ++k) est.measurement(k * 0.01, {0, 0, 0});
+  EXPECT_EQ(est.measurement(0.11, {200, 0, 0}), Estimator::Update::kRejected);
+  for (double t = 0.12; t < 1.0; t += 0.01) {
+    const EstimatorStatus st = est.status(t);
+    if (t <= 0.10 + cfg.bridge_time) {
+      EXPECT_EQ(st, EstimatorStatus::kBridging) << t;
+    } else {
+      EXPECT_EQ(st, EstimatorStatus::kLost) << t;
+    }
+  }
+}
+
 TEST(Estimator, ResyncsWhenTheVehicleWasMovedByHandOnlyAfterResyncTime) {
   // Adapted: the estimator used to believe the 10th disagreeing sample alone,
   // which is how a 0.1 s reflection was followed. Now the samples must agree

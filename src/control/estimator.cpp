@@ -221,7 +221,7 @@ Estimator::Update Estimator::measurement(double tc, const Pose2& meas) {
     return Update::kAccepted;
   }
   ++rejected_;
-  ++rejections_in_row_;
+  if (rejections_in_row_++ == 0) first_rejected_ = tc;
   last_rejected_ = std::max(last_rejected_, tc);
   const bool joined = cluster_.add(tc, {innovation.x, innovation.y, dphi}, cfg_.cluster_position,
                                    cfg_.cluster_heading);
@@ -246,7 +246,11 @@ EstimatorStatus Estimator::status(double t) const {
   if (!initialised()) return EstimatorStatus::kUninitialised;
   if (t - last_accepted_ <= cfg_.bridge_time)
     return rejections_in_row_ > 0 ? EstimatorStatus::kBridging : EstimatorStatus::kTracking;
-  if (rejections_in_row_ > 0 && t - last_rejected_ <= cfg_.bridge_time)
+  // "Keeps reporting": the rejected samples are recent and have gone on for a
+  // while. A lone reflection just before the camera lost the vehicle is a
+  // lost pose, not a disagreement.
+  if (rejections_in_row_ > 0 && t - last_rejected_ <= cfg_.bridge_time &&
+      last_rejected_ - first_rejected_ >= 0.5 * cfg_.bridge_time)
     return EstimatorStatus::kDisagreement;
   return EstimatorStatus::kLost;
 }

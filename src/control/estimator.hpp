@@ -72,6 +72,7 @@ enum class EstimatorStatus {
   kLost,           ///< no accepted pose for bridge_time, and the tracker reports nothing
   kDisagreement,   ///< no accepted pose for bridge_time while the tracker keeps reporting
                    ///< poses the wheels cannot explain (reflection, or the vehicle was moved)
+                   ///< for at least half the bridge time
 };
 
 const char* estimator_status_name(EstimatorStatus s);
@@ -139,8 +140,9 @@ class Estimator {
   EstimatorConfig cfg_;
   std::deque<Entry> history_;
   double last_accepted_ = -1e300;
-  double last_judged_ = -1e300;    ///< capture time of the newest sample accepted or rejected
-  double last_rejected_ = -1e300;  ///< capture time of the newest rejected sample
+  double last_judged_ = -1e300;     ///< capture time of the newest sample accepted or rejected
+  double last_rejected_ = -1e300;   ///< capture time of the newest rejected sample
+  double first_rejected_ = -1e300;  ///< capture time of the first rejection in the current row
   int rejections_in_row_ = 0;
   Cluster cluster_;
   std::optional<std::pair<double, Pose2>> last_odometry_;
