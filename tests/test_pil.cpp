@@ -27,36 +27,21 @@
 #include "service_rig.hpp"
 #include "sim/avr_firmware.hpp"
 #include "sim/lockstep_world.hpp"
+#include "world_fixtures.hpp"
 
 using namespace mecanum;
 using namespace mecanum::sim;
+using mecanum::testing::drive;
+using mecanum::testing::open_hall;
 
 namespace {
 
 const std::string kElf = MECANUM_FIRMWARE_ELF;
 
-Scene open_hall() {
-  Scene s;
-  s.name = "open";
-  s.workspace = {-3000, 3000, -3000, 3000};
-  s.vehicle_radius = 275;
-  s.start = {0, 0, 0};
-  s.goal = {1000, 0, 0};
-  return s;
-}
-
 WorldConfig pil_world(bool avr) {
   WorldConfig w = WorldConfig::ideal_world();
   if (avr) w.vehicle.firmware_elf = kElf;
   return w;
-}
-
-/// Sends `line` every 100 ms for `seconds` (the host keeps the watchdog fed).
-void drive(LockstepWorld& w, const std::string& line, double seconds) {
-  for (int k = 0; k < static_cast<int>(std::lround(seconds * 10)); ++k) {
-    w.host_write(line);
-    w.advance(0.1);
-  }
 }
 
 /// The newest status report in `text`.

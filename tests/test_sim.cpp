@@ -4,31 +4,14 @@
 
 #include "core/angle.hpp"
 #include "sim/lockstep_world.hpp"
+#include "world_fixtures.hpp"
 
 using namespace mecanum;
 using namespace mecanum::sim;
+using mecanum::testing::drive;
+using mecanum::testing::open_hall;
 
-namespace {
-
-Scene open_hall() {
-  Scene s;
-  s.name = "open";
-  s.workspace = {-3000, 3000, -3000, 3000};
-  s.vehicle_radius = 275;
-  s.start = {0, 0, 0};
-  s.goal = {1000, 0, 0};
-  return s;
-}
-
-/// Sends `line` every 100 ms for `seconds` (the host keeps the watchdog fed).
-void drive(LockstepWorld& w, const std::string& line, double seconds) {
-  for (int k = 0; k < static_cast<int>(std::lround(seconds * 10)); ++k) {
-    w.host_write(line);
-    w.advance(0.1);
-  }
-}
-
-}  // namespace
+namespace {}  // namespace
 
 TEST(SimVehicle, ExtendedCommandMovesAsTheKinematicsPredict) {
   LockstepWorld w(open_hall(), WorldConfig::ideal_world());

@@ -9,21 +9,13 @@
 
 #include "core/units.hpp"
 #include "sim/lockstep_world.hpp"
+#include "world_fixtures.hpp"
 
 using namespace mecanum;
 using namespace mecanum::sim;
+using mecanum::testing::open_hall;
 
 namespace {
-
-Scene open_hall() {
-  Scene s;
-  s.name = "open";
-  s.workspace = {-3000, 3000, -3000, 3000};
-  s.vehicle_radius = 275;
-  s.start = {0, 0, 0};
-  s.goal = {1000, 0, 0};
-  return s;
-}
 
 DynamicObstacle moving_circle(double r, std::vector<std::array<double, 3>> path) {
   DynamicObstacle d;
