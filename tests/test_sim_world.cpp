@@ -62,35 +62,50 @@ void sleep_ms(int ms) {
   std::this_thread::sleep_for(std::chrono::milliseconds(ms));
 }
 
-/// Pixels of a PNG (cairo ARGB32) whose colour is within 3 of `rgb` in every channel.
-int count_pixels(const std::string& png, std::array<int, 3> rgb) {
+using Surface = std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)>;
+
+/// The image in a PNG (cairo ARGB32); null when the bytes are no PNG.
+Surface decode_png(const std::string& png) {
   struct Reader {
     const std::string* data;
     std::size_t pos = 0;
   } reader{&png};
-  cairo_surface_t* img = cairo_image_surface_create_from_png_stream(
-      [](void* c, unsigned char* out, unsigned int len) {
-        auto* rd = static_cast<Reader*>(c);
-        if (rd->pos + len > rd->data->size()) return CAIRO_STATUS_READ_ERROR;
-        std::memcpy(out, rd->data->data() + rd->pos, len);
-        rd->pos += len;
-        return CAIRO_STATUS_SUCCESS;
-      },
-      &reader);
-  if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS) return -1;
-  cairo_surface_flush(img);
+  Surface img(cairo_image_surface_create_from_png_stream(
+                  [](void* c, unsigned char* out, unsigned int len) {
+                    auto* rd = static_cast<Reader*>(c);
+                    if (rd->pos + len > rd->data->size()) return CAIRO_STATUS_READ_ERROR;
+                    std::memcpy(out, rd->data->data() + rd->pos, len);
+                    rd->pos += len;
+                    return CAIRO_STATUS_SUCCESS;
+                  },
+                  &reader),
+              &cairo_surface_destroy);
+  if (cairo_surface_status(img.get()) != CAIRO_STATUS_SUCCESS)
+    return {nullptr, &cairo_surface_destroy};
+  cairo_surface_flush(img.get());
+  return img;
+}
+
+/// Colour (r, g, b) of pixel (x, y).
+std::array<int, 3> pixel(cairo_surface_t* img, int x, int y) {
   const unsigned char* px = cairo_image_surface_get_data(img);
   const int stride = cairo_image_surface_get_stride(img);
+  const uint32_t v = *reinterpret_cast<const uint32_t*>(px + y * stride + 4 * x);
+  return {static_cast<int>((v >> 16) & 255), static_cast<int>((v >> 8) & 255),
+          static_cast<int>(v & 255)};
+}
+
+/// Pixels of a PNG whose colour is within 3 of `rgb` in every channel (-1: no PNG).
+int count_pixels(const std::string& png, std::array<int, 3> rgb) {
+  const Surface img = decode_png(png);
+  if (!img) return -1;
   int n = 0;
-  for (int y = 0; y < cairo_image_surface_get_height(img); ++y)
-    for (int x = 0; x < cairo_image_surface_get_width(img); ++x) {
-      const uint32_t v = *reinterpret_cast<const uint32_t*>(px + y * stride + 4 * x);
-      const int c[3] = {static_cast<int>((v >> 16) & 255), static_cast<int>((v >> 8) & 255),
-                        static_cast<int>(v & 255)};
+  for (int y = 0; y < cairo_image_surface_get_height(img.get()); ++y)
+    for (int x = 0; x < cairo_image_surface_get_width(img.get()); ++x) {
+      const auto c = pixel(img.get(), x, y);
       n += std::abs(c[0] - rgb[0]) <= 3 && std::abs(c[1] - rgb[1]) <= 3 &&
            std::abs(c[2] - rgb[2]) <= 3;
     }
-  cairo_surface_destroy(img);
   return n;
 }
 
@@ -176,30 +191,11 @@ TEST_F(SimWorldTest, ImagePngDecodesWithTheSceneInIt) {
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 200);
   EXPECT_EQ(r->get_header_value("Content-Type"), "image/png");
-  struct Reader {
-    const std::string* data;
-    std::size_t pos = 0;
-  } reader{&r->body};
-  cairo_surface_t* img = cairo_image_surface_create_from_png_stream(
-      [](void* c, unsigned char* out, unsigned int len) {
-        auto* rd = static_cast<Reader*>(c);
-        if (rd->pos + len > rd->data->size()) return CAIRO_STATUS_READ_ERROR;
-        std::memcpy(out, rd->data->data() + rd->pos, len);
-        rd->pos += len;
-        return CAIRO_STATUS_SUCCESS;
-      },
-      &reader);
-  ASSERT_EQ(cairo_surface_status(img), CAIRO_STATUS_SUCCESS);
-  EXPECT_EQ(cairo_image_surface_get_width(img), 832);
-  EXPECT_EQ(cairo_image_surface_get_height(img), 640);
-  cairo_surface_flush(img);
-  const unsigned char* px = cairo_image_surface_get_data(img);
-  const int stride = cairo_image_surface_get_stride(img);
-  auto rgb = [&](int x, int y) {
-    const uint32_t v = *reinterpret_cast<const uint32_t*>(px + y * stride + 4 * x);
-    return std::array<int, 3>{static_cast<int>((v >> 16) & 255), static_cast<int>((v >> 8) & 255),
-                              static_cast<int>(v & 255)};
-  };
+  const Surface img = decode_png(r->body);
+  ASSERT_TRUE(img);
+  EXPECT_EQ(cairo_image_surface_get_width(img.get()), 832);
+  EXPECT_EQ(cairo_image_surface_get_height(img.get()), 640);
+  auto rgb = [&](int x, int y) { return pixel(img.get(), x, y); };
   EXPECT_EQ(rgb(2, 2), (std::array<int, 3>{248, 248, 248}));  // page background (0.97 grey)
   int obstacle = 0, vehicle = 0;
   for (int y = 0; y < 640; y += 2)
@@ -211,7 +207,6 @@ TEST_F(SimWorldTest, ImagePngDecodesWithTheSceneInIt) {
     }
   EXPECT_GT(obstacle, 50);
   EXPECT_GT(vehicle, 50);
-  cairo_surface_destroy(img);
 }
 
 TEST_F(SimWorldTest, SerialClientDrivesTheVehicleAndTheWatchdogStopsIt) {
