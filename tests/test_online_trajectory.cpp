@@ -329,13 +329,12 @@ TEST(Online, TrapezoidalFromRandomMovingStates) {
                mecanum::testing::kSanitized ? 0.9 : 0.99);
 }
 
-// With jerk limits 6 of 584 still tie with braking first (98.97 % faster
-// measured, the 99 % target missed by one case): slow starts with the goal to
-// the side (a constant-speed turn at low speed is no faster than stopping)
-// and goals behind a first via point whose gain is within 1e-9.
+// With jerk limits 1 of 1168 still ties with braking first (99.91 % faster
+// measured; 99.74-100 % over seeds 1-8): a goal behind a first via point, the
+// gain of the curved braking found there below the 1e-9 tie tolerance.
 TEST(Online, JerkLimitedFromRandomMovingStates) {
-  check_online(true, mecanum::testing::sweep(1500), 2025,
-               mecanum::testing::kSanitized ? 0.75 : 0.985);
+  check_online(true, mecanum::testing::sweep(3000), 2025,
+               mecanum::testing::kSanitized ? 0.75 : 0.995);
 }
 
 TEST(Online, HairpinBrakesOnACurveTowardTheGoal) {
@@ -390,6 +389,43 @@ TEST(Online, JerkLimitedHairpinReversesThroughZeroSpeed) {
   EXPECT_NEAR(z.pose.y, 0.0, 1e-9) << "on the line of travel";
   std::printf("  hairpin (jerk %g): %.5f s, braking straight first %.5f s\n", r.limits.jerk,
               tr->duration(), base);
+}
+
+TEST(Online, JerkLimitedSlowStartBendsItsBrakingTowardTheGoal) {
+  // 11 mm/s along +x, the goal 3 m to the left: too slow for a plateau of
+  // constant deceleration (|v0| < a^2 / j) and a turn at that speed is slower
+  // than stopping. Braking on a clothoid at a slightly lower tangential jerk
+  // (the jerk vector's normal part takes the rest) lands the stop nearer the
+  // goal; the gain is small (second order in the bend) but strict.
+  TrajectoryRequest r{{0, 0, 0}, {}, {400, 3100, 0}, {}};
+  r.limits.jerk = Limits::kDefaultJerk;
+  r.initial_velocity = {11, 0, 0};
+  auto tr = plan_trajectory(r);
+  ASSERT_TRUE(tr);
+  const double base = brake_then_plan(r);
+  EXPECT_LT(tr->duration(), base * (1 - 1e-8));
+  bool bends = false;  // the lead-in (up to the stop) is a curve
+  for (const auto& e : tr->path().elements())
+    bends |= e.s0 < tr->lead_in_length() && e.kind == PathElement::Kind::kClothoid;
+  EXPECT_TRUE(bends);
+  expect_within(scan(*tr, r.limits, r.limits.v, r.limits.omega, 20000, 1e-9), r.limits,
+                "slow start");
+  std::printf("  slow start (jerk %g): %.9f s, braking straight first %.9f s\n", r.limits.jerk,
+              tr->duration(), base);
+}
+
+TEST(Online, JerkStaysBoundedWhereTheVehicleStartsAgainAfterACusp) {
+  // Seed 4, case 2414 of the sweep (a hairpin with a given deceleration):
+  // the braking's stop and the next line's start rounded 1e-14 mm apart,
+  // and the first microseconds after the cusp were put on the braking line,
+  // the acceleration pointing back along it (finite-difference jerk 1.0033 j).
+  std::mt19937_64 rng(4);
+  Case c;
+  for (int i = 0; i <= 2414; ++i) c = random_case(rng, i, true);
+  auto tr = plan_trajectory(c.req);
+  ASSERT_TRUE(tr);
+  expect_within(scan(*tr, c.req.limits, c.req.limits.v, c.req.limits.omega, 3000, 1e-9),
+                c.req.limits, "after the cusp");
 }
 
 TEST(Online, RejectsBadInitialStates) {

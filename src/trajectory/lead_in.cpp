@@ -64,6 +64,10 @@ std::optional<std::conditional_t<kBuild, Turn, TurnSize>> solve(Vec2 start, Vec2
   const Vec2 exit_dir = (q - T) / tangent;
   double delta = std::atan2(exit_dir.y, exit_dir.x);
   if (delta < 0.0) delta += kTwoPi;
+  // A target on the line ahead, put a rounding hair to the wrong side of the
+  // tangent, would ask for a full loop (never faster than braking); the
+  // candidate's estimate and its build might round apart. No such turn.
+  if (delta > kTwoPi * (1.0 - 1e-6)) return std::nullopt;
 
   std::conditional_t<kBuild, Turn, TurnSize> t;
   [[maybe_unused]] auto push = [&](PathElement e) {

@@ -34,7 +34,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Evaluations after the seeds: the turning speed (after the grid) and the
 /// curved braking's share (after three around the analytic estimate).
 constexpr int kTurnSteps = 4;
-constexpr int kCurvedStepsTrapezoid = 3, kCurvedStepsJerk = 6;
+constexpr int kCurvedStepsTrapezoid = 3, kCurvedStepsJerk = 6, kCurvedStepsRamps = 2;
 
 /// Brent's minimisation of f on [lo, hi] (safeguarded parabolic
 /// interpolation, golden-section steps where a parabola is not trusted),
@@ -88,6 +88,67 @@ std::pair<double, double> brent_minimum(F&& f, double lo, double hi, double x, d
     }
   }
   return {x, fx};
+}
+
+/// Bounds over a jerk-limited braking (path speed v >= 0) that size a
+/// clothoid (curvature kappa = c s from its start) run during it. Along the
+/// path the acceleration is (v', kappa v^2) and the jerk
+/// (v'' - kappa^2 v^3, c v^3 + 3 kappa v v'), so with
+/// n >= v (v^2 + 3 s |v'|) (where v' <= 0 the two terms cancel: their larger
+/// one), t >= s^2 v^3, m >= s v^2 and A >= |v'| over the braking:
+/// |jerk|^2 <= (jt + c^2 t)^2 + (c n)^2, |acceleration|^2 <= A^2 + (c m)^2.
+/// Taken piecewise (each constant-jerk segment in eight pieces: s rises, |v'|
+/// is linear in each, v quadratic) so that they are rigorous yet close to the
+/// true maxima. nullopt when the braking reverses.
+struct BendBounds {
+  double n = 0.0, t = 0.0, m = 0.0, A = 0.0;
+};
+std::optional<BendBounds> braking_bend_bounds(const MotionProfile& brk) {
+  constexpr int kPieces = 8;
+  BendBounds b;
+  const auto& segs = brk.segments();
+  if (segs.empty()) return std::nullopt;
+  const double v_tol = -1e-9 * std::abs(segs[0].v0);  // the stop's rounding
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    const auto& g = segs[i];
+    const double len = (i + 1 < segs.size() ? segs[i + 1].t0 : brk.duration()) - g.t0;
+    if (!(len > 0.0)) continue;
+    auto state = [&](double dt) {
+      return AxisState{g.p0 + dt * (g.v0 + dt * (g.a0 / 2 + dt * g.j / 6)),
+                       g.v0 + dt * (g.a0 + dt * g.j / 2), g.a0 + dt * g.j};
+    };
+    AxisState lo = state(0.0);
+    for (int k = 1; k <= kPieces; ++k) {
+      const double ta = len * (k - 1) / kPieces, tb = len * k / kPieces;
+      const AxisState hi = state(tb);
+      if (lo.v < v_tol || hi.v < v_tol) return std::nullopt;  // not a braking along one way
+      double vmax = std::max(lo.v, hi.v);
+      if (g.j != 0.0) {  // the velocity's extremum inside the piece (v' = 0)
+        const double tv = -g.a0 / g.j;
+        if (tv > ta && tv < tb) vmax = std::max(vmax, state(tv).v);
+      }
+      const double amax = std::max(std::abs(lo.a), std::abs(hi.a)), smax = hi.p;
+      const double cross = 3.0 * smax * amax;
+      const double both =
+          std::max(lo.a, hi.a) > 0.0 ? vmax * vmax + cross : std::max(vmax * vmax, cross);
+      b.n = std::max(b.n, vmax * both);
+      b.t = std::max(b.t, smax * smax * vmax * vmax * vmax);
+      b.m = std::max(b.m, smax * vmax * vmax);
+      b.A = std::max(b.A, amax);
+      lo = hi;
+    }
+  }
+  return b;
+}
+
+/// The sharpest such clothoid within |acceleration| <= a and |jerk| <= j
+/// when the braking's own (tangential) jerk is jt < j; 0 when there is no room.
+double braking_bend_rate(const BendBounds& b, double a, double j, double jt) {
+  if (!(b.A < a) || !(jt < j) || !(b.n > 0.0)) return 0.0;
+  // (jt + x t)^2 + x n^2 = j^2 for x = c^2: the positive root (stable form).
+  const double q = 2.0 * jt * b.t + b.n * b.n, r = j * j - jt * jt;
+  const double c = std::sqrt(2.0 * r / (q + std::sqrt(q * q + 4.0 * b.t * b.t * r)));
+  return b.m > 0.0 ? std::min(c, std::sqrt(a * a - b.A * b.A) / b.m) : c;
 }
 
 /// The translation of an online plan: path and arc length over time.
@@ -165,9 +226,11 @@ class OnlinePlanner {
       if (best_wt < best_t) pick = Pick::kTurn, best_t = best_wt;
     }
     double rev_w = -1.0;
-    if (lim_.j > 0.0 && along < 0.0) {
-      // Target behind (jerk limits): reversing through zero speed, the
-      // turning speed searched like the turn's.
+    if (lim_.j > 0.0 && along < ramp_length(0.0)) {
+      // Target behind the stopping point (jerk limits): reversing through
+      // zero speed, the turning speed searched like the turn's. (Behind the
+      // point where braking straight would stop, not only behind the start:
+      // a goal a few mm ahead of a fast start is still reached by coming back.)
       const double vmax = std::min(lim_.v, cap0_);
       double rev_t = kInf, grid_r[std::size(kGrid)];
       auto rev_eval = [&](double w) {
@@ -218,13 +281,33 @@ class OnlinePlanner {
         // over only slows the braking.
         const BrakeTiming bt = brake_timing(w0_, at_, {std::max(w0_, lim_.v), lim_.a, lim_.j});
         const double L = 0.5 * (bt.s2 - bt.s1), v1 = bt.v1;
-        if (L > 0.0 && v1 > 0.0) {
+        // Too slow for a plateau: bend over the whole braking instead, its
+        // tangential jerk lowered to j cos(theta) (braking_bend_rate). For
+        // small theta that costs t0 theta^2 / 4 and moves the stop sideways by
+        // c s0^3 / 6 with c ~ j theta / sqrt(n^2 + 2 j t) (the bounds at
+        // theta = 0), worth |y| / (D v_peak) per mm: the optimum is twice the
+        // gain rate over t0. (A turn at constant low speed loses there: the
+        // jerk bounds its curvature rate by j / w^3.)
+        bend_ramps_ = bt.reverses || !(bt.tp > 0.0);
+        if (bend_ramps_ && at_ == 0.0) {
+          // From rest acceleration the braking at jerk j cos(theta) is the one
+          // at j with time stretched by k = cos(theta)^-1/2: v the same, s and
+          // t by k, v' by 1 / k; so n stays, t grows by k^2, m by k, A / k.
+          const auto b0 = braking_bend_bounds(brake(w0_, 0.0, bend_limits(0.0)));
+          if (b0) bend0_ = *b0;
+        }
+        if (bend_ramps_ && D0 > 0.0 && t0 > 0.0) {
+          const double n = bend0_.n > 0.0 ? std::sqrt(bend0_.n * bend0_.n + 2.0 * lim_.j * bend0_.t)
+                                          : 2.5 * w0_ * w0_ * w0_;
+          const double gain = y0 * lim_.j * s0 * s0 * s0 / (6.0 * n * D0 * v_peak);
+          seed = 2.0 * gain / t0;
+        } else if (L > 0.0 && v1 > 0.0) {
           const double k1 = v1 * v1 * v1, k2 = k1 / L + 3.0 * v1 * lim_.a;
           const double kp = 2.0 * lim_.j / (k2 + std::sqrt(k2 * k2 + 4.0 * k1 * lim_.j));
           seed = std::min(seed, std::asin(std::min(1.0, kp * v1 * v1 / lim_.a)));
         }
       }
-      const double lo = std::log(1e-5), hi = std::log(th_max);
+      const double lo = std::log(1e-5), hi = std::log(bend_ramps_ ? 1.3 : th_max);
       for (double side : {goal_side, -goal_side}) {
         if (side != goal_side && req_.via.empty()) break;
         auto f = [&](double x) { return curved_time(std::exp(x), side); };
@@ -241,7 +324,9 @@ class OnlinePlanner {
         }
         if (!std::isfinite(fx)) b_lo = lo, b_hi = hi;  // nothing feasible near the seed
         std::tie(x, fx) = brent_minimum(f, b_lo, b_hi, x, fx, x1, f1, x2, f2,
-                                        lim_.j > 0.0 ? kCurvedStepsJerk : kCurvedStepsTrapezoid);
+                                        lim_.j <= 0.0 ? kCurvedStepsTrapezoid
+                                        : bend_ramps_ ? kCurvedStepsRamps
+                                                      : kCurvedStepsJerk);
         if (fx < best_t)
           pick = Pick::kCurved, best_t = fx, curve_theta = std::exp(x), curve_side = side;
       }
@@ -264,6 +349,10 @@ class OnlinePlanner {
       case Pick::kNone:
         break;
     }
+    // The winner as built must take what its estimate said (the estimates are
+    // closed forms of the same construction; a geometry that rounds apart
+    // near a degenerate case must not make the plan slower than braking).
+    if (best && !(best->s.duration() <= best_t * (1.0 + 1e-9) + 1e-9)) best.reset();
     if (!best) best = cusp();  // braking to rest first: feasible wherever the rest is
     if (!best) return R::fail("no feasible trajectory from this moving state");
     return R::ok(std::move(*best));
@@ -618,6 +707,31 @@ class OnlinePlanner {
                                           const MotionProfile* built) const {
     if (!(theta > 0.0)) return std::nullopt;
     CurvedShape c;
+    const Vec2 left{-u_.y, u_.x};
+    if (bend_ramps_) {
+      // Jerk, no plateau: one clothoid over the whole braking (its jerk j cos(theta)).
+      const double jt = lim_.j * std::cos(theta);
+      std::optional<BendBounds> b;
+      if (built) {
+        b = braking_bend_bounds(*built);
+        c.duration = built->duration(), c.s_end = built->end().p;
+      } else if (at_ == 0.0 && bend0_.n > 0.0) {
+        const double k2 = lim_.j / jt, k = std::sqrt(k2);  // the stretch (bend0_)
+        b = BendBounds{bend0_.n, bend0_.t * k2, bend0_.m * k, bend0_.A / k};
+        const BrakeTiming bt = brake_timing(w0_, at_, bend_limits(theta));
+        c.duration = bt.duration, c.s_end = bt.stop;
+      } else {
+        const MotionProfile brk = brake(w0_, at_, bend_limits(theta));
+        b = braking_bend_bounds(brk);
+        c.duration = brk.duration(), c.s_end = brk.end().p;
+      }
+      if (!b || !(c.s_end > 0.0)) return std::nullopt;
+      c.sharp = std::min(braking_bend_rate(*b, lim_.a, lim_.j, jt), kPi / (c.s_end * c.s_end));
+      if (!(c.sharp > 0.0)) return std::nullopt;
+      const Vec2 q = clothoid_point(c.sharp, c.s_end);
+      c.stop = start_ + u_ * q.x + left * (side * q.y);
+      return c;
+    }
     c.A = lim_.a * std::cos(theta);
     const double an = lim_.a * std::sin(theta);
     const BrakeTiming bt = brake_timing(w0_, at_, {std::max(w0_, lim_.v), c.A, lim_.j});
@@ -636,7 +750,6 @@ class OnlinePlanner {
       }
     }
     if (!(c.s_end > 0.0)) return std::nullopt;
-    const Vec2 left{-u_.y, u_.x};
     if (lim_.j <= 0.0) {
       // max of s v^2 (v^2 = w0^2 - 2 A s) is w0^4 / (8 A); the turn stays <= pi / 2.
       const double peak = w0_ * w0_ * w0_ * w0_ / (8.0 * c.A);
@@ -662,6 +775,14 @@ class OnlinePlanner {
     c.stop = c.B + c.d * (c.s_end - c.s2);
     return c;
   }
+  /// The braking's limits when bending by theta: the deceleration lowered to
+  /// a cos(theta) (room for the normal acceleration on the plateau), or with
+  /// jerk and no plateau the tangential jerk lowered to j cos(theta).
+  [[nodiscard]] AxisLimits bend_limits(double theta) const {
+    const double v = std::max(w0_, lim_.v);
+    if (bend_ramps_) return {v, lim_.a, lim_.j * std::cos(theta)};
+    return {v, lim_.a * std::cos(theta), lim_.j};
+  }
   struct Curved {
     Vec2 stop;
     MotionProfile brake;
@@ -670,7 +791,7 @@ class OnlinePlanner {
   };
   std::optional<Curved> curved(double theta, double side) const {
     Curved c;
-    c.brake = brake(w0_, at_, {std::max(w0_, lim_.v), lim_.a * std::cos(theta), lim_.j});
+    c.brake = brake(w0_, at_, bend_limits(theta));
     const auto sh = curved_shape(theta, side, &c.brake);
     if (!sh) return std::nullopt;
     c.stop = sh->stop;
@@ -679,7 +800,7 @@ class OnlinePlanner {
     e.turn = side;
     e.kappa_rate = sh->sharp;
     e.dir = e.anchor_dir = u_;
-    if (lim_.j <= 0.0) {
+    if (lim_.j <= 0.0 || bend_ramps_) {
       e.length = sh->s_end;
       e.start = e.anchor = start_;
       c.el[c.n++] = e;
@@ -742,6 +863,8 @@ class OnlinePlanner {
   BlendShape shape_;
   AxisLimits lim_;
   double w0_ = 0, w1_ = 0, wmax_ = 0, at_ = 0, t_reset_ = 0, d_reset_ = 0, cap0_ = kInf;
+  bool bend_ramps_ = false;  ///< curved braking over the ramps (jerk, no plateau)
+  BendBounds bend0_;         ///< their bounds at theta = 0 (from rest acceleration)
   Vec2 u_, start_, target_;
 };
 
@@ -898,6 +1021,12 @@ TrajectoryState Trajectory::at(double t) const {
   // At a stop (sharp corner, cusp) the path may turn back: still braking
   // means still on the element before, even where rounding puts s a hair past.
   if (idx > 0 && el[idx].stop_before && s.a < 0.0 && s.p - el[idx].s0 <= 1e-9 * (1.0 + s.p)) --idx;
+  // ... and speeding up again means already on the element after, even where
+  // rounding leaves s a hair short of it (else the acceleration would point
+  // back along the braking line for the first microseconds).
+  if (idx + 1 < el.size() && el[idx + 1].stop_before && s.a > 0.0 &&
+      el[idx + 1].s0 - s.p <= 1e-9 * (1.0 + s.p))
+    ++idx;
   const PathElement& e = el[idx];
   const double ds = std::clamp(s.p - e.s0, 0.0, e.length);
   // The exact goal at the end of the path (no rounding from start + dir * length).
