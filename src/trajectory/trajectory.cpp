@@ -1021,24 +1021,26 @@ TrajectoryState Trajectory::at(double t) const {
   // At a stop (sharp corner, cusp) the path may turn back: still braking
   // means still on the element before, even where rounding puts s a hair past.
   if (idx > 0 && el[idx].stop_before && s.a < 0.0 && s.p - el[idx].s0 <= 1e-9 * (1.0 + s.p)) --idx;
-  // ... and speeding up again means already on the element after, even where
-  // rounding leaves s a hair short of it (else the acceleration would point
-  // back along the braking line for the first microseconds).
-  if (idx + 1 < el.size() && el[idx + 1].stop_before && s.a > 0.0 &&
-      el[idx + 1].s0 - s.p <= 1e-9 * (1.0 + s.p))
-    ++idx;
   const PathElement& e = el[idx];
   const double ds = std::clamp(s.p - e.s0, 0.0, e.length);
   // The exact goal at the end of the path (no rounding from start + dir * length).
   const Vec2 p = s.p >= path_.length() ? path_.end() : e.point_at(ds);
+  // ... and speeding up again after a stop moves along the element after it,
+  // even where rounding leaves s a hair short of it (the position stays
+  // where s is; else the acceleration would point back along the braking
+  // line for the first microseconds).
+  const bool restarted = idx + 1 < el.size() && el[idx + 1].stop_before && s.a > 0.0 &&
+                         el[idx + 1].s0 - s.p <= 1e-9 * (1.0 + s.p);
+  const PathElement& m = restarted ? el[idx + 1] : e;
+  const double dm = restarted ? 0.0 : ds;
   Vec2 v, a;
-  if (e.kind == PathElement::Kind::kLine) {
-    v = e.dir * s.v;
-    a = e.dir * s.a;
+  if (m.kind == PathElement::Kind::kLine) {
+    v = m.dir * s.v;
+    a = m.dir * s.a;
   } else {
-    const Vec2 u = e.tangent_at(ds);
+    const Vec2 u = m.tangent_at(dm);
     v = u * s.v;
-    a = u * s.a + Vec2{-u.y, u.x} * (e.curvature_at(ds) * s.v * s.v);  // + centripetal
+    a = u * s.a + Vec2{-u.y, u.x} * (m.curvature_at(dm) * s.v * s.v);  // + centripetal
   }
   out.pose.x = p.x;
   out.pose.y = p.y;
