@@ -1017,22 +1017,22 @@ TrajectoryState Trajectory::at(double t) const {
     out.pose.y = path_.start().y;
     return out;
   }
-  std::size_t idx = el.size() == 1 ? 0 : path_.element_at(s.p);
-  // At a stop (sharp corner, cusp) the path may turn back: still braking
-  // means still on the element before, even where rounding puts s a hair past.
-  if (idx > 0 && el[idx].stop_before && s.a < 0.0 && s.p - el[idx].s0 <= 1e-9 * (1.0 + s.p)) --idx;
+  const std::size_t idx = el.size() == 1 ? 0 : path_.element_at(s.p);
   const PathElement& e = el[idx];
   const double ds = std::clamp(s.p - e.s0, 0.0, e.length);
   // The exact goal at the end of the path (no rounding from start + dir * length).
   const Vec2 p = s.p >= path_.length() ? path_.end() : e.point_at(ds);
-  // ... and speeding up again after a stop moves along the element after it,
-  // even where rounding leaves s a hair short of it (the position stays
-  // where s is; else the acceleration would point back along the braking
-  // line for the first microseconds).
-  const bool restarted = idx + 1 < el.size() && el[idx + 1].stop_before && s.a > 0.0 &&
-                         el[idx + 1].s0 - s.p <= 1e-9 * (1.0 + s.p);
-  const PathElement& m = restarted ? el[idx + 1] : e;
-  const double dm = restarted ? 0.0 : ds;
+  // At a stop (sharp corner, cusp) the path may turn back: still braking
+  // means still moving along the element before, speeding up again along the
+  // element after, even where rounding puts s a hair past or short of the
+  // stop (the position stays where s is, which is continuous there; else the
+  // velocity and acceleration would point the wrong way for microseconds).
+  const double tol = 1e-9 * (1.0 + s.p);
+  const bool braking_into = idx > 0 && e.stop_before && s.a < 0.0 && s.p - e.s0 <= tol;
+  const bool restarted =
+      idx + 1 < el.size() && el[idx + 1].stop_before && s.a > 0.0 && el[idx + 1].s0 - s.p <= tol;
+  const PathElement& m = braking_into ? el[idx - 1] : restarted ? el[idx + 1] : e;
+  const double dm = braking_into ? m.length : restarted ? 0.0 : ds;
   Vec2 v, a;
   if (m.kind == PathElement::Kind::kLine) {
     v = m.dir * s.v;
