@@ -1022,25 +1022,30 @@ TrajectoryState Trajectory::at(double t) const {
   const double ds = std::clamp(s.p - e.s0, 0.0, e.length);
   // The exact goal at the end of the path (no rounding from start + dir * length).
   const Vec2 p = s.p >= path_.length() ? path_.end() : e.point_at(ds);
+  auto motion_along = [&s](const PathElement& m, double dm, Vec2& v, Vec2& a) {
+    if (m.kind == PathElement::Kind::kLine) {
+      v = m.dir * s.v;
+      a = m.dir * s.a;
+    } else {
+      const Vec2 u = m.tangent_at(dm);
+      v = u * s.v;
+      a = u * s.a + Vec2{-u.y, u.x} * (m.curvature_at(dm) * s.v * s.v);  // + centripetal
+    }
+  };
+  Vec2 v, a;
+  motion_along(e, ds, v, a);
   // At a stop (sharp corner, cusp) the path may turn back: still braking
   // means still moving along the element before, speeding up again along the
   // element after, even where rounding puts s a hair past or short of the
   // stop (the position stays where s is, which is continuous there; else the
   // velocity and acceleration would point the wrong way for microseconds).
-  const double tol = 1e-9 * (1.0 + s.p);
-  const bool braking_into = idx > 0 && e.stop_before && s.a < 0.0 && s.p - e.s0 <= tol;
-  const bool restarted =
-      idx + 1 < el.size() && el[idx + 1].stop_before && s.a > 0.0 && el[idx + 1].s0 - s.p <= tol;
-  const PathElement& m = braking_into ? el[idx - 1] : restarted ? el[idx + 1] : e;
-  const double dm = braking_into ? m.length : restarted ? 0.0 : ds;
-  Vec2 v, a;
-  if (m.kind == PathElement::Kind::kLine) {
-    v = m.dir * s.v;
-    a = m.dir * s.a;
-  } else {
-    const Vec2 u = m.tangent_at(dm);
-    v = u * s.v;
-    a = u * s.a + Vec2{-u.y, u.x} * (m.curvature_at(dm) * s.v * s.v);  // + centripetal
+  if (el.size() > 1) {
+    const double tol = 1e-9 * (1.0 + s.p);
+    if (idx > 0 && e.stop_before && s.a < 0.0 && s.p - e.s0 <= tol)
+      motion_along(el[idx - 1], el[idx - 1].length, v, a);
+    else if (idx + 1 < el.size() && el[idx + 1].stop_before && s.a > 0.0 &&
+             el[idx + 1].s0 - s.p <= tol)
+      motion_along(el[idx + 1], 0.0, v, a);
   }
   out.pose.x = p.x;
   out.pose.y = p.y;
