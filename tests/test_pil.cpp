@@ -10,6 +10,7 @@
 // release run does not.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -182,11 +183,8 @@ TEST(Pil, AvrBinaryDrivesLikeTheHostCoreAndItsOdometryIsTrue) {
 // the goal metrics of the host-compiled core.
 TEST(Pil, ServiceDrivesASceneToTheGoalOnTheRealBinary) {
   using namespace mecanum::testing;
-  // The AVR runner has no sonar bus on the binary's pins yet (its sensors read
-  // dead, and the service would hold the vehicle, fail safe): no sonars wired,
-  // as `--no-sonars` says on the command line.
-  Scene scene = load_test_scene("thesis-lab");
-  scene.sonars.clear();
+  // With the scene's sonars: the binary's driver talks to them over its pin-level bus.
+  const Scene scene = load_test_scene("thesis-lab");
   const auto outline = ConfigurationSpace::vehicle_outline(scene);
   const auto wall0 = std::chrono::steady_clock::now();
   ServiceRig rig(scene, 1, false, 1e9, {}, [](WorldConfig& w) { w.vehicle.firmware_elf = kElf; });
@@ -221,6 +219,87 @@ TEST(Pil, ServiceDrivesASceneToTheGoalOnTheRealBinary) {
   RecordProperty("true_rms_mm", fmt::format("{:.2f}", rms));
   std::printf("thesis-lab on the AVR binary: %.1f s simulated in %.1f s wall, true RMS %.2f mm\n",
               m.ended_t, wall, rms);
+}
+
+// The binary's own sonar driver (software UART on D6, transceiver direction on D13) against
+// the scene's sensors on the pin-level bus: what the scene puts where reaches the host.
+TEST(PilSonar, TheBinaryReportsTheSceneOverItsPinLevelBus) {
+  Scene scene = open_hall();
+  // 500 mm ahead of the front sensor (0x12, mounted at x = 200); nothing else within range.
+  scene.obstacles = {PolygonObstacle{{{700, -300}, {900, -300}, {900, 300}, {700, 300}}}};
+  LockstepWorld w(scene, pil_world(true));
+  std::string replies;
+  for (int k = 0; k < 20; ++k) {
+    w.host_write("?");
+    w.advance(0.1);
+    replies += w.host_read();
+  }
+  const auto st = last_status(replies);
+  ASSERT_TRUE(st) << replies;
+  ASSERT_TRUE(st->has_sonar) << replies;
+  EXPECT_EQ(st->sonar[1].kind, io::SonarReading::Kind::kRange);
+  EXPECT_DOUBLE_EQ(st->sonar[1].range_mm, 500.0);  // whole cm on the bus
+  for (int i : {0, 2, 3})
+    EXPECT_EQ(st->sonar[i].kind, io::SonarReading::Kind::kNoEcho) << i << ": " << replies;
+  // A sensor that dies is reported dead by the binary (it stops answering on the wire).
+  scene.sonars[3].fail_at = 1.0;
+  LockstepWorld dying(scene, pil_world(true));
+  replies.clear();
+  for (int k = 0; k < 40; ++k) {
+    dying.host_write("?");
+    dying.advance(0.1);
+    replies += dying.host_read();
+  }
+  const auto late = last_status(replies);
+  ASSERT_TRUE(late && late->has_sonar) << replies;
+  EXPECT_EQ(late->sonar[3].kind, io::SonarReading::Kind::kDead) << replies;
+  EXPECT_EQ(late->sonar[1].kind, io::SonarReading::Kind::kRange);
+}
+
+// A wall put down across the hall while the vehicle drives towards it, seen only by the
+// sonars the real binary reads (the planner does not know it): the service on the binary
+// stops the vehicle short of it, waits at rest, and reaches the goal once it is gone.
+TEST(PilSonar, AWallPutDownAcrossThePathStopsTheVehicleOnTheRealBinary) {
+  using namespace mecanum::testing;
+  auto loaded = load_scene(std::string(MECANUM_SOURCE_DIR) + "/tests/scenes/obstacle-open.yaml");
+  ASSERT_TRUE(loaded) << loaded.error();
+  Scene scene = *loaded;
+  DynamicObstacle wall;
+  wall.shape = PolygonObstacle{{{300, -1500}, {500, -1500}, {500, 1200}, {300, 1200}}};
+  wall.appear = 4.0;
+  wall.vanish = 22.0;
+  scene.dynamic_obstacles.push_back(wall);
+  ServiceRig rig(scene, 1, false, 1e9, {}, [](WorldConfig& w) { w.vehicle.firmware_elf = kElf; });
+  rig.start();
+  const auto r = rig.svc().submit({scene.goal, {}});
+  ASSERT_TRUE(r.ok()) << r.message;
+  const auto m = rig.wait_mission(r.mission_id);
+  rig.svc().shutdown();
+  ASSERT_EQ(m.status, service::MissionStatus::kReached) << m.end_reason;
+  const TruthSample end = rig.last_truth();
+  EXPECT_LE((end.pose.position() - scene.goal.position()).norm(), 5.0);
+  // The truth: the disc never touches the wall or the shelf, it came to rest while the wall
+  // was there (the engine then looks for a way round: there is none), and it passed the
+  // wall's line only after the wall was gone. Without a working bus the binary reports its
+  // sensors dead and the service never starts (fail safe); with a bus that misread the
+  // ranges the vehicle would run into the wall the planner does not know.
+  double clearance = 1e300, at_rest_s = 0, last_t = -1;
+  for (const auto& s : rig.truth()) {
+    double d = dynamic_obstacle_distance(scene.dynamic_obstacles, s.pose.position(), s.t);
+    for (const Obstacle& o : scene.obstacles)
+      d = std::min(d, obstacle_distance(o, s.pose.position()));
+    clearance = std::min(clearance, d - scene.vehicle_radius);
+    const bool at_rest = std::hypot(s.twist.vx, s.twist.vy) < 5.0 && std::abs(s.twist.omega) < 0.01;
+    if (at_rest && last_t >= 0 && s.t > wall.appear && s.t < wall.vanish) at_rest_s += s.t - last_t;
+    last_t = s.t;
+    if (s.t < wall.vanish) {
+      EXPECT_LT(s.pose.x, 300.0 - scene.vehicle_radius) << "t " << s.t;
+    }
+  }
+  std::printf("wall across the path on the AVR binary: clearance %.0f mm, at rest %.1f s\n",
+              clearance, at_rest_s);
+  EXPECT_GT(clearance, 0.0);
+  EXPECT_GT(at_rest_s, 0.5);
 }
 
 // The seam for more hardware on the AVR's pins (the sonar bus later): a device

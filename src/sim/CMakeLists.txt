@@ -2,6 +2,7 @@ add_library(mecanum_sim STATIC
   vehicle_firmware.cpp
   vehicle_model.cpp
   sonar_bus_model.cpp
+  sonar_pin_bus.cpp
   tracker_model.cpp
   link_model.cpp
   lockstep_world.cpp

@@ -19,6 +19,9 @@ extern "C" {
 
 #include <fmt/format.h>
 
+#include "sim/avr_ocr0b.hpp"
+#include "sim/sonar_pin_bus.hpp"
+
 namespace mecanum::sim {
 namespace {
 
@@ -29,6 +32,13 @@ constexpr uint16_t kTccr1b = 0x81, kTccr2b = 0xB1, kTimsk1 = 0x6F, kTimsk2 = 0x7
 constexpr uint8_t kPorf = 0x01;
 constexpr uint32_t kFlashBytes = 32768, kEepromBytes = 1024;
 constexpr avr_cycle_count_t kNever = ~avr_cycle_count_t{0};
+
+/// The first cycle at or after the device's next event.
+avr_cycle_count_t event_cycle(const AvrPinDevice& d) {
+  const double e = d.next_event();
+  if (!std::isfinite(e)) return kNever;
+  return static_cast<avr_cycle_count_t>(std::ceil(std::max(0.0, e * AvrFirmware::kHz)));
+}
 
 /// Encoder A pins per channel (B is the next bit), firmware/avr/pins.h.
 constexpr AvrPin kEncoderA[4] = {{'D', 4}, {'C', 0}, {'C', 2}, {'C', 4}};
@@ -67,6 +77,12 @@ struct AvrFirmware::Impl final : AvrPinDriver {
   };
   std::vector<AvrPinDevice*> devices;
   std::deque<Device> watches;  ///< stable addresses: simavr keeps pointers to them
+  /// A watched pin changed during the instructions being run: the devices'
+  /// next events are looked at again before the next instruction.
+  bool rescan = false;
+  avr_cycle_count_t stop_at = 0;  ///< where the instructions being run stop
+  std::unique_ptr<Ocr0bAsOnTheChip> ocr0b;  ///< the software UART's bit clock
+  std::unique_ptr<SonarPinBus> sonar_bus;
 
   ~Impl() {
     if (avr) avr_terminate(avr);
@@ -111,7 +127,9 @@ struct AvrFirmware::Impl final : AvrPinDriver {
   static void on_xoff(avr_irq_t*, uint32_t, void* p) { static_cast<Impl*>(p)->xon = false; }
   static void on_watched(avr_irq_t*, uint32_t value, void* p) {
     auto* w = static_cast<Device*>(p);
-    w->device->on_pin(w->pin, value != 0, w->self->now(), *w->self);
+    Impl& m = *w->self;
+    w->device->on_pin(w->pin, value != 0, m.now(), m);
+    if (event_cycle(*w->device) < m.stop_at) m.rescan = true;
   }
 
   /// Hands waiting bytes to simavr's UART while its FIFO takes them; simavr
@@ -222,6 +240,7 @@ std::unique_ptr<AvrFirmware> AvrFirmware::load(const std::string& elf_path) {
   avr_extint_set_strict_lvl_trig(avr, 0, 0);
   avr_extint_set_strict_lvl_trig(avr, 1, 0);
   impl->idle_pwm_timers();
+  impl->ocr0b = std::make_unique<Ocr0bAsOnTheChip>(avr);
   impl->power_on();
   return std::unique_ptr<AvrFirmware>(new AvrFirmware(std::move(impl)));
 }
@@ -264,12 +283,12 @@ void AvrFirmware::run_until(double t, const double counts[4]) {
     m.feed_uart();
     avr_cycle_count_t next = end;
     for (int i = 0; i < 4; ++i) next = std::min(next, edge[i]);
-    for (AvrPinDevice* d : m.devices) {
-      const double e = d->next_event();
-      if (std::isfinite(e))
-        next = std::min(next, static_cast<avr_cycle_count_t>(std::max(0.0, e * kHz)));
-    }
-    while (avr->cycle < next) m.step_cpu();
+    for (AvrPinDevice* d : m.devices) next = std::min(next, event_cycle(*d));
+    m.rescan = false;
+    m.stop_at = next;
+    // At least one instruction a pass: a device whose event stays due cannot stall the MCU.
+    do m.step_cpu();
+    while (avr->cycle < next && !m.rescan);
     for (int i = 0; i < 4; ++i) {
       if (edge[i] > avr->cycle) continue;
       m.count[i] += std::floor(counts[i]) > static_cast<double>(m.count[i]) ? 1 : -1;
@@ -277,7 +296,7 @@ void AvrFirmware::run_until(double t, const double counts[4]) {
       edge[i] = next_edge(i);
     }
     for (AvrPinDevice* d : m.devices)
-      if (d->next_event() * kHz <= static_cast<double>(avr->cycle)) d->on_event(m.now(), m);
+      if (event_cycle(*d) <= avr->cycle) d->on_event(m.now(), m);
   }
   // Whatever the rounding of edge times: the pins show the wheel's count now.
   for (int i = 0; i < 4; ++i) {
@@ -312,6 +331,14 @@ void AvrFirmware::attach(AvrPinDevice& device) {
     impl_->watches.push_back({&device, pin, impl_.get()});
     avr_irq_register_notify(impl_->pin_irq(pin), Impl::on_watched, &impl_->watches.back());
   }
+}
+
+void AvrFirmware::set_sonar_echo(SonarEcho echo) {
+  if (!impl_->sonar_bus) {
+    impl_->sonar_bus = std::make_unique<SonarPinBus>();
+    attach(*impl_->sonar_bus);
+  }
+  impl_->sonar_bus->set_echo(std::move(echo));
 }
 
 int AvrFirmware::crashes() const {

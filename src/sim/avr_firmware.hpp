@@ -9,49 +9,18 @@
 // count, so the firmware's pin-change interrupts count them. The MCU starts
 // as after power-on (PORF in MCUSR) with an erased EEPROM.
 //
-// Seam for more hardware on the AVR's pins (the sonar bus: software UART on
-// D6, RS485 direction on D13): an AvrPinDevice watches output pins and drives
-// input pins at times of its choosing; run_until stops at its events.
+// More hardware on the AVR's pins: an AvrPinDevice (avr_pins.hpp) watches
+// output pins and drives input pins at times of its choosing; run_until stops
+// at its events. The sonar bus (software UART on D6, RS485 direction on D13)
+// is one: set_sonar_echo attaches it.
 
-#include <limits>
 #include <memory>
 #include <string>
-#include <vector>
 
+#include "sim/avr_pins.hpp"
 #include "sim/vehicle_firmware.hpp"
 
 namespace mecanum::sim {
-
-/// An I/O pin of the ATmega328P: port 'B', 'C' or 'D' and bit 0..7 (Arduino D6 = {'D', 6}).
-struct AvrPin {
-  char port;
-  int bit;
-};
-
-/// What a device may do to the AVR: set the level of an input pin now.
-class AvrPinDriver {
- public:
-  virtual void drive(AvrPin pin, bool level) = 0;
-
- protected:
-  ~AvrPinDriver() = default;
-};
-
-/// A device on the AVR's pins, advanced with it (attach with AvrFirmware::attach).
-class AvrPinDevice {
- public:
-  virtual ~AvrPinDevice() = default;
-  /// The output pins whose changes it wants to hear about.
-  [[nodiscard]] virtual std::vector<AvrPin> watched() const = 0;
-  /// A watched pin changed at simulated time t (s).
-  virtual void on_pin(AvrPin pin, bool level, double t, AvrPinDriver& driver) = 0;
-  /// When it next wants to act (s); infinity: not before a pin change.
-  [[nodiscard]] virtual double next_event() const {
-    return std::numeric_limits<double>::infinity();
-  }
-  /// Called at next_event() (within one instruction).
-  virtual void on_event(double /*t*/, AvrPinDriver& /*driver*/) {}
-};
 
 class AvrFirmware final : public VehicleFirmware {
  public:
@@ -69,9 +38,9 @@ class AvrFirmware final : public VehicleFirmware {
   void pwm(int16_t duty[4]) const override;
   [[nodiscard]] std::optional<mecanum_fw::State> state() const override { return std::nullopt; }
   [[nodiscard]] std::string describe() const override;
-  /// No pin-level sonar bus is attached yet (the seam is attach() with an
-  /// AvrPinDevice on D6/D13): the binary's sonars all read dead.
-  void set_sonar_echo(SonarEcho) override {}
+  /// The sonar bus on D6/D13 (sonar_pin_bus), attached at the first call:
+  /// its sensors hear what `echo` says.
+  void set_sonar_echo(SonarEcho echo) override;
 
   /// Adds a device on the pins (it must outlive this runner).
   void attach(AvrPinDevice& device);

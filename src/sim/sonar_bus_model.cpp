@@ -34,7 +34,22 @@ void SonarBusModel::advance(double t) {
   }
 }
 
+void SonarBusModel::sensors_hear(std::uint8_t byte, double t) {
+  advance(t);
+  mecanum_fw::SonarFrame f{};
+  if (decoder_.feed(byte, f)) on_frame(f, t);
+}
+
+bool SonarBusModel::take_answer(std::uint8_t& byte, double& start) {
+  if (to_master_.empty()) return false;
+  byte = to_master_.front().second;
+  start = to_master_.front().first - byte_time();
+  to_master_.pop_front();
+  return true;
+}
+
 void SonarBusModel::on_frame(const mecanum_fw::SonarFrame& f, double t) {
+  if (listener_) listener_(f, t);
   const int i = f.address - mecanum_fw::kSonarFirstAddress;
   if (i < 0 || i >= mecanum_fw::kSonarCount || !echo_ || f.length != 0) return;
   Sensor& s = sensors_[i];

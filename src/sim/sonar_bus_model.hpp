@@ -25,6 +25,8 @@ namespace mecanum::sim {
 /// range in mm of the nearest echo in its cone, or nullopt (no echo). Set by the world.
 /// A NaN range means the sensor is broken at t: it answers nothing (the firmware reports it dead).
 using SonarEcho = std::function<std::optional<double>(std::uint8_t address, double t)>;
+/// Hears every frame the sensors decode, at the time its last byte has arrived (for tests).
+using SonarFrameListener = std::function<void(const mecanum_fw::SonarFrame& frame, double t)>;
 
 struct SonarBusConfig {
   double baud = mecanum_fw::kSonarBaud;
@@ -46,6 +48,14 @@ class SonarBusModel {
   /// Lets the sensors hear everything on the wire up to time t.
   void advance(double t);
 
+  /// The bit-level front end (sonar_pin_bus): a byte the master sent has fully
+  /// arrived at the sensors at time t (not after bytes already handed in).
+  void sensors_hear(std::uint8_t byte, double t);
+  /// The next byte the sensors put on the wire and the time its start bit
+  /// begins, in order; false when no answer is waiting.
+  bool take_answer(std::uint8_t& byte, double& start);
+  void set_listener(SonarFrameListener listener) { listener_ = std::move(listener); }
+
   /// Seconds one byte takes on the wire.
   [[nodiscard]] double byte_time() const { return 10.0 / cfg_.baud; }
 
@@ -61,6 +71,7 @@ class SonarBusModel {
 
   SonarBusConfig cfg_;
   SonarEcho echo_;
+  SonarFrameListener listener_;
   mecanum_fw::SonarDecoder decoder_{};
   Sensor sensors_[mecanum_fw::kSonarCount];
   std::deque<std::pair<double, std::uint8_t>> to_sensors_, to_master_;  ///< (arrival time, byte)
