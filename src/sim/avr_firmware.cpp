@@ -19,7 +19,7 @@ extern "C" {
 
 #include <fmt/format.h>
 
-#include "sim/avr_ocr0b.hpp"
+#include "sim/avr_timer0.hpp"
 #include "sim/sonar_pin_bus.hpp"
 
 namespace mecanum::sim {
@@ -81,7 +81,7 @@ struct AvrFirmware::Impl final : AvrPinDriver {
   /// next events are looked at again before the next instruction.
   bool rescan = false;
   avr_cycle_count_t stop_at = 0;  ///< where the instructions being run stop
-  std::unique_ptr<Ocr0bAsOnTheChip> ocr0b;  ///< the software UART's bit clock
+  std::unique_ptr<Timer0AsOnTheChip> timer0;  ///< the software UART's bit clock
   std::unique_ptr<SonarPinBus> sonar_bus;
 
   ~Impl() {
@@ -240,7 +240,7 @@ std::unique_ptr<AvrFirmware> AvrFirmware::load(const std::string& elf_path) {
   avr_extint_set_strict_lvl_trig(avr, 0, 0);
   avr_extint_set_strict_lvl_trig(avr, 1, 0);
   impl->idle_pwm_timers();
-  impl->ocr0b = std::make_unique<Ocr0bAsOnTheChip>(avr);
+  impl->timer0 = std::make_unique<Timer0AsOnTheChip>(avr);
   impl->power_on();
   return std::unique_ptr<AvrFirmware>(new AvrFirmware(std::move(impl)));
 }

@@ -15,12 +15,15 @@ extern "C" {
 #include <sim_elf.h>
 }
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <deque>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "sim/avr_pins.hpp"
 
 namespace avrsim {
 
@@ -167,6 +170,19 @@ class Firmware {
     avr_raise_irq(avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(port), bit), level);
   }
 
+  /// A device on the pins (src/sim/avr_pins.hpp: the sonar bus) as the AVR runner attaches
+  /// it: it hears its watched pins change and acts at its next_event (a cycle timer). Attach
+  /// after simavr's power-on reset (the first instructions: it clears the cycle timers).
+  void attach(mecanum::sim::AvrPinDevice& device) {
+    device_ = &device;
+    for (const mecanum::sim::AvrPin& pin : device.watched()) {
+      watched_.push_back({this, pin});
+      avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(pin.port), pin.bit),
+                              on_device_pin, &watched_.back());
+    }
+    schedule_device();
+  }
+
   uint16_t word_at(uint32_t byte_addr) const {
     return static_cast<uint16_t>(avr_->flash[byte_addr] | (avr_->flash[byte_addr + 1] << 8));
   }
@@ -183,6 +199,36 @@ class Firmware {
   }
 
  private:
+  struct PinDriver final : mecanum::sim::AvrPinDriver {
+    Firmware* f;
+    explicit PinDriver(Firmware* fw) : f(fw) {}
+    void drive(mecanum::sim::AvrPin pin, bool level) override {
+      f->set_pin(pin.port, pin.bit, level ? 1 : 0);
+    }
+  };
+  struct Watched {
+    Firmware* f;
+    mecanum::sim::AvrPin pin;
+  };
+  static void on_device_pin(avr_irq_t*, uint32_t value, void* p) {
+    auto* w = static_cast<Watched*>(p);
+    w->f->device_->on_pin(w->pin, value != 0, w->f->time_ms() * 1e-3, w->f->driver_);
+    w->f->schedule_device();
+  }
+  static avr_cycle_count_t on_device_event(avr_t*, avr_cycle_count_t, void* p) {
+    auto* f = static_cast<Firmware*>(p);
+    f->device_->on_event(f->time_ms() * 1e-3, f->driver_);
+    f->schedule_device();
+    return 0;
+  }
+  void schedule_device() {
+    avr_cycle_timer_cancel(avr_, on_device_event, this);
+    const double e = device_->next_event();
+    if (!std::isfinite(e)) return;
+    const auto at = static_cast<avr_cycle_count_t>(std::ceil(std::max(0.0, e * kHz)));
+    avr_cycle_timer_register(avr_, at > avr_->cycle ? at - avr_->cycle : 1, on_device_event, this);
+  }
+
   static void on_output(avr_irq_t*, uint32_t value, void* p) {
     static_cast<Firmware*>(p)->out_ += static_cast<char>(value);
   }
@@ -264,6 +310,9 @@ class Firmware {
   double position_[4] = {0, 0, 0, 0};
   int phase_[4] = {0, 0, 0, 0};
   uint8_t external_mask_[8] = {}, external_value_[8] = {};  // ports A..H, set_pin()
+  mecanum::sim::AvrPinDevice* device_ = nullptr;
+  PinDriver driver_{this};
+  std::deque<Watched> watched_;  // stable addresses: simavr keeps pointers to them
 };
 
 }  // namespace avrsim

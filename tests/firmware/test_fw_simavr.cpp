@@ -6,11 +6,14 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <memory>
 #include <random>
 
 #include "avr_sim.hpp"
+#include "sim/avr_timer0.hpp"
+#include "sim/sonar_pin_bus.hpp"
 #include "sonar_protocol.h"
 
 using avrsim::Firmware;
@@ -816,134 +819,43 @@ TEST(FwSimavr, BacklogAfterAStallStopsSoonerThanTheStaleLinesWouldDrive) {
 
 namespace {
 
-/// The sensors' side of the RS485 transceiver: samples the firmware's D6 while it drives the
-/// bus (D13 high), decodes 19200-baud 8N1 from the samples, and answers getDist by driving D6
-/// bit by bit (the kit's frames, built with the firmware core's encoder; the decoder, the bit
-/// timing and the slaves' behaviour are this test's own).
-/// simavr restarts a CTC timer's period whenever an OCR register is written (avr_timer_write_ocr
-/// reconfigures the timer); the chip does not: its compare unit B simply matches when TCNT0 next
-/// equals OCR0B. The software UART rewrites OCR0B every bit, so this takes over OCR0B's writes
-/// and raises TIMER0_COMPB as the chip would (Timer0: CTC, clk/64, 250 counts = 16000 cycles).
-struct Ocr0bAsOnTheChip {
-  static constexpr avr_io_addr_t kOcr0b = 0x48;
-  avr_t* avr;
-  avr_timer_t* timer;
-  explicit Ocr0bAsOnTheChip(avr_t* a) : avr(a) {
-    auto& w = avr->io[AVR_DATA_TO_IO(kOcr0b)].w;
-    // simavr registers an OCR's write handler with its comparator (not the
-    // timer) as the parameter; the timer is the comparator's parent.
-    auto* comp = static_cast<avr_timer_comp_t*>(w.param);
-    if (comp == nullptr || comp->r_ocr != kOcr0b || &comp->timer->comp[AVR_TIMER_COMPB] != comp)
-      throw std::runtime_error("simavr: OCR0B's write handler is not Timer0's comparator B");
-    timer = comp->timer;
-    w.c = on_write;
-    w.param = this;
-  }
-  static void on_write(avr_t* avr, avr_io_addr_t addr, uint8_t v, void* p) {
-    auto* self = static_cast<Ocr0bAsOnTheChip*>(p);
-    avr->data[addr] = v;
-    self->timer->comp[AVR_TIMER_COMPB].comp_cycles = 0;  // simavr's own compare B stays off
-    avr_cycle_timer_cancel(avr, fire, self);
-    const avr_cycle_count_t period = self->timer->tov_cycles;
-    if (period == 0) return;
-    avr_cycle_count_t when = self->timer->tov_base + v * period / 250;
-    while (when <= avr->cycle) when += period;
-    avr_cycle_timer_register(avr, when - avr->cycle, fire, self);
-  }
-  static avr_cycle_count_t fire(avr_t* avr, avr_cycle_count_t when, void* p) {
-    auto* self = static_cast<Ocr0bAsOnTheChip*>(p);
-    avr_raise_interrupt(avr, &self->timer->comp[AVR_TIMER_COMPB].interrupt);
-    return when + self->timer->tov_cycles;  // again each period until OCR0B changes
-  }
-};
-
+/// The firmware's bus with the four sensors behind it at the pin level: the AVR runner's own
+/// bus emulation (src/sim/sonar_pin_bus: 8N1 decoded from D6 while D13 drives, answers driven
+/// bit by bit, the sensors of sim/sonar_bus_model), answering the distances in `cm`, with
+/// Timer0 as on the chip (src/sim/avr_timer0.hpp). Records what the sensors hear and
+/// samples the stack pointer every 2 us.
 struct SonarPins {
-  static constexpr double kBit = 16e6 / 19200.0;  // cycles per bit
   static constexpr avr_cycle_count_t kSample = 32;
 
   Firmware& f;
-  Ocr0bAsOnTheChip ocr0b{f.avr()};
+  mecanum::sim::Timer0AsOnTheChip timer0{f.avr()};
+  mecanum::sim::SonarPinBus bus;
   std::map<uint8_t, uint16_t> cm;                    // sensors that answer, and their distance
   std::vector<std::pair<double, uint8_t>> triggers;  // (ms, address) of every trigger heard
   std::vector<std::pair<double, uint8_t>> asks;      // ... and every getDist
-  std::map<uint8_t, double> measured_ms;
-  int bad_bytes = 0;
-  int min_sp = 0x8FF;  // RAMEND
-  bool was_tx = false;
-  std::vector<std::pair<avr_cycle_count_t, int>> line;
-  std::deque<std::pair<avr_cycle_count_t, int>> drive;
-  mecanum_fw::SonarDecoder decoder{};
+  int min_sp = 0x8FF;                                // RAMEND
 
   explicit SonarPins(Firmware& fw) : f(fw) {
-    f.set_pin('D', 6, 1);  // the idle bus
-    decoder.reset();
+    bus.set_echo([this](uint8_t address, double) -> std::optional<double> {
+      const auto it = cm.find(address);
+      if (it == cm.end()) return std::numeric_limits<double>::quiet_NaN();  // silent
+      if (it->second == mecanum_fw::kSonarNoEcho) return std::nullopt;
+      return it->second * 10.0;
+    });
+    bus.set_listener([this](const mecanum_fw::SonarFrame& fr, double t) {
+      if (fr.command == mecanum_fw::kSonarTrigger) triggers.emplace_back(t * 1e3, fr.address);
+      if (fr.command == mecanum_fw::kSonarGetDist) asks.emplace_back(t * 1e3, fr.address);
+    });
+    f.attach(bus);
     avr_cycle_timer_register(f.avr(), kSample, on_sample, this);
   }
   static avr_cycle_count_t on_sample(avr_t*, avr_cycle_count_t when, void* p) {
-    static_cast<SonarPins*>(p)->sample(when);
+    auto* self = static_cast<SonarPins*>(p);
+    self->min_sp = std::min<int>(self->min_sp, self->f.reg(0x5D) | (self->f.reg(0x5E) << 8));
     return when + kSample;
   }
-  void sample(avr_cycle_count_t now) {
-    min_sp = std::min<int>(min_sp, f.reg(0x5D) | (f.reg(0x5E) << 8));  // stack low-water mark
-    const bool tx = f.reg(0x25) & (1 << 5);                            // PORTB5 = D13: DE and /RE
-    if (tx) line.emplace_back(now, (f.reg(0x2B) >> 6) & 1);            // PORTD6 while it drives
-    if (!tx && was_tx) {
-      decode(now);
-      line.clear();
-    }
-    was_tx = tx;
-    while (!drive.empty() && drive.front().first <= now) {
-      f.set_pin('D', 6, drive.front().second);
-      drive.pop_front();
-    }
-  }
-  int level_at(double cycle) const {
-    int v = 1;
-    for (const auto& [c, l] : line) {
-      if (static_cast<double>(c) > cycle) break;
-      v = l;
-    }
-    return v;
-  }
-  void decode(avr_cycle_count_t now) {
-    for (std::size_t i = 1; i < line.size(); ++i) {
-      if (!(line[i - 1].second == 1 && line[i].second == 0)) continue;
-      const double start = static_cast<double>(line[i].first);
-      int byte = 0;
-      for (int k = 0; k < 8; ++k) byte |= level_at(start + (1.5 + k) * kBit) << k;
-      if (level_at(start + 9.5 * kBit) != 1) ++bad_bytes;
-      mecanum_fw::SonarFrame fr{};
-      if (decoder.feed(static_cast<uint8_t>(byte), fr)) heard(fr, now);
-      while (i < line.size() && static_cast<double>(line[i].first) < start + 9.5 * kBit) ++i;
-    }
-  }
-  void heard(const mecanum_fw::SonarFrame& fr, avr_cycle_count_t now) {
-    const double ms = static_cast<double>(now) / 16e3;
-    if (fr.command == mecanum_fw::kSonarTrigger) {
-      triggers.emplace_back(ms, fr.address);
-      measured_ms[fr.address] = ms;
-      return;
-    }
-    if (fr.command != mecanum_fw::kSonarGetDist) return;
-    asks.emplace_back(ms, fr.address);
-    const auto it = cm.find(fr.address);
-    if (it == cm.end() || !measured_ms.count(fr.address) || ms < measured_ms[fr.address] + 30)
-      return;  // silent, or not measured yet
-    const uint8_t data[2] = {static_cast<uint8_t>(it->second >> 8),
-                             static_cast<uint8_t>(it->second & 0xFF)};
-    uint8_t frame[mecanum_fw::kSonarMaxFrame];
-    const uint8_t n =
-        mecanum_fw::sonar_encode(frame, fr.address, mecanum_fw::kSonarGetDist, data, 2);
-    const double t0 = static_cast<double>(now) + 16e3;  // answers 1 ms later
-    for (uint8_t k = 0; k < n; ++k) {
-      const double b0 = t0 + k * 10 * kBit;
-      drive.emplace_back(static_cast<avr_cycle_count_t>(b0), 0);  // start bit
-      for (int j = 0; j < 8; ++j)
-        drive.emplace_back(static_cast<avr_cycle_count_t>(b0 + (1 + j) * kBit),
-                           (frame[k] >> j) & 1);
-      drive.emplace_back(static_cast<avr_cycle_count_t>(b0 + 9 * kBit), 1);  // stop bit
-    }
-  }
+  /// Bytes from the firmware without a stop bit.
+  [[nodiscard]] int bad_bytes() const { return bus.framing_errors(); }
   int count_triggers(uint8_t address, double from_ms) const {
     return static_cast<int>(std::count_if(triggers.begin(), triggers.end(), [&](const auto& t) {
       return t.second == address && t.first >= from_ms;
@@ -986,7 +898,7 @@ TEST(FwSimavrSonar, RangesAppearInTheStatusReportAndADeadSensorIsSkipped) {
   std::string r = last_report(f->take_output());
   std::printf("sonar report: %s\n", r.c_str());
   EXPECT_NE(r.find("|U:420,1500,0,2990|UA:"), std::string::npos) << r;
-  EXPECT_EQ(bus.bad_bytes, 0);
+  EXPECT_EQ(bus.bad_bytes(), 0);
   // The firmware's round robin: in address order, >= 35 ms between triggers.
   ASSERT_GE(bus.triggers.size(), 16u);
   for (std::size_t k = 1; k < bus.triggers.size(); ++k) {
@@ -1036,7 +948,7 @@ TEST(FwSimavrSonar, EStopAndControlPeriodWhileTheBusIsBusy) {
     EXPECT_LE(off - bang, 2.0) << k;
   }
   EXPECT_GE(bus.triggers.size(), 20u);
-  EXPECT_EQ(bus.bad_bytes, 0);
+  EXPECT_EQ(bus.bad_bytes(), 0);
   // Stack headroom with everything running (driving, reports, the bus, E-stops): the deepest
   // stack (sampled every 2 us) stays far above the static RAM's end (.data + .bss + .noinit).
   const int static_end = static_cast<int>(f->symbol("_end", true) & 0xFFFF);
@@ -1076,5 +988,5 @@ TEST(FwSimavrSonar, SoftUartInterruptsStayWithinTheirBudget) {
   ASSERT_GE(starts, 10);
   EXPECT_LE(bit_isr, 200);
   EXPECT_LE(start_isr, 200);
-  EXPECT_EQ(rig.bus.bad_bytes, 0);
+  EXPECT_EQ(rig.bus.bad_bytes(), 0);
 }
