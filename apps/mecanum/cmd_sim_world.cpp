@@ -59,8 +59,14 @@ int run_sim_world(const SimWorldCli& o) {
   std::fflush(stdout);
   const auto t0 = std::chrono::steady_clock::now();
   bool reported = false;
+  double behind_reported = 0;  // falling behind real time is said while it happens
   while (!g_stop) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (const double behind = s->dropped_time(); behind >= behind_reported + 0.5) {
+      fmt::print(stderr, "sim-world: warning: {:.1f} s behind real time so far (CPU too slow)\n",
+                 behind);
+      behind_reported = behind;
+    }
     if (!reported && !s->collision().empty()) {
       fmt::print("sim-world: {} (the vehicle stays there)\n", s->collision());
       std::fflush(stdout);
