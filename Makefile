@@ -47,7 +47,7 @@ flash: firmware
 
 # PIL=1: processor in the loop, the simulated vehicle runs build/firmware/mecanum-fw.elf (built by build).
 # The AVR runner has no sonar bus on the binary's pins yet: its sensors would read dead (fail safe).
-DEMO_ARGS = $(if $(filter 1,$(PIL)),--firmware build/firmware/mecanum-fw.elf --no-sonars)
+DEMO_ARGS = $(if $(filter 1,$(PIL)),--firmware build/firmware/mecanum-fw.elf)
 demo: build
 	@./build/bin/mecanum demo $(DEMO_ARGS)
 

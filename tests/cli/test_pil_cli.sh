@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The --firmware option of the front ends (processor in the loop): a file that
 # cannot be the AVR firmware is exit 2 with its reason, before anything starts;
-# the real ELF drives the scene's goal through `mecanum sim` (the service on the
-# binary in simavr, as fast as the CPU allows).
+# the real ELF drives the scene's goal, with its sonars on the pin-level bus, through
+# `mecanum sim` (the service on the binary in simavr, as fast as the CPU allows) and in real
+# time through the lab's interfaces: `mecanum sim-world --firmware` (tracker REST + pty) and
+# `mecanum run` against it (scripts/pil-realtime.sh; sim-world needs about a fifth of a core).
 # Usage: test_pil_cli.sh path/to/mecanum path/to/mecanum-fw.elf SOURCE_DIR
 set -u
 bin=$1 elf=$2 src=$3
@@ -32,7 +34,7 @@ refused demo-huge "more than an AVR firmware" "$bin" demo --scene "$scene" --fir
 refused serve-lab "needs --sim" "$bin" serve --scene "$scene" --tracker http://127.0.0.1:1 --body 53 --serial /dev/null --firmware "$elf"
 
 # The real binary: the goal reached, the true final error within 5 mm.
-timeout 120 "$bin" sim --scene "$scene" --firmware "$elf" --no-sonars --report "$tmp/report" >"$tmp/out" 2>"$tmp/err"
+timeout 120 "$bin" sim --scene "$scene" --firmware "$elf" --report "$tmp/report" >"$tmp/out" 2>"$tmp/err"
 got=$?
 if [ "$got" -ne 0 ] || ! grep -q "AVR firmware" "$tmp/out" || ! grep -q "(true)" "$tmp/out"; then
   echo "FAIL sim-on-the-binary: exit $got"; sed 's/^/  /' "$tmp/out" "$tmp/err"; fail=$((fail + 1))
@@ -41,5 +43,16 @@ else
   if awk -v e="$err" 'BEGIN { exit !(e != "" && e <= 5.0) }'; then pass=$((pass + 1)); else
     echo "FAIL sim-on-the-binary: final error '$err' mm"; fail=$((fail + 1)); fi
 fi
+# Real time through sim-world's interfaces: the goal reached, the true final error within 5 mm.
+timeout 150 bash "$src/scripts/pil-realtime.sh" "$scene" "$elf" "$bin" >"$tmp/rt" 2>&1
+got=$?
+err=$(sed -n 's/^true final error: *\([0-9.]*\) mm.*/\1/p' "$tmp/rt")
+if [ "$got" -ne 0 ] || ! awk -v e="$err" 'BEGIN { exit !(e != "" && e <= 5.0) }'; then
+  echo "FAIL sim-world-realtime: exit $got, true final error '$err' mm"; sed 's/^/  /' "$tmp/rt"
+  fail=$((fail + 1))
+else
+  pass=$((pass + 1))
+fi
+sed -n 's/^sim-world CPU/  sim-world real time: CPU/p' "$tmp/rt"
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
