@@ -80,7 +80,7 @@ struct AvrFirmware::Impl final : AvrPinDriver {
   /// A watched pin changed during the instructions being run: the devices'
   /// next events are looked at again before the next instruction.
   bool rescan = false;
-  avr_cycle_count_t stop_at = 0;  ///< where the instructions being run stop
+  avr_cycle_count_t stop_at = 0;              ///< where the instructions being run stop
   std::unique_ptr<Timer0AsOnTheChip> timer0;  ///< the software UART's bit clock
   std::unique_ptr<SonarPinBus> sonar_bus;
 

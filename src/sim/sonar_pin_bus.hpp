@@ -45,11 +45,11 @@ class SonarPinBus final : public AvrPinDevice {
   void decode_byte();
 
   SonarBusModel bus_;
-  double bit_;                  ///< s per bit at the sensors' baud
-  bool idle_driven_ = false;    ///< the idle (high) level has been put on D6
-  bool avr_drives_ = false;     ///< D13 high
-  bool line_ = true;            ///< D6 as the AVR drives it
-  std::optional<double> start_;  ///< falling edge of the start bit being received
+  double bit_;                                  ///< s per bit at the sensors' baud
+  bool idle_driven_ = false;                    ///< the idle (high) level has been put on D6
+  bool avr_drives_ = false;                     ///< D13 high
+  bool line_ = true;                            ///< D6 as the AVR drives it
+  std::optional<double> start_;                 ///< falling edge of the start bit being received
   std::vector<std::pair<double, bool>> edges_;  ///< D6 changes since *start_
   std::deque<std::pair<double, bool>> drive_;   ///< the sensors' bit levels to come
   double drive_until_ = 0;                      ///< their last stop bit ends then
