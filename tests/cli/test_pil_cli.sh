@@ -4,8 +4,8 @@
 # the real ELF drives the scene's goal, with its sonars on the pin-level bus, through
 # `mecanum sim` (the service on the binary in simavr, as fast as the CPU allows). Real time
 # through sim-world's interfaces is scripts/pil-realtime.sh, not a test: on this shared 2-core
-# machine it faulted (link_silent early in the run) in 4 of 10 runs, with the host-compiled
-# core as well (docs/simulation.md).
+# machine it faulted early in the run (link_silent, tracker loss) in 3 of 23 runs during a busy
+# stretch, with the host-compiled core as well (docs/simulation.md, "Open").
 # Usage: test_pil_cli.sh path/to/mecanum path/to/mecanum-fw.elf SOURCE_DIR
 set -u
 bin=$1 elf=$2 src=$3
