@@ -143,7 +143,7 @@ if(MECANUM_HAVE_LIBFUZZER)
     SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/reply)
 endif()
 
-mecanum_test(test_sim SOURCES test_sim.cpp test_sonar_model.cpp test_sim_obstacles.cpp test_sim_sonars.cpp
+mecanum_test(test_sim SOURCES test_sim.cpp test_sonar_model.cpp test_sim_obstacles.cpp test_sim_sonars.cpp test_sonar_pin_bus.cpp
   LIBS mecanum_sim mecanum_vehicle_link)
 target_compile_definitions(test_sim PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
