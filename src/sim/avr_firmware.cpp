@@ -28,7 +28,6 @@ namespace {
 // ATmega328P data-space addresses of what the motor driver sees.
 constexpr uint16_t kPortB = 0x25, kPortD = 0x2B, kMcusr = 0x54;
 constexpr uint16_t kOcr1aL = 0x88, kOcr1bL = 0x8A, kOcr2a = 0xB3, kOcr2b = 0xB4;
-constexpr uint16_t kTccr1b = 0x81, kTccr2b = 0xB1, kTimsk1 = 0x6F, kTimsk2 = 0x70;
 constexpr uint8_t kPorf = 0x01;
 constexpr uint32_t kFlashBytes = 32768, kEepromBytes = 1024;
 constexpr avr_cycle_count_t kNever = ~avr_cycle_count_t{0};
@@ -162,37 +161,6 @@ struct AvrFirmware::Impl final : AvrPinDriver {
     }
   }
 
-  /// The motor PWM (Timer1, Timer2: phase correct, 31 kHz) as the runner reads it: from the
-  /// compare registers. simavr's model of these timers would only run three cycle-timer
-  /// callbacks per PWM period (each searching its I/O modules), a third of the runner's CPU,
-  /// to move pins nobody reads. So a write of the clock select (TCCR1B, TCCR2B) lands in
-  /// the register file without starting simavr's timer model, unless the firmware enabled
-  /// that timer's interrupts (then it needs the model, and gets it).
-  struct IdleTimer {
-    avr_io_addr_t tccrb, timsk;
-    avr_io_write_t simavr_write;
-    void* simavr_param;
-  };
-  IdleTimer idle_timers[2]{};
-  static void on_tccrb_write(avr_t* avr, avr_io_addr_t addr, uint8_t v, void* p) {
-    auto* t = static_cast<IdleTimer*>(p);
-    if (avr->data[t->timsk] != 0) {
-      t->simavr_write(avr, addr, v, t->simavr_param);
-      return;
-    }
-    avr->data[addr] = v;
-  }
-  void idle_pwm_timers() {
-    const avr_io_addr_t regs[2][2] = {{kTccr1b, kTimsk1}, {kTccr2b, kTimsk2}};
-    for (int i = 0; i < 2; ++i) {
-      auto& w = avr->io[AVR_DATA_TO_IO(regs[i][0])].w;
-      idle_timers[i] = {regs[i][0], regs[i][1], w.c, w.param};
-      if (w.c == nullptr) throw std::runtime_error("simavr: no write handler for a PWM timer");
-      w.c = on_tccrb_write;
-      w.param = &idle_timers[i];
-    }
-  }
-
   void power_on() {
     avr->data[kMcusr] |= kPorf;  // simavr clears MCUSR at reset; the hardware sets PORF at power-up
     for (int i = 0; i < 4; ++i) show_count(i);
@@ -239,7 +207,6 @@ std::unique_ptr<AvrFirmware> AvrFirmware::load(const std::string& elf_path) {
   // sets the flag, as a falling edge does.
   avr_extint_set_strict_lvl_trig(avr, 0, 0);
   avr_extint_set_strict_lvl_trig(avr, 1, 0);
-  impl->idle_pwm_timers();
   impl->timer0 = std::make_unique<Timer0AsOnTheChip>(avr);
   impl->power_on();
   return std::unique_ptr<AvrFirmware>(new AvrFirmware(std::move(impl)));
