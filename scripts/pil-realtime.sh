@@ -45,8 +45,9 @@ grep -E 'mission .* (reached|failed)|result' "$tmp/run" | head -n 3
 # The truth: sim-world's "vehicle at (x, y, phi)" against the scene's goal.
 goal=$(sed -n 's/^goal: *{x: *\([-0-9.]*\), *y: *\([-0-9.]*\), *phi: *\([-0-9.]*\)}.*/\1 \2 \3/p' "$scene")
 pose=$(sed -n 's/.*stopped after .*vehicle at (\([-0-9.]*\), \([-0-9.]*\), \([-0-9.]*\)).*/\1 \2 \3/p' "$tmp/world")
-awk -v g="$goal" -v p="$pose" 'BEGIN { split(g, a, " "); split(p, b, " ");
-  printf "true final error: %.1f mm / %.3f rad\n", sqrt((a[1] - b[1])^2 + (a[2] - b[2])^2), a[3] - b[3] }'
+awk -v g="$goal" -v p="$pose" 'BEGIN { split(g, a, " "); split(p, b, " "); pi = atan2(0, -1)
+  d = a[3] - b[3]; while (d > pi) d -= 2 * pi; while (d < -pi) d += 2 * pi
+  printf "true final error: %.1f mm / %.3f rad\n", sqrt((a[1] - b[1])^2 + (a[2] - b[2])^2), d < 0 ? -d : d }'
 grep -h 'behind' "$tmp/world" "$tmp/world.err" | tail -n 1
 awk -v c0="$c0" -v c1="$c1" -v t0="$t0" -v t1="$t1" -v hz="$ticks" 'BEGIN {
   printf "sim-world CPU: %.1f s in %.1f s wall = %.0f %% of one core\n", (c1 - c0) / hz, t1 - t0,
