@@ -62,7 +62,7 @@ if(NOT MECANUM_SANITIZE)
 endif()
 if(SIMAVR_FOUND AND MECANUM_FIRMWARE_ELF)
   add_executable(test_firmware_simavr firmware/test_fw_simavr.cpp)
-  target_link_libraries(test_firmware_simavr PRIVATE PkgConfig::SIMAVR elf GTest::gtest GTest::gtest_main mecanum_fw_core)
+  target_link_libraries(test_firmware_simavr PRIVATE PkgConfig::SIMAVR elf GTest::gtest GTest::gtest_main mecanum_fw_core mecanum_sim)
   target_compile_definitions(test_firmware_simavr PRIVATE MECANUM_FIRMWARE_ELF="${MECANUM_FIRMWARE_ELF}")
   add_dependencies(test_firmware_simavr firmware)
   gtest_discover_tests(test_firmware_simavr DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS simavr)
@@ -143,7 +143,7 @@ if(MECANUM_HAVE_LIBFUZZER)
     SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/reply)
 endif()
 
-mecanum_test(test_sim SOURCES test_sim.cpp test_sonar_model.cpp test_sim_obstacles.cpp test_sim_sonars.cpp
+mecanum_test(test_sim SOURCES test_sim.cpp test_sonar_model.cpp test_sim_obstacles.cpp test_sim_sonars.cpp test_sonar_pin_bus.cpp
   LIBS mecanum_sim mecanum_vehicle_link)
 target_compile_definitions(test_sim PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # The --firmware option of the front ends (processor in the loop): a file that
 # cannot be the AVR firmware is exit 2 with its reason, before anything starts;
-# the real ELF drives the scene's goal through `mecanum sim` (the service on the
-# binary in simavr, as fast as the CPU allows).
+# the real ELF drives the scene's goal, with its sonars on the pin-level bus, through
+# `mecanum sim` (the service on the binary in simavr, as fast as the CPU allows). Real time
+# through sim-world's interfaces is scripts/pil-realtime.sh, not a test: on this shared 2-core
+# machine it faulted early in the run (link_silent, tracker loss) in 3 of 23 runs during a busy
+# stretch, with the host-compiled core as well (docs/simulation.md, "Open").
 # Usage: test_pil_cli.sh path/to/mecanum path/to/mecanum-fw.elf SOURCE_DIR
 set -u
 bin=$1 elf=$2 src=$3
@@ -32,7 +35,7 @@ refused demo-huge "more than an AVR firmware" "$bin" demo --scene "$scene" --fir
 refused serve-lab "needs --sim" "$bin" serve --scene "$scene" --tracker http://127.0.0.1:1 --body 53 --serial /dev/null --firmware "$elf"
 
 # The real binary: the goal reached, the true final error within 5 mm.
-timeout 120 "$bin" sim --scene "$scene" --firmware "$elf" --no-sonars --report "$tmp/report" >"$tmp/out" 2>"$tmp/err"
+timeout 120 "$bin" sim --scene "$scene" --firmware "$elf" --report "$tmp/report" >"$tmp/out" 2>"$tmp/err"
 got=$?
 if [ "$got" -ne 0 ] || ! grep -q "AVR firmware" "$tmp/out" || ! grep -q "(true)" "$tmp/out"; then
   echo "FAIL sim-on-the-binary: exit $got"; sed 's/^/  /' "$tmp/out" "$tmp/err"; fail=$((fail + 1))
