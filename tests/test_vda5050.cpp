@@ -645,6 +645,31 @@ TEST_P(Vda, BrokenOrUnreachableOrdersAreRejectedWithoutMotion) {
     EXPECT_LT((t.pose.position() - before.position()).norm(), 2.0);
 }
 
+bool references_order(const json& state, const std::string& order_id) {
+  for (const auto& e : state["errors"])
+    for (const auto& r : e.value("errorReferences", json::array()))
+      if (r["referenceKey"] == "orderId" && r["referenceValue"] == order_id) return true;
+  return false;
+}
+
+TEST_P(Vda, EveryRejectedOrderIsAnsweredAtOnceEvenWithTheErrorListFull) {
+  // The state keeps the last 16 errors; the 17th rejection must still be published at once
+  // (not at the 30 s period at rest): an unanswered order is an unbounded wait for the fleet.
+  for (int i = 0; i < 20; ++i) {
+    const std::string id = "wall-" + std::to_string(i);
+    fleet_->send("order", order(id, 0, {node("n0", 0, -1.6, -1.1), node("n2", 2, -0.1, -1.0)},
+                                {edge("e1", 1, "n0", "n2")}));
+    ASSERT_TRUE(fleet_->wait_state([&](const json& s) { return references_order(s, id); }, 5))
+        << "order " << id << " got no answer: " << fleet_->state().dump();
+    EXPECT_EQ(fleet_->state()["orderId"], "");
+  }
+  // And an accepted order after them is acknowledged and clears them.
+  fleet_->send("order", order("o1", 0, {node("n0", 0, -1.6, -1.1)}, json::array()));
+  ASSERT_TRUE(fleet_->wait_state(
+      [&](const json& s) { return s["orderId"] == "o1" && s["errors"].empty(); }, 5))
+      << fleet_->state().dump();
+}
+
 TEST_P(Vda, EstopIsTheSafetyStateAndAFatalError) {
   fleet_->send("order", order("o1", 0, {node("n0", 0, -1.6, -1.1), node("n2", 2, -0.9, -1.1)},
                               {edge("e1", 1, "n0", "n2")}));

@@ -12,6 +12,7 @@ add_executable(mecanum
   cmd_run.cpp
   cmd_serve.cpp
   cmd_fleet_sim.cpp
+  fleet_bench.cpp
   cmd_identify.cpp
   session.cpp)
 target_link_libraries(mecanum PRIVATE

@@ -4,21 +4,18 @@
 // vehicle's simulated world sees the others (collisions, sonar echoes). --bench sends orders to all
 // of them and measures order-to-first-acknowledging-state latency and CPU.
 #include <fmt/format.h>
-#include <sys/resource.h>
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <memory>
 #include <thread>
 
-#include <nlohmann/json.hpp>
-
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "fleet_bench.hpp"
 #include "planning/cspace.hpp"
 #include "session.hpp"
 #include "sim/sim_backend.hpp"
@@ -27,15 +24,13 @@
 namespace mecanum::cli {
 namespace {
 
-using nlohmann::json;
-using Clock = std::chrono::steady_clock;
-
 struct FleetCli {
   std::string scene, url, manufacturer = "mecanum", version = "2.1", map_id = "hall";
   int vehicles = 5;
   double speed = 1.0;
   std::uint64_t seed = 1;
   int bench_rounds = 0;
+  std::string bench_log;
 };
 
 /// Free start poses on a grid over the workspace, far enough apart for the vehicles to pass.
@@ -52,153 +47,6 @@ std::vector<Pose2> start_poses(const Scene& scene, int n) {
   return out;
 }
 
-double cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
-struct Vehicle {
-  std::string serial;
-  Pose2 start;
-  std::unique_ptr<service::VehicleService> svc;
-  std::unique_ptr<vda5050::VdaAdapter> vda;
-};
-
-int bench(const FleetCli& o, const vda5050::AdapterConfig& base, std::vector<Vehicle>& fleet,
-          const Scene& scene) {
-  const bool v3 = base.version == vda5050::Version::k3_0;
-  const auto& w = vda5050::vocabulary(base.version);
-  io::MqttOptions mo;
-  mo.host = base.host;
-  mo.port = base.port;
-  mo.client_id = fmt::format("fleet-bench-{}", getpid());
-  mo.subscriptions = {fmt::format("{}/{}/{}/+/state", w.interface_name, w.major, o.manufacturer)};
-  mo.max_queue = 100000;
-  auto c = io::MqttClient::connect(mo);
-  if (!c) throw UsageError(c.error());
-  auto client = std::move(c).take();
-  const ConfigurationSpace space(scene);
-  std::vector<double> latencies, drive_lat, stand_lat;
-  std::map<std::string, json> last;  // serial -> newest state
-  const double cpu0 = cpu_seconds();
-  const auto wall0 = Clock::now();
-  auto drain = [&](const std::function<bool()>& done, double seconds) {
-    const auto end = Clock::now() + std::chrono::duration<double>(seconds);
-    while (!done() && Clock::now() < end) {
-      auto m = client->next(std::chrono::milliseconds(5));
-      if (!m) continue;
-      json j = json::parse(m->payload, nullptr, false);
-      if (j.is_object() && j.contains("serialNumber")) last[j["serialNumber"]] = j;
-    }
-    return done();
-  };
-  for (int r = 0; r < o.bench_rounds; ++r) {
-    std::map<std::string, Clock::time_point> sent;
-    std::map<std::string, bool> acked;
-    for (std::size_t i = 0; i < fleet.size(); ++i) {
-      const auto& v = fleet[i];
-      const Pose2 here = v.svc->state()->pose;
-      // Alternate 0.1 m right and back: short drives, every vehicle busy with states and
-      // visualization while the next round's orders arrive.
-      // Even rounds drive (the engine plans: in simulation inline, so planning is part of the
-      // latency); odd rounds are one node where the vehicle stands (the protocol path alone).
-      const bool drive = r % 2 == 0;
-      const Vec2 to = v.start.position() + Vec2{(r / 2) % 2 == 0 ? 100.0 : 0.0, 0.0};
-      json nodes = json::array(), edges = json::array();
-      auto nodepos = [&](Vec2 p) {
-        return json{
-            {"x", vda5050::m_from_mm(p.x)}, {"y", vda5050::m_from_mm(p.y)}, {"mapId", base.map_id}};
-      };
-      nodes.push_back({{"nodeId", "a"},
-                       {"sequenceId", 0},
-                       {"released", true},
-                       {"nodePosition", nodepos(here.position())},
-                       {"actions", json::array()}});
-      if (drive && space.point_free(to)) {
-        nodes.push_back({{"nodeId", "b"},
-                         {"sequenceId", 2},
-                         {"released", true},
-                         {"nodePosition", nodepos(to)},
-                         {"actions", json::array()}});
-        json e{{"edgeId", "ab"}, {"sequenceId", 1}, {"released", true}, {"actions", json::array()}};
-        if (!v3) {
-          e["startNodeId"] = "a";
-          e["endNodeId"] = "b";
-        }
-        edges.push_back(e);
-      }
-      const std::string id = fmt::format("bench-{}-{}", r, i);
-      json order{{"headerId", r + 1},
-                 {"timestamp", "2026-01-01T00:00:00.000Z"},
-                 {"version", w.version},
-                 {"manufacturer", o.manufacturer},
-                 {"serialNumber", v.serial},
-                 {"orderId", id},
-                 {"orderUpdateId", 0},
-                 {"nodes", nodes},
-                 {"edges", edges}};
-      sent[v.serial] = Clock::now();
-      client->publish({v.vda->topic("order"), order.dump(), 0, false});
-    }
-    // First state naming the order = acknowledged.
-    const auto end = Clock::now() + std::chrono::seconds(10);
-    while (acked.size() < fleet.size() && Clock::now() < end) {
-      auto m = client->next(std::chrono::milliseconds(5));
-      if (!m) continue;
-      const auto now = Clock::now();
-      json j = json::parse(m->payload, nullptr, false);
-      if (!j.is_object() || !j.contains("serialNumber")) continue;
-      const std::string serial = j["serialNumber"];
-      last[serial] = j;
-      if (!acked.count(serial) &&
-          j["orderId"] == fmt::format("bench-{}-{}", r, std::stoi(serial.substr(4)) - 1)) {
-        acked[serial] = true;
-        const double ms = std::chrono::duration<double, std::milli>(now - sent[serial]).count();
-        latencies.push_back(ms);
-        (r % 2 == 0 ? drive_lat : stand_lat).push_back(ms);
-      }
-    }
-    // Wait until every vehicle is idle again (the next order would be refused while active).
-    drain(
-        [&] {
-          // Idle as the fleet sees it: the adapter's own state (its order finished), not only the
-          // engine's.
-          for (const auto& v : fleet) {
-            const auto it = last.find(v.serial);
-            if (it == last.end() || !it->second["nodeStates"].empty() ||
-                it->second["driving"].get<bool>())
-              return false;
-            if (v.svc->state()->mode != service::Mode::kIdle) return false;
-          }
-          return true;
-        },
-        30);
-  }
-  const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
-  const double cpu = cpu_seconds() - cpu0;
-  for (auto* l : {&latencies, &drive_lat, &stand_lat}) std::sort(l->begin(), l->end());
-  auto pct_of = [](const std::vector<double>& l, double p) {
-    return l.empty() ? NAN
-                     : l[std::min(l.size() - 1,
-                                  static_cast<std::size_t>(p * static_cast<double>(l.size())))];
-  };
-  auto pct = [&](double p) { return pct_of(latencies, p); };
-  const std::size_t expected = fleet.size() * static_cast<std::size_t>(o.bench_rounds);
-  fmt::print("bench: {} vehicles, {} rounds, {} of {} orders acknowledged\n", fleet.size(),
-             o.bench_rounds, latencies.size(), expected);
-  fmt::print("  order -> first acknowledging state: p50 {:.1f} ms  p99 {:.1f} ms  max {:.1f} ms\n",
-             pct(0.5), pct(0.99), latencies.empty() ? NAN : latencies.back());
-  fmt::print("  orders that drive (planning inline in simulation): p50 {:.1f} ms  p99 {:.1f} ms\n",
-             pct_of(drive_lat, 0.5), pct_of(drive_lat, 0.99));
-  fmt::print("  orders at the standing node (no planning):         p50 {:.1f} ms  p99 {:.1f} ms\n",
-             pct_of(stand_lat, 0.5), pct_of(stand_lat, 0.99));
-  fmt::print("  CPU of this process: {:.1f} % of a core over {:.1f} s = {:.2f} % per vehicle\n",
-             100 * cpu / wall, wall, 100 * cpu / wall / static_cast<double>(fleet.size()));
-  return latencies.size() == expected ? 0 : 5;
-}
-
 int run_fleet(const FleetCli& o) {
   const auto scene = load_scene(o.scene);
   if (!scene) throw UsageError(scene.error());
@@ -212,7 +60,7 @@ int run_fleet(const FleetCli& o) {
         fmt::format("--vehicles: the scene has free room for {} vehicles", poses.size()));
   const vda5050::AdapterConfig base = *cfg;
   install_signal_handlers();
-  std::vector<Vehicle> fleet(static_cast<std::size_t>(o.vehicles));
+  std::vector<FleetVehicle> fleet(static_cast<std::size_t>(o.vehicles));
   std::vector<std::string> serials;
   for (int i = 0; i < o.vehicles; ++i) serials.push_back(fmt::format("sim-{:03d}", i + 1));
   // One hall: every vehicle's world sees the others as moving discs (collisions, sonar echoes).
@@ -246,7 +94,11 @@ int run_fleet(const FleetCli& o) {
   std::fflush(stdout);
   int code = 0;
   if (o.bench_rounds > 0) {
-    code = bench(o, base, fleet, *scene);
+    FleetBenchOptions b;
+    b.rounds = o.bench_rounds;
+    b.manufacturer = o.manufacturer;
+    b.log_path = o.bench_log;
+    code = run_fleet_bench(b, base, fleet, *scene);
   } else {
     while (signal_exit_code() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
     code = signal_exit_code();
@@ -278,6 +130,8 @@ Command add_fleet_sim(CLI::App& parent) {
   app->add_option(
       "--bench", o->bench_rounds,
       "rounds of orders to every vehicle; prints latency percentiles and CPU, then exits");
+  app->add_option("--bench-log", o->bench_log,
+                  "with --bench: one JSON line per order (its answer, latency, reason)");
   return {app, [o] { return run_fleet(*o); }};
 }
 

@@ -38,6 +38,12 @@ json references(const std::vector<std::pair<std::string, std::string>>& refs) {
   return a;
 }
 
+/// The protective field is violated: the vehicle stopped (or stays stopped) for an obstacle.
+bool field_violation(const service::ServiceState& s) {
+  return s.safety.mode == service::SafetyMode::kProtectiveStop ||
+         s.safety.mode == service::SafetyMode::kBlocked;
+}
+
 constexpr std::size_t kMaxActions = 64, kMaxErrors = 16;
 /// Engine command answers are bounded by the service (1 s); MQTT waits by these.
 constexpr auto kPoll = std::chrono::milliseconds(5);
@@ -145,14 +151,12 @@ void VdaAdapter::run() {
     snapshot_ = svc_.state();
     track(*snapshot_);
     const auto now = Clock::now();
-    // State on every relevant change, else at the period (shorter while driving).
-    const std::string sig =
-        fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}", order_id_, update_id_, last_node_sequence_,
-                    nodes_.size(), snapshot_->driving, paused_, static_cast<int>(snapshot_->mode),
-                    snapshot_->errors.size(), errors_.size());
-    std::string acts;
-    for (const auto& a : actions_) acts += a.id + a.status;
-    if (sig + acts != last_signature_ || now >= next_state_) publish_state();
+    // State on every order and instant action received (each is answered: accepted, or
+    // rejected with an error naming it), on every relevant change, else at the period
+    // (shorter while driving).
+    if (std::exchange(answer_due_, false) || change_signature(*snapshot_) != last_signature_ ||
+        now >= next_state_)
+      publish_state();
     if (cfg_.visualization_period > 0 && now >= next_vis_) {
       next_vis_ = now + seconds(cfg_.visualization_period);
       publish_visualization(*snapshot_);
@@ -165,6 +169,17 @@ void VdaAdapter::handle(const io::MqttMessage& m) {
     on_order(m.payload);
   else if (m.topic == topic("instantActions"))
     on_instant_actions(m.payload);
+  answer_due_ = true;
+}
+
+std::string VdaAdapter::change_signature(const service::ServiceState& s) const {
+  // errors_added_, not the number kept: with the list full a new error keeps its size.
+  std::string sig = fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", order_id_, update_id_,
+                                last_node_sequence_, nodes_.size(), s.driving, paused_,
+                                static_cast<int>(s.mode), s.errors.size(), errors_added_,
+                                field_violation(s));
+  for (const auto& a : actions_) sig += a.id + a.status;
+  return sig;
 }
 
 // ---------------------------------------------------------------- orders
@@ -559,6 +574,7 @@ void VdaAdapter::set_action(const std::string& id, const std::string& type,
 }
 
 void VdaAdapter::add_error(VdaError e) {
+  ++errors_added_;
   errors_.push_back(std::move(e));
   while (errors_.size() > kMaxErrors) errors_.erase(errors_.begin());
 }
@@ -638,9 +654,10 @@ void VdaAdapter::publish_state() {
   const bool estop = s.mode == service::Mode::kEstop;
   if (v3)
     j["safetyState"] = {{"activeEmergencyStop", estop ? "REMOTE" : "NONE"},
-                        {"fieldViolation", false}};
+                        {"fieldViolation", field_violation(s)}};
   else
-    j["safetyState"] = {{"eStop", estop ? "REMOTE" : "NONE"}, {"fieldViolation", false}};
+    j["safetyState"] = {{"eStop", estop ? "REMOTE" : "NONE"},
+                        {"fieldViolation", field_violation(s)}};
   const bool localised = s.tracker.ok;
   json pos{{"x", m_from_mm(s.pose.x)},
            {"y", m_from_mm(s.pose.y)},
@@ -652,11 +669,7 @@ void VdaAdapter::publish_state() {
   j["velocity"] = {{"vx", v.vx}, {"vy", v.vy}, {"omega", v.omega}};
   publish("state", std::move(j), 0, false);
   ++states_published_;
-  std::string sig = fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}", order_id_, update_id_,
-                                last_node_sequence_, nodes_.size(), s.driving, paused_,
-                                static_cast<int>(s.mode), s.errors.size(), errors_.size());
-  for (const auto& a : actions_) sig += a.id + a.status;
-  last_signature_ = sig;
+  last_signature_ = change_signature(s);
   next_state_ = Clock::now() + seconds(s.driving ? cfg_.state_period_driving : cfg_.state_period);
 }
 

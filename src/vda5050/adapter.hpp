@@ -97,6 +97,8 @@ class VdaAdapter {
   void set_action(const std::string& id, const std::string& type, const std::string& status,
                   const std::string& result = {}, bool instant = true);
 
+  /// What a state reports that the fleet must see at once when it changes.
+  [[nodiscard]] std::string change_signature(const service::ServiceState& s) const;
   void publish_state();
   void publish_visualization(const service::ServiceState& s);
   void publish_factsheet();
@@ -138,6 +140,8 @@ class VdaAdapter {
   std::optional<std::string> cancel_action_;  ///< cancelOrder waiting for the vehicle to stop
   std::optional<std::string> pause_action_;   ///< startPause waiting for the vehicle to stop
   std::vector<VdaError> errors_;              ///< the adapter's own (order/action) errors
+  std::uint64_t errors_added_ = 0;            ///< ever (the list keeps the last kMaxErrors)
+  bool answer_due_ = false;  ///< an order or instant action arrived: a state answers it
 
   // ---- change detection and timers
   std::string last_signature_;
