@@ -208,6 +208,11 @@ if(MOSQUITTO_BIN)
   target_compile_definitions(test_vda5050 PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     MOSQUITTO_BIN="${MOSQUITTO_BIN}" MECANUM_BIN="$<TARGET_FILE:mecanum>")
   add_dependencies(test_vda5050 mecanum)
+  # mecanum fleet-sim --bench as a fleet controller runs it: every order answered.
+  mecanum_test(test_fleet_sim SOURCES test_fleet_sim.cpp LIBS fmt::fmt nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_fleet_sim PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    MOSQUITTO_BIN="${MOSQUITTO_BIN}" MECANUM_BIN="$<TARGET_FILE:mecanum>")
+  add_dependencies(test_fleet_sim mecanum)
 endif()
 
 # Processor in the loop: the real firmware ELF in simavr as the simulated vehicle.

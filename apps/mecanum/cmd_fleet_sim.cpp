@@ -31,20 +31,49 @@ struct FleetCli {
   std::uint64_t seed = 1;
   int bench_rounds = 0;
   std::string bench_log;
+  double bench_idle_timeout = 10.0;
 };
 
-/// Free start poses on a grid over the workspace, far enough apart for the vehicles to pass.
-std::vector<Pose2> start_poses(const Scene& scene, int n) {
-  const ConfigurationSpace space(scene);
-  const double step = 2 * scene.vehicle_radius + 2 * scene.safety_margin + 100;
+/// Free start poses on a grid, `step` apart, row by row: centred in the workspace, or from its
+/// corner (half a step in).
+std::vector<Pose2> grid_poses(const Scene& scene, const ConfigurationSpace& space, double step,
+                              bool centred) {
   std::vector<Pose2> out;
   const auto& w = scene.workspace;
-  for (double y = w.ymin + step / 2; y < w.ymax && static_cast<int>(out.size()) < n; y += step)
-    for (double x = w.xmin + step / 2; x < w.xmax && static_cast<int>(out.size()) < n; x += step)
-      if (space.point_free({x, y}) &&  // and not inside what stands there when the run starts
-          dynamic_obstacle_distance(scene.dynamic_obstacles, {x, y}, 0.0) > space.inflation())
-        out.push_back({x, y, 0.0});
+  const double nx = std::floor((w.xmax - w.xmin) / step), ny = std::floor((w.ymax - w.ymin) / step);
+  const double x0 = centred ? w.xmin + (w.xmax - w.xmin - (nx - 1) * step) / 2 : w.xmin + step / 2;
+  const double y0 = centred ? w.ymin + (w.ymax - w.ymin - (ny - 1) * step) / 2 : w.ymin + step / 2;
+  for (double j = 0; j < ny; ++j)
+    for (double i = 0; i < nx; ++i) {
+      const Vec2 p{x0 + i * step, y0 + j * step};
+      if (space.point_free(p) &&  // and not inside what stands there when the run starts
+          dynamic_obstacle_distance(scene.dynamic_obstacles, p, 0.0) > space.inflation())
+        out.push_back({p.x, p.y, 0.0});
+    }
   return out;
+}
+
+/// Start poses for n vehicles, as far apart as the hall allows (up to the sonars' range): the
+/// farther apart, the less a vehicle's sonars take its neighbours for obstacles in its way
+/// (at the closest spacing, a gap of 100 mm plus two safety margins, they block each other's
+/// every move). Fewer than n when the hall has no room for them at the closest spacing.
+std::vector<Pose2> start_poses(const Scene& scene, int n) {
+  const ConfigurationSpace space(scene);
+  const double closest = 2 * scene.vehicle_radius + 2 * scene.safety_margin + 100;
+  std::vector<double> steps;
+  for (double step = 3000; step > closest; step -= 50) steps.push_back(step);
+  steps.push_back(closest);
+  std::vector<Pose2> poses;
+  for (const double step : steps) {
+    for (const bool centred : {true, false}) {
+      poses = grid_poses(scene, space, step, centred);
+      if (static_cast<int>(poses.size()) >= n) {
+        poses.resize(static_cast<std::size_t>(n));
+        return poses;
+      }
+    }
+  }
+  return poses;
 }
 
 int run_fleet(const FleetCli& o) {
@@ -98,6 +127,7 @@ int run_fleet(const FleetCli& o) {
     b.rounds = o.bench_rounds;
     b.manufacturer = o.manufacturer;
     b.log_path = o.bench_log;
+    b.idle_timeout_s = o.bench_idle_timeout;
     code = run_fleet_bench(b, base, fleet, *scene);
   } else {
     while (signal_exit_code() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -132,6 +162,11 @@ Command add_fleet_sim(CLI::App& parent) {
       "rounds of orders to every vehicle; prints latency percentiles and CPU, then exits");
   app->add_option("--bench-log", o->bench_log,
                   "with --bench: one JSON line per order (its answer, latency, reason)");
+  app->add_option("--bench-idle-timeout", o->bench_idle_timeout,
+                  "with --bench: s a vehicle may take for a round's order before the bench "
+                  "cancels it (cancelOrder)")
+      ->check(CLI::Range(0.5, 120.0))
+      ->capture_default_str();
   return {app, [o] { return run_fleet(*o); }};
 }
 

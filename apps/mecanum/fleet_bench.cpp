@@ -10,6 +10,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <regex>
 
 #include <nlohmann/json.hpp>
 
@@ -123,7 +124,7 @@ int run_fleet_bench(const FleetBenchOptions& o, const vda5050::AdapterConfig& ba
   std::vector<OrderRecord> records;
   std::vector<json> last(fleet.size());  // newest state per vehicle
   std::vector<std::size_t> pending(fleet.size(), SIZE_MAX);  // record of this round's order
-  std::size_t idle_timeouts = 0;
+  std::size_t cancelled = 0, stuck_rounds = 0;
   const double cpu0 = cpu_seconds();
   const auto wall0 = Clock::now();
 
@@ -162,13 +163,11 @@ int run_fleet_bench(const FleetBenchOptions& o, const vda5050::AdapterConfig& ba
     return std::all_of(pending.begin(), pending.end(), [](auto p) { return p == SIZE_MAX; });
   };
   // Idle as the fleet sees it: the vehicle's last state has no nodes left and does not drive.
-  auto all_idle = [&] {
-    for (const auto& j : last)
-      if (!j.is_object() || !j.value("nodeStates", json::array()).empty() ||
-          j.value("driving", true))
-        return false;
-    return true;
+  auto idle = [](const json& j) {
+    return j.is_object() && j.value("nodeStates", json::array()).empty() &&
+           !j.value("driving", true);
   };
+  auto all_idle = [&] { return std::all_of(last.begin(), last.end(), idle); };
 
   for (int round = 0; round < o.rounds && signal_exit_code() == 0; ++round) {
     // Even rounds drive (the engine plans: in simulation inline, so planning is part of the
@@ -229,18 +228,28 @@ int run_fleet_bench(const FleetBenchOptions& o, const vda5050::AdapterConfig& ba
             vehicle_summary(last[i].is_object() ? &last[i] : nullptr, *fleet[i].svc->state());
         pending[i] = SIZE_MAX;
       }
-    // The next order would be refused while this one is active: wait for every vehicle.
+    // The next order would be refused while this one is active: wait for every vehicle. One
+    // that does not finish (blocked by its neighbours, say) gets what a fleet controller would
+    // send: cancelOrder, and the bench waits for that to end the order.
     if (!receive(all_idle, o.idle_timeout_s)) {
-      ++idle_timeouts;
       for (std::size_t i = 0; i < fleet.size(); ++i) {
         const auto& j = last[i];
-        if (j.is_object() && j.value("nodeStates", json::array()).empty() &&
-            !j.value("driving", true))
-          continue;
-        fmt::print("  round {}: {} not idle after {:.0f} s: {}\n", round, fleet[i].serial,
-                   o.idle_timeout_s,
+        if (idle(j)) continue;
+        ++cancelled;
+        fmt::print("  round {}: {} not idle after {:.0f} s, cancelled: {}\n", round,
+                   fleet[i].serial, o.idle_timeout_s,
                    vehicle_summary(j.is_object() ? &j : nullptr, *fleet[i].svc->state()));
+        const json cancel{{"headerId", round + 1},
+                          {"timestamp", "2026-01-01T00:00:00.000Z"},
+                          {"version", w.version},
+                          {"manufacturer", o.manufacturer},
+                          {"serialNumber", fleet[i].serial},
+                          {"actions", json::array({{{"actionId", fmt::format("cancel-{}", round)},
+                                                    {"actionType", "cancelOrder"},
+                                                    {"blockingType", "HARD"}}})}};
+        (void)client->publish({fleet[i].vda->topic("instantActions"), cancel.dump(), 0, false});
       }
+      if (!receive(all_idle, o.idle_timeout_s)) ++stuck_rounds;
     }
   }
   const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
@@ -270,8 +279,8 @@ int run_fleet_bench(const FleetBenchOptions& o, const vda5050::AdapterConfig& ba
       ++accepted;
     } else {
       ++rejected;
-      // The error type and the description's start name the kind of rejection.
-      ++reasons[r.reason.substr(0, r.reason.find_first_of("'0123456789"))];
+      // The kind of rejection: its text with the numbers (ids, distances) left out.
+      ++reasons[std::regex_replace(r.reason, std::regex("[0-9]+(\\.[0-9]+)?"), "#")];
     }
   }
   for (auto* l : {&all, &driving, &standing}) std::sort(l->begin(), l->end());
@@ -292,8 +301,9 @@ int run_fleet_bench(const FleetBenchOptions& o, const vda5050::AdapterConfig& ba
              percentile(driving, 0.5), percentile(driving, 0.99));
   fmt::print("  orders at the standing node (no planning):         p50 {:.1f} ms  p99 {:.1f} ms\n",
              percentile(standing, 0.5), percentile(standing, 0.99));
-  fmt::print("  rounds whose vehicles were not all idle within {:.0f} s: {}\n", o.idle_timeout_s,
-             idle_timeouts);
+  fmt::print("  orders not finished within {:.0f} s (cancelled): {}; rounds still not idle after "
+             "the cancel: {}\n",
+             o.idle_timeout_s, cancelled, stuck_rounds);
   fmt::print("  CPU of this process: {:.1f} % of a core over {:.1f} s = {:.2f} % per vehicle\n",
              100 * cpu / wall, wall, 100 * cpu / wall / static_cast<double>(fleet.size()));
   std::fflush(stdout);

@@ -26,8 +26,8 @@ struct FleetBenchOptions {
   std::string manufacturer = "mecanum";
   /// s an order may go unanswered before the bench gives up on it (then: failure).
   double answer_timeout_s = 5.0;
-  /// s the bench waits for every vehicle to finish a round's order before the next round.
-  double idle_timeout_s = 30.0;
+  /// s the bench waits for every vehicle to finish a round's order before it cancels it.
+  double idle_timeout_s = 10.0;
   /// Drive distance of the driving rounds (mm, along +x and back).
   double drive_mm = 100.0;
   /// One JSON line per order (empty: none).
