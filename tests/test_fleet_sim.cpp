@@ -90,16 +90,18 @@ void expect_every_order_answered(const BenchRun& run, std::size_t expected, bool
   }
 }
 
-TEST(FleetSimBench, VehiclesWithLanesOfTheirOwnAcceptEveryOrder) {
+class FleetSimBench : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(FleetSimBench, VehiclesWithLanesOfTheirOwnAcceptEveryOrder) {
   MosquittoBroker broker;
   ASSERT_NE(broker.port(), 0) << broker.error();
   // 4 vehicles in the 18 x 12 m fleet hall: spread 3 m apart, nobody is in anybody's way.
-  const BenchRun run = run_bench(broker.port(), scene_path("fleet-hall"), 4, 4, "3.0", 90);
-  expect_every_order_answered(run, 16, true);
+  const BenchRun run = run_bench(broker.port(), scene_path("fleet-hall"), 4, 4, GetParam(), 90);
+  expect_every_order_answered(run, 16, GetParam() == "3.0");
   for (const auto& o : run.orders) EXPECT_EQ(o["outcome"], "accepted") << o.dump();
 }
 
-TEST(FleetSimBench, VehiclesThatBlockEachOtherStillAnswerEveryOrder) {
+TEST_P(FleetSimBench, VehiclesThatBlockEachOtherStillAnswerEveryOrder) {
   MosquittoBroker broker;
   ASSERT_NE(broker.port(), 0) << broker.error();
   // A hall with room for three vehicles only at the closest spacing (200 mm apart, one row):
@@ -113,9 +115,12 @@ TEST(FleetSimBench, VehiclesThatBlockEachOtherStillAnswerEveryOrder) {
          "vehicle_radius: 275\nsafety_margin: 50\nobstacles: []\n"
          "start: {x: 375, y: 375, phi: 0}\ngoal: {x: 1875, y: 375, phi: 0}\n";
   }
-  const BenchRun run = run_bench(broker.port(), scene, 3, 4, "2.1", 90);
+  const BenchRun run = run_bench(broker.port(), scene, 3, 4, GetParam(), 90);
   std::remove(scene.c_str());
-  expect_every_order_answered(run, 12, false);
+  expect_every_order_answered(run, 12, GetParam() == "3.0");
 }
+
+INSTANTIATE_TEST_SUITE_P(Versions, FleetSimBench, ::testing::Values("2.1", "3.0"),
+                         [](const auto& i) { return i.param == "2.1" ? "v2_1" : "v3_0"; });
 
 }  // namespace

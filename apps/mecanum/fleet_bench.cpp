@@ -246,7 +246,7 @@ int run_fleet_bench(const FleetBenchOptions& o, const vda5050::AdapterConfig& ba
                           {"serialNumber", fleet[i].serial},
                           {"actions", json::array({{{"actionId", fmt::format("cancel-{}", round)},
                                                     {"actionType", "cancelOrder"},
-                                                    {"blockingType", "HARD"}}})}};
+                                                    {"blockingType", "NONE"}}})}};
         (void)client->publish({fleet[i].vda->topic("instantActions"), cancel.dump(), 0, false});
       }
       if (!receive(all_idle, o.idle_timeout_s)) ++stuck_rounds;
