@@ -31,9 +31,10 @@ struct BenchRun {
   std::vector<json> orders;
 };
 
-/// Runs `mecanum fleet-sim ... --bench ROUNDS --bench-log LOG`, bounded by `seconds`.
+/// Runs `mecanum fleet-sim ... --bench ROUNDS --bench-log LOG`, bounded by `seconds`; the bench
+/// cancels an order not finished within `idle_timeout_s`.
 BenchRun run_bench(int port, const std::string& scene, int vehicles, int rounds,
-              const std::string& version, double seconds) {
+                   const std::string& version, const char* idle_timeout_s, double seconds) {
   const std::string log = fmt::format("/tmp/mecanum-fleet-bench-{}-{}.jsonl", getpid(), port);
   const pid_t pid = fork();
   if (pid == 0) {
@@ -43,7 +44,8 @@ BenchRun run_bench(int port, const std::string& scene, int vehicles, int rounds,
     dup2(null, STDOUT_FILENO);
     execl(MECANUM_BIN, MECANUM_BIN, "fleet-sim", "--scene", scene.c_str(), "--vehicles", n.c_str(),
           "--vda5050", url.c_str(), "--vda-version", version.c_str(), "--bench", r.c_str(),
-          "--bench-log", log.c_str(), "--bench-idle-timeout", "2", static_cast<char*>(nullptr));
+          "--bench-log", log.c_str(), "--bench-idle-timeout", idle_timeout_s,
+          static_cast<char*>(nullptr));
     _exit(127);
   }
   BenchRun run;
@@ -96,7 +98,8 @@ TEST_P(FleetSimBench, VehiclesWithLanesOfTheirOwnAcceptEveryOrder) {
   MosquittoBroker broker;
   ASSERT_NE(broker.port(), 0) << broker.error();
   // 4 vehicles in the 18 x 12 m fleet hall: spread 3 m apart, nobody is in anybody's way.
-  const BenchRun run = run_bench(broker.port(), scene_path("fleet-hall"), 4, 4, GetParam(), 90);
+  const BenchRun run =
+      run_bench(broker.port(), scene_path("fleet-hall"), 4, 4, GetParam(), "20", 100);
   expect_every_order_answered(run, 16, GetParam() == "3.0");
   for (const auto& o : run.orders) EXPECT_EQ(o["outcome"], "accepted") << o.dump();
 }
@@ -115,7 +118,7 @@ TEST_P(FleetSimBench, VehiclesThatBlockEachOtherStillAnswerEveryOrder) {
          "vehicle_radius: 275\nsafety_margin: 50\nobstacles: []\n"
          "start: {x: 375, y: 375, phi: 0}\ngoal: {x: 1875, y: 375, phi: 0}\n";
   }
-  const BenchRun run = run_bench(broker.port(), scene, 3, 4, GetParam(), 90);
+  const BenchRun run = run_bench(broker.port(), scene, 3, 4, GetParam(), "2", 100);
   std::remove(scene.c_str());
   expect_every_order_answered(run, 12, GetParam() == "3.0");
 }

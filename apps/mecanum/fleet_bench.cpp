@@ -122,7 +122,7 @@ int run_fleet_bench(const FleetBenchOptions& o, const vda5050::AdapterConfig& ba
   for (std::size_t i = 0; i < fleet.size(); ++i) index[fleet[i].serial] = i;
   const ConfigurationSpace space(scene);
   std::vector<OrderRecord> records;
-  std::vector<json> last(fleet.size());  // newest state per vehicle
+  std::vector<json> last(fleet.size());                      // newest state per vehicle
   std::vector<std::size_t> pending(fleet.size(), SIZE_MAX);  // record of this round's order
   std::size_t cancelled = 0, stuck_rounds = 0;
   const double cpu0 = cpu_seconds();
@@ -136,8 +136,7 @@ int run_fleet_bench(const FleetBenchOptions& o, const vda5050::AdapterConfig& ba
       if (!m) continue;
       const auto now = Clock::now();
       json j = json::parse(m->payload, nullptr, false);
-      if (!j.is_object() || !j.contains("serialNumber") || !j["serialNumber"].is_string())
-        continue;
+      if (!j.is_object() || !j.contains("serialNumber") || !j["serialNumber"].is_string()) continue;
       const auto it = index.find(j["serialNumber"].get<std::string>());
       if (it == index.end()) continue;
       const std::size_t v = it->second;
@@ -260,12 +259,8 @@ int run_fleet_bench(const FleetBenchOptions& o, const vda5050::AdapterConfig& ba
   std::map<std::string, std::size_t> reasons;
   for (const auto& r : records) {
     if (log)
-      log << json{{"round", r.round},
-                  {"serial", fleet[r.vehicle].serial},
-                  {"orderId", r.id},
-                  {"drive", r.drive},
-                  {"outcome", outcome_name(r.outcome)},
-                  {"ms", r.ms},
+      log << json{{"round", r.round},  {"serial", fleet[r.vehicle].serial},  {"orderId", r.id},
+                  {"drive", r.drive},  {"outcome", outcome_name(r.outcome)}, {"ms", r.ms},
                   {"reason", r.reason}}
                  .dump()
           << '\n';
@@ -284,9 +279,10 @@ int run_fleet_bench(const FleetBenchOptions& o, const vda5050::AdapterConfig& ba
     }
   }
   for (auto* l : {&all, &driving, &standing}) std::sort(l->begin(), l->end());
-  fmt::print("bench: {} vehicles, {} rounds, {:.1f} s wall: {} orders sent, {} accepted, {} "
-             "rejected, {} unanswered\n",
-             fleet.size(), o.rounds, wall, records.size(), accepted, rejected, unanswered);
+  fmt::print(
+      "bench: {} vehicles, {} rounds, {:.1f} s wall: {} orders sent, {} accepted, {} "
+      "rejected, {} unanswered\n",
+      fleet.size(), o.rounds, wall, records.size(), accepted, rejected, unanswered);
   for (const auto& [why, n] : reasons) fmt::print("  rejected {} x: {}\n", n, why);
   std::size_t shown = 0;
   for (const auto& r : records)
@@ -301,9 +297,10 @@ int run_fleet_bench(const FleetBenchOptions& o, const vda5050::AdapterConfig& ba
              percentile(driving, 0.5), percentile(driving, 0.99));
   fmt::print("  orders at the standing node (no planning):         p50 {:.1f} ms  p99 {:.1f} ms\n",
              percentile(standing, 0.5), percentile(standing, 0.99));
-  fmt::print("  orders not finished within {:.0f} s (cancelled): {}; rounds still not idle after "
-             "the cancel: {}\n",
-             o.idle_timeout_s, cancelled, stuck_rounds);
+  fmt::print(
+      "  orders not finished within {:.0f} s (cancelled): {}; rounds still not idle after "
+      "the cancel: {}\n",
+      o.idle_timeout_s, cancelled, stuck_rounds);
   fmt::print("  CPU of this process: {:.1f} % of a core over {:.1f} s = {:.2f} % per vehicle\n",
              100 * cpu / wall, wall, 100 * cpu / wall / static_cast<double>(fleet.size()));
   std::fflush(stdout);

@@ -174,10 +174,10 @@ void VdaAdapter::handle(const io::MqttMessage& m) {
 
 std::string VdaAdapter::change_signature(const service::ServiceState& s) const {
   // errors_added_, not the number kept: with the list full a new error keeps its size.
-  std::string sig = fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", order_id_, update_id_,
-                                last_node_sequence_, nodes_.size(), s.driving, paused_,
-                                static_cast<int>(s.mode), s.errors.size(), errors_added_,
-                                field_violation(s));
+  std::string sig =
+      fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", order_id_, update_id_, last_node_sequence_,
+                  nodes_.size(), s.driving, paused_, static_cast<int>(s.mode), s.errors.size(),
+                  errors_added_, field_violation(s));
   for (const auto& a : actions_) sig += a.id + a.status;
   return sig;
 }
