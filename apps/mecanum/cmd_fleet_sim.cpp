@@ -2,7 +2,7 @@
 // VDA 5050 adapter (serial numbers sim-001 ...), all on one MQTT broker, so
 // a fleet controller can be tested against them. They share one hall: each
 // vehicle's simulated world sees the others (collisions, sonar echoes). --bench sends orders to all
-// of them and measures order-to-first-acknowledging-state latency and CPU.
+// of them and judges every answer (fleet_bench.cpp).
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 

@@ -60,16 +60,33 @@ const char* outcome_name(OrderRecord::Outcome o) {
   return "unanswered";
 }
 
+// Readers of what arrives from the broker (anyone may publish there): a missing or wrong-typed
+// field reads as absent, never as an exception.
+std::string text(const json& j, const char* key) {
+  const auto it = j.find(key);
+  return it != j.end() && it->is_string() ? it->get<std::string>() : std::string{};
+}
+std::size_t count(const json& j, const char* key) {
+  const auto it = j.find(key);
+  return it != j.end() && it->is_array() ? it->size() : 0;
+}
+/// `driving`, true unless the state says false (a state without it is not idle).
+bool driving(const json& j) {
+  const auto it = j.find("driving");
+  return it == j.end() || !it->is_boolean() || it->get<bool>();
+}
+
 /// The error of `state` that references order `id` ("errorType: errorDescription"), or "".
 std::string rejection_of(const json& state, const std::string& id) {
   const auto errors = state.find("errors");
   if (errors == state.end() || !errors->is_array()) return {};
   for (const auto& e : *errors) {
+    if (!e.is_object()) continue;
     const auto refs = e.find("errorReferences");
     if (refs == e.end() || !refs->is_array()) continue;
     for (const auto& r : *refs)
-      if (r.value("referenceKey", "") == "orderId" && r.value("referenceValue", "") == id)
-        return e.value("errorType", "") + ": " + e.value("errorDescription", "");
+      if (r.is_object() && text(r, "referenceKey") == "orderId" && text(r, "referenceValue") == id)
+        return text(e, "errorType") + ": " + text(e, "errorDescription");
   }
   return {};
 }
@@ -80,8 +97,8 @@ std::string vehicle_summary(const json* last, const service::ServiceState& s) {
   std::string out;
   if (last)
     out = fmt::format("last state: orderId '{}', {} nodeStates, driving {}, {} errors; ",
-                      last->value("orderId", ""), last->value("nodeStates", json::array()).size(),
-                      last->value("driving", false), last->value("errors", json::array()).size());
+                      text(*last, "orderId"), count(*last, "nodeStates"), driving(*last),
+                      count(*last, "errors"));
   else
     out = "no state received; ";
   out += fmt::format("engine: mode {}, safety {} ({})", service::mode_name(s.mode),
@@ -136,14 +153,14 @@ int run_fleet_bench(const FleetBenchOptions& o, const vda5050::AdapterConfig& ba
       if (!m) continue;
       const auto now = Clock::now();
       json j = json::parse(m->payload, nullptr, false);
-      if (!j.is_object() || !j.contains("serialNumber") || !j["serialNumber"].is_string()) continue;
-      const auto it = index.find(j["serialNumber"].get<std::string>());
+      if (!j.is_object()) continue;
+      const auto it = index.find(text(j, "serialNumber"));
       if (it == index.end()) continue;
       const std::size_t v = it->second;
       if (pending[v] != SIZE_MAX) {
         OrderRecord& r = records[pending[v]];
         const std::string rejected = rejection_of(j, r.id);
-        if (j.value("orderId", "") == r.id && rejected.empty()) {
+        if (text(j, "orderId") == r.id && rejected.empty()) {
           r.outcome = OrderRecord::Outcome::kAccepted;
         } else if (!rejected.empty()) {
           r.outcome = OrderRecord::Outcome::kRejected;
@@ -163,8 +180,7 @@ int run_fleet_bench(const FleetBenchOptions& o, const vda5050::AdapterConfig& ba
   };
   // Idle as the fleet sees it: the vehicle's last state has no nodes left and does not drive.
   auto idle = [](const json& j) {
-    return j.is_object() && j.value("nodeStates", json::array()).empty() &&
-           !j.value("driving", true);
+    return j.is_object() && count(j, "nodeStates") == 0 && !driving(j);
   };
   auto all_idle = [&] { return std::all_of(last.begin(), last.end(), idle); };
 
