@@ -68,7 +68,7 @@ BenchRun run_bench(int port, const std::string& scene, int vehicles, int rounds,
 }
 
 std::string scene_path(const std::string& name) {
-  return std::string(MECANUM_SOURCE_DIR) + "/scenes/" + name + ".yaml";
+  return std::string(MECANUM_SOURCE_DIR) + "/" + name + ".yaml";
 }
 
 /// Every order has an answer; a rejection names a VDA 5050 error type of `version`.
@@ -99,7 +99,7 @@ TEST_P(FleetSimBench, VehiclesWithLanesOfTheirOwnAcceptEveryOrder) {
   ASSERT_NE(broker.port(), 0) << broker.error();
   // 4 vehicles in the 18 x 12 m fleet hall: spread 3 m apart, nobody is in anybody's way.
   const BenchRun run =
-      run_bench(broker.port(), scene_path("fleet-hall"), 4, 4, GetParam(), "20", 100);
+      run_bench(broker.port(), scene_path("bench/scenes/fleet-hall"), 4, 4, GetParam(), "20", 100);
   expect_every_order_answered(run, 16, GetParam() == "3.0");
   for (const auto& o : run.orders) EXPECT_EQ(o["outcome"], "accepted") << o.dump();
 }
