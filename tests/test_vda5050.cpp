@@ -303,7 +303,7 @@ class Vda : public ::testing::TestWithParam<Version> {
  protected:
   void SetUp() override {
     ASSERT_NE(broker_.port(), 0) << broker_.error();
-    scene_ = load_test_scene("demo-hall");
+    scene_ = load_test_scene(scene_name());
     // 8 simulated seconds per wall second: orders finish fast, the adapter still sees every node.
     rig_ = std::make_unique<ServiceRig>(scene_, 1, false, 8.0);
     rig_->start();
@@ -324,6 +324,7 @@ class Vda : public ::testing::TestWithParam<Version> {
     adapter_.reset();
     rig_.reset();
   }
+  [[nodiscard]] virtual std::string scene_name() const { return "demo-hall"; }
   bool v3() const { return GetParam() == Version::k3_0; }
   const char* err(const char* t2, const char* t3) const { return v3() ? t3 : t2; }
   json node(const std::string& id, int seq, double x, double y, bool released = true,
@@ -695,6 +696,50 @@ TEST_P(Vda, EstopIsTheSafetyStateAndAFatalError) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Versions, Vda, ::testing::Values(Version::k2_1, Version::k3_0),
+                         [](const auto& i) { return i.param == Version::k2_1 ? "v2_1" : "v3_0"; });
+
+// A box (unknown to the planner) stands for good in the only corridor: the vehicle's sonars
+// stop it and it stays blocked. The fleet sees that (fieldViolation), and every order it sends
+// meanwhile is still answered at once; cancelOrder ends the blocked order.
+class VdaBlocked : public Vda {
+ protected:
+  [[nodiscard]] std::string scene_name() const override { return "dynamic/never-opens"; }
+};
+
+TEST_P(VdaBlocked, ABlockedVehicleShowsTheFieldViolationAndAnswersEveryOrder) {
+  fleet_->send("order", order("o1", 0, {node("n0", 0, -2.2, 0.0), node("n2", 2, 2.2, 0.0)},
+                              {edge("e1", 1, "n0", "n2")}));
+  ASSERT_TRUE(fleet_->wait_state(
+      [](const json& s) {
+        return s["orderId"] == "o1" && s["safetyState"]["fieldViolation"].get<bool>();
+      },
+      30))
+      << fleet_->state().dump();
+  EXPECT_LT(rig_->last_truth().pose.x, -300.0 - 275.0) << "stopped before the box";
+  for (int i = 0; i < 3; ++i) {
+    const std::string id = "o" + std::to_string(i + 2);
+    fleet_->send("order", order(id, 0, {node("n0", 0, -2.2, 0.0)}, json::array()));
+    ASSERT_TRUE(fleet_->wait_state([&](const json& s) { return references_order(s, id); }, 5))
+        << "order " << id << " to the blocked vehicle got no answer: " << fleet_->state().dump();
+    EXPECT_EQ(fleet_->state()["orderId"], "o1");
+  }
+  fleet_->send("instantActions", instant("c1", "cancelOrder"));
+  ASSERT_TRUE(fleet_->wait_state(
+      [&](const json& s) {
+        return action_status(s, v3(), "c1") == "FINISHED" && s["nodeStates"].empty() &&
+               !s["driving"].get<bool>();
+      },
+      10))
+      << fleet_->state().dump();
+  // Idle again: a new order is taken.
+  const Pose2 here = rig_->state()->pose;
+  fleet_->send("order",
+               order("o9", 0, {node("n0", 0, here.x / 1000, here.y / 1000)}, json::array()));
+  ASSERT_TRUE(fleet_->wait_state([](const json& s) { return s["orderId"] == "o9"; }, 5))
+      << fleet_->state().dump();
+}
+
+INSTANTIATE_TEST_SUITE_P(Versions, VdaBlocked, ::testing::Values(Version::k2_1, Version::k3_0),
                          [](const auto& i) { return i.param == Version::k2_1 ? "v2_1" : "v3_0"; });
 
 // The last will: a `mecanum serve` child killed with SIGKILL leaves CONNECTIONBROKEN behind.
