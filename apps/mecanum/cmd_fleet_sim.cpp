@@ -2,23 +2,20 @@
 // VDA 5050 adapter (serial numbers sim-001 ...), all on one MQTT broker, so
 // a fleet controller can be tested against them. They share one hall: each
 // vehicle's simulated world sees the others (collisions, sonar echoes). --bench sends orders to all
-// of them and measures order-to-first-acknowledging-state latency and CPU.
+// of them and judges every answer (fleet_bench.cpp).
 #include <fmt/format.h>
-#include <sys/resource.h>
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <memory>
 #include <thread>
 
-#include <nlohmann/json.hpp>
-
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "fleet_bench.hpp"
 #include "planning/cspace.hpp"
 #include "session.hpp"
 #include "sim/sim_backend.hpp"
@@ -27,176 +24,56 @@
 namespace mecanum::cli {
 namespace {
 
-using nlohmann::json;
-using Clock = std::chrono::steady_clock;
-
 struct FleetCli {
   std::string scene, url, manufacturer = "mecanum", version = "2.1", map_id = "hall";
   int vehicles = 5;
   double speed = 1.0;
   std::uint64_t seed = 1;
   int bench_rounds = 0;
+  std::string bench_log;
+  double bench_idle_timeout = 10.0;
 };
 
-/// Free start poses on a grid over the workspace, far enough apart for the vehicles to pass.
-std::vector<Pose2> start_poses(const Scene& scene, int n) {
-  const ConfigurationSpace space(scene);
-  const double step = 2 * scene.vehicle_radius + 2 * scene.safety_margin + 100;
+/// Free start poses on a grid, `step` apart, row by row: centred in the workspace, or from its
+/// corner (half a step in).
+std::vector<Pose2> grid_poses(const Scene& scene, const ConfigurationSpace& space, double step,
+                              bool centred) {
   std::vector<Pose2> out;
   const auto& w = scene.workspace;
-  for (double y = w.ymin + step / 2; y < w.ymax && static_cast<int>(out.size()) < n; y += step)
-    for (double x = w.xmin + step / 2; x < w.xmax && static_cast<int>(out.size()) < n; x += step)
-      if (space.point_free({x, y}) &&  // and not inside what stands there when the run starts
-          dynamic_obstacle_distance(scene.dynamic_obstacles, {x, y}, 0.0) > space.inflation())
-        out.push_back({x, y, 0.0});
+  const double nx = std::floor((w.xmax - w.xmin) / step), ny = std::floor((w.ymax - w.ymin) / step);
+  const double x0 = centred ? w.xmin + (w.xmax - w.xmin - (nx - 1) * step) / 2 : w.xmin + step / 2;
+  const double y0 = centred ? w.ymin + (w.ymax - w.ymin - (ny - 1) * step) / 2 : w.ymin + step / 2;
+  for (double j = 0; j < ny; ++j)
+    for (double i = 0; i < nx; ++i) {
+      const Vec2 p{x0 + i * step, y0 + j * step};
+      if (space.point_free(p) &&  // and not inside what stands there when the run starts
+          dynamic_obstacle_distance(scene.dynamic_obstacles, p, 0.0) > space.inflation())
+        out.push_back({p.x, p.y, 0.0});
+    }
   return out;
 }
 
-double cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
-struct Vehicle {
-  std::string serial;
-  Pose2 start;
-  std::unique_ptr<service::VehicleService> svc;
-  std::unique_ptr<vda5050::VdaAdapter> vda;
-};
-
-int bench(const FleetCli& o, const vda5050::AdapterConfig& base, std::vector<Vehicle>& fleet,
-          const Scene& scene) {
-  const bool v3 = base.version == vda5050::Version::k3_0;
-  const auto& w = vda5050::vocabulary(base.version);
-  io::MqttOptions mo;
-  mo.host = base.host;
-  mo.port = base.port;
-  mo.client_id = fmt::format("fleet-bench-{}", getpid());
-  mo.subscriptions = {fmt::format("{}/{}/{}/+/state", w.interface_name, w.major, o.manufacturer)};
-  mo.max_queue = 100000;
-  auto c = io::MqttClient::connect(mo);
-  if (!c) throw UsageError(c.error());
-  auto client = std::move(c).take();
+/// Start poses for n vehicles, as far apart as the hall allows (up to the sonars' range): the
+/// farther apart, the less a vehicle's sonars take its neighbours for obstacles in its way
+/// (at the closest spacing, a gap of 100 mm plus two safety margins, they block each other's
+/// every move). Fewer than n when the hall has no room for them at the closest spacing.
+std::vector<Pose2> start_poses(const Scene& scene, int n) {
   const ConfigurationSpace space(scene);
-  std::vector<double> latencies, drive_lat, stand_lat;
-  std::map<std::string, json> last;  // serial -> newest state
-  const double cpu0 = cpu_seconds();
-  const auto wall0 = Clock::now();
-  auto drain = [&](const std::function<bool()>& done, double seconds) {
-    const auto end = Clock::now() + std::chrono::duration<double>(seconds);
-    while (!done() && Clock::now() < end) {
-      auto m = client->next(std::chrono::milliseconds(5));
-      if (!m) continue;
-      json j = json::parse(m->payload, nullptr, false);
-      if (j.is_object() && j.contains("serialNumber")) last[j["serialNumber"]] = j;
-    }
-    return done();
-  };
-  for (int r = 0; r < o.bench_rounds; ++r) {
-    std::map<std::string, Clock::time_point> sent;
-    std::map<std::string, bool> acked;
-    for (std::size_t i = 0; i < fleet.size(); ++i) {
-      const auto& v = fleet[i];
-      const Pose2 here = v.svc->state()->pose;
-      // Alternate 0.1 m right and back: short drives, every vehicle busy with states and
-      // visualization while the next round's orders arrive.
-      // Even rounds drive (the engine plans: in simulation inline, so planning is part of the
-      // latency); odd rounds are one node where the vehicle stands (the protocol path alone).
-      const bool drive = r % 2 == 0;
-      const Vec2 to = v.start.position() + Vec2{(r / 2) % 2 == 0 ? 100.0 : 0.0, 0.0};
-      json nodes = json::array(), edges = json::array();
-      auto nodepos = [&](Vec2 p) {
-        return json{
-            {"x", vda5050::m_from_mm(p.x)}, {"y", vda5050::m_from_mm(p.y)}, {"mapId", base.map_id}};
-      };
-      nodes.push_back({{"nodeId", "a"},
-                       {"sequenceId", 0},
-                       {"released", true},
-                       {"nodePosition", nodepos(here.position())},
-                       {"actions", json::array()}});
-      if (drive && space.point_free(to)) {
-        nodes.push_back({{"nodeId", "b"},
-                         {"sequenceId", 2},
-                         {"released", true},
-                         {"nodePosition", nodepos(to)},
-                         {"actions", json::array()}});
-        json e{{"edgeId", "ab"}, {"sequenceId", 1}, {"released", true}, {"actions", json::array()}};
-        if (!v3) {
-          e["startNodeId"] = "a";
-          e["endNodeId"] = "b";
-        }
-        edges.push_back(e);
-      }
-      const std::string id = fmt::format("bench-{}-{}", r, i);
-      json order{{"headerId", r + 1},
-                 {"timestamp", "2026-01-01T00:00:00.000Z"},
-                 {"version", w.version},
-                 {"manufacturer", o.manufacturer},
-                 {"serialNumber", v.serial},
-                 {"orderId", id},
-                 {"orderUpdateId", 0},
-                 {"nodes", nodes},
-                 {"edges", edges}};
-      sent[v.serial] = Clock::now();
-      client->publish({v.vda->topic("order"), order.dump(), 0, false});
-    }
-    // First state naming the order = acknowledged.
-    const auto end = Clock::now() + std::chrono::seconds(10);
-    while (acked.size() < fleet.size() && Clock::now() < end) {
-      auto m = client->next(std::chrono::milliseconds(5));
-      if (!m) continue;
-      const auto now = Clock::now();
-      json j = json::parse(m->payload, nullptr, false);
-      if (!j.is_object() || !j.contains("serialNumber")) continue;
-      const std::string serial = j["serialNumber"];
-      last[serial] = j;
-      if (!acked.count(serial) &&
-          j["orderId"] == fmt::format("bench-{}-{}", r, std::stoi(serial.substr(4)) - 1)) {
-        acked[serial] = true;
-        const double ms = std::chrono::duration<double, std::milli>(now - sent[serial]).count();
-        latencies.push_back(ms);
-        (r % 2 == 0 ? drive_lat : stand_lat).push_back(ms);
+  const double closest = 2 * scene.vehicle_radius + 2 * scene.safety_margin + 100;
+  std::vector<double> steps;
+  for (double step = 3000; step > closest; step -= 50) steps.push_back(step);
+  steps.push_back(closest);
+  std::vector<Pose2> poses;
+  for (const double step : steps) {
+    for (const bool centred : {true, false}) {
+      poses = grid_poses(scene, space, step, centred);
+      if (static_cast<int>(poses.size()) >= n) {
+        poses.resize(static_cast<std::size_t>(n));
+        return poses;
       }
     }
-    // Wait until every vehicle is idle again (the next order would be refused while active).
-    drain(
-        [&] {
-          // Idle as the fleet sees it: the adapter's own state (its order finished), not only the
-          // engine's.
-          for (const auto& v : fleet) {
-            const auto it = last.find(v.serial);
-            if (it == last.end() || !it->second["nodeStates"].empty() ||
-                it->second["driving"].get<bool>())
-              return false;
-            if (v.svc->state()->mode != service::Mode::kIdle) return false;
-          }
-          return true;
-        },
-        30);
   }
-  const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
-  const double cpu = cpu_seconds() - cpu0;
-  for (auto* l : {&latencies, &drive_lat, &stand_lat}) std::sort(l->begin(), l->end());
-  auto pct_of = [](const std::vector<double>& l, double p) {
-    return l.empty() ? NAN
-                     : l[std::min(l.size() - 1,
-                                  static_cast<std::size_t>(p * static_cast<double>(l.size())))];
-  };
-  auto pct = [&](double p) { return pct_of(latencies, p); };
-  const std::size_t expected = fleet.size() * static_cast<std::size_t>(o.bench_rounds);
-  fmt::print("bench: {} vehicles, {} rounds, {} of {} orders acknowledged\n", fleet.size(),
-             o.bench_rounds, latencies.size(), expected);
-  fmt::print("  order -> first acknowledging state: p50 {:.1f} ms  p99 {:.1f} ms  max {:.1f} ms\n",
-             pct(0.5), pct(0.99), latencies.empty() ? NAN : latencies.back());
-  fmt::print("  orders that drive (planning inline in simulation): p50 {:.1f} ms  p99 {:.1f} ms\n",
-             pct_of(drive_lat, 0.5), pct_of(drive_lat, 0.99));
-  fmt::print("  orders at the standing node (no planning):         p50 {:.1f} ms  p99 {:.1f} ms\n",
-             pct_of(stand_lat, 0.5), pct_of(stand_lat, 0.99));
-  fmt::print("  CPU of this process: {:.1f} % of a core over {:.1f} s = {:.2f} % per vehicle\n",
-             100 * cpu / wall, wall, 100 * cpu / wall / static_cast<double>(fleet.size()));
-  return latencies.size() == expected ? 0 : 5;
+  return poses;
 }
 
 int run_fleet(const FleetCli& o) {
@@ -212,7 +89,7 @@ int run_fleet(const FleetCli& o) {
         fmt::format("--vehicles: the scene has free room for {} vehicles", poses.size()));
   const vda5050::AdapterConfig base = *cfg;
   install_signal_handlers();
-  std::vector<Vehicle> fleet(static_cast<std::size_t>(o.vehicles));
+  std::vector<FleetVehicle> fleet(static_cast<std::size_t>(o.vehicles));
   std::vector<std::string> serials;
   for (int i = 0; i < o.vehicles; ++i) serials.push_back(fmt::format("sim-{:03d}", i + 1));
   // One hall: every vehicle's world sees the others as moving discs (collisions, sonar echoes).
@@ -246,7 +123,12 @@ int run_fleet(const FleetCli& o) {
   std::fflush(stdout);
   int code = 0;
   if (o.bench_rounds > 0) {
-    code = bench(o, base, fleet, *scene);
+    FleetBenchOptions b;
+    b.rounds = o.bench_rounds;
+    b.manufacturer = o.manufacturer;
+    b.log_path = o.bench_log;
+    b.idle_timeout_s = o.bench_idle_timeout;
+    code = run_fleet_bench(b, base, fleet, *scene);
   } else {
     while (signal_exit_code() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
     code = signal_exit_code();
@@ -278,6 +160,13 @@ Command add_fleet_sim(CLI::App& parent) {
   app->add_option(
       "--bench", o->bench_rounds,
       "rounds of orders to every vehicle; prints latency percentiles and CPU, then exits");
+  app->add_option("--bench-log", o->bench_log,
+                  "with --bench: one JSON line per order (its answer, latency, reason)");
+  app->add_option("--bench-idle-timeout", o->bench_idle_timeout,
+                  "with --bench: s a vehicle may take for a round's order before the bench "
+                  "cancels it (cancelOrder)")
+      ->check(CLI::Range(0.5, 120.0))
+      ->capture_default_str();
   return {app, [o] { return run_fleet(*o); }};
 }
 
