@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <numbers>
 #include <optional>
@@ -261,13 +262,21 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
   std::sort(files.begin(), files.end());
   ASSERT_GE(files.size(), 6u);
   int judged = 0;
+  // MECANUM_DYNAMIC_SEEDS=n sweeps seeds 1..n (a wider local sweep, docs/safety.md);
+  // MECANUM_DYNAMIC_EVENTS=<scene name> prints that scene's events.
+  const char* seeds_env = std::getenv("MECANUM_DYNAMIC_SEEDS");
+  const int seeds = seeds_env ? std::max(1, std::atoi(seeds_env)) : sweep(3);
+  const char* events_env = std::getenv("MECANUM_DYNAMIC_EVENTS");
   for (const fs::path& f : files) {
     auto loaded = load_scene(f.string());
     ASSERT_TRUE(loaded) << f << ": " << loaded.error();
     const Scene scene = *loaded;
-    for (int seed = 1; seed <= sweep(3); ++seed) {
+    for (int seed = 1; seed <= seeds; ++seed) {
       service::EngineConfig cfg;
       cfg.blocked_timeout = 20.0;  // the judged 60 s only makes the sweep slower
+      if (const char* e = std::getenv("DBG_A")) cfg.heading_sweep.amplitude = std::atof(e);
+      if (const char* e = std::getenv("DBG_P")) cfg.heading_sweep.period = std::atof(e);
+      if (const char* e = std::getenv("DBG_DEC")) cfg.fields.protective_decel = std::atof(e);
       SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
       r.l.start();
       ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
@@ -280,6 +289,14 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
           "%-24s seed %d: %-50.50s clearance while moving %6.0f mm, %5.1f s, blocked %4.1f s\n",
           scene.name.c_str(), seed, st.mission->end_reason.c_str(), std::min(clearance, 1e5),
           st.mission->ended_t - st.mission->started_t, st.safety.blocked_s);
+      if (events_env && scene.name == events_env) std::printf("%s", r.events().c_str());
+      if (r.l.sim.world().vehicle().collided())
+        std::printf("  %s\n", r.l.sim.world().vehicle().collision().c_str());
+      if (const char* tr = std::getenv("DBG_TRACE"); tr && scene.name == tr && seed == std::atoi(std::getenv("DBG_SEED")))
+        for (std::size_t i = 0; i < r.l.log.size(); i += 5) {
+          const auto& g = r.l.log[i];
+          std::printf("T %.2f ref %.0f %.0f %.3f est %.0f %.0f %.3f true %.0f %.0f %.3f v %.0f clr %.0f cmd %.0f %.0f %.2f s %.0f %.0f %.0f %.0f\n", g.t, g.reference.x, g.reference.y, g.reference.phi, g.estimate.x, g.estimate.y, g.estimate.phi, r.l.truth[i].x, r.l.truth[i].y, r.l.truth[i].phi, r.l.truth_speed[i], nearest(scene, r.l.truth[i].position(), r.l.truth_t[i]) - scene.vehicle_radius, g.command.vx, g.command.vy, g.command.omega, g.sonar_range[0], g.sonar_range[1], g.sonar_range[2], g.sonar_range[3]);
+        }
       if (known_gaps.contains(scene.name)) continue;
       ++judged;
       const std::string ctx = fmt::format("{} seed {}\n{}", scene.name, seed, r.events());

@@ -6,6 +6,7 @@ add_library(mecanum_safety STATIC
   obstacle_layer.cpp
   obstacle_tracks.cpp
   safety_field.cpp
-  detected_obstacles.cpp)
+  detected_obstacles.cpp
+  heading_sweep.cpp)
 target_include_directories(mecanum_safety PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(mecanum_safety PUBLIC mecanum_core mecanum_planning PRIVATE fmt::fmt)
+target_link_libraries(mecanum_safety PUBLIC mecanum_core mecanum_planning mecanum_trajectory PRIVATE fmt::fmt)

@@ -63,13 +63,27 @@ void ObstacleLayer::add_report(double t_report, const std::vector<SonarReading>&
     }
     for (const Vec2& p : arc) points_.push_back({p, taken});
     const Vec2 axis = rotate({1.0, 0.0}, sensor.phi);
-    const Pose2 before = compose(pose_at(taken - 0.1), m.mount);
+    // The vehicle's translation only: a turn on the spot (the heading's swing
+    // across the blind sectors, heading_sweep.hpp) slides the cone along an
+    // object but hardly changes a convex object's range.
+    const Vec2 moved = pose_at(taken).position() - pose_at(taken - 0.1).position();
     tracker_.observe(sensor.position() + axis * range, taken, static_cast<int>(i), axis,
-                     (sensor.position() - before.position()) / 0.1);
+                     moved / 0.1);
   }
   if (points_.size() > cfg_.max_points)
     points_.erase(points_.begin(),
                   points_.begin() + static_cast<long>(points_.size() - cfg_.max_points));
+}
+
+std::vector<Track> ObstacleLayer::new_objects(double known_age, double near) const {
+  std::vector<Track> out;
+  for (const Track& k : tracker_.unconfirmed()) {
+    const bool known = std::any_of(points_.begin(), points_.end(), [&](const ObstaclePoint& q) {
+      return q.t < k.since - known_age && (q.p - k.p).norm() < near;
+    });
+    if (!known) out.push_back(k);
+  }
+  return out;
 }
 
 void ObstacleLayer::update(double t, const Pose2& pose) {

@@ -76,6 +76,10 @@ class ObstacleLayer {
   [[nodiscard]] const std::vector<SonarView>& views() const { return views_; }
   /// The unexplained echoes tracked over time (their velocity).
   [[nodiscard]] const ObstacleTracker& tracker() const { return tracker_; }
+  /// Newly seen objects: the tracks whose velocity is not trusted yet and
+  /// that lie near no echo older than their own first one by `known_age`
+  /// (a box seen for a while by another sensor is no new object).
+  [[nodiscard]] std::vector<Track> new_objects(double known_age, double near) const;
   [[nodiscard]] const ObstacleLayerConfig& config() const { return cfg_; }
   /// Echoes the static scene explained (for tests and the log).
   [[nodiscard]] std::size_t explained() const { return explained_; }

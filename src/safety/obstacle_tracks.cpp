@@ -28,15 +28,22 @@ void ObstacleTracker::observe(Vec2 p, double t, int sensor, Vec2 axis, Vec2 sens
       tracks_.erase(std::min_element(tracks_.begin(), tracks_.end(),
                                      [](const Track& a, const Track& b) { return a.t < b.t; }));
     }
-    tracks_.push_back({p, {0, 0}, t, 1, sensor, sideways});
+    tracks_.push_back({p, {0, 0}, t, 1, sensor, sideways, t});
     return;
   }
   Track& k = *best;
   const double dt = std::max(0.0, t - k.t);
   const Vec2 predicted = k.at(t);
   const Vec2 residual = p - predicted;
-  k.p = predicted + residual * cfg_.alpha;
-  k.v = k.v + residual * (cfg_.beta / std::max(dt, cfg_.min_dt));
+  if (k.updates == 1 && dt >= cfg_.min_dt) {
+    // Two-point start: the first velocity is the difference of the two echoes
+    // (the filter from rest would take ~6 readings to reach a walker's speed).
+    k.v = (p - k.p) / dt;
+    k.p = p;
+  } else {
+    k.p = predicted + residual * cfg_.alpha;
+    k.v = k.v + residual * (cfg_.beta / std::max(dt, cfg_.min_dt));
+  }
   k.v = axis * k.v.dot(axis);
   const double speed = k.v.norm();
   if (speed > cfg_.max_speed) k.v = k.v * (cfg_.max_speed / speed);
@@ -62,6 +69,13 @@ const Track* approaching(const std::vector<Track>& tracks, Vec2 c, double t, dou
     if ((p + k.v * tau - c).norm() < distance) return &k;
   }
   return nullptr;
+}
+
+std::vector<Track> ObstacleTracker::unconfirmed() const {
+  std::vector<Track> out;
+  for (const Track& k : tracks_)
+    if (k.updates < cfg_.min_updates) out.push_back(k);
+  return out;
 }
 
 std::vector<Track> ObstacleTracker::moving() const {

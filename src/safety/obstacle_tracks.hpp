@@ -40,7 +40,7 @@ struct TrackConfig {
   /// mm/s: slower tracks count as standing: the filter's residual noise, and the
   /// apparent range rate of a standing wall seen obliquely while the cone sweeps along it.
   double min_moving_speed = 120.0;
-  int min_updates = 4;  ///< echoes before a track's velocity is trusted
+  int min_updates = 3;  ///< echoes before a track's velocity is trusted
 };
 
 struct Track {
@@ -54,6 +54,7 @@ struct Track {
   /// shows up to about this much apparent range rate, so only a track faster
   /// than min_moving_speed + sweep counts as moving.
   double sweep = 0;
+  double since = 0;  ///< s, the first echo
   [[nodiscard]] Vec2 at(double time) const { return p + v * (time - t); }
 };
 
@@ -78,6 +79,8 @@ class ObstacleTracker {
   [[nodiscard]] const std::vector<Track>& tracks() const { return tracks_; }
   /// The tracks whose velocity is trusted and above min_moving_speed.
   [[nodiscard]] std::vector<Track> moving() const;
+  /// The tracks whose velocity is not trusted yet (fewer than min_updates echoes).
+  [[nodiscard]] std::vector<Track> unconfirmed() const;
   [[nodiscard]] const TrackConfig& config() const { return cfg_; }
 
  private:

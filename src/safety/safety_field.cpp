@@ -81,7 +81,8 @@ const Track* meets_while_stopping(const SafetyFieldConfig& cfg, const FieldInput
 SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
                         const std::vector<ObstaclePoint>& points,
                         const std::vector<SonarView>& sonars,
-                        const std::vector<Track>& moving_tracks) {
+                        const std::vector<Track>& moving_tracks,
+                        const std::vector<Track>& new_objects) {
   SafetyAssessment out;
   const double v = in.velocity.norm();
   if (v < cfg.min_speed || sonars.empty()) return out;
@@ -168,6 +169,23 @@ SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
         out.speed_limit = lo;
         out.blind = false;
         out.reason = fmt::format("obstacle approaching at {:.0f} mm/s", w->v.norm());
+      }
+    }
+  }
+  // Newly seen objects: a walker from there could reach the way to rest in time?
+  if (!track_stop && cfg.walker_speed > 0) {
+    const double d_stop = stopping_distance(v, cfg.latency, in.a_brake);
+    const double t_stop = cfg.latency + (in.a_brake > 0 ? v / in.a_brake : 0.0);
+    const double reach = cfg.walker_speed * t_stop + half_width + cfg.track_margin;
+    for (const Track& k : new_objects) {
+      const Vec2 d = k.p - c;
+      if (d.dot(u) < 0) continue;  // behind the centre: stopping does not help
+      const double along = std::clamp(d.dot(u), 0.0, d_stop);
+      if ((d - u * along).norm() < reach) {
+        track_stop = true;
+        out.reason = fmt::format("new obstacle {:.0f} mm away (a walker could reach the way)",
+                                 d.norm() - R);
+        break;
       }
     }
   }

@@ -40,6 +40,12 @@ struct SafetyFieldConfig {
   /// noise at 1 m (15 mm), the planner's safety margin (<= 60 mm) and the
   /// obstacle points' radius (detected_obstacles.hpp), rounded up.
   double margin = 120.0;
+  /// mm/s^2: how hard a protective stop brakes, when harder than the scene's
+  /// limits.a (a mission's comfort limit, 150 in the shipped scenes). Still a
+  /// ramp along the path, below the firmware's own ramp (settings `accel`,
+  /// 800 mm/s^2) so the firmware never clips it, and far below what the
+  /// wheels' grip allows (docs/safety.md "Protective deceleration").
+  double protective_decel = 500.0;
   double approach_time = 1.0;  ///< s: time to collision at the commanded velocity, at least
   /// s of travel between the warning and the protective field: time for a
   /// slow-down (a replan with a speed cap, 50 ms handover) to take effect.
@@ -64,6 +70,11 @@ struct SafetyFieldConfig {
   /// ~1.5 s (~50 mm at 30 mm/s velocity error) and the tracking error (~13).
   double track_margin = 100.0;
   double track_step = 0.05;  ///< s between the predicted instants checked
+  /// mm/s: a newly seen object (no trusted velocity yet) may be a person
+  /// walking at up to this speed towards the vehicle's way: the vehicle stops
+  /// when such a walker could reach it before it is at rest (docs/safety.md
+  /// "Newly seen objects"). The shipped scenes' walkers cross at 250-470 mm/s.
+  double walker_speed = 500.0;
 };
 
 /// v * latency + v^2 / (2 a): how far the vehicle travels from an echo to rest.
@@ -94,11 +105,15 @@ struct SafetyAssessment {
 /// a_brake) is a stop; one it would meet after warning_time more of travel
 /// limits the speed to the largest that avoids that. Only obstacles that
 /// approach the vehicle and meet it ahead of its centre count (stopping does
-/// not help against one coming from behind).
+/// not help against one coming from behind). A newly seen object (its echo
+/// ahead of the vehicle's centre) from which a walker at walker_speed could
+/// come within the tracks' clearance of the vehicle's way to rest before the
+/// vehicle is at rest is a stop too.
 SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
                         const std::vector<ObstaclePoint>& points,
                         const std::vector<SonarView>& sonars,
-                        const std::vector<Track>& moving_tracks = {});
+                        const std::vector<Track>& moving_tracks = {},
+                        const std::vector<Track>& new_objects = {});
 
 /// Largest speed whose warning field (L_w) fits into `distance` mm (0 if none).
 double speed_for_distance(const SafetyFieldConfig& cfg, double distance, double a_brake);

@@ -232,8 +232,16 @@ void MissionEngine::check_faults(double t) {
 
 Twist2 MissionEngine::follow(double t, const TrajectoryState& ref) {
   // Feed-forward taken ahead on the reference, to make up for the wheels' lag.
-  const Twist2 ff = ref_->at(std::min(t + controller_->lead(), ref_->end())).velocity;
-  return controller_->command({t, ref, ff, estimator_.pose_at(t)}, cfg_.kinematics);
+  const double t_ff = std::min(t + controller_->lead(), ref_->end());
+  if (!layer_ || !sonar_reports_) {
+    const Twist2 ff = ref_->at(t_ff).velocity;
+    return controller_->command({t, ref, ff, estimator_.pose_at(t)}, cfg_.kinematics);
+  }
+  // With sonars: the heading swings across the blind sectors (docs/safety.md).
+  const Twist2 ff = safety::sweep_heading(cfg_.heading_sweep, ref_->at(t_ff), t_ff).velocity;
+  return controller_->command(
+      {t, safety::sweep_heading(cfg_.heading_sweep, ref, t), ff, estimator_.pose_at(t)},
+      cfg_.kinematics);
 }
 
 // ---------------------------------------------------------------- planning
@@ -297,6 +305,17 @@ void MissionEngine::apply_plan(double t) {
     // The turn out of the current motion would not be free: stop on the
     // current path (which is free), then plan from rest.
     event("replanning from rest: " + o.message, t);
+    if (obstacle_plan_ && detour_optional_) {
+      obstacle_plan_failed(t, o.message);  // an early detour: drive on, try again
+      return;
+    }
+    if (obstacle_plan_) {
+      // Around a detected obstacle: a protective stop, and at rest the
+      // obstacle safety decides when to go on (it may be closing in).
+      obstacle_plan_ = false;
+      safety_hold(t, "replanning from rest: " + o.message);
+      return;
+    }
     stop_along_path(t);
     after_stop_ = After::kReplan;
     return;
@@ -330,9 +349,9 @@ void MissionEngine::apply_plan(double t) {
         t);
 }
 
-void MissionEngine::stop_along_path(double t) {
+void MissionEngine::stop_along_path(double t, double brake_a) {
   if (!ref_) return;
-  ref_ = ActiveReference{ref_->traj.stop_at(t - ref_->t0), t};
+  ref_ = ActiveReference{ref_->traj.stop_at(t - ref_->t0, brake_a), t};
   trajectory_samples_.clear();
 }
 

@@ -40,6 +40,7 @@
 #include "planning/cspace.hpp"
 #include "planning/planner.hpp"
 #include "planning/scene.hpp"
+#include "safety/heading_sweep.hpp"
 #include "safety/obstacle_layer.hpp"
 #include "safety/pose_history.hpp"
 #include "safety/safety_field.hpp"
@@ -108,6 +109,9 @@ struct EngineConfig {
   // Obstacle safety (docs/safety.md).
   safety::ObstacleLayerConfig obstacle_layer;
   safety::SafetyFieldConfig fields;
+  /// The reference heading's swing across the blind sectors while driving,
+  /// with sonars reporting (docs/safety.md "Blind sectors").
+  safety::HeadingSweepConfig heading_sweep;
   /// s an obstacle must stay in the way after a protective stop before the
   /// mission is replanned around it (a person walking past needs no detour).
   double obstacle_replan_delay = 1.0;
@@ -119,9 +123,18 @@ struct EngineConfig {
   /// the vehicle where it is (docs/safety.md "Closing speed").
   double approach_hold_distance = 400.0;
   double approach_hold_horizon = 3.0;
+  /// s: while moving, a tracked obstacle that will pass within
+  /// approach_hold_distance during this time stops the vehicle (the time to
+  /// rest, 0.78 s from 200 mm/s, and as much again for the track's error).
+  double approach_stop_horizon = 1.5;
   /// mm either side of a moving obstacle's track that a detour keeps clear of
   /// along its predicted way (the echo gives its near surface, not its width).
   double track_half_width = 200.0;
+  /// A newly seen echo within known_object_distance (mm) of an echo at least
+  /// known_object_age (s) older belongs to a known object (a box's side seen
+  /// by the side sensor after the front one): no walker is assumed there.
+  double known_object_age = 0.5;
+  double known_object_distance = 300.0;
   /// mm beyond the vehicle's radius: a layer point this near at rest is
   /// something touching the vehicle (the fields stop >= 100 mm before points).
   double touch_distance = 30.0;
@@ -249,7 +262,8 @@ class MissionEngine {
   void raise(FaultCode code, const std::string& message, double t);
   static FaultCode fault_code_of(const io::LinkFault& f);
   void hold_here(double t);
-  void stop_along_path(double t);
+  /// `brake_a` > the scene's limits.a: a protective stop's harder braking.
+  void stop_along_path(double t, double brake_a = 0.0);
   void publish(double t, const Twist2& command);
   void event(const std::string& text, double t);
   /// The offending field and why, or two empty strings.
@@ -352,6 +366,9 @@ class MissionEngine {
   std::string safety_reason_;
   bool obstacle_hold_ = false;  ///< stopped (or braking) for an obstacle
   bool obstacle_plan_ = false;  ///< the awaited plan goes around detected obstacles
+  /// The pending obstacle plan is an early detour while the way ahead is still
+  /// free: failing it changes nothing (the fields stop the vehicle in time).
+  bool detour_optional_ = false;
   double hold_since_ = 0, next_obstacle_try_t_ = 0, next_slow_t_ = 0;
   double stuck_since_ = -1;  ///< first protective stop without progress since (-1: none)
   Vec2 stuck_at_;

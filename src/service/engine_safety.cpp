@@ -41,6 +41,11 @@ std::optional<std::array<safety::SonarReading, 4>> sonar_fields(const io::Status
   return out;
 }
 
+/// What a protective stop brakes at: the fields are sized with it.
+double protective_brake(const safety::SafetyFieldConfig& f, const Limits& limits) {
+  return std::max(limits.a, f.protective_decel);
+}
+
 }  // namespace
 
 void MissionEngine::safety_setup() {
@@ -126,18 +131,35 @@ void MissionEngine::safety_decide(double t) {
     return;
   }
   const TrajectoryState r = ref_->at(t);
-  const safety::FieldInput in{estimator_.pose_at(t), r.velocity.linear(), scene_.vehicle_radius,
-                              scene_.limits.a,       scene_.limits.v,     t};
+  const safety::FieldInput in{estimator_.pose_at(t),
+                              r.velocity.linear(),
+                              scene_.vehicle_radius,
+                              protective_brake(cfg_.fields, scene_.limits),
+                              scene_.limits.v,
+                              t};
   const std::vector<safety::Track> moving = layer_->tracker().moving();
-  assessment_ = safety::assess(cfg_.fields, in, layer_->points(), layer_->views(), moving);
+  assessment_ = safety::assess(cfg_.fields, in, layer_->points(), layer_->views(), moving,
+                               layer_->new_objects(cfg_.known_object_age, cfg_.known_object_distance));
   if (after_stop_ != After::kNothing) return;  // already braking to plan from rest
   using V = safety::SafetyAssessment::Verdict;
-  // Something comes at the vehicle and its way (the next approach_hold_horizon)
-  // crosses the rest of the path: around it now, while there is time.
+  // Something moving comes at the vehicle and will pass close by soon: stop
+  // and let it pass (at rest it holds the vehicle, safety_at_rest) rather
+  // than drive on beside it, out of the swinging cones' view.
+  if (const safety::Track* k = safety::approaching(
+          moving, in.pose.position(), t, scene_.vehicle_radius + cfg_.approach_hold_distance,
+          cfg_.approach_stop_horizon)) {
+    safety_hold(t, fmt::format("obstacle approaching at {:.0f} mm/s", k->v.norm()));
+    return;
+  }
+  // Something detected lies on the rest of the path, or comes at the vehicle
+  // and its way (the next approach_hold_horizon) crosses it: around it now,
+  // from the moving state, while there is time (the fields only act within
+  // the stopping distance).
   if (assessment_.verdict != V::kStop && t >= next_slow_t_ && plan_ticket_ == 0 &&
-      safety::approaching(moving, r.pose.position(), t,
-                          scene_.vehicle_radius + cfg_.approach_hold_distance,
-                          2.0 * cfg_.approach_hold_horizon)) {
+      (!layer_->points().empty() ||
+       safety::approaching(moving, r.pose.position(), t,
+                           scene_.vehicle_radius + cfg_.approach_hold_distance,
+                           2.0 * cfg_.approach_hold_horizon))) {
     Scene detected_only = scene_;
     detected_only.obstacles = current_detected(r.pose.position());
     const ConfigurationSpace space(detected_only, -0.5 * scene_.safety_margin);
@@ -146,6 +168,7 @@ void MissionEngine::safety_decide(double t) {
       next_slow_t_ = t + cfg_.slow_replan_period;
       requested_cap_ = speed_cap_;
       replan_around_obstacles(t, true);
+      detour_optional_ = true;
       return;
     }
   }
@@ -209,7 +232,7 @@ void MissionEngine::safety_hold(double t, const std::string& why) {
   ++safety_info_.protective_stops;
   event(fmt::format("mission {}: protective stop: {}", mission_->id, why), t);
   if (!paused_) paused_ = ref_;  // what resume continues along once the way is clear
-  stop_along_path(t);
+  stop_along_path(t, protective_brake(cfg_.fields, scene_.limits));
   plan_ticket_ = 0;
   outcome_.reset();
   obstacle_plan_ = false;
@@ -273,7 +296,7 @@ void MissionEngine::safety_at_rest(double t) {
     if (ahead.norm() > 1e-6) {
       const safety::FieldInput probe{
           estimator_.pose_at(t), ahead * (scene_.limits.v / ahead.norm()),
-          scene_.vehicle_radius, scene_.limits.a,
+          scene_.vehicle_radius, protective_brake(cfg_.fields, scene_.limits),
           scene_.limits.v,       t};
       const auto p = safety::assess(cfg_.fields, probe, layer_->points(), layer_->views(), moving);
       why = p.reason;
@@ -312,6 +335,7 @@ void MissionEngine::safety_at_rest(double t) {
 
 void MissionEngine::replan_around_obstacles(double t, bool moving) {
   late_plans_ = 0;
+  detour_optional_ = false;
   if (moving) {
     const double th = t + cfg_.handover;
     const TrajectoryState from = ref_->at(th);
@@ -334,6 +358,12 @@ void MissionEngine::replan_around_obstacles(double t, bool moving) {
 
 void MissionEngine::obstacle_plan_failed(double t, const std::string& why) {
   obstacle_plan_ = false;
+  if (detour_optional_ && !obstacle_hold_ && ref_) {
+    // No way around yet, but the way ahead is still free: drive on, the
+    // fields stop the vehicle before the obstacle (and the wait begins there).
+    detour_optional_ = false;
+    return;
+  }
   if (!obstacle_hold_ && ref_) safety_hold(t, why);
   if (safety_mode_ != SafetyMode::kBlocked)
     event(fmt::format("mission {}: blocked: no way around: {}", mission_->id, why), t);
@@ -344,6 +374,7 @@ void MissionEngine::obstacle_plan_failed(double t, const std::string& why) {
 
 void MissionEngine::obstacle_plan_applied() {
   obstacle_plan_ = false;
+  detour_optional_ = false;
   obstacle_hold_ = false;
   speed_cap_ = requested_cap_;
   if (safety_mode_ != SafetyMode::kSlow) {

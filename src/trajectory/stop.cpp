@@ -210,7 +210,7 @@ MotionProfile stop_from(const MotionProfile& plan, const Path& path, double t,
 
 }  // namespace
 
-Trajectory Trajectory::stop_at(double t) const {
+Trajectory Trajectory::stop_at(double t, double brake_a) const {
   Trajectory out = *this;
   const TrajectoryState st = at(t);
   const bool done = !(t < duration_);
@@ -219,7 +219,12 @@ Trajectory Trajectory::stop_at(double t) const {
   out.phi0_ = st.pose.phi;
   out.v0_ = st.velocity;
   out.lead_in_ = lead_in_;
-  const AxisLimits lin = limits_.translation(), rot = limits_.rotation();
+  const AxisLimits rot = limits_.rotation();
+  AxisLimits lin = limits_.translation();
+  if (std::isfinite(brake_a) && brake_a > lin.a) {
+    lin.j *= brake_a / lin.a;
+    lin.a = brake_a;
+  }
   out.s_ = s.v > 0.0 ? stop_from(s_, path_, t, lin)
                      : MotionProfile::Builder(1.0, {s.p, 0.0, 0.0}).finish({s.p, 0.0, 0.0});
   out.heading_ = h.v != 0.0 || h.a != 0.0 ? brake(h.v, h.a, rot) : MotionProfile::rest();

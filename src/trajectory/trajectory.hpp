@@ -109,7 +109,10 @@ class Trajectory {
   /// speed, which it follows to the next line). The
   /// heading brakes to rest at alpha. path_position stays the arc length on
   /// path(); goal() stays this trajectory's goal (for resume_along).
-  [[nodiscard]] Trajectory stop_at(double t) const;
+  /// `brake_a` > limits().a brakes the translation harder (a protective stop,
+  /// docs/safety.md; the jerk scaled alike: the same ramp time); the
+  /// trajectory's limits stay the mission's.
+  [[nodiscard]] Trajectory stop_at(double t, double brake_a = 0.0) const;
 
  private:
   friend Result<Trajectory> plan_trajectory(const TrajectoryRequest& request);

@@ -1,0 +1,39 @@
+#pragma once
+// Looking into the blind sectors while driving (docs/safety.md "Blind
+// sectors"): the four 30 deg cones leave 60 deg gaps, and a person on a
+// collision course keeps a constant bearing, atan(u / v) off the direction of
+// travel (u its speed across, v the vehicle's) - for a walker crossing a
+// 200 mm/s path at 0.25-0.75 m/s, 51-75 deg: in the gap between the front and
+// the side cone, never seen. A Mecanum vehicle turns independently of its
+// translation, so the reference heading swings around the planned one while
+// the vehicle drives: the cones sweep across the gaps. The swing grows with the
+// path speed (none at rest, so a stop, the goal and docking keep the planned
+// heading exactly), phase from the service clock (continuous across replans
+// and stops: the speed is continuous).
+//
+//   psi(t) = A * min(1, v / v_full) * sin(2 pi t / P)
+//
+// Pure: time and the reference state are arguments.
+
+#include "trajectory/trajectory.hpp"
+
+namespace mecanum::safety {
+
+struct HeadingSweepConfig {
+  /// rad: half the gap (60 deg) - the cones' edges then reach across it (front
+  /// cone +-45 deg, side cones 45-135 deg over one period).
+  double amplitude = 0.5236;
+  /// s per swing: peak omega A 2 pi / P = 0.82 rad/s and alpha A (2 pi / P)^2
+  /// = 1.3 rad/s^2, within the shipped scenes' limits (3 rad/s, 2.5 rad/s^2).
+  double period = 3.0;
+  /// mm/s: full swing from this path speed on (slower: proportionally less).
+  double full_speed = 150.0;
+  bool enabled = true;
+};
+
+/// `ref` with the swing added to its heading (pose.phi, velocity.omega,
+/// acceleration.omega) at service time t.
+[[nodiscard]] TrajectoryState sweep_heading(const HeadingSweepConfig& cfg, TrajectoryState ref,
+                                            double t);
+
+}  // namespace mecanum::safety
