@@ -250,12 +250,11 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
   namespace fs = std::filesystem;
   // No way exists in these (by construction of the scene).
   const std::set<std::string> never_reachable = {"dynamic-never-opens", "dynamic-sonar-dies"};
-  // Known gaps (docs/safety.md "Known gaps"): a person closing in on a
-  // collision course from the blind diagonal between two cones at 0.3-0.5 m/s
-  // is seen (if at all) within ~1 m, too late to stop from 200 mm/s. Their
-  // outcomes are printed, not asserted.
-  const std::set<std::string> known_gaps = {"dynamic-crossing", "dynamic-two-people",
-                                            "dynamic-side-diagonal"};
+  // Known gap (docs/safety.md "Known gaps"): a person first seen standing who
+  // then strolls at 0.3 m/s towards the path, slower than the side sensor's
+  // moving threshold while the vehicle slides past it (fails 4 of seeds 1-8).
+  // Printed, not asserted.
+  const std::set<std::string> known_gaps = {"dynamic-crossing-slow"};
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(std::string(MECANUM_SOURCE_DIR) + "/scenes/dynamic"))
     if (e.path().extension() == ".yaml") files.push_back(e.path());
@@ -274,9 +273,6 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
     for (int seed = 1; seed <= seeds; ++seed) {
       service::EngineConfig cfg;
       cfg.blocked_timeout = 20.0;  // the judged 60 s only makes the sweep slower
-      if (const char* e = std::getenv("DBG_A")) cfg.heading_sweep.amplitude = std::atof(e);
-      if (const char* e = std::getenv("DBG_P")) cfg.heading_sweep.period = std::atof(e);
-      if (const char* e = std::getenv("DBG_DEC")) cfg.fields.protective_decel = std::atof(e);
       SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
       r.l.start();
       ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
@@ -292,15 +288,12 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
       if (events_env && scene.name == events_env) std::printf("%s", r.events().c_str());
       if (r.l.sim.world().vehicle().collided())
         std::printf("  %s\n", r.l.sim.world().vehicle().collision().c_str());
-      if (const char* tr = std::getenv("DBG_TRACE"); tr && scene.name == tr && seed == std::atoi(std::getenv("DBG_SEED")))
-        for (std::size_t i = 0; i < r.l.log.size(); i += 5) {
-          const auto& g = r.l.log[i];
-          std::printf("T %.2f ref %.0f %.0f %.3f est %.0f %.0f %.3f true %.0f %.0f %.3f v %.0f clr %.0f cmd %.0f %.0f %.2f s %.0f %.0f %.0f %.0f\n", g.t, g.reference.x, g.reference.y, g.reference.phi, g.estimate.x, g.estimate.y, g.estimate.phi, r.l.truth[i].x, r.l.truth[i].y, r.l.truth[i].phi, r.l.truth_speed[i], nearest(scene, r.l.truth[i].position(), r.l.truth_t[i]) - scene.vehicle_radius, g.command.vx, g.command.vy, g.command.omega, g.sonar_range[0], g.sonar_range[1], g.sonar_range[2], g.sonar_range[3]);
-        }
       if (known_gaps.contains(scene.name)) continue;
       ++judged;
       const std::string ctx = fmt::format("{} seed {}\n{}", scene.name, seed, r.events());
       EXPECT_GT(clearance, 0.0) << ctx;
+      // The simulated vehicle's own contact check (it stops dead on contact while moving).
+      EXPECT_FALSE(r.l.sim.world().vehicle().collided()) << ctx;
       if (never_reachable.contains(scene.name)) {
         EXPECT_EQ(st.mission->status, service::MissionStatus::kFailed) << ctx;
         EXPECT_NE(st.mission->end_reason.find("blocked: "), std::string::npos) << ctx;

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "safety/detected_obstacles.hpp"
+#include "safety/heading_sweep.hpp"
 #include "safety/obstacle_layer.hpp"
 #include "safety/safety_field.hpp"
 
@@ -260,4 +261,82 @@ TEST(ObstacleTracks, AnApproachingObstacleStopsTheVehicleEarlierThanAStandingOne
   EXPECT_NE(approaching({coming}, {0, 0}, 0.0, 675, 6.0), nullptr);
   Track leaving{{1200, 0}, {200, 0}, 0.0, 10, 1};
   EXPECT_EQ(approaching({leaving}, {0, 0}, 0.0, 675, 6.0), nullptr);
+}
+
+TEST(ObstacleTracks, TheSecondEchoGivesAWalkersSpeedAtOnce) {
+  // A walker closing in at 470 mm/s along the right sensor's axis: two echoes
+  // 0.16 s apart already say so (from rest the filter needed ~6).
+  ObstacleTracker tracker;
+  const Vec2 axis{0, -1};
+  tracker.observe({0, -1500}, 0.0, 0, axis);
+  tracker.observe({0, -1500 + 0.16 * 470}, 0.16, 0, axis);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  EXPECT_NEAR(tracker.tracks()[0].v.y, 470, 1.0);
+  EXPECT_TRUE(tracker.moving().empty());  // not trusted before the third echo
+  EXPECT_EQ(tracker.unconfirmed().size(), 1u);
+  tracker.observe({0, -1500 + 0.32 * 470}, 0.32, 0, axis);
+  EXPECT_EQ(tracker.moving().size(), 1u);
+  EXPECT_TRUE(tracker.unconfirmed().empty());
+}
+
+TEST(SafetyField, ANewlySeenObjectNearTheWayStopsTheVehicleAFarOrBehindOneDoesNot) {
+  SafetyFieldConfig cfg;
+  // 200 mm/s braking at the protective 500 mm/s^2: 0.78 s and 116 mm to rest;
+  // a walker at 500 mm/s covers 390 mm meanwhile: an echo within 390 + 335 +
+  // 100 = 825 mm of the way to rest (ahead of the centre) is a stop.
+  FieldInput in{{0, 0, 0}, {200, 0}, 275, 500, 200, 0.0};
+  SonarView right;
+  right.status = SonarStatus::kClear;
+  right.mount.fov = 0.5236;
+  right.mount.mount = {0, -180, -std::numbers::pi / 2};
+  const std::vector<SonarView> views{right};
+  const auto at = [](Vec2 p) { return Track{p, {0, 0}, 0.0, 1, 0}; };
+  using V = SafetyAssessment::Verdict;
+  EXPECT_EQ(assess(cfg, in, {}, views, {}, {at({300, -750})}).verdict, V::kStop);
+  EXPECT_EQ(assess(cfg, in, {}, views, {}, {at({300, -900})}).verdict, V::kClear);
+  EXPECT_EQ(assess(cfg, in, {}, views, {}, {at({-100, -500})}).verdict, V::kClear);
+  // At rest nothing is assessed.
+  in.velocity = {0, 0};
+  EXPECT_EQ(assess(cfg, in, {}, views, {}, {at({300, -500})}).verdict, V::kClear);
+}
+
+TEST(ObstacleLayer, ANewEchoBesideAnOlderOneIsAKnownObjectNotANewOne) {
+  SonarMount front{0x12, {200, 0, 0}, 0.5236, 40, 3000};
+  SonarMount right{0x11, {0, -180, -std::numbers::pi / 2}, 0.5236, 40, 3000};
+  ObstacleLayer layer({front, right}, {}, {});
+  // The front sensor sees a box 800 mm ahead for a second; then the vehicle
+  // stands beside it and the right sensor sees its side: known. A second
+  // object far from the box is new.
+  const auto pose = [](double t) { return t < 1.0 ? Pose2{0, 0, 0} : Pose2{1000, 300, 0}; };
+  for (int i = 0; i < 6; ++i)
+    layer.add_report(0.16 * i, {{SonarReading::Kind::kRange, 800, 0}, {}}, pose);
+  EXPECT_TRUE(layer.new_objects(0.5, 300).empty());
+  layer.add_report(1.2, {{}, {SonarReading::Kind::kRange, 80, 0}}, pose);
+  EXPECT_TRUE(layer.new_objects(0.5, 300).empty());
+  layer.add_report(1.4, {{}, {SonarReading::Kind::kRange, 1500, 0}}, pose);
+  EXPECT_EQ(layer.new_objects(0.5, 300).size(), 1u);
+}
+
+TEST(HeadingSweep, TheHeadingSwingsWithSpeedAndKeepsThePlannedOneAtRest) {
+  HeadingSweepConfig cfg;
+  TrajectoryState ref;
+  ref.pose = {0, 0, 0.3};
+  // At rest: the planned heading, exactly.
+  EXPECT_EQ(sweep_heading(cfg, ref, 0.75).pose.phi, 0.3);
+  ref.velocity = {200, 0, 0};
+  double most = 0;
+  for (double t = 0; t < cfg.period; t += 0.01) {
+    const TrajectoryState s = sweep_heading(cfg, ref, t);
+    most = std::max(most, std::abs(s.pose.phi - 0.3));
+    // omega is the derivative of the swing (finite difference).
+    const double d = (sweep_heading(cfg, ref, t + 1e-5).pose.phi - s.pose.phi) / 1e-5;
+    EXPECT_NEAR(s.velocity.omega, d, 1e-3);
+    EXPECT_LE(std::abs(s.acceleration.omega), 2.5);  // within the shipped alpha
+  }
+  EXPECT_NEAR(most, cfg.amplitude, 1e-3);
+  // Slower than full_speed: proportionally less.
+  ref.velocity = {75, 0, 0};
+  EXPECT_NEAR(sweep_heading(cfg, ref, cfg.period / 4).pose.phi - 0.3, cfg.amplitude / 2, 1e-9);
+  cfg.enabled = false;
+  EXPECT_EQ(sweep_heading(cfg, ref, 0.75).pose.phi, 0.3);
 }
