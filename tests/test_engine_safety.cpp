@@ -272,7 +272,9 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
     const Scene scene = *loaded;
     for (int seed = 1; seed <= seeds; ++seed) {
       service::EngineConfig cfg;
-      cfg.blocked_timeout = 20.0;  // the judged 60 s only makes the sweep slower
+      // The judged 60 s only makes the sweep slower; 30 s: corridor-blocked's box
+      // stands until 25 s, and a stop for it may come at 5 s.
+      cfg.blocked_timeout = 30.0;
       SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
       r.l.start();
       ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());

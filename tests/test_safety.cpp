@@ -337,6 +337,18 @@ TEST(HeadingSweep, TheHeadingSwingsWithSpeedAndKeepsThePlannedOneAtRest) {
   // Slower than full_speed: proportionally less.
   ref.velocity = {75, 0, 0};
   EXPECT_NEAR(sweep_heading(cfg, ref, cfg.period / 4).pose.phi - 0.3, cfg.amplitude / 2, 1e-9);
+  // A scene that turns slowly gets a smaller swing: its alpha is kept.
+  ref.velocity = {200, 0, 0};
+  for (double t = 0; t < cfg.period; t += 0.05)
+    EXPECT_LE(std::abs(sweep_heading(cfg, ref, t, 3.0, 1.0).acceleration.omega), 1.0);
+  // Near the goal it fades out: none within settle_distance, so docking starts on
+  // the planned heading; half way through the fade, half the swing.
+  EXPECT_EQ(sweep_heading(cfg, ref, 0.75, 0, 0, Vec2{90, 0}).pose.phi, 0.3);
+  EXPECT_NEAR(
+      sweep_heading(cfg, ref, 0.75, 0, 0, Vec2{cfg.settle_distance + cfg.fade_distance / 2, 0})
+              .pose.phi -
+          0.3,
+      cfg.amplitude / 2, 1e-9);
   cfg.enabled = false;
   EXPECT_EQ(sweep_heading(cfg, ref, 0.75).pose.phi, 0.3);
 }

@@ -238,10 +238,13 @@ Twist2 MissionEngine::follow(double t, const TrajectoryState& ref) {
     return controller_->command({t, ref, ff, estimator_.pose_at(t)}, cfg_.kinematics);
   }
   // With sonars: the heading swings across the blind sectors (docs/safety.md).
-  const Twist2 ff = safety::sweep_heading(cfg_.heading_sweep, ref_->at(t_ff), t_ff).velocity;
-  return controller_->command(
-      {t, safety::sweep_heading(cfg_.heading_sweep, ref, t), ff, estimator_.pose_at(t)},
-      cfg_.kinematics);
+  const auto swing = [&](const TrajectoryState& r, double at) {
+    return safety::sweep_heading(
+        cfg_.heading_sweep, r, at, scene_.limits.omega, scene_.limits.alpha,
+        mission_ ? std::optional(mission_->goal.position()) : std::nullopt);
+  };
+  const Twist2 ff = swing(ref_->at(t_ff), t_ff).velocity;
+  return controller_->command({t, swing(ref, t), ff, estimator_.pose_at(t)}, cfg_.kinematics);
 }
 
 // ---------------------------------------------------------------- planning

@@ -131,15 +131,13 @@ void MissionEngine::safety_decide(double t) {
     return;
   }
   const TrajectoryState r = ref_->at(t);
-  const safety::FieldInput in{estimator_.pose_at(t),
-                              r.velocity.linear(),
-                              scene_.vehicle_radius,
-                              protective_brake(cfg_.fields, scene_.limits),
-                              scene_.limits.v,
-                              t};
+  const safety::FieldInput in{estimator_.pose_at(t), r.velocity.linear(),
+                              scene_.vehicle_radius, protective_brake(cfg_.fields, scene_.limits),
+                              scene_.limits.v,       t};
   const std::vector<safety::Track> moving = layer_->tracker().moving();
-  assessment_ = safety::assess(cfg_.fields, in, layer_->points(), layer_->views(), moving,
-                               layer_->new_objects(cfg_.known_object_age, cfg_.known_object_distance));
+  assessment_ =
+      safety::assess(cfg_.fields, in, layer_->points(), layer_->views(), moving,
+                     layer_->new_objects(cfg_.known_object_age, cfg_.known_object_distance));
   if (after_stop_ != After::kNothing) return;  // already braking to plan from rest
   using V = safety::SafetyAssessment::Verdict;
   // Something moving comes at the vehicle and will pass close by soon: stop
