@@ -40,6 +40,8 @@ MissionEngine::MissionEngine(const Scene& scene, const EngineConfig& cfg, bool i
     // stop at every via point (no blending), within the same limits.
     scene_.blend_radius = 0.0;
     scene_.limits.jerk = 0.0;
+    // Nor does the thesis' loop follow a swinging heading (docs/safety.md).
+    cfg_.heading_sweep.enabled = false;
   }
   world_ = std::make_shared<const PlanWorld>(scene_, std::vector<Obstacle>{},
                                              std::vector<Obstacle>{}, cfg.planner);
