@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <numbers>
 #include <optional>
@@ -249,25 +250,31 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
   namespace fs = std::filesystem;
   // No way exists in these (by construction of the scene).
   const std::set<std::string> never_reachable = {"dynamic-never-opens", "dynamic-sonar-dies"};
-  // Known gaps (docs/safety.md "Known gaps"): a person closing in on a
-  // collision course from the blind diagonal between two cones at 0.3-0.5 m/s
-  // is seen (if at all) within ~1 m, too late to stop from 200 mm/s. Their
-  // outcomes are printed, not asserted.
-  const std::set<std::string> known_gaps = {"dynamic-crossing", "dynamic-two-people",
-                                            "dynamic-side-diagonal"};
+  // Known gap (docs/safety.md "Known gaps"): a person first seen standing who
+  // then strolls at 0.3 m/s towards the path, slower than the side sensor's
+  // moving threshold while the vehicle slides past it (fails 4 of seeds 1-8).
+  // Printed, not asserted.
+  const std::set<std::string> known_gaps = {"dynamic-crossing-slow"};
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(std::string(MECANUM_SOURCE_DIR) + "/scenes/dynamic"))
     if (e.path().extension() == ".yaml") files.push_back(e.path());
   std::sort(files.begin(), files.end());
   ASSERT_GE(files.size(), 6u);
   int judged = 0;
+  // MECANUM_DYNAMIC_SEEDS=n sweeps seeds 1..n (a wider local sweep, docs/safety.md);
+  // MECANUM_DYNAMIC_EVENTS=<scene name> prints that scene's events.
+  const char* seeds_env = std::getenv("MECANUM_DYNAMIC_SEEDS");
+  const int seeds = seeds_env ? std::max(1, std::atoi(seeds_env)) : sweep(3);
+  const char* events_env = std::getenv("MECANUM_DYNAMIC_EVENTS");
   for (const fs::path& f : files) {
     auto loaded = load_scene(f.string());
     ASSERT_TRUE(loaded) << f << ": " << loaded.error();
     const Scene scene = *loaded;
-    for (int seed = 1; seed <= sweep(3); ++seed) {
+    for (int seed = 1; seed <= seeds; ++seed) {
       service::EngineConfig cfg;
-      cfg.blocked_timeout = 20.0;  // the judged 60 s only makes the sweep slower
+      // The judged 60 s only makes the sweep slower; 30 s: corridor-blocked's box
+      // stands until 25 s, and a stop for it may come at 5 s.
+      cfg.blocked_timeout = 30.0;
       SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
       r.l.start();
       ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
@@ -280,10 +287,15 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
           "%-24s seed %d: %-50.50s clearance while moving %6.0f mm, %5.1f s, blocked %4.1f s\n",
           scene.name.c_str(), seed, st.mission->end_reason.c_str(), std::min(clearance, 1e5),
           st.mission->ended_t - st.mission->started_t, st.safety.blocked_s);
+      if (events_env && scene.name == events_env) std::printf("%s", r.events().c_str());
+      if (r.l.sim.world().vehicle().collided())
+        std::printf("  %s\n", r.l.sim.world().vehicle().collision().c_str());
       if (known_gaps.contains(scene.name)) continue;
       ++judged;
       const std::string ctx = fmt::format("{} seed {}\n{}", scene.name, seed, r.events());
       EXPECT_GT(clearance, 0.0) << ctx;
+      // The simulated vehicle's own contact check (it stops dead on contact while moving).
+      EXPECT_FALSE(r.l.sim.world().vehicle().collided()) << ctx;
       if (never_reachable.contains(scene.name)) {
         EXPECT_EQ(st.mission->status, service::MissionStatus::kFailed) << ctx;
         EXPECT_NE(st.mission->end_reason.find("blocked: "), std::string::npos) << ctx;
