@@ -3,7 +3,8 @@
 //
 //   v_world = v_ref + kp * (p_ref - p)            feed-forward + P on position
 //   omega   = omega_ref + kphi * wrap(phi_ref - phi)
-//   body    = R(-phi) * v_world                   into the vehicle frame
+//   body    = R(-(phi + turn)) * v_world          into the vehicle frame where the
+//                                                 command acts (turn: how far it turns first)
 //   command = saturate(body)                      uniform, keeps the direction
 //
 // The thesis added world-frame feed-forward to vehicle-frame corrections
@@ -32,7 +33,9 @@ struct PoseCommand {
   double saturation = 1.0;  ///< factor applied by the kinematic saturation (1 = none)
 };
 
+/// `turn`: how far (rad) the vehicle turns between now and when the wheels act on the
+/// command; the translation is rotated into that frame, not the present one.
 PoseCommand pose_control(const PoseControllerGains& gains, const MecanumConfig& kinematics,
-                         const Reference& ref, const Pose2& measured);
+                         const Reference& ref, const Pose2& measured, double turn = 0.0);
 
 }  // namespace mecanum

@@ -21,7 +21,8 @@ Twist2 CascadeController::command(const ControlInput& in, const MecanumConfig& k
     integral_ = integral_ * (g_.integral_limit / n);
   ff.vx += g_.ki * moving * integral_.x;
   ff.vy += g_.ki * moving * integral_.y;
-  return pose_control(g_.pose, kinematics, {ref.pose, ff}, in.estimate).body;
+  return pose_control(g_.pose, kinematics, {ref.pose, ff}, in.estimate, ff.omega * g_.turn_lag)
+      .body;
 }
 
 Twist2 ThesisController::command(const ControlInput& in, const MecanumConfig& kinematics) {

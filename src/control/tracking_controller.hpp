@@ -47,6 +47,9 @@ struct CascadeGains {
   double lead = 0.10;                  ///< s
   double ki = 5.0;                     ///< 1/s^2
   double integral_limit = 20.0;        ///< mm*s
+  /// s: the wheels act on a command this late (radio + motor lag); while the vehicle
+  /// turns, the translation is rotated into the frame it will have by then.
+  double turn_lag = 0.06;
 };
 
 class CascadeController final : public TrackingController {

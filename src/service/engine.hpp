@@ -92,6 +92,7 @@ struct EngineConfig {
   double feedforward_lead = 0.10;   ///< s: feed-forward taken ahead (delay + wheel lag)
   double ki = 5.0;                  ///< 1/s^2, integral on the position error while moving (slip)
   double integral_limit = 20.0;     ///< mm*s: at most ki * 20 = 100 mm/s of correction
+  double turn_lag = 0.10;           ///< s: a turning vehicle's commands in the frame it has then
   double handover = 0.05;           ///< s ahead at which a replanned trajectory takes over
   double first_pose_timeout = 3.0;  ///< s to find the vehicle at start-up
   double version_timeout = 2.0;     ///< s for the firmware to answer $I at start-up
