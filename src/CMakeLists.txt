@@ -21,6 +21,7 @@ add_library(mecanum_control STATIC
   control/legacy_convention.cpp
   control/pose_controller.cpp
   control/docking.cpp
+  control/count_odometry.cpp
   control/tracking_controller.cpp
   control/estimator.cpp
   control/plant_identification.cpp)

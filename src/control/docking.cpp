@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <utility>
+#include <cstdio>
+#include <cstdlib>
 
 #include "core/angle.hpp"
 #include "core/frames.hpp"
@@ -30,6 +32,16 @@ std::pair<double, double> robust_centre(const std::vector<double>& v, double flo
   std::vector<double> dev(v.size());
   for (std::size_t i = 0; i < v.size(); ++i) dev[i] = std::abs(v[i] - m);
   return {m, std::max(floor, 1.4826 * median(dev))};
+}
+
+/// Samples (beyond `have`) after which the bound |err| + z * se of one
+/// criterion is inside `tol`, se fusing a prior of variance `prior_var` with
+/// samples of variance `sample_var`; infinite when the error alone is not inside.
+double samples_needed(double err, double z, double tol, double prior_var, double sample_var,
+                      double have) {
+  if (err >= tol) return HUGE_VAL;
+  const double target_var = std::pow((tol - err) / z, 2);
+  return std::max(0.0, sample_var * (1.0 / target_var - 1.0 / prior_var) - have);
 }
 
 }  // namespace
@@ -170,13 +182,25 @@ void Docking::update_estimate() {
   est_.samples = prior_samples_ + kept;
 }
 
+double Docking::move_time(const Vec2& d, double dphi) const {
+  const double T = std::max({cfg_.min_move_time, 2.0 * std::sqrt(d.norm() / cfg_.move_accel),
+                             2.0 * std::sqrt(std::abs(dphi) / cfg_.move_alpha)});
+  return 0.02 * std::ceil(T / 0.02 - 1e-9);  // whole pairs of 10 ms ticks: the sum is exact
+}
+
+double Docking::sample_rate() const {
+  // The tracker's rate as this rest period saw it (100 Hz in the lab).
+  if (samples_.size() < 2) return 100.0;
+  const double span = samples_.back().t - samples_.front().t;
+  return span > 0 ? std::clamp(static_cast<double>(samples_.size() - 1) / span, 1.0, 1000.0)
+                  : 100.0;
+}
+
 void Docking::begin_move(double t) {
   const Vec2 err = goal_.position() - est_.mean.position();
   const Vec2 d = world_to_vehicle_dir(est_.mean, err);
   const double dphi = angle_diff(goal_.phi, est_.mean.phi);
-  double T = std::max({cfg_.min_move_time, 2.0 * std::sqrt(d.norm() / cfg_.move_accel),
-                       2.0 * std::sqrt(std::abs(dphi) / cfg_.move_alpha)});
-  T = 0.02 * std::ceil(T / 0.02 - 1e-9);  // whole pairs of 10 ms ticks: the sum is exact
+  const double T = move_time(d, dphi);
   move_t0_ = t;
   move_t_ = T;
   move_peak_ = {2.0 * d.x / T, 2.0 * d.y / T, 2.0 * dphi / T};
@@ -189,6 +213,18 @@ void Docking::begin_move(double t) {
 }
 
 Twist2 Docking::tick(double t) {
+  static const bool dbg = std::getenv("DOCK_DEBUG") != nullptr;
+  const Phase before = phase_;
+  const Twist2 out = tick_impl(t);
+  if (dbg && (phase_ != before))
+    std::fprintf(stderr, "DOCK %.2f %s n=%zu win=%zu mean=(%.3f %.3f %.5f) se=(%.3f %.5f) b=(%.3f %.5f) moves=%d\n",
+                 t - t_start_, docking_phase_name(phase_), est_.samples, window_samples_, est_.mean.x - goal_.x,
+                 est_.mean.y - goal_.y, est_.mean.phi - goal_.phi, est_.position_se, est_.heading_se,
+                 est_.position_bound, est_.heading_bound, est_.moves);
+  return out;
+}
+
+Twist2 Docking::tick_impl(double t) {
   if (finished()) return {};
   if (t - t_start_ > cfg_.timeout) {
     phase_ = Phase::kTimedOut;
@@ -221,21 +257,49 @@ Twist2 Docking::tick(double t) {
     phase_ = Phase::kDocked;
     return {};
   }
-  // Correct when the error is real (beyond three standard errors: else a
-  // move adds as much error as it removes) and even one more second of
-  // samples (100) could not bring the bound inside; otherwise keep averaging.
-  auto needs_move = [&](int k, double err, double se_now, double z, double tol) {
-    const double se =
-        std::sqrt(1.0 / (1.0 / prior_carried_[k].var +
-                         (static_cast<double>(window_samples_) + 100.0) / per_sample_var_[k]));
-    return err > 3.0 * se_now && err + z * se > tol;
-  };
+  // Correct when that docks sooner than averaging on. In samples: averaging
+  // on needs `stay` more for the bounds to pass where the estimate stands; a
+  // move after k more samples costs k, the move itself (its duration, the
+  // command's delay) and the samples after it, when the vehicle stands about
+  // one standard error (of the estimate after k) from the goal and what is
+  // known is carried over with the move's own error. An early move leaves a
+  // larger residual (and likely another move); the best k is searched.
   const double pos_err = (est_.mean.position() - goal_.position()).norm();
   const double phi_err = std::abs(angle_diff(est_.mean.phi, goal_.phi));
-  const bool move =
-      needs_move(0, pos_err, est_.position_se, cfg_.position_z, cfg_.position_tolerance) ||
-      needs_move(1, pos_err, est_.position_se, cfg_.position_z, cfg_.position_tolerance) ||
-      needs_move(2, phi_err, est_.heading_se, cfg_.heading_z, cfg_.heading_tolerance);
+  const Vec2 d = world_to_vehicle_dir(est_.mean, goal_.position() - est_.mean.position());
+  const double move_var[3] = {std::pow(cfg_.move_position_error * d.norm(), 2),
+                              std::pow(cfg_.move_position_error * d.norm(), 2),
+                              std::pow(cfg_.move_heading_error * phi_err, 2)};
+  const auto have = static_cast<double>(window_samples_);
+  // Variance of the fused mean of axis k with `more` samples beyond those used.
+  auto var_after = [&](int k, double more) {
+    return 1.0 / (1.0 / prior_carried_[k].var + (have + more) / per_sample_var_[k]);
+  };
+  auto pos = [](const double* v) { return 0.5 * (v[0] + v[1]); };
+  const double sample_var[3] = {per_sample_var_[0], per_sample_var_[1], per_sample_var_[2]};
+  const double prior_var[3] = {prior_carried_[0].var, prior_carried_[1].var,
+                               prior_carried_[2].var};
+  const double stay =
+      std::max(samples_needed(pos_err, cfg_.position_z, cfg_.position_tolerance, pos(prior_var),
+                              pos(sample_var), have),
+               samples_needed(phi_err, cfg_.heading_z, cfg_.heading_tolerance, prior_var[2],
+                              sample_var[2], have));
+  const double move_cost = (move_time(d, phi_err) + cfg_.command_delay) * sample_rate();
+  auto move_after = [&](double more) {
+    const double v[3] = {var_after(0, more), var_after(1, more), var_after(2, more)};
+    const double carried[3] = {v[0] + move_var[0], v[1] + move_var[1], v[2] + move_var[2]};
+    return more + move_cost +
+           std::max({static_cast<double>(cfg_.min_samples),
+                     samples_needed(std::sqrt(pos(v)), cfg_.position_z, cfg_.position_tolerance,
+                                    pos(carried), pos(sample_var), 0.0),
+                     samples_needed(std::sqrt(v[2]), cfg_.heading_z, cfg_.heading_tolerance,
+                                    carried[2], sample_var[2], 0.0)});
+  };
+  const double now = move_after(0.0);
+  double best_later = HUGE_VAL;
+  for (double more = 5.0; more <= 200.0; more += 5.0) best_later = std::min(best_later, move_after(more));
+  static const bool rule1 = std::getenv("DOCK_RULE1") != nullptr;
+  const bool move = stay > now && (rule1 || now <= best_later);
   if (move || samples_.size() >= cfg_.max_samples) begin_move(t);
   return {};
 }

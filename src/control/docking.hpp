@@ -48,7 +48,7 @@ struct DockingConfig {
   double outlier_floor_position = 0.3, outlier_floor_heading = 0.002;  ///< mm, rad
   /// The correction: a triangular speed profile in the vehicle frame.
   double move_accel = 300.0;    ///< mm/s^2
-  double move_alpha = 0.5;      ///< rad/s^2
+  double move_alpha = 2.0;      ///< rad/s^2
   double min_move_time = 0.16;  ///< s (16 commands: the radio's latency jitter averages out)
   /// Relative error of a move as the wheels report it (slip 2 %, sideways loss 8 %).
   double move_position_error = 0.12, move_heading_error = 0.05;
@@ -111,6 +111,11 @@ class Docking {
   [[nodiscard]] std::optional<Pose2> odometry_at(double t) const;
   void update_estimate();
   void begin_move(double t);
+  /// The correction's duration for a move by d (vehicle frame) and dphi.
+  [[nodiscard]] double move_time(const Vec2& d, double dphi) const;
+  /// Tracker samples per second in this rest period.
+  [[nodiscard]] double sample_rate() const;
+  Twist2 tick_impl(double t);
 
   DockingConfig cfg_;
   Pose2 goal_;

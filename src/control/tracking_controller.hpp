@@ -43,7 +43,7 @@ class TrackingController {
 };
 
 struct CascadeGains {
-  PoseControllerGains pose{5.0, 0.7};  ///< the engine's defaults (service/engine.hpp)
+  PoseControllerGains pose{5.0, 3.0};  ///< the engine's defaults (service/engine.hpp)
   double lead = 0.10;                  ///< s
   double ki = 5.0;                     ///< 1/s^2
   double integral_limit = 20.0;        ///< mm*s

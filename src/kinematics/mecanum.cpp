@@ -30,6 +30,7 @@ Result<MecanumConfig> mecanum_config(const mecanum_fw::Settings& s) {
   cfg.half_span = s.half_span;
   cfg.wheel_diameter = s.wheel_diameter;
   cfg.wheel_limit = s.wheel_limit;
+  cfg.counts_per_rev = s.counts_per_rev;
   for (std::size_t i = 0; i < 4; ++i) {
     cfg.order[i] = static_cast<WheelPosition>(wheel[i]);
     cfg.sign[i] = sign[i];
@@ -51,6 +52,7 @@ std::string MecanumConfig::validate() const {
   if (!positive(half_span)) return "half_span must be a positive length in mm";
   if (!positive(wheel_diameter)) return "wheel_diameter must be a positive length in mm";
   if (!positive(wheel_limit)) return "wheel_limit must be a positive speed in mm/s";
+  if (!positive(counts_per_rev)) return "counts_per_rev must be a positive count";
   std::array<int, 4> seen{};
   for (std::size_t i = 0; i < 4; ++i) {
     if (order[i] > mecanum_fw::kRearRight) return "wheel order names an unknown wheel";

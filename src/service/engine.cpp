@@ -71,7 +71,7 @@ std::string MissionEngine::tick(const TickInput& in) {
   if (const auto& tel = link_.telemetry(); tel && tel->t > last_odometry_t_) {
     last_odometry_t_ = tel->t;
     estimator_.odometry(tel->t - cfg_.link_latency, tel->report.odometry);
-    docking_odometry(tel->t - cfg_.link_latency, tel->report.odometry);
+    docking_odometry(tel->t - cfg_.link_latency, tel->report);
   }
   if (!in.link_connected) link_.report_disconnected("the serial port is not open", t);
   tracker_input(in);

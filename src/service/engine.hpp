@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "control/count_odometry.hpp"
 #include "control/docking.hpp"
 #include "control/estimator.hpp"
 #include "control/marker_mount.hpp"
@@ -59,7 +60,7 @@ struct EngineConfig {
   /// feed-forward 0.10 s ahead. Measured over the shipped scenes x seeds 1-5
   /// (scripts/sweep-gains.sh) against the previous 3 / 3 / 0.08 s: RMS tracking
   /// 1.36 -> 0.97 mm, worst max 4.82 -> 3.11 mm.
-  PoseControllerGains gains{5.0, 0.7};
+  PoseControllerGains gains{5.0, 3.0};
   MecanumConfig kinematics = MecanumConfig::nexus_vendor();
   MarkerMount mount;
   EstimatorConfig estimator;
@@ -243,8 +244,9 @@ class MissionEngine {
   Twist2 at_goal(double t);
   /// Tracker samples and odometry for docking while it runs.
   void docking_sample(double t_capture, const Pose2& vehicle);
-  void docking_odometry(double t, const Pose2& odom);
+  void docking_odometry(double t, const io::StatusReport& report);
   std::optional<Docking> docking_;
+  std::optional<CountOdometry> count_odometry_;  ///< docking's fine odometry (from the counts)
   void end_mission(MissionStatus status, const std::string& reason, double t);
   void raise(FaultCode code, const std::string& message, double t);
   static FaultCode fault_code_of(const io::LinkFault& f);

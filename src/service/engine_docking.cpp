@@ -16,7 +16,11 @@ void MissionEngine::docking_sample(double t_capture, const Pose2& vehicle) {
   if (docking_) docking_->sample(t_capture, vehicle);
 }
 
-void MissionEngine::docking_odometry(double t, const Pose2& odom) {
+void MissionEngine::docking_odometry(double t, const io::StatusReport& report) {
+  // The counts, not the report's pose: its heading has whole milliradians
+  // (control/count_odometry.hpp).
+  if (!count_odometry_) count_odometry_.emplace(cfg_.kinematics);
+  const Pose2 odom = count_odometry_->update(report.counts, report.odometry);
   if (docking_) docking_->odometry(t, odom);
 }
 
