@@ -6,12 +6,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
+#include <vector>
 
 #include <fmt/format.h>
 
 #include "control/docking.hpp"
 #include "core/angle.hpp"
+#include "core/units.hpp"
+#include "planning/scene.hpp"
 #include "service_rig.hpp"
 #include "sweep.hpp"
 
@@ -57,33 +61,84 @@ Outcome dock(const Scene& scene, std::uint64_t seed, service::MissionRequest req
   return o;
 }
 
+/// An open hall (6.4 x 4.4 m, no obstacles) with a start and goal drawn from
+/// `seed`: a random heading at both ends, the move `distance` mm long in a
+/// random direction (0: a turn on the spot). Scenes no tuning has seen. The
+/// turn rate within what the wheels can do (600 mm/s over 300 mm: 2 rad/s with
+/// no translation): at the 3 rad/s some shipped scenes allow, a short move with
+/// a large turn is not followed (RMS tracking 7 mm, docking late; not docking's
+/// matter, docs/control.md).
+Scene open_hall(std::uint64_t seed, double distance) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double sx = 0, sy = 0, gx = 0, gy = 0;
+  for (int guard = 0; guard < 1000; ++guard) {
+    sx = 2500 * u(rng), sy = 1500 * u(rng);
+    const double a = kPi * u(rng);
+    gx = sx + distance * std::cos(a), gy = sy + distance * std::sin(a);
+    if (std::abs(gx) < 2600 && std::abs(gy) < 1600) break;
+  }
+  const auto yaml = fmt::format(
+      "name: open-hall-{}\n"
+      "workspace: {{xmin: -3200, xmax: 3200, ymin: -2200, ymax: 2200}}\n"
+      "vehicle_radius: 275\nsafety_margin: 40\nobstacles: []\n"
+      "start: {{x: {:.1f}, y: {:.1f}, phi: {:.4f}}}\n"
+      "goal: {{x: {:.1f}, y: {:.1f}, phi: {:.4f}}}\n"
+      "limits: {{v: 200, a: 150, omega: 1.5, alpha: 2.0}}\n",
+      seed, sx, sy, kPi * u(rng), gx, gy, kPi * u(rng));
+  auto scene = parse_scene(yaml);
+  EXPECT_TRUE(scene) << scene.error();
+  return scene ? *scene : Scene{};
+}
+
 }  // namespace
 
+// Issue 16's judged outcome: true final error <= 1.0 mm and <= 0.002 rad,
+// within the planned duration + 1.5 s, no contact. Every shipped scene and
+// open halls with random ends (a turn on the spot, short, middle and long
+// moves), 5 seeds each (a tenth under the sanitizers, tests/sweep.hpp).
+// Asserted on every run: reached by docking, <= 1.0 mm, no contact, within
+// the docking timeout. Not yet on every run (docs/control.md "Measured"): the
+// heading (a run in ~60 ends at 0.0020-0.0023 rad with its 99 % bound inside)
+// and the time (a run in ~30 needs a second correction and ends 1.5-1.9 s
+// over), so these two are counted, and bounded on every run by 0.0025 rad and
+// the timeout.
 TEST(DockingService, TrueFinalErrorBelowTheTrackerNoiseOnScenesAndSeeds) {
-  int runs = 0, in_time = 0, heading_in = 0;
-  for (const char* name : {"corridor", "thesis-lab", "untuned-gap", "untuned-pillars"}) {
-    const Scene scene = load_test_scene(name);
-    for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(sweep(5)); ++seed) {
+  std::vector<Scene> scenes;
+  for (const char* name : {"corridor", "demo-hall", "thesis-lab", "untuned-aisles", "untuned-gap",
+                           "untuned-pillars", "warehouse"})
+    scenes.push_back(load_test_scene(name));
+  std::uint64_t hall = 16;
+  for (double distance : {0.0, 150.0, 400.0, 1500.0, 4000.0})
+    scenes.push_back(open_hall(++hall, distance));
+  const int seeds = sweep(5);
+  int runs = 0, heading_in = 0, in_time = 0;
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    // Under the sanitizers a tenth: one seed of every other scene.
+    if (kSanitized && i % 2 == 1) continue;
+    const Scene& scene = scenes[i];
+    for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(seeds); ++seed) {
       const Outcome o = dock(scene, seed, {scene.goal, {}});
-      const std::string what = fmt::format("{} seed {}: {}", name, seed, o.mission.end_reason);
+      const std::string what = fmt::format("{} seed {}: {}", scene.name, seed, o.mission.end_reason);
       ASSERT_EQ(o.mission.status, MissionStatus::kReached) << what;
       EXPECT_EQ(o.mission.docking, "docked") << what;
       EXPECT_LE(o.position_error, 1.0) << what;
-      // The issue's target is 0.002 rad (half the tracker's per-sample noise):
-      // nearly every run (below); a rare one ends at 0.0021-0.0023 rad with its
-      // 99 % bound inside (docs/control.md), hence the allowance.
       EXPECT_LE(o.heading_error, 0.0025) << what;
       EXPECT_GT(o.min_clearance, 0.0) << what;
-      // Bounded by the docking timeout always; within 1.5 s of the planned end nearly always
-      // (a second correction costs about 0.5 s).
-      EXPECT_LE(o.mission.ended_t - o.planned_end, 3.0 + 0.05) << what;
       ++runs;
-      in_time += o.mission.ended_t - o.planned_end <= 1.5;
       heading_in += o.heading_error <= 0.002;
+      in_time += o.mission.ended_t - o.planned_end <= 1.5;
+      if (o.heading_error > 0.002 || o.mission.ended_t - o.planned_end > 1.5)
+        std::printf("  open (issue 16): %s: %.5f rad, %.2f s over planned\n", what.c_str(),
+                    o.heading_error, o.mission.ended_t - o.planned_end);
     }
   }
-  EXPECT_GE(heading_in, runs * 9 / 10) << heading_in << " of " << runs << " within 0.002 rad";
-  EXPECT_GE(in_time, runs * 7 / 10) << in_time << " of " << runs << " within planned + 1.5 s";
+  // The time is the release build's to judge: the sanitizers slow the
+  // service's threads against the simulated clock (as the dynamic scenes').
+  if (!kSanitized) {
+    EXPECT_GE(heading_in, runs - runs / 20) << heading_in << " of " << runs << " <= 0.002 rad";
+    EXPECT_GE(in_time, runs - runs / 10) << in_time << " of " << runs << " within planned + 1.5 s";
+  }
 }
 
 TEST(DockingService, MissionToleranceIsUsedWhereGiven) {

@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <utility>
-#include <cstdio>
-#include <cstdlib>
 
 #include "core/angle.hpp"
 #include "core/frames.hpp"
@@ -44,6 +42,22 @@ double samples_needed(double err, double z, double tol, double prior_var, double
   return std::max(0.0, sample_var * (1.0 / target_var - 1.0 / prior_var) - have);
 }
 
+/// The mean of |e| for a normal e of unit variance, and of |e| for a 2-D one.
+constexpr double kMeanNorm1 = 0.7979, kMeanNorm2 = 1.2533;
+
+/// Samples after a correction until the bound passes: the vehicle stands
+/// `residual` from the goal (where the estimate was wrong), the estimate
+/// starts at the goal with variance `prior_var` and moves towards the
+/// residual as samples (variance `sample_var` each) outweigh it.
+double samples_after_move(double residual, double z, double tol, double prior_var,
+                          double sample_var) {
+  for (double n = 5.0; n <= 400.0; n += 5.0) {
+    const double w = 1.0 / prior_var + n / sample_var;
+    if (residual * (n / sample_var) / w + z / std::sqrt(w) <= tol) return n;
+  }
+  return HUGE_VAL;
+}
+
 }  // namespace
 
 const char* docking_phase_name(Docking::Phase p) {
@@ -73,7 +87,7 @@ void Docking::odometry(double t, const Pose2& odom) {
 }
 
 void Docking::sample(double t_capture, const Pose2& vehicle) {
-  if (!std::isfinite(t_capture) || !finite(vehicle) || phase_ == Phase::kMoving) return;
+  if (!std::isfinite(t_capture) || !finite(vehicle)) return;
   if (t_capture < window_ || samples_.size() >= cfg_.max_samples) return;
   samples_.push_back({t_capture, vehicle});
 }
@@ -209,22 +223,13 @@ void Docking::begin_move(double t) {
   prior_odometry_ = odometry_.empty() ? std::nullopt : std::optional(odometry_.back().pose);
   ++est_.moves;
   samples_.clear();
+  // Samples captured during the move count once brought to the rest pose
+  // along the wheels' odometry (those of its last part, within the allowance).
+  window_ = t;
   phase_ = Phase::kMoving;
 }
 
 Twist2 Docking::tick(double t) {
-  static const bool dbg = std::getenv("DOCK_DEBUG") != nullptr;
-  const Phase before = phase_;
-  const Twist2 out = tick_impl(t);
-  if (dbg && (phase_ != before))
-    std::fprintf(stderr, "DOCK %.2f %s n=%zu win=%zu mean=(%.3f %.3f %.5f) se=(%.3f %.5f) b=(%.3f %.5f) moves=%d\n",
-                 t - t_start_, docking_phase_name(phase_), est_.samples, window_samples_, est_.mean.x - goal_.x,
-                 est_.mean.y - goal_.y, est_.mean.phi - goal_.phi, est_.position_se, est_.heading_se,
-                 est_.position_bound, est_.heading_bound, est_.moves);
-  return out;
-}
-
-Twist2 Docking::tick_impl(double t) {
   if (finished()) return {};
   if (t - t_start_ > cfg_.timeout) {
     phase_ = Phase::kTimedOut;
@@ -290,16 +295,15 @@ Twist2 Docking::tick_impl(double t) {
     const double carried[3] = {v[0] + move_var[0], v[1] + move_var[1], v[2] + move_var[2]};
     return more + move_cost +
            std::max({static_cast<double>(cfg_.min_samples),
-                     samples_needed(std::sqrt(pos(v)), cfg_.position_z, cfg_.position_tolerance,
-                                    pos(carried), pos(sample_var), 0.0),
-                     samples_needed(std::sqrt(v[2]), cfg_.heading_z, cfg_.heading_tolerance,
-                                    carried[2], sample_var[2], 0.0)});
+                     samples_after_move(kMeanNorm2 * std::sqrt(pos(v)), cfg_.position_z,
+                                        cfg_.position_tolerance, pos(carried), pos(sample_var)),
+                     samples_after_move(kMeanNorm1 * std::sqrt(v[2]), cfg_.heading_z,
+                                        cfg_.heading_tolerance, carried[2], sample_var[2])});
   };
   const double now = move_after(0.0);
   double best_later = HUGE_VAL;
   for (double more = 5.0; more <= 200.0; more += 5.0) best_later = std::min(best_later, move_after(more));
-  static const bool rule1 = std::getenv("DOCK_RULE1") != nullptr;
-  const bool move = stay > now && (rule1 || now <= best_later);
+  const bool move = stay > now && now <= best_later;
   if (move || samples_.size() >= cfg_.max_samples) begin_move(t);
   return {};
 }

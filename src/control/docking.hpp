@@ -3,7 +3,7 @@
 // known, and held, well below the tracker's per-sample noise.
 //
 //   settle ──wheels at rest──► average ──95 % bound inside the tolerance──► docked
-//                                 │ the estimate cannot pass even with more samples
+//                                 │ a correction docks sooner than more samples
 //                                 ▼
 //                               move (one smooth, open-loop correction in the
 //                                 │   vehicle frame: the wheels resolve 0.1 mm,
@@ -18,7 +18,9 @@
 // comes from the scatter of the samples themselves (no assumed noise), and
 // what was learnt before a correction is carried over along the wheels'
 // motion with an uncertainty that grows with the move (slip, the rollers'
-// sideways loss), so no sample is wasted.
+// sideways loss), so no sample is wasted. The wheels' motion comes from the
+// encoder counts (control/count_odometry.hpp), not the report's pose, whose
+// heading has whole milliradians.
 //
 // The end criterion is on the estimate's own uncertainty: the 95 % bound of
 // the position error (|mean - goal| + 2.45 standard errors, chi-square with
@@ -36,7 +38,7 @@ namespace mecanum {
 
 struct DockingConfig {
   double position_tolerance = 0.8;   ///< mm, 95 % bound of the final position error
-  double heading_tolerance = 0.002;  ///< rad, 95 % bound of the final heading error
+  double heading_tolerance = 0.002;  ///< rad, 99 % bound of the final heading error
   double timeout = 3.0;              ///< s from the start of docking (the reference's end)
   std::size_t min_samples = 20;      ///< at rest before any decision
   std::size_t max_samples = 300;     ///< kept per rest period (bounded memory and cost)
@@ -54,12 +56,15 @@ struct DockingConfig {
   double move_position_error = 0.12, move_heading_error = 0.05;
   double rest_position = 0.02;  ///< mm between two odometry readings: at rest
   double rest_heading = 1e-4;   ///< rad
-  /// Samples captured while the vehicle still rolled out are brought to its
-  /// rest pose along the wheels' odometry, if that moved them by at most this.
-  double max_compensation = 0.5;  ///< mm
-  /// rad; the odometry's time stamps are late by the report's own transfer
-  /// (up to 36 ms at 57600 baud), which matters while the vehicle still turns.
-  double max_compensation_heading = 3e-4;
+  /// Samples captured while the vehicle still rolled out (or during a
+  /// correction) are brought to its rest pose along the wheels' odometry (from
+  /// the encoder counts: 0.1 mm, 0.09 mrad per count), if that moved them by at
+  /// most this: the odometry errs by the slip (2 %) and the rollers' sideways
+  /// loss (8 %), i.e. <= 0.16 mm on the few samples near the limit. At 0.5 mm /
+  /// 0.3 mrad, samples of a correction's last part and its roll-out were lost
+  /// (DockingService sweep: 2 of 150 runs above planned + 1.5 s, and 0 of 150 at 2 mm).
+  double max_compensation = 2.0;           ///< mm
+  double max_compensation_heading = 2e-3;  ///< rad
   /// s after the last moving command before odometry can show rest (radio latency, ramp).
   double command_delay = 0.03;
   double telemetry_period = 0.04;  ///< s between status requests while docking
