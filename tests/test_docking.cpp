@@ -5,13 +5,16 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <random>
 #include <vector>
 
 #include <fmt/format.h>
 
+#include "control/count_odometry.hpp"
 #include "control/docking.hpp"
 #include "core/angle.hpp"
 #include "core/units.hpp"
@@ -239,4 +242,31 @@ TEST(DockingAlone, NoSamplesTimesOutWithANamedPhase) {
   for (double t = 0; t < 5.0 && !d.finished(); t += 0.01) d.tick(t);
   EXPECT_EQ(d.phase(), Docking::Phase::kTimedOut);
   EXPECT_STREQ(docking_phase_name(d.phase()), "timed_out");
+}
+
+TEST(CountOdometry, FollowsTheCountsFinerThanTheReportedHeading) {
+  const MecanumConfig kin = MecanumConfig::nexus_vendor();
+  const double counts_per_mm = kin.counts_per_rev / (kPi * kin.wheel_diameter);
+  CountOdometry odo(kin);
+  // The first report: its own pose (whole mrad in the report).
+  std::array<std::int64_t, 4> c{1000, -2000, 3000, 4000};
+  const Pose2 first = odo.update(c, {10.0, 20.0, 0.300});
+  EXPECT_DOUBLE_EQ(first.x, 10.0);
+  EXPECT_DOUBLE_EQ(first.phi, 0.300);
+  // A turn of 0.4 mrad (below the report's resolution), as counts.
+  const WheelSpeeds turn = inverse_kinematics(kin, {0.0, 0.0, 0.4e-3});
+  for (std::size_t i = 0; i < 4; ++i) c[i] += std::lround(turn[i] * counts_per_mm);
+  const Pose2 turned = odo.update(c, {10.0, 20.0, 0.300});
+  EXPECT_NEAR(turned.phi - 0.300, 0.4e-3, 0.1e-3);  // one count is ~0.09 mrad
+  EXPECT_NEAR(turned.x, 10.0, 0.05);
+  // 2 mm forward (vehicle frame) at that heading.
+  const WheelSpeeds ahead = inverse_kinematics(kin, {2.0, 0.0, 0.0});
+  for (std::size_t i = 0; i < 4; ++i) c[i] += std::lround(ahead[i] * counts_per_mm);
+  const Pose2 moved = odo.update(c, {0, 0, 0});
+  EXPECT_NEAR(moved.x - turned.x, 2.0 * std::cos(turned.phi), 0.1);
+  EXPECT_NEAR(moved.y - turned.y, 2.0 * std::sin(turned.phi), 0.1);
+  // A firmware reset (counts jump by far more than a report period's travel): the report's pose.
+  const Pose2 reset = odo.update({-50000, 0, 0, 0}, {1.0, 2.0, 0.5});
+  EXPECT_DOUBLE_EQ(reset.y, 2.0);
+  EXPECT_DOUBLE_EQ(reset.phi, 0.5);
 }
