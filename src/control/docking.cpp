@@ -282,13 +282,11 @@ Twist2 Docking::tick(double t) {
   };
   auto pos = [](const double* v) { return 0.5 * (v[0] + v[1]); };
   const double sample_var[3] = {per_sample_var_[0], per_sample_var_[1], per_sample_var_[2]};
-  const double prior_var[3] = {prior_carried_[0].var, prior_carried_[1].var,
-                               prior_carried_[2].var};
-  const double stay =
-      std::max(samples_needed(pos_err, cfg_.position_z, cfg_.position_tolerance, pos(prior_var),
-                              pos(sample_var), have),
-               samples_needed(phi_err, cfg_.heading_z, cfg_.heading_tolerance, prior_var[2],
-                              sample_var[2], have));
+  const double prior_var[3] = {prior_carried_[0].var, prior_carried_[1].var, prior_carried_[2].var};
+  const double stay = std::max(samples_needed(pos_err, cfg_.position_z, cfg_.position_tolerance,
+                                              pos(prior_var), pos(sample_var), have),
+                               samples_needed(phi_err, cfg_.heading_z, cfg_.heading_tolerance,
+                                              prior_var[2], sample_var[2], have));
   const double move_cost = (move_time(d, phi_err) + cfg_.command_delay) * sample_rate();
   auto move_after = [&](double more) {
     const double v[3] = {var_after(0, more), var_after(1, more), var_after(2, more)};
@@ -302,7 +300,8 @@ Twist2 Docking::tick(double t) {
   };
   const double now = move_after(0.0);
   double best_later = HUGE_VAL;
-  for (double more = 5.0; more <= 200.0; more += 5.0) best_later = std::min(best_later, move_after(more));
+  for (double more = 5.0; more <= 200.0; more += 5.0)
+    best_later = std::min(best_later, move_after(more));
   const bool move = stay > now && now <= best_later;
   if (move || samples_.size() >= cfg_.max_samples) begin_move(t);
   return {};

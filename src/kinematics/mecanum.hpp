@@ -19,10 +19,10 @@ using mecanum_fw::WheelPosition;
 using WheelSpeeds = std::array<double, 4>;
 
 struct MecanumConfig {
-  double half_base = 150.0;       ///< la, mm (wheel base 300 mm)
-  double half_span = 150.0;       ///< lb, mm (wheel span 300 mm)
-  double wheel_diameter = 100.0;  ///< mm
-  double wheel_limit = 600.0;     ///< mm/s surface speed (datasheet max. speed 0.6 m/s)
+  double half_base = 150.0;        ///< la, mm (wheel base 300 mm)
+  double half_span = 150.0;        ///< lb, mm (wheel span 300 mm)
+  double wheel_diameter = 100.0;   ///< mm
+  double wheel_limit = 600.0;      ///< mm/s surface speed (datasheet max. speed 0.6 m/s)
   double counts_per_rev = 3072.0;  ///< encoder counts per wheel revolution ($3)
   /// Geometric wheel driven by channel i.
   std::array<WheelPosition, 4> order{mecanum_fw::kFrontLeft, mecanum_fw::kFrontRight,
