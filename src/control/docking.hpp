@@ -62,7 +62,8 @@ struct DockingConfig {
   /// most this: the odometry errs by the slip (2 %) and the rollers' sideways
   /// loss (8 %), i.e. <= 0.16 mm on the few samples near the limit. At 0.5 mm /
   /// 0.3 mrad, samples of a correction's last part and its roll-out were lost
-  /// (DockingService sweep: 2 of 150 runs above planned + 1.5 s, and 0 of 150 at 2 mm).
+  /// (`mecanum sim`, 15 scenes x 10 seeds: at 1 mm / 1 mrad 2 of 150 runs above
+  /// planned + 1.5 s, at 2 mm / 2 mrad 0 and 2 of 150 in two repetitions).
   double max_compensation = 2.0;           ///< mm
   double max_compensation_heading = 2e-3;  ///< rad
   /// s after the last moving command before odometry can show rest (radio latency, ramp).
