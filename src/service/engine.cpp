@@ -31,10 +31,12 @@ TrajectoryState rest_state(const Pose2& p) {
 MissionEngine::MissionEngine(const Scene& scene, const EngineConfig& cfg, bool inline_planning)
     : scene_(scene), cfg_(cfg), estimator_(cfg.estimator), link_(cfg.link) {
   controller_ = make_controller(
-      cfg.controller, {cfg.gains, cfg.feedforward_lead, cfg.ki, cfg.integral_limit, cfg.turn_lag}, cfg.thesis);
+      cfg.controller, {cfg.gains, cfg.feedforward_lead, cfg.ki, cfg.integral_limit, cfg.turn_lag},
+      cfg.thesis);
   if (!controller_)
     controller_ = make_controller(
-        "ours", {cfg.gains, cfg.feedforward_lead, cfg.ki, cfg.integral_limit, cfg.turn_lag}, cfg.thesis);
+        "ours", {cfg.gains, cfg.feedforward_lead, cfg.ki, cfg.integral_limit, cfg.turn_lag},
+        cfg.thesis);
   if (!controller_->docks()) {
     // The thesis' trajectories: trapezoidal profiles (no jerk limit) and a
     // stop at every via point (no blending), within the same limits.
