@@ -67,10 +67,10 @@ Outcome dock(const Scene& scene, std::uint64_t seed, service::MissionRequest req
 /// An open hall (6.4 x 4.4 m, no obstacles) with a start and goal drawn from
 /// `seed`: a random heading at both ends, the move `distance` mm long in a
 /// random direction (0: a turn on the spot). Scenes no tuning has seen. The
-/// turn rate within what the wheels can do (600 mm/s over 300 mm: 2 rad/s with
-/// no translation): at the 3 rad/s some shipped scenes allow, a short move with
-/// a large turn is not followed (RMS tracking 7 mm, docking late; not docking's
-/// matter, docs/control.md).
+/// shipped scenes' limits, whose 3 rad/s is more than the wheels can do (600 mm/s
+/// over 300 mm: 2 rad/s with no translation): plans from rest are scaled to fit the
+/// wheels (service/mission_planner.cpp), else a short move with a large turn
+/// would not be followed (RMS tracking 7 mm, docking late).
 Scene open_hall(std::uint64_t seed, double distance) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -87,7 +87,7 @@ Scene open_hall(std::uint64_t seed, double distance) {
       "vehicle_radius: 275\nsafety_margin: 40\nobstacles: []\n"
       "start: {{x: {:.1f}, y: {:.1f}, phi: {:.4f}}}\n"
       "goal: {{x: {:.1f}, y: {:.1f}, phi: {:.4f}}}\n"
-      "limits: {{v: 200, a: 150, omega: 1.5, alpha: 2.0}}\n",
+      "limits: {{v: 200, a: 150, omega: 3.0, alpha: 2.5}}\n",
       seed, sx, sy, kPi * u(rng), gx, gy, kPi * u(rng));
   auto scene = parse_scene(yaml);
   EXPECT_TRUE(scene) << scene.error();
@@ -103,9 +103,8 @@ Scene open_hall(std::uint64_t seed, double distance) {
 // Asserted on every run: reached by docking, <= 1.0 mm, no contact. Not yet
 // on every run (docs/control.md "Measured"): the heading (through the service
 // 10 of 720 runs ended at 0.0020-0.0025 rad with their 99 % bound inside) and
-// the time (720 runs: 5 at 1.55-1.59 s, a third correction; 6 on short moves
-// with a large turn the trajectory times too tightly, 3.4-3.9 s), so
-// these two are counted; the heading is bounded on every run by 0.003 rad.
+// the time (720 runs: 5 at 1.55-1.59 s, a third correction), so these two
+// are counted; the heading is bounded on every run by 0.003 rad.
 TEST(DockingService, TrueFinalErrorBelowTheTrackerNoiseOnScenesAndSeeds) {
   std::vector<Scene> scenes;
   for (const char* name : {"corridor", "demo-hall", "thesis-lab", "untuned-aisles", "untuned-gap",

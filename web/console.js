@@ -256,7 +256,12 @@ function render() {
   drawMarks(st);
   drawSensors(st);
   const fresh = JSON.stringify(st.virtual_obstacles || []);
-  if (fresh !== ui.obstaclesJson) {
+  // A state published before our last change may arrive after its answer: it
+  // must not bring back what was just deleted. Hold our list until the stream
+  // shows it (or 2 s, should another operator have changed it meanwhile).
+  const held = ui.obstaclesHeld;
+  if (held && (fresh === held.json || performance.now() > held.until)) ui.obstaclesHeld = null;
+  if (fresh !== ui.obstaclesJson && !ui.obstaclesHeld) {
     ui.obstaclesJson = fresh;
     ui.obstacles = st.virtual_obstacles || [];
     if (ui.selected >= ui.obstacles.length) ui.selected = -1;
@@ -466,6 +471,7 @@ async function sendObstacles(list) {
   if (r) {
     ui.obstacles = r.obstacles;
     ui.obstaclesJson = JSON.stringify(r.obstacles);
+    ui.obstaclesHeld = { json: ui.obstaclesJson, until: performance.now() + 2000 };
     say(`${r.obstacles.length} virtual obstacles sent`, true);
   }
   drawVirtual();
@@ -523,9 +529,29 @@ document.addEventListener('keydown', (e) => {
 
 // ------------------------------------------------------------ the map's pointer
 
-function hitVirtual(target) {
-  const i = target && target.dataset ? target.dataset.index : undefined;
-  return i === undefined ? -1 : Number(i);
+// The virtual obstacle under world point p (the last drawn first), or -1. By
+// geometry, not by the element under the pointer: the vehicle, its trace or a
+// marker drawn over an obstacle must not make a click on it miss.
+function hitVirtual(p) {
+  const tol = 4 / ui.view.scale;  // a few pixels of slack at the edge
+  for (let i = ui.obstacles.length - 1; i >= 0; --i) {
+    const o = ui.obstacles[i];
+    if (o.type === 'circle') {
+      if (Math.hypot(p.x - o.x, p.y - o.y) <= o.r + tol) return i;
+    } else if (o.points && insidePolygon(p, o.points)) {
+      return i;
+    }
+  }
+  return -1;
+}
+
+function insidePolygon(p, pts) {
+  let inside = false;
+  for (let i = 0, j = pts.length - 1; i < pts.length; j = i++) {
+    const [xi, yi] = pts[i], [xj, yj] = pts[j];
+    if ((yi > p.y) !== (yj > p.y) && p.x < ((xj - xi) * (p.y - yi)) / (yj - yi) + xi) inside = !inside;
+  }
+  return inside;
 }
 
 function moved(o, dx, dy) {
@@ -556,7 +582,7 @@ map.addEventListener('pointerdown', (e) => {
     return;
   }
   if (e.button !== 0) return;
-  const hit = hitVirtual(e.target);
+  const hit = hitVirtual(p);
   if (ui.tool === 'delete') {
     if (hit >= 0) sendObstacles(ui.obstacles.filter((_, i) => i !== hit));
     return;

@@ -46,7 +46,7 @@ MissionEngine::MissionEngine(const Scene& scene, const EngineConfig& cfg, bool i
     cfg_.heading_sweep.enabled = false;
   }
   world_ = std::make_shared<const PlanWorld>(scene_, std::vector<Obstacle>{},
-                                             std::vector<Obstacle>{}, cfg.planner);
+                                             std::vector<Obstacle>{}, cfg.planner, plan_wheels());
   safety_setup();
   // Each job plans in the world it finds when it starts: a later change of
   // the virtual obstacles swaps in a new one and asks again (never mutates).
@@ -765,14 +765,15 @@ Scene with_obstacles(const Scene& base, const std::vector<Obstacle>& extra) {
 
 MissionEngine::PlanWorld::PlanWorld(const Scene& base, const std::vector<Obstacle>& extra,
                                     const std::vector<Obstacle>& detected_obstacles,
-                                    const PlannerOptions& o)
+                                    const PlannerOptions& o,
+                                    const std::optional<MecanumConfig>& wheels)
     : scene(with_obstacles(with_obstacles(base, extra), detected_obstacles)),
       virtual_obstacles(std::make_shared<const std::vector<Obstacle>>(extra)),
       detected(detected_obstacles),
       space(scene),
       lead_in(scene, -0.5 * scene.safety_margin),
       drive(scene, std::min(0.0, kTrackingAllowance - scene.safety_margin)),
-      planner{&scene, &space, &lead_in, &drive, o} {}
+      planner{&scene, &space, &lead_in, &drive, o, wheels} {}
 
 std::shared_ptr<const MissionEngine::PlanWorld> MissionEngine::plan_world() const {
   std::lock_guard lock(world_mutex_);  // held for a pointer copy only
@@ -861,7 +862,8 @@ CommandResult MissionEngine::set_virtual_obstacles(const std::vector<Obstacle>& 
   using K = CommandResult::Kind;
   if (const auto [field, why] = validate_obstacles(obstacles, t); !field.empty())
     return result(K::kInvalid, fmt::format("{}: {}", field, why), field);
-  auto w = std::make_shared<const PlanWorld>(scene_, obstacles, world_->detected, cfg_.planner);
+  auto w = std::make_shared<const PlanWorld>(scene_, obstacles, world_->detected, cfg_.planner,
+                                             plan_wheels());
   {
     std::lock_guard lock(world_mutex_);
     world_ = w;

@@ -281,7 +281,8 @@ class MissionEngine {
   /// pointer, so a planner running on the worker keeps the snapshot it took.
   struct PlanWorld {
     PlanWorld(const Scene& base, const std::vector<Obstacle>& extra,
-              const std::vector<Obstacle>& detected, const PlannerOptions& o);
+              const std::vector<Obstacle>& detected, const PlannerOptions& o,
+              const std::optional<MecanumConfig>& wheels);
     PlanWorld(const PlanWorld&) = delete;
     PlanWorld& operator=(const PlanWorld&) = delete;
     Scene scene;
@@ -292,6 +293,11 @@ class MissionEngine {
   };
   /// The world a plan job starts with (any thread).
   [[nodiscard]] std::shared_ptr<const PlanWorld> plan_world() const;
+  /// The wheels plans from rest must fit (none for the thesis' baseline, which plans as it did).
+  [[nodiscard]] std::optional<MecanumConfig> plan_wheels() const {
+    if (cfg_.controller == "thesis") return std::nullopt;
+    return cfg_.kinematics;
+  }
   /// Field and why, or two empty strings.
   [[nodiscard]] std::pair<std::string, std::string> validate_obstacles(
       const std::vector<Obstacle>& obstacles, double t) const;

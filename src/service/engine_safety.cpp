@@ -111,8 +111,8 @@ std::vector<Obstacle> MissionEngine::current_detected(Vec2 vehicle) const {
 }
 
 void MissionEngine::swap_world(std::vector<Obstacle> detected) {
-  auto w =
-      std::make_shared<const PlanWorld>(scene_, *world_->virtual_obstacles, detected, cfg_.planner);
+  auto w = std::make_shared<const PlanWorld>(scene_, *world_->virtual_obstacles, detected,
+                                             cfg_.planner, plan_wheels());
   std::lock_guard lock(world_mutex_);
   world_ = std::move(w);
 }

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "core/frames.hpp"
 #include "planning/clearance.hpp"
 
 namespace mecanum::service {
@@ -23,6 +24,20 @@ std::string trajectory_collision(const Trajectory& traj, const ConfigurationSpac
       return fmt::format("at ({:.0f}, {:.0f}): {}", p.x, p.y, space.explain(p));
   }
   return {};
+}
+
+/// How many times more than the wheels' surface speed limit the trajectory asks
+/// for at its worst (sampled every 20 ms); 1 when it stays within it.
+double wheel_demand(const Trajectory& traj, const MecanumConfig& kinematics) {
+  double worst = 0;
+  const int n = std::max(1, static_cast<int>(std::ceil(traj.duration() / 0.02)));
+  for (int k = 0; k <= n; ++k) {
+    const TrajectoryState st = traj.at(traj.duration() * k / n);
+    const Twist2 body = world_to_vehicle(st.pose, st.velocity);
+    const double scale = saturation_scale(kinematics, body);
+    worst = std::max(worst, scale > 0 ? 1.0 / scale : 1e9);
+  }
+  return worst;
 }
 
 PlanOutcome MissionPlanner::operator()(const PlanJob& job, const TerminationCondition& stop) const {
@@ -82,6 +97,26 @@ PlanOutcome MissionPlanner::operator()(const PlanJob& job, const TerminationCond
     return done();
   }
   const bool moving = job.from.velocity.linear().norm() > 1e-6;
+  // The scene's limits hold per axis; a short move with a big turn can ask the
+  // wheels for more than they have together (translation and rotation share
+  // one surface speed): the firmware would scale the command down and the
+  // vehicle fall behind. From rest, plan it again with the limits scaled so
+  // the wheels keep 10 % in reserve for the feedback (time scaling: v and
+  // omega by 1/k, accelerations by 1/k^2, jerk by 1/k^3).
+  if (wheels && !moving && std::abs(job.from.velocity.omega) < 1e-9) {
+    constexpr double kReserve = 0.9;
+    MecanumConfig reserved = *wheels;
+    reserved.wheel_limit *= kReserve;
+    if (const double k = wheel_demand(*traj, reserved); k > 1.0 + 1e-9 && k < 1e3) {
+      req.limits.v /= k;
+      req.limits.omega /= k;
+      req.limits.a /= k * k;
+      req.limits.alpha /= k * k;
+      req.limits.jerk /= k * k * k;
+      for (double& v : req.segment_speed) v /= k;
+      if (auto slower = plan_trajectory(req)) traj = std::move(slower);
+    }
+  }
   if (const std::string c = trajectory_collision(*traj, *lead_in_space, *drive_space); !c.empty()) {
     if (moving) {
       out.needs_rest = true;

@@ -3,6 +3,9 @@
 // the via points to the goal, and the time-optimal trajectory along it that
 // starts with the start state's velocity. Pure: same job, same outcome.
 
+#include <optional>
+
+#include "kinematics/mecanum.hpp"
 #include "planning/cspace.hpp"
 #include "planning/planner.hpp"
 #include "planning/scene.hpp"
@@ -20,6 +23,10 @@ struct MissionPlanner {
   /// path) must stay inside: the radius plus the tracking allowance.
   const ConfigurationSpace* drive_space = nullptr;
   PlannerOptions options;
+  /// The wheels a plan from rest must stay within (their surface speed limit):
+  /// the scene's limits hold per axis, the wheels share one limit between them.
+  /// None: the scene's limits only (the thesis' baseline plans as it did).
+  std::optional<MecanumConfig> wheels{};
 
   PlanOutcome operator()(const PlanJob& job, const TerminationCondition& stop = {}) const;
 };
