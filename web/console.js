@@ -466,15 +466,34 @@ async function sendGoal(goal) {
   if (r) { ui.via = []; updateVia(); say(`mission ${r.id} accepted`, true); }
 }
 
-async function sendObstacles(list) {
-  const r = await api('PUT', 'api/obstacles', list);
-  if (r) {
-    ui.obstacles = r.obstacles;
-    ui.obstaclesJson = JSON.stringify(r.obstacles);
-    ui.obstaclesHeld = { json: ui.obstaclesJson, until: performance.now() + 2000 };
-    say(`${r.obstacles.length} virtual obstacles sent`, true);
-  }
+// Edits show at once and go to the service one after the other: a second
+// edit made before the first one's answer (a quick double delete) builds on
+// the first, instead of sending back what the first had just removed.
+let obstaclesQueue = Promise.resolve();
+let obstaclesSent = 0;
+function holdObstacles(list, ms) {
+  ui.obstacles = list;
+  ui.obstaclesJson = JSON.stringify(list);
+  ui.obstaclesHeld = { json: ui.obstaclesJson, until: performance.now() + ms };
+  if (ui.selected >= ui.obstacles.length) ui.selected = -1;
   drawVirtual();
+}
+function sendObstacles(list) {
+  const seq = ++obstaclesSent;
+  holdObstacles(list, 10000);  // bounded: a service that never answers must not freeze the list
+  obstaclesQueue = obstaclesQueue.then(async () => {
+    const r = await api('PUT', 'api/obstacles', list);
+    if (seq !== obstaclesSent) return;  // a newer edit is on its way
+    if (r) {
+      holdObstacles(r.obstacles, 2000);
+      say(`${r.obstacles.length} virtual obstacles sent`, true);
+    } else {
+      // Refused: the service's set stands; the next state shows it.
+      ui.obstaclesHeld = null;
+      ui.obstaclesJson = '';
+    }
+  });
+  return obstaclesQueue;
 }
 
 function updateVia() {

@@ -311,13 +311,18 @@ async function main() {
     /saved to/.test(saidSaved) && savedLoads.ok && hasBoth(saved), `${saidSaved}; ${savedLoads.detail}`);
   check('"download scene" gives a scene file that loads and holds the obstacles', downLoads.ok && hasBoth(down),
     `${download.suggestedFilename()}, ${down.length} bytes; ${downLoads.detail}`);
-  // Delete: click each; the service's set empties.
+  // Delete: click one, then the other before the first answer is back (the PUTs are held
+  // 300 ms on their way): the second edit must build on the first, not send it back.
   await page.click('button[data-tool="delete"]');
+  const slowPut = async (route) => { await new Promise((r) => setTimeout(r, 300)); await route.continue(); };
+  await page.route('**/api/obstacles', slowPut);
   await clickWorld(page, movedC.x, movedC.y);
-  await waitState((s) => s.virtual_obstacles.length === 1, 3000, 'circle deleted');
   await clickWorld(page, rc.x + 100, rc.y);
-  await waitState((s) => s.virtual_obstacles.length === 0, 3000, 'rectangle deleted');
-  check('deleting circles and rectangles reaches the service', (await obstacles()).length === 0);
+  await waitState((s) => s.virtual_obstacles.length === 0, 5000, 'both deleted');
+  await page.unroute('**/api/obstacles', slowPut);
+  // The console's own list agrees once the stream has caught up.
+  await page.waitForFunction(() => window.mecanum.obstacles.length === 0, null, { timeout: 3000 });
+  check('deleting a circle and a rectangle in quick succession reaches the service', (await obstacles()).length === 0);
   await page.click('button[data-tool="goal"]');
   // Refusals: each shows the server's own message.
   const refusals = [];
