@@ -337,6 +337,15 @@ TEST(Online, JerkLimitedFromRandomMovingStates) {
                mecanum::testing::kSanitized ? 0.75 : 0.995);
 }
 
+// Whether an element of the trajectory's lead-in (the part before the
+// straight run to the goal) satisfies pred.
+template <class Pred>
+bool lead_in_has(const Trajectory& tr, Pred pred) {
+  for (const auto& e : tr.path().elements())
+    if (e.s0 < tr.lead_in_length() && pred(e)) return true;
+  return false;
+}
+
 TEST(Online, HairpinBrakesOnACurveTowardTheGoal) {
   // 200 mm/s along +x, goal 600 mm behind and 400 mm to the left: braking on a
   // curve that bends left lands the stop nearer the goal than braking straight.
@@ -346,10 +355,9 @@ TEST(Online, HairpinBrakesOnACurveTowardTheGoal) {
   ASSERT_TRUE(tr);
   const double base = brake_then_plan(r);
   EXPECT_LT(tr->duration(), base * (1 - 1e-6));
-  bool bends = false;  // the lead-in (up to the stop) contains a curve
-  for (const auto& e : tr->path().elements())
-    bends |= e.s0 < tr->lead_in_length() && e.kind != PathElement::Kind::kLine;
-  EXPECT_TRUE(bends);
+  // The lead-in (up to the stop) contains a curve.
+  EXPECT_TRUE(
+      lead_in_has(*tr, [](const PathElement& e) { return e.kind != PathElement::Kind::kLine; }));
   EXPECT_GT(tr->at(tr->duration() / 4).pose.y, 0.0) << "bends toward the goal's side";
   std::printf("  hairpin (trapezoid): %.5f s, braking straight first %.5f s\n", tr->duration(),
               base);
@@ -404,10 +412,9 @@ TEST(Online, JerkLimitedSlowStartBendsItsBrakingTowardTheGoal) {
   ASSERT_TRUE(tr);
   const double base = brake_then_plan(r);
   EXPECT_LT(tr->duration(), base * (1 - 1e-8));
-  bool bends = false;  // the lead-in (up to the stop) is a curve
-  for (const auto& e : tr->path().elements())
-    bends |= e.s0 < tr->lead_in_length() && e.kind == PathElement::Kind::kClothoid;
-  EXPECT_TRUE(bends);
+  // The lead-in (up to the stop) is a clothoid.
+  EXPECT_TRUE(lead_in_has(
+      *tr, [](const PathElement& e) { return e.kind == PathElement::Kind::kClothoid; }));
   expect_within(scan(*tr, r.limits, r.limits.v, r.limits.omega, 20000, 1e-9), r.limits,
                 "slow start");
   std::printf("  slow start (jerk %g): %.9f s, braking straight first %.9f s\n", r.limits.jerk,

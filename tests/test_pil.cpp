@@ -163,21 +163,33 @@ TEST(Pil, AvrBinaryDrivesLikeTheHostCoreAndItsOdometryIsTrue) {
   EXPECT_NEAR(avr.vehicle().body_twist().vx, 0.0, 1e-6);
 }
 
-// A whole scene on the real binary through the vehicle service (the same code
-// as `mecanum serve --sim --firmware ELF`), with the default noisy world:
-// the goal metrics of the host-compiled core.
+// The scene's goal as one mission on the real binary through the vehicle service (the same
+// code as `mecanum serve --sim --firmware ELF`), in the default noisy world; the rig stays
+// for the test's own checks of the truth.
+struct BinaryRun {
+  mecanum::testing::ServiceRig rig;
+  service::MissionInfo mission;
+  explicit BinaryRun(const Scene& scene)
+      : rig(scene, 1, false, 1e9, {}, [](WorldConfig& w) { w.vehicle.firmware_elf = kElf; }) {
+    rig.start();
+    const auto r = rig.svc().submit({scene.goal, {}});
+    EXPECT_TRUE(r.ok()) << r.message;
+    if (r.ok()) mission = rig.wait_mission(r.mission_id);
+    rig.svc().shutdown();
+  }
+};
+
+// A whole scene on the real binary through the vehicle service: the goal
+// metrics of the host-compiled core.
 TEST(Pil, ServiceDrivesASceneToTheGoalOnTheRealBinary) {
   using namespace mecanum::testing;
   // With the scene's sonars: the binary's driver talks to them over its pin-level bus.
   const Scene scene = load_test_scene("thesis-lab");
   const auto outline = ConfigurationSpace::vehicle_outline(scene);
   const auto wall0 = std::chrono::steady_clock::now();
-  ServiceRig rig(scene, 1, false, 1e9, {}, [](WorldConfig& w) { w.vehicle.firmware_elf = kElf; });
-  rig.start();
-  const auto r = rig.svc().submit({scene.goal, {}});
-  ASSERT_TRUE(r.ok()) << r.message;
-  const auto m = rig.wait_mission(r.mission_id);
-  rig.svc().shutdown();
+  BinaryRun run(scene);
+  mecanum::testing::ServiceRig& rig = run.rig;
+  const auto& m = run.mission;
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   ASSERT_EQ(m.status, service::MissionStatus::kReached) << m.end_reason;
@@ -191,8 +203,7 @@ TEST(Pil, ServiceDrivesASceneToTheGoalOnTheRealBinary) {
   double sum = 0;
   long n = 0;
   for (const auto& s : rig.svc().log()) {
-    if (!s.truth || s.tick.mode != service::Mode::kMoving || s.tick.mission != r.mission_id)
-      continue;
+    if (!s.truth || s.tick.mode != service::Mode::kMoving || s.tick.mission != m.id) continue;
     sum += (s.truth->position() - s.tick.reference.position()).norm_sq();
     ++n;
   }
@@ -254,12 +265,9 @@ TEST(PilSonar, AWallPutDownAcrossThePathStopsTheVehicleOnTheRealBinary) {
   wall.appear = 4.0;
   wall.vanish = 22.0;
   scene.dynamic_obstacles.push_back(wall);
-  ServiceRig rig(scene, 1, false, 1e9, {}, [](WorldConfig& w) { w.vehicle.firmware_elf = kElf; });
-  rig.start();
-  const auto r = rig.svc().submit({scene.goal, {}});
-  ASSERT_TRUE(r.ok()) << r.message;
-  const auto m = rig.wait_mission(r.mission_id);
-  rig.svc().shutdown();
+  BinaryRun run(scene);
+  mecanum::testing::ServiceRig& rig = run.rig;
+  const auto& m = run.mission;
   ASSERT_EQ(m.status, service::MissionStatus::kReached) << m.end_reason;
   const TruthSample end = rig.last_truth();
   EXPECT_LE((end.pose.position() - scene.goal.position()).norm(), 5.0);

@@ -18,6 +18,10 @@
 namespace mecanum {
 namespace {
 
+/// The elements before the rest of a point-to-point path, on the stack: a
+/// lead line, a back line at a cusp, up to 4 turn elements, the exit line.
+using LeadElements = std::array<PathElement, 7>;
+
 /// How far above the limits a start state may be (estimates, rounding); it is
 /// braked down at the limits. More is a request error.
 constexpr double kOverLimit = 0.01;
@@ -199,31 +203,11 @@ class OnlinePlanner {
     std::optional<Translation> ahead;
     if (along > 0.0 && std::abs(across) <= 1e-9 * along) ahead = straight();
     if (ahead) pick = Pick::kStraight, best_t = ahead->s.duration();
-    // A coarse grid of turning speeds, then golden-section refinement around
-    // the best one (duration is smooth in w where the geometry is feasible).
-    static constexpr double kGrid[] = {1.0, 0.5, 0.2};
-    double best_w = -1.0, best_wt = kInf;
-    auto eval = [&](double w) {
-      const double t = turn_time(w);
-      if (t < best_wt) best_wt = t, best_w = w;
-      return t;
-    };
-    double grid_t[std::size(kGrid)];
-    if (wmax_ > 1e-6 * lim_.v)
-      for (std::size_t i = 0; i < std::size(kGrid); ++i) grid_t[i] = eval(kGrid[i] * wmax_);
-    if (best_w > 0.0) {
-      // Bracket the optimum by the best grid point's neighbours (below the
-      // lowest grid speed: half of it) and refine from the three best known.
-      constexpr int kN = std::size(kGrid);
-      int i = 0;
-      while (i + 1 < kN && kGrid[i] * wmax_ != best_w) ++i;
-      const double hi = i > 0 ? kGrid[i - 1] * wmax_ : best_w;
-      const double lo = i + 1 < kN ? kGrid[i + 1] * wmax_ : 0.5 * best_w;
-      const int j1 = i == 0 ? 1 : i == kN - 1 ? kN - 2 : i - 1;
-      const int j2 = i == 0 ? 2 : i == kN - 1 ? kN - 3 : i + 1;
-      brent_minimum(eval, lo, hi, best_w, best_wt, kGrid[j1] * wmax_, grid_t[j1], kGrid[j2] * wmax_,
-                    grid_t[j2], kTurnSteps);  // eval keeps the best probe in best_w
-      if (best_wt < best_t) pick = Pick::kTurn, best_t = best_wt;
+    double best_w = -1.0;
+    if (wmax_ > 1e-6 * lim_.v) {
+      double turn_t;
+      std::tie(best_w, turn_t) = fastest_speed([&](double w) { return turn_time(w); }, wmax_);
+      if (best_w > 0.0 && turn_t < best_t) pick = Pick::kTurn, best_t = turn_t;
     }
     double rev_w = -1.0;
     if (lim_.j > 0.0 && along < ramp_length(0.0)) {
@@ -231,26 +215,10 @@ class OnlinePlanner {
       // zero speed, the turning speed searched like the turn's. (Behind the
       // point where braking straight would stop, not only behind the start:
       // a goal a few mm ahead of a fast start is still reached by coming back.)
-      const double vmax = std::min(lim_.v, cap0_);
-      double rev_t = kInf, grid_r[std::size(kGrid)];
-      auto rev_eval = [&](double w) {
-        const double t = reverse_time(w);
-        if (t < rev_t) rev_t = t, rev_w = w;
-        return t;
-      };
-      for (std::size_t i = 0; i < std::size(kGrid); ++i) grid_r[i] = rev_eval(kGrid[i] * vmax);
-      if (rev_w > 0.0) {
-        constexpr int kN = std::size(kGrid);
-        int i = 0;
-        while (i + 1 < kN && kGrid[i] * vmax != rev_w) ++i;
-        const double hi = i > 0 ? kGrid[i - 1] * vmax : rev_w;
-        const double lo = i + 1 < kN ? kGrid[i + 1] * vmax : 0.5 * rev_w;
-        const int j1 = i == 0 ? 1 : i == kN - 1 ? kN - 2 : i - 1;
-        const int j2 = i == 0 ? 2 : i == kN - 1 ? kN - 3 : i + 1;
-        brent_minimum(rev_eval, lo, hi, rev_w, rev_t, kGrid[j1] * vmax, grid_r[j1],
-                      kGrid[j2] * vmax, grid_r[j2], kTurnSteps);
-        if (rev_t < best_t) pick = Pick::kReverse, best_t = rev_t;
-      }
+      double rev_t;
+      std::tie(rev_w, rev_t) =
+          fastest_speed([&](double w) { return reverse_time(w); }, std::min(lim_.v, cap0_));
+      if (rev_w > 0.0 && rev_t < best_t) pick = Pick::kReverse, best_t = rev_t;
     }
     double curve_theta = 0.0, curve_side = 0.0;
     const double t_cusp = cusp_time();
@@ -528,6 +496,34 @@ class OnlinePlanner {
     r.back = r.b.state().p - r.out;
     return r;
   }
+  /// The fastest speed in (0, vmax] for a candidate whose duration at speed w
+  /// is duration(w): a coarse grid, then Brent refinement around its best
+  /// point, bracketed by the best grid point's neighbours (below the lowest
+  /// grid speed: half of it) and seeded with the three best known (duration
+  /// is smooth in w where the geometry is feasible). {w, duration}; w < 0:
+  /// no grid speed was feasible.
+  template <class Duration>
+  std::pair<double, double> fastest_speed(Duration&& duration, double vmax) const {
+    static constexpr double kGrid[] = {1.0, 0.5, 0.2};
+    constexpr int kN = std::size(kGrid);
+    double best_w = -1.0, best_t = kInf, grid_t[kN];
+    auto eval = [&](double w) {  // keeps the best probe, also Brent's
+      const double t = duration(w);
+      if (t < best_t) best_t = t, best_w = w;
+      return t;
+    };
+    for (int i = 0; i < kN; ++i) grid_t[i] = eval(kGrid[i] * vmax);
+    if (best_w <= 0.0) return {best_w, best_t};
+    int i = 0;
+    while (i + 1 < kN && kGrid[i] * vmax != best_w) ++i;
+    const double hi = i > 0 ? kGrid[i - 1] * vmax : best_w;
+    const double lo = i + 1 < kN ? kGrid[i + 1] * vmax : 0.5 * best_w;
+    const int j1 = i == 0 ? 1 : i == kN - 1 ? kN - 2 : i - 1;
+    const int j2 = i == 0 ? 2 : i == kN - 1 ? kN - 3 : i + 1;
+    brent_minimum(eval, lo, hi, best_w, best_t, kGrid[j1] * vmax, grid_t[j1], kGrid[j2] * vmax,
+                  grid_t[j2], kTurnSteps);
+    return {best_w, best_t};
+  }
   /// Duration of the reversal candidate at speed w (point to point: closed
   /// forms; with via points: the built candidate).
   double reverse_time(double w) const {
@@ -540,13 +536,35 @@ class OnlinePlanner {
     if (!tn) return kInf;
     return t_reset_ + ramp_time(w1_, -w, lim_) + tn->first / w + exit_time(tn->second, w);
   }
+  /// Point to point after a turn toward the target (from turn() and
+  /// reverse()): constant speed w through the turn, then one 1-D profile on
+  /// the exit line (what turn_time/reverse_time evaluated), without the
+  /// general pass. `lead` holds n elements up to the turn's end, b the
+  /// profile up to the turn's start.
+  std::optional<Translation> exit_to_target(LeadElements& lead, std::size_t n, const Turn& tn,
+                                            MotionProfile::Builder b, double w,
+                                            double lead_in) const {
+    auto line =
+        time_optimal_profile(tn.exit_length, w, 0.0, {std::min(lim_.v, cap0_), lim_.a, lim_.j});
+    if (!line) return std::nullopt;
+    PathElement exit = lead_line(tn.exit_length);
+    exit.start = tn.join;
+    exit.dir = tn.exit_dir;
+    exit.speed_cap = cap0_;
+    lead[n++] = exit;
+    Path path = Path::joined(start_, std::span(lead.data(), n), Path{}, req_.to.position());
+    b.cruise(tn.length / w);
+    b.append(*line);
+    const double length = path.length();
+    return Translation{std::move(path), b.finish({length, 0.0, 0.0}), lead_in};
+  }
   std::optional<Translation> reverse(double w) const {
     Reversal r = reversal(w);
     if (!(r.out > 0.0 && r.back > 0.0)) return std::nullopt;
     const Vec2 C = start_ + u_ * r.out, S = C - u_ * r.back;
     auto tn = turn_toward(S, -u_, target_, w, req_.limits);
     if (!tn) return std::nullopt;
-    std::array<PathElement, 7> lead;
+    LeadElements lead;
     std::size_t n = 0;
     lead[n++] = lead_line(r.out);
     PathElement back = lead_line(r.back);
@@ -559,21 +577,7 @@ class OnlinePlanner {
       lead[n++] = tn->elements[i];
     }
     const double s_turn = r.out + r.back, lead_in = s_turn + tn->length;
-    if (req_.via.empty()) {
-      auto line =
-          time_optimal_profile(tn->exit_length, w, 0.0, {std::min(lim_.v, cap0_), lim_.a, lim_.j});
-      if (!line) return std::nullopt;
-      PathElement exit = lead_line(tn->exit_length);
-      exit.start = tn->join;
-      exit.dir = tn->exit_dir;
-      exit.speed_cap = cap0_;
-      lead[n++] = exit;
-      Path path = Path::joined(start_, std::span(lead.data(), n), Path{}, req_.to.position());
-      r.b.cruise(tn->length / w);
-      r.b.append(*line);
-      const double length = path.length();
-      return Translation{std::move(path), r.b.finish({length, 0.0, 0.0}), lead_in};
-    }
+    if (req_.via.empty()) return exit_to_target(lead, n, *tn, std::move(r.b), w, lead_in);
     auto rest = rest_from(tn->join, false);
     if (!rest) return std::nullopt;
     Path path = Path::joined(start_, std::span(lead.data(), n), *rest, req_.to.position());
@@ -591,32 +595,14 @@ class OnlinePlanner {
     const Vec2 S = start_ + u_ * d;
     auto tn = turn_toward(S, u_, target_, w, req_.limits);
     if (!tn) return std::nullopt;
-    // Lead line, up to 4 turn elements, the exit line (no heap for these).
-    std::array<PathElement, 6> lead;
+    LeadElements lead;
     std::size_t n = 0;
     if (d > 0.0) lead[n++] = lead_line(d);
     for (int i = 0; i < tn->count; ++i) {
       tn->elements[i].speed_cap = cap0_;
       lead[n++] = tn->elements[i];
     }
-    if (req_.via.empty()) {
-      // Point to point: constant speed through the turn, one 1-D profile on
-      // the exit line (what turn_time evaluated), without the general pass.
-      auto line =
-          time_optimal_profile(tn->exit_length, w, 0.0, {std::min(lim_.v, cap0_), lim_.a, lim_.j});
-      if (!line) return std::nullopt;
-      PathElement exit = lead_line(tn->exit_length);
-      exit.start = tn->join;
-      exit.dir = tn->exit_dir;
-      exit.speed_cap = cap0_;
-      lead[n++] = exit;
-      Path path = Path::joined(start_, std::span(lead.data(), n), Path{}, req_.to.position());
-      MotionProfile::Builder b = prefix(w);
-      b.cruise(tn->length / w);
-      b.append(*line);
-      const double length = path.length();
-      return Translation{std::move(path), b.finish({length, 0.0, 0.0}), d + tn->length};
-    }
+    if (req_.via.empty()) return exit_to_target(lead, n, *tn, prefix(w), w, d + tn->length);
     auto rest = rest_from(tn->join, false);
     if (!rest) return std::nullopt;
     Path path = Path::joined(start_, std::span(lead.data(), n), *rest, req_.to.position());
@@ -628,8 +614,8 @@ class OnlinePlanner {
   /// Point to point after a stop at `stop` (where `lead[0, n)` ends, reached
   /// at rest by `b`): the straight line from there to the goal from rest, a
   /// closed-form 1-D profile (no speed pass over a one-line path).
-  Translation rest_to_goal(std::array<PathElement, 6>& lead, std::size_t n,
-                           MotionProfile::Builder b, Vec2 stop) const {
+  Translation rest_to_goal(LeadElements& lead, std::size_t n, MotionProfile::Builder b,
+                           Vec2 stop) const {
     const Vec2 goal = req_.to.position();
     double s_stop = 0.0;
     for (std::size_t i = 0; i < n; ++i) s_stop += lead[i].length;
@@ -656,7 +642,7 @@ class OnlinePlanner {
     const double d = pre.state().p;
     const Vec2 S = start_ + u_ * d;
     if (req_.via.empty()) {
-      std::array<PathElement, 6> lead;
+      LeadElements lead;
       std::size_t n = 0;
       if (d > 0.0) lead[n++] = lead_line(d);
       return rest_to_goal(lead, n, std::move(pre), S);
@@ -786,7 +772,7 @@ class OnlinePlanner {
   struct Curved {
     Vec2 stop;
     MotionProfile brake;
-    std::array<PathElement, 6> el;
+    LeadElements el;
     std::size_t n = 0;
   };
   std::optional<Curved> curved(double theta, double side) const {
