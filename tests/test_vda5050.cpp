@@ -295,6 +295,14 @@ std::string action_status(const json& state, bool v3, const std::string& id) {
   return "";
 }
 
+// Whether the state carries an error that names the order (how a rejection is answered).
+bool references_order(const json& state, const std::string& order_id) {
+  for (const auto& e : state["errors"])
+    for (const auto& r : e.value("errorReferences", json::array()))
+      if (r["referenceKey"] == "orderId" && r["referenceValue"] == order_id) return true;
+  return false;
+}
+
 double true_speed(const TruthSample& s) {
   return std::hypot(s.twist.vx, s.twist.vy);
 }
@@ -612,6 +620,13 @@ TEST_P(Vda, PauseHoldsTheVehicleAndResumeFinishesTheOrder) {
   ASSERT_TRUE(rig_->wait_for([&](const service::ServiceState& s) { return s.t > rs2 + 0.5; }, 5));
   EXPECT_LT((rig_->last_truth().pose.position() - held.position()).norm(), 3.0);
   EXPECT_EQ(fleet_->state()["orderUpdateId"], 0);
+  // What is invalid is answered at once, also while paused: another order (o1 is active).
+  fleet_->send("order", order("o7", 0, {node("n0", 0, -1.6, -1.1)}, json::array()));
+  ASSERT_TRUE(fleet_->wait_state(
+      [](const json& s) { return references_order(s, "o7") && s["paused"].get<bool>(); }, 5))
+      << "a new order while paused got no answer: " << fleet_->state().dump();
+  EXPECT_EQ(fleet_->state()["orderUpdateId"], 0);
+  EXPECT_LT((rig_->last_truth().pose.position() - held.position()).norm(), 3.0);
   fleet_->send("instantActions", instant("p2", "stopPause"));
   ASSERT_TRUE(fleet_->wait_state(
       [&](const json& s) {
@@ -644,13 +659,6 @@ TEST_P(Vda, BrokenOrUnreachableOrdersAreRejectedWithoutMotion) {
   ASSERT_TRUE(rig_->wait_for([&](const service::ServiceState& s) { return s.t > rs + 0.5; }, 5));
   for (const auto& t : rig_->truth())
     EXPECT_LT((t.pose.position() - before.position()).norm(), 2.0);
-}
-
-bool references_order(const json& state, const std::string& order_id) {
-  for (const auto& e : state["errors"])
-    for (const auto& r : e.value("errorReferences", json::array()))
-      if (r["referenceKey"] == "orderId" && r["referenceValue"] == order_id) return true;
-  return false;
 }
 
 TEST_P(Vda, EveryRejectedOrderIsAnsweredAtOnceEvenWithTheErrorListFull) {
@@ -716,6 +724,22 @@ TEST_P(VdaBlocked, ABlockedVehicleShowsTheFieldViolationAndAnswersEveryOrder) {
       30))
       << fleet_->state().dump();
   EXPECT_LT(rig_->last_truth().pose.x, -300.0 - 275.0) << "stopped before the box";
+  // Held before the box, it is not driving (the hold's small corrections do not count): no
+  // state over 2 s (16 s simulated, inside the 60 s the way is retried) says so while the true
+  // vehicle rests there (neither moving nor turning: the heading sweep may turn it). (It flipped: 2
+  // of the first 5 said driving.)
+  int held_driving = 0;
+  fleet_->wait_state(
+      [&](const json& s) {
+        const Twist2 v = rig_->last_truth().twist;
+        const bool at_rest = std::hypot(v.vx, v.vy) < 5.0 && std::abs(v.omega) < 0.01;
+        if (s["safetyState"]["fieldViolation"].get<bool>() && at_rest)
+          held_driving += s["driving"].get<bool>() ? 1 : 0;
+        return false;
+      },
+      2);
+  EXPECT_EQ(held_driving, 0);
+  EXPECT_FALSE(fleet_->state()["driving"].get<bool>()) << fleet_->state().dump();
   for (int i = 0; i < 3; ++i) {
     const std::string id = "o" + std::to_string(i + 2);
     fleet_->send("order", order(id, 0, {node("n0", 0, -2.2, 0.0)}, json::array()));

@@ -201,12 +201,6 @@ void VdaAdapter::on_order(const std::string& payload) {
     return;
   }
   Order o = std::move(parsed).value();
-  if (paused_) {
-    // The engine would start driving a new mission at once: keep the newest order until
-    // stopPause (it is judged then, against the state the vehicle is in then).
-    deferred_order_ = payload;
-    return;
-  }
   const service::ServiceState& s = *snapshot_;
   const auto ref = [&](std::vector<std::pair<std::string, std::string>> more = {}) {
     more.insert(more.begin(), {"orderId", o.order_id});
@@ -271,6 +265,13 @@ void VdaAdapter::on_order(const std::string& payload) {
     return;
   }
 
+  if (paused_) {
+    // Valid so far, but the engine would start driving a new mission at once: keep the newest
+    // such order until stopPause (judged again then, against the state the vehicle is in then).
+    // What is invalid now was rejected above, at once.
+    deferred_order_ = payload;
+    return;
+  }
   // Accepted so far: build the new graph and the mission, then commit only if the engine agrees.
   auto old_nodes = nodes_;
   const std::string prev_last = last_node_id_;
