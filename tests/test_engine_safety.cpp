@@ -225,6 +225,20 @@ TEST(EngineSafety, ASonarThatDiesStopsTravelInItsDirection) {
       << r.events();
   r.run(1.0);
   EXPECT_LT(r.l.truth_speed.back(), 1.0);
+  // Held where it stopped: the plans from rest it tries while blocked all need
+  // the front sensor and none is taken (no creeping forward a few mm a time).
+  const auto& x = r.l.truth;
+  const auto& tt = r.l.truth_t;
+  std::optional<Vec2> rest;
+  double drift = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (tt[i] < 8.0) continue;  // 2 s after the sensor died: braked, at rest
+    if (!rest) rest = x[i].position();
+    drift = std::max(drift, (x[i].position() - *rest).norm());
+  }
+  ASSERT_TRUE(rest);
+  EXPECT_LT(drift, 3.0) << r.events();
+  EXPECT_GE(st.safety.replans, 2) << "it kept looking for another way";
 }
 
 TEST(EngineSafety, WithoutSonarsNothingChangesAndAWarningSaysSo) {

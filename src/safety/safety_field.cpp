@@ -78,6 +78,15 @@ const Track* meets_while_stopping(const SafetyFieldConfig& cfg, const FieldInput
 
 }  // namespace
 
+const SonarView* responsible_sonar(const std::vector<SonarView>& sonars, double travel) {
+  const SonarView* nearest = nullptr;
+  for (const SonarView& s : sonars)
+    if (!nearest || std::abs(angle_diff(travel, s.mount.mount.phi)) <
+                        std::abs(angle_diff(travel, nearest->mount.mount.phi)))
+      nearest = &s;
+  return nearest;
+}
+
 SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
                         const std::vector<ObstaclePoint>& points,
                         const std::vector<SonarView>& sonars,
@@ -107,15 +116,14 @@ SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
   }
   // The sensors responsible for this direction (vehicle frame).
   const double alpha = wrap_angle(u.angle() - in.pose.phi);
-  const SonarView* nearest = nullptr;
+  const SonarView* nearest = responsible_sonar(sonars, alpha);
   bool seen = false;
-  for (const SonarView& s : sonars) {
-    const double off = std::abs(angle_diff(alpha, s.mount.mount.phi));
-    if (!nearest || off < std::abs(angle_diff(alpha, nearest->mount.mount.phi))) nearest = &s;
-    if (s.sees() && off <= 0.5 * s.mount.fov) seen = true;
-  }
+  for (const SonarView& s : sonars)
+    if (s.sees() && std::abs(angle_diff(alpha, s.mount.mount.phi)) <= 0.5 * s.mount.fov)
+      seen = true;
   if (nearest && !nearest->sees()) {
     out.free_distance = 0;
+    out.sensor_failed = true;
     out.reason = fmt::format("sonar 0x{:02x} {} (fail safe)", nearest->mount.address,
                              sonar_status_name(nearest->status));
   }

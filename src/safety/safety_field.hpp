@@ -96,8 +96,16 @@ struct SafetyAssessment {
   double free_distance = std::numeric_limits<double>::infinity();  ///< mm beyond the outline
   std::string reason;  ///< what limits: an obstacle, a dead sonar, a blind sector
   bool blind = false;  ///< the speed limit is the blind sector's (no obstacle)
+  /// The sonar responsible for the direction of travel does not see (dead or
+  /// stale): that direction is blocked (fail safe), whatever else is known.
+  bool sensor_failed = false;
   std::vector<Vec2> protective, warning;  ///< world polygons (empty at rest)
 };
+
+/// The sonar responsible for the direction of travel `travel` (vehicle frame,
+/// rad): the one whose axis is nearest to it; nullptr without sonars. When it
+/// does not see, that direction is blocked (fail safe).
+const SonarView* responsible_sonar(const std::vector<SonarView>& sonars, double travel);
 
 /// The fields for the velocity in `in` against the layer's points and sensors,
 /// and against the moving obstacles' tracks (closing speed): a track whose

@@ -242,13 +242,13 @@ Twist2 MissionEngine::follow(double t, const TrajectoryState& ref) {
     return controller_->command({t, ref, ff, estimator_.pose_at(t)}, cfg_.kinematics);
   }
   // With sonars: the heading swings across the blind sectors (docs/safety.md).
-  const auto swing = [&](const TrajectoryState& r, double at) {
-    return safety::sweep_heading(
-        cfg_.heading_sweep, r, at, scene_.limits.omega, scene_.limits.alpha,
-        mission_ ? std::optional(mission_->goal.position()) : std::nullopt);
-  };
-  const Twist2 ff = swing(ref_->at(t_ff), t_ff).velocity;
-  return controller_->command({t, swing(ref, t), ff, estimator_.pose_at(t)}, cfg_.kinematics);
+  const Twist2 ff = swung(ref_->at(t_ff), t_ff).velocity;
+  return controller_->command({t, swung(ref, t), ff, estimator_.pose_at(t)}, cfg_.kinematics);
+}
+
+TrajectoryState MissionEngine::swung(const TrajectoryState& ref, double t) const {
+  return safety::sweep_heading(cfg_.heading_sweep, ref, t, scene_.limits.omega, scene_.limits.alpha,
+                               mission_ ? std::optional(mission_->goal.position()) : std::nullopt);
 }
 
 // ---------------------------------------------------------------- planning
@@ -342,6 +342,15 @@ void MissionEngine::apply_plan(double t) {
     return;
   }
   const double t0 = plan_handover_ >= 0 ? plan_handover_ : t;
+  if (obstacle_plan_) {
+    // A way around that needs a sonar that does not see would stop at once
+    // where it turns that way (fail safe): not taken; blocked, tried again.
+    if (const std::string blind = needs_a_blind_sonar(*o.trajectory, t0); !blind.empty()) {
+      obstacle_plan_failed(t, blind);
+      safety_reason_ = blind;  // no obstacle in the way: a sensor
+      return;
+    }
+  }
   obstacle_plan_applied();
   ref_ = ActiveReference{std::move(*o.trajectory), t0};
   paused_.reset();

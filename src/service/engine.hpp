@@ -360,6 +360,12 @@ class MissionEngine {
   void obstacle_plan_applied();
   void safety_hold(double t, const std::string& why);
   void safety_at_rest(double t);
+  /// Where `traj` (starting at service time t0) would drive, with the heading
+  /// swing, in a direction whose responsible sonar does not see; empty when it
+  /// never does (or without sonars).
+  [[nodiscard]] std::string needs_a_blind_sonar(const Trajectory& traj, double t0) const;
+  /// The reference with the heading swing of the sonars (docs/safety.md).
+  [[nodiscard]] TrajectoryState swung(const TrajectoryState& ref, double t) const;
   void replan_around_obstacles(double t, bool moving);
   void swap_world(std::vector<Obstacle> detected);
   void publish_safety(double t);

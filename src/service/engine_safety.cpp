@@ -12,6 +12,7 @@
 
 #include <fmt/format.h>
 
+#include "core/angle.hpp"
 #include "safety/detected_obstacles.hpp"
 #include "service/engine.hpp"
 
@@ -289,7 +290,7 @@ void MissionEngine::safety_at_rest(double t) {
     const Path& path = paused_->traj.path();
     const double s = ref_->at(t).path_position;
     const Vec2 ahead = path.point_at(std::min(path.length(), s + 20.0)) - path.point_at(s);
-    bool clear = false;
+    bool clear = false, sensor_failed = false;
     std::string why;
     if (ahead.norm() > 1e-6) {
       const safety::FieldInput probe{
@@ -298,6 +299,7 @@ void MissionEngine::safety_at_rest(double t) {
           scene_.limits.v,       t};
       const auto p = safety::assess(cfg_.fields, probe, layer_->points(), layer_->views(), moving);
       why = p.reason;
+      sensor_failed = p.sensor_failed;
       Scene detected_only = scene_;
       detected_only.obstacles = current_detected(here.position());
       const ConfigurationSpace space(detected_only, -0.5 * scene_.safety_margin);
@@ -321,14 +323,33 @@ void MissionEngine::safety_at_rest(double t) {
       return;
     }
     if (!why.empty()) safety_reason_ = why;
-    // A sensor that does not see cannot be planned around: wait for it.
-    if (why.find("fail safe") != std::string::npos) {
-      safety_mode_ = SafetyMode::kBlocked;
-      return;
-    }
+    // A sensor that does not see blocks its direction (fail safe): the
+    // interrupted path cannot go on, but a plan from rest may leave another
+    // way (one that needs the blind direction is not taken: apply_plan).
+    if (sensor_failed) safety_mode_ = SafetyMode::kBlocked;
   }
   // 2. It stays in the way: around it, from rest.
   if (t - hold_since_ >= cfg_.obstacle_replan_delay) replan_around_obstacles(t, false);
+}
+
+std::string MissionEngine::needs_a_blind_sonar(const Trajectory& traj, double t0) const {
+  if (!layer_ || !sonar_reports_) return {};
+  const std::vector<safety::SonarView>& views = layer_->views();
+  // Every 0.1 s (20 mm at 200 mm/s): bounded, a few hundred samples at most per plan.
+  const int n = std::max(1, static_cast<int>(std::ceil(traj.duration() / 0.1)));
+  for (int k = 0; k <= n; ++k) {
+    const double tau = traj.duration() * k / n;
+    const TrajectoryState r = swung(traj.at(tau), t0 + tau);
+    const Vec2 v = r.velocity.linear();
+    if (v.norm() < cfg_.fields.min_speed) continue;
+    const safety::SonarView* s =
+        safety::responsible_sonar(views, wrap_angle(v.angle() - r.pose.phi));
+    if (s && !s->sees())
+      return fmt::format(
+          "sonar 0x{:02x} {} (fail safe): the way at ({:.0f}, {:.0f}) goes where it looks",
+          s->mount.address, safety::sonar_status_name(s->status), r.pose.x, r.pose.y);
+  }
+  return {};
 }
 
 void MissionEngine::replan_around_obstacles(double t, bool moving) {
