@@ -1,0 +1,74 @@
+#!/bin/bash
+# Issue 16's docking sweep: every shipped scene and open halls with random ends
+# (a 6.4 x 4.4 m hall without obstacles; a turn on the spot, 120-200 mm,
+# 0.9-1.5 m or 2.5-4.5 m moves in a random direction, random headings; the
+# shipped scenes' limits) x seeds 1..N with `mecanum sim`, default noise. One
+# row per run on stdout (tab-separated): scene, seed, status, true final error
+# mm and rad, end after the planned end s, RMS tracking mm, contact (0/1),
+# docking's duration s, protective stops, docking's end (samples, corrections); a summary on stderr.
+#
+#   scripts/sweep-docking.sh [BUILD_DIR] [SEEDS] [HALLS] [HALL_SEED]   (defaults: build 10 8 1)
+# HALL_SEED draws the halls' ends (other values: halls no tuning has seen).
+# Needs jq and python3 (docs/dependencies.md).
+set -euo pipefail
+build=${1:-build}
+seeds=${2:-10}
+halls=${3:-8}
+hall_seed=${4:-1}
+bin="$build/bin/mecanum"
+[ -x "$bin" ] || { echo "sweep-docking: $bin not built" >&2; exit 2; }
+command -v jq >/dev/null || { echo "sweep-docking: jq is missing" >&2; exit 2; }
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+python3 - "$work" "$halls" "$hall_seed" <<'PY'
+import math, random, sys
+work, halls, seed = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+rng = random.Random(seed)
+for i in range(halls):
+    kind = i % 4
+    d = [0.0, rng.uniform(120, 200), rng.uniform(900, 1500), rng.uniform(2500, 4500)][kind]
+    for _ in range(1000):
+        sx, sy = rng.uniform(-2500, 2500), rng.uniform(-1500, 1500)
+        a = rng.uniform(-math.pi, math.pi)
+        gx, gy = sx + d * math.cos(a), sy + d * math.sin(a)
+        if abs(gx) < 2600 and abs(gy) < 1600:
+            break
+    with open(f"{work}/open-hall-{seed}-{i}.yaml", "w") as f:
+        f.write(f"name: open-hall-{seed}-{i}\n"
+                "workspace: {xmin: -3200, xmax: 3200, ymin: -2200, ymax: 2200}\n"
+                "vehicle_radius: 275\nsafety_margin: 40\nobstacles: []\n"
+                f"start: {{x: {sx:.1f}, y: {sy:.1f}, phi: {rng.uniform(-math.pi, math.pi):.4f}}}\n"
+                f"goal: {{x: {gx:.1f}, y: {gy:.1f}, phi: {rng.uniform(-math.pi, math.pi):.4f}}}\n"
+                "limits: {v: 200, a: 150, omega: 3.0, alpha: 2.5}\n")
+PY
+rows="$work/rows.tsv"
+for scene in scenes/*.yaml "$work"/open-hall-*.yaml; do
+  name=$(basename "$scene" .yaml)
+  for seed in $(seq 1 "$seeds"); do
+    dir="$work/$name-$seed"
+    out=$("$bin" sim --scene "$scene" --seed "$seed" --report "$dir" 2>&1) || true
+    # Over planned: the mission's end after its last trajectory's planned end
+    # (a protective stop and its resume plan again: that time is the safety's,
+    # counted in the column "stops"); docking: from its start to the end.
+    read -r over docking stops docked < <(awk '
+      { line = $0; gsub(/[][]/, "") }
+      /: path of [0-9]* mm, [0-9.]* s/ { for (i = 1; i < NF; i++) if ($(i + 1) == "s" && $(i - 1) == "mm,") T = $i; end = $1 + T }
+      /: docking \(/ { t0 = $1 }
+      /: protective stop/ { stops++ }
+      / reached$/ { t1 = $1 }
+      /docked: / { match(line, /\([0-9]* samples, [0-9]* corrections\)/); d = substr(line, RSTART, RLENGTH); gsub(/ /, "_", d) }
+      END { printf "%s %s %d %s\n", (t1 != "" ? t1 - end : "nan"), (t0 != "" && t1 != "" ? t1 - t0 : "nan"), stops, (d != "" ? d : "none") }' <<<"$out")
+    [ -f "$dir/metrics.json" ] || { echo "sweep-docking: $name $seed: no report" >&2; continue; }
+    jq -r --arg s "$name" --arg n "$seed" --arg o "$over" --arg d "$docked" --arg k "$docking" --arg q "$stops" '
+      .missions[0] as $m |
+      [$s, $n, $m.status, $m.true_final_position_error_mm, $m.true_final_heading_error_rad,
+       ($o | tonumber), $m.rms_tracking_error_mm,
+       (if .contact then 1 else 0 end), ($k | tonumber), ($q | tonumber), $d] | @tsv' "$dir/metrics.json" | tee -a "$rows"
+  done
+done
+awk -F'\t' '
+  { n++; if ($3 != "reached") bad++; c += $8
+    if ($4 > wp) wp = $4; if ($5 > wh) wh = $5; if ($6 > wt) wt = $6; st += $6; if ($7 > wr) wr = $7; sd += $9; stops += ($10 > 0)
+    if ($4 > 1.0 || $5 > 0.002 || $6 > 1.5 || $8 > 0) f++ }
+  END { printf "runs %d, not reached %d, contact %d, failing %d; worst %.3f mm, %.5f rad, %.2f s after the planned end (mean %.2f s, docking %.2f s); worst RMS tracking %.2f mm; runs with a protective stop %d\n",
+        n, bad, c, f, wp, wh, wt, st / n, sd / n, wr, stops > "/dev/stderr" }' "$rows"
