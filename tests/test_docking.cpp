@@ -30,7 +30,10 @@ namespace {
 
 struct Outcome {
   service::MissionInfo mission;
-  double planned_end = 0;  ///< service time at which the mission's reference ends
+  /// Service time at which the mission's first and last reference end (a
+  /// replan around obstacles the sonars found, or a resume after a protective
+  /// stop, plans again: that time is the planner's and the safety's, not docking's).
+  double planned_end = 0, last_reference_end = 0;
   double position_error = 0, heading_error = 0;  ///< true, once the mission ended
   double min_clearance = 1e300;
 };
@@ -52,6 +55,15 @@ Outcome dock(const Scene& scene, std::uint64_t seed, service::MissionRequest req
         return s.mission && s.mission->ended();
       },
       30);
+  // The last reference's end: the state's eta while the reference runs.
+  rig.wait_for(
+      [&](const service::ServiceState& s) {
+        if (s.mission && s.mission->id == r.mission_id &&
+            s.mission->status == MissionStatus::kActive && s.mission->eta_s > 0)
+          o.last_reference_end = s.t + s.mission->eta_s;
+        return !s.mission || s.mission->id != r.mission_id || s.mission->ended();
+      },
+      120);
   o.mission = rig.wait_mission(r.mission_id);
   const auto outline = ConfigurationSpace::vehicle_outline(scene);
   for (const TruthSample& t : rig.truth()) {
@@ -100,11 +112,14 @@ Scene open_hall(std::uint64_t seed, double distance) {
 // within the planned duration + 1.5 s, no contact. Every shipped scene and
 // open halls with random ends (a turn on the spot, short, middle and long
 // moves), 5 seeds each (a tenth under the sanitizers, tests/sweep.hpp).
-// Asserted on every run: reached by docking, <= 1.0 mm, no contact. Not yet
-// on every run (docs/control.md "Measured"): the heading (through the service
-// 10 of 720 runs ended at 0.0020-0.0025 rad with their 99 % bound inside) and
-// the time (720 runs: 5 at 1.55-1.59 s, a third correction), so these two
-// are counted; the heading is bounded on every run by 0.003 rad.
+// Asserted on every run: reached by docking, <= 1.0 mm, no contact, heading
+// <= 0.0025 rad, docked within 2 s of the last reference's end. The judged
+// heading and time are counted (docs/control.md "Measured, issue 16's third
+// pass": `scripts/sweep-docking.sh`, 460 runs, 2 at 0.0021-0.0022 rad and 2
+// at 1.52-1.66 s): 60 runs here would fail every-run assertions about one
+// repetition in three. The time is docking's, from the last reference's end
+// (a replan around obstacles the sonars found restarts the reference: the
+// planner's time); the first plan's end is printed with each open run.
 TEST(DockingService, TrueFinalErrorBelowTheTrackerNoiseOnScenesAndSeeds) {
   std::vector<Scene> scenes;
   for (const char* name : {"corridor", "demo-hall", "thesis-lab", "untuned-aisles", "untuned-gap",
@@ -126,24 +141,27 @@ TEST(DockingService, TrueFinalErrorBelowTheTrackerNoiseOnScenesAndSeeds) {
       ASSERT_EQ(o.mission.status, MissionStatus::kReached) << what;
       EXPECT_EQ(o.mission.docking, "docked") << what;
       EXPECT_LE(o.position_error, 1.0) << what;
-      // The tail of the heading through the service's threads (360 runs: up to
-      // 0.00252 rad); judged at 0.002 by the count below.
-      EXPECT_LE(o.heading_error, 0.003) << what;
+      EXPECT_LE(o.heading_error, 0.0025) << what;
       EXPECT_GT(o.min_clearance, 0.0) << what;
+      const double late = o.mission.ended_t - o.last_reference_end;
       ++runs;
       heading_in += o.heading_error <= 0.002;
-      in_time += o.mission.ended_t - o.planned_end <= 1.5;
-      if (o.heading_error > 0.002 || o.mission.ended_t - o.planned_end > 1.5)
-        std::printf("  open (issue 16): %s: %.5f rad, %.2f s over planned\n", what.c_str(),
-                    o.heading_error, o.mission.ended_t - o.planned_end);
+      in_time += late <= 1.5;
+      if (!kSanitized) {
+        EXPECT_LE(late, 2.0) << what;
+      }
+      if (o.heading_error > 0.002 || late > 1.5)
+        std::printf("  open (issue 16): %s: %.5f rad, %.2f s after the last reference (%.2f s after the first plan)\n",
+                    what.c_str(), o.heading_error, late, o.mission.ended_t - o.planned_end);
     }
   }
   // The time is the release build's to judge: the sanitizers slow the
   // service's threads against the simulated clock (as the dynamic scenes').
   if (!kSanitized) {
-    // 60 runs: at most 3 and 6 missed (12 repetitions: at most 3 open runs in all).
-    EXPECT_GE(heading_in, runs - runs / 20) << heading_in << " of " << runs << " <= 0.002 rad";
-    EXPECT_GE(in_time, runs - runs / 10) << in_time << " of " << runs << " within planned + 1.5 s";
+    // 60 runs: at most 2 open runs of each kind (the sweep's rate: 1 in 115 each;
+    // 12 repetitions here, 720 runs: 1 above 0.002 rad, 3 above 1.5 s).
+    EXPECT_GE(heading_in, runs - runs / 30) << heading_in << " of " << runs << " <= 0.002 rad";
+    EXPECT_GE(in_time, runs - runs / 30) << in_time << " of " << runs << " within 1.5 s";
   }
 }
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <utility>
+#include <cstdio>
+#include <cstdlib>
 
 #include "core/angle.hpp"
 #include "core/frames.hpp"
@@ -42,6 +44,13 @@ double samples_needed(double err, double z, double tol, double prior_var, double
   return std::max(0.0, sample_var * (1.0 / target_var - 1.0 / prior_var) - have);
 }
 
+/// The quantile of Student's t with `dof` degrees of freedom whose normal
+/// quantile is z (Cornish-Fisher: within 0.01 of the tables from 10 dof on).
+double student_t(double z, double dof) {
+  const double z3 = z * z * z, z5 = z3 * z * z;
+  return z + (z3 + z) / (4.0 * dof) + (5.0 * z5 + 16.0 * z3 + 3.0 * z) / (96.0 * dof * dof);
+}
+
 /// The mean of |e| for a normal e of unit variance, and of |e| for a 2-D one.
 constexpr double kMeanNorm1 = 0.7979, kMeanNorm2 = 1.2533;
 
@@ -77,7 +86,7 @@ const char* docking_phase_name(Docking::Phase p) {
 }
 
 Docking::Docking(const DockingConfig& cfg, const Pose2& goal, double t)
-    : cfg_(cfg), goal_(goal), t_start_(t), window_(t) {}
+    : cfg_(cfg), goal_(goal), t_start_(t), window_(t - std::max(0.0, cfg.approach)) {}
 
 void Docking::odometry(double t, const Pose2& odom) {
   if (!std::isfinite(t) || !finite(odom)) return;
@@ -166,33 +175,45 @@ void Docking::update_estimate() {
   for (std::size_t i = 0; i < n; ++i)
     if (inlier(i))
       for (int k = 0; k < 3; ++k) sq[k] += (axis[k][i] - mean[k]) * (axis[k][i] - mean[k]);
+  // The tracker's noise is the same in every rest period: its variance is
+  // pooled over all of them (more degrees of freedom than one period's 20-60
+  // samples, whose scatter alone came out low often enough to end docking
+  // early), and what earlier periods said is rescaled to it.
+  const double dof = prior_dof_ + nk - 1.0;
+  for (int k = 0; k < 3; ++k) {
+    window_sq_[k] = sq[k];
+    // A tiny floor keeps an ideal, noiseless tracker finite.
+    per_sample_var_[k] = std::max((prior_sq_[k] + sq[k]) / dof, 1e-12);
+  }
   // What earlier rest periods said, carried along the wheels' motion since,
   // with an uncertainty that grows with the move.
-  Axis prior[3] = {prior_[0], prior_[1], prior_[2]};
+  Axis prior[3];
+  for (int k = 0; k < 3; ++k)
+    prior[k] = {prior_[k].mean, prior_[k].var * per_sample_var_[k] / prior_unit_[k]};
   if (prior_odometry_ && !blind) {
     const Pose2 rel = compose(inverse(*prior_odometry_), rest);
-    const Pose2 after = compose({prior_[0].mean, prior_[1].mean, goal_.phi + prior_[2].mean}, rel);
+    const Pose2 after = compose({prior[0].mean, prior[1].mean, goal_.phi + prior[2].mean}, rel);
     const double pos_var = std::pow(cfg_.move_position_error * rel.position().norm(), 2);
     const double phi_var = std::pow(cfg_.move_heading_error * std::abs(rel.phi), 2);
-    prior[0] = {after.x, prior_[0].var + pos_var};
-    prior[1] = {after.y, prior_[1].var + pos_var};
-    prior[2] = {angle_diff(after.phi, goal_.phi), prior_[2].var + phi_var};
+    prior[0] = {after.x, prior[0].var + pos_var};
+    prior[1] = {after.y, prior[1].var + pos_var};
+    prior[2] = {angle_diff(after.phi, goal_.phi), prior[2].var + phi_var};
   }
   for (int k = 0; k < 3; ++k) {
-    // The scatter of the samples themselves says how well their mean is known
-    // (a tiny floor keeps an ideal, noiseless tracker finite).
-    per_sample_var_[k] = std::max(sq[k] / (nk - 1.0), 1e-12);
     const double w_prior = 1.0 / prior[k].var, w_new = nk / per_sample_var_[k];
     current_[k] = {(prior[k].mean * w_prior + mean[k] * w_new) / (w_prior + w_new),
                    1.0 / (w_prior + w_new)};
     prior_carried_[k] = prior[k];
   }
+  window_dof_ = nk - 1.0;
   est_.mean = {current_[0].mean, current_[1].mean, goal_.phi + current_[2].mean};
   est_.position_se = std::sqrt(0.5 * (current_[0].var + current_[1].var));
   est_.heading_se = std::sqrt(current_[2].var);
-  est_.position_bound =
-      (est_.mean.position() - goal_.position()).norm() + cfg_.position_z * est_.position_se;
-  est_.heading_bound = std::abs(current_[2].mean) + cfg_.heading_z * est_.heading_se;
+  // The standard errors are estimated: the normal quantiles widened to Student's t.
+  est_.position_bound = (est_.mean.position() - goal_.position()).norm() +
+                        student_t(cfg_.position_z, dof) * est_.position_se;
+  est_.heading_bound =
+      std::abs(current_[2].mean) + student_t(cfg_.heading_z, dof) * est_.heading_se;
   est_.samples = prior_samples_ + kept;
 }
 
@@ -218,7 +239,14 @@ void Docking::begin_move(double t) {
   move_t0_ = t;
   move_t_ = T;
   move_peak_ = {2.0 * d.x / T, 2.0 * d.y / T, 2.0 * dphi / T};
-  for (int k = 0; k < 3; ++k) prior_[k] = current_[k];
+  for (int k = 0; k < 3; ++k) {
+    prior_[k] = current_[k];
+    prior_sq_[k] += window_sq_[k];
+    prior_unit_[k] = per_sample_var_[k];
+  }
+  prior_dof_ += window_dof_;
+  window_dof_ = 0;
+  for (double& q : window_sq_) q = 0;
   prior_samples_ = est_.samples;
   prior_odometry_ = odometry_.empty() ? std::nullopt : std::optional(odometry_.back().pose);
   ++est_.moves;
@@ -246,7 +274,8 @@ Twist2 Docking::tick(double t) {
     return {};
   }
   const bool blind = odometry_.empty() || odometry_.back().t < t_start_ - 1.0;
-  const bool rest = blind ? t >= window_ + kBlindSettle : at_rest();
+  const double blind_from = std::max(window_, t_start_) + kBlindSettle;
+  const bool rest = blind ? t >= blind_from : at_rest();
   if (blind && !odometry_.empty()) odometry_.clear();
   if (!rest) {
     phase_ = Phase::kSettling;
@@ -254,7 +283,7 @@ Twist2 Docking::tick(double t) {
   }
   phase_ = Phase::kAveraging;
   if (blind)
-    std::erase_if(samples_, [&](const Stamped& s) { return s.t < window_ + kBlindSettle; });
+    std::erase_if(samples_, [&](const Stamped& s) { return s.t < blind_from; });
   update_estimate();
   if (window_samples_ < cfg_.min_samples) return {};
   if (est_.position_bound <= cfg_.position_tolerance &&
@@ -287,7 +316,8 @@ Twist2 Docking::tick(double t) {
                                               pos(prior_var), pos(sample_var), have),
                                samples_needed(phi_err, cfg_.heading_z, cfg_.heading_tolerance,
                                               prior_var[2], sample_var[2], have));
-  const double move_cost = (move_time(d, phi_err) + cfg_.command_delay) * sample_rate();
+  const double move_cost =
+      (move_time(d, phi_err) + cfg_.command_delay + cfg_.settle_time) * sample_rate();
   auto move_after = [&](double more) {
     const double v[3] = {var_after(0, more), var_after(1, more), var_after(2, more)};
     const double carried[3] = {v[0] + move_var[0], v[1] + move_var[1], v[2] + move_var[2]};

@@ -24,8 +24,10 @@
 //
 // The end criterion is on the estimate's own uncertainty: the 95 % bound of
 // the position error (|mean - goal| + 2.45 standard errors, chi-square with
-// two degrees of freedom) and the 99 % bound of the heading error (|mean -
-// goal| + 2.58 standard errors) inside the tolerances. Pure: time is an argument.
+// two degrees of freedom) and the 99.7 % bound of the heading error (|mean -
+// goal| + 3.0 standard errors) inside the tolerances, both widened to
+// Student's t (the scatter is pooled over the rest periods and still only
+// estimated). Pure: time is an argument.
 
 #include <cstddef>
 #include <optional>
@@ -38,12 +40,14 @@ namespace mecanum {
 
 struct DockingConfig {
   double position_tolerance = 0.8;   ///< mm, 95 % bound of the final position error
-  double heading_tolerance = 0.002;  ///< rad, 99 % bound of the final heading error
+  double heading_tolerance = 0.002;  ///< rad, 99.7 % bound of the final heading error
   double timeout = 3.0;              ///< s from the start of docking (the reference's end)
   std::size_t min_samples = 20;      ///< at rest before any decision
   std::size_t max_samples = 300;     ///< kept per rest period (bounded memory and cost)
   double position_z = 2.45;          ///< 95 % of a 2-D normal error (chi-square, 2 dof)
-  double heading_z = 2.58;  ///< 99 %: at 95 % about one run in 40 ended above the tolerance (true)
+  /// 99.7 %, widened to Student's t for the estimated scatter: at 95 % about one run in 40
+  /// ended above the tolerance (true), at 99 % about one in 100 (sweep-docking.sh).
+  double heading_z = 3.0;
   /// A sample farther than this many robust standard deviations (1.4826 MAD)
   /// from the median of its rest period is an outlier.
   double outlier_sigmas = 4.0;
@@ -51,24 +55,37 @@ struct DockingConfig {
   /// The correction: a triangular speed profile in the vehicle frame.
   double move_accel = 300.0;    ///< mm/s^2
   double move_alpha = 2.0;      ///< rad/s^2
-  double min_move_time = 0.16;  ///< s (16 commands: the radio's latency jitter averages out)
-  /// Relative error of a move as the wheels report it (slip 2 %, sideways loss 8 %).
-  double move_position_error = 0.12, move_heading_error = 0.05;
+  /// s (10 commands: the radio's latency jitter averages out; at 0.16 s the runs with a
+  /// second or third correction were the ones past the planned end + 1.5 s).
+  double min_move_time = 0.10;
+  /// Relative error of a move as the wheels report it: slip 2 %, sideways loss 8 % for the
+  /// position; the slip alone for the rotation (the sideways loss is the lateral motion's).
+  double move_position_error = 0.12, move_heading_error = 0.02;
   double rest_position = 0.02;  ///< mm between two odometry readings: at rest
   double rest_heading = 1e-4;   ///< rad
   /// Samples captured while the vehicle still rolled out (or during a
   /// correction) are brought to its rest pose along the wheels' odometry (from
   /// the encoder counts: 0.1 mm, 0.09 mrad per count), if that moved them by at
   /// most this: the odometry errs by the slip (2 %) and the rollers' sideways
-  /// loss (8 %), i.e. <= 0.16 mm on the few samples near the limit. At 0.5 mm /
+  /// loss (8 %), i.e. <= 0.24 mm / 0.1 mrad on the few samples near the limit. At 0.5 mm /
   /// 0.3 mrad, samples of a correction's last part and its roll-out were lost
   /// (`mecanum sim`, 15 scenes x 10 seeds: at 1 mm / 1 mrad 2 of 150 runs above
   /// planned + 1.5 s, at 2 mm / 2 mrad 0 and 2 of 150 in two repetitions).
-  double max_compensation = 2.0;           ///< mm
-  double max_compensation_heading = 2e-3;  ///< rad
+  /// At 3 mm / 5 mrad (the reference's slow end too) the normalised error of the final
+  /// heading estimate, (estimate - truth) / standard error, was 1.06 RMS over 184 runs
+  /// against 0.98 with samples at rest only: the few biased samples do not show.
+  double max_compensation = 3.0;           ///< mm
+  double max_compensation_heading = 5e-3;  ///< rad
   /// s after the last moving command before odometry can show rest (radio latency, ramp).
   double command_delay = 0.03;
+  /// s from a correction's end until two agreeing reports show rest (the motor's lag,
+  /// the reports' age and period): what a correction costs beyond its own time.
+  double settle_time = 0.2;
   double telemetry_period = 0.04;  ///< s between status requests while docking
+  /// s before docking began whose samples and odometry count too (the engine
+  /// keeps them): the reference's slow end, brought to the rest pose along the
+  /// odometry within the allowance above like a roll-out's.
+  double approach = 1.0;
 };
 
 /// What docking knows about the pose at rest.
@@ -87,6 +104,7 @@ class Docking {
  public:
   enum class Phase { kSettling, kAveraging, kMoving, kDocked, kTimedOut };
 
+  /// Docking from t; samples and odometry from `cfg.approach` before it are taken.
   Docking(const DockingConfig& cfg, const Pose2& goal, double t);
 
   /// Wheel odometry measured at t (the firmware's own frame).
@@ -135,7 +153,12 @@ class Docking {
   Axis prior_[3];
   Axis current_[3];        ///< the fused estimate
   Axis prior_carried_[3];  ///< the prior as carried to this rest
-  double per_sample_var_[3] = {1, 1, 1};
+  double per_sample_var_[3] = {1, 1, 1};  ///< pooled over the rest periods
+  /// Squared deviations from their period's mean and degrees of freedom:
+  /// of the periods before the last correction, and of the current one.
+  double prior_sq_[3] = {0, 0, 0}, window_sq_[3] = {0, 0, 0};
+  double prior_dof_ = 0, window_dof_ = 0;
+  double prior_unit_[3] = {1, 1, 1};  ///< the per-sample variance prior_ was computed with
   std::size_t prior_samples_ = 0, window_samples_ = 0;
   DockingEstimate est_;
   double move_t0_ = 0, move_t_ = 0;  ///< the correction under way: a triangle

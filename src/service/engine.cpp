@@ -589,9 +589,13 @@ std::string MissionEngine::startup_status(double t) const {
 
 std::string MissionEngine::telemetry_request(double t) {
   if (cfg_.link.legacy || cfg_.telemetry_period <= 0 || t < next_telemetry_t_) return {};
-  // Docking asks more often: rest is seen sooner from the wheels.
-  next_telemetry_t_ = t + (docking_ ? std::min(cfg_.telemetry_period, cfg_.docking.telemetry_period)
-                                    : cfg_.telemetry_period);
+  // Docking asks more often: rest is seen sooner from the wheels, and the
+  // reference's slow end (which docking uses too) is interpolated finer.
+  const bool docking_soon =
+      docking_ || (ref_ && mode_ == Mode::kMoving && t >= ref_->end() - cfg_.docking.approach);
+  next_telemetry_t_ =
+      t + (docking_soon ? std::min(cfg_.telemetry_period, cfg_.docking.telemetry_period)
+                        : cfg_.telemetry_period);
   return link_.status_request(t);
 }
 

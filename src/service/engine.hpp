@@ -73,7 +73,7 @@ struct EngineConfig {
   double tracker_latency = 0.020;  ///< s between capture and availability (assumed)
   double max_deviation = 100.0;    ///< mm from the reference before a controlled stop
   /// At the goal the vehicle docks (control/docking.hpp): the mission is
-  /// reached when the 95 % (position) / 99 % (heading) bound of the pose error, estimated from
+  /// reached when the 95 % (position) / 99.7 % (heading) bound of the pose error, estimated from
   /// tracker samples averaged at rest, is inside these (a mission may bring its own).
   double position_tolerance = 0.8;   ///< mm at the goal
   double heading_tolerance = 0.002;  ///< rad at the goal
@@ -261,6 +261,15 @@ class MissionEngine {
   void docking_odometry(double t, const io::StatusReport& report);
   std::optional<Docking> docking_;
   std::optional<CountOdometry> count_odometry_;  ///< docking's fine odometry (from the counts)
+  /// The last DockingConfig::approach s of samples and odometry before docking
+  /// begins (bounded), handed to it when it does: the reference's slow end counts.
+  struct StampedPose {
+    double t;
+    Pose2 pose;
+  };
+  std::deque<StampedPose> recent_samples_, recent_odometry_;
+  /// Keeps the last `span` s (and at most 200 entries: 2 s of samples).
+  static void remember(std::deque<StampedPose>& recent, double t, const Pose2& pose, double span);
   void end_mission(MissionStatus status, const std::string& reason, double t);
   void raise(FaultCode code, const std::string& message, double t);
   static FaultCode fault_code_of(const io::LinkFault& f);

@@ -1,5 +1,5 @@
 // The end of a mission: the reference has ended at the goal, the vehicle docks
-// (control/docking.hpp) until the 95 % / 99 % bound of its pose error is inside the
+// (control/docking.hpp) until the 95 % / 99.7 % bound of its pose error is inside the
 // mission's tolerances, or its timeout ends the mission with not_settled.
 // Kept apart from engine.cpp: everything that happens after the last
 // trajectory sample lives here.
@@ -12,8 +12,18 @@
 
 namespace mecanum::service {
 
+void MissionEngine::remember(std::deque<StampedPose>& recent, double t, const Pose2& pose,
+                             double span) {
+  recent.push_back({t, pose});
+  while (!recent.empty() && (recent.front().t < t - span || recent.size() > 200))
+    recent.pop_front();
+}
+
 void MissionEngine::docking_sample(double t_capture, const Pose2& vehicle) {
-  if (docking_) docking_->sample(t_capture, vehicle);
+  if (docking_)
+    docking_->sample(t_capture, vehicle);
+  else
+    remember(recent_samples_, t_capture, vehicle, cfg_.docking.approach);
 }
 
 void MissionEngine::docking_odometry(double t, const io::StatusReport& report) {
@@ -21,7 +31,10 @@ void MissionEngine::docking_odometry(double t, const io::StatusReport& report) {
   // (control/count_odometry.hpp).
   if (!count_odometry_) count_odometry_.emplace(cfg_.kinematics);
   const Pose2 odom = count_odometry_->update(report.counts, report.odometry);
-  if (docking_) docking_->odometry(t, odom);
+  if (docking_)
+    docking_->odometry(t, odom);
+  else
+    remember(recent_odometry_, t, odom, cfg_.docking.approach + 0.2);  // one reading before
 }
 
 Twist2 MissionEngine::at_goal(double t) {
@@ -54,8 +67,12 @@ Twist2 MissionEngine::at_goal(double t) {
     dc.position_tolerance = m.position_tolerance_mm;
     dc.heading_tolerance = m.heading_tolerance_rad;
     docking_.emplace(dc, m.goal, t);
+    for (const StampedPose& o : recent_odometry_) docking_->odometry(o.t, o.pose);
+    for (const StampedPose& s : recent_samples_) docking_->sample(s.t, s.pose);
+    recent_odometry_.clear();
+    recent_samples_.clear();
     controller_->reset();
-    event(fmt::format("mission {}: docking (tolerance {:.2f} mm, {:.4f} rad; bounds 95 % / 99 %)",
+    event(fmt::format("mission {}: docking (tolerance {:.2f} mm, {:.4f} rad; bounds 95 % / 99.7 %)",
                       m.id, dc.position_tolerance, dc.heading_tolerance),
           t);
   }
@@ -68,7 +85,7 @@ Twist2 MissionEngine::at_goal(double t) {
   m.docking_moves = e.moves;
   if (docking_->phase() == Docking::Phase::kDocked) {
     event(fmt::format(
-              "mission {}: docked: within {:.2f} mm (95 %) / {:.4f} rad (99 %) ({} samples, {} "
+              "mission {}: docked: within {:.2f} mm (95 %) / {:.4f} rad (99.7 %) ({} samples, {} "
               "corrections)",
               m.id, e.position_bound, e.heading_bound, e.samples, e.moves),
           t);
