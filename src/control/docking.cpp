@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <utility>
-#include <cstdio>
-#include <cstdlib>
 
 #include "core/angle.hpp"
 #include "core/frames.hpp"
@@ -282,8 +280,7 @@ Twist2 Docking::tick(double t) {
     return {};
   }
   phase_ = Phase::kAveraging;
-  if (blind)
-    std::erase_if(samples_, [&](const Stamped& s) { return s.t < blind_from; });
+  if (blind) std::erase_if(samples_, [&](const Stamped& s) { return s.t < blind_from; });
   update_estimate();
   if (window_samples_ < cfg_.min_samples) return {};
   if (est_.position_bound <= cfg_.position_tolerance &&

@@ -53,8 +53,8 @@ struct DockingConfig {
   double outlier_sigmas = 4.0;
   double outlier_floor_position = 0.3, outlier_floor_heading = 0.002;  ///< mm, rad
   /// The correction: a triangular speed profile in the vehicle frame.
-  double move_accel = 300.0;    ///< mm/s^2
-  double move_alpha = 2.0;      ///< rad/s^2
+  double move_accel = 300.0;  ///< mm/s^2
+  double move_alpha = 2.0;    ///< rad/s^2
   /// s (10 commands: the radio's latency jitter averages out; at 0.16 s the runs with a
   /// second or third correction were the ones past the planned end + 1.5 s).
   double min_move_time = 0.10;
@@ -151,8 +151,8 @@ class Docking {
   /// What was learnt before the last correction, at the odometry reading it referred to.
   std::optional<Pose2> prior_odometry_;
   Axis prior_[3];
-  Axis current_[3];        ///< the fused estimate
-  Axis prior_carried_[3];  ///< the prior as carried to this rest
+  Axis current_[3];                       ///< the fused estimate
+  Axis prior_carried_[3];                 ///< the prior as carried to this rest
   double per_sample_var_[3] = {1, 1, 1};  ///< pooled over the rest periods
   /// Squared deviations from their period's mean and degrees of freedom:
   /// of the periods before the last correction, and of the current one.
