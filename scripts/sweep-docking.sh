@@ -9,7 +9,7 @@
 #
 #   scripts/sweep-docking.sh [BUILD_DIR] [SEEDS] [HALLS] [HALL_SEED]   (defaults: build 10 8 1)
 # HALL_SEED draws the halls' ends (other values: halls no tuning has seen).
-# Needs jq and python3 (docs/dependencies.md).
+# Needs jq (docs/dependencies.md).
 set -euo pipefail
 build=${1:-build}
 seeds=${2:-10}
@@ -20,27 +20,26 @@ bin="$build/bin/mecanum"
 command -v jq >/dev/null || { echo "sweep-docking: jq is missing" >&2; exit 2; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-python3 - "$work" "$halls" "$hall_seed" <<'PY'
-import math, random, sys
-work, halls, seed = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
-rng = random.Random(seed)
-for i in range(halls):
+awk -v work="$work" -v halls="$halls" -v seed="$hall_seed" 'BEGIN {
+  srand(seed); pi = atan2(0, -1)
+  for (i = 0; i < halls; i++) {
     kind = i % 4
-    d = [0.0, rng.uniform(120, 200), rng.uniform(900, 1500), rng.uniform(2500, 4500)][kind]
-    for _ in range(1000):
-        sx, sy = rng.uniform(-2500, 2500), rng.uniform(-1500, 1500)
-        a = rng.uniform(-math.pi, math.pi)
-        gx, gy = sx + d * math.cos(a), sy + d * math.sin(a)
-        if abs(gx) < 2600 and abs(gy) < 1600:
-            break
-    with open(f"{work}/open-hall-{seed}-{i}.yaml", "w") as f:
-        f.write(f"name: open-hall-{seed}-{i}\n"
-                "workspace: {xmin: -3200, xmax: 3200, ymin: -2200, ymax: 2200}\n"
-                "vehicle_radius: 275\nsafety_margin: 40\nobstacles: []\n"
-                f"start: {{x: {sx:.1f}, y: {sy:.1f}, phi: {rng.uniform(-math.pi, math.pi):.4f}}}\n"
-                f"goal: {{x: {gx:.1f}, y: {gy:.1f}, phi: {rng.uniform(-math.pi, math.pi):.4f}}}\n"
-                "limits: {v: 200, a: 150, omega: 3.0, alpha: 2.5}\n")
-PY
+    d = kind == 0 ? 0 : kind == 1 ? 120 + 80 * rand() : kind == 2 ? 900 + 600 * rand() : 2500 + 2000 * rand()
+    for (guard = 0; guard < 1000; guard++) {
+      sx = 5000 * rand() - 2500; sy = 3000 * rand() - 1500; a = 2 * pi * rand() - pi
+      gx = sx + d * cos(a); gy = sy + d * sin(a)
+      if (gx > -2600 && gx < 2600 && gy > -1600 && gy < 1600) break
+    }
+    f = sprintf("%s/open-hall-%d-%d.yaml", work, seed, i)
+    printf "name: open-hall-%d-%d\n", seed, i > f
+    print "workspace: {xmin: -3200, xmax: 3200, ymin: -2200, ymax: 2200}" > f
+    print "vehicle_radius: 275\nsafety_margin: 40\nobstacles: []" > f
+    printf "start: {x: %.1f, y: %.1f, phi: %.4f}\n", sx, sy, 2 * pi * rand() - pi > f
+    printf "goal: {x: %.1f, y: %.1f, phi: %.4f}\n", gx, gy, 2 * pi * rand() - pi > f
+    print "limits: {v: 200, a: 150, omega: 3.0, alpha: 2.5}" > f
+    close(f)
+  }
+}'
 rows="$work/rows.tsv"
 for scene in scenes/*.yaml "$work"/open-hall-*.yaml; do
   name=$(basename "$scene" .yaml)
