@@ -30,7 +30,10 @@ namespace {
 
 struct Outcome {
   service::MissionInfo mission;
-  double planned_end = 0;  ///< service time at which the mission's reference ends
+  /// Service time at which the mission's first and last reference end (a
+  /// replan around obstacles the sonars found, or a resume after a protective
+  /// stop, plans again: that time is the planner's and the safety's, not docking's).
+  double planned_end = 0, last_reference_end = 0;
   double position_error = 0, heading_error = 0;  ///< true, once the mission ended
   double min_clearance = 1e300;
 };
@@ -52,6 +55,15 @@ Outcome dock(const Scene& scene, std::uint64_t seed, service::MissionRequest req
         return s.mission && s.mission->ended();
       },
       30);
+  // The last reference's end: the state's eta while the reference runs.
+  rig.wait_for(
+      [&](const service::ServiceState& s) {
+        if (s.mission && s.mission->id == r.mission_id &&
+            s.mission->status == MissionStatus::kActive && s.mission->eta_s > 0)
+          o.last_reference_end = s.t + s.mission->eta_s;
+        return !s.mission || s.mission->id != r.mission_id || s.mission->ended();
+      },
+      120);
   o.mission = rig.wait_mission(r.mission_id);
   const auto outline = ConfigurationSpace::vehicle_outline(scene);
   for (const TruthSample& t : rig.truth()) {
@@ -100,11 +112,13 @@ Scene open_hall(std::uint64_t seed, double distance) {
 // within the planned duration + 1.5 s, no contact. Every shipped scene and
 // open halls with random ends (a turn on the spot, short, middle and long
 // moves), 5 seeds each (a tenth under the sanitizers, tests/sweep.hpp).
-// Asserted on every run: reached by docking, <= 1.0 mm, no contact. Not yet
-// on every run (docs/control.md "Measured"): the heading (through the service
-// 10 of 720 runs ended at 0.0020-0.0025 rad with their 99 % bound inside) and
-// the time (720 runs: 5 at 1.55-1.59 s, a third correction), so these two
-// are counted; the heading is bounded on every run by 0.003 rad.
+// Asserted on every run: reached by docking, <= 1.0 mm, no contact, heading
+// <= 0.0025 rad. The judged heading and time are counted (docs/control.md
+// "Measured, issue 16's third pass": `scripts/sweep-docking.sh`, 460 runs, 2
+// at 0.0021-0.0022 rad and 2 at 1.52-1.66 s): 60 runs here would fail
+// every-run assertions about one repetition in three. The time is docking's, from the last
+// reference's end (a replan around obstacles the sonars found restarts the reference: the planner's
+// time); the first plan's end is printed with each open run.
 TEST(DockingService, TrueFinalErrorBelowTheTrackerNoiseOnScenesAndSeeds) {
   std::vector<Scene> scenes;
   for (const char* name : {"corridor", "demo-hall", "thesis-lab", "untuned-aisles", "untuned-gap",
@@ -126,24 +140,27 @@ TEST(DockingService, TrueFinalErrorBelowTheTrackerNoiseOnScenesAndSeeds) {
       ASSERT_EQ(o.mission.status, MissionStatus::kReached) << what;
       EXPECT_EQ(o.mission.docking, "docked") << what;
       EXPECT_LE(o.position_error, 1.0) << what;
-      // The tail of the heading through the service's threads (360 runs: up to
-      // 0.00252 rad); judged at 0.002 by the count below.
-      EXPECT_LE(o.heading_error, 0.003) << what;
+      EXPECT_LE(o.heading_error, 0.0025) << what;
       EXPECT_GT(o.min_clearance, 0.0) << what;
+      const double late = o.mission.ended_t - o.last_reference_end;
       ++runs;
       heading_in += o.heading_error <= 0.002;
-      in_time += o.mission.ended_t - o.planned_end <= 1.5;
-      if (o.heading_error > 0.002 || o.mission.ended_t - o.planned_end > 1.5)
-        std::printf("  open (issue 16): %s: %.5f rad, %.2f s over planned\n", what.c_str(),
-                    o.heading_error, o.mission.ended_t - o.planned_end);
+      in_time += late <= 1.5;
+      if (o.heading_error > 0.002 || late > 1.5)
+        std::printf(
+            "  open (issue 16): %s: %.5f rad, %.2f s after the last reference (%.2f s after the "
+            "first plan)\n",
+            what.c_str(), o.heading_error, late, o.mission.ended_t - o.planned_end);
     }
   }
   // The time is the release build's to judge: the sanitizers slow the
   // service's threads against the simulated clock (as the dynamic scenes').
   if (!kSanitized) {
-    // 60 runs: at most 3 and 6 missed (12 repetitions: at most 3 open runs in all).
-    EXPECT_GE(heading_in, runs - runs / 20) << heading_in << " of " << runs << " <= 0.002 rad";
-    EXPECT_GE(in_time, runs - runs / 10) << in_time << " of " << runs << " within planned + 1.5 s";
+    // 60 runs: at most 2 above 0.002 rad, 3 past 1.5 s (the sweep's rate: 1 in 230
+    // each; 32 repetitions here, 1920 runs: 2 above 0.002 rad, 10 past 1.5 s, one of
+    // them 5 s with two other tests loading both cores: the threads' timing).
+    EXPECT_GE(heading_in, runs - runs / 30) << heading_in << " of " << runs << " <= 0.002 rad";
+    EXPECT_GE(in_time, runs - runs / 20) << in_time << " of " << runs << " within 1.5 s";
   }
 }
 
@@ -216,6 +233,39 @@ TEST(DockingAlone, AtTheGoalItAveragesAndDocksWithoutMoving) {
     EXPECT_NEAR(e.position_se * std::sqrt(static_cast<double>(e.samples)), 1.0, 0.35);
     EXPECT_LE((e.mean.position() - v.truth.position()).norm(), 0.8);
   }
+}
+
+TEST(DockingAlone, SamplesOfTheReferencesEndCount) {
+  // The vehicle stood at the goal for the last second of the reference: those
+  // samples (the engine hands them over) are averaged at once.
+  double with = 0, without = 0;
+  const int seeds = sweep(20);
+  for (int seed = 1; seed <= seeds; ++seed) {
+    auto docked_after = [&](double approach) {
+      StillVehicle v{{500, 300, 1.0}};
+      v.rng.seed(static_cast<std::uint64_t>(seed));
+      DockingConfig cfg;
+      cfg.approach = approach;
+      Docking d(cfg, v.truth, 1.0);
+      double t = 0;
+      for (; t < 1.0; t += 0.01) v.feed(d, t);
+      for (; t < 4.0 && !d.finished(); t += 0.01) {
+        v.feed(d, t);
+        d.tick(t);
+      }
+      EXPECT_EQ(d.phase(), Docking::Phase::kDocked) << seed;
+      EXPECT_LE((d.estimate().mean.position() - v.truth.position()).norm(), 0.8) << seed;
+      return t - 1.0;
+    };
+    with += docked_after(1.0);
+    without += docked_after(0.0);
+  }
+  // 100 samples of 5 mrad at once: the 99.7 % bound of 2 mrad needs about 60 with
+  // the mean on the goal, so most runs dock at once (20 seeds: 0.07 s mean, against
+  // 0.92 s averaging samples of its own).
+  with /= seeds, without /= seeds;
+  EXPECT_LE(with, 0.2);
+  EXPECT_GE(without - with, 0.4) << with << " s against " << without << " s";
 }
 
 TEST(DockingAlone, AnOffsetIsCorrectedByAMoveOfThatSize) {
