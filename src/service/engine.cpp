@@ -708,16 +708,12 @@ void MissionEngine::publish(double t, const Twist2& command) {
   if (mission_ && !mission_->ended() && ref_) track_via(s.reference.position());
   if (mission_ && mission_->status == MissionStatus::kReached)
     mission_->via_passed = mission_->via.size();
-  // Driving (VDA 5050: "driving and/or rotating"): the reference moves, or the command is
-  // faster than holding a pose ever asks (its corrections of the tracker's noise are a few
-  // mm/s; a vehicle held by a protective stop or a blocked way is not driving).
-  const bool reference_moves = ref_ && [&] {
-    const Twist2 v = ref_->at(t).velocity;
-    return v.linear().norm() > 1.0 || std::abs(v.omega) > 0.005;
-  }();
-  const bool commanded = command.linear().norm() > 20.0 || std::abs(command.omega) > 0.05;
+  // Driving (VDA 5050: "driving and/or rotating"): commanded to move, unless held at rest by
+  // the obstacle protection or a pause once braked (the hold's corrections of the tracker's
+  // noise, a few mm/s, are not driving).
+  const bool held = ref_ && t >= ref_->end() && (obstacle_hold_ || mode_ == Mode::kPaused);
   s.driving = (mode_ == Mode::kMoving || mode_ == Mode::kPaused || mode_ == Mode::kStopping) &&
-              (reference_moves || commanded);
+              !held && (command.linear().norm() > 1.0 || std::abs(command.omega) > 0.005);
   s.mission = mission_;
   s.path = path_;
   if (trajectory_samples_.empty() && ref_) {

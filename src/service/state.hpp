@@ -159,8 +159,8 @@ struct ServiceState {
   /// The operator's virtual obstacles (planned around like the scene's); shared,
   /// because the set changes rarely and the state is copied every tick.
   std::shared_ptr<const std::vector<Obstacle>> virtual_obstacles;
-  /// The vehicle is meant to move: the reference moves, or the command asks more than holding
-  /// a pose does (a front end's "driving" flag; false at rest, held, or paused at rest).
+  /// The vehicle is commanded to move (a front end's "driving" flag): false at rest, and while
+  /// held at rest by the obstacle protection or a pause.
   bool driving = false;
   SafetyInfo safety;
 };
