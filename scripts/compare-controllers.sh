@@ -10,11 +10,8 @@
 set -euo pipefail
 build=${1:-build}
 seeds=${2:-5}
-bin="$build/bin/mecanum"
-[ -x "$bin" ] || { echo "compare-controllers: $bin not built" >&2; exit 2; }
-command -v jq >/dev/null || { echo "compare-controllers: jq is missing (apt-get install jq)" >&2; exit 2; }
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+. "$(dirname "$0")/sweep-lib.sh"
+sweep_setup compare-controllers "$build"
 rows="$work/rows.tsv"
 for scene in scenes/*.yaml; do
   name=$(basename "$scene" .yaml)

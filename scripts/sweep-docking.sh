@@ -15,11 +15,8 @@ build=${1:-build}
 seeds=${2:-10}
 halls=${3:-8}
 hall_seed=${4:-1}
-bin="$build/bin/mecanum"
-[ -x "$bin" ] || { echo "sweep-docking: $bin not built" >&2; exit 2; }
-command -v jq >/dev/null || { echo "sweep-docking: jq is missing" >&2; exit 2; }
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+. "$(dirname "$0")/sweep-lib.sh"
+sweep_setup sweep-docking "$build"
 awk -v work="$work" -v halls="$halls" -v seed="$hall_seed" 'BEGIN {
   srand(seed); pi = atan2(0, -1)
   for (i = 0; i < halls; i++) {

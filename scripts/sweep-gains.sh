@@ -15,11 +15,8 @@ seeds=${2:-5}
 shift $(( $# >= 2 ? 2 : $# ))
 sets=("$@")
 [ ${#sets[@]} -gt 0 ] || sets=("3,3,0.08" "3,3,0.09" "4,3,0.09" "5,3,0.09" "5,5,0.09" "6,4,0.09")
-bin="$build/bin/mecanum"
-[ -x "$bin" ] || { echo "sweep-gains: $bin not built" >&2; exit 2; }
-command -v jq >/dev/null || { echo "sweep-gains: jq is missing (apt-get install jq)" >&2; exit 2; }
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+. "$(dirname "$0")/sweep-lib.sh"
+sweep_setup sweep-gains "$build"
 echo "| kp /s | ki /s² | lead s | runs | reached, no contact | RMS tracking mm mean (worst) | max tracking mm mean (worst) | true final mm mean (worst) | duration s mean |"
 echo "|---|---|---|---|---|---|---|---|---|"
 for set in "${sets[@]}"; do
