@@ -350,6 +350,14 @@ void MissionEngine::apply_plan(double t) {
       safety_reason_ = blind;  // no obstacle in the way: a sensor
       return;
     }
+    // From rest: one the field would stop at once is no way out (the next
+    // try backs off first, back_off).
+    if (const std::string stop = plan_handover_ < 0 ? stopped_by_the_field(*o.trajectory, t0) : "";
+        !stop.empty()) {
+      obstacle_plan_failed(t, stop);
+      field_refused_ = true;
+      return;
+    }
   }
   obstacle_plan_applied();
   ref_ = ActiveReference{std::move(*o.trajectory), t0};
@@ -637,6 +645,7 @@ void MissionEngine::end_mission(MissionStatus status, const std::string& reason,
   if (status == MissionStatus::kReached) mission_->progress = 1.0;
   obstacle_hold_ = false;
   obstacle_plan_ = false;
+  backed_off_from_.clear();
   speed_cap_ = 0;
   stuck_since_ = -1;
   history_.push_back(*mission_);

@@ -147,6 +147,16 @@ struct EngineConfig {
   /// mm driven away from where the vehicle first stopped that count as
   /// progress (restart the blocked timeout).
   double progress_distance = 500.0;
+  /// s of a plan from rest around detected obstacles that is checked against
+  /// the protective field before it is taken (stopped_by_the_field).
+  double field_check_horizon = 3.0;
+  /// mm/s: the speed of a back-off away from detected points (back_off).
+  double back_off_speed = 100.0;
+  /// mm: the longest back-off; farther is a detour for the planner.
+  double back_off_max = 300.0;
+  /// mm: no back-off while a moving track is this near (it may be what the
+  /// points are; the hold lets it pass).
+  double back_off_track_distance = 1500.0;
 };
 
 struct MissionRequest {
@@ -364,6 +374,16 @@ class MissionEngine {
   /// swing, in a direction whose responsible sonar does not see; empty when it
   /// never does (or without sonars).
   [[nodiscard]] std::string needs_a_blind_sonar(const Trajectory& traj, double t0) const;
+  /// Where `traj` (from rest at service time t0, heading swing included) would
+  /// be stopped by the protective field against the layer's points within its
+  /// first field_check_horizon: the planner's view (circles, shrunk near the
+  /// vehicle; cut corners) and the field's disagree there. Empty when never.
+  [[nodiscard]] std::string stopped_by_the_field(const Trajectory& traj, double t0) const;
+  /// At rest with detected points nearer than a plan can leave with the
+  /// field's margin: a short straight move away from them, into a direction
+  /// whose sonar sees it free (and free of the scene's obstacles). True when
+  /// started (the hold goes on; the plan from rest follows at its end).
+  bool back_off(double t, const Pose2& here, const std::vector<safety::Track>& moving);
   /// The reference with the heading swing of the sonars (docs/safety.md).
   [[nodiscard]] TrajectoryState swung(const TrajectoryState& ref, double t) const;
   void replan_around_obstacles(double t, bool moving);
@@ -374,6 +394,11 @@ class MissionEngine {
   std::optional<safety::ObstacleLayer> layer_;
   safety::PoseHistory pose_history_;
   bool sonar_reports_ = false;      ///< the firmware reports sonars (0.3.0)
+  bool field_refused_ = false;      ///< the last plan from rest was one the field would stop
+  /// The points a back-off moved away from: they stay obstacles for the plan
+  /// from rest that follows, though the cones may no longer see them (a box
+  /// beside the vehicle in a blind sector expires from the layer meanwhile).
+  std::vector<safety::ObstaclePoint> backed_off_from_;
   bool protection_warned_ = false;  ///< the operator was told protection is off
   double last_sonar_report_t_ = -1;
   safety::SafetyAssessment assessment_;

@@ -95,6 +95,8 @@ std::vector<Obstacle> MissionEngine::current_detected(Vec2 vehicle) const {
   // positions over the next approach_hold_horizon (one point per ~100 mm), so
   // a detour keeps out of its way instead of meeting it (docs/safety.md).
   std::vector<safety::ObstaclePoint> points = layer_->points();
+  for (const safety::ObstaclePoint& q : backed_off_from_)
+    if (last_safety_t_ - q.t <= cfg_.obstacle_layer.point_lifetime) points.push_back(q);
   const double now = std::max(0.0, last_safety_t_);
   for (const safety::Track& k : layer_->tracker().moving()) {
     if (k.v.dot(vehicle - k.at(now)) <= 0) continue;  // moving away: where it is is enough
@@ -285,6 +287,10 @@ void MissionEngine::safety_at_rest(double t) {
       return;
     }
   }
+  // Too near to what was detected for a plan to leave with the field's margin
+  // (or the last plan from here was one the field would stop): away from it
+  // first, where a sonar sees the way free.
+  if (back_off(t, here, moving)) return;
   // 1. The interrupted path is clear again (the person walked on): resume it.
   if (paused_) {
     const Path& path = paused_->traj.path();
@@ -352,6 +358,108 @@ std::string MissionEngine::needs_a_blind_sonar(const Trajectory& traj, double t0
   return {};
 }
 
+std::string MissionEngine::stopped_by_the_field(const Trajectory& traj, double t0) const {
+  if (!layer_ || !sonar_reports_ || layer_->points().empty()) return {};
+  const double horizon = std::min(traj.duration(), cfg_.field_check_horizon);
+  // Every 0.1 s (20 mm at 200 mm/s), like the tick's field: at most a few dozen assessments.
+  const int n = std::max(1, static_cast<int>(std::ceil(horizon / 0.1)));
+  for (int k = 0; k <= n; ++k) {
+    const double tau = horizon * k / n;
+    const TrajectoryState r = swung(traj.at(tau), t0 + tau);
+    const safety::FieldInput in{r.pose,
+                                r.velocity.linear(),
+                                scene_.vehicle_radius,
+                                protective_brake(cfg_.fields, scene_.limits),
+                                scene_.limits.v,
+                                t0 + tau};
+    const auto a = safety::assess(cfg_.fields, in, layer_->points(), layer_->views());
+    // A sensor that does not see is needs_a_blind_sonar's: here only the points.
+    if (a.verdict == safety::SafetyAssessment::Verdict::kStop && !a.sensor_failed)
+      return fmt::format("the protective field would stop it at ({:.0f}, {:.0f}): {}", r.pose.x,
+                         r.pose.y, a.reason);
+  }
+  return {};
+}
+
+bool MissionEngine::back_off(double t, const Pose2& here,
+                             const std::vector<safety::Track>& moving) {
+  const std::vector<safety::ObstaclePoint>& pts = layer_->points();
+  // Only from what stands: near something that moves (or moved past the
+  // vehicle lately: its track lives on) the hold waits for it instead.
+  for (const safety::Track& k : moving)
+    if ((k.at(t) - here.position()).norm() < cfg_.back_off_track_distance) return false;
+  // A plan leaves a point with the planner's clearance of a detected point
+  // (the radius, the scene's margin, the point radius): nearer, the circles
+  // are shrunk for the start and the plan may pass inside the field's width.
+  const double leave = scene_.vehicle_radius + scene_.safety_margin +
+                       safety::DetectedObstacleConfig{}.point_radius + 20.0;
+  auto nearest = [&](Vec2 p) {
+    double d = std::numeric_limits<double>::infinity();
+    for (const safety::ObstaclePoint& q : pts) d = std::min(d, (q.p - p).norm());
+    return d;
+  };
+  const Vec2 c = here.position();
+  const double d0 = nearest(c);
+  if (d0 >= leave && !field_refused_) return false;
+  field_refused_ = false;
+  // Away from the near points (each weighted by how far inside it is).
+  Vec2 away{};
+  for (const safety::ObstaclePoint& q : pts) {
+    const Vec2 d = c - q.p;
+    const double dn = d.norm();
+    if (dn > 1e-6 && dn < leave + 100.0) away += d * ((leave + 100.0 - dn) / dn);
+  }
+  if (away.norm() < 1e-6) return false;
+  Scene statics = scene_;
+  statics.obstacles.insert(statics.obstacles.end(), world_->virtual_obstacles->begin(),
+                           world_->virtual_obstacles->end());
+  const ConfigurationSpace space(statics, -0.5 * scene_.safety_margin);
+  const double a_brake = protective_brake(cfg_.fields, scene_.limits);
+  const double v = std::min(scene_.limits.v, cfg_.back_off_speed);
+  for (double turn : {0.0, 0.5, -0.5, 1.0, -1.0}) {
+    const Vec2 u = rotate(away / away.norm(), turn);
+    // The shortest move that gets as far from every point as a plan needs.
+    double d = 0;
+    for (double s = 25.0; s <= cfg_.back_off_max; s += 25.0)
+      if (nearest(c + u * s) >= leave) {
+        d = s;
+        break;
+      }
+    if (d <= 0) continue;
+    const safety::SonarView* sonar =
+        safety::responsible_sonar(layer_->views(), wrap_angle(u.angle() - here.phi));
+    if (!sonar || !sonar->sees()) continue;
+    const safety::FieldInput probe{here, u * v, scene_.vehicle_radius, a_brake, scene_.limits.v, t};
+    const auto p = safety::assess(cfg_.fields, probe, pts, layer_->views());
+    if (p.verdict == safety::SafetyAssessment::Verdict::kStop || p.free_distance < d + cfg_.fields.margin)
+      continue;
+    bool free = true;
+    for (double s = 0; s <= d && free; s += 10.0) free = space.point_free(c + u * s);
+    if (!free) continue;
+    TrajectoryRequest req;
+    req.from = here;
+    req.to = Pose2{c.x + u.x * d, c.y + u.y * d, here.phi};
+    req.limits = scene_.limits;
+    req.limits.v = v;
+    auto traj = plan_trajectory(req);
+    if (!traj) continue;
+    event(fmt::format("mission {}: backing off {:.0f} mm from a detected obstacle {:.0f} mm "
+                      "away (sonar 0x{:02x} sees the way free)",
+                      mission_->id, d, std::max(0.0, d0 - scene_.vehicle_radius),
+                      sonar->mount.address),
+          t);
+    ref_ = ActiveReference{std::move(*traj), t};
+    // Remembered as if seen when the back-off ends: the plan from there
+    // still knows them; a cart that left is forgotten as the layer would.
+    backed_off_from_ = pts;
+    for (safety::ObstaclePoint& q : backed_off_from_) q.t = ref_->end();
+    trajectory_samples_.clear();
+    paused_.reset();  // a plan from rest follows where the back-off ends
+    return true;
+  }
+  return false;
+}
+
 void MissionEngine::replan_around_obstacles(double t, bool moving) {
   late_plans_ = 0;
   detour_optional_ = false;
@@ -392,6 +500,7 @@ void MissionEngine::obstacle_plan_failed(double t, const std::string& why) {
 }
 
 void MissionEngine::obstacle_plan_applied() {
+  backed_off_from_.clear();
   obstacle_plan_ = false;
   detour_optional_ = false;
   obstacle_hold_ = false;
