@@ -20,6 +20,7 @@ ObstacleLayer::ObstacleLayer(std::vector<SonarMount> mounts, ObstacleLayerConfig
 
 void ObstacleLayer::clear_cone(const Pose2& sensor, double fov, double range) {
   std::erase_if(points_, [&](const ObstaclePoint& q) { return in_cone(sensor, fov, range, q.p); });
+  std::erase_if(expired_, [&](const ObstaclePoint& q) { return in_cone(sensor, fov, range, q.p); });
 }
 
 void ObstacleLayer::add_report(double t_report, const std::vector<SonarReading>& readings,
@@ -78,16 +79,24 @@ void ObstacleLayer::add_report(double t_report, const std::vector<SonarReading>&
 std::vector<Track> ObstacleLayer::new_objects(double known_age, double near) const {
   std::vector<Track> out;
   for (const Track& k : tracker_.unconfirmed()) {
-    const bool known = std::any_of(points_.begin(), points_.end(), [&](const ObstaclePoint& q) {
+    auto near_older = [&](const ObstaclePoint& q) {
       return q.t < k.since - known_age && (q.p - k.p).norm() < near;
-    });
+    };
+    const bool known = std::any_of(points_.begin(), points_.end(), near_older) ||
+                       std::any_of(expired_.begin(), expired_.end(), near_older);
     if (!known) out.push_back(k);
   }
   return out;
 }
 
 void ObstacleLayer::update(double t, const Pose2& pose) {
+  for (const ObstaclePoint& q : points_)
+    if (t - q.t > cfg_.point_lifetime && cfg_.known_memory > 0) expired_.push_back(q);
   std::erase_if(points_, [&](const ObstaclePoint& q) { return t - q.t > cfg_.point_lifetime; });
+  std::erase_if(expired_, [&](const ObstaclePoint& q) { return t - q.t > cfg_.known_memory; });
+  if (expired_.size() > cfg_.max_points)
+    expired_.erase(expired_.begin(),
+                   expired_.begin() + static_cast<long>(expired_.size() - cfg_.max_points));
   tracker_.update(t);
   const double stale_after = cfg_.stale_cycles * cfg_.sonar_cycle;
   for (std::size_t i = 0; i < mounts_.size(); ++i) {

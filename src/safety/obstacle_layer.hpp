@@ -45,6 +45,10 @@ struct ObstacleLayerConfig {
   double sonar_cycle = 0.16;
   int stale_cycles = 3;           ///< older than this many cycles: stale (fail safe)
   std::size_t max_points = 1024;  ///< bounded memory: the oldest go first
+  /// s a point that expired unseen (not seen free: out of every cone, e.g.
+  /// a box beside the vehicle in a blind sector) still makes an echo there a
+  /// known object, not a newly seen walker (new_objects); 0: none.
+  double known_memory = 10.0;
   TrackConfig tracks;             ///< the unexplained echoes over time (obstacle_tracks.hpp)
 };
 
@@ -97,6 +101,7 @@ class ObstacleLayer {
   StaticDistance static_distance_;
   std::vector<Sensor> sensors_;
   std::vector<ObstaclePoint> points_;
+  std::vector<ObstaclePoint> expired_;  ///< aged out unseen, within known_memory
   std::vector<SonarView> views_;
   ObstacleTracker tracker_;
   std::size_t explained_ = 0;

@@ -359,7 +359,12 @@ std::string MissionEngine::needs_a_blind_sonar(const Trajectory& traj, double t0
 }
 
 std::string MissionEngine::stopped_by_the_field(const Trajectory& traj, double t0) const {
-  if (!layer_ || !sonar_reports_ || layer_->points().empty()) return {};
+  if (!layer_ || !sonar_reports_) return {};
+  // The layer's points and what a back-off moved away from (out of view now).
+  std::vector<safety::ObstaclePoint> points = layer_->points();
+  for (const safety::ObstaclePoint& q : backed_off_from_)
+    if (t0 - q.t <= cfg_.obstacle_layer.point_lifetime) points.push_back(q);
+  if (points.empty()) return {};
   const double horizon = std::min(traj.duration(), cfg_.field_check_horizon);
   // Every 0.1 s (20 mm at 200 mm/s), like the tick's field: at most a few dozen assessments.
   const int n = std::max(1, static_cast<int>(std::ceil(horizon / 0.1)));
@@ -372,7 +377,7 @@ std::string MissionEngine::stopped_by_the_field(const Trajectory& traj, double t
                                 protective_brake(cfg_.fields, scene_.limits),
                                 scene_.limits.v,
                                 t0 + tau};
-    const auto a = safety::assess(cfg_.fields, in, layer_->points(), layer_->views());
+    const auto a = safety::assess(cfg_.fields, in, points, layer_->views());
     // A sensor that does not see is needs_a_blind_sonar's: here only the points.
     if (a.verdict == safety::SafetyAssessment::Verdict::kStop && !a.sensor_failed)
       return fmt::format("the protective field would stop it at ({:.0f}, {:.0f}): {}", r.pose.x,
@@ -400,7 +405,7 @@ bool MissionEngine::back_off(double t, const Pose2& here,
   };
   const Vec2 c = here.position();
   const double d0 = nearest(c);
-  if (d0 >= leave && !field_refused_) return false;
+  if (!field_refused_) return false;
   field_refused_ = false;
   // Away from the near points (each weighted by how far inside it is).
   Vec2 away{};
@@ -451,7 +456,10 @@ bool MissionEngine::back_off(double t, const Pose2& here,
     ref_ = ActiveReference{std::move(*traj), t};
     // Remembered as if seen when the back-off ends: the plan from there
     // still knows them; a cart that left is forgotten as the layer would.
-    backed_off_from_ = pts;
+    std::erase_if(backed_off_from_, [&](const safety::ObstaclePoint& q) {
+      return t - q.t > cfg_.obstacle_layer.point_lifetime;
+    });
+    backed_off_from_.insert(backed_off_from_.end(), pts.begin(), pts.end());
     for (safety::ObstaclePoint& q : backed_off_from_) q.t = ref_->end();
     trajectory_samples_.clear();
     paused_.reset();  // a plan from rest follows where the back-off ends
