@@ -317,6 +317,27 @@ TEST(ObstacleLayer, ANewEchoBesideAnOlderOneIsAKnownObjectNotANewOne) {
   EXPECT_EQ(layer.new_objects(0.5, 300).size(), 1u);
 }
 
+TEST(ObstacleLayer, AnEchoWhereAnObjectAgedOutUnseenIsKnownForTheMemory) {
+  SonarMount front{0x12, {200, 0, 0}, 0.5236, 40, 3000};
+  SonarMount right{0x11, {0, -180, -std::numbers::pi / 2}, 0.5236, 40, 3000};
+  // The front sensor sees a box 800 mm ahead; the vehicle then stands beside
+  // it, the box in no cone, until its points have aged out (a blind sector).
+  // The right sensor's first echo of it later is the known box, not a new
+  // walker, while the memory lasts; without the memory it is new.
+  const auto pose = [](double t) { return t < 1.0 ? Pose2{0, 0, 0} : Pose2{1000, 300, 0}; };
+  for (double memory : {10.0, 0.0}) {
+    ObstacleLayerConfig cfg;
+    cfg.known_memory = memory;
+    ObstacleLayer layer({front, right}, cfg, {});
+    for (int i = 0; i < 6; ++i)
+      layer.add_report(0.16 * i, {{SonarReading::Kind::kRange, 800, 0}, {}}, pose);
+    layer.update(4.0, pose(4.0));
+    ASSERT_TRUE(layer.points().empty());
+    layer.add_report(4.1, {{}, {SonarReading::Kind::kRange, 80, 0}}, pose);
+    EXPECT_EQ(layer.new_objects(0.5, 300).size(), memory > 0 ? 0u : 1u) << memory;
+  }
+}
+
 TEST(HeadingSweep, TheHeadingSwingsWithSpeedAndKeepsThePlannedOneAtRest) {
   HeadingSweepConfig cfg;
   TrajectoryState ref;

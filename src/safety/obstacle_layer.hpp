@@ -49,7 +49,7 @@ struct ObstacleLayerConfig {
   /// a box beside the vehicle in a blind sector) still makes an echo there a
   /// known object, not a newly seen walker (new_objects); 0: none.
   double known_memory = 10.0;
-  TrackConfig tracks;             ///< the unexplained echoes over time (obstacle_tracks.hpp)
+  TrackConfig tracks;  ///< the unexplained echoes over time (obstacle_tracks.hpp)
 };
 
 struct ObstaclePoint {

@@ -379,10 +379,12 @@ class MissionEngine {
   /// first field_check_horizon: the planner's view (circles, shrunk near the
   /// vehicle; cut corners) and the field's disagree there. Empty when never.
   [[nodiscard]] std::string stopped_by_the_field(const Trajectory& traj, double t0) const;
-  /// At rest with detected points nearer than a plan can leave with the
-  /// field's margin: a short straight move away from them, into a direction
-  /// whose sonar sees it free (and free of the scene's obstacles). True when
-  /// started (the hold goes on; the plan from rest follows at its end).
+  /// At rest after the field refused a plan from here (stopped_by_the_field):
+  /// a short straight move away from the detected points near it, as far as a
+  /// plan needs to leave them with the field's margin, into a direction whose
+  /// sonar sees it free (and free of the scene's obstacles); never near a
+  /// moving track. True when started (the hold goes on; the plan from rest
+  /// follows at its end).
   bool back_off(double t, const Pose2& here, const std::vector<safety::Track>& moving);
   /// The reference with the heading swing of the sonars (docs/safety.md).
   [[nodiscard]] TrajectoryState swung(const TrajectoryState& ref, double t) const;
@@ -393,8 +395,8 @@ class MissionEngine {
   [[nodiscard]] std::vector<Obstacle> current_detected(Vec2 vehicle) const;
   std::optional<safety::ObstacleLayer> layer_;
   safety::PoseHistory pose_history_;
-  bool sonar_reports_ = false;      ///< the firmware reports sonars (0.3.0)
-  bool field_refused_ = false;      ///< the last plan from rest was one the field would stop
+  bool sonar_reports_ = false;  ///< the firmware reports sonars (0.3.0)
+  bool field_refused_ = false;  ///< the last plan from rest was one the field would stop
   /// The points a back-off moved away from: they stay obstacles for the plan
   /// from rest that follows, though the cones may no longer see them (a box
   /// beside the vehicle in a blind sector expires from the layer meanwhile).

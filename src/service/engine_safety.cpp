@@ -287,9 +287,8 @@ void MissionEngine::safety_at_rest(double t) {
       return;
     }
   }
-  // Too near to what was detected for a plan to leave with the field's margin
-  // (or the last plan from here was one the field would stop): away from it
-  // first, where a sonar sees the way free.
+  // The last plan from here was one the field would stop (too near to what
+  // was detected): away from it first, where a sonar sees the way free.
   if (back_off(t, here, moving)) return;
   // 1. The interrupted path is clear again (the person walked on): resume it.
   if (paused_) {
@@ -388,6 +387,7 @@ std::string MissionEngine::stopped_by_the_field(const Trajectory& traj, double t
 
 bool MissionEngine::back_off(double t, const Pose2& here,
                              const std::vector<safety::Track>& moving) {
+  if (!field_refused_) return false;
   const std::vector<safety::ObstaclePoint>& pts = layer_->points();
   // Only from what stands: near something that moves (or moved past the
   // vehicle lately: its track lives on) the hold waits for it instead.
@@ -405,7 +405,6 @@ bool MissionEngine::back_off(double t, const Pose2& here,
   };
   const Vec2 c = here.position();
   const double d0 = nearest(c);
-  if (!field_refused_) return false;
   field_refused_ = false;
   // Away from the near points (each weighted by how far inside it is).
   Vec2 away{};
@@ -436,7 +435,8 @@ bool MissionEngine::back_off(double t, const Pose2& here,
     if (!sonar || !sonar->sees()) continue;
     const safety::FieldInput probe{here, u * v, scene_.vehicle_radius, a_brake, scene_.limits.v, t};
     const auto p = safety::assess(cfg_.fields, probe, pts, layer_->views());
-    if (p.verdict == safety::SafetyAssessment::Verdict::kStop || p.free_distance < d + cfg_.fields.margin)
+    if (p.verdict == safety::SafetyAssessment::Verdict::kStop ||
+        p.free_distance < d + cfg_.fields.margin)
       continue;
     bool free = true;
     for (double s = 0; s <= d && free; s += 10.0) free = space.point_free(c + u * s);
