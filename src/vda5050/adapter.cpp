@@ -376,8 +376,10 @@ std::optional<VdaError> VdaAdapter::drive_base(const service::ServiceState& s) {
   // (theta equal to the heading now and at the goal, within the node's allowedDeviationTheta);
   // a node whose theta needs a turn ends the mission: the vehicle arrives with that heading
   // and the next mission continues from there. Nodes without theta: heading free (the goal
-  // keeps the current heading).
+  // keeps the heading the vehicle is to end with: the active mission's, else the current one;
+  // not the estimate of the moment, which the sonars' heading swing or a turn may have moved).
   const double h = s.pose.phi;
+  const double keep = s.mission && !s.mission->ended() ? s.mission->goal.phi : h;
   const auto dev = [](const OrderNode& n) { return n.deviation_theta.value_or(0.01); };
   const auto turns = [&](const OrderNode& n, double from) {
     return n.theta && std::abs(angle_diff(*n.theta, from)) > dev(n);
@@ -400,7 +402,7 @@ std::optional<VdaError> VdaAdapter::drive_base(const service::ServiceState& s) {
   for (std::size_t i = 0; i + 1 < end; ++i)
     req.via.push_back({mm_from_m(ns[i]->x), mm_from_m(ns[i]->y)});
   const OrderNode* g = ns[end - 1];
-  req.goal = world_from_map(g->x, g->y, g->theta.value_or(h));
+  req.goal = world_from_map(g->x, g->y, g->theta.value_or(keep));
   // Edge maxSpeed caps the leg that ends at the edge's end node (the edge before it).
   bool capped = false;
   for (std::size_t i = 0; i < end; ++i) {
