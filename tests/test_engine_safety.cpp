@@ -304,12 +304,18 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
   // MECANUM_DYNAMIC_EVENTS=<scene name> prints that scene's events.
   const char* seeds_env = std::getenv("MECANUM_DYNAMIC_SEEDS");
   const int seeds = seeds_env ? std::max(1, std::atoi(seeds_env)) : sweep(3);
+  // MECANUM_DYNAMIC_FIRST_SEED=k starts the sweep at seed k (seeds k..k+n-1).
+  const char* first_env = std::getenv("MECANUM_DYNAMIC_FIRST_SEED");
+  const int first_seed = first_env ? std::max(1, std::atoi(first_env)) : 1;
+  // MECANUM_DYNAMIC_ONLY=<text> runs only the scenes whose name contains it.
   const char* events_env = std::getenv("MECANUM_DYNAMIC_EVENTS");
+  const char* only_env = std::getenv("MECANUM_DYNAMIC_ONLY");
   for (const fs::path& f : files) {
     auto loaded = load_scene(f.string());
     ASSERT_TRUE(loaded) << f << ": " << loaded.error();
     const Scene scene = *loaded;
-    for (int seed = 1; seed <= seeds; ++seed) {
+    if (only_env && scene.name.find(only_env) == std::string::npos) continue;
+    for (int seed = first_seed; seed < first_seed + seeds; ++seed) {
       service::EngineConfig cfg;
       // The judged 60 s only makes the sweep slower; 30 s: corridor-blocked's box
       // stands until 25 s, and a stop for it may come at 5 s.
@@ -350,5 +356,7 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
       }
     }
   }
-  EXPECT_GE(judged, 4 * sweep(3));
+  if (!only_env) {
+    EXPECT_GE(judged, 4 * sweep(3));
+  }
 }

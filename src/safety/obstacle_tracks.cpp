@@ -53,7 +53,16 @@ void ObstacleTracker::observe(Vec2 p, double t, int sensor, Vec2 axis, Vec2 sens
 }
 
 void ObstacleTracker::update(double t) {
-  std::erase_if(tracks_, [&](const Track& k) { return t - k.t > cfg_.lifetime; });
+  std::erase_if(lost_, [&](const Track& k) { return t - k.t > cfg_.lifetime + cfg_.lost_memory; });
+  std::erase_if(tracks_, [&](const Track& k) {
+    if (t - k.t <= cfg_.lifetime) return false;
+    if (is_moving(k) && lost_.size() < cfg_.max_tracks) lost_.push_back(k);
+    return true;
+  });
+}
+
+bool ObstacleTracker::is_moving(const Track& k) const {
+  return k.updates >= cfg_.min_updates && k.v.norm() >= cfg_.min_moving_speed + k.sweep;
 }
 
 const Track* approaching(const std::vector<Track>& tracks, Vec2 c, double t, double distance,
@@ -81,8 +90,7 @@ std::vector<Track> ObstacleTracker::unconfirmed() const {
 std::vector<Track> ObstacleTracker::moving() const {
   std::vector<Track> out;
   for (const Track& k : tracks_)
-    if (k.updates >= cfg_.min_updates && k.v.norm() >= cfg_.min_moving_speed + k.sweep)
-      out.push_back(k);
+    if (is_moving(k)) out.push_back(k);
   return out;
 }
 

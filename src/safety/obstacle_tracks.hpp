@@ -37,6 +37,12 @@ struct TrackConfig {
   /// its extrapolation is the best guess of where it is meanwhile.
   double lifetime = 2.5;
   std::size_t max_tracks = 16;
+  /// s a moving track is remembered after it was lost (no echo for `lifetime`):
+  /// an obstacle that comes so close that no cone sees it any more (within a
+  /// sensor's minimum range, over or beside the vehicle) is still there; its
+  /// extrapolation says when it has passed (engine: nothing resumes while a
+  /// lost track may still be within the hold distance, docs/safety.md).
+  double lost_memory = 8.0;
   /// mm/s: slower tracks count as standing: the filter's residual noise, and the
   /// apparent range rate of a standing wall seen obliquely while the cone sweeps along it.
   double min_moving_speed = 120.0;
@@ -81,11 +87,15 @@ class ObstacleTracker {
   [[nodiscard]] std::vector<Track> moving() const;
   /// The tracks whose velocity is not trusted yet (fewer than min_updates echoes).
   [[nodiscard]] std::vector<Track> unconfirmed() const;
+  /// Moving tracks lost within the last lost_memory seconds (their last state).
+  [[nodiscard]] const std::vector<Track>& lost() const { return lost_; }
   [[nodiscard]] const TrackConfig& config() const { return cfg_; }
 
  private:
   TrackConfig cfg_;
+  [[nodiscard]] bool is_moving(const Track& k) const;
   std::vector<Track> tracks_;
+  std::vector<Track> lost_;
 };
 
 }  // namespace mecanum::safety

@@ -113,6 +113,22 @@ std::vector<Obstacle> MissionEngine::current_detected(Vec2 vehicle) const {
                                     scene_.vehicle_radius + scene_.safety_margin + 1.0);
 }
 
+std::vector<safety::Track> MissionEngine::lost_bodies() const {
+  std::vector<safety::Track> out;
+  if (!layer_) return out;
+  for (const safety::Track& k : layer_->tracker().lost()) {
+    const double speed = k.v.norm();
+    if (speed <= 0) continue;
+    // The echo was its near surface: the body reaches up to a person's or a
+    // trolley's width behind it, against its motion.
+    safety::Track back = k;
+    back.p = k.p - k.v * (2.0 * cfg_.track_half_width / speed);
+    out.push_back(k);
+    out.push_back(back);
+  }
+  return out;
+}
+
 void MissionEngine::swap_world(std::vector<Obstacle> detected) {
   auto w = std::make_shared<const PlanWorld>(scene_, *world_->virtual_obstacles, detected,
                                              cfg_.planner, plan_wheels());
@@ -274,6 +290,17 @@ void MissionEngine::safety_at_rest(double t) {
           cfg_.approach_hold_horizon)) {
     safety_mode_ = SafetyMode::kProtectiveStop;
     safety_reason_ = fmt::format("obstacle approaching at {:.0f} mm/s", k->v.norm());
+    hold_since_ = t;
+    return;
+  }
+  // A moving obstacle lost from view (too close for any cone: within a
+  // sensor's minimum range, over or beside the vehicle) is still there: its
+  // extrapolation, near surface and far side, holds the vehicle like a track.
+  if (const safety::Track* k = safety::approaching(
+          lost_bodies(), here.position(), t, scene_.vehicle_radius + cfg_.approach_hold_distance,
+          cfg_.approach_hold_horizon)) {
+    safety_mode_ = SafetyMode::kProtectiveStop;
+    safety_reason_ = fmt::format("obstacle lost from view at {:.0f} mm/s", k->v.norm());
     hold_since_ = t;
     return;
   }
