@@ -296,8 +296,9 @@ void MissionEngine::safety_at_rest(double t) {
   // A moving obstacle lost from view (too close for any cone: within a
   // sensor's minimum range, over or beside the vehicle) is still there: its
   // extrapolation, near surface and far side, holds the vehicle like a track.
+  const std::vector<safety::Track> lost = lost_bodies();
   if (const safety::Track* k = safety::approaching(
-          lost_bodies(), here.position(), t, scene_.vehicle_radius + cfg_.approach_hold_distance,
+          lost, here.position(), t, scene_.vehicle_radius + cfg_.approach_hold_distance,
           cfg_.approach_hold_horizon)) {
     safety_mode_ = SafetyMode::kProtectiveStop;
     safety_reason_ = fmt::format("obstacle lost from view at {:.0f} mm/s", k->v.norm());
