@@ -279,6 +279,60 @@ TEST(ObstacleTracks, TheSecondEchoGivesAWalkersSpeedAtOnce) {
   EXPECT_TRUE(tracker.unconfirmed().empty());
 }
 
+TEST(ObstacleTracks, AMoverWhoseEchoStopsClosingInOrIsLostIsRememberedInItsLastMovingState) {
+  // A trolley closes in head-on at 300 mm/s on the front sensor's axis until
+  // its echo is 1 m away; then the cone sees only its edge passing beside
+  // (the range stays), then nothing. At rest the vehicle must keep waiting:
+  // the body comes on.
+  ObstacleTracker tracker;
+  const Vec2 axis{1, 0};
+  double t = 0;
+  for (int i = 0; i < 18; ++i, t += 0.16) {
+    tracker.observe({std::round((1900.0 - 300.0 * t) / 10.0) * 10.0, 0}, t, 1, axis);
+    tracker.update(t);
+  }
+  ASSERT_EQ(tracker.moving().size(), 1u);
+  EXPECT_TRUE(tracker.out_of_view_movers().empty());  // still seen moving: a track
+  const double last_moving = tracker.moving()[0].t;
+  // The range stays at 1070 mm (after 800 mm of travel): the track slows below the threshold.
+  for (int i = 0; i < 12; ++i, t += 0.16) {
+    tracker.observe({1070, 0}, t, 1, axis);
+    tracker.update(t);
+  }
+  EXPECT_TRUE(tracker.moving().empty());
+  auto ghosts = tracker.out_of_view_movers();
+  ASSERT_EQ(ghosts.size(), 1u);
+  EXPECT_NEAR(ghosts[0].v.x, -300.0, 60.0);   // its moving velocity, not the decayed one
+  EXPECT_LE(ghosts[0].t, last_moving + 0.5);  // the filter slows within a few readings
+  // Extrapolated, it holds a vehicle standing 500 mm behind the sensor.
+  EXPECT_NE(approaching(ghosts, {-500, 0}, t, 675, 3.0), nullptr);
+  // Lost (no echo for the lifetime): still remembered, until lost_memory
+  // after it was last seen moving.
+  tracker.update(t + tracker.config().lifetime + 0.1);
+  EXPECT_TRUE(tracker.tracks().empty());
+  EXPECT_EQ(tracker.out_of_view_movers().size(), 1u);
+  tracker.update(ghosts[0].t + tracker.config().lost_memory + 0.1);
+  EXPECT_TRUE(tracker.out_of_view_movers().empty());
+  // A standing object never leaves one.
+  ObstacleTracker standing;
+  for (int i = 0; i < 30; ++i) {
+    standing.observe({1200, 0}, 0.16 * i, 1, axis);
+    standing.update(0.16 * i);
+  }
+  standing.update(0.16 * 30 + standing.config().lifetime + 0.1);
+  EXPECT_TRUE(standing.out_of_view_movers().empty());
+  // Nor does a standing box's false mover: the swinging cone comes onto a
+  // nearer face (range 1400 -> 1200 mm in two readings), then it stands.
+  ObstacleTracker box;
+  const double ranges[] = {1400, 1400, 1400, 1300, 1200, 1200, 1200, 1200, 1200, 1200};
+  for (int i = 0; i < 10; ++i) {
+    box.observe({ranges[i], 0}, 0.16 * i, 1, axis);
+    box.update(0.16 * i);
+  }
+  box.update(0.16 * 10 + box.config().lifetime + 0.1);
+  EXPECT_TRUE(box.out_of_view_movers().empty());
+}
+
 TEST(SafetyField, ANewlySeenObjectNearTheWayStopsTheVehicleAFarOrBehindOneDoesNot) {
   SafetyFieldConfig cfg;
   // 200 mm/s braking at the protective 500 mm/s^2: 0.78 s and 116 mm to rest;

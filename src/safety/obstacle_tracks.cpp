@@ -28,7 +28,13 @@ void ObstacleTracker::observe(Vec2 p, double t, int sensor, Vec2 axis, Vec2 sens
       tracks_.erase(std::min_element(tracks_.begin(), tracks_.end(),
                                      [](const Track& a, const Track& b) { return a.t < b.t; }));
     }
-    tracks_.push_back({p, {0, 0}, t, 1, sensor, sideways, t});
+    Track fresh;
+    fresh.p = p;
+    fresh.t = fresh.since = t;
+    fresh.updates = 1;
+    fresh.sensor = sensor;
+    fresh.sweep = sideways;
+    tracks_.push_back(fresh);
     return;
   }
   Track& k = *best;
@@ -53,12 +59,46 @@ void ObstacleTracker::observe(Vec2 p, double t, int sensor, Vec2 axis, Vec2 sens
 }
 
 void ObstacleTracker::update(double t) {
-  std::erase_if(lost_, [&](const Track& k) { return t - k.t > cfg_.lifetime + cfg_.lost_memory; });
+  for (Track& k : tracks_) {
+    if (!is_moving(k)) continue;
+    if (!k.moved || k.v.norm() > k.moving_v.norm()) k.moving_v = k.v;
+    if (!k.moved) k.moving_from = k.p;
+    k.moved = true;
+    k.moving_p = k.p;
+    k.moving_t = k.t;
+  }
+  std::erase_if(lost_, [&](const Track& k) { return t - k.moving_t > cfg_.lost_memory; });
   std::erase_if(tracks_, [&](const Track& k) {
     if (t - k.t <= cfg_.lifetime) return false;
-    if (is_moving(k) && lost_.size() < cfg_.max_tracks) lost_.push_back(k);
+    if (travelled(k) && t - k.moving_t <= cfg_.lost_memory) {
+      // Bounded: the oldest lost one makes room.
+      if (lost_.size() >= cfg_.max_tracks)
+        lost_.erase(std::min_element(
+            lost_.begin(), lost_.end(),
+            [](const Track& a, const Track& b) { return a.moving_t < b.moving_t; }));
+      lost_.push_back(k);
+    }
     return true;
   });
+}
+
+std::vector<Track> ObstacleTracker::out_of_view_movers() const {
+  std::vector<Track> out;
+  auto last_moving_state = [&](const Track& k) {
+    Track g = k;
+    g.p = k.moving_p;
+    g.v = k.moving_v;
+    g.t = k.moving_t;
+    out.push_back(g);
+  };
+  for (const Track& k : lost_) last_moving_state(k);
+  for (const Track& k : tracks_)
+    if (travelled(k) && !is_moving(k) && k.t - k.moving_t <= cfg_.lost_memory) last_moving_state(k);
+  return out;
+}
+
+bool ObstacleTracker::travelled(const Track& k) const {
+  return k.moved && (k.moving_p - k.moving_from).norm() >= cfg_.lost_min_travel;
 }
 
 bool ObstacleTracker::is_moving(const Track& k) const {

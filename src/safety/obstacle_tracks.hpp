@@ -37,12 +37,22 @@ struct TrackConfig {
   /// its extrapolation is the best guess of where it is meanwhile.
   double lifetime = 2.5;
   std::size_t max_tracks = 16;
-  /// s a moving track is remembered after it was lost (no echo for `lifetime`):
-  /// an obstacle that comes so close that no cone sees it any more (within a
-  /// sensor's minimum range, over or beside the vehicle) is still there; its
-  /// extrapolation says when it has passed (engine: nothing resumes while a
-  /// lost track may still be within the hold distance, docs/safety.md).
+  /// s a track is remembered after it was last seen moving, when it no longer
+  /// is (lost: no echo for `lifetime`; or its speed fell below the threshold):
+  /// an obstacle that comes so close or so far beside the vehicle that no cone
+  /// sees it any more (within a sensor's minimum range, in a blind sector) is
+  /// still there, and its echo may have stopped closing in only because the
+  /// cone now sees its edge (a trolley passing beside: the range stays while
+  /// the body comes on). Its extrapolation from its last moving state says
+  /// when it has passed (engine: nothing starts from rest while it may still
+  /// be within the hold distance, docs/safety.md "Obstacles out of view").
   double lost_memory = 8.0;
+  /// mm a track must have travelled while moving to be remembered so: a
+  /// trolley or person closing in travels metres; a standing box's false
+  /// mover (the swinging cone's range jump onto a nearer face, 100-300 mm)
+  /// does not, and holding the vehicle for its extrapolation cost the
+  /// unseen box scenes 6-9 s each (docs/safety.md "Obstacles out of view").
+  double lost_min_travel = 400.0;
   /// mm/s: slower tracks count as standing: the filter's residual noise, and the
   /// apparent range rate of a standing wall seen obliquely while the cone sweeps along it.
   double min_moving_speed = 120.0;
@@ -61,6 +71,12 @@ struct Track {
   /// than min_moving_speed + sweep counts as moving.
   double sweep = 0;
   double since = 0;  ///< s, the first echo
+  /// Its last moving state (update): position and time when it was last
+  /// moving, and its fastest velocity while moving; where it first moved;
+  /// moved: ever moving.
+  bool moved = false;
+  Vec2 moving_p{}, moving_v{}, moving_from{};
+  double moving_t = 0;
   [[nodiscard]] Vec2 at(double time) const { return p + v * (time - t); }
 };
 
@@ -87,13 +103,18 @@ class ObstacleTracker {
   [[nodiscard]] std::vector<Track> moving() const;
   /// The tracks whose velocity is not trusted yet (fewer than min_updates echoes).
   [[nodiscard]] std::vector<Track> unconfirmed() const;
-  /// Moving tracks lost within the last lost_memory seconds (their last state).
-  [[nodiscard]] const std::vector<Track>& lost() const { return lost_; }
+  /// The tracks that were moving (over lost_min_travel) and are not any more
+  /// (lost, or slowed below the threshold) within lost_memory of their last
+  /// moving state: that state
+  /// (position and time then, the fastest velocity), to extrapolate.
+  [[nodiscard]] std::vector<Track> out_of_view_movers() const;
   [[nodiscard]] const TrackConfig& config() const { return cfg_; }
 
  private:
   TrackConfig cfg_;
   [[nodiscard]] bool is_moving(const Track& k) const;
+  /// Moving at some time, over at least lost_min_travel.
+  [[nodiscard]] bool travelled(const Track& k) const;
   std::vector<Track> tracks_;
   std::vector<Track> lost_;
 };

@@ -402,8 +402,8 @@ class MissionEngine {
   void publish_safety(double t);
   void record_safety();
   [[nodiscard]] std::vector<Obstacle> current_detected(Vec2 vehicle) const;
-  /// The moving tracks lost from view lately (near surface and far side), for the at-rest hold.
-  [[nodiscard]] std::vector<safety::Track> lost_bodies() const;
+  /// The movers out of view lately (near surface and far side), for the at-rest hold.
+  [[nodiscard]] std::vector<safety::Track> out_of_view_bodies() const;
   std::optional<safety::ObstacleLayer> layer_;
   safety::PoseHistory pose_history_;
   bool sonar_reports_ = false;  ///< the firmware reports sonars (0.3.0)

@@ -113,10 +113,10 @@ std::vector<Obstacle> MissionEngine::current_detected(Vec2 vehicle) const {
                                     scene_.vehicle_radius + scene_.safety_margin + 1.0);
 }
 
-std::vector<safety::Track> MissionEngine::lost_bodies() const {
+std::vector<safety::Track> MissionEngine::out_of_view_bodies() const {
   std::vector<safety::Track> out;
   if (!layer_) return out;
-  for (const safety::Track& k : layer_->tracker().lost()) {
+  for (const safety::Track& k : layer_->tracker().out_of_view_movers()) {
     const double speed = k.v.norm();
     if (speed <= 0) continue;
     // The echo was its near surface: the body reaches up to a person's or a
@@ -293,15 +293,18 @@ void MissionEngine::safety_at_rest(double t) {
     hold_since_ = t;
     return;
   }
-  // A moving obstacle lost from view (too close for any cone: within a
-  // sensor's minimum range, over or beside the vehicle) is still there: its
-  // extrapolation, near surface and far side, holds the vehicle like a track.
-  const std::vector<safety::Track> lost = lost_bodies();
+  // A moving obstacle out of view (too close for any cone: within a sensor's
+  // minimum range, over or beside the vehicle, in a blind sector), or whose
+  // echo stopped closing in (its edge in a cone while the body comes on), is
+  // still there: its last moving state extrapolated, near surface and far
+  // side, holds the vehicle like a track.
+  const std::vector<safety::Track> lost = out_of_view_bodies();
   if (const safety::Track* k = safety::approaching(
           lost, here.position(), t, scene_.vehicle_radius + cfg_.approach_hold_distance,
           cfg_.approach_hold_horizon)) {
     safety_mode_ = SafetyMode::kProtectiveStop;
-    safety_reason_ = fmt::format("obstacle lost from view at {:.0f} mm/s", k->v.norm());
+    safety_reason_ =
+        fmt::format("obstacle out of view, last seen moving at {:.0f} mm/s", k->v.norm());
     hold_since_ = t;
     return;
   }
