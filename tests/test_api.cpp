@@ -366,7 +366,11 @@ TEST(EngineWorkerThread, VirtualObstaclesChangeWhilePlansRunOnTheWorker) {
     sim.send(engine.tick(in));
     truth.push_back(sim.world().vehicle().pose());
     // The worker needs wall time to plan; the simulated clock would not wait.
-    std::this_thread::sleep_for(std::chrono::microseconds(300));
+    // While a plan is out, the clock runs at real time (a 10 ms tick takes
+    // 10 ms), so the plan has the wall-time budget it has on the vehicle even
+    // on a loaded machine under ASan (a fixed 0.3 ms per tick: "planning did
+    // not finish in time" in one CI run, the handover missed four times).
+    std::this_thread::sleep_for(std::chrono::microseconds(engine.planning() ? 10000 : 300));
   };
   for (int i = 0; i < 300 && !engine.ready(); ++i) tick();
   ASSERT_TRUE(engine.ready()) << engine.startup_status(sim.now());

@@ -237,6 +237,8 @@ class MissionEngine {
 
   /// Start-up: the first pose is known and the firmware answered.
   [[nodiscard]] bool ready() const { return ready_; }
+  /// A plan is out (on the worker, or not yet taken up by a tick).
+  [[nodiscard]] bool planning() const { return plan_ticket_ != 0; }
   /// Why not ready yet (start-up), for messages.
   [[nodiscard]] std::string startup_status(double t) const;
   /// The vehicle is commanded to rest and the reference has ended.
