@@ -5,7 +5,9 @@
 //   omega   = omega_ref + kphi * wrap(phi_ref - phi)
 //   body    = R(-(phi + turn)) * v_world          into the vehicle frame where the
 //                                                 command acts (turn: how far it turns first)
-//   command = saturate(body)                      uniform, keeps the direction
+//   command = saturate(body)                      the turn gives way first; if the
+//                                                 translation alone is too much,
+//                                                 uniform (keeps the direction)
 //
 // The thesis added world-frame feed-forward to vehicle-frame corrections
 // without rotating them; here both are summed in the world frame and rotated
@@ -30,7 +32,8 @@ struct Reference {
 
 struct PoseCommand {
   Twist2 body;              ///< vehicle-frame command after saturation
-  double saturation = 1.0;  ///< factor applied by the kinematic saturation (1 = none)
+  double saturation = 1.0;  ///< factor applied to the whole command (1 = none)
+  double rotation = 1.0;    ///< factor applied to the turn alone before that (1 = none)
 };
 
 /// `turn`: how far (rad) the vehicle turns between now and when the wheels act on the

@@ -1,5 +1,6 @@
 #include "kinematics/mecanum.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace mecanum {
@@ -76,6 +77,16 @@ Twist2 forward_kinematics(const MecanumConfig& cfg, const WheelSpeeds& wheels) {
 
 double saturation_scale(const MecanumConfig& cfg, const Twist2& body) {
   return mecanum_fw::mecanum_saturation_scale(geometry(cfg), body.vx, body.vy, body.omega);
+}
+
+double rotation_headroom_scale(const MecanumConfig& cfg, const Twist2& body) {
+  const double l = cfg.half_base + cfg.half_span;
+  // The peak wheel is |vx| + |vy| + L |omega| (mecanum_saturation_scale).
+  const double translation = std::abs(body.vx) + std::abs(body.vy);
+  const double rotation = l * std::abs(body.omega);
+  if (!std::isfinite(translation) || !std::isfinite(rotation)) return 0;
+  if (translation + rotation <= cfg.wheel_limit) return 1;
+  return std::max(0.0, cfg.wheel_limit - translation) / rotation;
 }
 
 Twist2 saturate(const MecanumConfig& cfg, const Twist2& body) {

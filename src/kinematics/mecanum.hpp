@@ -58,6 +58,11 @@ double saturation_scale(const MecanumConfig& cfg, const Twist2& body);
 /// direction of travel and the turn/translation ratio are kept.
 Twist2 saturate(const MecanumConfig& cfg, const Twist2& body);
 
+/// Factor in [0, 1] for the rotation alone that brings every wheel within
+/// cfg.wheel_limit with the translation kept (0 when the translation alone
+/// needs all of it or more, or for NaN input).
+double rotation_headroom_scale(const MecanumConfig& cfg, const Twist2& body);
+
 /// Wheel surface speed (mm/s) -> wheel angular speed (rad/s).
 inline double wheel_angular_speed(const MecanumConfig& cfg, double surface_speed) {
   return surface_speed / (0.5 * cfg.wheel_diameter);
