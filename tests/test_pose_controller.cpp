@@ -63,7 +63,8 @@ TEST(PoseController, SaturatesUniformly) {
   const PoseControllerGains g;
   const MecanumConfig k;
   const Pose2 p{0, 0, 0.4};
-  const Reference ref{{3000, 1000, 2.0}, {}};  // far away: would ask > 600 mm/s
+  // Far away: the translation alone would ask > 600 mm/s, so all of it is cut alike.
+  const Reference ref{{3000, 1000, 2.0}, {}};
   const auto cmd = pose_control(g, k, ref, p);
   EXPECT_LT(cmd.saturation, 1.0);
   double peak = 0;
@@ -83,4 +84,25 @@ TEST(PoseController, ConvergesOnAKinematicVehicle) {
   EXPECT_NEAR(p.x, 300, 0.01);
   EXPECT_NEAR(p.y, -100, 0.01);
   EXPECT_NEAR(angle_diff(p.phi, -2.0), 0.0, 1e-4);
+}
+
+TEST(PoseController, TheTurnGivesWayToTheTranslation) {
+  // 400 mm/s along the vehicle's x plus a turn of 1.5 rad/s (450 mm/s of
+  // wheel surface over la + lb = 300 mm): together 850 > 600. The translation is kept,
+  // the turn cut to what is left (200 mm/s of surface: 0.667 rad/s).
+  PoseControllerGains g;
+  g.kp = 0;
+  g.kphi = 0;
+  const MecanumConfig k;
+  const Pose2 p{0, 0, 0};
+  const Reference ref{p, {400, 0, 1.5}};
+  const auto cmd = pose_control(g, k, ref, p);
+  EXPECT_NEAR(cmd.body.vx, 400.0, 1e-9);
+  EXPECT_NEAR(cmd.body.vy, 0.0, 1e-9);
+  EXPECT_NEAR(cmd.body.omega, 200.0 / 300.0, 1e-9);
+  EXPECT_DOUBLE_EQ(cmd.saturation, 1.0);
+  EXPECT_NEAR(cmd.rotation, (200.0 / 300.0) / 1.5, 1e-9);
+  double peak = 0;
+  for (double w : inverse_kinematics(k, cmd.body)) peak = std::max(peak, std::abs(w));
+  EXPECT_NEAR(peak, k.wheel_limit, 1e-9);
 }
