@@ -48,8 +48,8 @@ TEST(Tracking, ShortMoveWithALargeTurnStaysOnItsReference) {
       // Bounded: the move is planned in ~6 s; docking ends within 3 s of it.
       for (int k = 0; k < 150 && !ended(); ++k) l.run(0.1);
       ASSERT_TRUE(ended()) << "mission " << id << " still running after 15 s";
-      const std::string what = fmt::format("seed {} to ({:.0f}, {:.0f}, {:.2f})", seed, goal.x,
-                                           goal.y, goal.phi);
+      const std::string what =
+          fmt::format("seed {} to ({:.0f}, {:.0f}, {:.2f})", seed, goal.x, goal.y, goal.phi);
       ASSERT_EQ(l.engine.state().mission->status, service::MissionStatus::kReached) << what;
       double sq = 0;
       long n = 0;
