@@ -29,7 +29,7 @@ Scene turn_and_translate() {
 
 // 0.88 m while turning 3.06 rad, there and back (both turn directions): the wheels
 // cannot give the planned turn, the swing and the translation at once. The judged
-// bound is RMS <= 3 mm at 200 mm/s; a uniform cut of the command measured 6-8 mm.
+// bound is RMS <= 3 mm at 200 mm/s; a uniform cut of the command measured 5-8 mm.
 TEST(Tracking, ShortMoveWithALargeTurnStaysOnItsReference) {
   const Scene scene = turn_and_translate();
   const int seeds = kSanitized ? 1 : 3;  // under the sanitizers one seed: the code paths

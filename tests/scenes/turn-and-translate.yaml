@@ -2,7 +2,7 @@
 # heading turns 3.06 rad (the tests drive it there and back: both directions),
 # the shipped scenes' limits, the kit's sonars (so the heading swings across
 # their blind sectors on top of the planned turn). Before the turn gave way to
-# the translation when the wheels could not give both, it tracked at RMS 6-8 mm.
+# the translation when the wheels could not give both, it tracked at RMS 5-8 mm.
 name: turn-and-translate
 workspace: {xmin: -1900, xmax: 1900, ymin: -1500, ymax: 1500}
 vehicle_radius: 275
