@@ -233,10 +233,16 @@ async function main() {
   const drawn = { x0: Math.min(...v.map((p) => p[0])), x1: Math.max(...v.map((p) => p[0])), y0: Math.min(...v.map((p) => p[1])), y1: Math.max(...v.map((p) => p[1])) };
   // The old trajectory did run into it (through the vehicle's outline).
   const before = Math.min(...tr.map((p) => rectDistance({ x: p[0], y: p[1] }, drawn)));
-  const replanned = await waitState((s) => s.mission && s.mission.id === id && s.mission.replans > 0 && s.path.length > 0, 5000, 'replan');
+  // The replan is counted when it is requested; until its plan is taken up (a
+  // handover ahead) /api/state still shows the old trajectory. So: wait until the
+  // trajectory shown clears the obstacle (a replan counted earlier in the mission,
+  // e.g. the new goal taken while the last mission's stop ran out, is no proof).
   const radius = (await api('/api/scene')).vehicle_radius;
+  const trajClearance = (s) => Math.min(...s.trajectory.map((p) => rectDistance({ x: p[0], y: p[1] }, drawn))) - radius;
+  const replanned = await waitState((s) => s.mission && s.mission.id === id && s.mission.replans > 0 &&
+    s.path.length > 0 && s.trajectory.length > 0 && trajClearance(s) > 0, 5000, 'a replanned trajectory clear of the obstacle');
   const oldClear = before - radius;
-  const clearTraj = Math.min(...replanned.trajectory.map((p) => rectDistance({ x: p[0], y: p[1] }, drawn))) - radius;
+  const clearTraj = trajClearance(replanned);
   await page.screenshot({ path: path.join(OUT, '3-replanned.png') });
   const from = truthLog.length;
   const end = await waitState((s) => s.mission && s.mission.id === id && s.mission.ended_t !== null, 30000, 'mission end');
