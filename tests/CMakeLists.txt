@@ -226,6 +226,8 @@ if(MECANUM_PIL AND MECANUM_FIRMWARE_ELF)
 endif()
 
 mecanum_test(test_safety SOURCES test_safety.cpp LIBS mecanum_safety)
+mecanum_test(test_track_classification SOURCES test_track_classification.cpp
+  LIBS mecanum_safety mecanum_sim)
 mecanum_test(test_engine_safety SOURCES test_engine_safety.cpp
   LIBS mecanum_service mecanum_sim_backend fmt::fmt)
 target_compile_definitions(test_engine_safety PRIVATE MECANUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

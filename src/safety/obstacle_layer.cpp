@@ -63,13 +63,11 @@ void ObstacleLayer::add_report(double t_report, const std::vector<SonarReading>&
       continue;
     }
     for (const Vec2& p : arc) points_.push_back({p, taken});
-    const Vec2 axis = rotate({1.0, 0.0}, sensor.phi);
     // The vehicle's translation only: a turn on the spot (the heading's swing
     // across the blind sectors, heading_sweep.hpp) slides the cone along an
     // object but hardly changes a convex object's range.
     const Vec2 moved = pose_at(taken).position() - pose_at(taken - 0.1).position();
-    tracker_.observe(sensor.position() + axis * range, taken, static_cast<int>(i), axis,
-                     moved / 0.1);
+    tracker_.observe_echo(Echo{sensor, range, m.fov}, taken, static_cast<int>(i), moved / 0.1);
   }
   if (points_.size() > cfg_.max_points)
     points_.erase(points_.begin(),

@@ -4,9 +4,53 @@
 #include <cmath>
 #include <limits>
 
+#include "core/angle.hpp"
+#include "core/frames.hpp"
+
 namespace mecanum::safety {
+namespace {
+
+/// The reading `e` looked at q and saw it free: inside its cone (widened by
+/// `edge`) nearer than its range less `tolerance`.
+bool seen_free(const Echo& e, Vec2 q, double tolerance, double edge) {
+  const Vec2 d = q - e.sensor.position();
+  const double r = d.norm();
+  if (r >= e.range - tolerance) return false;
+  return r < 1e-9 || std::abs(angle_diff(d.angle(), e.sensor.phi)) <= 0.5 * e.fov + edge;
+}
+
+/// Some point of the arc of `arc` (its cone at its range) was not seen free by `by`.
+bool arc_unseen(const Echo& arc, const Echo& by, double tolerance, double edge) {
+  constexpr int kPoints = 9;  // 3.75 deg apart across 30 deg
+  for (int k = 0; k < kPoints; ++k) {
+    const double a = arc.fov * (static_cast<double>(k) / (kPoints - 1) - 0.5);
+    if (!seen_free(by, arc.sensor.position() + rotate({arc.range, 0.0}, arc.sensor.phi + a),
+                   tolerance, edge))
+      return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+Vec2 Echo::point() const { return sensor.position() + rotate({range, 0.0}, sensor.phi); }
+
+bool view_change_explains(const Echo& before, const Echo& after, double tolerance, double edge) {
+  if (before.fov <= 0 || after.fov <= 0) return false;
+  if (after.range < before.range - tolerance) return arc_unseen(after, before, tolerance, edge);
+  if (after.range > before.range + tolerance) return arc_unseen(before, after, tolerance, edge);
+  return false;
+}
 
 void ObstacleTracker::observe(Vec2 p, double t, int sensor, Vec2 axis, Vec2 sensor_velocity) {
+  // A ray from 1 m behind the point along the axis: no cone, no view change.
+  observe_echo(Echo{{p.x - 1000.0 * axis.x, p.y - 1000.0 * axis.y, axis.angle()}, 1000.0, 0.0}, t,
+          sensor, sensor_velocity);
+}
+
+void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sensor_velocity) {
+  const Vec2 p = e.point();
+  const Vec2 axis = rotate({1.0, 0.0}, e.sensor.phi);
   const double sideways = std::abs(sensor_velocity.dot(Vec2{-axis.y, axis.x}));
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(t)) return;
   Track* best = nullptr;
@@ -28,14 +72,44 @@ void ObstacleTracker::observe(Vec2 p, double t, int sensor, Vec2 axis, Vec2 sens
       tracks_.erase(std::min_element(tracks_.begin(), tracks_.end(),
                                      [](const Track& a, const Track& b) { return a.t < b.t; }));
     }
-    tracks_.push_back({p, {0, 0}, t, 1, sensor, sideways, t});
+    tracks_.push_back({p, {0, 0}, t, 1, sensor, sideways, t, e});
     return;
   }
   Track& k = *best;
   const double dt = std::max(0.0, t - k.t);
   const Vec2 predicted = k.at(t);
   const Vec2 residual = p - predicted;
-  if (k.updates == 1 && dt >= cfg_.min_dt) {
+  // The range noise of both echoes (1 % + 5 mm each) and the firmware's whole
+  // centimetres: a smaller change is left to the filter.
+  const double tolerance = 0.01 * (k.last.range + e.range) + 20.0;
+  // The range rate since the previous echo (two-point, along the new axis),
+  // and whether it goes on the way the track's velocity says (an approach
+  // that brings the echo nearer again, at least at the moving speed).
+  const double rate = dt >= cfg_.min_dt ? (p - k.p).dot(axis) / dt : NAN;
+  const double along = k.v.dot(axis);
+  const bool view_changed =
+      cfg_.view_change && view_change_explains(k.last, e, tolerance, cfg_.view_edge);
+  // How far the cone turned and slid sideways since the previous echo (rad at
+  // the echo's range): a face seen at the cone's edge slides along by about
+  // range * slope * this.
+  const Vec2 slid = e.sensor.position() - k.last.sensor.position();
+  const double turned = std::abs(angle_diff(e.sensor.phi, k.last.sensor.phi)) +
+                        std::abs(slid.dot(Vec2{-axis.y, axis.x})) / std::max(e.range, 1.0);
+  const double slide = view_changed && dt > 0 ? cfg_.slide_slope * e.range * turned / dt : 0.0;
+  const bool confirms = std::isfinite(rate) && rate * along > 0 &&
+                        std::abs(rate) >= cfg_.min_moving_speed + slide;
+  if (k.doubt > 0) {
+    // The velocity came from a jump the cone's move could explain: the next
+    // echoes decide. A standing object stays where the jump put it; something
+    // that moves goes on. Not confirmed: the velocity starts again from here.
+    if (!confirms) {
+      k.doubt = 0;
+      k.restart = true;
+    } else {
+      --k.doubt;
+    }
+  }
+  if ((k.updates == 1 || k.restart) && dt >= cfg_.min_dt) {
     // Two-point start: the first velocity is the difference of the two echoes
     // (the filter from rest would take ~6 readings to reach a walker's speed).
     k.v = (p - k.p) / dt;
@@ -49,7 +123,17 @@ void ObstacleTracker::observe(Vec2 p, double t, int sensor, Vec2 axis, Vec2 sens
   if (speed > cfg_.max_speed) k.v = k.v * (cfg_.max_speed / speed);
   k.sweep = std::max(0.8 * k.sweep, sideways);
   k.t = std::max(k.t, t);
+  k.last = e;
+  k.restart = false;
   ++k.updates;
+  if (view_changed && !confirms) {
+    // Another part of a standing object may have come into view (or left
+    // it): the velocity this jump gave is in doubt until the next echo
+    // (moving() leaves the track out meanwhile), and the track stands at the
+    // new echo, where the next one starts from if it does not confirm.
+    k.p = p;
+    k.doubt = cfg_.confirmations;
+  }
 }
 
 void ObstacleTracker::update(double t) {
@@ -81,7 +165,7 @@ std::vector<Track> ObstacleTracker::unconfirmed() const {
 std::vector<Track> ObstacleTracker::moving() const {
   std::vector<Track> out;
   for (const Track& k : tracks_)
-    if (k.updates >= cfg_.min_updates && k.v.norm() >= cfg_.min_moving_speed + k.sweep)
+    if (k.updates >= cfg_.min_updates && k.doubt == 0 && k.v.norm() >= cfg_.min_moving_speed + cfg_.sweep_share * k.sweep)
       out.push_back(k);
   return out;
 }

@@ -12,6 +12,7 @@
 // at capture time, obstacle_layer.hpp). Pure: time is an argument.
 
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "core/pose2.hpp"
@@ -41,7 +42,37 @@ struct TrackConfig {
   /// apparent range rate of a standing wall seen obliquely while the cone sweeps along it.
   double min_moving_speed = 120.0;
   int min_updates = 3;  ///< echoes before a track's velocity is trusted
+  /// A range change between two echoes of one track that the cone's own move
+  /// can explain (docs/safety.md "A different part of a standing object")
+  /// is no motion. Off: every range change is the object's.
+  bool view_change = true;
+  /// rad beyond the cone's half angle that still counts as looked at: the
+  /// heading estimate's error (~5 mrad) and the beam's soft edge.
+  double view_edge = 0.02;
+  double sweep_share = 1.0;
+  int confirmations = 1;
+  double slide_slope = 0.0;
 };
+
+/// One echo as the sensor took it: its world pose then, the measured range
+/// and the cone's full opening angle (0: a ray, no view of its own).
+struct Echo {
+  Pose2 sensor;
+  double range = 0;
+  double fov = 0;
+  [[nodiscard]] Vec2 point() const;  ///< on the axis at the range (world)
+};
+
+/// Could the range change from echo `before` to echo `after` (same sensor)
+/// come from a standing object seen in another part by the moved cone? Each
+/// echo is the nearest surface inside its cone, and says the cone is free
+/// nearer than it. A nearer echo is a standing object's only if part of the
+/// new arc (the new cone at the new range) lies where the earlier reading did
+/// not see free (outside its cone, or beyond its range); a farther one only
+/// if part of the earlier arc lies where the new reading does not see free.
+/// Otherwise something moved. Ranges within `tolerance` are no change.
+bool view_change_explains(const Echo& before, const Echo& after, double tolerance,
+                          double edge);
 
 struct Track {
   Vec2 p;           ///< world frame, mm, at time t
@@ -55,6 +86,11 @@ struct Track {
   /// than min_moving_speed + sweep counts as moving.
   double sweep = 0;
   double since = 0;  ///< s, the first echo
+  Echo last{};       ///< the newest echo (its sensor pose, range, cone)
+  /// The velocity came from a range jump the cone's own move explains
+  /// (view_change): not trusted until the next echo confirms it.
+  int doubt = 0;
+  bool restart = false;  ///< the next echo starts the velocity afresh (two-point)
   [[nodiscard]] Vec2 at(double time) const { return p + v * (time - t); }
 };
 
@@ -74,6 +110,10 @@ class ObstacleTracker {
   /// while the cone sweeps along a standing object is no motion.
   /// `sensor_velocity` (world, mm/s) is the sensor's own motion then.
   void observe(Vec2 p, double t, int sensor, Vec2 axis, Vec2 sensor_velocity = {});
+  /// The same for an echo with its sensor's pose and cone: a range change the
+  /// cone's move explains (view_change_explains) moves the track's position
+  /// to the new echo but is no velocity.
+  void observe_echo(const Echo& e, double t, int sensor, Vec2 sensor_velocity = {});
   /// Forgets tracks older than the lifetime at time t.
   void update(double t);
   [[nodiscard]] const std::vector<Track>& tracks() const { return tracks_; }
