@@ -301,7 +301,8 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
   ASSERT_GE(files.size(), 6u);
   int judged = 0;
   // MECANUM_DYNAMIC_SEEDS=n sweeps seeds 1..n (a wider local sweep, docs/safety.md);
-  // MECANUM_DYNAMIC_EVENTS=<scene name> prints that scene's events.
+  // MECANUM_DYNAMIC_EVENTS=<scene name> prints that scene's events;
+  // MECANUM_TRACK_BASELINE=1 runs the tracks without the view change (docs/safety.md).
   const char* seeds_env = std::getenv("MECANUM_DYNAMIC_SEEDS");
   const int seeds = seeds_env ? std::max(1, std::atoi(seeds_env)) : sweep(3);
   const char* events_env = std::getenv("MECANUM_DYNAMIC_EVENTS");
@@ -314,6 +315,8 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
       // The judged 60 s only makes the sweep slower; 30 s: corridor-blocked's box
       // stands until 25 s, and a stop for it may come at 5 s.
       cfg.blocked_timeout = 30.0;
+      // MECANUM_TRACK_BASELINE=1: the tracks without the view-change rule (to compare).
+      if (std::getenv("MECANUM_TRACK_BASELINE")) cfg.obstacle_layer.tracks.view_change = false;
       SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
       r.l.start();
       ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());

@@ -62,12 +62,21 @@ void ObstacleLayer::add_report(double t_report, const std::vector<SonarReading>&
       ++explained_;
       continue;
     }
+    auto near_arc = [&](const ObstaclePoint& q) {
+      if (q.t > taken - cfg_.seen_before_age) return false;
+      return std::any_of(arc.begin(), arc.end(), [&](Vec2 a) {
+        return (a - q.p).norm() < cfg_.seen_before_distance;
+      });
+    };
+    const bool seen_before = std::any_of(points_.begin(), points_.end(), near_arc) ||
+                             std::any_of(expired_.begin(), expired_.end(), near_arc);
     for (const Vec2& p : arc) points_.push_back({p, taken});
     // The vehicle's translation only: a turn on the spot (the heading's swing
     // across the blind sectors, heading_sweep.hpp) slides the cone along an
     // object but hardly changes a convex object's range.
     const Vec2 moved = pose_at(taken).position() - pose_at(taken - 0.1).position();
-    tracker_.observe_echo(Echo{sensor, range, m.fov}, taken, static_cast<int>(i), moved / 0.1);
+    tracker_.observe_echo(Echo{sensor, range, m.fov, seen_before}, taken, static_cast<int>(i),
+                          moved / 0.1);
   }
   if (points_.size() > cfg_.max_points)
     points_.erase(points_.begin(),

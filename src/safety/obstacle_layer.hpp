@@ -49,6 +49,12 @@ struct ObstacleLayerConfig {
   /// a box beside the vehicle in a blind sector) still makes an echo there a
   /// known object, not a newly seen walker (new_objects); 0: none.
   double known_memory = 10.0;
+  /// s and mm: an echo whose arc passes this near a point seen at least this
+  /// long before the echo may be another part of a standing object coming
+  /// into a moved cone (Echo::seen_before, docs/safety.md "A different part of
+  /// a standing object"); a walker's own older echoes lie behind it.
+  double seen_before_age = 0.5;
+  double seen_before_distance = 150.0;
   TrackConfig tracks;  ///< the unexplained echoes over time (obstacle_tracks.hpp)
 };
 

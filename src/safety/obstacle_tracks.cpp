@@ -83,31 +83,24 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
   // centimetres: a smaller change is left to the filter.
   const double tolerance = 0.01 * (k.last.range + e.range) + 20.0;
   // The range rate since the previous echo (two-point, along the new axis),
-  // and whether it goes on the way the track's velocity says (an approach
-  // that brings the echo nearer again, at least at the moving speed).
+  // and whether it goes on the way the track's velocity says: an approach
+  // that brings the echo nearer again, at least at the moving speed.
   const double rate = dt >= cfg_.min_dt ? (p - k.p).dot(axis) / dt : NAN;
-  const double along = k.v.dot(axis);
+  const bool confirms = std::isfinite(rate) && rate * k.v.dot(axis) > 0 &&
+                        std::abs(rate) >= cfg_.min_moving_speed;
   const bool view_changed =
-      cfg_.view_change && view_change_explains(k.last, e, tolerance, cfg_.view_edge);
-  // How far the cone turned and slid sideways since the previous echo (rad at
-  // the echo's range): a face seen at the cone's edge slides along by about
-  // range * slope * this.
-  const Vec2 slid = e.sensor.position() - k.last.sensor.position();
-  const double turned = std::abs(angle_diff(e.sensor.phi, k.last.sensor.phi)) +
-                        std::abs(slid.dot(Vec2{-axis.y, axis.x})) / std::max(e.range, 1.0);
-  const double slide = view_changed && dt > 0 ? cfg_.slide_slope * e.range * turned / dt : 0.0;
-  const bool confirms = std::isfinite(rate) && rate * along > 0 &&
-                        std::abs(rate) >= cfg_.min_moving_speed + slide;
-  if (k.doubt > 0) {
-    // The velocity came from a jump the cone's move could explain: the next
-    // echoes decide. A standing object stays where the jump put it; something
-    // that moves goes on. Not confirmed: the velocity starts again from here.
-    if (!confirms) {
-      k.doubt = 0;
-      k.restart = true;
-    } else {
-      --k.doubt;
-    }
+      cfg_.view_change && e.seen_before && view_change_explains(k.last, e, tolerance, cfg_.view_edge);
+  // A track already trusted as moving stays so: a walker's track whose echo
+  // jumps as it leaves the cone or passes a corner of the view must not let
+  // go of a vehicle it holds (the jump is left to the filter, as before).
+  const bool was_moving = is_moving(k);
+  if (k.doubt) {
+    // The velocity came from a jump the cone's move could explain: this echo
+    // decides. A standing object stays where the jump put it (its "approach"
+    // never brings it nearer again); something that moves goes on. Not
+    // confirmed: the velocity starts again from the jumped echo.
+    k.doubt = false;
+    if (!confirms) k.restart = true;
   }
   if ((k.updates == 1 || k.restart) && dt >= cfg_.min_dt) {
     // Two-point start: the first velocity is the difference of the two echoes
@@ -126,13 +119,13 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
   k.last = e;
   k.restart = false;
   ++k.updates;
-  if (view_changed && !confirms) {
+  if (view_changed && !confirms && !was_moving) {
     // Another part of a standing object may have come into view (or left
     // it): the velocity this jump gave is in doubt until the next echo
     // (moving() leaves the track out meanwhile), and the track stands at the
     // new echo, where the next one starts from if it does not confirm.
     k.p = p;
-    k.doubt = cfg_.confirmations;
+    k.doubt = true;
   }
 }
 
@@ -162,11 +155,15 @@ std::vector<Track> ObstacleTracker::unconfirmed() const {
   return out;
 }
 
+bool ObstacleTracker::is_moving(const Track& k) const {
+  return k.updates >= cfg_.min_updates && !k.doubt &&
+         k.v.norm() >= cfg_.min_moving_speed + k.sweep;
+}
+
 std::vector<Track> ObstacleTracker::moving() const {
   std::vector<Track> out;
   for (const Track& k : tracks_)
-    if (k.updates >= cfg_.min_updates && k.doubt == 0 && k.v.norm() >= cfg_.min_moving_speed + cfg_.sweep_share * k.sweep)
-      out.push_back(k);
+    if (is_moving(k)) out.push_back(k);
   return out;
 }
 

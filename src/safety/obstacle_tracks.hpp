@@ -49,9 +49,6 @@ struct TrackConfig {
   /// rad beyond the cone's half angle that still counts as looked at: the
   /// heading estimate's error (~5 mrad) and the beam's soft edge.
   double view_edge = 0.02;
-  double sweep_share = 1.0;
-  int confirmations = 1;
-  double slide_slope = 0.0;
 };
 
 /// One echo as the sensor took it: its world pose then, the measured range
@@ -60,6 +57,11 @@ struct Echo {
   Pose2 sensor;
   double range = 0;
   double fov = 0;
+  /// Something was seen at this echo's arc well before this track's newest
+  /// echo (obstacle_layer.hpp): a standing object's part may have come into
+  /// view. Without it a jump is no view change (a walker arriving somewhere
+  /// nothing stood before).
+  bool seen_before = true;
   [[nodiscard]] Vec2 point() const;  ///< on the axis at the range (world)
 };
 
@@ -89,7 +91,7 @@ struct Track {
   Echo last{};       ///< the newest echo (its sensor pose, range, cone)
   /// The velocity came from a range jump the cone's own move explains
   /// (view_change): not trusted until the next echo confirms it.
-  int doubt = 0;
+  bool doubt = false;
   bool restart = false;  ///< the next echo starts the velocity afresh (two-point)
   [[nodiscard]] Vec2 at(double time) const { return p + v * (time - t); }
 };
@@ -124,6 +126,7 @@ class ObstacleTracker {
   [[nodiscard]] const TrackConfig& config() const { return cfg_; }
 
  private:
+  [[nodiscard]] bool is_moving(const Track& k) const;
   TrackConfig cfg_;
   std::vector<Track> tracks_;
 };
