@@ -51,10 +51,10 @@ namespace {
 constexpr double kApproachHoldDistance = 400.0;
 constexpr double kApproachStopHorizon = 1.5;
 constexpr double kRadius = 275.0;
-constexpr double kTick = 0.05;      // s, the harness' evaluation step
-constexpr double kReport = 0.1;     // s between status reports
-constexpr double kCycle = 0.16;     // s between two readings of one sensor
-constexpr double kPingGap = 0.04;   // s between two sensors' pings
+constexpr double kTick = 0.05;     // s, the harness' evaluation step
+constexpr double kReport = 0.1;    // s between status reports
+constexpr double kCycle = 0.16;    // s between two readings of one sensor
+constexpr double kPingGap = 0.04;  // s between two sensors' pings
 
 /// A scripted true vehicle motion: translation along `dir` (world) with the
 /// speed profile v(t) (constant, braking at `brake_t` with 500 mm/s^2), the
@@ -104,8 +104,8 @@ struct Case {
 
 PolygonObstacle rotated_box(Vec2 c, double w, double h, double theta) {
   PolygonObstacle p;
-  for (const Vec2 q : {Vec2{-w / 2, -h / 2}, Vec2{w / 2, -h / 2}, Vec2{w / 2, h / 2},
-                       Vec2{-w / 2, h / 2}})
+  for (const Vec2 q :
+       {Vec2{-w / 2, -h / 2}, Vec2{w / 2, -h / 2}, Vec2{w / 2, h / 2}, Vec2{-w / 2, h / 2}})
     p.points.push_back(c + rotate(q, theta));
   return p;
 }
@@ -150,8 +150,8 @@ Case standing_case(std::uint64_t seed) {
   // Where the object stands: mostly ahead of the travel (where a cone looks
   // while it drives), else anywhere around.
   const double heading = m.v > 0 ? m.dir.angle() : m.phi0;
-  const double bearing = heading + (uniform(rng, 0, 1) < 0.7 ? uniform(rng, -1.2, 1.2)
-                                                             : uniform(rng, -kPi, kPi));
+  const double bearing =
+      heading + (uniform(rng, 0, 1) < 0.7 ? uniform(rng, -1.2, 1.2) : uniform(rng, -kPi, kPi));
   const double gap = uniform(rng, 300, 2500);
   const int shape = std::uniform_int_distribution<int>(0, 2)(rng);
   const Vec2 u = rotate({1, 0}, bearing);
@@ -202,7 +202,7 @@ Case walker_case(std::uint64_t seed) {
     const double angle = uniform(rng, kPi / 6, kPi / 2) * (uniform(rng, 0, 1) < 0.5 ? -1 : 1);
     meet = uniform(rng, 2.5, 4.5);
     const Vec2 where = m.p0 + u * (m.v * meet);
-    w = rotate(-u, angle) * speed;  // comes from ahead-beside
+    w = rotate(-u, angle) * speed;                               // comes from ahead-beside
     if (uniform(rng, 0, 1) < 0.5) w = rotate(u, angle) * speed;  // or from behind-beside
     start = where - w * meet;
     c.what = layout == 1 ? "crossing" : "diagonal";
@@ -232,7 +232,8 @@ Outcome run(const Case& c, std::uint64_t seed) {
   scene.vehicle_radius = kRadius;
   scene.dynamic_obstacles = {c.obstacle};
   sim::SonarModel sonars(
-      scene, std::getenv("MECANUM_TRACK_IDEAL") ? sim::SonarNoise::ideal() : sim::SonarNoise{}, seed);
+      scene, std::getenv("MECANUM_TRACK_IDEAL") ? sim::SonarNoise::ideal() : sim::SonarNoise{},
+      seed);
   // The estimate: the true pose with a slowly varying error (the tracker's
   // ~5 mm and 5 mrad), as the pose history would return it.
   const double ex = 3.0 * std::sin(seed * 1.7), ey = 3.0 * std::cos(seed * 2.3);
@@ -381,8 +382,8 @@ TEST(TrackClassification, StandingObjectsSeenByTurningAndDrivingConesAreNotAppro
   }
   std::printf("standing cases (seeds %llu..%llu): false stops %d/%d (%.1f %%), any mover %d/%d\n",
               static_cast<unsigned long long>(seed0()),
-              static_cast<unsigned long long>(seed0() + n - 1), stops, n, 100.0 * stops / n,
-              movers, n);
+              static_cast<unsigned long long>(seed0() + n - 1), stops, n, 100.0 * stops / n, movers,
+              n);
   for (std::size_t k = 0; k < totals.size(); ++k)
     std::printf("  %-14s false stops %3d / %3d\n", totals[k].first.c_str(), by_kind[k].second,
                 totals[k].second);

@@ -64,9 +64,8 @@ void ObstacleLayer::add_report(double t_report, const std::vector<SonarReading>&
     }
     auto near_arc = [&](const ObstaclePoint& q) {
       if (q.t > taken - cfg_.seen_before_age) return false;
-      return std::any_of(arc.begin(), arc.end(), [&](Vec2 a) {
-        return (a - q.p).norm() < cfg_.seen_before_distance;
-      });
+      return std::any_of(arc.begin(), arc.end(),
+                         [&](Vec2 a) { return (a - q.p).norm() < cfg_.seen_before_distance; });
     };
     const bool seen_before = std::any_of(points_.begin(), points_.end(), near_arc) ||
                              std::any_of(expired_.begin(), expired_.end(), near_arc);

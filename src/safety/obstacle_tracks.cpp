@@ -33,7 +33,9 @@ bool arc_unseen(const Echo& arc, const Echo& by, double tolerance, double edge) 
 
 }  // namespace
 
-Vec2 Echo::point() const { return sensor.position() + rotate({range, 0.0}, sensor.phi); }
+Vec2 Echo::point() const {
+  return sensor.position() + rotate({range, 0.0}, sensor.phi);
+}
 
 bool view_change_explains(const Echo& before, const Echo& after, double tolerance, double edge) {
   if (before.fov <= 0 || after.fov <= 0) return false;
@@ -45,7 +47,7 @@ bool view_change_explains(const Echo& before, const Echo& after, double toleranc
 void ObstacleTracker::observe(Vec2 p, double t, int sensor, Vec2 axis, Vec2 sensor_velocity) {
   // A ray from 1 m behind the point along the axis: no cone, no view change.
   observe_echo(Echo{{p.x - 1000.0 * axis.x, p.y - 1000.0 * axis.y, axis.angle()}, 1000.0, 0.0}, t,
-          sensor, sensor_velocity);
+               sensor, sensor_velocity);
 }
 
 void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sensor_velocity) {
@@ -86,10 +88,10 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
   // and whether it goes on the way the track's velocity says: an approach
   // that brings the echo nearer again, at least at the moving speed.
   const double rate = dt >= cfg_.min_dt ? (p - k.p).dot(axis) / dt : NAN;
-  const bool confirms = std::isfinite(rate) && rate * k.v.dot(axis) > 0 &&
-                        std::abs(rate) >= cfg_.min_moving_speed;
-  const bool view_changed =
-      cfg_.view_change && e.seen_before && view_change_explains(k.last, e, tolerance, cfg_.view_edge);
+  const bool confirms =
+      std::isfinite(rate) && rate * k.v.dot(axis) > 0 && std::abs(rate) >= cfg_.min_moving_speed;
+  const bool view_changed = cfg_.view_change && e.seen_before &&
+                            view_change_explains(k.last, e, tolerance, cfg_.view_edge);
   // A track already trusted as moving stays so: a walker's track whose echo
   // jumps as it leaves the cone or passes a corner of the view must not let
   // go of a vehicle it holds (the jump is left to the filter, as before).
@@ -156,8 +158,7 @@ std::vector<Track> ObstacleTracker::unconfirmed() const {
 }
 
 bool ObstacleTracker::is_moving(const Track& k) const {
-  return k.updates >= cfg_.min_updates && !k.doubt &&
-         k.v.norm() >= cfg_.min_moving_speed + k.sweep;
+  return k.updates >= cfg_.min_updates && !k.doubt && k.v.norm() >= cfg_.min_moving_speed + k.sweep;
 }
 
 std::vector<Track> ObstacleTracker::moving() const {

@@ -12,7 +12,6 @@
 // at capture time, obstacle_layer.hpp). Pure: time is an argument.
 
 #include <cstddef>
-#include <limits>
 #include <vector>
 
 #include "core/pose2.hpp"
@@ -42,9 +41,10 @@ struct TrackConfig {
   /// apparent range rate of a standing wall seen obliquely while the cone sweeps along it.
   double min_moving_speed = 120.0;
   int min_updates = 3;  ///< echoes before a track's velocity is trusted
-  /// A range change between two echoes of one track that the cone's own move
-  /// can explain (docs/safety.md "A different part of a standing object")
-  /// is no motion. Off: every range change is the object's.
+  /// A range jump between two echoes of one track that the cone's own move
+  /// can explain (docs/safety.md "A different part of a standing object") is
+  /// no motion until the next echo confirms it. Off: every range change is
+  /// the object's (the rules before; tests compare with it).
   bool view_change = true;
   /// rad beyond the cone's half angle that still counts as looked at: the
   /// heading estimate's error (~5 mrad) and the beam's soft edge.
@@ -73,8 +73,7 @@ struct Echo {
 /// not see free (outside its cone, or beyond its range); a farther one only
 /// if part of the earlier arc lies where the new reading does not see free.
 /// Otherwise something moved. Ranges within `tolerance` are no change.
-bool view_change_explains(const Echo& before, const Echo& after, double tolerance,
-                          double edge);
+bool view_change_explains(const Echo& before, const Echo& after, double tolerance, double edge);
 
 struct Track {
   Vec2 p;           ///< world frame, mm, at time t
@@ -112,9 +111,11 @@ class ObstacleTracker {
   /// while the cone sweeps along a standing object is no motion.
   /// `sensor_velocity` (world, mm/s) is the sensor's own motion then.
   void observe(Vec2 p, double t, int sensor, Vec2 axis, Vec2 sensor_velocity = {});
-  /// The same for an echo with its sensor's pose and cone: a range change the
-  /// cone's move explains (view_change_explains) moves the track's position
-  /// to the new echo but is no velocity.
+  /// The same for an echo with its sensor's pose and cone: a range jump the
+  /// cone's move explains (view_change_explains, where something stood
+  /// before: Echo::seen_before) puts a track not yet moving in doubt until
+  /// its next echo confirms the motion; unconfirmed, the velocity restarts
+  /// from the jumped echo.
   void observe_echo(const Echo& e, double t, int sensor, Vec2 sensor_velocity = {});
   /// Forgets tracks older than the lifetime at time t.
   void update(double t);
