@@ -333,6 +333,31 @@ TEST(ObstacleTracks, AMoverWhoseEchoStopsClosingInOrIsLostIsRememberedInItsLastM
   EXPECT_TRUE(box.out_of_view_movers().empty());
 }
 
+TEST(ObstacleTracks, APersonStandingThenWalkingAtTheSensorHasItsSpeedAfterTwoSteps) {
+  // Seen standing 1500 mm away for 3 s (noisy, whole centimetres), then
+  // walking at it at 1.2 m/s: 190 mm per reading. The filter alone read
+  // ~300 mm/s after the first step and ~690 after the second (the stop then
+  // comes late: 1.2 m/s is 0.19 m per reading); two nearer steps in a row
+  // take the two-point rate.
+  for (std::uint32_t seed = 1; seed <= 20; ++seed) {
+    ObstacleTracker tracker;
+    const Vec2 axis{1, 0};
+    std::uint32_t noise = seed * 2654435761u;
+    auto range = [&](double r) {
+      noise = noise * 1664525u + 1013904223u;
+      const double jitter = 20.0 * (static_cast<double>(noise >> 8) / (1u << 24) - 0.5);
+      return std::round((r + jitter) / 10.0) * 10.0;
+    };
+    double t = 0;
+    for (int i = 0; i < 19; ++i, t += 0.16) tracker.observe({range(1500), 0}, t, 1, axis);
+    ASSERT_TRUE(tracker.moving().empty()) << "seed " << seed;
+    for (int i = 1; i <= 2; ++i, t += 0.16)
+      tracker.observe({range(1500 - 190.0 * i), 0}, t, 1, axis);
+    ASSERT_EQ(tracker.moving().size(), 1u) << "seed " << seed;
+    EXPECT_NEAR(tracker.moving()[0].v.x, -1200, 250) << "seed " << seed;
+  }
+}
+
 TEST(SafetyField, ANewlySeenObjectNearTheWayStopsTheVehicleAFarOrBehindOneDoesNot) {
   SafetyFieldConfig cfg;
   // 200 mm/s braking at the protective 500 mm/s^2: 0.78 s and 116 mm to rest;
