@@ -21,10 +21,16 @@
 
 namespace mecanum::testing {
 
-inline Scene load_test_scene(const std::string& name) {
-  auto s = load_scene(std::string(MECANUM_SOURCE_DIR) + "/scenes/" + name + ".yaml");
+/// A scene file of the source tree (path relative to it), loaded or the test fails.
+inline Scene load_source_scene(const std::string& relative) {
+  auto s = load_scene(std::string(MECANUM_SOURCE_DIR) + "/" + relative);
   EXPECT_TRUE(s) << s.error();
   return s ? *s : Scene{};
+}
+
+/// A shipped scene (scenes/NAME.yaml).
+inline Scene load_test_scene(const std::string& name) {
+  return load_source_scene("scenes/" + name + ".yaml");
 }
 
 struct TruthSample {

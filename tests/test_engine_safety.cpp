@@ -29,9 +29,7 @@ using service::SafetyMode;
 namespace {
 
 Scene open_hall() {
-  auto s = load_scene(std::string(MECANUM_SOURCE_DIR) + "/tests/scenes/obstacle-open.yaml");
-  EXPECT_TRUE(s) << s.error();
-  return s ? *s : Scene{};
+  return load_source_scene("tests/scenes/obstacle-open.yaml");
 }
 
 /// The distance to the nearest static or present dynamic obstacle.

@@ -11,6 +11,7 @@
 
 #include "lockstep.hpp"
 #include "planning/scene.hpp"
+#include "service_rig.hpp"
 #include "sweep.hpp"
 
 using namespace mecanum;
@@ -20,9 +21,7 @@ using service::Mode;
 namespace {
 
 Scene turn_and_translate() {
-  auto s = load_scene(std::string(MECANUM_SOURCE_DIR) + "/tests/scenes/turn-and-translate.yaml");
-  EXPECT_TRUE(s) << s.error();
-  return s ? *s : Scene{};
+  return load_source_scene("tests/scenes/turn-and-translate.yaml");
 }
 
 }  // namespace
