@@ -111,15 +111,19 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
     k.doubt = false;
     if (!confirms) k.restart = true;
   }
-  // The raw echo came nearer by more than the noise twice in a row: something
-  // closes in at about that rate now. The filter follows a change of speed
-  // only over ~4 readings (a person standing beside the way who steps out at
-  // 1.2 m/s read 300 mm/s after the first step, 0.19 m nearer each reading);
-  // the newest two-point rate counts when it is the faster approach. Not for
-  // a jump the cone's move explains (the view-change rule's).
+  // The echo came nearer than the track predicted, by more than the noise,
+  // twice in a row: it has started to close in faster (a manoeuvre). The
+  // filter follows a change of speed only over ~4 readings (a person standing
+  // beside the way who steps out at 1.2 m/s read 300 mm/s after one reading
+  // and 690 after two, 0.19 m nearer each); the newest two-point rate counts
+  // when it is the faster approach. A steady mover's residuals are noise: its
+  // velocity stays the filter's (taking the faster of the two every time
+  // biased a 300 mm/s trolley's track fast: the vehicle held ~0.5 s longer).
+  // Not for a jump the cone's move explains (the view-change rule's).
   const double step = dt >= cfg_.min_dt ? (p - k.last.point()).dot(axis) : 0.0;
+  const double surprise = dt >= cfg_.min_dt ? residual.dot(axis) : 0.0;
   const bool closing_twice =
-      !view_changed && k.updates >= 2 && step < -tolerance && k.last_step < -tolerance;
+      !view_changed && k.updates >= 2 && surprise < -tolerance && k.last_surprise < -tolerance;
   if ((k.updates == 1 || k.restart) && dt >= cfg_.min_dt) {
     // Two-point start: the first velocity is the difference of the two echoes
     // (the filter from rest would take ~6 readings to reach a walker's speed).
@@ -135,7 +139,7 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
   if (speed > cfg_.max_speed) k.v = k.v * (cfg_.max_speed / speed);
   k.sweep = std::max(0.8 * k.sweep, sideways);
   k.t = std::max(k.t, t);
-  if (dt >= cfg_.min_dt) k.last_step = (p - k.last.point()).dot(axis);
+  if (dt >= cfg_.min_dt) k.last_surprise = surprise;
   k.last = e;
   k.restart = false;
   ++k.updates;

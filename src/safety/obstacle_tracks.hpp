@@ -110,9 +110,9 @@ struct Track {
   Vec2 moving_p{}, moving_v{}, moving_from{};
   double moving_t = 0;
   Echo last{};  ///< the newest echo (its sensor pose, range, cone)
-  /// mm along the axis from the echo before the newest to the newest (raw,
-  /// not filtered): two nearer steps in a row start the velocity afresh.
-  double last_step = 0;
+  /// mm along the axis by which the newest echo was nearer (< 0) or farther
+  /// than the track's prediction: two surprises nearer in a row are a manoeuvre.
+  double last_surprise = 0;
   /// The velocity came from a range jump the cone's own move explains
   /// (view_change): not trusted until the next echo confirms it.
   bool doubt = false;
