@@ -96,18 +96,39 @@ void mecanum_forward(const MecanumGeometry<Real>& g, const Real in[kWheelCount],
   omega = sw / (4 * l);
 }
 
+// Largest |wheel| over the four rows: |vx| + max(|vy + L w|, |vy - L w|), and
+// max(|p + q|, |p - q|) = |p| + |q|: the translation's part and the rotation's.
+template <typename Real>
+Real mecanum_translation_peak(Real vx, Real vy) {
+  return fabs(vx) + fabs(vy);
+}
+template <typename Real>
+Real mecanum_rotation_peak(const MecanumGeometry<Real>& g, Real omega) {
+  return (g.half_base + g.half_span) * fabs(omega);
+}
+
 /// Factor in (0, 1] by which the whole twist must be scaled so that no wheel
 /// exceeds wheel_limit. Scaling all three components by one factor keeps the
 /// direction of travel and the ratio of turning to translation. A NaN twist gives 0.
 template <typename Real>
 Real mecanum_saturation_scale(const MecanumGeometry<Real>& g, Real vx, Real vy, Real omega) {
-  const Real l = g.half_base + g.half_span;
-  // Largest |wheel| over the four rows: |vx| + max(|vy + L w|, |vy - L w|),
-  // and max(|p + q|, |p - q|) = |p| + |q|.
-  const Real peak = fabs(vx) + fabs(vy) + l * fabs(omega);
+  const Real peak = mecanum_translation_peak(vx, vy) + mecanum_rotation_peak(g, omega);
   if (peak != peak) return 0;  // NaN in the command: stop rather than drive garbage
   if (!(peak > g.wheel_limit)) return 1;
   return g.wheel_limit / peak;
+}
+
+/// Factor in [0, 1] for the rotation alone that brings every wheel within
+/// wheel_limit with the translation kept: 0 when the translation alone needs
+/// all of it or more, or for NaN input.
+template <typename Real>
+Real mecanum_rotation_headroom_scale(const MecanumGeometry<Real>& g, Real vx, Real vy, Real omega) {
+  const Real translation = mecanum_translation_peak(vx, vy);
+  const Real rotation = mecanum_rotation_peak(g, omega);
+  if (translation != translation || rotation != rotation) return 0;
+  if (!(translation + rotation > g.wheel_limit)) return 1;
+  if (!(translation < g.wheel_limit)) return 0;
+  return (g.wheel_limit - translation) / rotation;
 }
 
 }  // namespace mecanum_fw

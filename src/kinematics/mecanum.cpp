@@ -1,6 +1,5 @@
 #include "kinematics/mecanum.hpp"
 
-#include <algorithm>
 #include <cmath>
 
 namespace mecanum {
@@ -80,13 +79,7 @@ double saturation_scale(const MecanumConfig& cfg, const Twist2& body) {
 }
 
 double rotation_headroom_scale(const MecanumConfig& cfg, const Twist2& body) {
-  const double l = cfg.half_base + cfg.half_span;
-  // The peak wheel is |vx| + |vy| + L |omega| (mecanum_saturation_scale).
-  const double translation = std::abs(body.vx) + std::abs(body.vy);
-  const double rotation = l * std::abs(body.omega);
-  if (!std::isfinite(translation) || !std::isfinite(rotation)) return 0;
-  if (translation + rotation <= cfg.wheel_limit) return 1;
-  return std::max(0.0, cfg.wheel_limit - translation) / rotation;
+  return mecanum_fw::mecanum_rotation_headroom_scale(geometry(cfg), body.vx, body.vy, body.omega);
 }
 
 Twist2 saturate(const MecanumConfig& cfg, const Twist2& body) {

@@ -140,7 +140,8 @@ class ObstacleTracker {
   /// cone's move explains (view_change_explains, where something stood
   /// before: Echo::seen_before) puts a track not yet moving in doubt until
   /// its next echo confirms the motion; unconfirmed, the velocity restarts
-  /// from the jumped echo.
+  /// from the jumped echo. An echo nearer than predicted by more than the
+  /// noise twice in a row (a manoeuvre) takes the two-point rate when faster.
   void observe_echo(const Echo& e, double t, int sensor, Vec2 sensor_velocity = {});
   /// Forgets tracks older than the lifetime at time t.
   void update(double t);
@@ -151,8 +152,8 @@ class ObstacleTracker {
   [[nodiscard]] std::vector<Track> unconfirmed() const;
   /// The tracks that were moving (over lost_min_travel) and are not any more
   /// (lost, or slowed below the threshold) within lost_memory of their last
-  /// moving state: that state
-  /// (position and time then, the fastest velocity), to extrapolate.
+  /// moving state: that state (position and time then, the fastest velocity),
+  /// to extrapolate.
   [[nodiscard]] std::vector<Track> out_of_view_movers() const;
   [[nodiscard]] const TrackConfig& config() const { return cfg_; }
 

@@ -403,6 +403,9 @@ class MissionEngine {
   void swap_world(std::vector<Obstacle> detected);
   void publish_safety(double t);
   void record_safety();
+  /// The layer's points and, still fresh at time t, those a back-off moved
+  /// away from (out of view now): what the plans from rest keep clear of.
+  [[nodiscard]] std::vector<safety::ObstaclePoint> standing_points(double t) const;
   [[nodiscard]] std::vector<Obstacle> current_detected(Vec2 vehicle) const;
   /// The movers out of view lately (near surface and far side), for the at-rest hold.
   [[nodiscard]] std::vector<safety::Track> out_of_view_bodies() const;

@@ -89,14 +89,19 @@ void MissionEngine::safety_feed(double t) {
   layer_->update(t, estimator_.pose_at(t));
 }
 
+std::vector<safety::ObstaclePoint> MissionEngine::standing_points(double t) const {
+  std::vector<safety::ObstaclePoint> points = layer_->points();
+  for (const safety::ObstaclePoint& q : backed_off_from_)
+    if (t - q.t <= cfg_.obstacle_layer.point_lifetime) points.push_back(q);
+  return points;
+}
+
 std::vector<Obstacle> MissionEngine::current_detected(Vec2 vehicle) const {
   if (!layer_) return {};
   // A moving obstacle also blocks where it is going: its track's predicted
   // positions over the next approach_hold_horizon (one point per ~100 mm), so
   // a detour keeps out of its way instead of meeting it (docs/safety.md).
-  std::vector<safety::ObstaclePoint> points = layer_->points();
-  for (const safety::ObstaclePoint& q : backed_off_from_)
-    if (last_safety_t_ - q.t <= cfg_.obstacle_layer.point_lifetime) points.push_back(q);
+  std::vector<safety::ObstaclePoint> points = standing_points(last_safety_t_);
   const double now = std::max(0.0, last_safety_t_);
   for (const safety::Track& k : layer_->tracker().moving()) {
     if (k.v.dot(vehicle - k.at(now)) <= 0) continue;  // moving away: where it is is enough
@@ -390,10 +395,7 @@ std::string MissionEngine::needs_a_blind_sonar(const Trajectory& traj, double t0
 
 std::string MissionEngine::stopped_by_the_field(const Trajectory& traj, double t0) const {
   if (!layer_ || !sonar_reports_) return {};
-  // The layer's points and what a back-off moved away from (out of view now).
-  std::vector<safety::ObstaclePoint> points = layer_->points();
-  for (const safety::ObstaclePoint& q : backed_off_from_)
-    if (t0 - q.t <= cfg_.obstacle_layer.point_lifetime) points.push_back(q);
+  const std::vector<safety::ObstaclePoint> points = standing_points(t0);
   if (points.empty()) return {};
   const double horizon = std::min(traj.duration(), cfg_.field_check_horizon);
   // Every 0.1 s (20 mm at 200 mm/s), like the tick's field: at most a few dozen assessments.
