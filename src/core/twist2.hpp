@@ -18,4 +18,12 @@ struct Twist2 {
   constexpr bool operator==(const Twist2&) const = default;
 };
 
+/// The twist with its linear part scaled down to at most max_speed (mm/s); the rotation kept.
+[[nodiscard]] inline Twist2 limit_linear(Twist2 t, double max_speed) {
+  const double v = t.linear().norm();
+  if (v <= max_speed) return t;
+  const double s = max_speed / v;
+  return {t.vx * s, t.vy * s, t.omega};
+}
+
 }  // namespace mecanum

@@ -141,6 +141,7 @@ std::string MissionEngine::tick(const TickInput& in) {
         ref_.reset();
         cmd = {};
       }
+      if (obstacle_hold_ || mode_ == Mode::kPaused) cmd = gentle_correction(t, cmd);
     }
   }
   if (mode_ == Mode::kFault || mode_ == Mode::kEstop) {
@@ -232,6 +233,22 @@ void MissionEngine::check_faults(double t) {
                         cfg_.max_deviation),
             t);
   }
+}
+
+Twist2 MissionEngine::gentle_correction(double t, Twist2 cmd) const {
+  // Braking for a hold or a pause, and at rest afterwards: the vehicle follows the
+  // braking reference's feed-forward, but its correction on top (the stop's overshoot of
+  // a few mm, pulled back at the controller's gain) stays slow.
+  const Twist2 ff = ref_->at(std::min(t + controller_->lead(), ref_->end())).velocity;
+  const Pose2 heading{0, 0, estimator_.pose_at(t).phi};
+  const Twist2 world = vehicle_to_world(heading, cmd);
+  const Twist2 correction =
+      limit_linear({world.vx - ff.vx, world.vy - ff.vy, 0}, cfg_.hold_correction_speed);
+  return world_to_vehicle(heading, {ff.vx + correction.vx, ff.vy + correction.vy, world.omega});
+}
+
+bool MissionEngine::held_at_rest(double t) const {
+  return ref_ && t >= ref_->end() && (obstacle_hold_ || mode_ == Mode::kPaused);
 }
 
 Twist2 MissionEngine::follow(double t, const TrajectoryState& ref) {
@@ -721,9 +738,9 @@ void MissionEngine::publish(double t, const Twist2& command) {
   // Driving (VDA 5050: "driving and/or rotating"): commanded to move, unless held at rest by
   // the obstacle protection or a pause once braked (the hold's corrections of the tracker's
   // noise, a few mm/s, are not driving).
-  const bool held = ref_ && t >= ref_->end() && (obstacle_hold_ || mode_ == Mode::kPaused);
   s.driving = (mode_ == Mode::kMoving || mode_ == Mode::kPaused || mode_ == Mode::kStopping) &&
-              !held && (command.linear().norm() > 1.0 || std::abs(command.omega) > 0.005);
+              !held_at_rest(t) &&
+              (command.linear().norm() > 1.0 || std::abs(command.omega) > 0.005);
   s.mission = mission_;
   s.path = path_;
   if (trajectory_samples_.empty() && ref_) {

@@ -140,6 +140,12 @@ struct EngineConfig {
   /// mm beyond the vehicle's radius: a layer point this near at rest is
   /// something touching the vehicle (the fields stop >= 100 mm before points).
   double touch_distance = 30.0;
+  /// mm/s: the fastest correction (beyond the braking reference's velocity) of a vehicle
+  /// braking for a hold or a pause, and held at rest afterwards. What holds it may walk into
+  /// it, and a vehicle moving faster than 20 mm/s (its wheels' slip included) in contact
+  /// counts as having hit it; the overshoot of a stop, a few mm, was pulled back at the
+  /// controller's gain (~25 mm/s).
+  double hold_correction_speed = 10.0;
   double obstacle_plan_time = 0.05;  ///< s: the deadline of a replan around detected obstacles
   double slow_replan_period = 0.5;   ///< s between speed changes for the warning field
   /// s stopped without a way before the mission fails ("blocked"); 0 = never.
@@ -265,6 +271,11 @@ class MissionEngine {
   void request_plan(double t, const TrajectoryState& from, double handover_t, double speed_cap = 0,
                     double max_time = 0);
   Twist2 follow(double t, const TrajectoryState& ref);
+  /// The command with its correction beyond the reference's feed-forward limited to
+  /// hold_correction_speed (braking for a hold or a pause, and at rest after it).
+  [[nodiscard]] Twist2 gentle_correction(double t, Twist2 cmd) const;
+  /// Braked to rest and kept there: by the obstacle protection or a pause.
+  [[nodiscard]] bool held_at_rest(double t) const;
   /// At the goal, the reference ended: docking's command, and the mission's end
   /// (engine_docking.cpp).
   Twist2 at_goal(double t);
