@@ -273,6 +273,38 @@ TEST(EngineSafety, ASonarThatDiesStopsTravelInItsDirection) {
   EXPECT_GE(st.safety.replans, 2) << "it kept looking for another way";
 }
 
+// The left sensor dies; then a person crosses from the left. With the normal
+// swing nothing sees 45-135 deg on the left, where the person comes from (it
+// walked into the vehicle's side at up to 180 mm/s in 10 of 16 runs of such a
+// scene): the swing turns towards the dead side (heading_sweep.hpp).
+TEST(EngineSafety, ADeadSideSonarTurnsTheSwingTowardsItsSide) {
+  Scene scene = open_hall();
+  for (SonarMount& m : scene.sonars)
+    if (m.address == 0x13) m.fail_at = 4.0;  // the left sensor
+  DynamicObstacle person;
+  person.shape = CircleObstacle{{900, 1400}, 200};
+  person.path = {{900, 1400, 11.5}, {900, -1400, 16.5}};  // 0.56 m/s across the path
+  scene.dynamic_obstacles.push_back(person);
+  const bool compare = std::getenv("MECANUM_COMPARE_SWEEP") != nullptr;
+  for (int seed = 1; seed <= sweep(4); ++seed) {
+    service::EngineConfig cfg;
+    // MECANUM_COMPARE_SWEEP=1: the normal swing regardless (to compare).
+    cfg.heading_sweep.follow_dead_sensors = !compare;
+    SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
+    r.l.start();
+    ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
+    r.until_ended(90);
+    const std::string ctx = fmt::format("seed {}\n{}", seed, r.events());
+    EXPECT_GT(r.moving_clearance(), 0.0) << ctx;
+    EXPECT_FALSE(r.l.sim.world().vehicle().collided()) << ctx;
+    EXPECT_TRUE(r.reached()) << ctx;
+    bool told = false;
+    for (const auto& e : r.l.engine.state().events)
+      told |= e.text.find("0x13 does not see") != std::string::npos;
+    EXPECT_TRUE(told || compare) << ctx;
+  }
+}
+
 TEST(EngineSafety, WithoutSonarsNothingChangesAndAWarningSaysSo) {
   Scene scene = open_hall();
   scene.sonars.clear();

@@ -2,9 +2,11 @@
 // obstacles, with hand-made readings whose geometry is known.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
+#include "core/angle.hpp"
 #include "safety/detected_obstacles.hpp"
 #include "safety/heading_sweep.hpp"
 #include "safety/obstacle_layer.hpp"
@@ -451,4 +453,95 @@ TEST(HeadingSweep, TheHeadingSwingsWithSpeedAndKeepsThePlannedOneAtRest) {
       cfg.amplitude / 2, 1e-9);
   cfg.enabled = false;
   EXPECT_EQ(sweep_heading(cfg, ref, 0.75).pose.phi, 0.3);
+}
+
+namespace {
+
+/// The kit's four sensors, each seeing unless its address is in `dead`.
+std::vector<SonarView> kit_views(std::initializer_list<std::uint8_t> dead) {
+  std::vector<SonarView> views;
+  for (const SonarMount& m : default_sonars()) {
+    SonarView v;
+    v.mount = m;
+    v.status = std::find(dead.begin(), dead.end(), m.address) != dead.end() ? SonarStatus::kStale
+                                                                            : SonarStatus::kClear;
+    views.push_back(v);
+  }
+  return views;
+}
+
+/// Bearings (deg, off the planned heading, within +-100) that no seeing cone
+/// covers at any time of one period of the shape's swing, sampled every 0.01 s.
+/// The swing is taken from sweep_heading itself (the shipped rotation limits).
+int unseen_bearings(const std::vector<SonarView>& views, const SweepShape& shape) {
+  const HeadingSweepConfig cfg;
+  TrajectoryState ref;
+  ref.velocity = {200, 0, 0};
+  int unseen = 0;
+  for (int b = -100; b <= 100; ++b) {
+    bool seen = false;
+    for (double t = 0; t < cfg.period && !seen; t += 0.01) {
+      const double psi = sweep_heading(cfg, ref, t, 3.0, 2.5, {}, {shape, shape, 0.0}).pose.phi;
+      for (const SonarView& v : views)
+        seen = seen || (v.sees() &&
+                        std::abs(angle_diff(b * std::numbers::pi / 180, psi + v.mount.mount.phi)) <=
+                            0.5 * v.mount.fov);
+    }
+    unseen += seen ? 0 : 1;
+  }
+  return unseen;
+}
+
+}  // namespace
+
+TEST(HeadingSweep, ADeadSideSensorTurnsTheSwingTowardsItsSide) {
+  const HeadingSweepConfig cfg;
+  // Every sensor sees: the normal swing, which leaves nothing in front unseen.
+  EXPECT_EQ(choose_sweep(cfg, kit_views({})), cfg.normal());
+  EXPECT_EQ(unseen_bearings(kit_views({}), cfg.normal()), 0);
+  // The left one (0x13) dead: the normal swing leaves 45-100 deg on the left
+  // unseen, where a person crossing from the left comes from.
+  EXPECT_GT(unseen_bearings(kit_views({0x13}), cfg.normal()), 50);
+  const SweepShape left = choose_sweep(cfg, kit_views({0x13}), 3.0, 2.5);
+  EXPECT_GT(left.centre, 0.5);
+  EXPECT_EQ(unseen_bearings(kit_views({0x13}), left), 0);
+  // The right one: the mirror image.
+  const SweepShape right = choose_sweep(cfg, kit_views({0x11}), 3.0, 2.5);
+  EXPECT_NEAR(right.centre, -left.centre, 1e-12);
+  EXPECT_EQ(unseen_bearings(kit_views({0x11}), right), 0);
+  // The rear one sees nothing in front: no change.
+  EXPECT_EQ(choose_sweep(cfg, kit_views({0x14})), cfg.normal());
+  // Nothing seeing at all (before the first report): no change either.
+  EXPECT_EQ(choose_sweep(cfg, kit_views({0x11, 0x12, 0x13, 0x14})), cfg.normal());
+  HeadingSweepConfig off = cfg;
+  off.follow_dead_sensors = false;
+  EXPECT_EQ(choose_sweep(off, kit_views({0x13})), cfg.normal());
+}
+
+TEST(HeadingSweep, AChangeOfShapeBlendsInWithoutAJump) {
+  const HeadingSweepConfig cfg;
+  const SweepShape left = choose_sweep(cfg, kit_views({0x13}), 3.0, 2.5);
+  const SweepSchedule change{cfg.normal(), left, 10.0};
+  TrajectoryState ref;
+  ref.velocity = {200, 0, 0};
+  // Before the change: the normal swing; after change_time: the new one.
+  EXPECT_EQ(sweep_heading(cfg, ref, 9.0, 3.0, 2.5, {}, change).pose.phi,
+            sweep_heading(cfg, ref, 9.0, 3.0, 2.5).pose.phi);
+  const SweepSchedule settled{left, left, 0.0};
+  EXPECT_NEAR(sweep_heading(cfg, ref, 13.5, 3.0, 2.5, {}, change).pose.phi,
+              sweep_heading(cfg, ref, 13.5, 3.0, 2.5, {}, settled).pose.phi, 1e-12);
+  // Through it: omega is the heading's derivative, alpha its rate; omega within
+  // half the shipped 3 rad/s, alpha within the shipped 2.5 rad/s^2, each plus the
+  // centre's move at smootherstep's steepest (1.875 / T and 5.77 / T^2 times the
+  // move) and a little for the amplitude's.
+  const double move = std::abs(left.centre), T = cfg.change_time;
+  const double h = 1e-5;
+  for (double t = 9.5; t < 14.0; t += 0.01) {
+    const TrajectoryState s = sweep_heading(cfg, ref, t, 3.0, 2.5, {}, change);
+    const TrajectoryState n = sweep_heading(cfg, ref, t + h, 3.0, 2.5, {}, change);
+    EXPECT_NEAR(s.velocity.omega, (n.pose.phi - s.pose.phi) / h, 1e-3) << t;
+    EXPECT_NEAR(s.acceleration.omega, (n.velocity.omega - s.velocity.omega) / h, 1e-2) << t;
+    EXPECT_LE(std::abs(s.velocity.omega), 1.5 + 1.875 * move / T + 0.05) << t;
+    EXPECT_LE(std::abs(s.acceleration.omega), 2.5 + 5.77 * move / (T * T) + 0.1) << t;
+  }
 }

@@ -5,11 +5,66 @@
 #include <numbers>
 #include <optional>
 
+#include "core/angle.hpp"
+
 namespace mecanum::safety {
 
+namespace {
+
+/// The amplitude a scene's rotation limits leave: the swing alone needs at most
+/// half of omega_max and 95 % of alpha_max (0: unbounded).
+double limited(double amplitude, double w, double omega_max, double alpha_max) {
+  if (omega_max > 0) amplitude = std::min(amplitude, 0.5 * omega_max / w);
+  if (alpha_max > 0) amplitude = std::min(amplitude, 0.95 * alpha_max / (w * w));
+  return amplitude;
+}
+
+}  // namespace
+
+SweepShape choose_sweep(const HeadingSweepConfig& cfg, const std::vector<SonarView>& sonars,
+                        double omega_max, double alpha_max) {
+  const SweepShape normal = cfg.normal();
+  if (!cfg.follow_dead_sensors || !(cfg.period > 0)) return normal;
+  const double w = 2.0 * std::numbers::pi / cfg.period;
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  constexpr int kPhases = 36;  // samples of one period: 10 deg of phase
+  // Bearings (off the direction of travel, which is the planned heading's frame
+  // here: the swing is what turns the vehicle away from it) that some cone sees
+  // at some phase of the swing.
+  auto covered = [&](const SweepShape& shape) {
+    const double A = limited(shape.amplitude, w, omega_max, alpha_max);
+    int n = 0;
+    for (int b = -100; b <= 100; b += 5) {
+      bool seen = false;
+      for (int j = 0; j < kPhases && !seen; ++j) {
+        const double psi = shape.centre + A * std::sin(2.0 * std::numbers::pi * j / kPhases);
+        for (const SonarView& v : sonars)
+          if (v.sees() &&
+              std::abs(angle_diff(b * kDeg, psi + v.mount.mount.phi)) <= 0.5 * v.mount.fov)
+            seen = true;
+      }
+      n += seen ? 1 : 0;
+    }
+    return n;
+  };
+  SweepShape best = normal;
+  int best_n = covered(normal);
+  for (int c = 15; c <= 90; c += 15)
+    for (const int sign : {1, -1}) {
+      const SweepShape shape{sign * c * kDeg, cfg.degraded_amplitude};
+      const int n = covered(shape);
+      if (n > best_n) {  // strictly more: the nearer centre wins a tie
+        best = shape;
+        best_n = n;
+      }
+    }
+  return best;
+}
+
 TrajectoryState sweep_heading(const HeadingSweepConfig& cfg, TrajectoryState ref, double t,
-                              double omega_max, double alpha_max, std::optional<Vec2> goal) {
-  if (!cfg.enabled || !(cfg.period > 0) || !(cfg.full_speed > 0) || !std::isfinite(t)) return ref;
+                              double omega_max, double alpha_max, std::optional<Vec2> goal,
+                              const SweepSchedule& schedule) {
+  if (!cfg.enabled || !(cfg.full_speed > 0) || !std::isfinite(t)) return ref;
   const Vec2 v = ref.velocity.linear();
   const double speed = v.norm();
   if (speed <= 0) return ref;
@@ -30,15 +85,31 @@ TrajectoryState sweep_heading(const HeadingSweepConfig& cfg, TrajectoryState ref
       k *= e;
     }
   }
+  if (!(cfg.period > 0)) return ref;
   const double w = 2.0 * std::numbers::pi / cfg.period;
-  const double s = std::sin(w * t), c = std::cos(w * t);
-  double A = cfg.amplitude;
-  if (omega_max > 0) A = std::min(A, 0.5 * omega_max / w);
-  if (alpha_max > 0) A = std::min(A, 0.95 * alpha_max / (w * w));
-  ref.pose.phi += A * k * s;
-  ref.velocity.omega += A * (dk * s + k * w * c);
-  ref.acceleration.omega += A * (2.0 * dk * w * c - k * w * w * s);
+  const double sn = std::sin(w * t), cs = std::cos(w * t);
+  // The shape at t: its centre C and amplitude A, and their rates while a change
+  // blends in (smootherstep b over change_time: the heading, its rate and its
+  // acceleration stay continuous).
+  const SweepShape to = schedule.to.value_or(cfg.normal());
+  const SweepShape from = schedule.from.value_or(to);
+  const double A1 = limited(to.amplitude, w, omega_max, alpha_max);
+  const double A0 = limited(from.amplitude, w, omega_max, alpha_max);
+  const double T = cfg.change_time;
+  const double u = T > 0 ? std::clamp((t - schedule.since) / T, 0.0, 1.0) : 1.0;
+  const double b = u * u * u * (10.0 + u * (6.0 * u - 15.0));
+  const double db = T > 0 ? 30.0 * u * u * (1.0 - u) * (1.0 - u) / T : 0.0;
+  const double ddb = T > 0 ? 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (T * T) : 0.0;
+  const double dC = to.centre - from.centre, dA = A1 - A0;
+  const double C = from.centre + b * dC, A = A0 + b * dA;
+  // psi = k X with X = C + A sin(w t); the rate of dk is left out (the path
+  // acceleration changes in steps).
+  const double X = C + A * sn;
+  const double dX = db * dC + db * dA * sn + A * w * cs;
+  const double ddX = ddb * dC + ddb * dA * sn + 2.0 * db * dA * w * cs - A * w * w * sn;
+  ref.pose.phi += k * X;
+  ref.velocity.omega += dk * X + k * dX;
+  ref.acceleration.omega += 2.0 * dk * dX + k * ddX;
   return ref;
 }
-
 }  // namespace mecanum::safety

@@ -11,15 +11,29 @@
 // heading exactly), phase from the service clock (continuous across replans
 // and stops: the speed is continuous).
 //
-//   psi(t) = A * min(1, v / v_full) * sin(2 pi t / P)
+//   psi(t) = min(1, v / v_full) * (C + A * sin(2 pi t / P))
 //
-// Pure: time and the reference state are arguments.
+// C = 0 while every sensor sees. A dead sensor leaves its side unseen (the left
+// one: 45-135 deg, where a person crossing from the left comes from), so the
+// swing then turns towards it (choose_sweep): the neighbours' cones cover it.
+//
+// Pure: time, the reference state and the schedule of shapes are arguments.
 
 #include <optional>
+#include <vector>
 
+#include "safety/sonar.hpp"
 #include "trajectory/trajectory.hpp"
 
 namespace mecanum::safety {
+
+/// One swing: its centre C (rad off the planned heading, at full speed) and
+/// amplitude A (rad); the period is the config's.
+struct SweepShape {
+  double centre = 0;
+  double amplitude = 0;
+  constexpr bool operator==(const SweepShape&) const = default;
+};
 
 struct HeadingSweepConfig {
   /// rad: half the gap (60 deg) - the cones' edges then reach across it (front
@@ -36,15 +50,42 @@ struct HeadingSweepConfig {
   double settle_distance = 100.0;
   double fade_distance = 300.0;
   bool enabled = true;
+  /// With a sensor that does not see: the swing turns towards its side
+  /// (choose_sweep) and reaches farther, up to 45 deg either side of its centre
+  /// (the scene's rotation limits may leave less: 31 deg at 2.5 rad/s^2), so
+  /// that the neighbours' cones cover the dead one's quarter.
+  bool follow_dead_sensors = true;
+  double degraded_amplitude = 0.7854;
+  /// s over which the swing blends from one shape into the next (smootherstep:
+  /// at most 0.65 rad/s and 0.67 rad/s^2 more for a 60 deg move of the centre).
+  double change_time = 3.0;
+  [[nodiscard]] SweepShape normal() const { return {0, amplitude}; }
 };
 
+/// A change of shape: from `from` to `to`, blended over change_time from `since` (s,
+/// service clock). The default: the normal shape for ever.
+struct SweepSchedule {
+  std::optional<SweepShape> from, to;
+  double since = -1e300;
+};
+
+/// The shape whose swing lets the cones that see (SonarView::sees) cover the most of
+/// the bearings within +-100 deg of the direction of travel (where a person on a
+/// collision course comes from), in 5 deg steps, with the amplitude the rotation
+/// limits leave (as sweep_heading); of equal ones the centre nearest the planned
+/// heading. Every sensor seeing: the normal shape.
+[[nodiscard]] SweepShape choose_sweep(const HeadingSweepConfig& cfg,
+                                      const std::vector<SonarView>& sonars, double omega_max = 0,
+                                      double alpha_max = 0);
+
 /// `ref` with the swing added to its heading (pose.phi, velocity.omega,
-/// acceleration.omega) at service time t. The amplitude shrinks so that the
-/// swing alone needs at most half of `omega_max` and 95 % of `alpha_max` (the
-/// scene's rotation limits; 0: unbounded); near `goal` (the mission's) it
-/// fades out.
+/// acceleration.omega) at service time t, in the shape `schedule` gives then. The
+/// amplitude shrinks so that the swing alone needs at most half of `omega_max`
+/// and 95 % of `alpha_max` (the scene's rotation limits; 0: unbounded); near
+/// `goal` (the mission's) it fades out.
 [[nodiscard]] TrajectoryState sweep_heading(const HeadingSweepConfig& cfg, TrajectoryState ref,
                                             double t, double omega_max = 0, double alpha_max = 0,
-                                            std::optional<Vec2> goal = std::nullopt);
+                                            std::optional<Vec2> goal = std::nullopt,
+                                            const SweepSchedule& schedule = {});
 
 }  // namespace mecanum::safety

@@ -265,7 +265,8 @@ Twist2 MissionEngine::follow(double t, const TrajectoryState& ref) {
 
 TrajectoryState MissionEngine::swung(const TrajectoryState& ref, double t) const {
   return safety::sweep_heading(cfg_.heading_sweep, ref, t, scene_.limits.omega, scene_.limits.alpha,
-                               mission_ ? std::optional(mission_->goal.position()) : std::nullopt);
+                               mission_ ? std::optional(mission_->goal.position()) : std::nullopt,
+                               sweep_schedule_);
 }
 
 // ---------------------------------------------------------------- planning

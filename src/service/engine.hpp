@@ -386,6 +386,8 @@ class MissionEngine {
   // protective stops, slow-downs, replanning around detected obstacles.
   void safety_setup();
   void safety_feed(double t);
+  /// The heading swing's shape after the sensors that see (safety::choose_sweep).
+  void follow_the_sensors(double t);
   void safety_decide(double t);
   /// An obstacle plan failed: stay (or come to) rest, blocked, and retry.
   void obstacle_plan_failed(double t, const std::string& why);
@@ -428,7 +430,9 @@ class MissionEngine {
   /// from rest that follows, though the cones may no longer see them (a box
   /// beside the vehicle in a blind sector expires from the layer meanwhile).
   std::vector<safety::ObstaclePoint> backed_off_from_;
-  bool protection_warned_ = false;  ///< the operator was told protection is off
+  bool protection_warned_ = false;        ///< the operator was told protection is off
+  safety::SweepSchedule sweep_schedule_;  ///< the heading swing's shape and its last change
+  unsigned sweep_seeing_ = ~0u;  ///< which sensors saw when the shape was last chosen (bit i)
   double last_sonar_report_t_ = -1;
   safety::SafetyAssessment assessment_;
   SafetyMode safety_mode_ = SafetyMode::kClear;

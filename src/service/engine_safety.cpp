@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include <fmt/format.h>
 
@@ -87,6 +88,32 @@ void MissionEngine::safety_feed(double t) {
     }
   }
   layer_->update(t, estimator_.pose_at(t));
+  follow_the_sensors(t);
+}
+
+void MissionEngine::follow_the_sensors(double t) {
+  const std::vector<safety::SonarView>& views = layer_->views();
+  unsigned seeing = 0;
+  for (std::size_t i = 0; i < views.size() && i < 32; ++i)
+    if (views[i].sees()) seeing |= 1u << i;
+  // Chosen only when which sensors see changes (a few thousand angle tests), one
+  // change at a time, each blended in over change_time.
+  const safety::HeadingSweepConfig& hs = cfg_.heading_sweep;
+  if (seeing == sweep_seeing_ || t - sweep_schedule_.since < hs.change_time) return;
+  sweep_seeing_ = seeing;
+  const safety::SweepShape now = sweep_schedule_.to.value_or(hs.normal());
+  const safety::SweepShape want =
+      safety::choose_sweep(hs, views, scene_.limits.omega, scene_.limits.alpha);
+  if (want == now) return;
+  sweep_schedule_ = {now, want, t};
+  std::string blind;
+  for (const safety::SonarView& v : views)
+    if (!v.sees()) blind += fmt::format("{}0x{:02x}", blind.empty() ? "" : ", ", v.mount.address);
+  event(want == hs.normal()
+            ? std::string("every sonar sees: the heading swings as usual")
+            : fmt::format("sonar {} does not see: the heading swings {:+.0f} deg towards it", blind,
+                          want.centre * 180.0 / std::numbers::pi),
+        t);
 }
 
 std::vector<safety::ObstaclePoint> MissionEngine::standing_points(double t) const {
