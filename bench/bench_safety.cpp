@@ -9,6 +9,7 @@
 #include "io/vehicle_reply.hpp"
 #include "planning/cspace.hpp"
 #include "safety/detected_obstacles.hpp"
+#include "safety/heading_sweep.hpp"
 #include "safety/obstacle_layer.hpp"
 #include "safety/safety_field.hpp"
 #include "service/mission_planner.hpp"
@@ -95,5 +96,20 @@ BENCHMARK(BM_ReplanAroundDetectedObstacles)
     ->Arg(10)
     ->Arg(20)
     ->Unit(benchmark::kMillisecond);
+
+/// The heading swing's shape for the sensors that see, chosen in the 100 Hz tick
+/// when which sensors see changes (the left one dead: every candidate is tried).
+void BM_ChooseSweepForADeadSensor(benchmark::State& state) {
+  std::vector<safety::SonarView> views;
+  for (const SonarMount& m : default_sonars()) {
+    safety::SonarView v;
+    v.mount = m;
+    v.status = m.address == 0x13 ? safety::SonarStatus::kStale : safety::SonarStatus::kClear;
+    views.push_back(v);
+  }
+  const safety::HeadingSweepConfig cfg;
+  for (auto _ : state) benchmark::DoNotOptimize(safety::choose_sweep(cfg, views, 3.0, 2.5));
+}
+BENCHMARK(BM_ChooseSweepForADeadSensor)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -27,22 +27,20 @@ SweepShape choose_sweep(const HeadingSweepConfig& cfg, const std::vector<SonarVi
   if (!cfg.follow_dead_sensors || !(cfg.period > 0)) return normal;
   const double w = 2.0 * std::numbers::pi / cfg.period;
   constexpr double kDeg = std::numbers::pi / 180.0;
-  constexpr int kPhases = 36;  // samples of one period: 10 deg of phase
   // Bearings (off the direction of travel, which is the planned heading's frame
   // here: the swing is what turns the vehicle away from it) that some cone sees
   // at some phase of the swing.
+  // Over a period the swing takes every heading in [C - A, C + A]: a cone sees a
+  // bearing at some time when it lies within A + fov / 2 of the cone's axis at C.
   auto covered = [&](const SweepShape& shape) {
     const double A = limited(shape.amplitude, w, omega_max, alpha_max);
     int n = 0;
     for (int b = -100; b <= 100; b += 5) {
       bool seen = false;
-      for (int j = 0; j < kPhases && !seen; ++j) {
-        const double psi = shape.centre + A * std::sin(2.0 * std::numbers::pi * j / kPhases);
-        for (const SonarView& v : sonars)
-          if (v.sees() &&
-              std::abs(angle_diff(b * kDeg, psi + v.mount.mount.phi)) <= 0.5 * v.mount.fov)
-            seen = true;
-      }
+      for (const SonarView& v : sonars)
+        seen =
+            seen || (v.sees() && std::abs(angle_diff(b * kDeg, shape.centre + v.mount.mount.phi)) <=
+                                     A + 0.5 * v.mount.fov);
       n += seen ? 1 : 0;
     }
     return n;
