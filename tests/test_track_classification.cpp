@@ -218,6 +218,7 @@ Case walker_case(std::uint64_t seed) {
 struct Outcome {
   bool false_stop = false;   // standing: the engine would stop for a moving track
   bool false_mover = false;  // standing: any moving() track at all
+  std::optional<double> last_false_stop;  // standing: s, the latest tick the engine would stop
   // walkers
   bool echoed = false;
   std::optional<double> latency;    // s from the first echo to a correct moving track
@@ -226,7 +227,7 @@ struct Outcome {
   bool contact = false;             // the walker reaches the outline within the run
 };
 
-Outcome run(const Case& c, std::uint64_t seed) {
+Outcome run(const Case& c, std::uint64_t seed, bool standing_echoes = true) {
   Scene scene;
   scene.workspace = {-20000, 20000, -20000, 20000};
   scene.vehicle_radius = kRadius;
@@ -245,6 +246,10 @@ Outcome run(const Case& c, std::uint64_t seed) {
   safety::ObstacleLayerConfig config;
   // MECANUM_TRACK_BASELINE: the rules before the view change (for the table).
   if (std::getenv("MECANUM_TRACK_BASELINE")) config.tracks.view_change = false;
+  // MECANUM_TRACK_NO_STANDING: without the standing-point rule.
+  if (std::getenv("MECANUM_TRACK_BASELINE") || std::getenv("MECANUM_TRACK_NO_STANDING"))
+    config.standing_echoes = false;
+  if (!standing_echoes) config.standing_echoes = false;
   safety::ObstacleLayer layer(scene.sonars, config, nullptr);
   const safety::SafetyFieldConfig fields;
   std::vector<safety::SonarReading> newest(scene.sonars.size());
@@ -301,11 +306,12 @@ Outcome run(const Case& c, std::uint64_t seed) {
       // stops it there): what matters is the false alarms before.
       if (obstacle_distance(c.obstacle.shape, truth.position()) < kRadius + 100) break;
       out.false_mover |= !moving.empty();
-      if (alarm && !out.false_stop && std::getenv("MECANUM_TRACK_WHY"))
+      if (alarm && (!out.false_stop || std::getenv("MECANUM_TRACK_WHY_ALL")) && std::getenv("MECANUM_TRACK_WHY"))
         std::printf("WHY %s t %.2f since_echo %.2f updates %d speed %.0f dist %.0f sweep %.0f\n",
                     c.what.c_str(), t, t - alarm->t, alarm->updates, alarm->v.norm(),
                     (alarm->p - pose.position()).norm(), alarm->sweep);
       out.false_stop |= alarm != nullptr || field_stop;
+      if (alarm != nullptr || field_stop) out.last_false_stop = t;
       continue;
     }
     const auto shape = c.obstacle.at(t);
@@ -450,4 +456,39 @@ TEST(TrackClassification, WalkersBecomeMovingTracksSoonAndStopTheVehicleInTime) 
     EXPECT_GE(in_time, contacts * 64 / 100);
     EXPECT_LE(median(errors), 150.0);
   }
+}
+
+TEST(TrackClassification, AnObliqueFaceSweptAgainByTheSwingingConeIsNotApproaching) {
+  // The vehicle swings its heading on the spot (30 deg, 3 s: the swing of
+  // heading_sweep.hpp at full speed) in front of a wall 0.9-1.5 m away turned
+  // 35-60 deg: the front cone's edge slides along the oblique face, its range
+  // falls at up to ~600 mm/s while the cone turns towards the face's near
+  // end. The first sweep over it is ambiguous (a walker coming in the cone
+  // looks the same, docs/safety.md); every later sweep finds the face's own
+  // older echoes where the cone's edge meets it (Echo::on_standing) and is no
+  // approach. Without that rule the later sweeps stop the vehicle.
+  const int n = mecanum::testing::sweep(24);
+  int late_stops = 0, late_stops_without = 0;
+  for (int i = 0; i < n; ++i) {
+    const std::uint64_t seed = 7001 + static_cast<std::uint64_t>(i);
+    std::mt19937_64 rng(seed);
+    Case c{Kind::kStanding, "wall", {}, {}, 9.0, {}, 0};
+    c.motion.phi0 = uniform(rng, -kPi, kPi);
+    c.motion.swing = 0.5236;
+    c.motion.period = 3.0;
+    c.motion.swing_scaled = false;
+    c.motion.phase = uniform(rng, 0, 2 * kPi);
+    const Vec2 u = rotate({1, 0}, c.motion.phi0);
+    const double gap = uniform(rng, 900, 1500), turn = uniform(rng, 0.6, 1.05);
+    c.obstacle.shape = rotated_box(c.motion.p0 + u * (kRadius + gap + 75), 150, 3000,
+                                   c.motion.phi0 + (i % 2 ? turn : -turn));
+    auto late = [](const Outcome& o) { return o.last_false_stop && *o.last_false_stop > 3.5; };
+    late_stops += late(run(c, seed));
+    late_stops_without += late(run(c, seed, false));
+  }
+  std::printf("oblique faces swept again: a stop after the first period in %d of %d (without the "
+              "standing-point rule %d)\n",
+              late_stops, n, late_stops_without);
+  EXPECT_GE(late_stops_without, n / 4);  // the case is the one the rule is for
+  EXPECT_LE(late_stops, n / 12);
 }

@@ -55,6 +55,16 @@ struct ObstacleLayerConfig {
   /// a standing object"); a walker's own older echoes lie behind it.
   double seen_before_age = 0.5;
   double seen_before_distance = 150.0;
+  /// An echo is on a standing point (Echo::on_standing) when a point seen at
+  /// least seen_before_age before it lies inside its cone (widened by the
+  /// tracks' view_edge) within this many noise widths (1 % + 5 mm of the
+  /// range, sigma) plus standing_slack of its range: three sigma of the
+  /// range noise, the whole centimetres and the pose error. A walker's own
+  /// older echoes lie >= 150 mm behind it (0.5 s at >= 0.3 m/s).
+  /// Off: no echo is on a standing point (the rules before; tests compare).
+  bool standing_echoes = true;
+  double standing_sigmas = 3.0;
+  double standing_slack = 10.0;
   TrackConfig tracks;  ///< the unexplained echoes over time (obstacle_tracks.hpp)
 };
 

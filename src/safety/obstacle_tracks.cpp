@@ -77,7 +77,7 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
     Track fresh;
     fresh.p = p;
     fresh.t = fresh.since = t;
-    fresh.updates = 1;
+    fresh.updates = fresh.since_standing = 1;
     fresh.sensor = sensor;
     fresh.sweep = sideways;
     fresh.last = e;
@@ -143,6 +143,20 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
   k.last = e;
   k.restart = false;
   ++k.updates;
+  ++k.since_standing;
+  if (e.on_standing) {
+    // The echo is where something already stood (a point of the layer seen
+    // well before, inside this cone at this range): whatever the range did
+    // since the previous echo was the cone moving over a standing object.
+    // The track starts afresh here; a mover needs min_updates echoes again.
+    k.p = p;
+    k.v = {};
+    k.since_standing = 1;
+    k.doubt = false;
+    k.restart = true;
+    k.last_surprise = 0;
+    return;
+  }
   if (view_changed && !confirms && !was_moving) {
     // Another part of a standing object may have come into view (or left
     // it): the velocity this jump gave is in doubt until the next echo
@@ -219,7 +233,8 @@ std::vector<Track> ObstacleTracker::unconfirmed() const {
 }
 
 bool ObstacleTracker::is_moving(const Track& k) const {
-  return k.updates >= cfg_.min_updates && !k.doubt && k.v.norm() >= cfg_.min_moving_speed + k.sweep;
+  return k.updates >= cfg_.min_updates && k.since_standing >= cfg_.min_updates && !k.doubt &&
+         k.v.norm() >= cfg_.min_moving_speed + k.sweep;
 }
 
 std::vector<Track> ObstacleTracker::moving() const {

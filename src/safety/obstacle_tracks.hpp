@@ -78,6 +78,11 @@ struct Echo {
   /// view. Without it a jump is no view change (a walker arriving somewhere
   /// nothing stood before).
   bool seen_before = true;
+  /// A point seen standing well before this echo lies inside its cone at its
+  /// range (obstacle_layer.hpp): the reading is fully explained by what
+  /// stood there, whatever the range did since this track's previous echo
+  /// (the cone's edge sliding along an oblique face of a standing object).
+  bool on_standing = false;
   [[nodiscard]] Vec2 point() const;  ///< on the axis at the range (world)
 };
 
@@ -117,6 +122,9 @@ struct Track {
   /// (view_change): not trusted until the next echo confirms it.
   bool doubt = false;
   bool restart = false;  ///< the next echo starts the velocity afresh (two-point)
+  /// Echoes since the newest one on a standing point (Echo::on_standing),
+  /// that one counted (else all of them): a mover needs min_updates of them.
+  int since_standing = 0;
   [[nodiscard]] Vec2 at(double time) const { return p + v * (time - t); }
 };
 
@@ -142,6 +150,8 @@ class ObstacleTracker {
   /// its next echo confirms the motion; unconfirmed, the velocity restarts
   /// from the jumped echo. An echo nearer than predicted by more than the
   /// noise twice in a row (a manoeuvre) takes the two-point rate when faster.
+  /// An echo on a standing point (Echo::on_standing) starts a track not yet
+  /// moving afresh there: its range change is no motion.
   void observe_echo(const Echo& e, double t, int sensor, Vec2 sensor_velocity = {});
   /// Forgets tracks older than the lifetime at time t.
   void update(double t);
