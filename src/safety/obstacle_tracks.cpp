@@ -144,7 +144,7 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
   k.restart = false;
   ++k.updates;
   ++k.since_standing;
-  if (e.on_standing) {
+  if (e.on_standing && view_changed) {
     // The echo is where something already stood (a point of the layer seen
     // well before, inside this cone at this range): whatever the range did
     // since the previous echo was the cone moving over a standing object.
