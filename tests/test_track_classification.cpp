@@ -218,8 +218,8 @@ Case walker_case(std::uint64_t seed) {
 }
 
 struct Outcome {
-  bool false_stop = false;   // standing: the engine would stop for a moving track
-  bool false_mover = false;  // standing: any moving() track at all
+  bool false_stop = false;                // standing: the engine would stop for a moving track
+  bool false_mover = false;               // standing: any moving() track at all
   std::optional<double> last_false_stop;  // standing: s, the latest tick the engine would stop
   // walkers
   bool echoed = false;
@@ -308,7 +308,8 @@ Outcome run(const Case& c, std::uint64_t seed, bool standing_echoes = true) {
       // stops it there): what matters is the false alarms before.
       if (obstacle_distance(c.obstacle.shape, truth.position()) < kRadius + 100) break;
       out.false_mover |= !moving.empty();
-      if (alarm && (!out.false_stop || std::getenv("MECANUM_TRACK_WHY_ALL")) && std::getenv("MECANUM_TRACK_WHY"))
+      if (alarm && (!out.false_stop || std::getenv("MECANUM_TRACK_WHY_ALL")) &&
+          std::getenv("MECANUM_TRACK_WHY"))
         std::printf("WHY %s t %.2f since_echo %.2f updates %d speed %.0f dist %.0f sweep %.0f\n",
                     c.what.c_str(), t, t - alarm->t, alarm->updates, alarm->v.norm(),
                     (alarm->p - pose.position()).norm(), alarm->sweep);
@@ -490,9 +491,10 @@ TEST(TrackClassification, AnObliqueFaceSweptAgainByTheSwingingConeIsNotApproachi
     late_stops += late(run(c, seed));
     late_stops_without += late(run(c, seed, false));
   }
-  std::printf("oblique faces swept again: a stop after the first period in %d of %d (without the "
-              "standing-point rule %d)\n",
-              late_stops, n, late_stops_without);
+  std::printf(
+      "oblique faces swept again: a stop after the first period in %d of %d (without the "
+      "standing-point rule %d)\n",
+      late_stops, n, late_stops_without);
   // Measured (24 cases): 10 with the rule, 24 without. The rest are first
   // sweeps over parts of the face no earlier cone edge met, and jumps the
   // cone's move does not explain (the rule needs both, for a trolley that

@@ -78,16 +78,15 @@ void ObstacleLayer::add_report(double t_report, const std::vector<SonarReading>&
              std::abs(angle_diff(d.angle(), sensor.phi)) <= 0.5 * m.fov + cfg_.tracks.view_edge;
     };
     const bool on_standing =
-        cfg_.standing_echoes &&
-        (std::any_of(points_.begin(), points_.end(), on_standing_point) ||
-         std::any_of(expired_.begin(), expired_.end(), on_standing_point));
+        cfg_.standing_echoes && (std::any_of(points_.begin(), points_.end(), on_standing_point) ||
+                                 std::any_of(expired_.begin(), expired_.end(), on_standing_point));
     for (const Vec2& p : arc) points_.push_back({p, taken});
     // The vehicle's translation only: a turn on the spot (the heading's swing
     // across the blind sectors, heading_sweep.hpp) slides the cone along an
     // object but hardly changes a convex object's range.
     const Vec2 moved = pose_at(taken).position() - pose_at(taken - 0.1).position();
-    tracker_.observe_echo(Echo{sensor, range, m.fov, seen_before, on_standing}, taken, static_cast<int>(i),
-                          moved / 0.1);
+    tracker_.observe_echo(Echo{sensor, range, m.fov, seen_before, on_standing}, taken,
+                          static_cast<int>(i), moved / 0.1);
   }
   if (points_.size() > cfg_.max_points)
     points_.erase(points_.begin(),

@@ -146,9 +146,12 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
   ++k.since_standing;
   if (e.on_standing && view_changed) {
     // The echo is where something already stood (a point of the layer seen
-    // well before, inside this cone at this range): whatever the range did
-    // since the previous echo was the cone moving over a standing object.
-    // The track starts afresh here; a mover needs min_updates echoes again.
+    // well before, inside this cone at this range) and the cone's own move
+    // explains the jump: the cone moved over a standing object. The track
+    // starts afresh here; a mover needs min_updates echoes again. Both are
+    // needed: a trolley that stood and starts moving has its old surface
+    // around it (its near side crosses the old one), and the standing point
+    // alone released it (side-diagonal: 5 hits of 13 against 1 of 14).
     k.p = p;
     k.v = {};
     k.since_standing = 1;

@@ -150,8 +150,9 @@ class ObstacleTracker {
   /// its next echo confirms the motion; unconfirmed, the velocity restarts
   /// from the jumped echo. An echo nearer than predicted by more than the
   /// noise twice in a row (a manoeuvre) takes the two-point rate when faster.
-  /// An echo on a standing point (Echo::on_standing) starts a track not yet
-  /// moving afresh there: its range change is no motion.
+  /// A jump the cone's move explains onto a standing point (Echo::on_standing)
+  /// starts the track afresh there, moving or not: its range change is no
+  /// motion (docs/safety.md "Where something already stood").
   void observe_echo(const Echo& e, double t, int sensor, Vec2 sensor_velocity = {});
   /// Forgets tracks older than the lifetime at time t.
   void update(double t);
