@@ -103,6 +103,7 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
   // jumps as it leaves the cone or passes a corner of the view must not let
   // go of a vehicle it holds (the jump is left to the filter, as before).
   const bool was_moving = is_moving(k);
+  const Vec2 prev_point = k.last.point();
   if (k.doubt) {
     // The velocity came from a jump the cone's move could explain: this echo
     // decides. A standing object stays where the jump put it (its "approach"
@@ -144,7 +145,10 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
   k.restart = false;
   ++k.updates;
   ++k.since_standing;
-  if (e.on_standing && view_changed) {
+  const int steady = k.steady;
+  k.steady =
+      std::abs((prev_point - e.sensor.position()).norm() - e.range) <= tolerance ? k.steady + 1 : 0;
+  if (e.on_standing && view_changed && steady < 4) {
     // The echo is where something already stood (a point of the layer seen
     // well before, inside this cone at this range) and the cone's own move
     // explains the jump: the cone moved over a standing object. The track
@@ -154,7 +158,7 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
     // alone released it (side-diagonal: 5 hits of 13 against 1 of 14).
     k.p = p;
     k.v = {};
-    k.since_standing = 1;
+    k.since_standing = cfg_.min_updates - 1;
     k.doubt = false;
     k.restart = true;
     k.last_surprise = 0;

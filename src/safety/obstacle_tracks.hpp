@@ -122,9 +122,13 @@ struct Track {
   /// (view_change): not trusted until the next echo confirms it.
   bool doubt = false;
   bool restart = false;  ///< the next echo starts the velocity afresh (two-point)
-  /// Echoes since the newest one on a standing point (Echo::on_standing),
-  /// that one counted (else all of them): a mover needs min_updates of them.
+  /// Echoes counted towards min_updates since the track last started afresh
+  /// on a standing point (Echo::on_standing; that one counts as
+  /// min_updates - 1: the next echo decides), else all of them.
   int since_standing = 0;
+  /// Echoes in a row whose range (from each new sensor pose to the previous
+  /// echo's point) stayed within the noise: the object was watched standing.
+  int steady = 0;
   [[nodiscard]] Vec2 at(double time) const { return p + v * (time - t); }
 };
 
