@@ -77,7 +77,7 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
     Track fresh;
     fresh.p = p;
     fresh.t = fresh.since = t;
-    fresh.updates = 1;
+    fresh.updates = fresh.since_standing = 1;
     fresh.sensor = sensor;
     fresh.sweep = sideways;
     fresh.last = e;
@@ -103,6 +103,7 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
   // jumps as it leaves the cone or passes a corner of the view must not let
   // go of a vehicle it holds (the jump is left to the filter, as before).
   const bool was_moving = is_moving(k);
+  const Vec2 prev_point = k.last.point();
   if (k.doubt) {
     // The velocity came from a jump the cone's move could explain: this echo
     // decides. A standing object stays where the jump put it (its "approach"
@@ -143,6 +144,26 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
   k.last = e;
   k.restart = false;
   ++k.updates;
+  ++k.since_standing;
+  const int steady = k.steady;
+  k.steady =
+      std::abs((prev_point - e.sensor.position()).norm() - e.range) <= tolerance ? k.steady + 1 : 0;
+  if (e.on_standing && view_changed && steady < 4) {
+    // The echo is where something already stood (a point of the layer seen
+    // well before, inside this cone at this range) and the cone's own move
+    // explains the jump: the cone moved over a standing object. The track
+    // starts afresh here; a mover needs min_updates echoes again. Both are
+    // needed: a trolley that stood and starts moving has its old surface
+    // around it (its near side crosses the old one), and the standing point
+    // alone released it (side-diagonal: 5 hits of 13 against 1 of 14).
+    k.p = p;
+    k.v = {};
+    k.since_standing = cfg_.min_updates - 1;
+    k.doubt = false;
+    k.restart = true;
+    k.last_surprise = 0;
+    return;
+  }
   if (view_changed && !confirms && !was_moving) {
     // Another part of a standing object may have come into view (or left
     // it): the velocity this jump gave is in doubt until the next echo
@@ -219,7 +240,8 @@ std::vector<Track> ObstacleTracker::unconfirmed() const {
 }
 
 bool ObstacleTracker::is_moving(const Track& k) const {
-  return k.updates >= cfg_.min_updates && !k.doubt && k.v.norm() >= cfg_.min_moving_speed + k.sweep;
+  return k.updates >= cfg_.min_updates && k.since_standing >= cfg_.min_updates && !k.doubt &&
+         k.v.norm() >= cfg_.min_moving_speed + k.sweep;
 }
 
 std::vector<Track> ObstacleTracker::moving() const {

@@ -78,6 +78,11 @@ struct Echo {
   /// view. Without it a jump is no view change (a walker arriving somewhere
   /// nothing stood before).
   bool seen_before = true;
+  /// A point seen standing well before this echo lies inside its cone at its
+  /// range (obstacle_layer.hpp): the reading is fully explained by what
+  /// stood there, whatever the range did since this track's previous echo
+  /// (the cone's edge sliding along an oblique face of a standing object).
+  bool on_standing = false;
   [[nodiscard]] Vec2 point() const;  ///< on the axis at the range (world)
 };
 
@@ -117,6 +122,13 @@ struct Track {
   /// (view_change): not trusted until the next echo confirms it.
   bool doubt = false;
   bool restart = false;  ///< the next echo starts the velocity afresh (two-point)
+  /// Echoes counted towards min_updates since the track last started afresh
+  /// on a standing point (Echo::on_standing; that one counts as
+  /// min_updates - 1: the next echo decides), else all of them.
+  int since_standing = 0;
+  /// Echoes in a row whose range (from each new sensor pose to the previous
+  /// echo's point) stayed within the noise: the object was watched standing.
+  int steady = 0;
   [[nodiscard]] Vec2 at(double time) const { return p + v * (time - t); }
 };
 
@@ -142,6 +154,9 @@ class ObstacleTracker {
   /// its next echo confirms the motion; unconfirmed, the velocity restarts
   /// from the jumped echo. An echo nearer than predicted by more than the
   /// noise twice in a row (a manoeuvre) takes the two-point rate when faster.
+  /// A jump the cone's move explains onto a standing point (Echo::on_standing)
+  /// starts the track afresh there, moving or not: its range change is no
+  /// motion (docs/safety.md "Where something already stood").
   void observe_echo(const Echo& e, double t, int sensor, Vec2 sensor_velocity = {});
   /// Forgets tracks older than the lifetime at time t.
   void update(double t);
