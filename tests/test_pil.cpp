@@ -271,11 +271,12 @@ TEST(PilSonar, AWallPutDownAcrossThePathStopsTheVehicleOnTheRealBinary) {
   ASSERT_EQ(m.status, service::MissionStatus::kReached) << m.end_reason;
   const TruthSample end = rig.last_truth();
   EXPECT_LE((end.pose.position() - scene.goal.position()).norm(), 5.0);
-  // The truth: the disc never touches the wall or the shelf, it came to rest while the wall
-  // was there (the engine then looks for a way round: there is none), and it passed the
-  // wall's line only after the wall was gone. Without a working bus the binary reports its
-  // sensors dead and the service never starts (fail safe); with a bus that misread the
-  // ranges the vehicle would run into the wall the planner does not know.
+  // The truth: the disc never touches the wall or the shelf, and it passed the wall's line
+  // only after the wall was gone. Meanwhile the engine replanned around the parts of the
+  // wall the binary's ranges showed (looking along it for an end; it may also come to rest).
+  // Without a working bus the binary reports its sensors dead and the service never starts
+  // (fail safe); with a bus that misread the ranges the vehicle would run into the wall the
+  // planner does not know.
   double clearance = 1e300, at_rest_s = 0, last_t = -1;
   for (const auto& s : rig.truth()) {
     double d = dynamic_obstacle_distance(scene.dynamic_obstacles, s.pose.position(), s.t);
@@ -289,10 +290,11 @@ TEST(PilSonar, AWallPutDownAcrossThePathStopsTheVehicleOnTheRealBinary) {
       EXPECT_LT(s.pose.x, 300.0 - scene.vehicle_radius) << "t " << s.t;
     }
   }
-  std::printf("wall across the path on the AVR binary: clearance %.0f mm, at rest %.1f s\n",
-              clearance, at_rest_s);
+  std::printf(
+      "wall across the path on the AVR binary: clearance %.0f mm, at rest %.1f s, %d replans\n",
+      clearance, at_rest_s, m.replans);
   EXPECT_GT(clearance, 0.0);
-  EXPECT_GT(at_rest_s, 0.5);
+  EXPECT_GE(m.replans, 1);
 }
 
 // The seam for more hardware on the AVR's pins (the sonar bus later): a device
