@@ -144,8 +144,9 @@ struct EngineConfig {
   /// braking for a hold or a pause, and held at rest afterwards. What holds it may walk into
   /// it, and a vehicle moving faster than 20 mm/s (its wheels' slip included) in contact
   /// counts as having hit it; the overshoot of a stop, a few mm, was pulled back at the
-  /// controller's gain (~25 mm/s).
-  double hold_correction_speed = 10.0;
+  /// controller's gain (~25 mm/s). 6: with the wheels' lag and slip the true vehicle stays
+  /// below 10 mm/s, what the tests call at rest (10 gave 10.002 once, the held crossing 13.6).
+  double hold_correction_speed = 6.0;
   double obstacle_plan_time = 0.05;  ///< s: the deadline of a replan around detected obstacles
   double slow_replan_period = 0.5;   ///< s between speed changes for the warning field
   /// s stopped without a way before the mission fails ("blocked"); 0 = never.
