@@ -518,6 +518,86 @@ TEST(HeadingSweep, ADeadSideSensorTurnsTheSwingTowardsItsSide) {
   EXPECT_EQ(choose_sweep(off, kit_views({0x13})), cfg.normal());
 }
 
+// A dead sensor where the vehicle goes (front, driving forward) is no gap a swing
+// covers: the whole heading turns (HeadingTurn), at rest too, and the swing is
+// chosen for the turned cones - never one that swings the travel into a sector
+// whose sensor does not see.
+TEST(HeadingSweep, ATurnedHeadingTurnsTheConesAndNeverSwingsTravelIntoADeadSector) {
+  const HeadingSweepConfig cfg;
+  const double pi = std::numbers::pi;
+  auto turned_views = [](std::vector<SonarView> views, double turn) {
+    for (SonarView& v : views) v.mount.mount.phi += turn;
+    return views;
+  };
+  // The travel direction in the vehicle frame stays in seeing sectors over a period.
+  auto travel_seen = [&](const std::vector<SonarView>& views, const SweepShape& shape,
+                         double turn) {
+    TrajectoryState ref;
+    ref.velocity = {200, 0, 0};
+    for (double t = 0; t < cfg.period; t += 0.01) {
+      const double psi =
+          sweep_heading(cfg, ref, t, 3.0, 2.5, {}, {shape, shape, 0.0}, {turn, turn, 0.0}).pose.phi;
+      const SonarView* nearest = nullptr;
+      for (const SonarView& v : views)
+        if (!nearest || std::abs(angle_diff(-psi, v.mount.mount.phi)) <
+                            std::abs(angle_diff(-psi, nearest->mount.mount.phi)))
+          nearest = &v;
+      if (!nearest->sees()) return false;
+    }
+    return true;
+  };
+  // Front dead, turned by pi: the rear cone looks ahead, the swing is the usual one and
+  // leaves nothing within +-100 deg unseen (the dead one looks back).
+  const std::vector<SonarView> front = kit_views({0x12});
+  const SweepShape s = choose_sweep(cfg, front, 3.0, 2.5, pi);
+  EXPECT_EQ(s, cfg.normal());
+  EXPECT_EQ(unseen_bearings(turned_views(front, pi), s), 0);
+  EXPECT_TRUE(travel_seen(front, s, pi));
+  // Not turned: the usual swing drives into the dead front sector; the chosen one (a
+  // side one ahead) does not at full speed, but the swing grows with speed from none at
+  // rest, so starting and stopping would: the engine turns the whole heading instead.
+  EXPECT_FALSE(travel_seen(front, cfg.normal(), 0.0));
+  const SweepShape unturned = choose_sweep(cfg, front, 3.0, 2.5, 0.0);
+  EXPECT_NEAR(std::abs(unturned.centre), 0.5 * pi, 1e-12);
+  EXPECT_TRUE(travel_seen(front, unturned, 0.0));
+  // Front and rear dead, turned by pi/2 (a side one ahead): a swing towards the dead
+  // sides would swing the travel into them; whatever is chosen keeps it seen.
+  const std::vector<SonarView> both = kit_views({0x12, 0x14});
+  for (const double turn : {0.5 * pi, -0.5 * pi}) {
+    const SweepShape b = choose_sweep(cfg, both, 3.0, 2.5, turn);
+    EXPECT_TRUE(travel_seen(both, b, turn)) << turn << " centre " << b.centre;
+  }
+  // The left one dead: the swing towards it keeps the travel seen (front or right).
+  const std::vector<SonarView> left = kit_views({0x13});
+  EXPECT_TRUE(travel_seen(left, choose_sweep(cfg, left, 3.0, 2.5), 0.0));
+}
+
+TEST(HeadingSweep, ATurnOfTheHeadingBlendsInAtRestWithinTheRotationLimits) {
+  const HeadingSweepConfig cfg;
+  const double pi = std::numbers::pi, T = cfg.change_time;
+  const HeadingTurn turn{0.0, pi, 10.0};
+  TrajectoryState rest;  // at rest: no swing, but the turn
+  rest.pose = {100, 200, 0.3};
+  EXPECT_EQ(sweep_heading(cfg, rest, 9.0, 3.0, 2.5, {}, {}, turn).pose.phi, 0.3);
+  EXPECT_NEAR(sweep_heading(cfg, rest, 10.0 + T, 3.0, 2.5, {}, {}, turn).pose.phi, 0.3 + pi, 1e-12);
+  EXPECT_NEAR(sweep_heading(cfg, rest, 10.0 + 0.5 * T, 3.0, 2.5, {}, {}, turn).pose.phi,
+              0.3 + 0.5 * pi, 1e-12);
+  const double h = 1e-5;
+  for (double t = 9.5; t < 10.0 + T + 0.5; t += 0.01) {
+    const TrajectoryState s = sweep_heading(cfg, rest, t, 3.0, 2.5, {}, {}, turn);
+    const TrajectoryState n = sweep_heading(cfg, rest, t + h, 3.0, 2.5, {}, {}, turn);
+    EXPECT_EQ(s.pose.position(), rest.pose.position());
+    EXPECT_NEAR(s.velocity.omega, (n.pose.phi - s.pose.phi) / h, 1e-3) << t;
+    EXPECT_NEAR(s.acceleration.omega, (n.velocity.omega - s.velocity.omega) / h, 1e-2) << t;
+    // Smootherstep's steepest: 1.875 / T and 5.77 / T^2 times the move.
+    EXPECT_LE(std::abs(s.velocity.omega), 1.875 * pi / T + 1e-9) << t;
+    EXPECT_LE(std::abs(s.acceleration.omega), 5.774 * pi / (T * T)) << t;
+    EXPECT_LE(std::abs(s.acceleration.omega), 2.5) << "within the shipped alpha_max";
+    const TurnState k = turn_at(cfg, turn, t);
+    EXPECT_NEAR(k.angle, s.pose.phi - 0.3, 1e-12);
+  }
+}
+
 TEST(HeadingSweep, AChangeOfShapeBlendsInWithoutAJump) {
   const HeadingSweepConfig cfg;
   const SweepShape left = choose_sweep(cfg, kit_views({0x13}), 3.0, 2.5);

@@ -19,10 +19,36 @@ double limited(double amplitude, double w, double omega_max, double alpha_max) {
   return amplitude;
 }
 
+/// Smootherstep from `since` over T: its value and first two derivatives at t.
+struct Blend {
+  double b = 1, db = 0, ddb = 0;
+};
+Blend blend_at(double t, double since, double T) {
+  if (!(T > 0)) return {};
+  const double u = std::clamp((t - since) / T, 0.0, 1.0);
+  return {u * u * u * (10.0 + u * (6.0 * u - 15.0)), 30.0 * u * u * (1.0 - u) * (1.0 - u) / T,
+          60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (T * T)};
+}
+
+TrajectoryState add_turn(const HeadingSweepConfig& cfg, TrajectoryState ref, double t,
+                         const HeadingTurn& turn) {
+  const TurnState k = turn_at(cfg, turn, t);
+  ref.pose.phi += k.angle;
+  ref.velocity.omega += k.rate;
+  ref.acceleration.omega += k.accel;
+  return ref;
+}
+
 }  // namespace
 
+TurnState turn_at(const HeadingSweepConfig& cfg, const HeadingTurn& turn, double t) {
+  const Blend b = blend_at(t, turn.since, cfg.change_time);
+  const double d = turn.to - turn.from;
+  return {turn.from + b.b * d, b.db * d, b.ddb * d};
+}
+
 SweepShape choose_sweep(const HeadingSweepConfig& cfg, const std::vector<SonarView>& sonars,
-                        double omega_max, double alpha_max) {
+                        double omega_max, double alpha_max, double turn) {
   const SweepShape normal = cfg.normal();
   if (!cfg.follow_dead_sensors || !(cfg.period > 0)) return normal;
   const double w = 2.0 * std::numbers::pi / cfg.period;
@@ -38,18 +64,35 @@ SweepShape choose_sweep(const HeadingSweepConfig& cfg, const std::vector<SonarVi
     for (int b = -100; b <= 100; b += 5) {
       bool seen = false;
       for (const SonarView& v : sonars)
-        seen =
-            seen || (v.sees() && std::abs(angle_diff(b * kDeg, shape.centre + v.mount.mount.phi)) <=
-                                     A + 0.5 * v.mount.fov);
+        seen = seen || (v.sees() &&
+                        std::abs(angle_diff(b * kDeg, shape.centre + turn + v.mount.mount.phi)) <=
+                            A + 0.5 * v.mount.fov);
       n += seen ? 1 : 0;
     }
     return n;
+  };
+  // A swing that turns the direction of travel into the sector of a sensor that does
+  // not see (the one whose axis is nearest) would drive where nothing looks: the
+  // fields stop it. Only shapes that keep the travel in seeing sectors are chosen.
+  auto keeps_travel_seen = [&](const SweepShape& shape) {
+    const double A = limited(shape.amplitude, w, omega_max, alpha_max);
+    for (int k = -8; k <= 8; ++k) {
+      const double travel = -(shape.centre + turn + A * k / 8.0);  // in the vehicle frame
+      const SonarView* nearest = nullptr;
+      for (const SonarView& v : sonars)
+        if (!nearest || std::abs(angle_diff(travel, v.mount.mount.phi)) <
+                            std::abs(angle_diff(travel, nearest->mount.mount.phi)))
+          nearest = &v;
+      if (nearest && !nearest->sees()) return false;
+    }
+    return true;
   };
   SweepShape best = normal;
   int best_n = covered(normal);
   for (int c = 15; c <= 90; c += 15)
     for (const int sign : {1, -1}) {
       const SweepShape shape{sign * c * kDeg, cfg.degraded_amplitude};
+      if (!keeps_travel_seen(shape)) continue;
       const int n = covered(shape);
       if (n > best_n) {  // strictly more: the nearer centre wins a tie
         best = shape;
@@ -61,8 +104,10 @@ SweepShape choose_sweep(const HeadingSweepConfig& cfg, const std::vector<SonarVi
 
 TrajectoryState sweep_heading(const HeadingSweepConfig& cfg, TrajectoryState ref, double t,
                               double omega_max, double alpha_max, std::optional<Vec2> goal,
-                              const SweepSchedule& schedule) {
-  if (!cfg.enabled || !(cfg.full_speed > 0) || !std::isfinite(t)) return ref;
+                              const SweepSchedule& schedule, const HeadingTurn& turn) {
+  if (!cfg.enabled || !std::isfinite(t)) return ref;
+  ref = add_turn(cfg, ref, t, turn);
+  if (!(cfg.full_speed > 0)) return ref;
   const Vec2 v = ref.velocity.linear();
   const double speed = v.norm();
   if (speed <= 0) return ref;
@@ -93,11 +138,7 @@ TrajectoryState sweep_heading(const HeadingSweepConfig& cfg, TrajectoryState ref
   const SweepShape from = schedule.from.value_or(to);
   const double A1 = limited(to.amplitude, w, omega_max, alpha_max);
   const double A0 = limited(from.amplitude, w, omega_max, alpha_max);
-  const double T = cfg.change_time;
-  const double u = T > 0 ? std::clamp((t - schedule.since) / T, 0.0, 1.0) : 1.0;
-  const double b = u * u * u * (10.0 + u * (6.0 * u - 15.0));
-  const double db = T > 0 ? 30.0 * u * u * (1.0 - u) * (1.0 - u) / T : 0.0;
-  const double ddb = T > 0 ? 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (T * T) : 0.0;
+  const auto [b, db, ddb] = blend_at(t, schedule.since, cfg.change_time);
   const double dC = to.centre - from.centre, dA = A1 - A0;
   const double C = from.centre + b * dC, A = A0 + b * dA;
   // psi = k X with X = C + A sin(w t); the rate of dk is left out (the path

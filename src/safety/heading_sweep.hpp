@@ -17,6 +17,11 @@
 // one: 45-135 deg, where a person crossing from the left comes from), so the
 // swing then turns towards it (choose_sweep): the neighbours' cones cover it.
 //
+// A dead sensor where the vehicle goes (the front one, driving forward) is no
+// gap a swing can cover: the whole heading turns instead (HeadingTurn, at any
+// speed, turned at rest before the plan starts), so that a sensor that sees
+// looks where the vehicle goes - turned by pi, the rear one.
+//
 // Pure: time, the reference state and the schedule of shapes are arguments.
 
 #include <optional>
@@ -53,7 +58,10 @@ struct HeadingSweepConfig {
   /// With a sensor that does not see: the swing turns towards its side
   /// (choose_sweep) and reaches farther, up to 45 deg either side of its centre
   /// (the scene's rotation limits may leave less: 31 deg at 2.5 rad/s^2), so
-  /// that the neighbours' cones cover the dead one's quarter.
+  /// that the neighbours' cones cover the dead one's quarter. A plan from rest whose
+  /// way needs a sensor that does not see turns the whole heading first
+  /// (HeadingTurn, the engine's turn_towards_a_seeing_sonar). Off: the fail-safe
+  /// layer alone (such a way is not taken; blocked).
   bool follow_dead_sensors = true;
   double degraded_amplitude = 0.7854;
   /// s over which the swing blends from one shape into the next (smootherstep:
@@ -69,23 +77,41 @@ struct SweepSchedule {
   double since = -1e300;
 };
 
+/// A turn of the whole reference heading (rad off the planned one), at every
+/// speed and at rest, unlike the swing: from `from` to `to`, blended over
+/// change_time from `since` (smootherstep; the engine starts a plan only once it
+/// has settled, so the vehicle turns at rest). The default: none.
+struct HeadingTurn {
+  double from = 0, to = 0;
+  double since = -1e300;
+};
+
+/// The turn's angle at t and its rate and acceleration.
+struct TurnState {
+  double angle = 0, rate = 0, accel = 0;
+};
+[[nodiscard]] TurnState turn_at(const HeadingSweepConfig& cfg, const HeadingTurn& turn, double t);
+
 /// The shape whose swing lets the cones that see (SonarView::sees) cover the most of
 /// the bearings within +-100 deg of the direction of travel (where a person on a
 /// collision course comes from), in 5 deg steps, with the amplitude the rotation
 /// limits leave (as sweep_heading); of equal ones the centre nearest the planned
-/// heading. Every sensor seeing: the normal shape.
+/// heading. Every sensor seeing: the normal shape. `turn`: the heading turned by
+/// this much (HeadingTurn) - the cones' axes turn with it.
 [[nodiscard]] SweepShape choose_sweep(const HeadingSweepConfig& cfg,
                                       const std::vector<SonarView>& sonars, double omega_max = 0,
-                                      double alpha_max = 0);
+                                      double alpha_max = 0, double turn = 0);
 
 /// `ref` with the swing added to its heading (pose.phi, velocity.omega,
 /// acceleration.omega) at service time t, in the shape `schedule` gives then. The
 /// amplitude shrinks so that the swing alone needs at most half of `omega_max`
 /// and 95 % of `alpha_max` (the scene's rotation limits; 0: unbounded); near
-/// `goal` (the mission's) it fades out.
+/// `goal` (the mission's) it fades out. `turn` is added at every speed (it does
+/// not fade: the engine turns back at rest at the goal).
 [[nodiscard]] TrajectoryState sweep_heading(const HeadingSweepConfig& cfg, TrajectoryState ref,
                                             double t, double omega_max = 0, double alpha_max = 0,
                                             std::optional<Vec2> goal = std::nullopt,
-                                            const SweepSchedule& schedule = {});
+                                            const SweepSchedule& schedule = {},
+                                            const HeadingTurn& turn = {});
 
 }  // namespace mecanum::safety

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <fmt/format.h>
 
@@ -123,6 +124,8 @@ std::string MissionEngine::tick(const TickInput& in) {
   Twist2 cmd{};
   if (mode_ == Mode::kMoving || mode_ == Mode::kPaused || mode_ == Mode::kStopping) {
     if (ref_) {
+      if (mode_ == Mode::kMoving && plan_ticket_ == 0 && !obstacle_hold_)
+        turn_back_before_the_goal(t);
       const TrajectoryState ref = ref_->at(t);
       cmd = follow(t, ref);
       const bool ended = t >= ref_->end();
@@ -135,7 +138,26 @@ std::string MissionEngine::tick(const TickInput& in) {
           request_plan(t, rest_state(ref_->traj.at(ref_->traj.duration()).pose), -1);
         }
       } else if (ended && mode_ == Mode::kMoving && plan_ticket_ == 0 && !obstacle_hold_) {
-        cmd = at_goal(t);
+        // A turned heading (turn_towards_a_seeing_sonar) turns back at rest first:
+        // docking starts on the goal's heading.
+        const double T = cfg_.heading_sweep.change_time;
+        if (std::abs(angle_diff(turn_.to, 0.0)) > 1e-9) {
+          const double now = turned(t);
+          turn_ = {now, now + angle_diff(0.0, now), t};
+          event(fmt::format("mission {}: at the goal: the heading turns back {:+.0f} deg",
+                            mission_->id, angle_diff(0.0, now) * 180.0 / std::numbers::pi),
+                t);
+        }
+        if (t < turn_.since + T + cfg_.turn_lead) {
+          // Docking's statistics start after the turn has settled (turn_lead: the
+          // vehicle's lag): samples taken while the heading still turned made its
+          // heading bound too wide (not_settled, 2 of 20 runs).
+          recent_samples_.clear();
+          recent_odometry_.clear();
+          cmd = follow(t, ref);
+        } else {
+          cmd = at_goal(t);
+        }
       } else if (ended && mode_ == Mode::kStopping) {
         mode_ = Mode::kIdle;
         ref_.reset();
@@ -144,6 +166,8 @@ std::string MissionEngine::tick(const TickInput& in) {
       if (obstacle_hold_ || mode_ == Mode::kPaused) cmd = gentle_correction(t, cmd);
     }
   }
+  // No mission drives: the next plan starts from the heading as it is.
+  if (mode_ != Mode::kMoving && mode_ != Mode::kPaused && mode_ != Mode::kStopping) turn_ = {};
   if (mode_ == Mode::kFault || mode_ == Mode::kEstop) {
     cmd = {};
   } else {
@@ -263,10 +287,21 @@ Twist2 MissionEngine::follow(double t, const TrajectoryState& ref) {
   return controller_->command({t, swung(ref, t), ff, estimator_.pose_at(t)}, cfg_.kinematics);
 }
 
-TrajectoryState MissionEngine::swung(const TrajectoryState& ref, double t) const {
+TrajectoryState MissionEngine::swung(const TrajectoryState& ref, double t,
+                                     const safety::HeadingTurn& turn) const {
   return safety::sweep_heading(cfg_.heading_sweep, ref, t, scene_.limits.omega, scene_.limits.alpha,
                                mission_ ? std::optional(mission_->goal.position()) : std::nullopt,
-                               sweep_schedule_);
+                               sweep_schedule_, turn);
+}
+
+double MissionEngine::turned(double t) const {
+  return safety::turn_at(cfg_.heading_sweep, turn_, t).angle;
+}
+
+Pose2 MissionEngine::planned_pose(double t) const {
+  Pose2 p = estimator_.pose_at(t);
+  p.phi -= turned(t);
+  return p;
 }
 
 // ---------------------------------------------------------------- planning
@@ -359,18 +394,24 @@ void MissionEngine::apply_plan(double t) {
     }
     return;
   }
-  const double t0 = plan_handover_ >= 0 ? plan_handover_ : t;
+  double t0 = plan_handover_ >= 0 ? plan_handover_ : t;
+  // From rest, a way that needs a sonar that does not see may be driven with the
+  // heading turned so that one that sees looks there (turned before it starts).
+  if (const TrajectoryState s0 = o.trajectory->at(0);
+      s0.velocity.linear().norm() < 1e-9 && std::abs(s0.velocity.omega) < 1e-9)
+    turn_towards_a_seeing_sonar(*o.trajectory, std::max(t, t0), t0);
   if (obstacle_plan_) {
     // A way around that needs a sonar that does not see would stop at once
     // where it turns that way (fail safe): not taken; blocked, tried again.
-    if (const std::string blind = needs_a_blind_sonar(*o.trajectory, t0); !blind.empty()) {
+    if (const std::string blind = needs_a_blind_sonar(*o.trajectory, t0, turn_); !blind.empty()) {
       obstacle_plan_failed(t, blind);
       safety_reason_ = blind;  // no obstacle in the way: a sensor
       return;
     }
     // From rest: one the field would stop at once is no way out (the next
     // try backs off first, back_off).
-    if (const std::string stop = plan_handover_ < 0 ? stopped_by_the_field(*o.trajectory, t0) : "";
+    if (const std::string stop =
+            plan_handover_ < 0 ? stopped_by_the_field(*o.trajectory, t0, turn_) : "";
         !stop.empty()) {
       obstacle_plan_failed(t, stop);
       field_refused_ = true;
@@ -399,7 +440,7 @@ void MissionEngine::stop_along_path(double t, double brake_a) {
 
 void MissionEngine::start_resume(double t) {
   if (!paused_ || !ref_) {
-    request_plan(t, rest_state(estimator_.pose_at(t)), -1);
+    request_plan(t, rest_state(planned_pose(t)), -1);
     return;
   }
   const TrajectoryState here = ref_->at(t);
@@ -492,7 +533,7 @@ CommandResult MissionEngine::submit(const MissionRequest& req, double t) {
     request_plan(t, ref_->at(th), th);
     ++mission_->replans;
   } else {
-    request_plan(t, rest_state(estimator_.pose_at(t)), -1);
+    request_plan(t, rest_state(planned_pose(t)), -1);
   }
   event(fmt::format("mission {} to ({:.0f}, {:.0f}, {:.2f}){}", m.id, req.goal.x, req.goal.y,
                     req.goal.phi,
@@ -897,7 +938,7 @@ void MissionEngine::replan_for_obstacles(double t) {
   } else if (ref_) {
     request_plan(t, rest_state(ref_->traj.at(ref_->traj.duration()).pose), -1);
   } else {
-    request_plan(t, rest_state(estimator_.pose_at(t)), -1);
+    request_plan(t, rest_state(planned_pose(t)), -1);
   }
   ++mission_->replans;
 }

@@ -164,6 +164,11 @@ struct EngineConfig {
   /// mm: no back-off while a moving track is this near (it may be what the
   /// points are; the hold lets it pass).
   double back_off_track_distance = 1500.0;
+  /// s: a plan that starts while the heading still turns (turn_towards_a_seeing_sonar)
+  /// starts this much after its way would first be seen all along: the vehicle's heading
+  /// lags the reference's turn (wheel lag, loop; 0.2 s was too little: the tick's field
+  /// stopped it "sonar dead" at the sector's edge).
+  double turn_lead = 0.5;
 };
 
 struct MissionRequest {
@@ -398,12 +403,29 @@ class MissionEngine {
   /// Where `traj` (starting at service time t0) would drive, with the heading
   /// swing, in a direction whose responsible sonar does not see; empty when it
   /// never does (or without sonars).
-  [[nodiscard]] std::string needs_a_blind_sonar(const Trajectory& traj, double t0) const;
+  [[nodiscard]] std::string needs_a_blind_sonar(const Trajectory& traj, double t0,
+                                                const safety::HeadingTurn& turn,
+                                                double from_tau = 0) const;
+  /// A plan from rest (starting at t) whose way needs a sonar that does not see with the
+  /// heading as it is turned now: the first turn of the whole heading (pi, then +-pi/2)
+  /// after which it would not, turned at rest before the plan starts (`start` moves to
+  /// the earliest time from which the plan's way needs no such sonar). None: the plan as it is
+  /// (docs/safety.md "A dead sensor where the vehicle goes").
+  void turn_towards_a_seeing_sonar(const Trajectory& traj, double t, double& start);
+  /// Driving the last part of the way to the goal with the heading turned: the turn
+  /// back starts as early as it can without the way needing a sonar that does not see
+  /// (the rest of it at rest at the goal, before docking).
+  void turn_back_before_the_goal(double t);
+  /// The heading's turn (turn_) at t.
+  [[nodiscard]] double turned(double t) const;
+  /// The estimate with the heading's turn taken out: where plans from rest start.
+  [[nodiscard]] Pose2 planned_pose(double t) const;
   /// Where `traj` (from rest at service time t0, heading swing included) would
   /// be stopped by the protective field against the layer's points within its
   /// first field_check_horizon: the planner's view (circles, shrunk near the
   /// vehicle; cut corners) and the field's disagree there. Empty when never.
-  [[nodiscard]] std::string stopped_by_the_field(const Trajectory& traj, double t0) const;
+  [[nodiscard]] std::string stopped_by_the_field(const Trajectory& traj, double t0,
+                                                 const safety::HeadingTurn& turn) const;
   /// At rest after the field refused a plan from here (stopped_by_the_field):
   /// a short straight move away from the detected points near it, as far as a
   /// plan needs to leave them with the field's margin, into a direction whose
@@ -412,7 +434,11 @@ class MissionEngine {
   /// follows at its end).
   bool back_off(double t, const Pose2& here, const std::vector<safety::Track>& moving);
   /// The reference with the heading swing of the sonars (docs/safety.md).
-  [[nodiscard]] TrajectoryState swung(const TrajectoryState& ref, double t) const;
+  [[nodiscard]] TrajectoryState swung(const TrajectoryState& ref, double t) const {
+    return swung(ref, t, turn_);
+  }
+  [[nodiscard]] TrajectoryState swung(const TrajectoryState& ref, double t,
+                                      const safety::HeadingTurn& turn) const;
   void replan_around_obstacles(double t, bool moving);
   void swap_world(std::vector<Obstacle> detected);
   void publish_safety(double t);
@@ -434,6 +460,10 @@ class MissionEngine {
   bool protection_warned_ = false;        ///< the operator was told protection is off
   safety::SweepSchedule sweep_schedule_;  ///< the heading swing's shape and its last change
   unsigned sweep_seeing_ = ~0u;  ///< which sensors saw when the shape was last chosen (bit i)
+  /// The whole heading turned while a sensor that does not see would look where the
+  /// vehicle goes (turn_towards_a_seeing_sonar); back to none at rest at the goal, and
+  /// none while no mission drives (the next plan starts from the heading as it is).
+  safety::HeadingTurn turn_;
   double last_sonar_report_t_ = -1;
   safety::SafetyAssessment assessment_;
   SafetyMode safety_mode_ = SafetyMode::kClear;

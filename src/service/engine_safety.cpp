@@ -103,14 +103,17 @@ void MissionEngine::follow_the_sensors(double t) {
   sweep_seeing_ = seeing;
   const safety::SweepShape now = sweep_schedule_.to.value_or(hs.normal());
   const safety::SweepShape want =
-      safety::choose_sweep(hs, views, scene_.limits.omega, scene_.limits.alpha);
+      safety::choose_sweep(hs, views, scene_.limits.omega, scene_.limits.alpha, turn_.to);
   if (want == now) return;
   sweep_schedule_ = {now, want, t};
   std::string blind;
   for (const safety::SonarView& v : views)
     if (!v.sees()) blind += fmt::format("{}0x{:02x}", blind.empty() ? "" : ", ", v.mount.address);
-  event(want == hs.normal()
-            ? std::string("every sonar sees: the heading swings as usual")
+  event(blind.empty() ? std::string("every sonar sees: the heading swings as usual")
+        : want == hs.normal()
+            ? fmt::format(
+                  "sonar {} does not see: the heading swings as usual (the others cover its side)",
+                  blind)
             : fmt::format("sonar {} does not see: the heading swings {:+.0f} deg towards it", blind,
                           want.centre * 180.0 / std::numbers::pi),
         t);
@@ -395,19 +398,29 @@ void MissionEngine::safety_at_rest(double t) {
     // interrupted path cannot go on, but a plan from rest may leave another
     // way (one that needs the blind direction is not taken: apply_plan).
     if (sensor_failed) safety_mode_ = SafetyMode::kBlocked;
+    // A sensor does not come back by waiting for it like a person walking past: a
+    // plan from rest at once (it may turn the heading, turn_towards_a_seeing_sonar).
+    if (sensor_failed) {
+      replan_around_obstacles(t, false);
+      return;
+    }
   }
   // 2. It stays in the way: around it, from rest.
   if (t - hold_since_ >= cfg_.obstacle_replan_delay) replan_around_obstacles(t, false);
 }
 
-std::string MissionEngine::needs_a_blind_sonar(const Trajectory& traj, double t0) const {
+std::string MissionEngine::needs_a_blind_sonar(const Trajectory& traj, double t0,
+                                               const safety::HeadingTurn& turn,
+                                               double from_tau) const {
   if (!layer_ || !sonar_reports_) return {};
   const std::vector<safety::SonarView>& views = layer_->views();
   // Every 0.1 s (20 mm at 200 mm/s): bounded, a few hundred samples at most per plan.
-  const int n = std::max(1, static_cast<int>(std::ceil(traj.duration() / 0.1)));
+  from_tau = std::clamp(from_tau, 0.0, traj.duration());
+  const double span = traj.duration() - from_tau;
+  const int n = std::max(1, static_cast<int>(std::ceil(span / 0.1)));
   for (int k = 0; k <= n; ++k) {
-    const double tau = traj.duration() * k / n;
-    const TrajectoryState r = swung(traj.at(tau), t0 + tau);
+    const double tau = from_tau + span * k / n;
+    const TrajectoryState r = swung(traj.at(tau), t0 + tau, turn);
     const Vec2 v = r.velocity.linear();
     if (v.norm() < cfg_.fields.min_speed) continue;
     const safety::SonarView* s =
@@ -420,7 +433,61 @@ std::string MissionEngine::needs_a_blind_sonar(const Trajectory& traj, double t0
   return {};
 }
 
-std::string MissionEngine::stopped_by_the_field(const Trajectory& traj, double t0) const {
+void MissionEngine::turn_towards_a_seeing_sonar(const Trajectory& traj, double t, double& start) {
+  const safety::HeadingSweepConfig& hs = cfg_.heading_sweep;
+  if (!layer_ || !sonar_reports_ || !hs.enabled || !hs.follow_dead_sensors) return;
+  const double T = hs.change_time;
+  start = std::max(start, turn_.since + T);  // a turn under way: the plan starts once it settled
+  const std::string blind = needs_a_blind_sonar(traj, start, turn_);
+  if (blind.empty()) return;
+  // Turned by pi the rear sensor looks where the front one did (and the sides stay
+  // sides: the swing covers the gaps as usual); else a side one. The turn happens at
+  // rest, so the mission's path and its final heading stay as planned.
+  const double now = turned(t);
+  for (const double to : {std::numbers::pi, 0.5 * std::numbers::pi, -0.5 * std::numbers::pi, 0.0}) {
+    if (std::abs(angle_diff(to, now)) < 1e-9) continue;
+    const safety::HeadingTurn turn{now, now + angle_diff(to, now), t};
+    // The plan may start while the heading still turns, once the way it drives is
+    // seen all along (driving forward with the front one dead: a third of the turn),
+    // and turn_lead later: the vehicle's heading lags the reference's (the tick's field
+    // judges the way by the estimated heading).
+    double t0 = -1;
+    for (int k = 0; k <= 30 && t0 < 0; ++k)
+      if (needs_a_blind_sonar(traj, t + T * k / 30, turn).empty()) t0 = t + T * k / 30;
+    if (t0 < 0) continue;
+    turn_ = turn;
+    start = std::min(t0 + cfg_.turn_lead, t + T);
+    sweep_seeing_ = ~0u;  // the swing's shape is chosen again for the turned cones
+    event(fmt::format("mission {}: {}: the heading turns {:+.0f} deg at rest first, so that "
+                      "a sonar that sees looks where the vehicle goes",
+                      mission_->id, blind.substr(0, blind.find(':')),
+                      angle_diff(to, now) * 180.0 / std::numbers::pi),
+          t);
+    return;
+  }
+}
+
+void MissionEngine::turn_back_before_the_goal(double t) {
+  const double T = cfg_.heading_sweep.change_time;
+  if (std::abs(angle_diff(turn_.to, 0.0)) < 1e-9 || t < turn_.since + T || !ref_ || !mission_ ||
+      t + T < ref_->end() || t >= ref_->end() ||
+      (ref_->traj.goal().position() - mission_->goal.position()).norm() > 1.0)
+    return;
+  const double now = turned(t);
+  const safety::HeadingTurn back{now, now + angle_diff(0.0, now), t};
+  // With a margin for the vehicle's lag behind its reference at the end of the way:
+  // checked as if the turn were turn_lead further on.
+  safety::HeadingTurn ahead = back;
+  ahead.since -= cfg_.turn_lead;
+  if (!needs_a_blind_sonar(ref_->traj, ref_->t0, ahead, t - ref_->t0).empty()) return;
+  turn_ = back;
+  event(fmt::format("mission {}: near the goal: the heading turns back {:+.0f} deg", mission_->id,
+                    angle_diff(0.0, now) * 180.0 / std::numbers::pi),
+        t);
+}
+
+std::string MissionEngine::stopped_by_the_field(const Trajectory& traj, double t0,
+                                                const safety::HeadingTurn& turn) const {
   if (!layer_ || !sonar_reports_) return {};
   const std::vector<safety::ObstaclePoint> points = standing_points(t0);
   if (points.empty()) return {};
@@ -429,7 +496,7 @@ std::string MissionEngine::stopped_by_the_field(const Trajectory& traj, double t
   const int n = std::max(1, static_cast<int>(std::ceil(horizon / 0.1)));
   for (int k = 0; k <= n; ++k) {
     const double tau = horizon * k / n;
-    const TrajectoryState r = swung(traj.at(tau), t0 + tau);
+    const TrajectoryState r = swung(traj.at(tau), t0 + tau, turn);
     const safety::FieldInput in{r.pose,
                                 r.velocity.linear(),
                                 scene_.vehicle_radius,
@@ -465,6 +532,7 @@ bool MissionEngine::back_off(double t, const Pose2& here,
   };
   const Vec2 c = here.position();
   const double d0 = nearest(c);
+  const Pose2 facing{c.x, c.y, here.phi + turned(t)};  // the heading's turn included
   field_refused_ = false;
   // Away from the near points (each weighted by how far inside it is).
   Vec2 away{};
@@ -491,9 +559,10 @@ bool MissionEngine::back_off(double t, const Pose2& here,
       }
     if (d <= 0) continue;
     const safety::SonarView* sonar =
-        safety::responsible_sonar(layer_->views(), wrap_angle(u.angle() - here.phi));
+        safety::responsible_sonar(layer_->views(), wrap_angle(u.angle() - facing.phi));
     if (!sonar || !sonar->sees()) continue;
-    const safety::FieldInput probe{here, u * v, scene_.vehicle_radius, a_brake, scene_.limits.v, t};
+    const safety::FieldInput probe{facing,  u * v,           scene_.vehicle_radius,
+                                   a_brake, scene_.limits.v, t};
     const auto p = safety::assess(cfg_.fields, probe, pts, layer_->views());
     if (p.verdict == safety::SafetyAssessment::Verdict::kStop ||
         p.free_distance < d + cfg_.fields.margin)
