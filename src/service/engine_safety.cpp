@@ -290,6 +290,10 @@ void MissionEngine::safety_hold(double t, const std::string& why) {
   obstacle_plan_ = false;
   obstacle_hold_ = true;
   hold_since_ = t;
+  // Held while docking: docking starts afresh (and its timeout with it) once the way is
+  // clear; the hold's own bound is the blocked timeout (was: not_settled after a hold
+  // for a false "approaching" track of a box the turning cones swept across).
+  docking_.reset();
   // Stuck since the first stop here: a detour that stops again after a few
   // centimetres is no progress (a wall seen one arc at a time).
   const Vec2 here = estimator_.pose_at(t).position();
