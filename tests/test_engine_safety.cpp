@@ -13,6 +13,7 @@
 #include <numbers>
 #include <optional>
 #include <set>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -184,6 +185,67 @@ TEST(EngineSafety, AVehicleStoppedForAPersonStaysAtRestWhileHeld) {
     std::printf("seed %d: %.1f mm/s at most at rest\n", seed, fastest_at_rest);
   }
   EXPECT_GT(rested, 50) << "the person never held the vehicle at rest";
+}
+
+// A person crossing from the right at 0.3-0.4 m/s, timed to meet the vehicle's centre
+// at x = -200, stops it; then walks on past its front. Seen obliquely by a side sensor,
+// their range rate is far below their speed (0.4 m/s read 110 mm/s), below the moving
+// threshold that keeps a driving vehicle from taking its own slide along a standing
+// object for motion (120 mm/s + the slide): the hold let go and the vehicle started
+// into the person (3 of these 16 runs). At rest nothing of the vehicle's own moves the
+// view, so a slower range rate counts there (TrackConfig::at_rest_moving_speed).
+// MECANUM_COMPARE_AT_REST=1: the driving threshold at rest too (prints, asserts nothing).
+// MECANUM_CROSSING_MATRIX=1: from both sides at 0.3-1.0 m/s, timed to meet the vehicle at
+// x = -1000 ... 1000, printed per case (docs/safety.md "Known gaps"; asserts nothing).
+TEST(EngineSafety, APersonWalkingPastTheFrontOfTheStoppedVehicleKeepsItHeld) {
+  const bool compare = std::getenv("MECANUM_COMPARE_AT_REST") != nullptr;
+  const bool matrix = std::getenv("MECANUM_CROSSING_MATRIX") != nullptr;
+  struct Crossing {
+    double side, speed, x;  // side +1: from the left
+  };
+  std::vector<Crossing> cases{{-1, 300, -200}, {-1, 400, -200}};
+
+  if (matrix) {
+    cases.clear();
+    for (const double side : {1.0, -1.0})
+      for (const double u : {300.0, 400.0, 500.0, 700.0, 1000.0})
+        for (const double x : {-1000.0, -600.0, -200.0, 200.0, 600.0, 1000.0})
+          cases.push_back({side, u, x});
+  }
+  int total = 0;
+  for (const Crossing& c : cases) {
+    int hits = 0;
+    for (int seed = 1; seed <= sweep(8); ++seed) {
+      Scene scene = open_hall();
+      scene.obstacles.clear();
+      DynamicObstacle person;
+      person.shape = CircleObstacle{{c.x, c.side * 1400}, 200};
+      // At x when the vehicle's centre gets there (the straight line's profile).
+      const double t_meet = (c.x + 2200.0) / 200.0 + 0.97;
+      person.path = {{c.x, c.side * 1400, t_meet - 1400.0 / c.speed},
+                     {c.x, -c.side * 1400, t_meet + 1400.0 / c.speed}};
+      scene.dynamic_obstacles.push_back(person);
+      service::EngineConfig cfg;
+      if (compare) cfg.obstacle_layer.tracks.at_rest_moving_speed = 120.0;
+      SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
+      r.l.start();
+      ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
+      r.until_ended(80);
+      // The simulator's contact check: it latches a contact faster than 20 mm/s (the
+      // logged speed is already zero then).
+      const bool hit = r.moving_clearance() <= 0.0 || r.l.sim.world().vehicle().collided();
+      hits += hit ? 1 : 0;
+      if (compare || matrix) continue;
+      const std::string ctx = fmt::format("{:.0f} mm/s seed {}\n{}{}", c.speed, seed,
+                                          r.l.sim.world().vehicle().collision(), r.events());
+      EXPECT_FALSE(hit) << ctx;
+      EXPECT_TRUE(r.reached()) << ctx;
+    }
+    total += hits;
+    std::printf("from the %s at %.0f mm/s, meeting at x = %.0f: %d of %d collide\n",
+                c.side > 0 ? "left" : "right", c.speed, c.x, hits, sweep(8));
+  }
+  std::printf("%d collide in all\n", total);
 }
 
 TEST(EngineSafety, ACorridorBlockedForAWhileIsWaitedForOrDrivenAround) {

@@ -239,15 +239,22 @@ std::vector<Track> ObstacleTracker::unconfirmed() const {
   return out;
 }
 
-bool ObstacleTracker::is_moving(const Track& k) const {
+bool ObstacleTracker::is_moving(const Track& k, double min_speed) const {
   return k.updates >= cfg_.min_updates && k.since_standing >= cfg_.min_updates && !k.doubt &&
-         k.v.norm() >= cfg_.min_moving_speed + k.sweep;
+         k.v.norm() >= min_speed + k.sweep;
 }
 
 std::vector<Track> ObstacleTracker::moving() const {
   std::vector<Track> out;
   for (const Track& k : tracks_)
     if (is_moving(k)) out.push_back(k);
+  return out;
+}
+
+std::vector<Track> ObstacleTracker::moving_before_a_vehicle_at_rest() const {
+  std::vector<Track> out;
+  for (const Track& k : tracks_)
+    if (is_moving(k, std::min(cfg_.min_moving_speed, cfg_.at_rest_moving_speed))) out.push_back(k);
   return out;
 }
 

@@ -56,6 +56,11 @@ struct TrackConfig {
   /// mm/s: slower tracks count as standing: the filter's residual noise, and the
   /// apparent range rate of a standing wall seen obliquely while the cone sweeps along it.
   double min_moving_speed = 120.0;
+  /// mm/s: the threshold for a vehicle at rest deciding whether it may start
+  /// (moving_before_a_vehicle_at_rest): its own range rates are noise only (the
+  /// filter's residual, ~+-30 mm/s), and a person walking obliquely past its side reads
+  /// much less than their speed (0.4 m/s read 110 mm/s: the vehicle started into them).
+  double at_rest_moving_speed = 80.0;
   int min_updates = 3;  ///< echoes before a track's velocity is trusted
   /// A range jump between two echoes of one track that the cone's own move
   /// can explain (docs/safety.md "A different part of a standing object") is
@@ -163,6 +168,10 @@ class ObstacleTracker {
   [[nodiscard]] const std::vector<Track>& tracks() const { return tracks_; }
   /// The tracks whose velocity is trusted and above min_moving_speed.
   [[nodiscard]] std::vector<Track> moving() const;
+  /// The same with at_rest_moving_speed as the threshold: for a vehicle at rest, whose
+  /// cones do not slide along anything (the sweep has decayed), so that a slower range
+  /// rate is motion and not the view.
+  [[nodiscard]] std::vector<Track> moving_before_a_vehicle_at_rest() const;
   /// The tracks whose velocity is not trusted yet (fewer than min_updates echoes).
   [[nodiscard]] std::vector<Track> unconfirmed() const;
   /// The tracks that were moving (over lost_min_travel) and are not any more
@@ -174,7 +183,8 @@ class ObstacleTracker {
 
  private:
   TrackConfig cfg_;
-  [[nodiscard]] bool is_moving(const Track& k) const;
+  [[nodiscard]] bool is_moving(const Track& k, double min_speed) const;
+  [[nodiscard]] bool is_moving(const Track& k) const { return is_moving(k, cfg_.min_moving_speed); }
   /// Moving at some time, over at least lost_min_travel.
   [[nodiscard]] bool travelled(const Track& k) const;
   std::vector<Track> tracks_;
