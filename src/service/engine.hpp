@@ -405,7 +405,7 @@ class MissionEngine {
   /// never does (or without sonars).
   [[nodiscard]] std::string needs_a_blind_sonar(const Trajectory& traj, double t0,
                                                 const safety::HeadingTurn& turn,
-                                                double from_tau = 0) const;
+                                                double from_tau = 0, double horizon = 1e300) const;
   /// A plan from rest (starting at t) whose way needs a sonar that does not see with the
   /// heading as it is turned now: the first turn of the whole heading (pi, then +-pi/2)
   /// after which it would not, turned at rest before the plan starts (`start` moves to

@@ -415,13 +415,13 @@ void MissionEngine::safety_at_rest(double t) {
 }
 
 std::string MissionEngine::needs_a_blind_sonar(const Trajectory& traj, double t0,
-                                               const safety::HeadingTurn& turn,
-                                               double from_tau) const {
+                                               const safety::HeadingTurn& turn, double from_tau,
+                                               double horizon) const {
   if (!layer_ || !sonar_reports_) return {};
   const std::vector<safety::SonarView>& views = layer_->views();
   // Every 0.1 s (20 mm at 200 mm/s): bounded, a few hundred samples at most per plan.
   from_tau = std::clamp(from_tau, 0.0, traj.duration());
-  const double span = traj.duration() - from_tau;
+  const double span = std::min(traj.duration() - from_tau, std::max(0.0, horizon));
   const int n = std::max(1, static_cast<int>(std::ceil(span / 0.1)));
   for (int k = 0; k <= n; ++k) {
     const double tau = from_tau + span * k / n;
@@ -456,12 +456,17 @@ void MissionEngine::turn_towards_a_seeing_sonar(const Trajectory& traj, double t
     // seen all along (driving forward with the front one dead: a third of the turn),
     // and turn_lead later: the vehicle's heading lags the reference's (the tick's field
     // judges the way by the estimated heading).
+    // Searched over the turn and a second after it (bounded: this runs in the tick), the
+    // whole way checked once for the start found.
     double t0 = -1;
     for (int k = 0; k <= 30 && t0 < 0; ++k)
-      if (needs_a_blind_sonar(traj, t + T * k / 30, turn).empty()) t0 = t + T * k / 30;
+      if (needs_a_blind_sonar(traj, t + T * k / 30, turn, 0.0, T + 1.0).empty())
+        t0 = t + T * k / 30;
     if (t0 < 0) continue;
+    const double begin = std::min(t0 + cfg_.turn_lead, t + T);
+    if (!needs_a_blind_sonar(traj, begin, turn).empty()) continue;
     turn_ = turn;
-    start = std::min(t0 + cfg_.turn_lead, t + T);
+    start = begin;
     sweep_seeing_ = ~0u;  // the swing's shape is chosen again for the turned cones
     event(fmt::format("mission {}: {}: the heading turns {:+.0f} deg at rest first, so that "
                       "a sonar that sees looks where the vehicle goes",
