@@ -116,6 +116,30 @@ TEST(ObstacleLayer, SilentOrDeadSensorsAreNotSeeing) {
   EXPECT_EQ(layer.views()[1].status, SonarStatus::kClear);
 }
 
+// The firmware reports a sensor it has not pinged yet as dead: just after start-up
+// that is no failure (the heading would turn for it, docs/safety.md), only once it
+// answered before or still has not a few rounds later.
+TEST(ObstacleLayer, ASensorNotPingedYetHasNotFailedButOneThatStoppedHas) {
+  ObstacleLayer layer(default_sonars(), {}, {});
+  const double stale = layer.config().stale_cycles * layer.config().sonar_cycle;
+  layer.add_report(0.2, {none(), none(), none(), dead()}, still({}));
+  layer.update(0.2, {});
+  EXPECT_FALSE(layer.views()[3].sees());
+  EXPECT_FALSE(layer.views()[3].reported) << "not pinged yet";
+  EXPECT_TRUE(layer.views()[0].reported);
+  // Still dead four stale times after the first report: dead from the start.
+  layer.add_report(0.2 + 4 * stale + 0.1, {none(), none(), none(), dead()}, still({}));
+  layer.update(0.2 + 4 * stale + 0.1, {});
+  EXPECT_TRUE(layer.views()[3].reported);
+  // One that answered and then stopped answering has failed at once.
+  ObstacleLayer other(default_sonars(), {}, {});
+  other.add_report(0.2, {none(), none(), none(), none()}, still({}));
+  other.add_report(0.4, {none(), dead(), none(), none()}, still({}));
+  other.update(0.4, {});
+  EXPECT_EQ(other.views()[1].status, SonarStatus::kDead);
+  EXPECT_TRUE(other.views()[1].reported);
+}
+
 namespace {
 
 struct FieldRig {

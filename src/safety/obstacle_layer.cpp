@@ -27,6 +27,7 @@ void ObstacleLayer::clear_cone(const Pose2& sensor, double fov, double range) {
 void ObstacleLayer::add_report(double t_report, const std::vector<SonarReading>& readings,
                                const PoseAt& pose_at) {
   if (readings.size() != mounts_.size()) return;
+  if (first_report_t_ < 0) first_report_t_ = t_report;
   for (std::size_t i = 0; i < mounts_.size(); ++i) {
     const SonarReading& r = readings[i];
     Sensor& s = sensors_[i];
@@ -133,6 +134,11 @@ void ObstacleLayer::update(double t, const Pose2& pose) {
       v.status = SonarStatus::kClear;
     }
     if (!s.ever) v.age_s = 0;
+    // The firmware reports a sensor it has not pinged yet as dead: after start-up a
+    // round (~0.2 s) passes before each has answered. Failed: it answered once, or
+    // it still has not four stale times after the first report.
+    v.reported =
+        s.good_t > -1e299 || (first_report_t_ >= 0 && t - first_report_t_ > 4.0 * stale_after);
   }
 }
 

@@ -116,6 +116,7 @@ class ObstacleLayer {
   ObstacleLayerConfig cfg_;
   StaticDistance static_distance_;
   std::vector<Sensor> sensors_;
+  double first_report_t_ = -1;  ///< arrival time of the first status report with sonars
   std::vector<ObstaclePoint> points_;
   std::vector<ObstaclePoint> expired_;  ///< aged out unseen, within known_memory
   std::vector<SonarView> views_;

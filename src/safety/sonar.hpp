@@ -40,6 +40,10 @@ struct SonarView {
   SonarStatus status = SonarStatus::kStale;
   std::optional<double> range;  ///< mm, kEcho only
   double age_s = 0;             ///< s since the newest reading was taken (at the host's now)
+  /// It answered at least once, or has not four stale times after the first report:
+  /// a sensor not heard from yet just after start-up (the firmware reports it as dead
+  /// until its first ping) does not see, but has not failed.
+  bool reported = false;
   [[nodiscard]] bool sees() const {
     return status == SonarStatus::kEcho || status == SonarStatus::kClear;
   }

@@ -442,6 +442,11 @@ void MissionEngine::turn_towards_a_seeing_sonar(const Trajectory& traj, double t
   const safety::HeadingSweepConfig& hs = cfg_.heading_sweep;
   if (!layer_ || !sonar_reports_ || !hs.enabled || !hs.follow_dead_sensors) return;
   const double T = hs.change_time;
+  // Only for a sensor that failed: one not heard from yet (a mission right after start-up)
+  // is expected within a cycle, and the fields hold the vehicle until it is.
+  if (std::none_of(layer_->views().begin(), layer_->views().end(),
+                   [](const safety::SonarView& v) { return v.reported && !v.sees(); }))
+    return;
   start = std::max(start, turn_.since + T);  // a turn under way: the plan starts once it settled
   const std::string blind = needs_a_blind_sonar(traj, start, turn_);
   if (blind.empty()) return;
