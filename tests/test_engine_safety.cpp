@@ -412,6 +412,50 @@ TEST(EngineSafety, ADeadFrontSonarTurnsTheHeadingSoThatTheRearOneLooksAhead) {
   }
 }
 
+// The operator pauses while the heading turns for a dead front sensor, resumes, later
+// cancels and sends the vehicle on: the turn goes on from where it is (the reference's
+// heading stays continuous), and a new mission from rest turns again as needed.
+TEST(EngineSafety, PauseResumeAndANewMissionWhileTheHeadingIsTurned) {
+  Scene scene = open_hall();
+  for (SonarMount& m : scene.sonars)
+    if (m.address == 0x12) m.fail_at = 4.0;
+  for (int seed = 1; seed <= sweep(2); ++seed) {
+    SafetyRun r(scene, static_cast<std::uint64_t>(seed));
+    r.l.start();
+    ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
+    // Until the turn has begun (the event), then pause for 2 s and resume.
+    auto turned = [&] {
+      for (const auto& e : r.l.engine.state().events)
+        if (e.text.find("at rest first") != std::string::npos) return true;
+      return false;
+    };
+    for (int i = 0; i < 200 && !turned(); ++i) r.run(0.05);
+    ASSERT_TRUE(turned()) << r.events();
+    r.run(0.5);
+    ASSERT_TRUE(r.l.engine.pause(r.l.sim.now()).ok());
+    r.run(2.0);
+    EXPECT_LT(r.l.truth_speed.back(), 10.0) << "paused at rest";
+    ASSERT_TRUE(r.l.engine.resume(r.l.sim.now()).ok());
+    r.run(6.0);
+    // Cancel while driving turned; at rest a new mission back to the start.
+    ASSERT_TRUE(r.l.engine.cancel(r.l.sim.now()).ok());
+    r.run(3.0);
+    ASSERT_TRUE(r.l.engine.submit({scene.start, {}}, r.l.sim.now()).ok());
+    r.until_ended(80);
+    const std::string ctx = fmt::format("seed {}\n{}", seed, r.events());
+    const Pose2 p = r.l.sim.world().vehicle().pose();
+    EXPECT_LE((p.position() - scene.start.position()).norm(), 5.0) << ctx;
+    EXPECT_LE(std::abs(angle_diff(p.phi, scene.start.phi)), 0.01) << ctx;
+    EXPECT_GT(r.moving_clearance(), 0.0) << ctx;
+    EXPECT_FALSE(r.l.sim.world().vehicle().collided()) << ctx;
+    // Heading continuity of the true vehicle: no jump between ticks.
+    double jump = 0;
+    for (std::size_t i = 1; i < r.l.truth.size(); ++i)
+      jump = std::max(jump, std::abs(angle_diff(r.l.truth[i].phi, r.l.truth[i - 1].phi)));
+    EXPECT_LT(jump, 0.05) << ctx;  // 3 rad/s over 10 ms: 0.03
+  }
+}
+
 TEST(EngineSafety, WithoutSonarsNothingChangesAndAWarningSaysSo) {
   Scene scene = open_hall();
   scene.sonars.clear();
