@@ -324,10 +324,12 @@ void MissionEngine::safety_at_rest(double t) {
   // Something keeps coming at the stopped vehicle: any motion now could meet
   // it while moving; wait at rest until it has passed or turned away (it may
   // pass a vehicle at rest; docs/safety.md "Closing speed"). At rest a slower
-  // range rate counts already (nothing of the vehicle's own moves the view).
+  // range rate counts already (nothing of the vehicle's own moves the view). The
+  // tracks are kept while `k` points into them.
+  const std::vector<safety::Track> closing = layer_->tracker().moving_before_a_vehicle_at_rest();
   if (const safety::Track* k = safety::approaching(
-          layer_->tracker().moving_before_a_vehicle_at_rest(), here.position(), t,
-          scene_.vehicle_radius + cfg_.approach_hold_distance, cfg_.approach_hold_horizon)) {
+          closing, here.position(), t, scene_.vehicle_radius + cfg_.approach_hold_distance,
+          cfg_.approach_hold_horizon)) {
     safety_mode_ = SafetyMode::kProtectiveStop;
     safety_reason_ = fmt::format("obstacle approaching at {:.0f} mm/s", k->v.norm());
     hold_since_ = t;
