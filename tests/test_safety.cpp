@@ -561,12 +561,7 @@ TEST(HeadingSweep, ATurnedHeadingTurnsTheConesAndNeverSwingsTravelIntoADeadSecto
     for (double t = 0; t < cfg.period; t += 0.01) {
       const double psi =
           sweep_heading(cfg, ref, t, 3.0, 2.5, {}, {shape, shape, 0.0}, {turn, turn, 0.0}).pose.phi;
-      const SonarView* nearest = nullptr;
-      for (const SonarView& v : views)
-        if (!nearest || std::abs(angle_diff(-psi, v.mount.mount.phi)) <
-                            std::abs(angle_diff(-psi, nearest->mount.mount.phi)))
-          nearest = &v;
-      if (!nearest->sees()) return false;
+      if (!responsible_sonar(views, -psi)->sees()) return false;
     }
     return true;
   };

@@ -78,12 +78,8 @@ SweepShape choose_sweep(const HeadingSweepConfig& cfg, const std::vector<SonarVi
     const double A = limited(shape.amplitude, w, omega_max, alpha_max);
     for (int k = -8; k <= 8; ++k) {
       const double travel = -(shape.centre + turn + A * k / 8.0);  // in the vehicle frame
-      const SonarView* nearest = nullptr;
-      for (const SonarView& v : sonars)
-        if (!nearest || std::abs(angle_diff(travel, v.mount.mount.phi)) <
-                            std::abs(angle_diff(travel, nearest->mount.mount.phi)))
-          nearest = &v;
-      if (nearest && !nearest->sees()) return false;
+      const SonarView* s = responsible_sonar(sonars, travel);
+      if (s && !s->sees()) return false;
     }
     return true;
   };

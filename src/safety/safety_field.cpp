@@ -78,15 +78,6 @@ const Track* meets_while_stopping(const SafetyFieldConfig& cfg, const FieldInput
 
 }  // namespace
 
-const SonarView* responsible_sonar(const std::vector<SonarView>& sonars, double travel) {
-  const SonarView* nearest = nullptr;
-  for (const SonarView& s : sonars)
-    if (!nearest || std::abs(angle_diff(travel, s.mount.mount.phi)) <
-                        std::abs(angle_diff(travel, nearest->mount.mount.phi)))
-      nearest = &s;
-  return nearest;
-}
-
 SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
                         const std::vector<ObstaclePoint>& points,
                         const std::vector<SonarView>& sonars,

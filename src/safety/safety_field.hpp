@@ -102,11 +102,6 @@ struct SafetyAssessment {
   std::vector<Vec2> protective, warning;  ///< world polygons (empty at rest)
 };
 
-/// The sonar responsible for the direction of travel `travel` (vehicle frame,
-/// rad): the one whose axis is nearest to it; nullptr without sonars. When it
-/// does not see, that direction is blocked (fail safe).
-const SonarView* responsible_sonar(const std::vector<SonarView>& sonars, double travel);
-
 /// The fields for the velocity in `in` against the layer's points and sensors,
 /// and against the moving obstacles' tracks (closing speed): a track whose
 /// predicted position meets the vehicle while it brakes from now (latency, then

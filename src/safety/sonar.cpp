@@ -28,4 +28,13 @@ bool in_cone(const Pose2& sensor, double fov, double range, Vec2 p) {
   return std::abs(angle_diff(d.angle(), sensor.phi)) <= 0.5 * fov;
 }
 
+const SonarView* responsible_sonar(const std::vector<SonarView>& sonars, double travel) {
+  const SonarView* nearest = nullptr;
+  for (const SonarView& s : sonars)
+    if (!nearest || std::abs(angle_diff(travel, s.mount.mount.phi)) <
+                        std::abs(angle_diff(travel, nearest->mount.mount.phi)))
+      nearest = &s;
+  return nearest;
+}
+
 }  // namespace mecanum::safety

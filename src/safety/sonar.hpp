@@ -53,4 +53,9 @@ struct SonarView {
 /// no farther than `range` from its origin.
 bool in_cone(const Pose2& sensor, double fov, double range, Vec2 p);
 
+/// The sonar responsible for the direction of travel `travel` (vehicle frame,
+/// rad): the one whose axis is nearest to it; nullptr without sonars. When it
+/// does not see, that direction is blocked (fail safe).
+const SonarView* responsible_sonar(const std::vector<SonarView>& sonars, double travel);
+
 }  // namespace mecanum::safety

@@ -142,10 +142,9 @@ std::string MissionEngine::tick(const TickInput& in) {
         // docking starts on the goal's heading.
         const double T = cfg_.heading_sweep.change_time;
         if (std::abs(angle_diff(turn_.to, 0.0)) > 1e-9) {
-          const double now = turned(t);
-          turn_ = {now, now + angle_diff(0.0, now), t};
+          turn_ = turn_back(t);
           event(fmt::format("mission {}: at the goal: the heading turns back {:+.0f} deg",
-                            mission_->id, angle_diff(0.0, now) * 180.0 / std::numbers::pi),
+                            mission_->id, (turn_.to - turn_.from) * 180.0 / std::numbers::pi),
                 t);
         }
         if (t < turn_.since + T + cfg_.turn_lead) {
@@ -292,6 +291,11 @@ TrajectoryState MissionEngine::swung(const TrajectoryState& ref, double t,
   return safety::sweep_heading(cfg_.heading_sweep, ref, t, scene_.limits.omega, scene_.limits.alpha,
                                mission_ ? std::optional(mission_->goal.position()) : std::nullopt,
                                sweep_schedule_, turn);
+}
+
+safety::HeadingTurn MissionEngine::turn_back(double t) const {
+  const double now = turned(t);
+  return {now, now + angle_diff(0.0, now), t};
 }
 
 double MissionEngine::turned(double t) const {

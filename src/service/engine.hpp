@@ -416,6 +416,8 @@ class MissionEngine {
   /// back starts as early as it can without the way needing a sonar that does not see
   /// (the rest of it at rest at the goal, before docking).
   void turn_back_before_the_goal(double t);
+  /// The turn from the heading's turn at t back to none, the short way.
+  [[nodiscard]] safety::HeadingTurn turn_back(double t) const;
   /// The heading's turn (turn_) at t.
   [[nodiscard]] double turned(double t) const;
   /// The estimate with the heading's turn taken out: where plans from rest start.

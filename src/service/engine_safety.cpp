@@ -490,8 +490,7 @@ void MissionEngine::turn_back_before_the_goal(double t) {
       t + T < ref_->end() || t >= ref_->end() ||
       (ref_->traj.goal().position() - mission_->goal.position()).norm() > 1.0)
     return;
-  const double now = turned(t);
-  const safety::HeadingTurn back{now, now + angle_diff(0.0, now), t};
+  const safety::HeadingTurn back = turn_back(t);
   // With a margin for the vehicle's lag behind its reference at the end of the way:
   // checked as if the turn were turn_lead further on.
   safety::HeadingTurn ahead = back;
@@ -499,7 +498,7 @@ void MissionEngine::turn_back_before_the_goal(double t) {
   if (!needs_a_blind_sonar(ref_->traj, ref_->t0, ahead, t - ref_->t0).empty()) return;
   turn_ = back;
   event(fmt::format("mission {}: near the goal: the heading turns back {:+.0f} deg", mission_->id,
-                    angle_diff(0.0, now) * 180.0 / std::numbers::pi),
+                    (back.to - back.from) * 180.0 / std::numbers::pi),
         t);
 }
 
