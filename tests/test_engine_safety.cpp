@@ -197,21 +197,23 @@ TEST(EngineSafety, AVehicleStoppedForAPersonStaysAtRestWhileHeld) {
 // MECANUM_COMPARE_AT_REST=1: the driving threshold at rest too (prints, asserts nothing).
 // MECANUM_CROSSING_MATRIX=1: from both sides at 0.3-1.0 m/s, timed to meet the vehicle at
 // x = -1000 ... 1000, printed per case (docs/safety.md "Known gaps"; asserts nothing).
-TEST(EngineSafety, APersonWalkingPastTheFrontOfTheStoppedVehicleKeepsItHeld) {
-  const bool compare = std::getenv("MECANUM_COMPARE_AT_REST") != nullptr;
-  const bool matrix = std::getenv("MECANUM_CROSSING_MATRIX") != nullptr;
-  struct Crossing {
-    double side, speed, x;  // side +1: from the left
-  };
-  std::vector<Crossing> cases{{-1, 300, -200}, {-1, 400, -200}};
+namespace {
 
-  if (matrix) {
-    cases.clear();
-    for (const double side : {1.0, -1.0})
-      for (const double u : {300.0, 400.0, 500.0, 700.0, 1000.0})
-        for (const double x : {-1000.0, -600.0, -200.0, 200.0, 600.0, 1000.0})
-          cases.push_back({side, u, x});
+/// A person standing 1.4 m beside the straight way of open_hall, who starts to cross at
+/// `speed` so as to meet the vehicle's centre at x (the straight line's profile).
+struct Crossing {
+  double side, speed, x;  // side +1: from the left
+};
+
+/// Runs each case over seeds 1..8 and prints how many collide (faster than 20 mm/s);
+/// `judge`: each run must reach the goal without contact. MECANUM_CROSSING_ONE=side,speed,x
+/// runs that case only and prints the events of the runs that collide.
+void run_crossings(std::vector<Crossing> cases, const service::EngineConfig& cfg, bool judge) {
+  if (const char* one = std::getenv("MECANUM_CROSSING_ONE")) {
+    Crossing c{};
+    if (std::sscanf(one, "%lf,%lf,%lf", &c.side, &c.speed, &c.x) == 3) cases = {c};
   }
+  const bool verbose = std::getenv("MECANUM_CROSSING_ONE") != nullptr;
   int total = 0;
   for (const Crossing& c : cases) {
     int hits = 0;
@@ -225,8 +227,6 @@ TEST(EngineSafety, APersonWalkingPastTheFrontOfTheStoppedVehicleKeepsItHeld) {
       person.path = {{c.x, c.side * 1400, t_meet - 1400.0 / c.speed},
                      {c.x, -c.side * 1400, t_meet + 1400.0 / c.speed}};
       scene.dynamic_obstacles.push_back(person);
-      service::EngineConfig cfg;
-      if (compare) cfg.obstacle_layer.tracks.at_rest_moving_speed = 120.0;
       SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
       r.l.start();
       ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
@@ -235,7 +235,10 @@ TEST(EngineSafety, APersonWalkingPastTheFrontOfTheStoppedVehicleKeepsItHeld) {
       // logged speed is already zero then).
       const bool hit = r.moving_clearance() <= 0.0 || r.l.sim.world().vehicle().collided();
       hits += hit ? 1 : 0;
-      if (compare || matrix) continue;
+      if (verbose && hit)
+        std::printf("seed %d\n%s%s\n", seed, r.l.sim.world().vehicle().collision().c_str(),
+                    r.events().c_str());
+      if (!judge) continue;
       const std::string ctx = fmt::format("{:.0f} mm/s seed {}\n{}{}", c.speed, seed,
                                           r.l.sim.world().vehicle().collision(), r.events());
       EXPECT_FALSE(hit) << ctx;
@@ -246,6 +249,39 @@ TEST(EngineSafety, APersonWalkingPastTheFrontOfTheStoppedVehicleKeepsItHeld) {
                 c.side > 0 ? "left" : "right", c.speed, c.x, hits, sweep(8));
   }
   std::printf("%d collide in all\n", total);
+}
+
+}  // namespace
+
+TEST(EngineSafety, APersonWalkingPastTheFrontOfTheStoppedVehicleKeepsItHeld) {
+  const bool compare = std::getenv("MECANUM_COMPARE_AT_REST") != nullptr;
+  const bool matrix = std::getenv("MECANUM_CROSSING_MATRIX") != nullptr;
+  std::vector<Crossing> cases{{-1, 300, -200}, {-1, 400, -200}};
+  if (matrix) {
+    cases.clear();
+    for (const double side : {1.0, -1.0})
+      for (const double u : {300.0, 400.0, 500.0, 700.0, 1000.0})
+        for (const double x : {-1000.0, -600.0, -200.0, 200.0, 600.0, 1000.0})
+          cases.push_back({side, u, x});
+  }
+  service::EngineConfig cfg;
+  if (compare) cfg.obstacle_layer.tracks.at_rest_moving_speed = 120.0;
+  // MECANUM_COMPARE_ATTENTION=1: the swing alone, no attention (docs/safety.md).
+  if (std::getenv("MECANUM_COMPARE_ATTENTION")) cfg.heading_sweep.attention = false;
+  run_crossings(cases, cfg, !compare && !matrix);
+}
+
+// A person standing beside the way who steps out on a collision course keeps a constant
+// bearing, 68-79 deg off the travel at 0.5-1.0 m/s: the swinging cones saw it only in one
+// half of their period, and whole cells of the crossing matrix collided (8 of 8 each,
+// docs/safety.md "Attention"). The side cone watches it now, from its first step.
+// MECANUM_COMPARE_ATTENTION=1: the swing alone (prints, asserts nothing).
+TEST(EngineSafety, APersonStandingBesideTheWayWhoStepsOutIsSeenFromTheFirstStep) {
+  const bool compare = std::getenv("MECANUM_COMPARE_ATTENTION") != nullptr;
+  service::EngineConfig cfg;
+  if (compare) cfg.heading_sweep.attention = false;
+  run_crossings({{-1, 500, -1000}, {-1, 1000, -600}, {1, 700, -200}, {1, 500, -600}}, cfg,
+                !compare);
 }
 
 TEST(EngineSafety, ACorridorBlockedForAWhileIsWaitedForOrDrivenAround) {
@@ -515,7 +551,12 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
   // (1 of seeds 1-8 over).
   const std::set<std::string> slow = {"dynamic-sonar-dies"};
   std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(std::string(MECANUM_SOURCE_DIR) + "/scenes/dynamic"))
+  // MECANUM_DYNAMIC_DIR=<dir>: the scenes of another directory (a local sweep of scenes
+  // not shipped; every outcome is judged as for the shipped ones).
+  const char* dir_env = std::getenv("MECANUM_DYNAMIC_DIR");
+  const std::string dir =
+      dir_env ? std::string(dir_env) : std::string(MECANUM_SOURCE_DIR) + "/scenes/dynamic";
+  for (const auto& e : fs::directory_iterator(dir))
     if (e.path().extension() == ".yaml") files.push_back(e.path());
   std::sort(files.begin(), files.end());
   ASSERT_GE(files.size(), 6u);

@@ -644,3 +644,101 @@ TEST(HeadingSweep, AChangeOfShapeBlendsInWithoutAJump) {
     EXPECT_LE(std::abs(s.acceleration.omega), 2.5 + 5.77 * move / (T * T) + 0.1) << t;
   }
 }
+
+// A standing object beside the way ahead, on the bearings from which a person stepping
+// out keeps a constant bearing onto the vehicle, is watched by the side cone: the heading
+// holds turned away from it so that the side cone's axis comes attention_angle nearer the
+// travel while the front cone still sees the travel (docs/safety.md "Attention").
+TEST(HeadingSweep, AStandingObjectBesideTheWayAheadIsWatchedByTheSideCone) {
+  const HeadingSweepConfig cfg;
+  const double deg = std::numbers::pi / 180;
+  TrajectoryState ref;
+  ref.pose = {0, 0, 0};
+  ref.velocity = {200, 0, 0};
+  auto at_bearing = [](double b_deg, double range) {
+    const double b = b_deg * std::numbers::pi / 180;
+    return std::vector<ObstaclePoint>{{{range * std::cos(b), range * std::sin(b)}, 0.0}};
+  };
+  const std::vector<SonarView> all = kit_views({});
+  // On the right, 68 deg off the travel, 1.5 m away: turned left by attention_angle.
+  const auto right = attention_offset(cfg, ref, 0.0, all, at_bearing(-68, 1500));
+  ASSERT_TRUE(right.has_value());
+  EXPECT_NEAR(right->offset, cfg.attention_angle, 1e-12);
+  // With that turn, the right cone (the watcher) sees the object and the front cone the
+  // travel.
+  const SonarView& watcher = all[right->watcher];
+  EXPECT_EQ(watcher.mount.address, 0x11);
+  const SonarView& front = all[1];
+  ASSERT_EQ(front.mount.address, 0x12);
+  EXPECT_LT(std::abs(angle_diff(0.0, right->offset + front.mount.mount.phi)),
+            0.5 * front.mount.fov);
+  EXPECT_LT(std::abs(angle_diff(-68 * deg, right->offset + watcher.mount.mount.phi)),
+            0.5 * watcher.mount.fov);
+  // The mirror image on the left.
+  const auto left = attention_offset(cfg, ref, 0.0, all, at_bearing(68, 1500));
+  ASSERT_TRUE(left.has_value());
+  EXPECT_NEAR(left->offset, -cfg.attention_angle, 1e-12);
+  EXPECT_EQ(all[left->watcher].mount.address, 0x13);
+  // Ahead (the front cone's and the swing's), behind, or out of range: none.
+  EXPECT_FALSE(attention_offset(cfg, ref, 0.0, all, at_bearing(30, 1500)));
+  EXPECT_FALSE(attention_offset(cfg, ref, 0.0, all, at_bearing(-130, 1500)));
+  EXPECT_FALSE(attention_offset(cfg, ref, 0.0, all, at_bearing(-68, 3500)));
+  // At rest: none (nothing to step in front of).
+  TrajectoryState rest = ref;
+  rest.velocity = {};
+  EXPECT_FALSE(attention_offset(cfg, rest, 0.0, all, at_bearing(-68, 1500)));
+  // The right sensor does not see: it cannot watch; the front one does not: the travel
+  // must stay where the swing and the fields want it.
+  EXPECT_FALSE(attention_offset(cfg, ref, 0.0, kit_views({0x11}), at_bearing(-68, 1500)));
+  EXPECT_FALSE(attention_offset(cfg, ref, 0.0, kit_views({0x12}), at_bearing(-68, 1500)));
+  // Driving diagonally (45 deg off the heading) the swing is what lets a cone see the
+  // travel at all: no attention.
+  TrajectoryState diag = ref;
+  diag.velocity = {141, 141, 0};
+  EXPECT_FALSE(attention_offset(cfg, diag, 0.0, all, at_bearing(45 - 68, 1500)));
+  // The travel 10 deg off the front axis: the turn takes that out too, so the travel
+  // lies attention_angle off the front cone's axis again.
+  TrajectoryState off = ref;
+  off.velocity = {200 * std::cos(10 * deg), 200 * std::sin(10 * deg), 0};
+  const auto o = attention_offset(cfg, off, 0.0, all, at_bearing(10 - 68, 1500));
+  ASSERT_TRUE(o.has_value());
+  EXPECT_NEAR(o->offset, 10 * deg + cfg.attention_angle, 1e-12);
+  // The heading turned by pi (rear sensor ahead): the cones turn with it.
+  const auto turned = attention_offset(cfg, ref, std::numbers::pi, all, at_bearing(-68, 1500));
+  ASSERT_TRUE(turned.has_value());
+  EXPECT_NEAR(turned->offset, cfg.attention_angle, 1e-9);
+  EXPECT_EQ(all[turned->watcher].mount.address, 0x13);  // the left one looks right now
+  HeadingSweepConfig none = cfg;
+  none.attention = false;
+  EXPECT_FALSE(attention_offset(none, ref, 0.0, all, at_bearing(-68, 1500)));
+}
+
+// The swing blends into the held offset and back without a jump: omega and alpha are
+// the heading's derivatives, within the shipped limits plus the blend's own.
+TEST(HeadingSweep, AttentionBlendsInAndOutWithoutAJump) {
+  const HeadingSweepConfig cfg;
+  TrajectoryState ref;
+  ref.velocity = {200, 0, 0};
+  const double H = cfg.attention_angle, T = cfg.attention_blend, h = 1e-5;
+  for (const bool on : {true, false}) {
+    const Attention a{H, on, 10.0};
+    // Settled: the held offset exactly (on), or the swing (off).
+    EXPECT_NEAR(sweep_heading(cfg, ref, 10.0 + T + 0.3, 3.0, 2.5, {}, {}, {}, a).pose.phi,
+                on ? H : sweep_heading(cfg, ref, 10.0 + T + 0.3, 3.0, 2.5).pose.phi, 1e-12);
+    for (double t = 9.5; t < 10.0 + T + 1.0; t += 0.01) {
+      const TrajectoryState s = sweep_heading(cfg, ref, t, 3.0, 2.5, {}, {}, {}, a);
+      const TrajectoryState n = sweep_heading(cfg, ref, t + h, 3.0, 2.5, {}, {}, {}, a);
+      EXPECT_NEAR(s.velocity.omega, (n.pose.phi - s.pose.phi) / h, 1e-3) << t;
+      EXPECT_NEAR(s.acceleration.omega, (n.velocity.omega - s.velocity.omega) / h, 1e-2) << t;
+      // The swing's own (1.1 rad/s, 2.3 rad/s^2) and the blend's across it: within half the
+      // shipped omega, but alpha up to 4.2 rad/s^2 at the worst phase (docs/safety.md
+      // "Attention": the blend is short so that a walker that leaves the watched cone is
+      // swept for again soon; the firmware's wheel ramp clips the excess).
+      EXPECT_LE(std::abs(s.velocity.omega), 1.5) << t;
+      EXPECT_LE(std::abs(s.acceleration.omega), 4.3) << t;
+    }
+  }
+  // At rest nothing: the planned heading.
+  TrajectoryState rest;
+  EXPECT_EQ(sweep_heading(cfg, rest, 12.0, 3.0, 2.5, {}, {}, {}, {H, true, 10.0}).pose.phi, 0.0);
+}

@@ -41,6 +41,44 @@ TrajectoryState add_turn(const HeadingSweepConfig& cfg, TrajectoryState ref, dou
 
 }  // namespace
 
+std::optional<AttentionTarget> attention_offset(const HeadingSweepConfig& cfg,
+                                                const TrajectoryState& ref, double turn,
+                                                const std::vector<SonarView>& sonars,
+                                                const std::vector<ObstaclePoint>& points) {
+  if (!cfg.enabled || !cfg.attention) return std::nullopt;
+  const Vec2 v = ref.velocity.linear();
+  if (!(v.norm() > 0)) return std::nullopt;
+  const double travel = std::atan2(v.y, v.x);  // world
+  // The cone that looks where the vehicle goes.
+  const double travel_vehicle = angle_diff(travel, ref.pose.phi + turn);
+  const SonarView* front = responsible_sonar(sonars, travel_vehicle);
+  if (!front || !front->sees()) return std::nullopt;
+  const double off_axis = angle_diff(travel_vehicle, front->mount.mount.phi);
+  // The nearest standing point on the bearings a walker on a collision course keeps.
+  double nearest = cfg.attention_range;
+  double side = 0;  // +1: left of the travel
+  for (const ObstaclePoint& q : points) {
+    const Vec2 rel = q.p - ref.pose.position();
+    const double d = rel.norm();
+    if (!(d < nearest) || d <= 0) continue;
+    const double b = angle_diff(std::atan2(rel.y, rel.x), travel);
+    if (std::abs(b) < cfg.attention_band_min || std::abs(b) > cfg.attention_band_max) continue;
+    nearest = d;
+    side = b > 0 ? 1.0 : -1.0;
+  }
+  if (side == 0) return std::nullopt;
+  const SonarView* watcher =
+      responsible_sonar(sonars, travel_vehicle + side * 0.5 * std::numbers::pi);
+  if (!watcher || watcher == front || !watcher->sees()) return std::nullopt;
+  // Turned away from the object's side: its side cone's axis comes nearer the travel,
+  // the front cone's axis leaves it by as much (to the other side). A travel far off
+  // the front cone's axis (a diagonal) would need more than the swing turns: the swing
+  // is what lets any cone see such a travel.
+  const double offset = off_axis - side * cfg.attention_angle;
+  if (std::abs(offset) > cfg.amplitude) return std::nullopt;
+  return AttentionTarget{offset, static_cast<std::size_t>(watcher - sonars.data())};
+}
+
 TurnState turn_at(const HeadingSweepConfig& cfg, const HeadingTurn& turn, double t) {
   const Blend b = blend_at(t, turn.since, cfg.change_time);
   const double d = turn.to - turn.from;
@@ -100,7 +138,8 @@ SweepShape choose_sweep(const HeadingSweepConfig& cfg, const std::vector<SonarVi
 
 TrajectoryState sweep_heading(const HeadingSweepConfig& cfg, TrajectoryState ref, double t,
                               double omega_max, double alpha_max, std::optional<Vec2> goal,
-                              const SweepSchedule& schedule, const HeadingTurn& turn) {
+                              const SweepSchedule& schedule, const HeadingTurn& turn,
+                              const Attention& attention) {
   if (!cfg.enabled || !std::isfinite(t)) return ref;
   ref = add_turn(cfg, ref, t, turn);
   if (!(cfg.full_speed > 0)) return ref;
@@ -137,11 +176,18 @@ TrajectoryState sweep_heading(const HeadingSweepConfig& cfg, TrajectoryState ref
   const auto [b, db, ddb] = blend_at(t, schedule.since, cfg.change_time);
   const double dC = to.centre - from.centre, dA = A1 - A0;
   const double C = from.centre + b * dC, A = A0 + b * dA;
-  // psi = k X with X = C + A sin(w t); the rate of dk is left out (the path
-  // acceleration changes in steps).
-  const double X = C + A * sn;
-  const double dX = db * dC + db * dA * sn + A * w * cs;
-  const double ddX = ddb * dC + ddb * dA * sn + 2.0 * db * dA * w * cs - A * w * w * sn;
+  // The swing S = C + A sin(w t), blended with the attention's held offset H by its
+  // weight a: X = S + a (H - S).
+  const double S = C + A * sn;
+  const double dS = db * dC + db * dA * sn + A * w * cs;
+  const double ddS = ddb * dC + ddb * dA * sn + 2.0 * db * dA * w * cs - A * w * w * sn;
+  Blend a = blend_at(t, attention.since, cfg.attention_blend);
+  if (!attention.on) a = {1.0 - a.b, -a.db, -a.ddb};
+  const double H = attention.offset;
+  // psi = k X; the rate of dk is left out (the path acceleration changes in steps).
+  const double X = S + a.b * (H - S);
+  const double dX = dS + a.db * (H - S) - a.b * dS;
+  const double ddX = ddS + a.ddb * (H - S) - 2.0 * a.db * dS - a.b * ddS;
   ref.pose.phi += k * X;
   ref.velocity.omega += dk * X + k * dX;
   ref.acceleration.omega += 2.0 * dk * dX + k * ddX;

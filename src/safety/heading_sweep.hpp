@@ -17,6 +17,11 @@
 // one: 45-135 deg, where a person crossing from the left comes from), so the
 // swing then turns towards it (choose_sweep): the neighbours' cones cover it.
 //
+// A standing object beside the way ahead, from which a person may step out onto a
+// collision course (whose constant bearing the swing sees only half the time), is
+// watched instead: the swing blends into a held turn that keeps the side cone on
+// those bearings and the front cone on the travel (attention_offset, Attention).
+//
 // A dead sensor where the vehicle goes (the front one, driving forward) is no
 // gap a swing can cover: the whole heading turns instead (HeadingTurn, at any
 // speed, turned at rest before the plan starts), so that a sensor that sees
@@ -24,9 +29,11 @@
 //
 // Pure: time, the reference state and the schedule of shapes are arguments.
 
+#include <cstddef>
 #include <optional>
 #include <vector>
 
+#include "safety/obstacle_layer.hpp"
 #include "safety/sonar.hpp"
 #include "trajectory/trajectory.hpp"
 
@@ -67,6 +74,31 @@ struct HeadingSweepConfig {
   /// s over which the swing blends from one shape into the next (smootherstep:
   /// at most 0.65 rad/s and 0.67 rad/s^2 more for a 60 deg move of the centre).
   double change_time = 3.0;
+  /// Attention (attention_offset): a standing object beside the way ahead, on the
+  /// bearings a person stepping out of it onto a collision course keeps (off the
+  /// direction of travel: atan(u / v) = 56-79 deg for 0.3-1.0 m/s against 200 mm/s), is
+  /// watched by the side cone instead of swept past: the swing stops, the heading holds
+  /// turned by attention_angle so that the side cone's axis comes that much nearer the
+  /// travel (it covers 64-94 deg) while the front cone still sees the travel
+  /// (attention_angle off its axis, inside its 15 deg half angle). A walker that starts
+  /// from there on a collision course is then in view from its first step; swept, it
+  /// could walk 1.85 s unseen (docs/safety.md "Attention").
+  bool attention = true;
+  double attention_angle = 0.192;   ///< rad (11 deg): the front cone's half angle less 4 deg
+  double attention_range = 3000.0;  ///< mm from the vehicle's centre: the sonars' range
+  /// rad off the travel: from where the watching cone (its axis 90 - 11 deg off the
+  /// travel, half angle 15 deg) sees (64 deg; nearer the travel the swing covers better)
+  double attention_band_min = 1.117;
+  double attention_band_max = 1.745;  ///< rad (100 deg): until it is beside and behind
+  /// s over which the heading blends between the swing and the held turn (smootherstep;
+  /// one blend at a time). With the swing running, at worst 1.2 rad/s and 4.2 rad/s^2 in
+  /// all: above a scene's alpha_max (2.5) for a moment at the worst phase, which the
+  /// firmware's wheel ramp clips. A 3 s blend keeps 2.7 rad/s^2 but comes back to the
+  /// swing too late for a walker that leaves the watched cone (an oblique one: 25 of 32
+  /// runs hit, 0 of 32 with 1.5 s; docs/safety.md "Attention").
+  double attention_blend = 1.5;
+  /// s without such an object before the attention ends (points flicker as cones sweep).
+  double attention_hold = 0.5;
   [[nodiscard]] SweepShape normal() const { return {0, amplitude}; }
 };
 
@@ -85,6 +117,33 @@ struct HeadingTurn {
   double from = 0, to = 0;
   double since = -1e300;
 };
+
+/// Attention on a standing object beside the way (HeadingSweepConfig::attention): the
+/// heading held `offset` rad off the planned one (at full speed; scaled with the speed
+/// and faded near the goal like the swing), blended in from `since` when `on`, out
+/// from `since` when not. The default: none.
+struct Attention {
+  double offset = 0;
+  bool on = false;
+  double since = -1e300;
+};
+
+/// Where the attention looks: the heading's offset and the sensor that watches.
+struct AttentionTarget {
+  double offset = 0;        ///< rad off the planned heading (turn included), at full speed
+  std::size_t watcher = 0;  ///< index into the sonars: the side one
+};
+
+/// The offset (rad off the planned heading, turn included) that points the side cone
+/// at the nearest of `points` beside the way ahead (within attention_range, on a
+/// bearing within the attention band of the direction of travel of `ref`): the side
+/// cone's axis turned attention_angle towards the travel, the front one as far off it.
+/// None at rest, when that needs a turn of more than the swing's amplitude (a diagonal
+/// travel, which only the swing lets a cone see), or when either cone does not see. `turn`: the
+/// heading turned by this much (HeadingTurn).
+[[nodiscard]] std::optional<AttentionTarget> attention_offset(
+    const HeadingSweepConfig& cfg, const TrajectoryState& ref, double turn,
+    const std::vector<SonarView>& sonars, const std::vector<ObstaclePoint>& points);
 
 /// The turn's angle at t and its rate and acceleration.
 struct TurnState {
@@ -107,11 +166,13 @@ struct TurnState {
 /// amplitude shrinks so that the swing alone needs at most half of `omega_max`
 /// and 95 % of `alpha_max` (the scene's rotation limits; 0: unbounded); near
 /// `goal` (the mission's) it fades out. `turn` is added at every speed (it does
-/// not fade: the engine turns back at rest at the goal).
+/// not fade: the engine turns back at rest at the goal). `attention`: the swing blended
+/// into a held offset and back (smootherstep over attention_blend).
 [[nodiscard]] TrajectoryState sweep_heading(const HeadingSweepConfig& cfg, TrajectoryState ref,
                                             double t, double omega_max = 0, double alpha_max = 0,
                                             std::optional<Vec2> goal = std::nullopt,
                                             const SweepSchedule& schedule = {},
-                                            const HeadingTurn& turn = {});
+                                            const HeadingTurn& turn = {},
+                                            const Attention& attention = {});
 
 }  // namespace mecanum::safety

@@ -120,6 +120,7 @@ std::string MissionEngine::tick(const TickInput& in) {
   apply_plan(t);
   check_faults(t);
   safety_decide(t);
+  attend(t);
 
   Twist2 cmd{};
   if (mode_ == Mode::kMoving || mode_ == Mode::kPaused || mode_ == Mode::kStopping) {
@@ -290,7 +291,7 @@ TrajectoryState MissionEngine::swung(const TrajectoryState& ref, double t,
                                      const safety::HeadingTurn& turn) const {
   return safety::sweep_heading(cfg_.heading_sweep, ref, t, scene_.limits.omega, scene_.limits.alpha,
                                mission_ ? std::optional(mission_->goal.position()) : std::nullopt,
-                               sweep_schedule_, turn);
+                               sweep_schedule_, turn, attention_);
 }
 
 safety::HeadingTurn MissionEngine::turn_back(double t) const {

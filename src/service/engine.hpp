@@ -394,6 +394,10 @@ class MissionEngine {
   void safety_feed(double t);
   /// The heading swing's shape after the sensors that see (safety::choose_sweep).
   void follow_the_sensors(double t);
+  /// The heading's attention on a standing object beside the way ahead
+  /// (safety::attention_offset): on once one is there and the last blend settled,
+  /// off once none has been for attention_hold.
+  void attend(double t);
   void safety_decide(double t);
   /// An obstacle plan failed: stay (or come to) rest, blocked, and retry.
   void obstacle_plan_failed(double t, const std::string& why);
@@ -462,6 +466,8 @@ class MissionEngine {
   bool protection_warned_ = false;        ///< the operator was told protection is off
   safety::SweepSchedule sweep_schedule_;  ///< the heading swing's shape and its last change
   unsigned sweep_seeing_ = ~0u;  ///< which sensors saw when the shape was last chosen (bit i)
+  safety::Attention attention_;
+  double attention_seen_t_ = -1e300;  ///< when the attention's object was last there
   /// The whole heading turned while a sensor that does not see would look where the
   /// vehicle goes (turn_towards_a_seeing_sonar); back to none at rest at the goal, and
   /// none while no mission drives (the next plan starts from the heading as it is).

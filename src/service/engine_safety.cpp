@@ -119,6 +119,25 @@ void MissionEngine::follow_the_sensors(double t) {
         t);
 }
 
+void MissionEngine::attend(double t) {
+  const safety::HeadingSweepConfig& hs = cfg_.heading_sweep;
+  std::optional<safety::AttentionTarget> want;
+  if (layer_ && sonar_reports_ && ref_ && mode_ == Mode::kMoving && !obstacle_hold_ &&
+      t < ref_->end())
+    want =
+        safety::attention_offset(hs, ref_->at(t), turned(t), layer_->views(), standing_points(t));
+  // The same side as the one watched (the offset's sign is the side's: the travel lies
+  // nearer its cone's axis than attention_angle); the other side is a new attention.
+  if (want && (!attention_.on || (want->offset > 0) == (attention_.offset > 0)))
+    attention_seen_t_ = t;
+  if (t < attention_.since + hs.attention_blend) return;  // one blend at a time
+  if (!attention_.on && want) {
+    attention_ = {want->offset, true, t};
+  } else if (attention_.on && t - attention_seen_t_ >= hs.attention_hold) {
+    attention_ = {attention_.offset, false, t};
+  }
+}
+
 std::vector<safety::ObstaclePoint> MissionEngine::standing_points(double t) const {
   std::vector<safety::ObstaclePoint> points = layer_->points();
   for (const safety::ObstaclePoint& q : backed_off_from_)
