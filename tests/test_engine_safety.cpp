@@ -514,10 +514,15 @@ TEST(EngineSafety, WithoutSonarsNothingChangesAndAWarningSaysSo) {
 TEST(EngineSafety, ABoxPutDownCloseAheadIsLeftWithoutLivelockOrContact) {
   // Plans from rest beside the box that the protective field stopped at once
   // ("obstacle 0 mm ahead", again and again: blocked for 60 s) are not taken;
-  // the vehicle backs off where a sonar sees the way free, then plans.
+  // the vehicle backs off where a sonar sees the way free, then plans. Seeds 12 and 23
+  // stopped against the box's corner (12-13 mm from it): "an obstacle touches the
+  // vehicle", waited for it to go for 30 s, blocked; it backs away from it now
+  // (EngineConfig::touch_wait).
   auto loaded = load_scene(std::string(MECANUM_SOURCE_DIR) + "/scenes/dynamic/box-late.yaml");
   ASSERT_TRUE(loaded) << loaded.error();
-  for (int seed = 1; seed <= sweep(3); ++seed) {
+  const std::vector<int> seeds =
+      kSanitized ? std::vector<int>{12} : std::vector<int>{1, 2, 3, 12, 23};
+  for (const int seed : seeds) {
     service::EngineConfig cfg;
     cfg.blocked_timeout = 30.0;
     SafetyRun r(*loaded, static_cast<std::uint64_t>(seed), cfg);
@@ -584,6 +589,8 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
       cfg.blocked_timeout = 30.0;
       // MECANUM_TRACK_BASELINE=1: the tracks without the view-change rule (to compare).
       if (std::getenv("MECANUM_TRACK_BASELINE")) cfg.obstacle_layer.tracks.view_change = false;
+      // MECANUM_COMPARE_ATTENTION=1: the swing alone, no attention (docs/safety.md).
+      if (std::getenv("MECANUM_COMPARE_ATTENTION")) cfg.heading_sweep.attention = false;
       SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
       r.l.start();
       ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());

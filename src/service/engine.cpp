@@ -715,6 +715,7 @@ void MissionEngine::end_mission(MissionStatus status, const std::string& reason,
   obstacle_plan_ = false;
   backed_off_from_.clear();
   field_refused_ = false;
+  touch_since_ = -1;
   speed_cap_ = 0;
   stuck_since_ = -1;
   history_.push_back(*mission_);

@@ -140,6 +140,12 @@ struct EngineConfig {
   /// mm beyond the vehicle's radius: a layer point this near at rest is
   /// something touching the vehicle (the fields stop >= 100 mm before points).
   double touch_distance = 30.0;
+  /// s a touch may last before the vehicle backs away from it (back_off, where a sonar sees
+  /// the way free and nothing moves near): an obstacle passing over the vehicle has gone by
+  /// then (a person at 0.3 m/s crosses the 550 mm disc and its own 400 mm in ~3 s), a box
+  /// standing against it stays for ever (`dynamic/box-late`: "blocked: an obstacle touches
+  /// the vehicle" after 30 s in 2 of 48 lockstep seeds).
+  double touch_wait = 3.0;
   /// mm/s: the fastest correction (beyond the braking reference's velocity) of a vehicle
   /// braking for a hold or a pause, and held at rest afterwards. What holds it may walk into
   /// it, and a vehicle moving faster than 20 mm/s (its wheels' slip included) in contact
@@ -459,6 +465,7 @@ class MissionEngine {
   safety::PoseHistory pose_history_;
   bool sonar_reports_ = false;  ///< the firmware reports sonars (0.3.0)
   bool field_refused_ = false;  ///< the last plan from rest was one the field would stop
+  double touch_since_ = -1;     ///< at rest, since when something touches the vehicle (or -1)
   /// The points a back-off moved away from: they stay obstacles for the plan
   /// from rest that follows, though the cones may no longer see them (a box
   /// beside the vehicle in a blind sector expires from the layer meanwhile).

@@ -370,15 +370,27 @@ void MissionEngine::safety_at_rest(double t) {
     return;
   }
   // Something touches the vehicle at rest (an obstacle passing over it): no
-  // plan can leave through it; wait until it has gone.
-  for (const safety::ObstaclePoint& q : layer_->points()) {
-    if ((q.p - here.position()).norm() < scene_.vehicle_radius + cfg_.touch_distance) {
-      safety_mode_ = SafetyMode::kProtectiveStop;
-      safety_reason_ = "an obstacle touches the vehicle";
-      hold_since_ = t;
-      return;
+  // plan can leave through it; wait until it has gone. What stays that long
+  // stands against the vehicle: away from it (back_off: only where nothing moves
+  // near, into a direction a sonar sees free).
+  const auto& pts = layer_->points();
+  if (std::any_of(pts.begin(), pts.end(), [&](const safety::ObstaclePoint& q) {
+        return (q.p - here.position()).norm() < scene_.vehicle_radius + cfg_.touch_distance;
+      })) {
+    if (touch_since_ < 0) touch_since_ = t;
+    if (t - touch_since_ >= cfg_.touch_wait) {
+      field_refused_ = true;
+      if (back_off(t, here, moving)) {
+        touch_since_ = -1;
+        return;
+      }
     }
+    safety_mode_ = SafetyMode::kProtectiveStop;
+    safety_reason_ = "an obstacle touches the vehicle";
+    hold_since_ = t;
+    return;
   }
+  touch_since_ = -1;
   // The last plan from here was one the field would stop (too near to what
   // was detected): away from it first, where a sonar sees the way free.
   if (back_off(t, here, moving)) return;
