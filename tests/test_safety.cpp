@@ -668,6 +668,7 @@ TEST(HeadingSweep, AStandingObjectBesideTheWayAheadIsWatchedByTheSideCone) {
   // travel.
   const SonarView& watcher = all[right->watcher];
   EXPECT_EQ(watcher.mount.address, 0x11);
+  EXPECT_EQ(right->side, -1);
   const SonarView& front = all[1];
   ASSERT_EQ(front.mount.address, 0x12);
   EXPECT_LT(std::abs(angle_diff(0.0, right->offset + front.mount.mount.phi)),
@@ -679,6 +680,7 @@ TEST(HeadingSweep, AStandingObjectBesideTheWayAheadIsWatchedByTheSideCone) {
   ASSERT_TRUE(left.has_value());
   EXPECT_NEAR(left->offset, -cfg.attention_angle, 1e-12);
   EXPECT_EQ(all[left->watcher].mount.address, 0x13);
+  EXPECT_EQ(left->side, 1);
   // Ahead (the front cone's and the swing's), behind, or out of range: none.
   EXPECT_FALSE(attention_offset(cfg, ref, 0.0, all, at_bearing(30, 1500)));
   EXPECT_FALSE(attention_offset(cfg, ref, 0.0, all, at_bearing(-130, 1500)));

@@ -76,7 +76,8 @@ std::optional<AttentionTarget> attention_offset(const HeadingSweepConfig& cfg,
   // is what lets any cone see such a travel.
   const double offset = off_axis - side * cfg.attention_angle;
   if (std::abs(offset) > cfg.amplitude) return std::nullopt;
-  return AttentionTarget{offset, static_cast<std::size_t>(watcher - sonars.data())};
+  return AttentionTarget{offset, static_cast<std::size_t>(watcher - sonars.data()),
+                         side > 0 ? 1 : -1};
 }
 
 TurnState turn_at(const HeadingSweepConfig& cfg, const HeadingTurn& turn, double t) {

@@ -132,6 +132,7 @@ struct Attention {
 struct AttentionTarget {
   double offset = 0;        ///< rad off the planned heading (turn included), at full speed
   std::size_t watcher = 0;  ///< index into the sonars: the side one
+  int side = 0;             ///< +1: the object is left of the travel, -1: right
 };
 
 /// The offset (rad off the planned heading, turn included) that points the side cone

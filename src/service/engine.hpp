@@ -474,6 +474,7 @@ class MissionEngine {
   safety::SweepSchedule sweep_schedule_;  ///< the heading swing's shape and its last change
   unsigned sweep_seeing_ = ~0u;  ///< which sensors saw when the shape was last chosen (bit i)
   safety::Attention attention_;
+  int attention_side_ = 0;            ///< the watched object's side of the travel (+1 left)
   double attention_seen_t_ = -1e300;  ///< when the attention's object was last there
   /// The whole heading turned while a sensor that does not see would look where the
   /// vehicle goes (turn_towards_a_seeing_sonar); back to none at rest at the goal, and

@@ -126,13 +126,12 @@ void MissionEngine::attend(double t) {
       t < ref_->end())
     want =
         safety::attention_offset(hs, ref_->at(t), turned(t), layer_->views(), standing_points(t));
-  // The same side as the one watched (the offset's sign is the side's: the travel lies
-  // nearer its cone's axis than attention_angle); the other side is a new attention.
-  if (want && (!attention_.on || (want->offset > 0) == (attention_.offset > 0)))
-    attention_seen_t_ = t;
+  // The same side as the one watched; the other side is a new attention.
+  if (want && (!attention_.on || want->side == attention_side_)) attention_seen_t_ = t;
   if (t < attention_.since + hs.attention_blend) return;  // one blend at a time
   if (!attention_.on && want) {
     attention_ = {want->offset, true, t};
+    attention_side_ = want->side;
   } else if (attention_.on && t - attention_seen_t_ >= hs.attention_hold) {
     attention_ = {attention_.offset, false, t};
   }
