@@ -86,8 +86,9 @@ void ObstacleLayer::add_report(double t_report, const std::vector<SonarReading>&
     // across the blind sectors, heading_sweep.hpp) slides the cone along an
     // object but hardly changes a convex object's range.
     const Vec2 moved = pose_at(taken).position() - pose_at(taken - 0.1).position();
+    const double share = static_cast<int>(i) == watched_ ? cfg_.tracks.watched_slide_share : 1.0;
     tracker_.observe_echo(Echo{sensor, range, m.fov, seen_before, on_standing}, taken,
-                          static_cast<int>(i), moved / 0.1);
+                          static_cast<int>(i), moved * (share / 0.1));
   }
   if (points_.size() > cfg_.max_points)
     points_.erase(points_.begin(),

@@ -88,6 +88,10 @@ class ObstacleLayer {
   /// are skipped; a size mismatch is ignored (validated by the caller).
   void add_report(double t_report, const std::vector<SonarReading>& readings,
                   const PoseAt& pose_at);
+  /// Sensor `index` (-1: none) watches a standing object with the heading held
+  /// (heading_sweep.hpp, attention): its tracks count TrackConfig::watched_slide_share
+  /// of the vehicle's slide across its axis.
+  void watch(int index) { watched_ = index; }
   /// Expires points and classifies the sensors at time t; views at `pose`.
   void update(double t, const Pose2& pose);
 
@@ -116,6 +120,7 @@ class ObstacleLayer {
   ObstacleLayerConfig cfg_;
   StaticDistance static_distance_;
   std::vector<Sensor> sensors_;
+  int watched_ = -1;
   double first_report_t_ = -1;  ///< arrival time of the first status report with sonars
   std::vector<ObstaclePoint> points_;
   std::vector<ObstaclePoint> expired_;  ///< aged out unseen, within known_memory

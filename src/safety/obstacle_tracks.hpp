@@ -61,6 +61,13 @@ struct TrackConfig {
   /// filter's residual, ~+-30 mm/s), and a person walking obliquely past its side reads
   /// much less than their speed (0.4 m/s read 110 mm/s: the vehicle started into them).
   double at_rest_moving_speed = 80.0;
+  /// Share of the slide a sensor's tracks count while it watches a standing object
+  /// with the heading held (ObstacleLayer::watch; heading_sweep.hpp, attention): only
+  /// the translation moves its cone then, and a person it watches walking at 0.3 m/s
+  /// towards the way read below 120 + the full 200 mm/s slide until inside the field
+  /// (`mecanum sim`, a person standing 1.1 m beside the way: 9 of 16 runs hit with
+  /// the full slide, 1 of 16 with half).
+  double watched_slide_share = 0.5;
   int min_updates = 3;  ///< echoes before a track's velocity is trusted
   /// A range jump between two echoes of one track that the cone's own move
   /// can explain (docs/safety.md "A different part of a standing object") is

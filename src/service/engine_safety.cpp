@@ -132,8 +132,10 @@ void MissionEngine::attend(double t) {
   if (!attention_.on && want) {
     attention_ = {want->offset, true, t};
     attention_side_ = want->side;
+    layer_->watch(static_cast<int>(want->watcher));
   } else if (attention_.on && t - attention_seen_t_ >= hs.attention_hold) {
     attention_ = {attention_.offset, false, t};
+    layer_->watch(-1);
   }
 }
 
