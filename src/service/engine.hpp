@@ -438,7 +438,8 @@ class MissionEngine {
   /// vehicle; cut corners) and the field's disagree there. Empty when never.
   [[nodiscard]] std::string stopped_by_the_field(const Trajectory& traj, double t0,
                                                  const safety::HeadingTurn& turn) const;
-  /// At rest after the field refused a plan from here (stopped_by_the_field):
+  /// At rest after the field refused a plan from here (stopped_by_the_field), or
+  /// against something that has touched the vehicle for touch_wait:
   /// a short straight move away from the detected points near it, as far as a
   /// plan needs to leave them with the field's margin, into a direction whose
   /// sonar sees it free (and free of the scene's obstacles); never near a

@@ -379,12 +379,9 @@ void MissionEngine::safety_at_rest(double t) {
         return (q.p - here.position()).norm() < scene_.vehicle_radius + cfg_.touch_distance;
       })) {
     if (touch_since_ < 0) touch_since_ = t;
-    if (t - touch_since_ >= cfg_.touch_wait) {
-      field_refused_ = true;
-      if (back_off(t, here, moving)) {
-        touch_since_ = -1;
-        return;
-      }
+    if (t - touch_since_ >= cfg_.touch_wait && back_off(t, here, moving)) {
+      touch_since_ = -1;
+      return;
     }
     safety_mode_ = SafetyMode::kProtectiveStop;
     safety_reason_ = "an obstacle touches the vehicle";
@@ -394,7 +391,7 @@ void MissionEngine::safety_at_rest(double t) {
   touch_since_ = -1;
   // The last plan from here was one the field would stop (too near to what
   // was detected): away from it first, where a sonar sees the way free.
-  if (back_off(t, here, moving)) return;
+  if (field_refused_ && back_off(t, here, moving)) return;
   // 1. The interrupted path is clear again (the person walked on): resume it.
   if (paused_) {
     const Path& path = paused_->traj.path();
@@ -562,7 +559,6 @@ std::string MissionEngine::stopped_by_the_field(const Trajectory& traj, double t
 
 bool MissionEngine::back_off(double t, const Pose2& here,
                              const std::vector<safety::Track>& moving) {
-  if (!field_refused_) return false;
   const std::vector<safety::ObstaclePoint>& pts = layer_->points();
   // Only from what stands: near something that moves (or moved past the
   // vehicle lately: its track lives on) the hold waits for it instead.
