@@ -536,6 +536,38 @@ TEST(EngineSafety, ABoxPutDownCloseAheadIsLeftWithoutLivelockOrContact) {
   }
 }
 
+// The points of a box's corner that no cone has looked at since they aged out are
+// still planned around (EngineConfig::plan_around_unseen). Without: seeds 12 and 14
+// drove into the corner after the sidestep (1-16: 2 of 16 collided, docs/safety.md
+// "Out of view, not gone").
+TEST(EngineSafety, AnObstacleOutOfEveryConeIsStillPlannedAround) {
+  const Scene scene = load_source_scene("tests/scenes/box-corner-in-a-blind-sector.yaml");
+  const std::vector<int> seeds = kSanitized ? std::vector<int>{12} : std::vector<int>{12, 14};
+  for (const bool remember : {true, false}) {
+    if (!remember && kSanitized) continue;
+    int collided = 0;
+    for (const int seed : seeds) {
+      service::EngineConfig cfg;
+      cfg.blocked_timeout = 30.0;
+      cfg.plan_around_unseen = remember;
+      SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
+      r.l.start();
+      ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
+      r.until_ended(120);
+      collided += r.l.sim.world().vehicle().collided() ? 1 : 0;
+      if (!remember) continue;
+      const std::string ctx = fmt::format("seed {}\n{}", seed, r.events());
+      EXPECT_TRUE(r.reached()) << ctx;
+      EXPECT_GT(r.moving_clearance(), 0.0) << ctx;
+      EXPECT_FALSE(r.l.sim.world().vehicle().collided()) << ctx;
+    }
+    // The scene still shows the gap: forgetting what went out of view runs into it.
+    if (!remember) {
+      EXPECT_GE(collided, 1);
+    }
+  }
+}
+
 TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
   namespace fs = std::filesystem;
   // No way exists in these (by construction of the scene).
@@ -591,6 +623,8 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
       if (std::getenv("MECANUM_TRACK_BASELINE")) cfg.obstacle_layer.tracks.view_change = false;
       // MECANUM_COMPARE_ATTENTION=1: the swing alone, no attention (docs/safety.md).
       if (std::getenv("MECANUM_COMPARE_ATTENTION")) cfg.heading_sweep.attention = false;
+      // MECANUM_COMPARE_UNSEEN=1: plans forget what aged out unseen (docs/safety.md).
+      if (std::getenv("MECANUM_COMPARE_UNSEEN")) cfg.plan_around_unseen = false;
       SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
       r.l.start();
       ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
@@ -604,6 +638,19 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
           scene.name.c_str(), seed, st.mission->end_reason.c_str(), std::min(clearance, 1e5),
           st.mission->ended_t - st.mission->started_t, st.safety.blocked_s);
       if (events_env && scene.name == events_env) std::printf("%s", r.events().c_str());
+      // MECANUM_DYNAMIC_TRACE=<file>: the true pose, speed, reference and safety mode of
+      // every tick of the last run printed (with MECANUM_DYNAMIC_ONLY: one scene's), as CSV.
+      if (const char* trace = std::getenv("MECANUM_DYNAMIC_TRACE")) {
+        if (std::FILE* out = std::fopen(trace, "w")) {
+          std::fprintf(out, "t,x,y,phi,speed,ref_x,ref_y,ref_phi,safety\n");
+          for (std::size_t i = 0; i < r.l.log.size(); ++i)
+            std::fprintf(out, "%.2f,%.1f,%.1f,%.3f,%.1f,%.1f,%.1f,%.3f,%d\n", r.l.truth_t[i],
+                         r.l.truth[i].x, r.l.truth[i].y, r.l.truth[i].phi, r.l.truth_speed[i],
+                         r.l.log[i].reference.x, r.l.log[i].reference.y, r.l.log[i].reference.phi,
+                         static_cast<int>(r.l.log[i].safety));
+          std::fclose(out);
+        }
+      }
       if (r.l.sim.world().vehicle().collided())
         std::printf("  %s\n", r.l.sim.world().vehicle().collision().c_str());
       if (known_gaps.contains(scene.name)) continue;

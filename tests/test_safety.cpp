@@ -443,6 +443,47 @@ TEST(ObstacleLayer, AnEchoWhereAnObjectAgedOutUnseenIsKnownForTheMemory) {
   }
 }
 
+TEST(ObstacleLayer, WhatStoodAndLeftEveryConeUnseenIsRememberedUntilSeenFree) {
+  SonarMount front{0x12, {200, 0, 0}, 0.5236, 40, 3000};
+  SonarMount right{0x11, {0, -180, -std::numbers::pi / 2}, 0.5236, 40, 3000};
+  // A box 800 mm ahead, seen for 1.3 s; then the vehicle stands 1.6 m to the left
+  // of it, looking away (no cone sees it) until its points have aged out.
+  const auto pose = [](double t) { return t < 1.5 ? Pose2{0, 0, 0} : Pose2{0, 1600, 0}; };
+  ObstacleLayer layer({front, right}, {}, {});
+  for (int i = 0; i <= 8; ++i)
+    layer.add_report(0.16 * i, {{SonarReading::Kind::kRange, 800, 0}, {}}, pose);
+  layer.update(4.0, pose(4.0));
+  ASSERT_TRUE(layer.points().empty());
+  ASSERT_EQ(layer.unseen().size(), 7u * 9u);
+  for (const auto& q : layer.unseen()) EXPECT_NEAR((q.p - Vec2{200, 0}).norm(), 800, 1e-6);
+  // Until a cone sees its place free: the front one again, from where it stood.
+  const auto back = [](double) { return Pose2{0, 0, 0}; };
+  layer.add_report(4.2, {{SonarReading::Kind::kNoEcho, 0, 0}, {}}, back);
+  EXPECT_TRUE(layer.unseen().empty());
+  // Or for known_memory.
+  ObstacleLayer forgets({front, right}, {}, {});
+  for (int i = 0; i <= 8; ++i)
+    forgets.add_report(0.16 * i, {{SonarReading::Kind::kRange, 800, 0}, {}}, pose);
+  forgets.update(1.28 + forgets.config().known_memory - 0.01, pose(4.0));
+  EXPECT_FALSE(forgets.unseen().empty());
+  forgets.update(1.28 + forgets.config().known_memory + 0.01, pose(4.0));
+  EXPECT_TRUE(forgets.unseen().empty());
+}
+
+TEST(ObstacleLayer, AWalkersTrailIsNotRememberedAsStanding) {
+  SonarMount front{0x12, {200, 0, 0}, 0.5236, 40, 3000};
+  SonarMount right{0x11, {0, -180, -std::numbers::pi / 2}, 0.5236, 40, 3000};
+  // Someone walks towards the vehicle at 0.3 m/s (its echo 48 mm nearer each
+  // reading), then the vehicle stands 2 m aside, looking away: nothing stood.
+  const auto pose = [](double t) { return t < 2.0 ? Pose2{0, 0, 0} : Pose2{0, 2000, 0}; };
+  ObstacleLayer layer({front, right}, {}, {});
+  for (int i = 0; i <= 10; ++i)
+    layer.add_report(0.16 * i, {{SonarReading::Kind::kRange, 1500.0 - 48.0 * i, 0}, {}}, pose);
+  layer.update(5.0, pose(5.0));
+  ASSERT_TRUE(layer.points().empty());
+  EXPECT_TRUE(layer.unseen().empty());
+}
+
 TEST(HeadingSweep, TheHeadingSwingsWithSpeedAndKeepsThePlannedOneAtRest) {
   HeadingSweepConfig cfg;
   TrajectoryState ref;

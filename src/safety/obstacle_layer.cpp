@@ -22,6 +22,8 @@ ObstacleLayer::ObstacleLayer(std::vector<SonarMount> mounts, ObstacleLayerConfig
 void ObstacleLayer::clear_cone(const Pose2& sensor, double fov, double range) {
   std::erase_if(points_, [&](const ObstaclePoint& q) { return in_cone(sensor, fov, range, q.p); });
   std::erase_if(expired_, [&](const ObstaclePoint& q) { return in_cone(sensor, fov, range, q.p); });
+  std::erase_if(unseen_standing_,
+                [&](const ObstaclePoint& q) { return in_cone(sensor, fov, range, q.p); });
 }
 
 void ObstacleLayer::add_report(double t_report, const std::vector<SonarReading>& readings,
@@ -109,13 +111,26 @@ std::vector<Track> ObstacleLayer::new_objects(double known_age, double near) con
 }
 
 void ObstacleLayer::update(double t, const Pose2& pose) {
-  for (const ObstaclePoint& q : points_)
-    if (t - q.t > cfg_.point_lifetime && cfg_.known_memory > 0) expired_.push_back(q);
+  for (const ObstaclePoint& q : points_) {
+    if (t - q.t <= cfg_.point_lifetime || cfg_.known_memory <= 0) continue;
+    expired_.push_back(q);
+    // Stood: the points near it span stood_age. Bounded: each point is judged
+    // once, against at most 2 x max_points others.
+    double first = q.t, last = q.t;
+    for (const std::vector<ObstaclePoint>* v : {&points_, &expired_})
+      for (const ObstaclePoint& o : *v)
+        if ((o.p - q.p).norm() <= cfg_.stood_distance) {
+          first = std::min(first, o.t);
+          last = std::max(last, o.t);
+        }
+    if (last - first >= cfg_.stood_age) unseen_standing_.push_back(q);
+  }
   std::erase_if(points_, [&](const ObstaclePoint& q) { return t - q.t > cfg_.point_lifetime; });
-  std::erase_if(expired_, [&](const ObstaclePoint& q) { return t - q.t > cfg_.known_memory; });
-  if (expired_.size() > cfg_.max_points)
-    expired_.erase(expired_.begin(),
-                   expired_.begin() + static_cast<long>(expired_.size() - cfg_.max_points));
+  for (std::vector<ObstaclePoint>* v : {&expired_, &unseen_standing_}) {
+    std::erase_if(*v, [&](const ObstaclePoint& q) { return t - q.t > cfg_.known_memory; });
+    if (v->size() > cfg_.max_points)
+      v->erase(v->begin(), v->begin() + static_cast<long>(v->size() - cfg_.max_points));
+  }
   tracker_.update(t);
   const double stale_after = cfg_.stale_cycles * cfg_.sonar_cycle;
   for (std::size_t i = 0; i < mounts_.size(); ++i) {

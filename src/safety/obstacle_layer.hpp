@@ -54,6 +54,11 @@ struct ObstacleLayerConfig {
   /// into a moved cone (Echo::seen_before, docs/safety.md "A different part of
   /// a standing object"); a walker's own older echoes lie behind it.
   double seen_before_age = 0.5;
+  /// s and mm: points this near one another taken over this long mark something
+  /// that stood there (ObstacleLayer::unseen); a walker at 0.3 m/s is 300 mm on
+  /// after 1 s, and the arcs of its echoes move with it.
+  double stood_age = 1.0;
+  double stood_distance = 80.0;
   double seen_before_distance = 150.0;
   /// An echo is on a standing point (Echo::on_standing) when a point seen at
   /// least seen_before_age before it lies inside its cone (widened by the
@@ -97,6 +102,11 @@ class ObstacleLayer {
 
   [[nodiscard]] const std::vector<SonarMount>& mounts() const { return mounts_; }
   [[nodiscard]] const std::vector<ObstaclePoint>& points() const { return points_; }
+  /// The points of standing objects that aged out unseen (no cone saw their place
+  /// free since), within known_memory: still there as far as the sonars know (a box's
+  /// corner in a blind sector beside the vehicle). Standing: the points within
+  /// stood_distance of it were taken over at least stood_age.
+  [[nodiscard]] const std::vector<ObstaclePoint>& unseen() const { return unseen_standing_; }
   [[nodiscard]] const std::vector<SonarView>& views() const { return views_; }
   /// The unexplained echoes tracked over time (their velocity).
   [[nodiscard]] const ObstacleTracker& tracker() const { return tracker_; }
@@ -123,7 +133,8 @@ class ObstacleLayer {
   int watched_ = -1;
   double first_report_t_ = -1;  ///< arrival time of the first status report with sonars
   std::vector<ObstaclePoint> points_;
-  std::vector<ObstaclePoint> expired_;  ///< aged out unseen, within known_memory
+  std::vector<ObstaclePoint> expired_;          ///< aged out unseen, within known_memory
+  std::vector<ObstaclePoint> unseen_standing_;  ///< those of them that stood (unseen())
   std::vector<SonarView> views_;
   ObstacleTracker tracker_;
   std::size_t explained_ = 0;

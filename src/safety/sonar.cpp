@@ -25,7 +25,9 @@ bool in_cone(const Pose2& sensor, double fov, double range, Vec2 p) {
   const double r = d.norm();
   if (r > range) return false;
   if (r < 1e-9) return true;
-  return std::abs(angle_diff(d.angle(), sensor.phi)) <= 0.5 * fov;
+  // The arc's own edge points lie exactly at the half angle: rounding must not
+  // put them outside (a no-echo reading left them standing).
+  return std::abs(angle_diff(d.angle(), sensor.phi)) <= 0.5 * fov + 1e-9;
 }
 
 const SonarView* responsible_sonar(const std::vector<SonarView>& sonars, double travel) {

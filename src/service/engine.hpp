@@ -132,6 +132,9 @@ struct EngineConfig {
   /// mm either side of a moving obstacle's track that a detour keeps clear of
   /// along its predicted way (the echo gives its near surface, not its width).
   double track_half_width = 200.0;
+  /// Plans keep clear of the layer's points that aged out unseen too (ObstacleLayer::unseen):
+  /// a box's corner that no cone has looked at since is still there.
+  bool plan_around_unseen = true;
   /// A newly seen echo within known_object_distance (mm) of an echo at least
   /// known_object_age (s) older belongs to a known object (a box's side seen
   /// by the side sensor after the front one): no walker is assumed there.

@@ -148,10 +148,15 @@ std::vector<safety::ObstaclePoint> MissionEngine::standing_points(double t) cons
 
 std::vector<Obstacle> MissionEngine::current_detected(Vec2 vehicle) const {
   if (!layer_) return {};
+  std::vector<safety::ObstaclePoint> points = standing_points(last_safety_t_);
+  // What stood there and left every cone's view unseen is still there (a box's
+  // corner beside the vehicle, in a blind sector): the plan that turns back to
+  // it must know it (docs/safety.md "Out of view, not gone").
+  if (cfg_.plan_around_unseen)
+    points.insert(points.end(), layer_->unseen().begin(), layer_->unseen().end());
   // A moving obstacle also blocks where it is going: its track's predicted
   // positions over the next approach_hold_horizon (one point per ~100 mm), so
   // a detour keeps out of its way instead of meeting it (docs/safety.md).
-  std::vector<safety::ObstaclePoint> points = standing_points(last_safety_t_);
   const double now = std::max(0.0, last_safety_t_);
   for (const safety::Track& k : layer_->tracker().moving()) {
     if (k.v.dot(vehicle - k.at(now)) <= 0) continue;  // moving away: where it is is enough
@@ -228,7 +233,7 @@ void MissionEngine::safety_decide(double t) {
   // from the moving state, while there is time (the fields only act within
   // the stopping distance).
   if (assessment_.verdict != V::kStop && t >= next_slow_t_ && plan_ticket_ == 0 &&
-      (!layer_->points().empty() ||
+      (!layer_->points().empty() || (cfg_.plan_around_unseen && !layer_->unseen().empty()) ||
        safety::approaching(moving, r.pose.position(), t,
                            scene_.vehicle_radius + cfg_.approach_hold_distance,
                            2.0 * cfg_.approach_hold_horizon))) {
