@@ -38,6 +38,12 @@ PoseAt still(Pose2 p) {
   return [p](double) { return p; };
 }
 
+/// The front and the right sensor of the kit alone.
+std::vector<SonarMount> front_and_right() {
+  return {{0x12, {200, 0, 0}, 0.5236, 40, 3000},
+          {0x11, {0, -180, -std::numbers::pi / 2}, 0.5236, 40, 3000}};
+}
+
 }  // namespace
 
 TEST(ObstacleLayer, AnEchoIsAnArcAcrossTheConeAtItsRange) {
@@ -406,9 +412,7 @@ TEST(SafetyField, ANewlySeenObjectNearTheWayStopsTheVehicleAFarOrBehindOneDoesNo
 }
 
 TEST(ObstacleLayer, ANewEchoBesideAnOlderOneIsAKnownObjectNotANewOne) {
-  SonarMount front{0x12, {200, 0, 0}, 0.5236, 40, 3000};
-  SonarMount right{0x11, {0, -180, -std::numbers::pi / 2}, 0.5236, 40, 3000};
-  ObstacleLayer layer({front, right}, {}, {});
+  ObstacleLayer layer(front_and_right(), {}, {});
   // The front sensor sees a box 800 mm ahead for a second; then the vehicle
   // stands beside it and the right sensor sees its side: known. A second
   // object far from the box is new.
@@ -423,8 +427,6 @@ TEST(ObstacleLayer, ANewEchoBesideAnOlderOneIsAKnownObjectNotANewOne) {
 }
 
 TEST(ObstacleLayer, AnEchoWhereAnObjectAgedOutUnseenIsKnownForTheMemory) {
-  SonarMount front{0x12, {200, 0, 0}, 0.5236, 40, 3000};
-  SonarMount right{0x11, {0, -180, -std::numbers::pi / 2}, 0.5236, 40, 3000};
   // The front sensor sees a box 800 mm ahead; the vehicle then stands beside
   // it, the box in no cone, until its points have aged out (a blind sector).
   // The right sensor's first echo of it later is the known box, not a new
@@ -433,7 +435,7 @@ TEST(ObstacleLayer, AnEchoWhereAnObjectAgedOutUnseenIsKnownForTheMemory) {
   for (double memory : {10.0, 0.0}) {
     ObstacleLayerConfig cfg;
     cfg.known_memory = memory;
-    ObstacleLayer layer({front, right}, cfg, {});
+    ObstacleLayer layer(front_and_right(), cfg, {});
     for (int i = 0; i < 6; ++i)
       layer.add_report(0.16 * i, {{SonarReading::Kind::kRange, 800, 0}, {}}, pose);
     layer.update(4.0, pose(4.0));
@@ -444,14 +446,15 @@ TEST(ObstacleLayer, AnEchoWhereAnObjectAgedOutUnseenIsKnownForTheMemory) {
 }
 
 TEST(ObstacleLayer, WhatStoodAndLeftEveryConeUnseenIsRememberedUntilSeenFree) {
-  SonarMount front{0x12, {200, 0, 0}, 0.5236, 40, 3000};
-  SonarMount right{0x11, {0, -180, -std::numbers::pi / 2}, 0.5236, 40, 3000};
   // A box 800 mm ahead, seen for 1.3 s; then the vehicle stands 1.6 m to the left
   // of it, looking away (no cone sees it) until its points have aged out.
   const auto pose = [](double t) { return t < 1.5 ? Pose2{0, 0, 0} : Pose2{0, 1600, 0}; };
-  ObstacleLayer layer({front, right}, {}, {});
-  for (int i = 0; i <= 8; ++i)
-    layer.add_report(0.16 * i, {{SonarReading::Kind::kRange, 800, 0}, {}}, pose);
+  auto sees_the_box = [&](ObstacleLayer& layer) {
+    for (int i = 0; i <= 8; ++i)
+      layer.add_report(0.16 * i, {{SonarReading::Kind::kRange, 800, 0}, {}}, pose);
+  };
+  ObstacleLayer layer(front_and_right(), {}, {});
+  sees_the_box(layer);
   layer.update(4.0, pose(4.0));
   ASSERT_TRUE(layer.points().empty());
   ASSERT_EQ(layer.unseen().size(), 7u * 9u);
@@ -461,9 +464,8 @@ TEST(ObstacleLayer, WhatStoodAndLeftEveryConeUnseenIsRememberedUntilSeenFree) {
   layer.add_report(4.2, {{SonarReading::Kind::kNoEcho, 0, 0}, {}}, back);
   EXPECT_TRUE(layer.unseen().empty());
   // Or for known_memory.
-  ObstacleLayer forgets({front, right}, {}, {});
-  for (int i = 0; i <= 8; ++i)
-    forgets.add_report(0.16 * i, {{SonarReading::Kind::kRange, 800, 0}, {}}, pose);
+  ObstacleLayer forgets(front_and_right(), {}, {});
+  sees_the_box(forgets);
   forgets.update(1.28 + forgets.config().known_memory - 0.01, pose(4.0));
   EXPECT_FALSE(forgets.unseen().empty());
   forgets.update(1.28 + forgets.config().known_memory + 0.01, pose(4.0));
@@ -471,12 +473,10 @@ TEST(ObstacleLayer, WhatStoodAndLeftEveryConeUnseenIsRememberedUntilSeenFree) {
 }
 
 TEST(ObstacleLayer, AWalkersTrailIsNotRememberedAsStanding) {
-  SonarMount front{0x12, {200, 0, 0}, 0.5236, 40, 3000};
-  SonarMount right{0x11, {0, -180, -std::numbers::pi / 2}, 0.5236, 40, 3000};
   // Someone walks towards the vehicle at 0.3 m/s (its echo 48 mm nearer each
   // reading), then the vehicle stands 2 m aside, looking away: nothing stood.
   const auto pose = [](double t) { return t < 2.0 ? Pose2{0, 0, 0} : Pose2{0, 2000, 0}; };
-  ObstacleLayer layer({front, right}, {}, {});
+  ObstacleLayer layer(front_and_right(), {}, {});
   for (int i = 0; i <= 10; ++i)
     layer.add_report(0.16 * i, {{SonarReading::Kind::kRange, 1500.0 - 48.0 * i, 0}, {}}, pose);
   layer.update(5.0, pose(5.0));
