@@ -135,6 +135,11 @@ struct EngineConfig {
   /// Plans keep clear of the layer's points that aged out unseen too (ObstacleLayer::unseen):
   /// a box's corner that no cone has looked at since is still there.
   bool plan_around_unseen = true;
+  /// mm beyond the vehicle's edge within which they count: beside the vehicle, where it may
+  /// turn into them before a cone looks again (the stopping distance at 200 mm/s is 336 mm).
+  /// Farther ones are the arcs' ends beyond a box's faces as often as its corners, and kept
+  /// detours wide (unseen box b1, `mecanum sim`: 16 -> 7 of 16 within the time bound with all).
+  double unseen_reach = 425.0;
   /// A newly seen echo within known_object_distance (mm) of an echo at least
   /// known_object_age (s) older belongs to a known object (a box's side seen
   /// by the side sensor after the front one): no walker is assumed there.

@@ -153,7 +153,8 @@ std::vector<Obstacle> MissionEngine::current_detected(Vec2 vehicle) const {
   // corner beside the vehicle, in a blind sector): the plan that turns back to
   // it must know it (docs/safety.md "Out of view, not gone").
   if (cfg_.plan_around_unseen)
-    points.insert(points.end(), layer_->unseen().begin(), layer_->unseen().end());
+    for (const safety::ObstaclePoint& q : layer_->unseen())
+      if ((q.p - vehicle).norm() <= scene_.vehicle_radius + cfg_.unseen_reach) points.push_back(q);
   // A moving obstacle also blocks where it is going: its track's predicted
   // positions over the next approach_hold_horizon (one point per ~100 mm), so
   // a detour keeps out of its way instead of meeting it (docs/safety.md).
