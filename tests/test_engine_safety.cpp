@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <numbers>
 #include <optional>
 #include <set>
@@ -536,36 +537,57 @@ TEST(EngineSafety, ABoxPutDownCloseAheadIsLeftWithoutLivelockOrContact) {
   }
 }
 
-// The points of a box's corner that no cone has looked at since they aged out are
-// still planned around (EngineConfig::plan_around_unseen). Without: seeds 12 and 14
-// drove into the corner after the sidestep (1-16: 2 of 16 collided, docs/safety.md
-// "Out of view, not gone").
-TEST(EngineSafety, AnObstacleOutOfEveryConeIsStillPlannedAround) {
-  const Scene scene = load_source_scene("tests/scenes/box-corner-in-a-blind-sector.yaml");
-  const std::vector<int> seeds = kSanitized ? std::vector<int>{12} : std::vector<int>{12, 14};
-  for (const bool remember : {true, false}) {
-    if (!remember && kSanitized) continue;
+namespace {
+
+/// A rule that keeps `scene`'s seeds free of contact: with it (`on`), each run reaches
+/// the goal without touching anything while moving; without it (released builds only:
+/// the sanitizers run the first seed with it), at least one run still collides, so the
+/// scene shows the gap the rule closes.
+void closes_the_gap(const Scene& scene, const std::vector<int>& seeds,
+                    const std::function<void(service::EngineConfig&, bool on)>& rule) {
+  for (const bool on : {true, false}) {
+    if (!on && kSanitized) continue;
     int collided = 0;
-    for (const int seed : seeds) {
+    for (const int seed : kSanitized ? std::vector<int>{seeds.front()} : seeds) {
       service::EngineConfig cfg;
       cfg.blocked_timeout = 30.0;
-      cfg.plan_around_unseen = remember;
+      rule(cfg, on);
       SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
       r.l.start();
       ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
       r.until_ended(120);
       collided += r.l.sim.world().vehicle().collided() ? 1 : 0;
-      if (!remember) continue;
+      if (!on) continue;
       const std::string ctx = fmt::format("seed {}\n{}", seed, r.events());
       EXPECT_TRUE(r.reached()) << ctx;
       EXPECT_GT(r.moving_clearance(), 0.0) << ctx;
       EXPECT_FALSE(r.l.sim.world().vehicle().collided()) << ctx;
     }
-    // The scene still shows the gap: forgetting what went out of view runs into it.
-    if (!remember) {
-      EXPECT_GE(collided, 1);
+    if (!on) {
+      EXPECT_GE(collided, 1) << "the scene no longer shows the gap";
     }
   }
+}
+
+}  // namespace
+
+// The points of a box's corner that no cone has looked at since they aged out are
+// still planned around (EngineConfig::plan_around_unseen). Without: seeds 12 and 14
+// drove into the corner after the sidestep (1-16: 2 of 16 collided, docs/safety.md
+// "Out of view, not gone").
+TEST(EngineSafety, AnObstacleOutOfEveryConeIsStillPlannedAround) {
+  closes_the_gap(load_source_scene("tests/scenes/box-corner-in-a-blind-sector.yaml"), {12, 14},
+                 [](service::EngineConfig& cfg, bool on) { cfg.plan_around_unseen = on; });
+}
+
+// A trolley last seen by a cone's edge passes the waiting vehicle in a blind sector.
+// Its fastest range rate (299 mm/s against its 200) extrapolated it past the vehicle
+// 3 s early: seeds 8 and 14 started into it (lockstep 1-16: 3 of 16 collided; with
+// the far side also at half that speed, 1 of 16, EngineConfig::out_of_view_slow_share).
+TEST(EngineSafety, AMoverOutOfViewHoldsTheVehicleUntilASlowerBodyHasPassed) {
+  closes_the_gap(
+      load_source_scene("tests/scenes/trolley-head-on-front-sensor-dead.yaml"), {8, 14},
+      [](service::EngineConfig& cfg, bool on) { cfg.out_of_view_slow_share = on ? 0.5 : 0.0; });
 }
 
 TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
@@ -625,6 +647,8 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
       if (std::getenv("MECANUM_COMPARE_ATTENTION")) cfg.heading_sweep.attention = false;
       // MECANUM_COMPARE_UNSEEN=1: plans forget what aged out unseen (docs/safety.md).
       if (std::getenv("MECANUM_COMPARE_UNSEEN")) cfg.plan_around_unseen = false;
+      // MECANUM_COMPARE_OUT_OF_VIEW=1: a mover out of view at its fastest velocity only.
+      if (std::getenv("MECANUM_COMPARE_OUT_OF_VIEW")) cfg.out_of_view_slow_share = 0;
       SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
       r.l.start();
       ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());

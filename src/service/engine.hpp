@@ -129,6 +129,12 @@ struct EngineConfig {
   /// approach_hold_distance during this time stops the vehicle (the time to
   /// rest, 0.78 s from 200 mm/s, and as much again for the track's error).
   double approach_stop_horizon = 1.5;
+  /// A mover out of view holds the vehicle at rest until its far side, extrapolated
+  /// from its last moving state, has passed at its fastest velocity seen and at this
+  /// share of it too: that velocity may be too fast (a trolley at 200 mm/s read
+  /// 299 mm/s and was extrapolated past a vehicle it then hit; docs/safety.md
+  /// "Obstacles out of view"). 0: the fastest only.
+  double out_of_view_slow_share = 0.5;
   /// mm either side of a moving obstacle's track that a detour keeps clear of
   /// along its predicted way (the echo gives its near surface, not its width).
   double track_half_width = 200.0;

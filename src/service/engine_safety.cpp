@@ -186,6 +186,12 @@ std::vector<safety::Track> MissionEngine::out_of_view_bodies() const {
     back.p = k.p - k.v * (2.0 * cfg_.track_half_width / speed);
     out.push_back(k);
     out.push_back(back);
+    // The fastest velocity seen may be too fast (noise, a range jump): the far
+    // side at a share of it too, so that a slower body has passed as well.
+    if (cfg_.out_of_view_slow_share > 0) {
+      back.v = back.v * cfg_.out_of_view_slow_share;
+      out.push_back(back);
+    }
   }
   return out;
 }
