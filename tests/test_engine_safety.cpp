@@ -446,6 +446,23 @@ TEST(EngineSafety, ADeadFrontSonarTurnsTheHeadingSoThatTheRearOneLooksAhead) {
       turned |= e.text.find("the heading turns +180 deg at rest first") != std::string::npos ||
                 e.text.find("the heading turns -180 deg at rest first") != std::string::npos;
     EXPECT_TRUE(turned) << ctx;
+    // The heading turns back before the goal and arrives without overshooting it: once
+    // within 0.05 rad of the goal's heading it stays there (the turn's feed-forward was
+    // held at its rate at the path's end: 0.3-0.6 rad past it, docking 2-3 s).
+    double turned_back_t = -1;
+    for (const auto& e : r.l.engine.state().events)
+      if (e.text.find("the heading turns back") != std::string::npos) turned_back_t = e.t;
+    ASSERT_GT(turned_back_t, 0) << ctx;
+    bool arrived = false;
+    double past = 0;
+    for (std::size_t i = 0; i < tr.size(); ++i) {
+      if (r.l.truth_t[i] < turned_back_t) continue;
+      const double off = std::abs(angle_diff(tr[i].phi, scene.goal.phi));
+      arrived = arrived || off < 0.05;
+      if (arrived) past = std::max(past, off);
+    }
+    EXPECT_TRUE(arrived) << ctx;
+    EXPECT_LT(past, 0.05) << ctx;
   }
 }
 
@@ -572,11 +589,11 @@ void closes_the_gap(const Scene& scene, const std::vector<int>& seeds,
 }  // namespace
 
 // The points of a box's corner that no cone has looked at since they aged out are
-// still planned around (EngineConfig::plan_around_unseen). Without: seeds 12 and 14
-// drove into the corner after the sidestep (1-16: 2 of 16 collided, docs/safety.md
-// "Out of view, not gone").
+// still planned around (EngineConfig::plan_around_unseen). Without: seeds 17, 20, 23
+// drove into the corner after the sidestep (1-64: 10 of 64 collided, none with it;
+// docs/safety.md "Out of view, not gone").
 TEST(EngineSafety, AnObstacleOutOfEveryConeIsStillPlannedAround) {
-  closes_the_gap(load_source_scene("tests/scenes/box-corner-in-a-blind-sector.yaml"), {12, 14},
+  closes_the_gap(load_source_scene("tests/scenes/box-corner-in-a-blind-sector.yaml"), {17, 20, 23},
                  [](service::EngineConfig& cfg, bool on) { cfg.plan_around_unseen = on; });
 }
 
@@ -666,12 +683,14 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
       // every tick of the last run printed (with MECANUM_DYNAMIC_ONLY: one scene's), as CSV.
       if (const char* trace = std::getenv("MECANUM_DYNAMIC_TRACE")) {
         if (std::FILE* out = std::fopen(trace, "w")) {
-          std::fprintf(out, "t,x,y,phi,speed,ref_x,ref_y,ref_phi,safety\n");
+          std::fprintf(out, "t,x,y,phi,speed,ref_x,ref_y,ref_phi,safety,est_phi,cmd_omega,mode\n");
           for (std::size_t i = 0; i < r.l.log.size(); ++i)
-            std::fprintf(out, "%.2f,%.1f,%.1f,%.3f,%.1f,%.1f,%.1f,%.3f,%d\n", r.l.truth_t[i],
-                         r.l.truth[i].x, r.l.truth[i].y, r.l.truth[i].phi, r.l.truth_speed[i],
-                         r.l.log[i].reference.x, r.l.log[i].reference.y, r.l.log[i].reference.phi,
-                         static_cast<int>(r.l.log[i].safety));
+            std::fprintf(out, "%.2f,%.1f,%.1f,%.3f,%.1f,%.1f,%.1f,%.3f,%d,%.3f,%.3f,%d\n",
+                         r.l.truth_t[i], r.l.truth[i].x, r.l.truth[i].y, r.l.truth[i].phi,
+                         r.l.truth_speed[i], r.l.log[i].reference.x, r.l.log[i].reference.y,
+                         r.l.log[i].reference.phi, static_cast<int>(r.l.log[i].safety),
+                         r.l.log[i].estimate.phi, r.l.log[i].command.omega,
+                         static_cast<int>(r.l.log[i].mode));
           std::fclose(out);
         }
       }

@@ -282,8 +282,11 @@ Twist2 MissionEngine::follow(double t, const TrajectoryState& ref) {
     const Twist2 ff = ref_->at(t_ff).velocity;
     return controller_->command({t, ref, ff, estimator_.pose_at(t)}, cfg_.kinematics);
   }
-  // With sonars: the heading swings across the blind sectors (docs/safety.md).
-  const Twist2 ff = swung(ref_->at(t_ff), t_ff).velocity;
+  // With sonars: the heading swings across the blind sectors (docs/safety.md). The
+  // swing's and the turn's own time runs on past the path's end: a turn back that
+  // goes on after it (near the goal) kept its rate at the end as feed-forward, and
+  // the heading overshot by 0.3-0.6 rad before docking pulled it back.
+  const Twist2 ff = swung(ref_->at(t_ff), t + controller_->lead()).velocity;
   return controller_->command({t, swung(ref, t), ff, estimator_.pose_at(t)}, cfg_.kinematics);
 }
 
