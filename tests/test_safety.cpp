@@ -653,8 +653,33 @@ TEST(HeadingSweep, ATurnOfTheHeadingBlendsInAtRestWithinTheRotationLimits) {
     EXPECT_LE(std::abs(s.velocity.omega), 1.875 * pi / T + 1e-9) << t;
     EXPECT_LE(std::abs(s.acceleration.omega), 5.774 * pi / (T * T)) << t;
     EXPECT_LE(std::abs(s.acceleration.omega), 2.5) << "within the shipped alpha_max";
-    const TurnState k = turn_at(cfg, turn, t);
+    const TurnState k = turn_at(turn, t);
     EXPECT_NEAR(k.angle, s.pose.phi - 0.3, 1e-12);
+  }
+}
+
+TEST(HeadingSweep, ATurnTakesAsLongAsTheRotationLimitsNeed) {
+  const HeadingSweepConfig cfg;
+  const double pi = std::numbers::pi;
+  // The shipped limits leave change_time; slow ones stretch it.
+  EXPECT_EQ(make_turn(cfg, 0.0, pi, 1.0, 3.0, 2.5).duration, cfg.change_time);
+  for (const auto& [omega_max, alpha_max] :
+       std::vector<std::pair<double, double>>{{1.0, 1.0}, {0.5, 3.0}, {3.0, 0.3}}) {
+    for (const double d : {pi, -0.5 * pi}) {
+      const HeadingTurn turn = make_turn(cfg, 0.2, 0.2 + d, 1.0, omega_max, alpha_max);
+      EXPECT_GE(turn.duration, cfg.change_time);
+      double omega = 0, alpha = 0;
+      for (double t = 0.5; t < turn.end() + 0.5; t += 0.001) {
+        const TurnState k = turn_at(turn, t);
+        omega = std::max(omega, std::abs(k.rate));
+        alpha = std::max(alpha, std::abs(k.accel));
+      }
+      EXPECT_NEAR(turn_at(turn, turn.end()).angle, 0.2 + d, 1e-12);
+      EXPECT_LE(omega, omega_max * (1 + 1e-9)) << omega_max << " " << d;
+      EXPECT_LE(alpha, alpha_max * (1 + 1e-3)) << alpha_max << " " << d;
+      // And no longer than the tighter limit needs.
+      EXPECT_TRUE(omega > 0.999 * omega_max || alpha > 0.998 * alpha_max) << omega << " " << alpha;
+    }
   }
 }
 

@@ -30,9 +30,8 @@ Blend blend_at(double t, double since, double T) {
           60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (T * T)};
 }
 
-TrajectoryState add_turn(const HeadingSweepConfig& cfg, TrajectoryState ref, double t,
-                         const HeadingTurn& turn) {
-  const TurnState k = turn_at(cfg, turn, t);
+TrajectoryState add_turn(TrajectoryState ref, double t, const HeadingTurn& turn) {
+  const TurnState k = turn_at(turn, t);
   ref.pose.phi += k.angle;
   ref.velocity.omega += k.rate;
   ref.acceleration.omega += k.accel;
@@ -80,8 +79,17 @@ std::optional<AttentionTarget> attention_offset(const HeadingSweepConfig& cfg,
                          side > 0 ? 1 : -1};
 }
 
-TurnState turn_at(const HeadingSweepConfig& cfg, const HeadingTurn& turn, double t) {
-  const Blend b = blend_at(t, turn.since, cfg.change_time);
+HeadingTurn make_turn(const HeadingSweepConfig& cfg, double from, double to, double since,
+                      double omega_max, double alpha_max) {
+  const double d = std::abs(to - from);
+  double T = cfg.change_time;
+  if (omega_max > 0) T = std::max(T, 1.875 * d / omega_max);
+  if (alpha_max > 0) T = std::max(T, std::sqrt(5.774 * d / alpha_max));
+  return {from, to, since, T};
+}
+
+TurnState turn_at(const HeadingTurn& turn, double t) {
+  const Blend b = blend_at(t, turn.since, turn.duration);
   const double d = turn.to - turn.from;
   return {turn.from + b.b * d, b.db * d, b.ddb * d};
 }
@@ -142,7 +150,7 @@ TrajectoryState sweep_heading(const HeadingSweepConfig& cfg, TrajectoryState ref
                               const SweepSchedule& schedule, const HeadingTurn& turn,
                               const Attention& attention) {
   if (!cfg.enabled || !std::isfinite(t)) return ref;
-  ref = add_turn(cfg, ref, t, turn);
+  ref = add_turn(ref, t, turn);
   if (!(cfg.full_speed > 0)) return ref;
   const Vec2 v = ref.velocity.linear();
   const double speed = v.norm();

@@ -111,12 +111,21 @@ struct SweepSchedule {
 
 /// A turn of the whole reference heading (rad off the planned one), at every
 /// speed and at rest, unlike the swing: from `from` to `to`, blended over
-/// change_time from `since` (smootherstep; the engine starts a plan only once it
+/// `duration` from `since` (smootherstep; the engine starts a plan only once it
 /// has settled, so the vehicle turns at rest). The default: none.
 struct HeadingTurn {
   double from = 0, to = 0;
   double since = -1e300;
+  double duration = 3.0;  ///< s (make_turn: change_time, or what the rotation limits need)
+  [[nodiscard]] double end() const { return since + duration; }
 };
+
+/// The turn from `from` to `to` starting at `since`, over change_time or, where the
+/// scene's rotation limits need longer, that long: smootherstep's steepest rate and
+/// acceleration are 1.875 |d| / T and 5.774 |d| / T^2 (a turn by pi at 1 rad/s^2 takes
+/// 4.3 s; in 3 s it reached 2 rad/s and 2 rad/s^2 against the scene's 1 and 1).
+[[nodiscard]] HeadingTurn make_turn(const HeadingSweepConfig& cfg, double from, double to,
+                                    double since, double omega_max, double alpha_max);
 
 /// Attention on a standing object beside the way (HeadingSweepConfig::attention): the
 /// heading held `offset` rad off the planned one (at full speed; scaled with the speed
@@ -150,7 +159,7 @@ struct AttentionTarget {
 struct TurnState {
   double angle = 0, rate = 0, accel = 0;
 };
-[[nodiscard]] TurnState turn_at(const HeadingSweepConfig& cfg, const HeadingTurn& turn, double t);
+[[nodiscard]] TurnState turn_at(const HeadingTurn& turn, double t);
 
 /// The shape whose swing lets the cones that see (SonarView::sees) cover the most of
 /// the bearings within +-100 deg of the direction of travel (where a person on a

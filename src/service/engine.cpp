@@ -141,14 +141,13 @@ std::string MissionEngine::tick(const TickInput& in) {
       } else if (ended && mode_ == Mode::kMoving && plan_ticket_ == 0 && !obstacle_hold_) {
         // A turned heading (turn_towards_a_seeing_sonar) turns back at rest first:
         // docking starts on the goal's heading.
-        const double T = cfg_.heading_sweep.change_time;
         if (std::abs(angle_diff(turn_.to, 0.0)) > 1e-9) {
           turn_ = turn_back(t);
           event(fmt::format("mission {}: at the goal: the heading turns back {:+.0f} deg",
                             mission_->id, (turn_.to - turn_.from) * 180.0 / std::numbers::pi),
                 t);
         }
-        if (t < turn_.since + T + cfg_.turn_lead) {
+        if (t < turn_.end() + cfg_.turn_lead) {
           // Docking's statistics start after the turn has settled (turn_lead: the
           // vehicle's lag): samples taken while the heading still turned made its
           // heading bound too wide (not_settled, 2 of 20 runs).
@@ -299,11 +298,12 @@ TrajectoryState MissionEngine::swung(const TrajectoryState& ref, double t,
 
 safety::HeadingTurn MissionEngine::turn_back(double t) const {
   const double now = turned(t);
-  return {now, now + angle_diff(0.0, now), t};
+  return safety::make_turn(cfg_.heading_sweep, now, now + angle_diff(0.0, now), t,
+                           scene_.limits.omega, scene_.limits.alpha);
 }
 
 double MissionEngine::turned(double t) const {
-  return safety::turn_at(cfg_.heading_sweep, turn_, t).angle;
+  return safety::turn_at(turn_, t).angle;
 }
 
 Pose2 MissionEngine::planned_pose(double t) const {

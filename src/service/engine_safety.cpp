@@ -484,13 +484,12 @@ std::string MissionEngine::needs_a_blind_sonar(const Trajectory& traj, double t0
 void MissionEngine::turn_towards_a_seeing_sonar(const Trajectory& traj, double t, double& start) {
   const safety::HeadingSweepConfig& hs = cfg_.heading_sweep;
   if (!layer_ || !sonar_reports_ || !hs.enabled || !hs.follow_dead_sensors) return;
-  const double T = hs.change_time;
   // Only for a sensor that failed: one not heard from yet (a mission right after start-up)
   // is expected within a cycle, and the fields hold the vehicle until it is.
   if (std::none_of(layer_->views().begin(), layer_->views().end(),
                    [](const safety::SonarView& v) { return v.reported && !v.sees(); }))
     return;
-  start = std::max(start, turn_.since + T);  // a turn under way: the plan starts once it settled
+  start = std::max(start, turn_.end());  // a turn under way: the plan starts once it settled
   const std::string blind = needs_a_blind_sonar(traj, start, turn_);
   if (blind.empty()) return;
   // Turned by pi the rear sensor looks where the front one did (and the sides stay
@@ -499,7 +498,9 @@ void MissionEngine::turn_towards_a_seeing_sonar(const Trajectory& traj, double t
   const double now = turned(t);
   for (const double to : {std::numbers::pi, 0.5 * std::numbers::pi, -0.5 * std::numbers::pi, 0.0}) {
     if (std::abs(angle_diff(to, now)) < 1e-9) continue;
-    const safety::HeadingTurn turn{now, now + angle_diff(to, now), t};
+    const safety::HeadingTurn turn = safety::make_turn(hs, now, now + angle_diff(to, now), t,
+                                                       scene_.limits.omega, scene_.limits.alpha);
+    const double T = turn.duration;
     // The plan may start while the heading still turns, once the way it drives is
     // seen all along (driving forward with the front one dead: a third of the turn),
     // and turn_lead later: the vehicle's heading lags the reference's (the tick's field
@@ -526,12 +527,11 @@ void MissionEngine::turn_towards_a_seeing_sonar(const Trajectory& traj, double t
 }
 
 void MissionEngine::turn_back_before_the_goal(double t) {
-  const double T = cfg_.heading_sweep.change_time;
-  if (std::abs(angle_diff(turn_.to, 0.0)) < 1e-9 || t < turn_.since + T || !ref_ || !mission_ ||
-      t + T < ref_->end() || t >= ref_->end() ||
-      (ref_->traj.goal().position() - mission_->goal.position()).norm() > 1.0)
+  if (std::abs(angle_diff(turn_.to, 0.0)) < 1e-9 || t < turn_.end() || !ref_ || !mission_ ||
+      t >= ref_->end() || (ref_->traj.goal().position() - mission_->goal.position()).norm() > 1.0)
     return;
   const safety::HeadingTurn back = turn_back(t);
+  if (t + back.duration < ref_->end()) return;
   // With a margin for the vehicle's lag behind its reference at the end of the way:
   // checked as if the turn were turn_lead further on.
   safety::HeadingTurn ahead = back;
