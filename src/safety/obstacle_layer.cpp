@@ -20,6 +20,11 @@ ObstacleLayer::ObstacleLayer(std::vector<SonarMount> mounts, ObstacleLayerConfig
 }
 
 void ObstacleLayer::clear_cone(const Pose2& sensor, double fov, double range) {
+  // Widened by the tracks' view edge (the heading estimate's error, the beam's soft
+  // edge): an arc's own edge points lie at the half angle of the pose it was taken
+  // with, and the next reading's pose differs by the estimate's noise; left standing,
+  // they were remembered unseen and held a vehicle 8 s after a box had gone.
+  fov += 2.0 * cfg_.tracks.view_edge;
   std::erase_if(points_, [&](const ObstaclePoint& q) { return in_cone(sensor, fov, range, q.p); });
   std::erase_if(expired_, [&](const ObstaclePoint& q) { return in_cone(sensor, fov, range, q.p); });
   std::erase_if(unseen_standing_,
