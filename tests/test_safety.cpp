@@ -96,6 +96,20 @@ TEST(ObstacleLayer, NoEchoClearsTheConeAndPointsExpire) {
   EXPECT_TRUE(layer.points().empty());
 }
 
+TEST(ObstacleLayer, NoEchoClearsTheWholeArcThoughTheHeadingEstimateMoved) {
+  // The next reading's pose differs by the estimate's noise (here 0.01 rad): the arc's
+  // edge point on the far side lies outside the nominal cone, and must go too.
+  ObstacleLayer layer(default_sonars(), {}, {});
+  layer.add_report(1.0, front(echo(1000)), still({}));
+  ASSERT_EQ(layer.points().size(), 7u);
+  layer.add_report(1.2, front(none()), still({0, 0, 0.01}));
+  EXPECT_TRUE(layer.points().empty());
+  // Beyond the view edge (0.02 rad) a point is not looked at, and stays.
+  layer.add_report(1.4, front(echo(1000)), still({}));
+  layer.add_report(1.6, front(none()), still({0, 0, 0.05}));
+  EXPECT_FALSE(layer.points().empty());
+}
+
 TEST(ObstacleLayer, ANearerEchoClearsWhatLiesBetween) {
   ObstacleLayer layer(default_sonars(), {}, {});
   layer.add_report(1.0, front(echo(1500)), still({}));
