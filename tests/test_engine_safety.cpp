@@ -600,7 +600,8 @@ TEST(EngineSafety, AnObstacleOutOfEveryConeIsStillPlannedAround) {
 // A trolley last seen by a cone's edge passes the waiting vehicle in a blind sector.
 // Its fastest range rate (299 mm/s against its 200) extrapolated it past the vehicle
 // 3 s early: seeds 8 and 14 started into it (lockstep 1-16: 3 of 16 collided; with
-// the far side also at half that speed, 1 of 16, EngineConfig::out_of_view_slow_share).
+// the far side also at half that speed, 1 of 16, EngineConfig::out_of_view_slow_share;
+// since the turn back's feed-forward fix seed 14 alone, 1-64: 3 and 2 of 64).
 TEST(EngineSafety, AMoverOutOfViewHoldsTheVehicleUntilASlowerBodyHasPassed) {
   closes_the_gap(
       load_source_scene("tests/scenes/trolley-head-on-front-sensor-dead.yaml"), {8, 14},

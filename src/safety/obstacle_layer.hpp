@@ -54,12 +54,12 @@ struct ObstacleLayerConfig {
   /// into a moved cone (Echo::seen_before, docs/safety.md "A different part of
   /// a standing object"); a walker's own older echoes lie behind it.
   double seen_before_age = 0.5;
+  double seen_before_distance = 150.0;
   /// s and mm: points this near one another taken over this long mark something
   /// that stood there (ObstacleLayer::unseen); a walker at 0.3 m/s is 300 mm on
   /// after 1 s, and the arcs of its echoes move with it.
   double stood_age = 1.0;
   double stood_distance = 80.0;
-  double seen_before_distance = 150.0;
   /// An echo is on a standing point (Echo::on_standing) when a point seen at
   /// least seen_before_age before it lies inside its cone (widened by the
   /// tracks' view_edge) within this many noise widths (1 % + 5 mm of the
