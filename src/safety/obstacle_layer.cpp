@@ -119,6 +119,13 @@ void ObstacleLayer::update(double t, const Pose2& pose) {
   for (const ObstaclePoint& q : points_) {
     if (t - q.t <= cfg_.point_lifetime || cfg_.known_memory <= 0) continue;
     expired_.push_back(q);
+    // A newer point of the same place still lives: it stands for the place (and is
+    // judged when it expires); no copy per reading of a standing object (the hot
+    // path: every unseen point is in every reading's clearing).
+    if (std::any_of(points_.begin(), points_.end(), [&](const ObstaclePoint& o) {
+          return t - o.t <= cfg_.point_lifetime && (o.p - q.p).norm() <= cfg_.stood_distance;
+        }))
+      continue;
     // Stood: the points near it span stood_age. Bounded: each point is judged
     // once, against at most 2 x max_points others.
     double first = q.t, last = q.t;

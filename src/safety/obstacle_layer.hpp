@@ -105,7 +105,8 @@ class ObstacleLayer {
   /// The points of standing objects that aged out unseen (no cone saw their place
   /// free since), within known_memory: still there as far as the sonars know (a box's
   /// corner in a blind sector beside the vehicle). Standing: the points within
-  /// stood_distance of it were taken over at least stood_age.
+  /// stood_distance of it were taken over at least stood_age. One per place: a point
+  /// goes there only when no newer point within stood_distance still lives.
   [[nodiscard]] const std::vector<ObstaclePoint>& unseen() const { return unseen_standing_; }
   [[nodiscard]] const std::vector<SonarView>& views() const { return views_; }
   /// The unexplained echoes tracked over time (their velocity).
