@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 
@@ -726,19 +727,33 @@ TEST_P(VdaBlocked, ABlockedVehicleShowsTheFieldViolationAndAnswersEveryOrder) {
   EXPECT_LT(rig_->last_truth().pose.x, -300.0 - 275.0) << "stopped before the box";
   // Held before the box, it is not driving (the hold's small corrections do not count): no
   // state over 2 s (16 s simulated, inside the 60 s the way is retried) says so while the true
-  // vehicle rests there (neither moving nor turning: the heading sweep may turn it). (It flipped: 2
-  // of the first 5 said driving.)
-  int held_driving = 0;
+  // vehicle rests there (neither moving nor turning: the heading sweep may turn it, and a retry
+  // may move it). (It flipped: 2 of the first 5 said driving.) A state that says driving just as
+  // a turn or retry begins finds the true vehicle still at rest (its command leads the motion; 1
+  // of 24 ASan runs): it counts only if the vehicle stays at rest for the next 0.5 s.
+  const auto at_rest = [](const TruthSample& t) {
+    return std::hypot(t.twist.vx, t.twist.vy) < 5.0 && std::abs(t.twist.omega) < 0.01;
+  };
+  std::vector<double> said_driving_at_rest;  // the true time of each such state
   fleet_->wait_state(
       [&](const json& s) {
-        const Twist2 v = rig_->last_truth().twist;
-        const bool at_rest = std::hypot(v.vx, v.vy) < 5.0 && std::abs(v.omega) < 0.01;
-        if (s["safetyState"]["fieldViolation"].get<bool>() && at_rest)
-          held_driving += s["driving"].get<bool>() ? 1 : 0;
+        const TruthSample t = rig_->last_truth();
+        if (s["safetyState"]["fieldViolation"].get<bool>() && at_rest(t) &&
+            s["driving"].get<bool>())
+          said_driving_at_rest.push_back(t.t);
         return false;
       },
       2);
-  EXPECT_EQ(held_driving, 0);
+  const auto truth = rig_->truth();
+  int held_driving = 0;
+  for (const double t0 : said_driving_at_rest) {
+    const bool began_moving = std::any_of(truth.begin(), truth.end(), [&](const TruthSample& t) {
+      return t.t >= t0 && t.t <= t0 + 0.5 && !at_rest(t);
+    });
+    held_driving += began_moving ? 0 : 1;
+  }
+  EXPECT_EQ(held_driving, 0) << "of " << said_driving_at_rest.size()
+                             << " states that said driving at rest";
   EXPECT_FALSE(fleet_->state()["driving"].get<bool>()) << fleet_->state().dump();
   for (int i = 0; i < 3; ++i) {
     const std::string id = "o" + std::to_string(i + 2);
