@@ -2,7 +2,8 @@
 // A private mosquitto for tests: a free loopback port, a config of its own
 // (listener on 127.0.0.1 only, no persistence, anonymous clients), started as
 // a child process; ready when its log says it opened the listener (a
-// readiness signal read from its output, no sleeps); killed at the end.
+// readiness signal read from its output, no sleeps); killed at the end, and its
+// directory removed (a suite run starts hundreds).
 
 #include <fcntl.h>
 #include <netinet/in.h>
@@ -57,7 +58,8 @@ class MosquittoBroker {
       return;
     }
     port_ = free_loopback_port();
-    conf_ = std::string(dir) + "/mosquitto.conf";
+    dir_ = dir;
+    conf_ = dir_ + "/mosquitto.conf";
     std::ofstream(conf_) << "listener " << port_ << " 127.0.0.1\n"
                          << "allow_anonymous true\npersistence false\nset_tcp_nodelay true\n"
                          << "log_dest stderr\nlog_type error\nlog_type warning\nlog_type notice\n"
@@ -103,12 +105,17 @@ class MosquittoBroker {
     }
     if (fd_ >= 0) close(fd_);
     fd_ = -1;
+    if (!dir_.empty()) {
+      std::remove(conf_.c_str());
+      rmdir(dir_.c_str());
+      dir_.clear();
+    }
   }
   int port_ = 0;
   pid_t pid_ = -1;
   int fd_ = -1;
   bool ready_ = false;
-  std::string conf_, error_, log_;
+  std::string dir_, conf_, error_, log_;
 };
 
 }  // namespace mecanum::testing
