@@ -149,8 +149,9 @@ int run_demo(const DemoOptions& o) {
              scene->name, scene->workspace.xmax - scene->workspace.xmin,
              scene->workspace.ymax - scene->workspace.ymin, scene->obstacles.size(),
              o.firmware.empty() ? "" : ", vehicle firmware " + o.firmware + " in simavr");
-  int code = 0;
-  {
+  // The lab's directory goes once sim-world has stopped (its pty link lives there), on
+  // every way out of this block.
+  const int code = [&] {
     SimWorldProcess world(o.scene, link, o.seed, o.firmware);
     const std::string banner = world.wait_ready(std::chrono::seconds(5));
     const auto at = banner.find("tracker: ");
@@ -171,13 +172,13 @@ int run_demo(const DemoOptions& o) {
     service::ServiceConfig cfg;
     cfg.engine.planner.planner = o.planner;
     cfg.engine.planner.seed = o.seed;
-    code = run_session(*scene, std::move(backend).take(), cfg,
+    return run_session(*scene, std::move(backend).take(), cfg,
                        {"demo",
                         {{scene->goal, {}}, {scene->start, {}}},
                         o.listen,
                         o.report.empty() ? default_report_dir() : o.report,
                         o.scene_out});
-  }  // sim-world stops here
+  }();  // sim-world stops here
   ::rmdir(tmp);
   return code;
 }
