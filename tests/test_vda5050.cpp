@@ -730,9 +730,13 @@ TEST_P(VdaBlocked, ABlockedVehicleShowsTheFieldViolationAndAnswersEveryOrder) {
   // vehicle rests there (neither moving nor turning: the heading sweep may turn it, and a retry
   // may move it). (It flipped: 2 of the first 5 said driving.) A state that says driving just as
   // a turn or retry begins finds the true vehicle still at rest (its command leads the motion; 1
-  // of 24 ASan runs): it counts only if the vehicle stays at rest for the next 0.5 s.
+  // of 24 ASan runs): it counts unless the vehicle clearly moves within the next 0.5 s (a
+  // retry drives at 100+ mm/s, a turn at ~0.5 rad/s; the hold's corrections stay below 10 mm/s).
   const auto at_rest = [](const TruthSample& t) {
-    return std::hypot(t.twist.vx, t.twist.vy) < 5.0 && std::abs(t.twist.omega) < 0.01;
+    return true_speed(t) < 5.0 && std::abs(t.twist.omega) < 0.01;
+  };
+  const auto clearly_moving = [](const TruthSample& t) {
+    return true_speed(t) > 20.0 || std::abs(t.twist.omega) > 0.05;
   };
   std::vector<double> said_driving_at_rest;  // the true time of each such state
   fleet_->wait_state(
@@ -748,7 +752,7 @@ TEST_P(VdaBlocked, ABlockedVehicleShowsTheFieldViolationAndAnswersEveryOrder) {
   int held_driving = 0;
   for (const double t0 : said_driving_at_rest) {
     const bool began_moving = std::any_of(truth.begin(), truth.end(), [&](const TruthSample& t) {
-      return t.t >= t0 && t.t <= t0 + 0.5 && !at_rest(t);
+      return t.t >= t0 && t.t <= t0 + 0.5 && clearly_moving(t);
     });
     held_driving += began_moving ? 0 : 1;
   }
