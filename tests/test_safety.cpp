@@ -486,9 +486,26 @@ TEST(ObstacleLayer, WhatStoodAndLeftEveryConeUnseenIsRememberedUntilSeenFree) {
   EXPECT_TRUE(forgets.unseen().empty());
 }
 
+TEST(ObstacleLayer, ABoxSeenTwiceBeforeItLeftEveryConeIsRememberedToo) {
+  // The box-late case: a box put down ahead is seen by two readings, then the
+  // vehicle's turn puts it into a blind sector. Nothing says it moved: it is
+  // still there (before, a second of sightings was needed, and the vehicle
+  // resumed into the forgotten box: `mecanum sim` seeds 3 and 18 of 1-28).
+  const auto pose = [](double t) { return t < 0.5 ? Pose2{0, 0, 0} : Pose2{0, 1600, 0}; };
+  ObstacleLayer layer(front_and_right(), {}, {});
+  for (int i = 0; i < 2; ++i)
+    layer.add_report(0.16 * i, {{SonarReading::Kind::kRange, 800, 0}, {}}, pose);
+  layer.update(4.0, pose(4.0));
+  ASSERT_TRUE(layer.points().empty());
+  ASSERT_FALSE(layer.unseen().empty());
+  for (const auto& q : layer.unseen()) EXPECT_NEAR((q.p - Vec2{200, 0}).norm(), 800, 1e-6);
+}
+
 TEST(ObstacleLayer, AWalkersTrailIsNotRememberedAsStanding) {
   // Someone walks towards the vehicle at 0.3 m/s (its echo 48 mm nearer each
-  // reading), then the vehicle stands 2 m aside, looking away: nothing stood.
+  // reading), then the vehicle stands 2 m aside, looking away: its track moved,
+  // so none of its echoes' arcs is remembered, the first ones (before the track
+  // was known to move) neither.
   const auto pose = [](double t) { return t < 2.0 ? Pose2{0, 0, 0} : Pose2{0, 2000, 0}; };
   ObstacleLayer layer(front_and_right(), {}, {});
   for (int i = 0; i <= 10; ++i)

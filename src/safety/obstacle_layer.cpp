@@ -88,14 +88,21 @@ void ObstacleLayer::add_report(double t_report, const std::vector<SonarReading>&
     const bool on_standing =
         cfg_.standing_echoes && (std::any_of(points_.begin(), points_.end(), on_standing_point) ||
                                  std::any_of(expired_.begin(), expired_.end(), on_standing_point));
-    for (const Vec2& p : arc) points_.push_back({p, taken});
+    for (const Vec2& p : arc) points_.push_back({p, taken, false});
     // The vehicle's translation only: a turn on the spot (the heading's swing
     // across the blind sectors, heading_sweep.hpp) slides the cone along an
     // object but hardly changes a convex object's range.
     const Vec2 moved = pose_at(taken).position() - pose_at(taken - 0.1).position();
     const double share = static_cast<int>(i) == watched_ ? cfg_.tracks.watched_slide_share : 1.0;
-    tracker_.observe_echo(Echo{sensor, range, m.fov, seen_before, on_standing}, taken,
-                          static_cast<int>(i), moved * (share / 0.1));
+    // A mover's echoes mark where it passed, not something standing: the arcs in
+    // this cone up to a gate beyond it since its track began (the first ones came
+    // before it was known to move) are never remembered unseen.
+    if (const Track* k = tracker_.observe_echo(Echo{sensor, range, m.fov, seen_before, on_standing},
+                                               taken, static_cast<int>(i), moved * (share / 0.1)))
+      for (ObstaclePoint& q : points_)
+        if (q.t >= k->since &&
+            in_cone(sensor, m.fov + 2.0 * cfg_.tracks.view_edge, range + cfg_.tracks.gate, q.p))
+          q.mover = true;
   }
   if (points_.size() > cfg_.max_points)
     points_.erase(points_.begin(),
@@ -119,23 +126,17 @@ void ObstacleLayer::update(double t, const Pose2& pose) {
   for (const ObstaclePoint& q : points_) {
     if (t - q.t <= cfg_.point_lifetime || cfg_.known_memory <= 0) continue;
     expired_.push_back(q);
+    // Where a mover passed: not something standing (add_report).
+    if (q.mover) continue;
     // A newer point of the same place still lives: it stands for the place (and is
     // judged when it expires); no copy per reading of a standing object (the hot
-    // path: every unseen point is in every reading's clearing).
+    // path: every unseen point is in every reading's clearing). Bounded: each point
+    // is judged once, against at most max_points others.
     if (std::any_of(points_.begin(), points_.end(), [&](const ObstaclePoint& o) {
           return t - o.t <= cfg_.point_lifetime && (o.p - q.p).norm() <= cfg_.stood_distance;
         }))
       continue;
-    // Stood: the points near it span stood_age. Bounded: each point is judged
-    // once, against at most 2 x max_points others.
-    double first = q.t, last = q.t;
-    for (const std::vector<ObstaclePoint>* v : {&points_, &expired_})
-      for (const ObstaclePoint& o : *v)
-        if ((o.p - q.p).norm() <= cfg_.stood_distance) {
-          first = std::min(first, o.t);
-          last = std::max(last, o.t);
-        }
-    if (last - first >= cfg_.stood_age) unseen_standing_.push_back(q);
+    unseen_standing_.push_back(q);
   }
   std::erase_if(points_, [&](const ObstaclePoint& q) { return t - q.t > cfg_.point_lifetime; });
   for (std::vector<ObstaclePoint>* v : {&expired_, &unseen_standing_}) {

@@ -55,10 +55,8 @@ struct ObstacleLayerConfig {
   /// a standing object"); a walker's own older echoes lie behind it.
   double seen_before_age = 0.5;
   double seen_before_distance = 150.0;
-  /// s and mm: points this near one another taken over this long mark something
-  /// that stood there (ObstacleLayer::unseen); a walker at 0.3 m/s is 300 mm on
-  /// after 1 s, and the arcs of its echoes move with it.
-  double stood_age = 1.0;
+  /// mm: points this near one another are one place (ObstacleLayer::unseen keeps
+  /// one point per place).
   double stood_distance = 80.0;
   /// An echo is on a standing point (Echo::on_standing) when a point seen at
   /// least seen_before_age before it lies inside its cone (widened by the
@@ -76,6 +74,9 @@ struct ObstacleLayerConfig {
 struct ObstaclePoint {
   Vec2 p;    ///< world frame, mm
   double t;  ///< s, when the reading was taken
+  /// Its echo fed a track moving then (ObstacleTracker::moving): it was where a
+  /// mover passed, not something standing; never remembered unseen.
+  bool mover = false;
 };
 
 /// Distance (mm) from a world point to the nearest static obstacle (<= 0: inside one).
@@ -104,9 +105,10 @@ class ObstacleLayer {
   [[nodiscard]] const std::vector<ObstaclePoint>& points() const { return points_; }
   /// The points of standing objects that aged out unseen (no cone saw their place
   /// free since), within known_memory: still there as far as the sonars know (a box's
-  /// corner in a blind sector beside the vehicle). Standing: the points within
-  /// stood_distance of it were taken over at least stood_age. One per place: a point
-  /// goes there only when no newer point within stood_distance still lives.
+  /// corner in a blind sector beside the vehicle), unless a moving track's echoes
+  /// made them (ObstaclePoint::mover: a walker's trail). Seen once is enough: a box
+  /// seen twice before it fell into a blind sector is still there. One per place: a
+  /// point goes there only when no newer point within stood_distance still lives.
   [[nodiscard]] const std::vector<ObstaclePoint>& unseen() const { return unseen_standing_; }
   [[nodiscard]] const std::vector<SonarView>& views() const { return views_; }
   /// The unexplained echoes tracked over time (their velocity).

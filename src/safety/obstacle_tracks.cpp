@@ -50,11 +50,12 @@ void ObstacleTracker::observe(Vec2 p, double t, int sensor, Vec2 axis, Vec2 sens
                sensor, sensor_velocity);
 }
 
-void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sensor_velocity) {
+const Track* ObstacleTracker::observe_echo(const Echo& e, double t, int sensor,
+                                           Vec2 sensor_velocity) {
   const Vec2 p = e.point();
   const Vec2 axis = rotate({1.0, 0.0}, e.sensor.phi);
   const double sideways = std::abs(sensor_velocity.dot(Vec2{-axis.y, axis.x}));
-  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(t)) return;
+  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(t)) return nullptr;
   Track* best = nullptr;
   double best_d = std::numeric_limits<double>::infinity();
   for (Track& k : tracks_) {
@@ -82,7 +83,7 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
     fresh.sweep = sideways;
     fresh.last = e;
     tracks_.push_back(fresh);
-    return;
+    return nullptr;
   }
   Track& k = *best;
   const double dt = std::max(0.0, t - k.t);
@@ -162,7 +163,7 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
     k.doubt = false;
     k.restart = true;
     k.last_surprise = 0;
-    return;
+    return nullptr;
   }
   if (view_changed && !confirms && !was_moving) {
     // Another part of a standing object may have come into view (or left
@@ -172,6 +173,7 @@ void ObstacleTracker::observe_echo(const Echo& e, double t, int sensor, Vec2 sen
     k.p = p;
     k.doubt = true;
   }
+  return is_moving(k) ? &k : nullptr;
 }
 
 void ObstacleTracker::update(double t) {

@@ -169,7 +169,9 @@ class ObstacleTracker {
   /// A jump the cone's move explains onto a standing point (Echo::on_standing)
   /// starts the track afresh there, moving or not: its range change is no
   /// motion (docs/safety.md "Where something already stood").
-  void observe_echo(const Echo& e, double t, int sensor, Vec2 sensor_velocity = {});
+  /// Returns the echo's track when it counts as moving after it (moving()), else
+  /// nullptr; valid until the tracker changes.
+  const Track* observe_echo(const Echo& e, double t, int sensor, Vec2 sensor_velocity = {});
   /// Forgets tracks older than the lifetime at time t.
   void update(double t);
   [[nodiscard]] const std::vector<Track>& tracks() const { return tracks_; }
