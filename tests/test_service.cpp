@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -72,6 +74,43 @@ INSTANTIATE_TEST_SUITE_P(Shipped, ServiceScene,
                            std::replace(n.begin(), n.end(), '-', '_');
                            return n;
                          });
+
+// `mecanum sim` holds its clock while idle (ServiceConfig::hold_while_idle): the mission starts
+// the tick after start-up however late the script sends it, so a run against a scene's moving
+// obstacles repeats (before, a mission began 0.1-2.9 s into the run, as the threads were
+// scheduled, and met a different scene). The script's lateness is the input here.
+TEST(Service, AScriptedSimulationHoldsItsClockUntilTheScriptsNextCommand) {
+  const Scene scene = load_test_scene("demo-hall");
+  service::ServiceConfig cfg;
+  cfg.hold_while_idle = true;
+  std::vector<service::MissionInfo> runs;
+  for (int late_ms : {0, 100}) {
+    ServiceRig rig(scene, 1, false, 1e9, cfg);
+    rig.start();
+    const double ready_t = rig.state()->t;
+    std::this_thread::sleep_for(std::chrono::milliseconds(late_ms));
+    EXPECT_EQ(rig.state()->t, ready_t) << "late by " << late_ms << " ms";
+    const auto r = rig.svc().submit(to(scene.goal));
+    ASSERT_TRUE(r.ok()) << r.message;
+    const auto m = rig.wait_mission(r.mission_id);
+    expect_reached(rig, m, fmt::format("late by {} ms", late_ms));
+    EXPECT_LE(m.started_t, ready_t + 0.015) << "late by " << late_ms << " ms";
+    // The true vehicle stood still until then.
+    for (const auto& s : rig.truth()) {
+      if (s.t < m.started_t) {
+        EXPECT_LT(true_speed(s), 1.0) << "t " << s.t;
+      }
+    }
+    // Idle again after the mission: the clock stands until the next command (here: none).
+    const double end_t = rig.state()->t;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    EXPECT_EQ(rig.state()->t, end_t);
+    runs.push_back(m);
+  }
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].started_t, runs[1].started_t);
+  EXPECT_NEAR(runs[0].ended_t, runs[1].ended_t, 0.011);  // one tick
+}
 
 TEST(Service, NewGoalWhileMovingIsTakenWithoutSlowingDown) {
   const Scene scene = load_test_scene("demo-hall");

@@ -49,6 +49,9 @@ int run_sim(const SimCli& o) {
     cfg.engine.heading_tolerance = 0.01;
   }
   if (o.tol) cfg.engine.position_tolerance = *o.tol;
+  // As fast as possible: the mission starts at the tick after start-up whatever the wall
+  // clock did meanwhile (repeatable runs against the scene's moving obstacles).
+  cfg.hold_while_idle = o.speed == 0;
   if (o.kp) require_positive(*o.kp, "--kp");
   if (o.ki) require_positive(*o.ki, "--ki", true);
   if (o.lead) require_positive(*o.lead, "--lead", true);

@@ -103,6 +103,16 @@ VehicleService::drain(double t) {
   return answers;
 }
 
+bool VehicleService::idle_without_commands() {
+  const ServiceState& s = engine_.state();
+  // A mission taken but not planned yet is still idle: its plan comes with the ticks.
+  if (!engine_ready_ || s.mode != Mode::kIdle || !engine_.at_rest() || engine_.planning() ||
+      (s.mission && !s.mission->ended()))
+    return false;
+  std::lock_guard lock(queue_mutex_);
+  return queue_.empty();
+}
+
 void VehicleService::record(const std::optional<TrackerReading>& tracker) {
   if (log_skip_++ % log_stride_ != 0) return;
   SessionSample s{engine_.last_record(), backend_->truth(), std::nullopt, std::nullopt};
@@ -125,6 +135,12 @@ void VehicleService::loop() {
   const double dt = 1.0 / cfg_.engine.rate_hz;
   double next = backend_->now();
   while (!stop_loop_) {
+    if (cfg_.hold_while_idle && idle_without_commands()) {
+      // Bounded: the script always sends a command or shuts down (which is one), and
+      // stop_loop_ ends the wait.
+      std::this_thread::sleep_for(std::chrono::microseconds(100));
+      continue;
+    }
     next += dt;
     if (!backend_->wait_until(next, stop_loop_)) break;
     const double t = backend_->now();

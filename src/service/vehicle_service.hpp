@@ -33,6 +33,14 @@ struct ServiceConfig {
   /// (the log thins out evenly instead of growing without bound).
   std::size_t log_limit = 1 << 21;
   double command_timeout = 1.0;  ///< s of wall time a front end waits for the loop's answer
+  /// A scripted session on a simulated clock that runs as fast as it can (`mecanum sim`):
+  /// while the engine is ready, idle and at rest and no command is queued, the loop does
+  /// not advance the clock. The script's next command then comes at a defined service time
+  /// (the tick after start-up, or after the last mission ended), not after however much
+  /// simulated time passed while the front end's thread was scheduled: a scene's obstacles
+  /// move on their own clock, so a mission that began 0.1 s or 2.9 s into the run met a
+  /// different scene. Any command (shutdown included) moves the clock on.
+  bool hold_while_idle = false;
 };
 
 /// One control tick of the session log.
@@ -104,6 +112,8 @@ class VehicleService {
   /// Applies the queued commands; their answers are given after the tick.
   std::vector<std::pair<std::shared_ptr<Pending>, CommandResult>> drain(double t);
   void record(const std::optional<TrackerReading>& tracker);
+  /// ServiceConfig::hold_while_idle: nothing to do until a command comes (loop thread).
+  bool idle_without_commands();
 
   ServiceConfig cfg_;
   std::unique_ptr<VehicleBackend> backend_;
