@@ -46,7 +46,14 @@ struct SafetyRun {
   Scene scene;
   SafetyRun(const Scene& s, std::uint64_t seed, const service::EngineConfig& cfg = {})
       : l(s, seed, cfg), scene(s) {}
-  void run(double seconds) { l.run(seconds); }
+  /// Runs in steps short enough that no event scrolls out of the state's newest ones
+  /// unseen: events() has every one of the run.
+  void run(double seconds) {
+    for (double done = 0; done < seconds - 1e-9; done += 0.25) {
+      l.run(std::min(0.25, seconds - done));
+      collect_events();
+    }
+  }
   /// Smallest clearance of the true disc to any obstacle while moving (> 20 mm/s).
   [[nodiscard]] double moving_clearance() const {
     double c = 1e300;
@@ -60,11 +67,8 @@ struct SafetyRun {
     return (p.position() - scene.goal.position()).norm() <= 5.0 &&
            std::abs(angle_diff(p.phi, scene.goal.phi)) <= 0.01;
   }
-  [[nodiscard]] std::string events() const {
-    std::string out;
-    for (const auto& e : l.engine.state().events) out += fmt::format("  {:.2f} {}\n", e.t, e.text);
-    return out;
-  }
+  /// Every event of the run so far (run() collects them).
+  [[nodiscard]] const std::string& events() const { return all_events_; }
   /// Within the judged time: the straight mission's time-optimal duration
   /// (L / v + v / a, trapezoidal) + the time the way was blocked + slack (the
   /// judged 10 s).
@@ -91,6 +95,18 @@ struct SafetyRun {
       if (m && m->ended()) return;
     }
   }
+
+ private:
+  // Out of line: inlined into every test it set off GCC 12's -Wnonnull false positive.
+  [[gnu::noinline]] void collect_events() {
+    for (const auto& e : l.engine.state().events)
+      if (e.seq > last_seq_) {
+        all_events_ += fmt::format("  {:.2f} {}\n", e.t, e.text);
+        last_seq_ = e.seq;
+      }
+  }
+  std::string all_events_;
+  std::uint64_t last_seq_ = 0;
 };
 
 DynamicObstacle box(double x0, double y0, double x1, double y1, double appear, double vanish) {
@@ -400,9 +416,7 @@ TEST(EngineSafety, ADeadSideSonarTurnsTheSwingTowardsItsSide) {
     EXPECT_GT(r.moving_clearance(), 0.0) << ctx;
     EXPECT_FALSE(r.l.sim.world().vehicle().collided()) << ctx;
     EXPECT_TRUE(r.reached()) << ctx;
-    bool told = false;
-    for (const auto& e : r.l.engine.state().events)
-      told |= e.text.find("0x13 does not see") != std::string::npos;
+    const bool told = r.events().find("0x13 does not see") != std::string::npos;
     EXPECT_TRUE(told || compare) << ctx;
   }
 }
@@ -441,10 +455,9 @@ TEST(EngineSafety, ADeadFrontSonarTurnsTheHeadingSoThatTheRearOneLooksAhead) {
     }
     EXPECT_GT(moving, 500) << ctx;  // it drove on (> 5 s moving)
     EXPECT_GT(worst, std::numbers::pi / 4) << ctx;
-    bool turned = false;
-    for (const auto& e : r.l.engine.state().events)
-      turned |= e.text.find("the heading turns +180 deg at rest first") != std::string::npos ||
-                e.text.find("the heading turns -180 deg at rest first") != std::string::npos;
+    const bool turned =
+        r.events().find("the heading turns +180 deg at rest first") != std::string::npos ||
+        r.events().find("the heading turns -180 deg at rest first") != std::string::npos;
     EXPECT_TRUE(turned) << ctx;
     // The heading turns back before the goal and arrives without overshooting it: once
     // within 0.05 rad of the goal's heading it stays there (the turn's feed-forward was
@@ -560,8 +573,15 @@ namespace {
 /// the goal without touching anything while moving; without it (released builds only:
 /// the sanitizers run the first seed with it), at least one run still collides, so the
 /// scene shows the gap the rule closes.
-void closes_the_gap(const Scene& scene, const std::vector<int>& seeds,
+/// MECANUM_GAP_SEEDS=n: seeds 1..n instead, each run's outcome printed (to choose the seeds
+/// again when the rules change).
+void closes_the_gap(const Scene& scene, std::vector<int> seeds,
                     const std::function<void(service::EngineConfig&, bool on)>& rule) {
+  const char* sweep_env = std::getenv("MECANUM_GAP_SEEDS");
+  if (sweep_env) {
+    seeds.clear();
+    for (int s = 1; s <= std::max(1, std::atoi(sweep_env)); ++s) seeds.push_back(s);
+  }
   for (const bool on : {true, false}) {
     if (!on && kSanitized) continue;
     int collided = 0;
@@ -574,6 +594,10 @@ void closes_the_gap(const Scene& scene, const std::vector<int>& seeds,
       ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
       r.until_ended(120);
       collided += r.l.sim.world().vehicle().collided() ? 1 : 0;
+      if (sweep_env)
+        std::printf("rule %s seed %d: %s%s\n", on ? "on" : "off", seed,
+                    r.l.engine.state().mission->end_reason.c_str(),
+                    r.l.sim.world().vehicle().collided() ? ", collided" : "");
       if (!on) continue;
       const std::string ctx = fmt::format("seed {}\n{}", seed, r.events());
       EXPECT_TRUE(r.reached()) << ctx;
@@ -591,10 +615,15 @@ void closes_the_gap(const Scene& scene, const std::vector<int>& seeds,
 // The points of a box's corner that no cone has looked at since they aged out are
 // still planned around (EngineConfig::plan_around_unseen). Without: seeds 17, 20, 23
 // drove into the corner after the sidestep (1-64: 10 of 64 collided, none with it;
-// docs/safety.md "Out of view, not gone").
+// docs/safety.md "Out of view, not gone"). Judged with the narrower pass of then (100 mm
+// around each point): the wider one of now keeps off that corner on its own (1-64: none
+// collided without the memory), and the memory is to hold for any pass.
 TEST(EngineSafety, AnObstacleOutOfEveryConeIsStillPlannedAround) {
   closes_the_gap(load_source_scene("tests/scenes/box-corner-in-a-blind-sector.yaml"), {17, 20, 23},
-                 [](service::EngineConfig& cfg, bool on) { cfg.plan_around_unseen = on; });
+                 [](service::EngineConfig& cfg, bool on) {
+                   cfg.plan_around_unseen = on;
+                   cfg.detected.point_radius = 100.0;
+                 });
 }
 
 // A trolley last seen by a cone's edge passes the waiting vehicle in a blind sector.
@@ -676,9 +705,10 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
       const double clearance = r.moving_clearance();
       const bool reached = r.reached();
       std::printf(
-          "%-24s seed %d: %-50.50s clearance while moving %6.0f mm, %5.1f s, blocked %4.1f s\n",
+          "%-24s seed %d: %-50.50s clearance while moving %6.0f mm, %5.1f s, blocked %4.1f s%s%s\n",
           scene.name.c_str(), seed, st.mission->end_reason.c_str(), std::min(clearance, 1e5),
-          st.mission->ended_t - st.mission->started_t, st.safety.blocked_s);
+          st.mission->ended_t - st.mission->started_t, st.safety.blocked_s,
+          reached ? "" : ", NOT AT GOAL", reached && !r.in_time() ? ", LATE" : "");
       if (events_env && scene.name == events_env) std::printf("%s", r.events().c_str());
       // MECANUM_DYNAMIC_TRACE=<file>: the true pose, speed, reference and safety mode of
       // every tick of the last run printed (with MECANUM_DYNAMIC_ONLY: one scene's), as CSV.

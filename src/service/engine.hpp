@@ -41,6 +41,7 @@
 #include "planning/cspace.hpp"
 #include "planning/planner.hpp"
 #include "planning/scene.hpp"
+#include "safety/detected_obstacles.hpp"
 #include "safety/heading_sweep.hpp"
 #include "safety/obstacle_layer.hpp"
 #include "safety/pose_history.hpp"
@@ -111,6 +112,8 @@ struct EngineConfig {
   // Obstacle safety (docs/safety.md).
   safety::ObstacleLayerConfig obstacle_layer;
   safety::SafetyFieldConfig fields;
+  /// The layer's points as the planner's temporary obstacles (detected_obstacles.hpp).
+  safety::DetectedObstacleConfig detected;
   /// The reference heading's swing across the blind sectors while driving,
   /// with sonars reporting (docs/safety.md "Blind sectors").
   safety::HeadingSweepConfig heading_sweep;
