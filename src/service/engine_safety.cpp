@@ -585,8 +585,8 @@ bool MissionEngine::back_off(double t, const Pose2& here,
   // A plan leaves a point with the planner's clearance of a detected point
   // (the radius, the scene's margin, the point radius): nearer, the circles
   // are shrunk for the start and the plan may pass inside the field's width.
-  const double leave = scene_.vehicle_radius + scene_.safety_margin +
-                       cfg_.detected.point_radius + 20.0;
+  const double leave =
+      scene_.vehicle_radius + scene_.safety_margin + cfg_.detected.point_radius + 20.0;
   auto nearest = [&](Vec2 p) {
     double d = std::numeric_limits<double>::infinity();
     for (const safety::ObstaclePoint& q : pts) d = std::min(d, (q.p - p).norm());
