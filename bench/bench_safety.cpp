@@ -71,8 +71,13 @@ void BM_ReplanAroundDetectedObstacles(benchmark::State& state) {
     const double y = -1000 + 2000.0 * ((i * 11) % 7) / 6.0;
     for (int k = 0; k < 7; ++k) pts.push_back({{x + 25.0 * k, y}, 0});
   }
-  scene.obstacles =
-      safety::detected_obstacles(pts, scene.start.position(), 276.0, {200.0, 100.0, 64});
+  // Up to 64 circles (20 arcs), not the engine's 32. 100 mm around each point, not the
+  // shipped 200: with it 10 and 20 of these arcs close the hall (no path), and the benchmark
+  // is of a replan that finds one (docs/benchmarks.md).
+  safety::DetectedObstacleConfig dc;
+  dc.point_radius = 100.0;
+  dc.max_obstacles = 64;
+  scene.obstacles = safety::detected_obstacles(pts, scene.start.position(), 276.0, dc);
   const ConfigurationSpace space(scene), lead_in(scene, -20), drive(scene, -35);
   PlannerOptions o;
   o.planner = "visibility";

@@ -639,8 +639,11 @@ TEST(EngineSafety, AMoverOutOfViewHoldsTheVehicleUntilASlowerBodyHasPassed) {
 
 TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
   namespace fs = std::filesystem;
-  // No way exists in these (by construction of the scene).
-  const std::set<std::string> never_reachable = {"dynamic-never-opens"};
+  // No way exists in these (by construction of the scene): the names say so
+  // (dynamic-never-opens; holdout-never-opens-gap in tests/scenes/dynamic-holdout).
+  auto never_reachable = [](const std::string& name) {
+    return name.find("never-opens") != std::string::npos;
+  };
   // Known gaps (docs/safety.md "Known gaps"): a person first seen standing who
   // then strolls at 0.3 m/s towards the path, slower than the side sensor's
   // moving threshold while the vehicle slides past it (fails 4 of seeds 1-8);
@@ -733,7 +736,7 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
       EXPECT_GT(clearance, 0.0) << ctx;
       // The simulated vehicle's own contact check (it stops dead on contact while moving).
       EXPECT_FALSE(r.l.sim.world().vehicle().collided()) << ctx;
-      if (never_reachable.contains(scene.name)) {
+      if (never_reachable(scene.name)) {
         EXPECT_EQ(st.mission->status, service::MissionStatus::kFailed) << ctx;
         EXPECT_NE(st.mission->end_reason.find("blocked: "), std::string::npos) << ctx;
         r.run(1.0);
