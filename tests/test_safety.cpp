@@ -251,7 +251,8 @@ TEST(DetectedObstacles, PointsBecomeCirclesThatLeaveTheVehicleFree) {
     bool inside = false;
     for (const auto& o : obs) {
       const auto& c = std::get<CircleObstacle>(o);
-      inside |= (q.p - c.centre).norm() <= c.r - 99.9;
+      inside |=
+          (q.p - c.centre).norm() <= c.r - (safety::DetectedObstacleConfig{}.point_radius - 0.1);
     }
     EXPECT_TRUE(inside) << q.p.x << "," << q.p.y;
   }

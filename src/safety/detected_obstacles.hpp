@@ -21,7 +21,7 @@ struct DetectedObstacleConfig {
   /// person who stopped on the way and walks on while the vehicle passes: the
   /// echoes do not tell them from a box, and they step into the vehicle's side
   /// from a blind sector (docs/safety.md "A person who stops on the way";
-  /// lockstep, 29 scenes x 32 seeds: 52 runs in contact with 100, 9 with 200).
+  /// lockstep, 29 scenes x 32 seeds: 52 runs in contact with 100, 7 with 200).
   double point_radius = 200.0;
   /// mm instead while a sensor has failed: the heading turns so that another one
   /// looks ahead, and the arcs of the turned cones already reach 300-550 mm beyond

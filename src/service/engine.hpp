@@ -477,6 +477,8 @@ class MissionEngine {
   /// away from (out of view now): what the plans from rest keep clear of.
   [[nodiscard]] std::vector<safety::ObstaclePoint> standing_points(double t) const;
   [[nodiscard]] std::vector<Obstacle> current_detected(Vec2 vehicle) const;
+  /// mm the planner keeps around a detected point now (DetectedObstacleConfig).
+  [[nodiscard]] double detected_point_radius() const;
   /// The movers out of view lately (near surface and far side), for the at-rest hold.
   [[nodiscard]] std::vector<safety::Track> out_of_view_bodies() const;
   std::optional<safety::ObstacleLayer> layer_;

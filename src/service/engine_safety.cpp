@@ -168,16 +168,21 @@ std::vector<Obstacle> MissionEngine::current_detected(Vec2 vehicle) const {
     for (double tau = 0; tau <= cfg_.approach_hold_horizon; tau += step)
       for (double side : {-1.0, 0.0, 1.0}) points.push_back({k.at(now + tau) + across * side, now});
   }
-  // A sensor that failed (not one still to report after start-up): the turned cones'
-  // arcs are wide already (DetectedObstacleConfig::degraded_point_radius).
   safety::DetectedObstacleConfig dc = cfg_.detected;
-  if (std::any_of(layer_->views().begin(), layer_->views().end(),
-                  [](const safety::SonarView& v) { return v.reported && !v.sees(); }))
-    dc.point_radius = dc.degraded_point_radius;
+  dc.point_radius = detected_point_radius();
   // The planner's inflation: the vehicle must be free where it stands (a
   // protective stop keeps it the fields' lateral margin away from points).
   return safety::detected_obstacles(points, vehicle,
                                     scene_.vehicle_radius + scene_.safety_margin + 1.0, dc);
+}
+
+double MissionEngine::detected_point_radius() const {
+  // A sensor that failed (not one still to report after start-up): the turned cones'
+  // arcs are wide already (DetectedObstacleConfig::degraded_point_radius).
+  const bool failed =
+      layer_ && std::any_of(layer_->views().begin(), layer_->views().end(),
+                            [](const safety::SonarView& v) { return v.reported && !v.sees(); });
+  return failed ? cfg_.detected.degraded_point_radius : cfg_.detected.point_radius;
 }
 
 std::vector<safety::Track> MissionEngine::out_of_view_bodies() const {
@@ -586,7 +591,7 @@ bool MissionEngine::back_off(double t, const Pose2& here,
   // (the radius, the scene's margin, the point radius): nearer, the circles
   // are shrunk for the start and the plan may pass inside the field's width.
   const double leave =
-      scene_.vehicle_radius + scene_.safety_margin + cfg_.detected.point_radius + 20.0;
+      scene_.vehicle_radius + scene_.safety_margin + detected_point_radius() + 20.0;
   auto nearest = [&](Vec2 p) {
     double d = std::numeric_limits<double>::infinity();
     for (const safety::ObstaclePoint& q : pts) d = std::min(d, (q.p - p).norm());

@@ -135,7 +135,7 @@ void VehicleService::loop() {
   const double dt = 1.0 / cfg_.engine.rate_hz;
   double next = backend_->now();
   while (!stop_loop_) {
-    if (cfg_.hold_while_idle && idle_without_commands()) {
+    if (cfg_.hold_while_idle && backend_->simulated_clock() && idle_without_commands()) {
       // Bounded: the script always sends a command or shuts down (which is one), and
       // stop_loop_ ends the wait.
       std::this_thread::sleep_for(std::chrono::microseconds(100));

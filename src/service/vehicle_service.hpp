@@ -39,7 +39,9 @@ struct ServiceConfig {
   /// (the tick after start-up, or after the last mission ended), not after however much
   /// simulated time passed while the front end's thread was scheduled: a scene's obstacles
   /// move on their own clock, so a mission that began 0.1 s or 2.9 s into the run met a
-  /// different scene. Any command (shutdown included) moves the clock on.
+  /// different scene. Any command (shutdown included) moves the clock on. Only on a
+  /// simulated clock (a wall clock does not stand still), and meant for one not paced
+  /// against the wall (`--speed 0`): a paced one would catch up after the hold.
   bool hold_while_idle = false;
 };
 
