@@ -87,6 +87,15 @@ struct SafetyRun {
     return st.mission && st.mission->ended_t - st.mission->started_t <=
                              planned + std::max(st.safety.blocked_s, scene_blocked) + slack;
   }
+  /// The same bound with only the scene's own blocked time (what its obstacles'
+  /// motion says), not the engine's count of its time at rest.
+  [[nodiscard]] bool in_time_by_the_scene(double scene_blocked) const {
+    const auto& st = l.engine.state();
+    const double L = (scene.goal.position() - scene.start.position()).norm();
+    const double planned = L / scene.limits.v + scene.limits.v / scene.limits.a;
+    return st.mission &&
+           st.mission->ended_t - st.mission->started_t <= planned + scene_blocked + kSlack;
+  }
   /// Runs until the mission ends (bounded).
   void until_ended(double limit) {
     for (double t = 0; t < limit; t += 0.5) {
@@ -569,14 +578,22 @@ TEST(EngineSafety, ABoxPutDownCloseAheadIsLeftWithoutLivelockOrContact) {
 
 namespace {
 
-/// A rule that keeps `scene`'s seeds free of contact: with it (`on`), each run reaches
-/// the goal without touching anything while moving; without it (released builds only:
-/// the sanitizers run the first seed with it), at least one run still collides, so the
-/// scene shows the gap the rule closes.
+/// What a rule closes: contact while moving, or (also) the time bound, judged with
+/// the scene's own blocked time (SafetyRun::in_time_by_the_scene).
+struct Gap {
+  bool time = false;
+  double scene_blocked = 0;  ///< s the scene's obstacles block the way (time only)
+};
+
+/// A rule that keeps `scene`'s seeds free of contact (and in time, `gap.time`): with it
+/// (`on`), each run reaches the goal without touching anything while moving; without it
+/// (released builds only: the sanitizers run the first seed with it), at least one run
+/// still fails so, and the scene shows the gap the rule closes.
 /// MECANUM_GAP_SEEDS=n: seeds 1..n instead, each run's outcome printed (to choose the seeds
 /// again when the rules change).
 void closes_the_gap(const Scene& scene, std::vector<int> seeds,
-                    const std::function<void(service::EngineConfig&, bool on)>& rule) {
+                    const std::function<void(service::EngineConfig&, bool on)>& rule,
+                    Gap gap = {}) {
   const char* sweep_env = std::getenv("MECANUM_GAP_SEEDS");
   if (sweep_env) {
     seeds.clear();
@@ -584,7 +601,7 @@ void closes_the_gap(const Scene& scene, std::vector<int> seeds,
   }
   for (const bool on : {true, false}) {
     if (!on && kSanitized) continue;
-    int collided = 0;
+    int failed = 0;
     for (const int seed : kSanitized ? std::vector<int>{seeds.front()} : seeds) {
       service::EngineConfig cfg;
       cfg.blocked_timeout = 30.0;
@@ -593,19 +610,25 @@ void closes_the_gap(const Scene& scene, std::vector<int> seeds,
       r.l.start();
       ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
       r.until_ended(120);
-      collided += r.l.sim.world().vehicle().collided() ? 1 : 0;
+      const bool late = gap.time && !(r.reached() && r.in_time_by_the_scene(gap.scene_blocked));
+      failed += r.l.sim.world().vehicle().collided() || late ? 1 : 0;
       if (sweep_env)
-        std::printf("rule %s seed %d: %s%s\n", on ? "on" : "off", seed,
+        std::printf("rule %s seed %d: %s%s%s, %.1f s\n", on ? "on" : "off", seed,
                     r.l.engine.state().mission->end_reason.c_str(),
-                    r.l.sim.world().vehicle().collided() ? ", collided" : "");
+                    r.l.sim.world().vehicle().collided() ? ", collided" : "", late ? ", late" : "",
+                    r.l.engine.state().mission->ended_t - r.l.engine.state().mission->started_t);
       if (!on) continue;
       const std::string ctx = fmt::format("seed {}\n{}", seed, r.events());
       EXPECT_TRUE(r.reached()) << ctx;
       EXPECT_GT(r.moving_clearance(), 0.0) << ctx;
       EXPECT_FALSE(r.l.sim.world().vehicle().collided()) << ctx;
+      // Sanitized runs plan later under their 50 ms deadline: the time is judged released.
+      if (gap.time && !kSanitized) {
+        EXPECT_TRUE(r.in_time_by_the_scene(gap.scene_blocked)) << ctx;
+      }
     }
     if (!on) {
-      EXPECT_GE(collided, 1) << "the scene no longer shows the gap";
+      EXPECT_GE(failed, 1) << "the scene no longer shows the gap";
     }
   }
 }
@@ -617,10 +640,12 @@ void closes_the_gap(const Scene& scene, std::vector<int> seeds,
 // drove into the corner after the sidestep (1-64: 10 of 64 collided, none with it;
 // docs/safety.md "Out of view, not gone"). Judged with the narrower pass of then (100 mm
 // around each point): the wider one of now keeps off that corner on its own (1-64: none
-// collided without the memory), and the memory is to hold for any pass.
+// collided without the memory), and the memory is to hold for any pass. Since the longer
+// wait after a new-object stop (EngineConfig::new_object_replan_delay) the sidestep comes
+// later and meets the corner less often: 1-64 without the memory, only seed 64 collided.
 TEST(EngineSafety, AnObstacleOutOfEveryConeIsStillPlannedAround) {
-  closes_the_gap(load_source_scene("tests/scenes/box-corner-in-a-blind-sector.yaml"), {17, 20, 23},
-                 [](service::EngineConfig& cfg, bool on) {
+  closes_the_gap(load_source_scene("tests/scenes/box-corner-in-a-blind-sector.yaml"),
+                 {17, 20, 23, 64}, [](service::EngineConfig& cfg, bool on) {
                    cfg.plan_around_unseen = on;
                    cfg.detected.point_radius = 100.0;
                  });
@@ -637,6 +662,22 @@ TEST(EngineSafety, AMoverOutOfViewHoldsTheVehicleUntilASlowerBodyHasPassed) {
       [](service::EngineConfig& cfg, bool on) { cfg.out_of_view_slow_share = on ? 0.5 : 0.0; });
 }
 
+// A person who steps onto the way and crosses it: the protective stop for the new object,
+// then the wait for it (EngineConfig::new_object_replan_delay) until the way is clear
+// again, not a detour from rest after 1 s that goes where the person walks and meets them
+// again (docs/safety.md "A person crossing after a new-object stop"). Judged in time with
+// the scene's own blocked time: the person's disc covers the vehicle's corridor (their
+// radius + the vehicle's each side of the way) for 2 x 475 mm / 400 mm/s. Seeds 1-32: 5
+// late with 1 s (1, 8, 10 among them), 1 with the longer wait.
+TEST(EngineSafety, APersonCrossingAfterANewObjectStopIsWaitedFor) {
+  closes_the_gap(
+      load_source_scene("tests/scenes/person-crossing-after-a-new-object-stop.yaml"), {1, 8, 10},
+      [](service::EngineConfig& cfg, bool on) {
+        if (!on) cfg.new_object_replan_delay = cfg.obstacle_replan_delay;
+      },
+      Gap{true, 2.0 * 475.0 / 400.0});
+}
+
 TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
   namespace fs = std::filesystem;
   // No way exists in these (by construction of the scene): the names say so
@@ -648,7 +689,7 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
   // then strolls at 0.3 m/s towards the path, slower than the side sensor's
   // moving threshold while the vehicle slides past it (fails 4 of seeds 1-8);
   // a standing trolley that starts moving while the vehicle passes close
-  // beside it (fails 5 of seeds 1-8). Printed, not asserted.
+  // beside it and catches up from behind (14 of seeds 1-64 in contact). Printed, not asserted.
   // A box put down close ahead while driving, beside a pillar: reached without contact
   // (ABoxPutDownCloseAheadIsLeftWithoutLivelockOrContact), but the false "approaching" tracks
   // of the standing box seen at short range keep stopping it: out of the time bound.

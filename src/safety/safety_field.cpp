@@ -182,6 +182,7 @@ SafetyAssessment assess(const SafetyFieldConfig& cfg, const FieldInput& in,
       const double along = std::clamp(d.dot(u), 0.0, d_stop);
       if ((d - u * along).norm() < reach) {
         track_stop = true;
+        out.new_object = true;
         out.reason =
             fmt::format("new obstacle {:.0f} mm away (a walker could reach the way)", d.norm() - R);
         break;

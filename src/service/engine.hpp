@@ -120,6 +120,13 @@ struct EngineConfig {
   /// s an obstacle must stay in the way after a protective stop before the
   /// mission is replanned around it (a person walking past needs no detour).
   double obstacle_replan_delay = 1.0;
+  /// s instead after a stop for a newly seen object (SafetyAssessment::new_object):
+  /// first seen on the way, a person crossing it at 0.4 m/s needs ~2.4 s to clear the
+  /// vehicle's width (their 400 mm and the corridor's 670 mm); after 1 s the plan from
+  /// rest went around where they walked on and met them again, and the trail they left
+  /// in a blind sector was planned around too (docs/safety.md "A person crossing after a
+  /// new-object stop": lockstep, 29 scenes x 64 seeds, out of the time bound 120 -> 70).
+  double new_object_replan_delay = 2.0;
   double obstacle_retry_period = 0.5;  ///< s between tries while blocked (bounded rate)
   /// At rest, a tracked obstacle moving towards the vehicle that will pass
   /// within this (mm beyond the vehicle's radius: the fields' lateral margin +
@@ -425,7 +432,9 @@ class MissionEngine {
   /// An obstacle plan failed: stay (or come to) rest, blocked, and retry.
   void obstacle_plan_failed(double t, const std::string& why);
   void obstacle_plan_applied();
-  void safety_hold(double t, const std::string& why);
+  /// A protective stop from motion; `new_object`: for a newly seen object
+  /// (EngineConfig::new_object_replan_delay).
+  void safety_hold(double t, const std::string& why, bool new_object = false);
   void safety_at_rest(double t);
   /// Where `traj` (starting at service time t0) would drive, with the heading
   /// swing, in a direction whose responsible sonar does not see; empty when it
@@ -510,7 +519,8 @@ class MissionEngine {
   /// free: failing it changes nothing (the fields stop the vehicle in time).
   bool detour_optional_ = false;
   double hold_since_ = 0, next_obstacle_try_t_ = 0, next_slow_t_ = 0;
-  double stuck_since_ = -1;  ///< first protective stop without progress since (-1: none)
+  bool hold_for_a_new_object_ = false;  ///< the hold began with a new-object stop
+  double stuck_since_ = -1;             ///< first protective stop without progress since (-1: none)
   Vec2 stuck_at_;
   double requested_cap_ = 0;  ///< the awaited plan's speed cap
   double speed_cap_ = 0;      ///< the current trajectory's speed cap (0: none)

@@ -268,7 +268,7 @@ void MissionEngine::safety_decide(double t) {
     }
   }
   if (assessment_.verdict == V::kStop) {
-    safety_hold(t, assessment_.reason);
+    safety_hold(t, assessment_.reason, assessment_.new_object);
     return;
   }
   if (assessment_.verdict == V::kSlow) {
@@ -319,7 +319,7 @@ void MissionEngine::safety_decide(double t) {
   }
 }
 
-void MissionEngine::safety_hold(double t, const std::string& why) {
+void MissionEngine::safety_hold(double t, const std::string& why, bool new_object) {
   safety_mode_ = SafetyMode::kProtectiveStop;
   safety_reason_ = why;
   if (obstacle_hold_) return;
@@ -333,6 +333,7 @@ void MissionEngine::safety_hold(double t, const std::string& why) {
   obstacle_plan_ = false;
   obstacle_hold_ = true;
   hold_since_ = t;
+  hold_for_a_new_object_ = new_object;
   // Held while docking: docking starts afresh (and its timeout with it) once the way is
   // clear; the hold's own bound is the blocked timeout (was: not_settled after a hold
   // for a false "approaching" track of a box the turning cones swept across).
@@ -464,8 +465,12 @@ void MissionEngine::safety_at_rest(double t) {
       return;
     }
   }
-  // 2. It stays in the way: around it, from rest.
-  if (t - hold_since_ >= cfg_.obstacle_replan_delay) replan_around_obstacles(t, false);
+  // 2. It stays in the way: around it, from rest. Longer after a stop for a newly
+  // seen object: a person crossing is gone in a moment, and a detour started meanwhile
+  // goes where they walk.
+  const double delay =
+      hold_for_a_new_object_ ? cfg_.new_object_replan_delay : cfg_.obstacle_replan_delay;
+  if (t - hold_since_ >= delay) replan_around_obstacles(t, false);
 }
 
 std::string MissionEngine::needs_a_blind_sonar(const Trajectory& traj, double t0,
