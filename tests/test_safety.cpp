@@ -184,7 +184,9 @@ TEST(SafetyField, ProtectiveAndWarningFieldsFollowTheStoppingDistance) {
   // protective, + 100 mm (0.5 s of travel) warning, beyond the 275 mm outline
   // and the 60 mm lateral margin.
   const double lp = 200 * 0.38 + 40000.0 / 300 + 120, lw = lp + 100;
-  EXPECT_EQ(r.with_point({335 + lp - 5, 0}).verdict, SafetyAssessment::Verdict::kStop);
+  const SafetyAssessment in_field = r.with_point({335 + lp - 5, 0});
+  EXPECT_EQ(in_field.verdict, SafetyAssessment::Verdict::kStop);
+  EXPECT_FALSE(in_field.new_object);  // an obstacle in the field, not a new one nearby
   EXPECT_EQ(r.with_point({335 + lp + 5, 0}).verdict, SafetyAssessment::Verdict::kSlow);
   EXPECT_EQ(r.with_point({335 + lw + 5, 0}).verdict, SafetyAssessment::Verdict::kClear);
   // Beside the corridor (outline + lateral margin) or behind: nothing.
@@ -418,7 +420,10 @@ TEST(SafetyField, ANewlySeenObjectNearTheWayStopsTheVehicleAFarOrBehindOneDoesNo
   const std::vector<SonarView> views{right};
   const auto at = [](Vec2 p) { return Track{p, {0, 0}, 0.0, 1, 0}; };
   using V = SafetyAssessment::Verdict;
-  EXPECT_EQ(assess(cfg, in, {}, views, {}, {at({300, -750})}).verdict, V::kStop);
+  const SafetyAssessment near = assess(cfg, in, {}, views, {}, {at({300, -750})});
+  EXPECT_EQ(near.verdict, V::kStop);
+  // Said as such: the engine waits longer for it before a detour (a person crossing).
+  EXPECT_TRUE(near.new_object);
   EXPECT_EQ(assess(cfg, in, {}, views, {}, {at({300, -900})}).verdict, V::kClear);
   EXPECT_EQ(assess(cfg, in, {}, views, {}, {at({-100, -500})}).verdict, V::kClear);
   // At rest nothing is assessed.
