@@ -145,6 +145,29 @@ TEST(EngineSafety, NothingInTheWayDrivesAsBeforeAndTheStateShowsTheSonars) {
   EXPECT_EQ(r.l.engine.state().safety.protective_stops, 0);
 }
 
+// The firmware's first report may come before three of the four sensors were pinged
+// (they read "dead" until then: not failed, still to report). No swing shape is chosen
+// for them: the heading swings as usual from the start, not turned towards them for the
+// 3 s a shape holds and the 3 s it blends back (it swung +90 deg, and a walker came from
+// the gap that left; docs/safety.md "Blind sectors"). Judged by the true heading over the
+// first 6 s: within the normal swing (30 deg) of the planned 0, plus the tracking error.
+// Seeds 1-64: 37 and 56 turned (to 1.4 rad) with a shape for them.
+TEST(EngineSafety, SensorsStillToReportAtStartUpDoNotTurnTheSwing) {
+  std::vector<int> seeds{37, 56};
+  if (!kSanitized)
+    for (int s = 1; s <= 64; ++s) seeds.push_back(s);
+  for (const int seed : seeds) {
+    SafetyRun r(open_hall(), static_cast<std::uint64_t>(seed));
+    r.l.start();
+    ASSERT_TRUE(r.l.engine.submit({r.scene.goal, {}}, r.l.sim.now()).ok());
+    r.run(6.0);
+    double worst = 0;
+    for (std::size_t i = 0; i < r.l.truth.size(); ++i)
+      worst = std::max(worst, std::abs(wrap_angle(r.l.truth[i].phi)));
+    EXPECT_LE(worst, 0.5236 + 0.1) << "seed " << seed << "\n" << r.events();
+  }
+}
+
 TEST(EngineSafety, ABoxPutDownOnThePathIsDrivenAroundWithoutContact) {
   for (int seed = 1; seed <= sweep(3); ++seed) {
     Scene scene = open_hall();

@@ -100,6 +100,14 @@ void MissionEngine::follow_the_sensors(double t) {
   // change at a time, each blended in over change_time.
   const safety::HeadingSweepConfig& hs = cfg_.heading_sweep;
   if (seeing == sweep_seeing_ || t - sweep_schedule_.since < hs.change_time) return;
+  // A sensor still to report after start-up has not failed: its first reading comes within
+  // a round. A shape chosen for it held for change_time and blended back as long (the
+  // first report often lacks three of four: the heading swung +90 deg for 6 s, and a
+  // walker came from the gap it left, holdout two-crossings seeds 37 and 56); the fields
+  // hold its direction meanwhile.
+  if (std::any_of(views.begin(), views.end(),
+                  [](const safety::SonarView& v) { return !v.reported && !v.sees(); }))
+    return;
   sweep_seeing_ = seeing;
   const safety::SweepShape now = sweep_schedule_.to.value_or(hs.normal());
   const safety::SweepShape want =
