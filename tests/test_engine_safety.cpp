@@ -701,6 +701,18 @@ TEST(EngineSafety, APersonCrossingAfterANewObjectStopIsWaitedFor) {
       Gap{true, 2.0 * 475.0 / 400.0});
 }
 
+// A trolley that stood, starts moving and is seen moving only briefly before it leaves
+// every cone is remembered out of view all the same (TrackConfig::lost_min_travel 100 mm;
+// 400 forgot such a track, and the vehicle drove on or resumed into the trolley). Seeds
+// 1-64: 14 in contact with 400, 8 with 100 (the 6 it closes: 38, 45, 49, 52, 55, 63; what
+// is left: docs/safety.md "Known gaps", a trolley catching up from behind).
+TEST(EngineSafety, AMoverSeenMovingOnlyBrieflyIsStillRememberedOutOfView) {
+  closes_the_gap(load_source_scene("scenes/dynamic/side-diagonal.yaml"), {38, 45, 49},
+                 [](service::EngineConfig& cfg, bool on) {
+                   if (!on) cfg.obstacle_layer.tracks.lost_min_travel = 400.0;
+                 });
+}
+
 TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
   namespace fs = std::filesystem;
   // No way exists in these (by construction of the scene): the names say so

@@ -370,10 +370,12 @@ TEST(ObstacleTracks, AMoverWhoseEchoStopsClosingInOrIsLostIsRememberedInItsLastM
   }
   standing.update(0.16 * 30 + standing.config().lifetime + 0.1);
   EXPECT_TRUE(standing.out_of_view_movers().empty());
-  // Nor does a standing box's false mover: the swinging cone comes onto a
-  // nearer face (range 1400 -> 1200 mm in two readings), then it stands.
+  // Nor does a false mover that travels less than lost_min_travel (100 mm): a
+  // range jump of 80 mm in two readings, then it stands. The swinging cone's
+  // larger jumps onto a nearer face are the view-change rule's
+  // (TrackClassification.StandingObjectsSeenByTurningAndDrivingConesAreNotApproaching).
   ObstacleTracker box;
-  const double ranges[] = {1400, 1400, 1400, 1300, 1200, 1200, 1200, 1200, 1200, 1200};
+  const double ranges[] = {1400, 1400, 1400, 1350, 1320, 1320, 1320, 1320, 1320, 1320};
   for (int i = 0; i < 10; ++i) {
     box.observe({ranges[i], 0}, 0.16 * i, 1, axis);
     box.update(0.16 * i);

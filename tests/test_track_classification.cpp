@@ -220,6 +220,7 @@ Case walker_case(std::uint64_t seed) {
 struct Outcome {
   bool false_stop = false;                // standing: the engine would stop for a moving track
   bool false_mover = false;               // standing: any moving() track at all
+  bool false_out_of_view = false;         // standing: a track remembered as a mover out of view
   std::optional<double> last_false_stop;  // standing: s, the latest tick the engine would stop
   // walkers
   bool echoed = false;
@@ -285,6 +286,7 @@ Outcome run(const Case& c, std::uint64_t seed, bool standing_echoes = true) {
     layer.update(t, pose);
     const Pose2 truth = c.motion.at(t);
     const std::vector<safety::Track> moving = layer.tracker().moving();
+    if (!layer.tracker().out_of_view_movers().empty()) out.false_out_of_view = true;
     const safety::Track* alarm = safety::approaching(
         moving, pose.position(), t, kRadius + kApproachHoldDistance, kApproachStopHorizon);
     bool field_stop = false;
@@ -367,7 +369,7 @@ double median(std::vector<double> v) {
 TEST(TrackClassification, StandingObjectsSeenByTurningAndDrivingConesAreNotApproaching) {
   const char* only = std::getenv("MECANUM_TRACK_ONLY");
   const int n = only ? 1 : mecanum::testing::sweep(400);
-  int stops = 0, movers = 0;
+  int stops = 0, movers = 0, out_of_view = 0;
   std::vector<std::pair<std::string, int>> by_kind;  // what -> false stops
   std::vector<std::pair<std::string, int>> totals;
   auto bump = [](std::vector<std::pair<std::string, int>>& v, const std::string& k, int d) {
@@ -385,14 +387,16 @@ TEST(TrackClassification, StandingObjectsSeenByTurningAndDrivingConesAreNotAppro
     const Outcome o = run(c, seed);
     stops += o.false_stop;
     movers += o.false_mover;
+    out_of_view += o.false_out_of_view;
     bump(totals, c.what, 1);
     bump(by_kind, c.what, o.false_stop);
     if (o.false_stop && failing.size() < 4000) note(failing, seed, c.what);
   }
-  std::printf("standing cases (seeds %llu..%llu): false stops %d/%d (%.1f %%), any mover %d/%d\n",
-              static_cast<unsigned long long>(seed0()),
-              static_cast<unsigned long long>(seed0() + n - 1), stops, n, 100.0 * stops / n, movers,
-              n);
+  std::printf(
+      "standing cases (seeds %llu..%llu): false stops %d/%d (%.1f %%), any mover %d/%d, "
+      "remembered as a mover out of view %d/%d\n",
+      static_cast<unsigned long long>(seed0()), static_cast<unsigned long long>(seed0() + n - 1),
+      stops, n, 100.0 * stops / n, movers, n, out_of_view, n);
   for (std::size_t k = 0; k < totals.size(); ++k)
     std::printf("  %-14s false stops %3d / %3d\n", totals[k].first.c_str(), by_kind[k].second,
                 totals[k].second);
