@@ -82,19 +82,20 @@ struct SafetyRun {
   static constexpr double kSlack = 10.0 + 1.5;
   [[nodiscard]] bool in_time(double slack = kSlack, double scene_blocked = 0.0) const {
     const auto& st = l.engine.state();
-    const double L = (scene.goal.position() - scene.start.position()).norm();
-    const double planned = L / scene.limits.v + scene.limits.v / scene.limits.a;
     return st.mission && st.mission->ended_t - st.mission->started_t <=
-                             planned + std::max(st.safety.blocked_s, scene_blocked) + slack;
+                             planned() + std::max(st.safety.blocked_s, scene_blocked) + slack;
   }
   /// The same bound with only the scene's own blocked time (what its obstacles'
   /// motion says), not the engine's count of its time at rest.
   [[nodiscard]] bool in_time_by_the_scene(double scene_blocked) const {
     const auto& st = l.engine.state();
-    const double L = (scene.goal.position() - scene.start.position()).norm();
-    const double planned = L / scene.limits.v + scene.limits.v / scene.limits.a;
     return st.mission &&
-           st.mission->ended_t - st.mission->started_t <= planned + scene_blocked + kSlack;
+           st.mission->ended_t - st.mission->started_t <= planned() + scene_blocked + kSlack;
+  }
+  /// s: the straight line's time at the scene's limits (start and stop at a).
+  [[nodiscard]] double planned() const {
+    const double L = (scene.goal.position() - scene.start.position()).norm();
+    return L / scene.limits.v + scene.limits.v / scene.limits.a;
   }
   /// Runs until the mission ends (bounded).
   void until_ended(double limit) {
