@@ -155,8 +155,10 @@ TEST(EngineSafety, NothingInTheWayDrivesAsBeforeAndTheStateShowsTheSonars) {
 // Seeds 1-64: 37 and 56 turned (to 1.4 rad) with a shape for them.
 TEST(EngineSafety, SensorsStillToReportAtStartUpDoNotTurnTheSwing) {
   std::vector<int> seeds{37, 56};
-  if (!kSanitized)
+  if (!kSanitized) {
+    seeds.clear();
     for (int s = 1; s <= 64; ++s) seeds.push_back(s);
+  }
   for (const int seed : seeds) {
     SafetyRun r(open_hall(), static_cast<std::uint64_t>(seed));
     r.l.start();

@@ -371,17 +371,24 @@ TEST(ObstacleTracks, AMoverWhoseEchoStopsClosingInOrIsLostIsRememberedInItsLastM
   standing.update(0.16 * 30 + standing.config().lifetime + 0.1);
   EXPECT_TRUE(standing.out_of_view_movers().empty());
   // Nor does a false mover that travels less than lost_min_travel (100 mm): a
-  // range jump of 80 mm in two readings, then it stands. The swinging cone's
-  // larger jumps onto a nearer face are the view-change rule's
-  // (TrackClassification.StandingObjectsSeenByTurningAndDrivingConesAreNotApproaching).
-  ObstacleTracker box;
-  const double ranges[] = {1400, 1400, 1400, 1350, 1320, 1320, 1320, 1320, 1320, 1320};
-  for (int i = 0; i < 10; ++i) {
-    box.observe({ranges[i], 0}, 0.16 * i, 1, axis);
-    box.update(0.16 * i);
+  // range jump of 80 mm in two readings (a mover for a moment), then it stands.
+  // A larger jump (the swinging cone onto a nearer face, 100-300 mm) is remembered
+  // since the threshold is 100 mm: the price of not forgetting a trolley seen
+  // moving only briefly (docs/safety.md "Obstacles out of view").
+  for (const double jump : {80.0, 200.0}) {
+    ObstacleTracker box;
+    const double ranges[] = {1400,        1400,        1400,        1400 - jump / 2, 1400 - jump,
+                             1400 - jump, 1400 - jump, 1400 - jump, 1400 - jump,     1400 - jump};
+    bool was_moving = false;
+    for (int i = 0; i < 10; ++i) {
+      box.observe({ranges[i], 0}, 0.16 * i, 1, axis);
+      box.update(0.16 * i);
+      was_moving = was_moving || !box.moving().empty();
+    }
+    EXPECT_TRUE(was_moving) << jump;
+    box.update(0.16 * 10 + box.config().lifetime + 0.1);
+    EXPECT_EQ(box.out_of_view_movers().empty(), jump == 80.0) << jump;
   }
-  box.update(0.16 * 10 + box.config().lifetime + 0.1);
-  EXPECT_TRUE(box.out_of_view_movers().empty());
 }
 
 TEST(ObstacleTracks, APersonStandingThenWalkingAtTheSensorHasItsSpeedAfterTwoSteps) {

@@ -50,11 +50,11 @@ struct TrackConfig {
   /// mm a track must have travelled while moving to be remembered so. 400 kept
   /// more of a standing box's false movers (the swinging cone's range jump onto a
   /// nearer face, 100-300 mm) from holding the vehicle at rest; but a trolley seen
-  /// moving only briefly before it left every cone (96 mm: the vehicle stopped for
-  /// it, then it came on in a blind sector) was forgotten and the vehicle resumed
-  /// into it. The safer side (docs/safety.md "Obstacles out of view": lockstep 29
-  /// scenes x 64 seeds, in contact 28 -> 21; standing cases remembered as a mover
-  /// 116 -> 213 of 400, which cost the box scenes no measurable time).
+  /// moving only briefly before it left every cone (one that starts from rest
+  /// beside the vehicle, side-diagonal) was forgotten, and the vehicle drove or
+  /// resumed into it. The safer side (docs/safety.md "Obstacles out of view":
+  /// lockstep 29 scenes x 64 seeds, in contact 28 -> 21; standing cases remembered
+  /// as a mover 116 -> 213 of 400, which cost the box scenes no measurable time).
   double lost_min_travel = 100.0;
   /// mm/s: slower tracks count as standing: the filter's residual noise, and the
   /// apparent range rate of a standing wall seen obliquely while the cone sweeps along it.

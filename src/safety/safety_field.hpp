@@ -99,8 +99,9 @@ struct SafetyAssessment {
   /// The sonar responsible for the direction of travel does not see (dead or
   /// stale): that direction is blocked (fail safe), whatever else is known.
   bool sensor_failed = false;
-  /// The stop is for a newly seen object a walker could come from (not for an
-  /// obstacle in the field): it may be a person crossing, who is gone in a moment.
+  /// A newly seen object a walker could come from is among the reasons for the stop
+  /// (there may be a point in the field too): it may be a person crossing, who is gone
+  /// in a moment.
   bool new_object = false;
   std::vector<Vec2> protective, warning;  ///< world polygons (empty at rest)
 };

@@ -47,6 +47,11 @@ struct SonarView {
   [[nodiscard]] bool sees() const {
     return status == SonarStatus::kEcho || status == SonarStatus::kClear;
   }
+  /// It does not see and has failed (not one still to report after start-up).
+  [[nodiscard]] bool failed() const { return reported && !sees(); }
+  /// Not heard from yet after start-up (never sees meanwhile): within a round, or
+  /// counted as failed four stale times after the first report.
+  [[nodiscard]] bool awaited() const { return !reported; }
 };
 
 /// p lies inside the cone of a sensor at world pose `sensor` (full angle fov)

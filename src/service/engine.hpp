@@ -120,12 +120,13 @@ struct EngineConfig {
   /// s an obstacle must stay in the way after a protective stop before the
   /// mission is replanned around it (a person walking past needs no detour).
   double obstacle_replan_delay = 1.0;
-  /// s instead after a stop for a newly seen object (SafetyAssessment::new_object):
-  /// first seen on the way, a person crossing it at 0.4 m/s needs ~2.4 s to clear the
-  /// vehicle's width (their 400 mm and the corridor's 670 mm); after 1 s the plan from
-  /// rest went around where they walked on and met them again, and the trail they left
-  /// in a blind sector was planned around too (docs/safety.md "A person crossing after a
-  /// new-object stop": lockstep, 29 scenes x 64 seeds, out of the time bound 120 -> 70).
+  /// s instead after a stop that a newly seen object was among the reasons for
+  /// (SafetyAssessment::new_object; counted from the stop, or from the latest hold at
+  /// rest since): first seen on the way, a person crossing it at 0.4 m/s needs ~2.4 s to
+  /// clear the vehicle's width (their 400 mm and the corridor's 670 mm); after 1 s the
+  /// plan from rest went around where they walked on and met them again, and the trail
+  /// they left in a blind sector was planned around too (docs/safety.md "A person crossing
+  /// after a new-object stop": lockstep, 29 scenes x 64 seeds, late 120 -> 70).
   double new_object_replan_delay = 2.0;
   double obstacle_retry_period = 0.5;  ///< s between tries while blocked (bounded rate)
   /// At rest, a tracked obstacle moving towards the vehicle that will pass

@@ -101,12 +101,12 @@ void MissionEngine::follow_the_sensors(double t) {
   const safety::HeadingSweepConfig& hs = cfg_.heading_sweep;
   if (seeing == sweep_seeing_ || t - sweep_schedule_.since < hs.change_time) return;
   // A sensor still to report after start-up has not failed: its first reading comes within
-  // a round. A shape chosen for it held for change_time and blended back as long (the
-  // first report often lacks three of four: the heading swung +90 deg for 6 s, and a
-  // walker came from the gap it left, holdout two-crossings seeds 37 and 56); the fields
-  // hold its direction meanwhile.
+  // a round (one dead from boot counts as failed 1.9 s after the first report). A shape
+  // chosen for it held for change_time and blended back as long (the first report often
+  // lacks three of four: the heading swung +90 deg for 6 s, and a walker came from the gap
+  // it left, holdout two-crossings seeds 37 and 56); the fields hold its direction meanwhile.
   if (std::any_of(views.begin(), views.end(),
-                  [](const safety::SonarView& v) { return !v.reported && !v.sees(); }))
+                  [](const safety::SonarView& v) { return v.awaited(); }))
     return;
   sweep_seeing_ = seeing;
   const safety::SweepShape now = sweep_schedule_.to.value_or(hs.normal());
@@ -187,9 +187,8 @@ std::vector<Obstacle> MissionEngine::current_detected(Vec2 vehicle) const {
 double MissionEngine::detected_point_radius() const {
   // A sensor that failed (not one still to report after start-up): the turned cones'
   // arcs are wide already (DetectedObstacleConfig::degraded_point_radius).
-  const bool failed =
-      layer_ && std::any_of(layer_->views().begin(), layer_->views().end(),
-                            [](const safety::SonarView& v) { return v.reported && !v.sees(); });
+  const bool failed = layer_ && std::any_of(layer_->views().begin(), layer_->views().end(),
+                                            [](const safety::SonarView& v) { return v.failed(); });
   return failed ? cfg_.detected.degraded_point_radius : cfg_.detected.point_radius;
 }
 
@@ -511,7 +510,7 @@ void MissionEngine::turn_towards_a_seeing_sonar(const Trajectory& traj, double t
   // Only for a sensor that failed: one not heard from yet (a mission right after start-up)
   // is expected within a cycle, and the fields hold the vehicle until it is.
   if (std::none_of(layer_->views().begin(), layer_->views().end(),
-                   [](const safety::SonarView& v) { return v.reported && !v.sees(); }))
+                   [](const safety::SonarView& v) { return v.failed(); }))
     return;
   start = std::max(start, turn_.end());  // a turn under way: the plan starts once it settled
   const std::string blind = needs_a_blind_sonar(traj, start, turn_);
