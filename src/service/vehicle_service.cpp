@@ -47,6 +47,7 @@ CommandResult VehicleService::call(Action a) {
     std::lock_guard lock(queue_mutex_);
     queue_.push_back(p);
   }
+  queue_changed_.notify_one();
   if (answer.wait_for(std::chrono::duration<double>(cfg_.command_timeout)) !=
       std::future_status::ready) {
     CommandResult r;
@@ -136,9 +137,11 @@ void VehicleService::loop() {
   double next = backend_->now();
   while (!stop_loop_) {
     if (cfg_.hold_while_idle && backend_->simulated_clock() && idle_without_commands()) {
-      // Bounded: the script always sends a command or shuts down (which is one), and
-      // stop_loop_ ends the wait.
-      std::this_thread::sleep_for(std::chrono::microseconds(100));
+      // Until a command comes or the loop is to stop (the script always sends one, and
+      // shutdown is one); bounded by the timeout all the same.
+      std::unique_lock lock(queue_mutex_);
+      queue_changed_.wait_for(lock, std::chrono::milliseconds(10),
+                              [&] { return !queue_.empty() || stop_loop_; });
       continue;
     }
     next += dt;
@@ -209,7 +212,12 @@ void VehicleService::shutdown() {
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
   }
-  stop_loop_ = true;
+  {
+    // Under the queue's lock: the idle hold checks stop_loop_ under it before it waits.
+    std::lock_guard lock(queue_mutex_);
+    stop_loop_ = true;
+  }
+  queue_changed_.notify_all();
   if (thread_.joinable()) thread_.join();
 }
 

@@ -124,6 +124,8 @@ class VehicleService {
 
   std::mutex queue_mutex_;  ///< guards queue_ only
   std::deque<std::shared_ptr<Pending>> queue_;
+  /// Signalled when a command is queued or the loop is to stop (the idle hold waits on it).
+  std::condition_variable queue_changed_;
 
   mutable std::mutex state_mutex_;  ///< guards the pointer swap of state_ and history_
   std::shared_ptr<const ServiceState> state_;
