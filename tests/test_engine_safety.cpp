@@ -668,10 +668,11 @@ void closes_the_gap(const Scene& scene, std::vector<int> seeds,
 // around each point): the wider one of now keeps off that corner on its own (1-64: none
 // collided without the memory), and the memory is to hold for any pass. Since the longer
 // wait after a new-object stop (EngineConfig::new_object_replan_delay) the sidestep comes
-// later and meets the corner less often: 1-64 without the memory, only seed 64 collided.
+// later and meets the corner less often: 1-64 without the memory, only seed 64 collided;
+// since the blends' full-speed radius (full_speed_blend_radius), seed 42 alone.
 TEST(EngineSafety, AnObstacleOutOfEveryConeIsStillPlannedAround) {
   closes_the_gap(load_source_scene("tests/scenes/box-corner-in-a-blind-sector.yaml"),
-                 {17, 20, 23, 64}, [](service::EngineConfig& cfg, bool on) {
+                 {17, 20, 23, 42}, [](service::EngineConfig& cfg, bool on) {
                    cfg.plan_around_unseen = on;
                    cfg.detected.point_radius = 100.0;
                  });
@@ -708,9 +709,11 @@ TEST(EngineSafety, APersonCrossingAfterANewObjectStopIsWaitedFor) {
 // every cone is remembered out of view all the same (TrackConfig::lost_min_travel 100 mm;
 // 400 forgot such a track, and the vehicle drove on or resumed into the trolley). Seeds
 // 1-64: 14 in contact with 400, 8 with 100 (the 6 it closes: 38, 45, 49, 52, 55, 63; what
-// is left: docs/safety.md "Known gaps", a trolley catching up from behind).
+// is left: docs/safety.md "Known gaps", a trolley catching up from behind). Since the
+// blends' full-speed radius (full_speed_blend_radius): 10 with 400, 6 with 100, the 4 it
+// closes 6, 52, 55, 63.
 TEST(EngineSafety, AMoverSeenMovingOnlyBrieflyIsStillRememberedOutOfView) {
-  closes_the_gap(load_source_scene("scenes/dynamic/side-diagonal.yaml"), {38, 45, 49},
+  closes_the_gap(load_source_scene("scenes/dynamic/side-diagonal.yaml"), {6, 52, 55},
                  [](service::EngineConfig& cfg, bool on) {
                    if (!on) cfg.obstacle_layer.tracks.lost_min_travel = 400.0;
                  });
@@ -727,7 +730,7 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
   // then strolls at 0.3 m/s towards the path, slower than the side sensor's
   // moving threshold while the vehicle slides past it (fails 4 of seeds 1-8);
   // a standing trolley that starts moving while the vehicle passes close
-  // beside it and catches up from behind (14 of seeds 1-64 in contact). Printed, not asserted.
+  // beside it and catches up from behind (6 of seeds 1-64 in contact). Printed, not asserted.
   // A box put down close ahead while driving, beside a pillar: reached without contact
   // (ABoxPutDownCloseAheadIsLeftWithoutLivelockOrContact), but the false "approaching" tracks
   // of the standing box seen at short range keep stopping it: out of the time bound.
@@ -735,8 +738,8 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
                                             "dynamic-box-late"};
   // Reached without contact, the time bound printed, not asserted: the front sensor dies, the
   // heading turns to drive on with the rear one looking ahead (and back at the goal), and the
-  // box put down later is met with the turned cones: 33.4-36.6 s against a bound of 35.0-37.1
-  // (1 of seeds 1-8 over).
+  // box put down later is met with the turned cones: 31.9-38.0 s against a bound of 35.0-37.6
+  // (2 of seeds 1-8 over; 10 of 1-64).
   const std::set<std::string> slow = {"dynamic-sonar-dies"};
   std::vector<fs::path> files;
   // MECANUM_DYNAMIC_DIR=<dir>: the scenes of another directory (a local sweep of scenes

@@ -1,12 +1,16 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <string>
+#include <vector>
 
 #include "core/units.hpp"
 #include "planning/scene.hpp"
+#include "trajectory/trajectory.hpp"
 
 using namespace mecanum;
 
@@ -60,6 +64,84 @@ goal: {x: 0.9, y: 0.9}
   EXPECT_EQ(s->safety_margin, kDefaultSafetyMargin);
   EXPECT_FALSE(s->safety_margin_set);
   EXPECT_EQ(s->blend_tolerance, 0.5 * kDefaultSafetyMargin);
+  // No blend_radius key: the radius whose arc is run at the default 200 mm/s and 150 mm/s^2.
+  EXPECT_NEAR(s->blend_radius, 200.0 * 200.0 / 150.0, 1e-9);
+}
+
+TEST(Scene, TheDefaultBlendRadiusFollowsTheScenesLimitsAndAKeyOverridesIt) {
+  const std::string base = R"(
+workspace: {xmin: 0, xmax: 1, ymin: 0, ymax: 1}
+vehicle_radius: 0
+obstacles: []
+start: {x: 0.1, y: 0.1}
+goal: {x: 0.9, y: 0.9}
+)";
+  const auto fast = parse_scene(base + "limits: {v: 300, a: 100}\n");
+  ASSERT_TRUE(fast) << fast.error();
+  EXPECT_NEAR(fast->blend_radius, 900.0, 1e-9);  // 300^2 / 100
+  // Slow limits keep the old 100 mm: a smaller radius would not be faster.
+  const auto slow = parse_scene(base + "limits: {v: 100, a: 200}\n");
+  ASSERT_TRUE(slow) << slow.error();
+  EXPECT_EQ(slow->blend_radius, 100.0);
+  // The key is read whatever the order of the keys in the file.
+  const auto set = parse_scene("blend_radius: 50\n" + base + "limits: {v: 300, a: 100}\n");
+  ASSERT_TRUE(set) << set.error();
+  EXPECT_EQ(set->blend_radius, 50.0);
+  // Huge but valid limits: a finite radius.
+  const auto huge = parse_scene(base + "limits: {v: 1e200, a: 1e-200}\n");
+  ASSERT_TRUE(huge) << huge.error();
+  EXPECT_TRUE(std::isfinite(huge->blend_radius));
+}
+
+// The physical point of the default: a detour that bends round an obstacle in many
+// gentle corners (here 23 corners of 7.5 deg on a circle of 1000 mm) is driven at full
+// speed, where 100 mm arcs held it at sqrt(a 100) = 122 mm/s; and no blend leaves its
+// polyline by more than the scene's tolerance.
+TEST(Scene, AGentlyBendingDetourIsDrivenAtFullSpeedWithTheDefaultBlendRadius) {
+  const auto scene = parse_scene(R"(
+workspace: {xmin: -3000, xmax: 3000, ymin: -3000, ymax: 3000}
+vehicle_radius: 275
+obstacles: []
+start: {x: -2000, y: 0}
+goal: {x: 2000, y: 0}
+)");
+  ASSERT_TRUE(scene) << scene.error();
+  // The whole polyline: start, a half circle over the origin, goal.
+  std::vector<Vec2> all{{-2000, 0}};
+  for (int k = 0; k <= 24; ++k) {
+    const double a = std::numbers::pi * (1.0 - k / 24.0);
+    all.push_back({1000.0 * std::cos(a), 1000.0 * std::sin(a)});
+  }
+  all.push_back({2000, 0});
+  auto slowest_on_the_bend = [&](double radius, double& farthest) {
+    TrajectoryRequest req{scene->start, {all.begin() + 1, all.end() - 1}, scene->goal,
+                          scene->limits};
+    req.blend_radius = radius;
+    req.blend_tolerance = scene->blend_tolerance;
+    auto traj = plan_trajectory(req);
+    EXPECT_TRUE(traj) << traj.error();
+    if (!traj) return 0.0;
+    double slowest = 1e9;
+    farthest = 0;
+    for (int k = 0; k <= 4000; ++k) {
+      const TrajectoryState st = traj->at(traj->duration() * k / 4000);
+      const Vec2 p = st.pose.position();
+      // Off the polyline: the distance to its nearest segment.
+      double off = 1e9;
+      for (std::size_t i = 0; i + 1 < all.size(); ++i) {
+        const Vec2 d = all[i + 1] - all[i];
+        const double u = std::clamp((p - all[i]).dot(d) / d.dot(d), 0.0, 1.0);
+        off = std::min(off, (p - (all[i] + d * u)).norm());
+      }
+      farthest = std::max(farthest, off);
+      if (p.y > 300.0) slowest = std::min(slowest, st.velocity.linear().norm());
+    }
+    return slowest;
+  };
+  double off_default = 0, off_100 = 0;
+  EXPECT_GT(slowest_on_the_bend(scene->blend_radius, off_default), 0.99 * scene->limits.v);
+  EXPECT_LT(slowest_on_the_bend(100.0, off_100), 1.01 * std::sqrt(scene->limits.a * 100.0));
+  EXPECT_LE(off_default, scene->blend_tolerance + 1e-6);
 }
 
 TEST(Scene, ExplicitZeroMarginStaysAllowed) {

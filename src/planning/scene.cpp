@@ -240,8 +240,6 @@ Scene parse(const YAML::Node& root) {
   s.safety_margin_set = static_cast<bool>(root["safety_margin"]);
   s.safety_margin = optional_number(root, "", "safety_margin", kDefaultSafetyMargin);
   if (s.safety_margin < 0) fail("safety_margin", "must be >= 0 mm");
-  s.blend_radius = optional_number(root, "", "blend_radius", s.blend_radius);
-  if (s.blend_radius < 0) fail("blend_radius", "must be >= 0 mm");
   // Default: blends may leave the planned path by half the safety margin, so
   // the trajectory keeps at least half the margin from the inflated obstacles.
   s.blend_tolerance = optional_number(root, "", "blend_tolerance", 0.5 * s.safety_margin);
@@ -306,6 +304,10 @@ Scene parse(const YAML::Node& root) {
     s.limits.jerk = optional_number(lim, "limits", "jerk", s.limits.jerk);
     if (const std::string e = s.limits.validate(); !e.empty()) fail("limits", e);
   }
+  // After the limits: the default is the radius run at their full speed.
+  s.blend_radius =
+      optional_number(root, "", "blend_radius", full_speed_blend_radius(s.limits));
+  if (s.blend_radius < 0) fail("blend_radius", "must be >= 0 mm");
   return s;
 }
 

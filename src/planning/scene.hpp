@@ -3,6 +3,7 @@
 // limits). Format: docs/scene-format.md. Loading validates every key and
 // reports the key path and reason ("obstacles[2].r: must be >= 0").
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -24,6 +25,17 @@ namespace mecanum {
 /// margin goes to corner blends (the default blend tolerance), the other half
 /// must hold twice that error, 4 x 13.04 = 52.2, rounded up to 60.
 inline constexpr double kDefaultSafetyMargin = 60.0;
+
+/// Blend radius (mm) when a scene has no `blend_radius` key: the one a blend arc is run
+/// through at full speed, v^2 / a (its centripetal acceleration at limits.v is limits.a),
+/// and at least 100. Smaller radii cap the speed at sqrt(a R): a detour round detected
+/// obstacles is a polyline of many gentle corners, and with 100 mm each one held the vehicle
+/// at 122 mm/s (docs/trajectory.md "Blends"). The tolerance still bounds how far a blend
+/// leaves its corner, so a larger radius only widens the gentle corners. At most a
+/// kilometre (finite for any valid limits; no corner is that far from its neighbours).
+inline double full_speed_blend_radius(const Limits& limits) {
+  return std::clamp(limits.v / limits.a * limits.v, 100.0, 1e6);
+}
 
 /// What a scene may cost, checked before the work (docs/scene-format.md,
 /// "Limits"): a file is read only up to kMaxSceneBytes (+1, to tell a larger one),
@@ -116,7 +128,8 @@ struct Scene {
   std::vector<SonarMount> sonars = default_sonars();  ///< `sonars: []` = none
   Pose2 start, goal;
   Limits limits;                ///< `limits` key, defaults of the trajectory module when absent
-  double blend_radius = 100.0;  ///< optional `blend_radius` key, mm
+  /// optional `blend_radius` key, mm; default full_speed_blend_radius(limits)
+  double blend_radius = full_speed_blend_radius(Limits{});
   /// optional `blend_tolerance` key, mm; default safety_margin / 2
   double blend_tolerance = 0.5 * kDefaultSafetyMargin;
 };
