@@ -114,8 +114,8 @@ goal: {x: 2000, y: 0}
   }
   all.push_back({2000, 0});
   auto slowest_on_the_bend = [&](double radius, double& farthest) {
-    TrajectoryRequest req{scene->start, {all.begin() + 1, all.end() - 1}, scene->goal,
-                          scene->limits};
+    TrajectoryRequest req{
+        scene->start, {all.begin() + 1, all.end() - 1}, scene->goal, scene->limits};
     req.blend_radius = radius;
     req.blend_tolerance = scene->blend_tolerance;
     auto traj = plan_trajectory(req);

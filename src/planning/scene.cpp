@@ -305,8 +305,7 @@ Scene parse(const YAML::Node& root) {
     if (const std::string e = s.limits.validate(); !e.empty()) fail("limits", e);
   }
   // After the limits: the default is the radius run at their full speed.
-  s.blend_radius =
-      optional_number(root, "", "blend_radius", full_speed_blend_radius(s.limits));
+  s.blend_radius = optional_number(root, "", "blend_radius", full_speed_blend_radius(s.limits));
   if (s.blend_radius < 0) fail("blend_radius", "must be >= 0 mm");
   return s;
 }

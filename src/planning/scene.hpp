@@ -127,7 +127,7 @@ struct Scene {
   std::vector<DynamicObstacle> dynamic_obstacles;
   std::vector<SonarMount> sonars = default_sonars();  ///< `sonars: []` = none
   Pose2 start, goal;
-  Limits limits;                ///< `limits` key, defaults of the trajectory module when absent
+  Limits limits;  ///< `limits` key, defaults of the trajectory module when absent
   /// optional `blend_radius` key, mm; default full_speed_blend_radius(limits)
   double blend_radius = full_speed_blend_radius(Limits{});
   /// optional `blend_tolerance` key, mm; default safety_margin / 2
