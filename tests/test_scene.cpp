@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <numbers>
 #include <string>
@@ -214,6 +215,18 @@ TEST(Scene, ShippedScenesLoad) {
     const auto s = load_scene(std::string(MECANUM_SOURCE_DIR) + "/" + f);
     EXPECT_TRUE(s) << f << ": " << s.error();
   }
+  // And every scene of the dynamic sweeps and the tests' own (the holdout ones are swept
+  // only locally: a typo there would otherwise go unnoticed until then).
+  int n = 0;
+  for (const char* dir : {"scenes/dynamic", "tests/scenes", "tests/scenes/dynamic-holdout"})
+    for (const auto& e :
+         std::filesystem::directory_iterator(std::string(MECANUM_SOURCE_DIR) + "/" + dir))
+      if (e.path().extension() == ".yaml") {
+        const auto s = load_scene(e.path().string());
+        EXPECT_TRUE(s) << e.path() << ": " << s.error();
+        ++n;
+      }
+  EXPECT_GE(n, 30);
 }
 
 // ---- dynamic obstacles and sonars (docs/scene-format.md "Dynamic obstacles", "Sonars") ----
