@@ -88,25 +88,23 @@ goal: {x: 0.9, y: 0.9}
   const auto set = parse_scene("blend_radius: 50\n" + base + "limits: {v: 300, a: 100}\n");
   ASSERT_TRUE(set) << set.error();
   EXPECT_EQ(set->blend_radius, 50.0);
-  // Huge but valid limits: a finite radius.
+  // A jerk limit: clothoid pairs reach twice an arc's curvature for the same footprint.
+  const auto jerk = parse_scene(base + "limits: {v: 300, a: 100, jerk: 600}\n");
+  ASSERT_TRUE(jerk) << jerk.error();
+  EXPECT_NEAR(jerk->blend_radius, 1800.0, 1e-9);
+  // Huge but valid limits: bounded at a kilometre, not infinite.
   const auto huge = parse_scene(base + "limits: {v: 1e200, a: 1e-200}\n");
   ASSERT_TRUE(huge) << huge.error();
-  EXPECT_TRUE(std::isfinite(huge->blend_radius));
+  EXPECT_EQ(huge->blend_radius, 1e6);
 }
 
 // The physical point of the default: a detour that bends round an obstacle in many
 // gentle corners (here 23 corners of 7.5 deg on a circle of 1000 mm) is driven at full
 // speed, where 100 mm arcs held it at sqrt(a 100) = 122 mm/s; and no blend leaves its
-// polyline by more than the scene's tolerance.
+// polyline by more than the scene's tolerance. With a jerk limit the clothoid pairs' jerk
+// bound (j / sqrt(kappa'^2 + kappa^4))^(1/3) still holds them below v: here 137 mm/s at
+// 600 mm/s^3, against 58 mm/s with 100 mm pairs.
 TEST(Scene, AGentlyBendingDetourIsDrivenAtFullSpeedWithTheDefaultBlendRadius) {
-  const auto scene = parse_scene(R"(
-workspace: {xmin: -3000, xmax: 3000, ymin: -3000, ymax: 3000}
-vehicle_radius: 275
-obstacles: []
-start: {x: -2000, y: 0}
-goal: {x: 2000, y: 0}
-)");
-  ASSERT_TRUE(scene) << scene.error();
   // The whole polyline: start, a half circle over the origin, goal.
   std::vector<Vec2> all{{-2000, 0}};
   for (int k = 0; k <= 24; ++k) {
@@ -114,35 +112,51 @@ goal: {x: 2000, y: 0}
     all.push_back({1000.0 * std::cos(a), 1000.0 * std::sin(a)});
   }
   all.push_back({2000, 0});
-  auto slowest_on_the_bend = [&](double radius, double& farthest) {
-    TrajectoryRequest req{
-        scene->start, {all.begin() + 1, all.end() - 1}, scene->goal, scene->limits};
-    req.blend_radius = radius;
-    req.blend_tolerance = scene->blend_tolerance;
-    auto traj = plan_trajectory(req);
-    EXPECT_TRUE(traj) << traj.error();
-    if (!traj) return 0.0;
-    double slowest = 1e9;
-    farthest = 0;
-    for (int k = 0; k <= 4000; ++k) {
-      const TrajectoryState st = traj->at(traj->duration() * k / 4000);
-      const Vec2 p = st.pose.position();
-      // Off the polyline: the distance to its nearest segment.
-      double off = 1e9;
-      for (std::size_t i = 0; i + 1 < all.size(); ++i) {
-        const Vec2 d = all[i + 1] - all[i];
-        const double u = std::clamp((p - all[i]).dot(d) / d.dot(d), 0.0, 1.0);
-        off = std::min(off, (p - (all[i] + d * u)).norm());
+  for (const std::string limits : {"", "limits: {jerk: 600}\n"}) {
+    const auto scene = parse_scene(R"(
+workspace: {xmin: -3000, xmax: 3000, ymin: -3000, ymax: 3000}
+vehicle_radius: 275
+obstacles: []
+start: {x: -2000, y: 0}
+goal: {x: 2000, y: 0}
+)" + limits);
+    ASSERT_TRUE(scene) << scene.error();
+    auto slowest_on_the_bend = [&](double radius, double& farthest) {
+      TrajectoryRequest req{
+          scene->start, {all.begin() + 1, all.end() - 1}, scene->goal, scene->limits};
+      req.blend_radius = radius;
+      req.blend_tolerance = scene->blend_tolerance;
+      auto traj = plan_trajectory(req);
+      EXPECT_TRUE(traj) << traj.error();
+      if (!traj) return 0.0;
+      double slowest = 1e9;
+      farthest = 0;
+      for (int k = 0; k <= 4000; ++k) {
+        const TrajectoryState st = traj->at(traj->duration() * k / 4000);
+        const Vec2 p = st.pose.position();
+        // Off the polyline: the distance to its nearest segment.
+        double off = 1e9;
+        for (std::size_t i = 0; i + 1 < all.size(); ++i) {
+          const Vec2 d = all[i + 1] - all[i];
+          const double u = std::clamp((p - all[i]).dot(d) / d.dot(d), 0.0, 1.0);
+          off = std::min(off, (p - (all[i] + d * u)).norm());
+        }
+        farthest = std::max(farthest, off);
+        if (p.y > 300.0) slowest = std::min(slowest, st.velocity.linear().norm());
       }
-      farthest = std::max(farthest, off);
-      if (p.y > 300.0) slowest = std::min(slowest, st.velocity.linear().norm());
+      return slowest;
+    };
+    double off_default = 0, off_100 = 0;
+    const double fast = slowest_on_the_bend(scene->blend_radius, off_default);
+    const double slow = slowest_on_the_bend(100.0, off_100);
+    EXPECT_LT(slow, 1.01 * std::sqrt(scene->limits.a * 100.0)) << limits;
+    if (scene->limits.jerk > 0) {
+      EXPECT_GT(fast, 2.0 * slow) << limits;
+    } else {
+      EXPECT_GT(fast, 0.99 * scene->limits.v);
     }
-    return slowest;
-  };
-  double off_default = 0, off_100 = 0;
-  EXPECT_GT(slowest_on_the_bend(scene->blend_radius, off_default), 0.99 * scene->limits.v);
-  EXPECT_LT(slowest_on_the_bend(100.0, off_100), 1.01 * std::sqrt(scene->limits.a * 100.0));
-  EXPECT_LE(off_default, scene->blend_tolerance + 1e-6);
+    EXPECT_LE(off_default, scene->blend_tolerance + 1e-6) << limits;
+  }
 }
 
 TEST(Scene, ExplicitZeroMarginStaysAllowed) {

@@ -26,15 +26,13 @@ namespace mecanum {
 /// must hold twice that error, 4 x 13.04 = 52.2, rounded up to 60.
 inline constexpr double kDefaultSafetyMargin = 60.0;
 
-/// Blend radius (mm) when a scene has no `blend_radius` key: the one a blend arc is run
-/// through at full speed, v^2 / a (its centripetal acceleration at limits.v is limits.a),
-/// and at least 100. Smaller radii cap the speed at sqrt(a R): a detour round detected
-/// obstacles is a polyline of many gentle corners, and with 100 mm each one held the vehicle
-/// at 122 mm/s (docs/trajectory.md "Blends"). The tolerance still bounds how far a blend
-/// leaves its corner, so a larger radius only widens the gentle corners. At most a
-/// kilometre (finite for any valid limits; no corner is that far from its neighbours).
+/// Blend radius (mm) when a scene has no `blend_radius` key: the one a blend is run
+/// through at full speed, v^2 / a (twice that with a jerk limit: clothoid pairs), between
+/// 100 mm and a kilometre (finite for any valid limits). Why and what it changed:
+/// docs/trajectory.md "Via points".
 inline double full_speed_blend_radius(const Limits& limits) {
-  return std::clamp(limits.v / limits.a * limits.v, 100.0, 1e6);
+  const double arc = limits.v / limits.a * limits.v;
+  return std::clamp(limits.jerk > 0 ? 2.0 * arc : arc, 100.0, 1e6);
 }
 
 /// What a scene may cost, checked before the work (docs/scene-format.md,
