@@ -489,6 +489,8 @@ class MissionEngine {
   [[nodiscard]] std::vector<Obstacle> current_detected(Vec2 vehicle) const;
   /// mm the planner keeps around a detected point now (DetectedObstacleConfig).
   [[nodiscard]] double detected_point_radius() const;
+  /// A sensor has failed (SonarView::failed: not one still to report after start-up).
+  [[nodiscard]] bool a_sensor_has_failed() const;
   /// The movers out of view lately (near surface and far side), for the at-rest hold.
   [[nodiscard]] std::vector<safety::Track> out_of_view_bodies() const;
   std::optional<safety::ObstacleLayer> layer_;

@@ -187,9 +187,12 @@ std::vector<Obstacle> MissionEngine::current_detected(Vec2 vehicle) const {
 double MissionEngine::detected_point_radius() const {
   // A sensor that failed (not one still to report after start-up): the turned cones'
   // arcs are wide already (DetectedObstacleConfig::degraded_point_radius).
-  const bool failed = layer_ && std::any_of(layer_->views().begin(), layer_->views().end(),
-                                            [](const safety::SonarView& v) { return v.failed(); });
-  return failed ? cfg_.detected.degraded_point_radius : cfg_.detected.point_radius;
+  return a_sensor_has_failed() ? cfg_.detected.degraded_point_radius : cfg_.detected.point_radius;
+}
+
+bool MissionEngine::a_sensor_has_failed() const {
+  return layer_ && std::any_of(layer_->views().begin(), layer_->views().end(),
+                               [](const safety::SonarView& v) { return v.failed(); });
 }
 
 std::vector<safety::Track> MissionEngine::out_of_view_bodies() const {
@@ -509,9 +512,7 @@ void MissionEngine::turn_towards_a_seeing_sonar(const Trajectory& traj, double t
   if (!layer_ || !sonar_reports_ || !hs.enabled || !hs.follow_dead_sensors) return;
   // Only for a sensor that failed: one not heard from yet (a mission right after start-up)
   // is expected within a cycle, and the fields hold the vehicle until it is.
-  if (std::none_of(layer_->views().begin(), layer_->views().end(),
-                   [](const safety::SonarView& v) { return v.failed(); }))
-    return;
+  if (!a_sensor_has_failed()) return;
   start = std::max(start, turn_.end());  // a turn under way: the plan starts once it settled
   const std::string blind = needs_a_blind_sonar(traj, start, turn_);
   if (blind.empty()) return;
