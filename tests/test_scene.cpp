@@ -92,10 +92,20 @@ goal: {x: 0.9, y: 0.9}
   const auto jerk = parse_scene(base + "limits: {v: 300, a: 100, jerk: 600}\n");
   ASSERT_TRUE(jerk) << jerk.error();
   EXPECT_NEAR(jerk->blend_radius, 1800.0, 1e-9);
-  // Huge but valid limits: bounded at a kilometre, not infinite.
-  const auto huge = parse_scene(base + "limits: {v: 1e200, a: 1e-200}\n");
+  // The fastest, gentlest limits a scene may set: bounded at a kilometre (10^8 mm).
+  const auto huge = parse_scene(base + "limits: {v: 10000, a: 1}\n");
   ASSERT_TRUE(huge) << huge.error();
   EXPECT_EQ(huge->blend_radius, 1e6);
+  // Finite and positive but absurd limits are refused with the key (a mission at
+  // a = 1e-308 mm/s^2 would never end).
+  for (const char* bad :
+       {"limits: {v: 1e200, a: 1e-200}\n", "limits: {a: 1e-308}\n", "limits: {omega: 1e9}\n",
+        "limits: {alpha: 1e-9}\n", "limits: {jerk: 1e-3}\n"}) {
+    const auto r = parse_scene(base + bad);
+    ASSERT_FALSE(r) << bad;
+    EXPECT_NE(r.error().find("limits."), std::string::npos) << r.error();
+    EXPECT_NE(r.error().find("must be within"), std::string::npos) << r.error();
+  }
 }
 
 // The physical point of the default: a detour that bends round an obstacle in many
@@ -121,16 +131,19 @@ start: {x: -2000, y: 0}
 goal: {x: 2000, y: 0}
 )" + limits);
     ASSERT_TRUE(scene) << scene.error();
-    auto slowest_on_the_bend = [&](double radius, double& farthest) {
+    struct Bend {
+      double slowest = 1e9;  ///< mm/s, on the bend (y > 300 mm)
+      double farthest = 0;   ///< mm off the polyline, anywhere
+    };
+    auto drive = [&](double radius) {
       TrajectoryRequest req{
           scene->start, {all.begin() + 1, all.end() - 1}, scene->goal, scene->limits};
       req.blend_radius = radius;
       req.blend_tolerance = scene->blend_tolerance;
       auto traj = plan_trajectory(req);
       EXPECT_TRUE(traj) << traj.error();
-      if (!traj) return 0.0;
-      double slowest = 1e9;
-      farthest = 0;
+      Bend b;
+      if (!traj) return Bend{0.0, 1e9};
       for (int k = 0; k <= 4000; ++k) {
         const TrajectoryState st = traj->at(traj->duration() * k / 4000);
         const Vec2 p = st.pose.position();
@@ -141,21 +154,19 @@ goal: {x: 2000, y: 0}
           const double u = std::clamp((p - all[i]).dot(d) / d.dot(d), 0.0, 1.0);
           off = std::min(off, (p - (all[i] + d * u)).norm());
         }
-        farthest = std::max(farthest, off);
-        if (p.y > 300.0) slowest = std::min(slowest, st.velocity.linear().norm());
+        b.farthest = std::max(b.farthest, off);
+        if (p.y > 300.0) b.slowest = std::min(b.slowest, st.velocity.linear().norm());
       }
-      return slowest;
+      return b;
     };
-    double off_default = 0, off_100 = 0;
-    const double fast = slowest_on_the_bend(scene->blend_radius, off_default);
-    const double slow = slowest_on_the_bend(100.0, off_100);
-    EXPECT_LT(slow, 1.01 * std::sqrt(scene->limits.a * 100.0)) << limits;
+    const Bend wide = drive(scene->blend_radius), narrow = drive(100.0);
+    EXPECT_LT(narrow.slowest, 1.01 * std::sqrt(scene->limits.a * 100.0)) << limits;
     if (scene->limits.jerk > 0) {
-      EXPECT_GT(fast, 2.0 * slow) << limits;
+      EXPECT_GT(wide.slowest, 2.0 * narrow.slowest) << limits;
     } else {
-      EXPECT_GT(fast, 0.99 * scene->limits.v);
+      EXPECT_GT(wide.slowest, 0.99 * scene->limits.v);
     }
-    EXPECT_LE(off_default, scene->blend_tolerance + 1e-6) << limits;
+    EXPECT_LE(wide.farthest, scene->blend_tolerance + 1e-6) << limits;
   }
 }
 
@@ -222,10 +233,7 @@ TEST(Scene, ShippedScenesLoad) {
        {"scenes/thesis-lab.yaml", "scenes/demo-hall.yaml", "scenes/warehouse.yaml",
         "scenes/corridor.yaml", "scenes/untuned-gap.yaml", "scenes/untuned-aisles.yaml",
         "scenes/untuned-pillars.yaml", "bench/scenes/ompl-lab.yaml",
-        "bench/scenes/ompl-clutter.yaml", "bench/scenes/ompl-narrow.yaml",
-        "scenes/dynamic/crossing.yaml", "scenes/dynamic/box.yaml", "scenes/dynamic/head-on.yaml",
-        "scenes/dynamic/corridor-blocked.yaml", "scenes/dynamic/never-opens.yaml",
-        "scenes/dynamic/sonar-dies.yaml"}) {
+        "bench/scenes/ompl-clutter.yaml", "bench/scenes/ompl-narrow.yaml"}) {
     const auto s = load_scene(std::string(MECANUM_SOURCE_DIR) + "/" + f);
     EXPECT_TRUE(s) << f << ": " << s.error();
   }

@@ -303,6 +303,19 @@ Scene parse(const YAML::Node& root) {
     s.limits.alpha = optional_number(lim, "limits", "alpha", s.limits.alpha);
     s.limits.jerk = optional_number(lim, "limits", "jerk", s.limits.jerk);
     if (const std::string e = s.limits.validate(); !e.empty()) fail("limits", e);
+    // Bounded to what a vehicle of this kind can mean (docs/scene-format.md): valid but
+    // absurd limits made missions that never end (a = 1e-308 mm/s^2: a simulated run went
+    // on for days of its clock and gigabytes of log).
+    auto within = [&](const char* key, double x, double lo, double hi) {
+      if (x < lo || x > hi)
+        fail(std::string("limits.") + key,
+             fmt::format("must be within [{}, {}] (got {})", lo, hi, x));
+    };
+    within("v", s.limits.v, 1.0, kMaxLimits.v);
+    within("a", s.limits.a, 1.0, kMaxLimits.a);
+    within("omega", s.limits.omega, 0.01, kMaxLimits.omega);
+    within("alpha", s.limits.alpha, 0.01, kMaxLimits.alpha);
+    if (s.limits.jerk > 0) within("jerk", s.limits.jerk, 1.0, kMaxLimits.jerk);
   }
   // After the limits: the default is the radius run at their full speed.
   s.blend_radius = optional_number(root, "", "blend_radius", full_speed_blend_radius(s.limits));

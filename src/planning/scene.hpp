@@ -26,6 +26,11 @@ namespace mecanum {
 /// must hold twice that error, 4 x 13.04 = 52.2, rounded up to 60.
 inline constexpr double kDefaultSafetyMargin = 60.0;
 
+/// The largest limits a scene may set (the smallest: 1 mm/s, 1 mm/s^2, 0.01 rad/s,
+/// 0.01 rad/s^2, 1 mm/s^3): far beyond the kit (0.6 m/s wheels), and within them a mission
+/// across any workspace ends in bounded time (docs/scene-format.md).
+inline constexpr Limits kMaxLimits{10000.0, 100000.0, 100.0, 1000.0, 1e7};
+
 /// Blend radius (mm) when a scene has no `blend_radius` key: the one a blend is run
 /// through at full speed, v^2 / a (twice that with a jerk limit: clothoid pairs), between
 /// 100 mm and a kilometre (finite for any valid limits). Why and what it changed:
