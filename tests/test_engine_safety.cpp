@@ -719,6 +719,20 @@ TEST(EngineSafety, AMoverSeenMovingOnlyBrieflyIsStillRememberedOutOfView) {
                  });
 }
 
+// A box put down square on the way while the front sensor is dead (the rear one looks
+// ahead): both ways round it are equally long, and each replan (its picture grows as the
+// cones see more of it) took the shorter of the moment, so the vehicle swerved one way,
+// then braked and swerved the other (seed 45: left at 13 s, right from 17 s, 4 s lost).
+// The exact planner charges a first segment against the current motion the way lost
+// reversing it (PlannerOptions::charge_start_motion): the detour keeps its side. Seeds
+// 1-64 late by the scene's bound: 19 without, 16 with (33, 45, 48 closed).
+TEST(EngineSafety, ADetourKeepsItsSideWhileThePictureOfTheBoxGrows) {
+  closes_the_gap(
+      load_source_scene("scenes/dynamic/sonar-dies.yaml"), {33, 45, 48},
+      [](service::EngineConfig& cfg, bool on) { cfg.planner.charge_start_motion = on; },
+      Gap{true, 0.0});
+}
+
 TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
   namespace fs = std::filesystem;
   // No way exists in these (by construction of the scene): the names say so

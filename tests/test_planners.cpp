@@ -249,3 +249,50 @@ TEST(Visibility, BenchmarkScenesReachTheBruteForceOptimum) {
     expect_valid_path(sc, r, name);
   }
 }
+
+// A plan from a moving state round an obstacle square on the way: of two equally long
+// detours the one on the side the vehicle already moves to; the other costs braking the
+// part of the motion against it and regaining it (2 |v| (-v.d) / a mm for the first
+// direction d: 533 mm at 200 mm/s and 150 mm/s^2 straight against it). A much shorter way still
+// wins, and the length reported is the path's, not the charge.
+TEST(Visibility, AFirstSegmentAgainstTheStartsMotionIsChargedWhatReversingItCosts) {
+  Scene s;
+  s.workspace = {-2500, 2500, -1500, 1500};
+  s.vehicle_radius = 275;
+  s.safety_margin = 0;
+  s.obstacles.emplace_back(PolygonObstacle{{{500, -200}, {900, -200}, {900, 200}, {500, 200}}});
+  s.start = {-300, 0, 0};
+  s.goal = {2200, 0, 0};
+  const ConfigurationSpace cs(s);
+  const Vec2 start = s.start.position(), goal = s.goal.position();
+  PlannerOptions o = budget("visibility", 1);
+  auto side = [](const PlanResult& r) { return r.path.at(1).y > 0 ? 1 : -1; };
+  for (const double vy : {200.0, -200.0}) {
+    PlanningProblem pb{&cs, start, goal};
+    pb.start_velocity = {0, vy};  // sideways: d.v = 102 mm/s either way, 272 mm
+    pb.start_acceleration = 150;
+    const PlanResult r = plan(pb, o);
+    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_EQ(side(r), vy > 0 ? 1 : -1) << vy;
+    expect_valid_path(s, r, "moving");
+    // The optimum of the side taken: the geometry's (the obstacle is symmetric).
+    const PlanResult plain = plan({&cs, start, goal}, o);
+    EXPECT_NEAR(r.optimal_length, plain.optimal_length, 1e-6) << vy;
+    EXPECT_LE(r.length, r.optimal_length * 1.001 + 0.1);
+    // Off: the length alone, the same path whichever way it moves.
+    PlannerOptions off = o;
+    off.charge_start_motion = false;
+    EXPECT_EQ(plan(pb, off).path, plain.path) << vy;
+  }
+  // The obstacle reaching far to the left: going right is 1.7 m shorter, far more than
+  // reversing a leftward motion costs.
+  Scene far = s;
+  far.obstacles = {PolygonObstacle{{{500, -200}, {900, -200}, {900, 1200}, {500, 1200}}}};
+  const ConfigurationSpace fcs(far);
+  PlanningProblem pb{&fcs, start, goal};
+  pb.start_velocity = {0, 200};
+  pb.start_acceleration = 150;
+  const PlanResult r = plan(pb, o);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(side(r), -1);
+}

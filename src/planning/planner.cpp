@@ -191,18 +191,20 @@ namespace {
 
 /// The exact planner at margin m: a path, or false (blocked, or start or goal
 /// within the margin, or out of time).
-bool exact_at(VisibilityPlanner& vis, const ConfigurationSpace& base, double m, Vec2 start,
-              Vec2 goal, const PlannerOptions& o, const TerminationCondition& stop, PlanResult& r) {
-  const ConfigurationSpace cs = base.with_margin(m);
+bool exact_at(VisibilityPlanner& vis, const PlanningProblem& pb, double m, const PlannerOptions& o,
+              const TerminationCondition& stop, PlanResult& r) {
+  const ConfigurationSpace cs = pb.space->with_margin(m);
   r = PlanResult{};
   r.planner = "visibility";
-  if (!cs.point_free(start) || !cs.point_free(goal)) return false;
-  if (cs.segment_free(start, goal)) {
-    r.path = {start, goal};
+  if (!cs.point_free(pb.start) || !cs.point_free(pb.goal)) return false;
+  if (cs.segment_free(pb.start, pb.goal)) {
+    r.path = {pb.start, pb.goal};
     r.status = PlanStatus::kOk;
     return true;
   }
-  vis.solve({&cs, start, goal}, o, stop, r);
+  PlanningProblem at_m = pb;
+  at_m.space = &cs;
+  vis.solve(at_m, o, stop, r);
   return r.ok();
 }
 
@@ -235,7 +237,7 @@ void PlanContext::Impl::reduce_margin(const PlanningProblem& pb, const PlannerOp
   vo.keep_tree = false;
   vo.max_time = std::max(1e-3, left());
   PlanResult best, r;
-  if (!exact_at(visibility, cs, 0.0, pb.start, pb.goal, vo, stop, best)) {
+  if (!exact_at(visibility, pb, 0.0, vo, stop, best)) {
     out.status = PlanStatus::kNoPath;
     out.message = "no path, even without the safety margin: " +
                   (best.message.empty() ? out.message : best.message);
@@ -246,7 +248,7 @@ void PlanContext::Impl::reduce_margin(const PlanningProblem& pb, const PlannerOp
   // Unless the exact planner itself just failed with the full margin: did a
   // sampling planner only run out of budget?
   const bool exact_failed = o.planner == "visibility" && out.status == PlanStatus::kNoPath;
-  if (!exact_failed && exact_at(visibility, cs, cs.margin(), pb.start, pb.goal, vo, stop, r)) {
+  if (!exact_failed && exact_at(visibility, pb, cs.margin(), vo, stop, r)) {
     // The requested sampling planner ran out of budget, but the margin fits.
     const std::string why = out.message;
     out = std::move(r);
@@ -261,7 +263,7 @@ void PlanContext::Impl::reduce_margin(const PlanningProblem& pb, const PlannerOp
   for (int k = 0; k < 20 && hi - lo > 0.01 && left() > 0 && !stop(); ++k) {
     const double mid = 0.5 * (lo + hi);
     vo.max_time = std::max(1e-3, left());
-    if (exact_at(visibility, cs, mid, pb.start, pb.goal, vo, stop, r)) {
+    if (exact_at(visibility, pb, mid, vo, stop, r)) {
       lo = mid;
       best = std::move(r);
     } else {

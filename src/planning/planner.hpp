@@ -25,6 +25,15 @@ namespace mecanum {
 struct PlanningProblem {
   const ConfigurationSpace* space = nullptr;
   Vec2 start, goal;
+  /// mm/s: the vehicle's velocity at `start` (a plan from a moving state), and
+  /// mm/s^2 the acceleration that changes it (0: none). The exact planner then
+  /// charges a path whose first segment goes against that motion the way lost to
+  /// brake the opposing part and regain it (2 |v| (-v.d) / a mm for a first
+  /// direction d), so that a replan does not flip between two nearly equal
+  /// detours round an obstacle each time its picture changes (docs/planning.md).
+  /// The sampling planners ignore it.
+  Vec2 start_velocity{};
+  double start_acceleration = 0.0;
 };
 
 /// mm: least clearance a path must leave to be driven. The largest tracking
@@ -56,6 +65,9 @@ struct PlannerOptions {
   /// Random shortcut attempts after the greedy pass.
   std::size_t smoothing_iterations = 24;
   bool keep_tree = false;  ///< return the tree's edges (for plots)
+  /// The exact planner charges a first segment against the start's motion
+  /// (PlanningProblem::start_velocity); off: length alone (to compare).
+  bool charge_start_motion = true;
   /// When the space's margin leaves no path (or start or goal lie within it):
   /// find the largest margin that does (exact visibility planner) and centre
   /// the path where the passage is narrow (planning/centring.hpp).

@@ -166,6 +166,17 @@ void VisibilityPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
   const auto later = std::greater<>{};
   dist[0] = 0;
   heap.emplace_back(0.0, 0);
+  // A first segment against the start's motion: the way lost braking the opposing
+  // part of the velocity and regaining it (PlanningProblem::start_velocity).
+  const double speed = pb.start_velocity.norm();
+  auto start_cost = [&](const Edge& e) {
+    if (!o.charge_start_motion || !(speed > 0) || !(pb.start_acceleration > 0)) return 0.0;
+    const Vec2 d = nodes[static_cast<std::size_t>(e.to)].p - pb.start;
+    const double len = d.norm();
+    if (!(len > 0)) return 0.0;
+    const double against = std::max(0.0, -pb.start_velocity.dot(d) / len);
+    return 2.0 * speed * against / pb.start_acceleration;
+  };
   while (!heap.empty()) {
     std::pop_heap(heap.begin(), heap.end(), later);
     const auto [d, u] = heap.back();
@@ -176,7 +187,7 @@ void VisibilityPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
     for (std::size_t k = first[static_cast<std::size_t>(u)];
          k < first[static_cast<std::size_t>(u) + 1]; ++k) {
       const Edge& e = csr_[k];
-      const double nd = d + e.length;
+      const double nd = d + e.length + (u == 0 ? start_cost(e) : 0.0);
       if (nd < dist[static_cast<std::size_t>(e.to)]) {
         dist[static_cast<std::size_t>(e.to)] = nd;
         prev_edge[static_cast<std::size_t>(e.to)] = static_cast<int>(k);
@@ -203,8 +214,10 @@ void VisibilityPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
        v = csr_[static_cast<std::size_t>(prev_edge[static_cast<std::size_t>(v)])].from)
     chain.push_back(prev_edge[static_cast<std::size_t>(v)]);
   out.path.push_back(pb.start);
+  double length = 0.0;  // dist[1] less a first segment's charge
   for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
     const Edge& e = csr_[static_cast<std::size_t>(*it)];
+    length += e.length;
     const Node& u = nodes[static_cast<std::size_t>(e.from)];
     const Node& v = nodes[static_cast<std::size_t>(e.to)];
     if (e.arc_disc < 0) {
@@ -217,7 +230,7 @@ void VisibilityPlanner::solve(const PlanningProblem& pb, const PlannerOptions& o
     if (std::abs(sweep) >= kTwoPi) sweep = 0;
     arc_polyline(disc, u.angle, sweep, out.path);
   }
-  out.optimal_length = dist[1];
+  out.optimal_length = length;
   out.status = PlanStatus::kOk;
 }
 

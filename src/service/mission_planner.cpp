@@ -68,7 +68,12 @@ PlanOutcome MissionPlanner::operator()(const PlanJob& job, const TerminationCond
   // A leg's speed cap holds on every polyline segment the planner made of it.
   std::vector<double> segment_speed;
   for (std::size_t i = 0; i + 1 < stops.size(); ++i) {
-    const PlanResult leg = plan({space, stops[i], stops[i + 1]}, opts, until);
+    PlanningProblem problem{space, stops[i], stops[i + 1]};
+    if (i == 0) {  // from a moving state: a detour that keeps to its side (planner.hpp)
+      problem.start_velocity = job.from.velocity.linear();
+      problem.start_acceleration = scene->limits.a;
+    }
+    const PlanResult leg = plan(problem, opts, until);
     if (!leg.ok()) {
       const std::string to = i + 2 == stops.size() ? "the goal" : fmt::format("via[{}]", i);
       out.message = fmt::format("no path to {}: {}", to, leg.message);
