@@ -682,10 +682,13 @@ TEST(EngineSafety, AnObstacleOutOfEveryConeIsStillPlannedAround) {
 // Its fastest range rate (299 mm/s against its 200) extrapolated it past the vehicle
 // 3 s early: seeds 8 and 14 started into it (lockstep 1-16: 3 of 16 collided; with
 // the far side also at half that speed, 1 of 16, EngineConfig::out_of_view_slow_share;
-// since the turn back's feed-forward fix seed 14 alone, 1-64: 3 and 2 of 64).
+// since the turn back's feed-forward fix seed 14 alone, 1-64: 3 and 2 of 64). Since the
+// heading's turn is time-optimal (make_turn) the encounters come elsewhere: 1-64 13 of 64
+// without, 3 with (32, 55, 59: run over at rest in the trolley's line, then resumed while
+// it still overlapped; docs/safety.md "Known gaps").
 TEST(EngineSafety, AMoverOutOfViewHoldsTheVehicleUntilASlowerBodyHasPassed) {
   closes_the_gap(
-      load_source_scene("tests/scenes/trolley-head-on-front-sensor-dead.yaml"), {8, 14},
+      load_source_scene("tests/scenes/trolley-head-on-front-sensor-dead.yaml"), {4, 15, 35},
       [](service::EngineConfig& cfg, bool on) { cfg.out_of_view_slow_share = on ? 0.5 : 0.0; });
 }
 
@@ -722,13 +725,13 @@ TEST(EngineSafety, AMoverSeenMovingOnlyBrieflyIsStillRememberedOutOfView) {
 // A box put down square on the way while the front sensor is dead (the rear one looks
 // ahead): both ways round it are equally long, and each replan (its picture grows as the
 // cones see more of it) took the shorter of the moment, so the vehicle swerved one way,
-// then braked and swerved the other (seed 45: left at 13 s, right from 17 s, 4 s lost).
-// The exact planner charges a first segment against the current motion the way lost
-// reversing it (PlannerOptions::charge_start_motion): the detour keeps its side. Seeds
-// 1-64 late by the scene's bound: 19 without, 16 with (33, 45, 48 closed).
+// then braked and swerved the other (seed 12: left at 12 s, right at 15 s, left again from
+// 17 s, 4 s lost). The exact planner charges a first segment against the current motion
+// the way lost reversing it (PlannerOptions::charge_start_motion): the detour keeps its
+// side. Seeds 1-64 late by the scene's bound: 9 without, 5 with (12, 36, 40, 52 closed).
 TEST(EngineSafety, ADetourKeepsItsSideWhileThePictureOfTheBoxGrows) {
   closes_the_gap(
-      load_source_scene("scenes/dynamic/sonar-dies.yaml"), {33, 45, 48},
+      load_source_scene("tests/scenes/dynamic-holdout/front-dies-box.yaml"), {12, 40, 52},
       [](service::EngineConfig& cfg, bool on) { cfg.planner.charge_start_motion = on; },
       Gap{true, 0.0});
 }
@@ -750,11 +753,6 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
   // of the standing box seen at short range keep stopping it: out of the time bound.
   const std::set<std::string> known_gaps = {"dynamic-crossing-slow", "dynamic-side-diagonal",
                                             "dynamic-box-late"};
-  // Reached without contact, the time bound printed, not asserted: the front sensor dies, the
-  // heading turns to drive on with the rear one looking ahead (and back at the goal), and the
-  // box put down later is met with the turned cones: 31.9-38.0 s against a bound of 35.0-37.6
-  // (2 of seeds 1-8 over; 10 of 1-64).
-  const std::set<std::string> slow = {"dynamic-sonar-dies"};
   std::vector<fs::path> files;
   // MECANUM_DYNAMIC_DIR=<dir>: the scenes of another directory (a local sweep of scenes
   // not shipped; every outcome is judged as for the shipped ones).
@@ -841,7 +839,7 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
         EXPECT_TRUE(reached) << ctx;
         // Replanning has a wall-clock deadline (50 ms): under the sanitizers' slowdown
         // plans come later and detours grow, so the time bound is judged in release only.
-        if (!kSanitized && !slow.contains(scene.name)) {
+        if (!kSanitized) {
           EXPECT_TRUE(r.in_time()) << ctx;
         }
       }

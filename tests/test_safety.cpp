@@ -1,5 +1,6 @@
 // The safety library alone: the obstacle layer, the fields and the detected
 // obstacles, with hand-made readings whose geometry is known.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,6 +8,7 @@
 #include <numbers>
 
 #include "core/angle.hpp"
+#include "kinematics/mecanum.hpp"
 #include "safety/detected_obstacles.hpp"
 #include "safety/heading_sweep.hpp"
 #include "safety/obstacle_layer.hpp"
@@ -646,8 +648,9 @@ TEST(HeadingSweep, ATurnedHeadingTurnsTheConesAndNeverSwingsTravelIntoADeadSecto
     TrajectoryState ref;
     ref.velocity = {200, 0, 0};
     for (double t = 0; t < cfg.period; t += 0.01) {
-      const double psi =
-          sweep_heading(cfg, ref, t, 3.0, 2.5, {}, {shape, shape, 0.0}, {turn, turn, 0.0}).pose.phi;
+      const double psi = sweep_heading(cfg, ref, t, 3.0, 2.5, {}, {shape, shape, 0.0},
+                                       HeadingTurn{turn, turn, 0.0, {}})
+                             .pose.phi;
       if (!responsible_sonar(views, -psi)->sees()) return false;
     }
     return true;
@@ -678,53 +681,96 @@ TEST(HeadingSweep, ATurnedHeadingTurnsTheConesAndNeverSwingsTravelIntoADeadSecto
   EXPECT_TRUE(travel_seen(left, choose_sweep(cfg, left, 3.0, 2.5), 0.0));
 }
 
-TEST(HeadingSweep, ATurnOfTheHeadingBlendsInAtRestWithinTheRotationLimits) {
+// A turn on the spot: every wheel runs at omega (half base + half span) = 300 omega mm/s
+// on the kit, so 600 mm/s leave 2 rad/s, and 90 % of them (what plans from rest may ask)
+// 1.8 - below the shipped scenes' 3 rad/s. The jerk is the scene's rotation jerk.
+TEST(HeadingSweep, ATurnRunsAtTheSceneRotationLimitsAndWhatTheWheelsGiveOnTheSpot) {
+  const MecanumConfig kit = MecanumConfig::nexus_vendor();
+  Limits scene;  // 3 rad/s, 2.5 rad/s^2, no jerk
+  AxisLimits lim = turn_limits(scene, kit, 0.9);
+  EXPECT_NEAR(lim.v, 0.9 * 600.0 / 300.0, 1e-9);
+  EXPECT_EQ(lim.a, 2.5);
+  EXPECT_EQ(lim.j, 0.0);
+  scene.omega = 1.0;
+  EXPECT_EQ(turn_limits(scene, kit, 0.9).v, 1.0);
+  scene.jerk = 600.0;  // the same ramp time as the translation's: alpha jerk / a
+  EXPECT_NEAR(turn_limits(scene, kit, 0.9).j, 2.5 * 600.0 / 150.0, 1e-9);
+  MecanumConfig wide = kit;
+  wide.half_base = wide.half_span = 300.0;  // twice the lever: half the rate
+  scene = Limits{};
+  EXPECT_NEAR(turn_limits(scene, wide, 0.9).v, 0.9 * 600.0 / 600.0, 1e-9);
+}
+
+TEST(HeadingSweep, ATurnOfTheHeadingAtRestIsTimeOptimalWithinItsLimits) {
   const HeadingSweepConfig cfg;
-  const double pi = std::numbers::pi, T = cfg.change_time;
-  const HeadingTurn turn{0.0, pi, 10.0};
+  const double pi = std::numbers::pi;
+  // The kit's turn limits at the shipped scene limits: 1.8 rad/s, 2.5 rad/s^2, no jerk.
+  // A trapezoid: pi / 1.8 + 1.8 / 2.5 = 2.47 s (the smootherstep of before took 3 s).
+  const AxisLimits lim{1.8, 2.5, 0.0};
+  const HeadingTurn turn = make_turn(0.0, pi, 10.0, lim);
+  const double T = pi / 1.8 + 1.8 / 2.5;
+  EXPECT_NEAR(turn.duration(), T, 1e-9);
   TrajectoryState rest;  // at rest: no swing, but the turn
   rest.pose = {100, 200, 0.3};
   EXPECT_EQ(sweep_heading(cfg, rest, 9.0, 3.0, 2.5, {}, {}, turn).pose.phi, 0.3);
-  EXPECT_NEAR(sweep_heading(cfg, rest, 10.0 + T, 3.0, 2.5, {}, {}, turn).pose.phi, 0.3 + pi, 1e-12);
+  EXPECT_NEAR(sweep_heading(cfg, rest, 10.0 + T, 3.0, 2.5, {}, {}, turn).pose.phi, 0.3 + pi, 1e-9);
   EXPECT_NEAR(sweep_heading(cfg, rest, 10.0 + 0.5 * T, 3.0, 2.5, {}, {}, turn).pose.phi,
-              0.3 + 0.5 * pi, 1e-12);
+              0.3 + 0.5 * pi, 1e-9);
   const double h = 1e-5;
+  double peak = 0;
   for (double t = 9.5; t < 10.0 + T + 0.5; t += 0.01) {
     const TrajectoryState s = sweep_heading(cfg, rest, t, 3.0, 2.5, {}, {}, turn);
     const TrajectoryState n = sweep_heading(cfg, rest, t + h, 3.0, 2.5, {}, {}, turn);
     EXPECT_EQ(s.pose.position(), rest.pose.position());
+    // The rate is continuous and the heading's derivative; the acceleration steps (a
+    // trapezoid, as the scene's rotation without a jerk limit).
     EXPECT_NEAR(s.velocity.omega, (n.pose.phi - s.pose.phi) / h, 1e-3) << t;
-    EXPECT_NEAR(s.acceleration.omega, (n.velocity.omega - s.velocity.omega) / h, 1e-2) << t;
-    // Smootherstep's steepest: 1.875 / T and 5.77 / T^2 times the move.
-    EXPECT_LE(std::abs(s.velocity.omega), 1.875 * pi / T + 1e-9) << t;
-    EXPECT_LE(std::abs(s.acceleration.omega), 5.774 * pi / (T * T)) << t;
-    EXPECT_LE(std::abs(s.acceleration.omega), 2.5) << "within the shipped alpha_max";
+    EXPECT_LE(std::abs(s.velocity.omega), 1.8 + 1e-9) << t;
+    EXPECT_LE(std::abs(s.acceleration.omega), 2.5 + 1e-9) << t;
+    peak = std::max(peak, s.velocity.omega);
     const TurnState k = turn_at(turn, t);
     EXPECT_NEAR(k.angle, s.pose.phi - 0.3, 1e-12);
   }
+  EXPECT_NEAR(peak, 1.8, 1e-9);
+  // None: no motion, the turn's `to` at once.
+  EXPECT_EQ(make_turn(0.4, 0.4, 1.0, lim).duration(), 0.0);
+  EXPECT_EQ(turn_at(make_turn(0.4, 0.4, 1.0, lim), 5.0).angle, 0.4);
+  EXPECT_EQ(turn_at(HeadingTurn{}, 5.0).angle, 0.0);
 }
 
-TEST(HeadingSweep, ATurnTakesAsLongAsTheRotationLimitsNeed) {
-  const HeadingSweepConfig cfg;
+TEST(HeadingSweep, ATurnTakesAsLongAsTheRotationLimitsNeedAndNoLonger) {
   const double pi = std::numbers::pi;
-  // The shipped limits leave change_time; slow ones stretch it.
-  EXPECT_EQ(make_turn(cfg, 0.0, pi, 1.0, 3.0, 2.5).duration, cfg.change_time);
-  for (const auto& [omega_max, alpha_max] :
-       std::vector<std::pair<double, double>>{{1.0, 1.0}, {0.5, 3.0}, {3.0, 0.3}}) {
-    for (const double d : {pi, -0.5 * pi}) {
-      const HeadingTurn turn = make_turn(cfg, 0.2, 0.2 + d, 1.0, omega_max, alpha_max);
-      EXPECT_GE(turn.duration, cfg.change_time);
-      double omega = 0, alpha = 0;
-      for (double t = 0.5; t < turn.end() + 0.5; t += 0.001) {
+  for (const AxisLimits& lim : std::vector<AxisLimits>{
+           {1.0, 1.0, 0.0}, {0.5, 3.0, 0.0}, {3.0, 0.3, 0.0}, {1.8, 2.5, 10.0}, {1.0, 1.0, 2.0}}) {
+    for (const double d : {pi, -0.5 * pi, 0.05}) {
+      const HeadingTurn turn = make_turn(0.2, 0.2 + d, 1.0, lim);
+      double omega = 0, alpha = 0, jerk = 0, prev_accel = 0;
+      const double dt = 1e-3;
+      for (double t = 0.5; t < turn.end() + 0.5; t += dt) {
         const TurnState k = turn_at(turn, t);
         omega = std::max(omega, std::abs(k.rate));
         alpha = std::max(alpha, std::abs(k.accel));
+        if (lim.j > 0) jerk = std::max(jerk, std::abs(k.accel - prev_accel) / dt);
+        prev_accel = k.accel;
       }
-      EXPECT_NEAR(turn_at(turn, turn.end()).angle, 0.2 + d, 1e-12);
-      EXPECT_LE(omega, omega_max * (1 + 1e-9)) << omega_max << " " << d;
-      EXPECT_LE(alpha, alpha_max * (1 + 1e-3)) << alpha_max << " " << d;
-      // And no longer than the tighter limit needs.
-      EXPECT_TRUE(omega > 0.999 * omega_max || alpha > 0.998 * alpha_max) << omega << " " << alpha;
+      const std::string ctx = fmt::format("limits {} {} {}, turn {}", lim.v, lim.a, lim.j, d);
+      EXPECT_NEAR(turn_at(turn, turn.end()).angle, 0.2 + d, 1e-9) << ctx;
+      EXPECT_EQ(turn_at(turn, turn.end() + 1.0).rate, 0.0) << ctx;
+      EXPECT_LE(omega, lim.v * (1 + 1e-9)) << ctx;
+      EXPECT_LE(alpha, lim.a * (1 + 1e-9)) << ctx;
+      if (lim.j > 0) {
+        EXPECT_LE(jerk, lim.j * (1 + 1e-3)) << ctx;
+      } else {
+        // The trapezoid's (or triangle's) closed form, from the limits alone.
+        const double D = std::abs(d);
+        const double T =
+            D >= lim.v * lim.v / lim.a ? D / lim.v + lim.v / lim.a : 2.0 * std::sqrt(D / lim.a);
+        EXPECT_NEAR(turn.duration(), T, 1e-9) << ctx;
+      }
+      // No slower than it must: some limit is reached.
+      EXPECT_TRUE(omega > 0.999 * lim.v || alpha > 0.999 * lim.a ||
+                  (lim.j > 0 && jerk > 0.99 * lim.j))
+          << ctx;
     }
   }
 }

@@ -9,4 +9,5 @@ add_library(mecanum_safety STATIC
   detected_obstacles.cpp
   heading_sweep.cpp)
 target_include_directories(mecanum_safety PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(mecanum_safety PUBLIC mecanum_core mecanum_planning mecanum_trajectory PRIVATE fmt::fmt)
+target_link_libraries(mecanum_safety PUBLIC mecanum_core mecanum_kinematics mecanum_planning mecanum_trajectory
+                                     PRIVATE fmt::fmt)

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "core/angle.hpp"
+#include "trajectory/profile1d.hpp"
 
 namespace mecanum::safety {
 
@@ -79,19 +80,26 @@ std::optional<AttentionTarget> attention_offset(const HeadingSweepConfig& cfg,
                          side > 0 ? 1 : -1};
 }
 
-HeadingTurn make_turn(const HeadingSweepConfig& cfg, double from, double to, double since,
-                      double omega_max, double alpha_max) {
-  const double d = std::abs(to - from);
-  double T = cfg.change_time;
-  if (omega_max > 0) T = std::max(T, 1.875 * d / omega_max);
-  if (alpha_max > 0) T = std::max(T, std::sqrt(5.774 * d / alpha_max));
-  return {from, to, since, T};
+AxisLimits turn_limits(const Limits& scene, const MecanumConfig& wheels, double wheel_share) {
+  AxisLimits lim = scene.rotation();
+  // The rotation on the spot the wheels allow: the demand of a unit rate, scaled.
+  constexpr double kProbe = 1e3;  // rad/s: far above any limit, so the scale binds
+  const double spot = kProbe * saturation_scale(wheels, Twist2{0.0, 0.0, kProbe});
+  if (spot > 0) lim.v = std::min(lim.v, wheel_share * spot);
+  return lim;
+}
+
+HeadingTurn make_turn(double from, double to, double since, const AxisLimits& limits) {
+  HeadingTurn turn{from, to, since, {}};
+  if (to != from) turn.angle = rest_to_rest(to - from, limits);
+  return turn;
 }
 
 TurnState turn_at(const HeadingTurn& turn, double t) {
-  const Blend b = blend_at(t, turn.since, turn.duration);
-  const double d = turn.to - turn.from;
-  return {turn.from + b.b * d, b.db * d, b.ddb * d};
+  if (turn.angle.segments().empty()) return {t >= turn.since ? turn.to : turn.from, 0, 0};
+  if (!(t > turn.since)) return {turn.from, 0, 0};
+  const AxisState s = turn.angle.at(t - turn.since);
+  return {turn.from + s.p, s.v, s.a};
 }
 
 SweepShape choose_sweep(const HeadingSweepConfig& cfg, const std::vector<SonarView>& sonars,

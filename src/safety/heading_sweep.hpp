@@ -33,8 +33,11 @@
 #include <optional>
 #include <vector>
 
+#include "kinematics/mecanum.hpp"
 #include "safety/obstacle_layer.hpp"
 #include "safety/sonar.hpp"
+#include "trajectory/limits.hpp"
+#include "trajectory/motion_profile.hpp"
 #include "trajectory/trajectory.hpp"
 
 namespace mecanum::safety {
@@ -110,22 +113,29 @@ struct SweepSchedule {
 };
 
 /// A turn of the whole reference heading (rad off the planned one), at every
-/// speed and at rest, unlike the swing: from `from` to `to`, blended over
-/// `duration` from `since` (smootherstep; the engine starts a plan only once it
-/// has settled, so the vehicle turns at rest). The default: none.
+/// speed and at rest, unlike the swing: from `from` to `to`, starting at `since`
+/// (s, service clock), its angle moving as `angle` (0 to to - from; make_turn: the
+/// time-optimal rest-to-rest motion under the rotation limits). The engine starts a
+/// plan once the way it drives is seen, so the vehicle turns mostly at rest. The
+/// default: none.
 struct HeadingTurn {
   double from = 0, to = 0;
   double since = -1e300;
-  double duration = 3.0;  ///< s (make_turn: change_time, or what the rotation limits need)
-  [[nodiscard]] double end() const { return since + duration; }
+  MotionProfile angle;  ///< empty: none (from == to)
+  [[nodiscard]] double duration() const { return angle.duration(); }
+  [[nodiscard]] double end() const { return since + duration(); }
 };
 
-/// The turn from `from` to `to` starting at `since`, over change_time or, where the
-/// scene's rotation limits need longer, that long: smootherstep's steepest rate and
-/// acceleration are 1.875 |d| / T and 5.774 |d| / T^2 (a turn by pi at 1 rad/s^2 takes
-/// 4.3 s; in 3 s it reached 2 rad/s and 2 rad/s^2 against the scene's 1 and 1).
-[[nodiscard]] HeadingTurn make_turn(const HeadingSweepConfig& cfg, double from, double to,
-                                    double since, double omega_max, double alpha_max);
+/// The limits a turn of the heading runs at: the scene's rotation limits (jerk
+/// included: trapezoidal without), omega no higher than what the wheels
+/// (`wheels`' surface speed limit, `wheel_share` of it) give a rotation on the spot.
+[[nodiscard]] AxisLimits turn_limits(const Limits& scene, const MecanumConfig& wheels,
+                                     double wheel_share);
+
+/// The turn from `from` to `to` starting at `since`: the time-optimal rest-to-rest
+/// motion under `limits` (turn_limits; a turn by pi at the shipped limits and the kit's
+/// wheels takes 2.47 s, at omega = alpha = 1 rad/s(^2) 4.1 s).
+[[nodiscard]] HeadingTurn make_turn(double from, double to, double since, const AxisLimits& limits);
 
 /// Attention on a standing object beside the way (HeadingSweepConfig::attention): the
 /// heading held `offset` rad off the planned one (at full speed; scaled with the speed

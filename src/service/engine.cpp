@@ -297,9 +297,13 @@ TrajectoryState MissionEngine::swung(const TrajectoryState& ref, double t,
 }
 
 safety::HeadingTurn MissionEngine::turn_back(double t) const {
+  return turn_from_now(0.0, t);
+}
+
+safety::HeadingTurn MissionEngine::turn_from_now(double to, double t) const {
   const double now = turned(t);
-  return safety::make_turn(cfg_.heading_sweep, now, now + angle_diff(0.0, now), t,
-                           scene_.limits.omega, scene_.limits.alpha);
+  return safety::make_turn(now, now + angle_diff(to, now), t,
+                           safety::turn_limits(scene_.limits, cfg_.kinematics, kPlannedWheelShare));
 }
 
 double MissionEngine::turned(double t) const {

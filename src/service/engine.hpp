@@ -455,6 +455,9 @@ class MissionEngine {
   void turn_back_before_the_goal(double t);
   /// The turn from the heading's turn at t back to none, the short way.
   [[nodiscard]] safety::HeadingTurn turn_back(double t) const;
+  /// The turn from the heading's turn at t to `to` (rad off the planned heading), the
+  /// short way, time-optimal within the rotation limits and the wheels (turn_limits).
+  [[nodiscard]] safety::HeadingTurn turn_from_now(double to, double t) const;
   /// The heading's turn (turn_) at t.
   [[nodiscard]] double turned(double t) const;
   /// The estimate with the heading's turn taken out: where plans from rest start.

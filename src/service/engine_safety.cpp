@@ -522,9 +522,8 @@ void MissionEngine::turn_towards_a_seeing_sonar(const Trajectory& traj, double t
   const double now = turned(t);
   for (const double to : {std::numbers::pi, 0.5 * std::numbers::pi, -0.5 * std::numbers::pi, 0.0}) {
     if (std::abs(angle_diff(to, now)) < 1e-9) continue;
-    const safety::HeadingTurn turn = safety::make_turn(hs, now, now + angle_diff(to, now), t,
-                                                       scene_.limits.omega, scene_.limits.alpha);
-    const double T = turn.duration;
+    const safety::HeadingTurn turn = turn_from_now(to, t);
+    const double T = turn.duration();
     // The plan may start while the heading still turns, once the way it drives is
     // seen all along (driving forward with the front one dead: a third of the turn),
     // and turn_lead later: the vehicle's heading lags the reference's (the tick's field
@@ -555,7 +554,7 @@ void MissionEngine::turn_back_before_the_goal(double t) {
       t >= ref_->end() || (ref_->traj.goal().position() - mission_->goal.position()).norm() > 1.0)
     return;
   const safety::HeadingTurn back = turn_back(t);
-  if (t + back.duration < ref_->end()) return;
+  if (t + back.duration() < ref_->end()) return;
   // With a margin for the vehicle's lag behind its reference at the end of the way:
   // checked as if the turn were turn_lead further on.
   safety::HeadingTurn ahead = back;

@@ -109,9 +109,8 @@ PlanOutcome MissionPlanner::operator()(const PlanJob& job, const TerminationCond
   // the wheels keep 10 % in reserve for the feedback (time scaling: v and
   // omega by 1/k, accelerations by 1/k^2, jerk by 1/k^3).
   if (wheels && !moving && std::abs(job.from.velocity.omega) < 1e-9) {
-    constexpr double kReserve = 0.9;
     MecanumConfig reserved = *wheels;
-    reserved.wheel_limit *= kReserve;
+    reserved.wheel_limit *= kPlannedWheelShare;
     if (const double k = wheel_demand(*traj, reserved); k > 1.0 + 1e-9 && k < 1e3) {
       req.limits.v /= k;
       req.limits.omega /= k;

@@ -13,6 +13,10 @@
 
 namespace mecanum::service {
 
+/// The share of the wheels' surface speed limit a plan from rest (and a turn of the
+/// heading at rest) may ask for: the rest is the feedback's.
+inline constexpr double kPlannedWheelShare = 0.9;
+
 struct MissionPlanner {
   const Scene* scene = nullptr;
   const ConfigurationSpace* space = nullptr;  ///< with the safety margin (planning)
