@@ -158,3 +158,37 @@ TEST(Engine, ReflectionsAreNeverFollowed) {
     }
   }
 }
+
+// No mission drives for ever (EngineConfig::mission_time_limit, `--time-limit`): past its
+// bound it fails "timed out" after a controlled stop, time paused by the operator not
+// counted, and the next mission is taken as usual.
+TEST(Engine, AMissionPastItsTimeLimitEndsWithAControlledStopPausesNotCounted) {
+  const Scene scene = load_test_scene("demo-hall");  // its mission takes ~30 s
+  service::EngineConfig cfg;
+  cfg.mission_time_limit = 6.0;
+  Lockstep l(scene, 4, cfg);
+  l.start();
+  ASSERT_TRUE(l.engine.submit({scene.goal, {}}, l.sim.now()).ok());
+  l.run(2.0);
+  ASSERT_TRUE(l.engine.pause(l.sim.now()).ok());
+  l.run(10.0);  // paused: 2 s of the 6 counted
+  const auto& m = l.engine.state().mission;
+  ASSERT_TRUE(m && !m->ended());
+  ASSERT_TRUE(l.engine.resume(l.sim.now()).ok());
+  const double resumed = l.sim.now();
+  for (int i = 0; i < 1000 && !m->ended(); ++i) l.run(0.01);
+  ASSERT_TRUE(m->ended());
+  EXPECT_EQ(m->status, service::MissionStatus::kFailed);
+  EXPECT_EQ(m->end_reason, "failed: timed out: not reached within 6 s");
+  // 4 s after the resume (a tick's rounding either side).
+  EXPECT_NEAR(m->ended_t - resumed, 4.0, 0.05);
+  EXPECT_GT(l.truth_speed.back(), 50.0) << "it was driving when the time ran out";
+  l.run(3.0);  // braked along its path at the scene's limits (200 mm/s at 150 mm/s^2: 1.3 s)
+  EXPECT_LT(l.truth_speed.back(), 1.0);
+  EXPECT_EQ(l.engine.state().mode, Mode::kIdle);
+  EXPECT_TRUE(l.engine.state().errors.empty()) << "a time-out is no fault";
+  // The next mission is taken (and has its own bound).
+  ASSERT_TRUE(l.engine.submit({scene.start, {}}, l.sim.now()).ok());
+  l.run(1.0);
+  EXPECT_EQ(l.engine.state().mode, Mode::kMoving);
+}

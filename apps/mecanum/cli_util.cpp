@@ -84,6 +84,18 @@ void add_no_sonars_option(CLI::App& app, bool& no_sonars) {
                "scene does not hold");
 }
 
+void add_time_limit_option(CLI::App& app, double& limit) {
+  app.add_option("--time-limit", limit,
+                 "s a mission may run (paused time not counted) before it fails after a "
+                 "controlled stop, exit 5; 0: no limit")
+      ->capture_default_str();
+}
+
+void check_time_limit(double limit) {
+  if (!(limit >= 0) || limit > 7 * 86400)
+    throw UsageError("--time-limit: must be >= 0 (0: none) and <= 604800 s (a week)");
+}
+
 Result<Scene> load_session_scene(const std::string& path, bool no_sonars) {
   auto loaded = load_scene(path);
   if (!loaded || !no_sonars || loaded->sonars.empty()) return loaded;

@@ -44,6 +44,12 @@ void require_firmware(const std::string& elf);
 /// on the Bluetooth socket; the AVR binary in simavr has no sonar bus yet). Without it, a
 /// vehicle whose sensors all read dead stays blocked (fail safe).
 void add_no_sonars_option(CLI::App& app, bool& no_sonars);
+
+/// --time-limit S: s a mission may run before it fails after a controlled stop (exit 5);
+/// 0: none. `limit` keeps its default when not given.
+void add_time_limit_option(CLI::App& app, double& limit);
+/// The --time-limit given: 0 (none) or within (0, 1 week]; else a UsageError.
+void check_time_limit(double limit);
 /// load_scene(), and with `no_sonars` the scene's sonars cleared (obstacle protection off,
 /// said on stderr).
 Result<Scene> load_session_scene(const std::string& path, bool no_sonars);

@@ -18,6 +18,7 @@ struct RunCli {
   service::LabConfig lab;
   bool legacy = false, no_sonars = false;
   double tol = service::EngineConfig{}.position_tolerance;
+  double time_limit = 600.0;  ///< s: as `mecanum sim`'s
 };
 
 int run_run(RunCli o) {
@@ -31,6 +32,8 @@ int run_run(RunCli o) {
   cfg.engine.planner.planner = o.planner;
   cfg.engine.position_tolerance = o.tol;
   cfg.engine.link.legacy = o.legacy;
+  check_time_limit(o.time_limit);
+  cfg.engine.mission_time_limit = o.time_limit;
   auto backend = service::LabBackend::create(o.lab);
   if (!backend) {
     std::fprintf(stderr, "mecanum run: %s\n", backend.error().c_str());
@@ -66,6 +69,7 @@ Command add_run(CLI::App& parent) {
   app->add_option("--planner", o->planner, "path planner")
       ->check(CLI::IsMember(planner_names()))
       ->capture_default_str();
+  add_time_limit_option(*app, o->time_limit);
   app->add_option("--listen", o->listen, "also serve the HTTP API on HOST:PORT");
   app->add_option("--report", o->report, "report directory (default reports/<timestamp>)");
   return {app, [o] { return run_run(*o); }};

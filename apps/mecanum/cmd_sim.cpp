@@ -21,6 +21,9 @@ struct SimCli {
   double speed = 0;
   std::optional<double> tol;
   double blocked_timeout = 60.0;
+  /// s: a mission in a lab hall takes a minute at most, and a blocked way ends one after
+  /// --blocked-timeout (60 s): ten minutes are far beyond both
+  double time_limit = 600.0;
   /// The loop's gains, for measuring a design against the defaults (docs/control.md).
   std::optional<double> kp, ki, lead;
 };
@@ -42,6 +45,8 @@ int run_sim(const SimCli& o) {
   if (!(o.blocked_timeout > 0) || o.blocked_timeout > 86400)
     throw UsageError("--blocked-timeout: must be > 0 and <= 86400 s");
   cfg.engine.blocked_timeout = o.blocked_timeout;
+  check_time_limit(o.time_limit);
+  cfg.engine.mission_time_limit = o.time_limit;
   cfg.engine.controller = o.controller;
   if (o.controller == "thesis") {
     // The thesis holds the goal with its P loop: stage 1's tolerances (it has no docking).
@@ -84,6 +89,7 @@ Command add_sim(CLI::App& parent) {
                   fmt::format("goal position tolerance, mm (default {}: the 95 % bound after "
                               "docking; 5 with --controller thesis)",
                               service::EngineConfig{}.position_tolerance));
+  add_time_limit_option(*app, o->time_limit);
   app->add_option("--blocked-timeout", o->blocked_timeout,
                   "s the way may stay blocked by obstacles before the mission fails (exit 6)")
       ->capture_default_str();

@@ -192,6 +192,10 @@ int run_session(const Scene& scene, std::unique_ptr<service::VehicleBackend> bac
             console.clear_line();
             std::fprintf(stderr, "mecanum %s: goal unreachable: %s\n", job.name.c_str(),
                          s->mission->end_reason.c_str());
+          } else if (s->mission->end_reason.rfind("failed: timed out", 0) == 0) {
+            console.clear_line();
+            std::fprintf(stderr, "mecanum %s: mission %s\n", job.name.c_str(),
+                         s->mission->end_reason.c_str());
           }
           break;
         }

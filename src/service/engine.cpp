@@ -119,6 +119,7 @@ std::string MissionEngine::tick(const TickInput& in) {
 
   apply_plan(t);
   check_faults(t);
+  check_mission_time(t);
   safety_decide(t);
   attend(t);
 
@@ -594,14 +595,33 @@ CommandResult MissionEngine::cancel(double t) {
   const bool planning = mode_ == Mode::kIdle && mission_ && !mission_->ended();
   if (mode_ != Mode::kMoving && mode_ != Mode::kPaused && !planning)
     return result(K::kConflict, fmt::format("no mission to cancel while {}", mode_name(mode_)));
+  stop_mission(MissionStatus::kCancelled, "cancelled", t);
+  return result(K::kOk, "cancelled");
+}
+
+void MissionEngine::stop_mission(MissionStatus status, const std::string& reason, double t) {
   plan_ticket_ = 0;
   outcome_.reset();
   after_stop_ = After::kNothing;
   paused_.reset();
-  if (mission_ && !mission_->ended()) end_mission(MissionStatus::kCancelled, "cancelled", t);
+  if (mission_ && !mission_->ended()) end_mission(status, reason, t);
   stop_along_path(t);
   mode_ = ref_ ? Mode::kStopping : Mode::kIdle;
-  return result(K::kOk, "cancelled");
+}
+
+void MissionEngine::check_mission_time(double t) {
+  const double dt = last_tick_t_ < 0 ? 0.0 : std::clamp(t - last_tick_t_, 0.0, 1.0);
+  last_tick_t_ = t;
+  if (!mission_ || mission_->ended()) {
+    mission_running_s_ = 0;
+    return;
+  }
+  if (mode_ != Mode::kPaused) mission_running_s_ += dt;
+  if (!(cfg_.mission_time_limit > 0) || mission_running_s_ <= cfg_.mission_time_limit) return;
+  if (mode_ != Mode::kMoving && mode_ != Mode::kIdle) return;  // faults end it themselves
+  stop_mission(
+      MissionStatus::kFailed,
+      fmt::format("failed: timed out: not reached within {:.0f} s", cfg_.mission_time_limit), t);
 }
 
 CommandResult MissionEngine::estop(double t) {

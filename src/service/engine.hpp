@@ -182,6 +182,12 @@ struct EngineConfig {
   double slow_replan_period = 0.5;   ///< s between speed changes for the warning field
   /// s stopped without a way before the mission fails ("blocked"); 0 = never.
   double blocked_timeout = 60.0;
+  /// s a mission may run (time paused by the operator not counted) before it fails
+  /// "timed out" after a controlled stop: whatever its way does (a detour that never
+  /// arrives, a way that keeps being blocked and freed), no mission drives for ever.
+  /// 0: no bound (the service's: an operator watches and cancels; `mecanum sim` and
+  /// `mecanum run` set one, --time-limit).
+  double mission_time_limit = 0.0;
   /// mm driven away from where the vehicle first stopped that count as
   /// progress (restart the blocked timeout).
   double progress_distance = 500.0;
@@ -331,6 +337,11 @@ class MissionEngine {
   /// Keeps the last `span` s (and at most 200 entries: 2 s of samples).
   static void remember(std::deque<StampedPose>& recent, double t, const Pose2& pose, double span);
   void end_mission(MissionStatus status, const std::string& reason, double t);
+  /// Ends the mission (`status`, `reason`) and brings the vehicle to rest along its path:
+  /// a cancel, a time-out.
+  void stop_mission(MissionStatus status, const std::string& reason, double t);
+  /// The mission's time bound (EngineConfig::mission_time_limit), counted per tick.
+  void check_mission_time(double t);
   void raise(FaultCode code, const std::string& message, double t);
   static FaultCode fault_code_of(const io::LinkFault& f);
   void hold_here(double t);
@@ -532,6 +543,8 @@ class MissionEngine {
   double speed_cap_ = 0;      ///< the current trajectory's speed cap (0: none)
   SafetyInfo safety_info_;
   double last_safety_t_ = -1;
+  double last_tick_t_ = -1;
+  double mission_running_s_ = 0;  ///< s the current mission ran, not paused
   /// Closest approach of the reference to the next via point not yet passed (mm).
   double via_closest_ = 1e300;
   void track_via(const Vec2& reference);

@@ -136,6 +136,15 @@ check sim-blocked 6 "$bin" sim --scene "$src/scenes/dynamic/never-opens.yaml" --
 grep -q 'goal unreachable: failed: blocked' "$tmp/err" && grep -q '"protective_stops"' "$tmp/sim-blocked/metrics.json" \
   && pass=$((pass + 1)) || { echo "FAIL sim-blocked: $(cat "$tmp/err")"; fail=$((fail + 1)); }
 check sim-blocked-timeout 2 "$bin" sim --scene "$src/scenes/dynamic/never-opens.yaml" --blocked-timeout 0
+# A mission past its time limit: a controlled stop, exit 5, the reason on stderr; the vehicle
+# ends at rest (the last true speed in the log) and the report is written.
+check sim-time-limit 5 "$bin" sim --scene "$src/scenes/thesis-lab.yaml" --time-limit 2 \
+  --report "$tmp/sim-time-limit"
+grep -q 'mission failed: timed out: not reached within 2 s' "$tmp/err" \
+  && grep -q '"missions_reached": 0' "$tmp/sim-time-limit/metrics.json" \
+  && pass=$((pass + 1)) || { echo "FAIL sim-time-limit: $(cat "$tmp/err")"; fail=$((fail + 1)); }
+check sim-time-limit-negative 2 "$bin" sim --scene "$src/scenes/thesis-lab.yaml" --time-limit -1
+check run-time-limit-too-long 2 "$bin" run --scene "$src/scenes/thesis-lab.yaml" --time-limit 1e9
 # identify: the plant from that log (model JSON and plot written); bad logs are usage errors (exit 2).
 check identify 0 "$bin" identify "$tmp/sim-report/log.csv" --out "$tmp/plant.json" --plot "$tmp/plant.svg"
 grep -q '"motor_tau_s"' "$tmp/plant.json" && [ -s "$tmp/plant.svg" ] && pass=$((pass + 1)) \
