@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "core/angle.hpp"
+#include "service/session_report.hpp"
 #include "service_rig.hpp"
 
 using namespace mecanum;
@@ -381,4 +382,35 @@ TEST(Service, TrackerGapAtRestRefusesMissionsUntilThePoseIsBack) {
   const auto r = rig.svc().submit(to(scene.goal));
   ASSERT_TRUE(r.ok()) << r.message;
   expect_reached(rig, rig.wait_mission(r.mission_id), "after the tracker gap");
+}
+
+// metrics.json's dynamic clearances: all the time, and only while the true vehicle moves
+// (issue 11's judged outcome): a person who walks into the vehicle after it stopped
+// touches it, but not while it moves. From the scene's own motion, computed here by hand.
+TEST(SessionReport, TheJudgedDynamicClearanceCountsOnlyWhileTheVehicleMoves) {
+  Scene scene;
+  scene.vehicle_radius = 200;
+  DynamicObstacle person;
+  person.shape = CircleObstacle{{1000, 0}, 100};
+  person.path = {{1000, 0, 0}, {-400, 0, 7}};  // 200 mm/s towards the vehicle
+  scene.dynamic_obstacles.push_back(person);
+  std::vector<service::SessionSample> log;
+  for (int i = 0; i <= 1000; ++i) {
+    service::SessionSample s;
+    s.tick.t = 0.01 * i;
+    // 200 mm/s from x = -1000 until t = 3 s (x = -400), then at rest there.
+    s.truth = Pose2{std::min(-400.0, -1000.0 + 200.0 * s.tick.t), 0, 0};
+    log.push_back(s);
+  }
+  const service::SessionMetrics m = service::evaluate_session(scene, log, {});
+  // At rest from x = -400: the person walks over it (its centre inside the person's
+  // circle, whose distance is 0 inside: -200, the vehicle's radius).
+  EXPECT_NEAR(m.dynamic_min_clearance_mm, -200.0, 1e-6);
+  // Moving until t = 3 s: the person at x = 1000 - 1400 * 3 / 7 = 400, 800 mm between the
+  // centres, 800 - 100 - 200 = 500 mm between the outlines.
+  EXPECT_NEAR(m.dynamic_min_clearance_moving_mm, 500.0, 1e-6);
+  // Without dynamic obstacles: none (null in metrics.json).
+  scene.dynamic_obstacles.clear();
+  EXPECT_TRUE(
+      std::isnan(service::evaluate_session(scene, log, {}).dynamic_min_clearance_moving_mm));
 }

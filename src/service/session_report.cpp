@@ -67,13 +67,21 @@ SessionMetrics evaluate_session(const Scene& scene, const std::vector<SessionSam
   }
   if (n > 0) m.rms_tracking_error_mm = std::sqrt(sum_sq / static_cast<double>(n));
   m.dynamic_min_clearance_mm = std::numeric_limits<double>::infinity();
-  for (const SessionSample& s : log)
-    if (s.truth && !scene.dynamic_obstacles.empty())
-      m.dynamic_min_clearance_mm = std::min(
-          m.dynamic_min_clearance_mm,
-          dynamic_obstacle_distance(scene.dynamic_obstacles, s.truth->position(), s.tick.t) -
-              scene.vehicle_radius);
+  m.dynamic_min_clearance_moving_mm = std::numeric_limits<double>::infinity();
+  const SessionSample* before = nullptr;  // the previous sample with a true pose
+  for (const SessionSample& s : log) {
+    if (!s.truth || scene.dynamic_obstacles.empty()) continue;
+    const double d =
+        dynamic_obstacle_distance(scene.dynamic_obstacles, s.truth->position(), s.tick.t) -
+        scene.vehicle_radius;
+    m.dynamic_min_clearance_mm = std::min(m.dynamic_min_clearance_mm, d);
+    const double dt = before ? s.tick.t - before->tick.t : 0.0;
+    if (dt > 0 && (s.truth->position() - before->truth->position()).norm() > kMovingSpeed * dt)
+      m.dynamic_min_clearance_moving_mm = std::min(m.dynamic_min_clearance_moving_mm, d);
+    before = &s;
+  }
   if (!std::isfinite(m.dynamic_min_clearance_mm)) m.dynamic_min_clearance_mm = NAN;
+  if (!std::isfinite(m.dynamic_min_clearance_moving_mm)) m.dynamic_min_clearance_moving_mm = NAN;
   if (!log.empty()) {
     const TickRecord& last = log.back().tick;
     m.protective_stops = last.protective_stops;
@@ -202,6 +210,7 @@ nlohmann::json to_json(const SessionMetrics& m) {
           {"min_clearance_mm", num(m.min_clearance_mm)},
           {"contact", m.contact},
           {"dynamic_min_clearance_mm", num(m.dynamic_min_clearance_mm)},
+          {"dynamic_min_clearance_moving_mm", num(m.dynamic_min_clearance_moving_mm)},
           {"protective_stops", m.protective_stops},
           {"slowdowns", m.slowdowns},
           {"replans", m.replans},

@@ -30,12 +30,19 @@ struct SessionMetrics {
   bool contact = false;           ///< min_clearance <= 0
   /// True vehicle disc to the nearest dynamic obstacle present (simulation; NaN: none).
   double dynamic_min_clearance_mm = NAN;
+  /// The same while the true vehicle moves faster than kMovingSpeed: issue 11's judged
+  /// outcome (an obstacle that walks into the vehicle at rest counts above, not here).
+  double dynamic_min_clearance_moving_mm = NAN;
   int protective_stops = 0, slowdowns = 0, replans = 0;  ///< obstacle safety
   double time_lost_s = 0;  ///< s at rest for obstacles (protective stops, blocked)
   TrackerInfo tracker;
   std::vector<ServiceError> errors;
   std::vector<MissionMetrics> missions;
 };
+
+/// mm/s: the true speed above which the vehicle counts as moving for
+/// dynamic_min_clearance_moving_mm (from consecutive true poses).
+inline constexpr double kMovingSpeed = 20.0;
 
 SessionMetrics evaluate_session(const Scene& scene, const std::vector<SessionSample>& log,
                                 const std::vector<MissionInfo>& missions);
