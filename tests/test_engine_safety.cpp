@@ -736,6 +736,33 @@ TEST(EngineSafety, ADetourKeepsItsSideWhileThePictureOfTheBoxGrows) {
       Gap{true, 0.0});
 }
 
+// A barrier across the whole hall: the sonars see it one arc at a time and each plan tries
+// the part not seen yet, up and down it. Progress is coming progress_distance nearer the
+// goal, not driving that far: before, those detours restarted the blocked timeout and the
+// mission ended "blocked" after 142, 149 and 96 s (these seeds, timeout 30 s; `mecanum sim`
+// seeds 1-8: 42-149 s), now 63, 73 and 66 s (`mecanum sim` 42-94 s). Bound: the wall
+// appears at 5 s, the timeout runs once and at most twice more after coming nearer the goal
+// along the wall (it lies 1.6 m off the start's line).
+TEST(EngineSafety, AWayThatNeverOpensEndsBlockedWithoutWanderingAlongTheWall) {
+  const Scene scene = load_source_scene("tests/scenes/dynamic-holdout/never-opens-wall.yaml");
+  for (const int seed : kSanitized ? std::vector<int>{1} : std::vector<int>{1, 6, 12}) {
+    service::EngineConfig cfg;
+    cfg.blocked_timeout = 30.0;
+    SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
+    r.l.start();
+    ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
+    r.until_ended(200);
+    const auto& m = r.l.engine.state().mission;
+    ASSERT_TRUE(m && m->ended()) << "seed " << seed << "\n" << r.events();
+    EXPECT_EQ(m->status, service::MissionStatus::kFailed) << seed;
+    EXPECT_EQ(m->end_reason.rfind("failed: blocked: ", 0), 0u) << m->end_reason;
+    EXPECT_LE(m->ended_t, 5.0 + 3 * cfg.blocked_timeout) << "seed " << seed << "\n" << r.events();
+    EXPECT_GT(r.moving_clearance(), 0.0) << seed;
+    r.run(1.0);
+    EXPECT_LT(r.l.truth_speed.back(), 1.0) << seed;
+  }
+}
+
 TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
   namespace fs = std::filesystem;
   // No way exists in these (by construction of the scene): the names say so

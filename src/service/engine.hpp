@@ -188,8 +188,8 @@ struct EngineConfig {
   /// 0: no bound (the service's: an operator watches and cancels; `mecanum sim` and
   /// `mecanum run` set one, --time-limit).
   double mission_time_limit = 0.0;
-  /// mm driven away from where the vehicle first stopped that count as
-  /// progress (restart the blocked timeout).
+  /// mm nearer the goal (straight line) than at the first stop that count as progress
+  /// (a stop there restarts the blocked timeout).
   double progress_distance = 500.0;
   /// s of a plan from rest around detected obstacles that is checked against
   /// the protective field before it is taken (stopped_by_the_field).
@@ -538,9 +538,9 @@ class MissionEngine {
   double hold_since_ = 0, next_obstacle_try_t_ = 0, next_slow_t_ = 0;
   bool hold_for_a_new_object_ = false;  ///< the hold began with a new-object stop
   double stuck_since_ = -1;             ///< first protective stop without progress since (-1: none)
-  Vec2 stuck_at_;
-  double requested_cap_ = 0;  ///< the awaited plan's speed cap
-  double speed_cap_ = 0;      ///< the current trajectory's speed cap (0: none)
+  double stuck_togo_ = 0;               ///< mm from the goal at that stop
+  double requested_cap_ = 0;            ///< the awaited plan's speed cap
+  double speed_cap_ = 0;                ///< the current trajectory's speed cap (0: none)
   SafetyInfo safety_info_;
   double last_safety_t_ = -1;
   double last_tick_t_ = -1;

@@ -348,12 +348,16 @@ void MissionEngine::safety_hold(double t, const std::string& why, bool new_objec
   // clear; the hold's own bound is the blocked timeout (was: not_settled after a hold
   // for a false "approaching" track of a box the turning cones swept across).
   docking_.reset();
-  // Stuck since the first stop here: a detour that stops again after a few
-  // centimetres is no progress (a wall seen one arc at a time).
-  const Vec2 here = estimator_.pose_at(t).position();
-  if (stuck_since_ < 0 || (here - stuck_at_).norm() > cfg_.progress_distance) {
+  // Stuck since the first stop without progress: a stop that is not progress_distance
+  // nearer the goal than that one was. Detours along a wall seen one arc at a time, up
+  // and down it, are no progress however far they go (a wall across the whole hall:
+  // blocked after 141 s of them instead of the timeout's 30 when distance driven
+  // counted).
+  const double togo =
+      mission_ ? (estimator_.pose_at(t).position() - mission_->goal.position()).norm() : 0.0;
+  if (stuck_since_ < 0 || stuck_togo_ - togo > cfg_.progress_distance) {
     stuck_since_ = t;
-    stuck_at_ = here;
+    stuck_togo_ = togo;
   }
   next_obstacle_try_t_ = t + cfg_.obstacle_retry_period;
 }
