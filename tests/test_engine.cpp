@@ -187,8 +187,15 @@ TEST(Engine, AMissionPastItsTimeLimitEndsWithAControlledStopPausesNotCounted) {
   EXPECT_LT(l.truth_speed.back(), 1.0);
   EXPECT_EQ(l.engine.state().mode, Mode::kIdle);
   EXPECT_TRUE(l.engine.state().errors.empty()) << "a time-out is no fault";
-  // The next mission is taken (and has its own bound).
+  // The next mission is taken and has its own bound, also one that replaces another while
+  // it drives: 4 s of each, 8 s in all, neither past its 6.
   ASSERT_TRUE(l.engine.submit({scene.start, {}}, l.sim.now()).ok());
-  l.run(1.0);
+  l.run(4.0);
+  EXPECT_EQ(l.engine.state().mode, Mode::kMoving);
+  ASSERT_TRUE(l.engine.submit({scene.goal, {}}, l.sim.now()).ok());
+  l.run(4.0);
+  const auto& replacing = l.engine.state().mission;
+  ASSERT_TRUE(replacing);
+  EXPECT_FALSE(replacing->ended()) << replacing->end_reason;
   EXPECT_EQ(l.engine.state().mode, Mode::kMoving);
 }

@@ -612,9 +612,10 @@ void MissionEngine::stop_mission(MissionStatus status, const std::string& reason
 void MissionEngine::check_mission_time(double t) {
   const double dt = last_tick_t_ < 0 ? 0.0 : std::clamp(t - last_tick_t_, 0.0, 1.0);
   last_tick_t_ = t;
-  if (!mission_ || mission_->ended()) {
+  if (!mission_ || mission_->ended()) return;
+  if (mission_->id != mission_clock_id_) {  // a new mission (also one that replaced another)
+    mission_clock_id_ = mission_->id;
     mission_running_s_ = 0;
-    return;
   }
   if (mode_ != Mode::kPaused) mission_running_s_ += dt;
   if (!(cfg_.mission_time_limit > 0) || mission_running_s_ <= cfg_.mission_time_limit) return;

@@ -544,7 +544,8 @@ class MissionEngine {
   SafetyInfo safety_info_;
   double last_safety_t_ = -1;
   double last_tick_t_ = -1;
-  double mission_running_s_ = 0;  ///< s the current mission ran, not paused
+  double mission_running_s_ = 0;      ///< s the mission mission_clock_id_ ran, not paused
+  std::uint64_t mission_clock_id_ = 0;  ///< the mission mission_running_s_ counts for
   /// Closest approach of the reference to the next via point not yet passed (mm).
   double via_closest_ = 1e300;
   void track_via(const Vec2& reference);
