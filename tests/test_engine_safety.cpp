@@ -763,6 +763,29 @@ TEST(EngineSafety, AWayThatNeverOpensEndsBlockedWithoutWanderingAlongTheWall) {
   }
 }
 
+// Progress that restarts the blocked timeout is measured to the mission's next target: a
+// round trip is stopped by a person on the way out and by another on the way back, 30 s and
+// more apart; the second stop is no nearer the goal (beside the start) than the first, but
+// the via point passed between them is progress, so the mission is not "blocked".
+TEST(EngineSafety, ARoundTripStoppedOnTheWayOutAndBackIsNotBlocked) {
+  const Scene scene = load_source_scene("tests/scenes/round-trip-two-crossings.yaml");
+  for (const int seed : kSanitized ? std::vector<int>{1} : std::vector<int>{1, 2, 3}) {
+    service::EngineConfig cfg;
+    cfg.blocked_timeout = 20.0;
+    SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
+    r.l.start();
+    ASSERT_TRUE(r.l.engine.submit({scene.goal, {{2000, 0}}}, r.l.sim.now()).ok());
+    r.until_ended(150);
+    const auto& st = r.l.engine.state();
+    const std::string ctx = fmt::format("seed {}\n{}", seed, r.events());
+    ASSERT_TRUE(st.mission && st.mission->ended()) << ctx;
+    EXPECT_EQ(st.mission->status, service::MissionStatus::kReached) << ctx;
+    // Both persons stopped it (else the scene shows nothing).
+    EXPECT_GE(st.safety.protective_stops, 2) << ctx;
+    EXPECT_GT(r.moving_clearance(), 0.0) << ctx;
+  }
+}
+
 TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
   namespace fs = std::filesystem;
   // No way exists in these (by construction of the scene): the names say so

@@ -28,10 +28,11 @@ struct PlanningProblem {
   /// mm/s: the vehicle's velocity at `start` (a plan from a moving state), and
   /// mm/s^2 the acceleration that changes it (0: none). The exact planner then
   /// charges a path whose first segment goes against that motion the way lost to
-  /// brake the opposing part and regain it (2 |v| (-v.d) / a mm for a first
+  /// brake the opposing part and regain it (2 |v| max(0, -v.d) / a mm for a first
   /// direction d), so that a replan does not flip between two nearly equal
   /// detours round an obstacle each time its picture changes (docs/planning.md).
-  /// The sampling planners ignore it.
+  /// The sampling planners ignore it (the margin fallback, which runs the exact
+  /// planner, does not).
   Vec2 start_velocity{};
   double start_acceleration = 0.0;
 };

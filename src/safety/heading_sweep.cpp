@@ -82,8 +82,9 @@ std::optional<AttentionTarget> attention_offset(const HeadingSweepConfig& cfg,
 
 AxisLimits turn_limits(const Limits& scene, const MecanumConfig& wheels, double wheel_share) {
   AxisLimits lim = scene.rotation();
-  // The rotation on the spot the wheels allow: the demand of a unit rate, scaled.
-  constexpr double kProbe = 1e3;  // rad/s: far above any limit, so the scale binds
+  // The rotation on the spot the wheels allow: a probe rate far above any limit, scaled
+  // down by the factor that brings every wheel within its limit.
+  constexpr double kProbe = 1e3;  // rad/s
   const double spot = kProbe * saturation_scale(wheels, Twist2{0.0, 0.0, kProbe});
   if (spot > 0) lim.v = std::min(lim.v, wheel_share * spot);
   return lim;

@@ -357,10 +357,7 @@ void MissionEngine::apply_plan(double t) {
     // planned for: ask again from further ahead, a bounded number of times.
     if (plan_handover_ >= 0 && t > plan_handover_) {
       if (++late_plans_ > 3) {
-        plan_ticket_ = 0;
-        end_mission(MissionStatus::kFailed, "failed: planning did not finish in time", t);
-        stop_along_path(t);
-        mode_ = ref_ ? Mode::kStopping : Mode::kIdle;
+        stop_mission(MissionStatus::kFailed, "failed: planning did not finish in time", t);
         return;
       }
       const double horizon = cfg_.handover * std::pow(2.0, late_plans_);
@@ -619,10 +616,11 @@ void MissionEngine::check_mission_time(double t) {
   }
   if (mode_ != Mode::kPaused) mission_running_s_ += dt;
   if (!(cfg_.mission_time_limit > 0) || mission_running_s_ <= cfg_.mission_time_limit) return;
-  if (mode_ != Mode::kMoving && mode_ != Mode::kIdle) return;  // faults end it themselves
-  stop_mission(
-      MissionStatus::kFailed,
-      fmt::format("failed: timed out: not reached within {:.0f} s", cfg_.mission_time_limit), t);
+  // Faults and the E-stop end it themselves; paused, it does not count.
+  if (mode_ == Mode::kFault || mode_ == Mode::kEstop || mode_ == Mode::kPaused) return;
+  stop_mission(MissionStatus::kFailed,
+               fmt::format("failed: timed out: not reached within {:g} s", cfg_.mission_time_limit),
+               t);
 }
 
 CommandResult MissionEngine::estop(double t) {
@@ -667,14 +665,8 @@ void MissionEngine::begin_shutdown(double t) {
     plan_ticket_ = 0;
     end_mission(MissionStatus::kCancelled, "cancelled: the service is shutting down", t);
   }
-  if (mode_ == Mode::kMoving || mode_ == Mode::kPaused) {
-    plan_ticket_ = 0;
-    after_stop_ = After::kNothing;
-    if (mission_ && !mission_->ended())
-      end_mission(MissionStatus::kCancelled, "cancelled: the service is shutting down", t);
-    stop_along_path(t);
-    mode_ = ref_ ? Mode::kStopping : Mode::kIdle;
-  }
+  if (mode_ == Mode::kMoving || mode_ == Mode::kPaused)
+    stop_mission(MissionStatus::kCancelled, "cancelled: the service is shutting down", t);
 }
 
 bool MissionEngine::at_rest() const {

@@ -180,7 +180,9 @@ struct EngineConfig {
   double hold_correction_speed = 6.0;
   double obstacle_plan_time = 0.05;  ///< s: the deadline of a replan around detected obstacles
   double slow_replan_period = 0.5;   ///< s between speed changes for the warning field
-  /// s stopped without a way before the mission fails ("blocked"); 0 = never.
+  /// s from the first protective stop without progress (progress_distance) until the
+  /// mission fails "blocked" at rest, while the stops follow each other within twice
+  /// this time; 0 = never.
   double blocked_timeout = 60.0;
   /// s a mission may run (time paused by the operator not counted) before it fails
   /// "timed out" after a controlled stop: whatever its way does (a detour that never
@@ -188,8 +190,9 @@ struct EngineConfig {
   /// 0: no bound (the service's: an operator watches and cancels; `mecanum sim` and
   /// `mecanum run` set one, --time-limit).
   double mission_time_limit = 0.0;
-  /// mm nearer the goal (straight line) than at the first stop that count as progress
-  /// (a stop there restarts the blocked timeout).
+  /// mm nearer the mission's next target (its next via point, else the goal; a straight
+  /// line) than at the first stop that count as progress (a stop there restarts the
+  /// blocked timeout; so does a via point passed).
   double progress_distance = 500.0;
   /// s of a plan from rest around detected obstacles that is checked against
   /// the protective field before it is taken (stopped_by_the_field).
@@ -538,13 +541,15 @@ class MissionEngine {
   double hold_since_ = 0, next_obstacle_try_t_ = 0, next_slow_t_ = 0;
   bool hold_for_a_new_object_ = false;  ///< the hold began with a new-object stop
   double stuck_since_ = -1;             ///< first protective stop without progress since (-1: none)
-  double stuck_togo_ = 0;               ///< mm from the goal at that stop
+  double stuck_togo_ = 0;               ///< mm from the next target (via point, goal) then
+  std::size_t stuck_via_ = 0;           ///< via points passed then
+  double last_held_t_ = -1e300;         ///< s: the last tick of an obstacle hold
   double requested_cap_ = 0;            ///< the awaited plan's speed cap
   double speed_cap_ = 0;                ///< the current trajectory's speed cap (0: none)
   SafetyInfo safety_info_;
   double last_safety_t_ = -1;
   double last_tick_t_ = -1;
-  double mission_running_s_ = 0;      ///< s the mission mission_clock_id_ ran, not paused
+  double mission_running_s_ = 0;        ///< s the mission mission_clock_id_ ran, not paused
   std::uint64_t mission_clock_id_ = 0;  ///< the mission mission_running_s_ counts for
   /// Closest approach of the reference to the next via point not yet passed (mm).
   double via_closest_ = 1e300;

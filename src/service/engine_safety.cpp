@@ -234,6 +234,7 @@ void MissionEngine::safety_decide(double t) {
   }
   if (obstacle_hold_) {
     if (t >= ref_->end()) safety_info_.blocked_s += dt;
+    last_held_t_ = t;
     safety_at_rest(t);
     return;
   }
@@ -348,17 +349,26 @@ void MissionEngine::safety_hold(double t, const std::string& why, bool new_objec
   // clear; the hold's own bound is the blocked timeout (was: not_settled after a hold
   // for a false "approaching" track of a box the turning cones swept across).
   docking_.reset();
-  // Stuck since the first stop without progress: a stop that is not progress_distance
-  // nearer the goal than that one was. Detours along a wall seen one arc at a time, up
-  // and down it, are no progress however far they go (a wall across the whole hall:
-  // blocked after 141 s of them instead of the timeout's 30 when distance driven
-  // counted).
-  const double togo =
-      mission_ ? (estimator_.pose_at(t).position() - mission_->goal.position()).norm() : 0.0;
-  if (stuck_since_ < 0 || stuck_togo_ - togo > cfg_.progress_distance) {
+  // Stuck since the first stop without progress, as long as the stops come within twice
+  // the blocked timeout of the last hold (wandering along an unseen wall drove 35 s between
+  // holds against a timeout of 30; a longer free drive is a new blockage). Progress is a
+  // stop progress_distance nearer the
+  // mission's next target (its next via point, else the goal) than that first one, or a
+  // via point passed. Detours along a wall seen one arc at a time, up and down it, are no
+  // progress however far they go (a wall across the whole hall: blocked after 141 s of
+  // them instead of the timeout's 30 when distance driven counted).
+  const Vec2 here = estimator_.pose_at(t).position();
+  const std::size_t via = mission_ ? mission_->via_passed : 0;
+  const double togo = !mission_                    ? 0.0
+                      : via < mission_->via.size() ? (here - mission_->via[via]).norm()
+                                                   : (here - mission_->goal.position()).norm();
+  if (stuck_since_ < 0 || t - last_held_t_ > 2.0 * cfg_.blocked_timeout || via != stuck_via_ ||
+      stuck_togo_ - togo > cfg_.progress_distance) {
     stuck_since_ = t;
     stuck_togo_ = togo;
+    stuck_via_ = via;
   }
+  last_held_t_ = t;
   next_obstacle_try_t_ = t + cfg_.obstacle_retry_period;
 }
 
