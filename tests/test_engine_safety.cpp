@@ -692,6 +692,19 @@ TEST(EngineSafety, AMoverOutOfViewHoldsTheVehicleUntilASlowerBodyHasPassed) {
       [](service::EngineConfig& cfg, bool on) { cfg.out_of_view_slow_share = on ? 0.5 : 0.0; });
 }
 
+// A trolley comes head-on along an aisle and the vehicle, stopped for it a little beside
+// its line, waits. Passing beside, the cone sees the trolley's flank and its echo recedes:
+// the track read 200 mm/s away from the vehicle it was about to pass, and the vehicle
+// resumed into it (seeds 22 and 50: in contact while moving 0.2 s and 1.2 s later).
+// Remembered in its last state coming on (TrackConfig::hold_reversed), it holds the
+// vehicle until that state's body has passed (lockstep 42 scenes x seeds 1-64: in contact
+// 23 -> 20; docs/safety.md "Obstacles out of view").
+TEST(EngineSafety, AMoverWhoseEchoRecedesBesideTheVehicleHoldsItUntilItHasPassed) {
+  closes_the_gap(
+      load_source_scene("tests/scenes/dynamic-holdout/head-on-aisle.yaml"), {22, 50},
+      [](service::EngineConfig& cfg, bool on) { cfg.obstacle_layer.tracks.hold_reversed = on; });
+}
+
 // A person who steps onto the way and crosses it: the protective stop for the new object,
 // then the wait for it (EngineConfig::new_object_replan_delay) until the way is clear
 // again, not a detour from rest after 1 s that goes where the person walks and meets them

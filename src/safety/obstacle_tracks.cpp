@@ -177,9 +177,16 @@ const Track* ObstacleTracker::observe_echo(const Echo& e, double t, int sensor,
 }
 
 void ObstacleTracker::update(double t) {
+  now_ = std::max(now_, t);
   for (Track& k : tracks_) {
     if (!is_moving(k)) continue;
-    if (!k.moved || k.v.norm() > k.moving_v.norm()) k.moving_v = k.v;
+    if (!k.moved || k.v.norm() > k.moving_v.norm()) {
+      k.moving_v = k.v;
+    } else if (reversed(k)) {
+      // A slower reversed reading is no moving state of its own (out_of_view_movers):
+      // the last one before it is what is extrapolated, for no longer than lost_memory.
+      continue;
+    }
     if (!k.moved) k.moving_from = k.p;
     k.moved = true;
     k.moving_p = k.p;
@@ -210,13 +217,24 @@ std::vector<Track> ObstacleTracker::out_of_view_movers() const {
     out.push_back(g);
   };
   for (const Track& k : lost_) last_moving_state(k);
-  for (const Track& k : tracks_)
-    if (travelled(k) && !is_moving(k) && k.t - k.moving_t <= cfg_.lost_memory) last_moving_state(k);
+  for (const Track& k : tracks_) {
+    const bool reversed_unseen = reversed(k) && now_ - k.t >= cfg_.reversed_unseen;
+    if (travelled(k) && (!is_moving(k) || reversed_unseen) && k.t - k.moving_t <= cfg_.lost_memory)
+      last_moving_state(k);
+  }
   return out;
 }
 
 bool ObstacleTracker::travelled(const Track& k) const {
   return k.moved && (k.moving_p - k.moving_from).norm() >= cfg_.lost_min_travel;
+}
+
+bool ObstacleTracker::reversed(const Track& k) const {
+  // Came on: along its fastest velocity (the echo's point also slides across the axis
+  // with the cone and with a body crossing it).
+  const double along = k.moving_v.norm();
+  return cfg_.hold_reversed && k.moved && along > 0 && k.v.dot(k.moving_v) < 0 &&
+         (k.moving_p - k.moving_from).dot(k.moving_v) / along >= cfg_.reversed_min_travel;
 }
 
 const Track* approaching(const std::vector<Track>& tracks, Vec2 c, double t, double distance,

@@ -71,7 +71,20 @@ struct TrackConfig {
   /// (`mecanum sim`, a person standing 1.1 m beside the way: 9 of 16 runs hit with
   /// the full slide, 1 of 16 with half).
   double watched_slide_share = 0.5;
-  int min_updates = 3;  ///< echoes before a track's velocity is trusted
+  /// A track that came on over reversed_min_travel (along its fastest velocity) and now
+  /// reads slower in the other direction: that reading is no moving state of its own, and
+  /// once no echo has come for reversed_unseen the track is remembered in its last state
+  /// coming on (out_of_view_movers). Mostly a body passing beside the vehicle: leaving the
+  /// cone, its nearest echo recedes along its flank, then none comes (head-on trolleys at
+  /// 250 mm/s came on 680-730 mm, read 200 mm/s away from the vehicle at rest they were
+  /// about to pass, and it resumed into them 0.65-0.9 s later). A person crossing a cone
+  /// reads the same but comes on only while their disc enters it (~280 mm): their reversal
+  /// is walking on (held for as coming on, a crossing cost its vehicle 3-5 s more). Off:
+  /// such a track counts as moving away (the rule before; tests compare with it).
+  bool hold_reversed = true;
+  double reversed_min_travel = 400.0;  ///< mm
+  double reversed_unseen = 0.35;       ///< s: two sonar cycles (0.16 s) without its echo
+  int min_updates = 3;                 ///< echoes before a track's velocity is trusted
   /// A range jump between two echoes of one track that the cone's own move
   /// can explain (docs/safety.md "A different part of a standing object") is
   /// no motion until the next echo confirms it. Off: every range change is
@@ -187,9 +200,10 @@ class ObstacleTracker {
   /// The tracks whose velocity is not trusted yet (fewer than min_updates echoes).
   [[nodiscard]] std::vector<Track> unconfirmed() const;
   /// The tracks that were moving (over lost_min_travel) and are not any more
-  /// (lost, or slowed below the threshold) within lost_memory of their last
-  /// moving state: that state (position and time then, the fastest velocity),
-  /// to extrapolate.
+  /// (lost, or slowed below the threshold), or whose velocity now points against
+  /// their fastest one with no echo since (TrackConfig::hold_reversed), within
+  /// lost_memory of their last moving state: that state (position and time then, the
+  /// fastest velocity), to extrapolate.
   [[nodiscard]] std::vector<Track> out_of_view_movers() const;
   [[nodiscard]] const TrackConfig& config() const { return cfg_; }
 
@@ -199,8 +213,12 @@ class ObstacleTracker {
   [[nodiscard]] bool is_moving(const Track& k) const { return is_moving(k, cfg_.min_moving_speed); }
   /// Moving at some time, over at least lost_min_travel.
   [[nodiscard]] bool travelled(const Track& k) const;
+  /// Its reading points against its fastest one, after coming on over reversed_min_travel
+  /// (TrackConfig::hold_reversed).
+  [[nodiscard]] bool reversed(const Track& k) const;
   std::vector<Track> tracks_;
   std::vector<Track> lost_;
+  double now_ = -1e300;  ///< s, the latest update
 };
 
 }  // namespace mecanum::safety
