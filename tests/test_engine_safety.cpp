@@ -599,6 +599,13 @@ TEST(EngineSafety, ABoxPutDownCloseAheadIsLeftWithoutLivelockOrContact) {
     EXPECT_TRUE(r.reached()) << ctx;
     EXPECT_GT(r.moving_clearance(), 0.0) << ctx;
     EXPECT_FALSE(r.l.sim.world().vehicle().collided()) << ctx;
+    // The mission's own account of its time (metrics.json, /api/state): what its first
+    // trajectory was to take, the straight line's time-optimal L / v + v / a (the box came
+    // later), and the time it stood for the box (one mission: the session's count).
+    const auto& m = *r.l.engine.state().mission;
+    EXPECT_NEAR(m.planned_duration_s, r.planned(), 0.05) << ctx;
+    EXPECT_GT(m.blocked_s, 0.5) << ctx;
+    EXPECT_DOUBLE_EQ(m.blocked_s, r.l.engine.state().safety.blocked_s) << ctx;
   }
 }
 

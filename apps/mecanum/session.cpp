@@ -73,12 +73,12 @@ int print_summary(const service::SessionMetrics& m) {
     const bool truth = std::isfinite(mm.true_final_position_error_mm);
     fmt::print(
         "  mission {:3}  {:10} final error {:6.2f} mm / {:.4f} rad{}  tracking RMS {:5.2f} mm "
-        "(max {:5.1f})  {:6.2f} s\n",
+        "(max {:5.1f})  {:6.2f} s (planned {:.2f} s, blocked {:.2f} s)\n",
         mi.id, mi.end_reason.empty() ? service::mission_status_name(mi.status) : mi.end_reason,
         truth ? mm.true_final_position_error_mm : mi.final_position_error_mm,
         truth ? mm.true_final_heading_error_rad : mi.final_heading_error_rad,
         truth ? " (true)" : " (est.)", mm.rms_tracking_error_mm, mm.max_tracking_error_mm,
-        mi.ended_t - mi.started_t);
+        mi.ended_t - mi.started_t, mi.planned_duration_s, mi.blocked_s);
   }
   fmt::print(
       "  session    {:.1f} s, {} reached, {} failed, {} cancelled; min clearance {:.1f} mm{}; loop "

@@ -67,6 +67,8 @@ json to_json(const service::MissionInfo& m) {
           {"started_t", m.started_t},
           {"ended_t", m.ended() ? json(m.ended_t) : json(nullptr)},
           {"replans", m.replans},
+          {"planned_duration_s", m.planned_duration_s},
+          {"blocked_s", m.blocked_s},
           {"docking",
            {{"phase", m.docking},
             {"position_tolerance_mm", m.position_tolerance_mm},

@@ -233,7 +233,10 @@ void MissionEngine::safety_decide(double t) {
     return;
   }
   if (obstacle_hold_) {
-    if (t >= ref_->end()) safety_info_.blocked_s += dt;
+    if (t >= ref_->end()) {
+      safety_info_.blocked_s += dt;
+      if (mission_) mission_->blocked_s += dt;
+    }
     last_held_t_ = t;
     safety_at_rest(t);
     return;

@@ -135,6 +135,11 @@ check sim-blocked 6 "$bin" sim --scene "$src/scenes/dynamic/never-opens.yaml" --
   --report "$tmp/sim-blocked"
 grep -q 'goal unreachable: failed: blocked' "$tmp/err" && grep -q '"protective_stops"' "$tmp/sim-blocked/metrics.json" \
   && pass=$((pass + 1)) || { echo "FAIL sim-blocked: $(cat "$tmp/err")"; fail=$((fail + 1)); }
+# The mission's own account: its first plan's duration, and the time it stood blocked (the
+# 5 s timeout runs from the stop, the blocked time from rest: 4.6 s).
+grep -Eq '"planned_duration_s": [1-9]' "$tmp/sim-blocked/metrics.json" \
+  && grep -Eq '"blocked_s": ([4-9]|[1-9][0-9])' "$tmp/sim-blocked/metrics.json" \
+  && pass=$((pass + 1)) || { echo "FAIL sim-blocked mission times"; fail=$((fail + 1)); }
 check sim-blocked-timeout 2 "$bin" sim --scene "$src/scenes/dynamic/never-opens.yaml" --blocked-timeout 0
 # A mission past its time limit: a controlled stop, exit 5, the reason on stderr; the vehicle
 # ends at rest (the last true speed in the log) and the report is written.
