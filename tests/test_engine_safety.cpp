@@ -712,6 +712,19 @@ TEST(EngineSafety, AMoverWhoseEchoRecedesBesideTheVehicleHoldsItUntilItHasPassed
       [](service::EngineConfig& cfg, bool on) { cfg.obstacle_layer.tracks.hold_reversed = on; });
 }
 
+// A person stands beside the way and steps towards it as the vehicle comes: the walker rule
+// stops the vehicle for them (a newly seen object). At rest the cones do not swing, and the
+// person walks on in the blind sector between the front and the side cone: the way looked
+// clear 0.5-1 s later and the vehicle resumed into them (seeds 13, 18 and 43). Resumed no
+// earlier than the new-object delay (EngineConfig::resume_after_new_object_delay), the person
+// has walked into or past a vehicle at rest (lockstep 42 scenes x seeds 1-64: in contact
+// 20 -> 15, walk-stop-beside 8 -> 2; docs/safety.md "A person crossing after a new-object stop").
+TEST(EngineSafety, AfterAStopForANewObjectTheWayIsResumedNoEarlierThanItsDelay) {
+  closes_the_gap(
+      load_source_scene("tests/scenes/dynamic-holdout/walk-stop-beside.yaml"), {13, 18, 43},
+      [](service::EngineConfig& cfg, bool on) { cfg.resume_after_new_object_delay = on; });
+}
+
 // A person who steps onto the way and crosses it: the protective stop for the new object,
 // then the wait for it (EngineConfig::new_object_replan_delay) until the way is clear
 // again, not a detour from rest after 1 s that goes where the person walks and meets them

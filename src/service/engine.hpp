@@ -128,6 +128,10 @@ struct EngineConfig {
   /// they left in a blind sector was planned around too (docs/safety.md "A person crossing
   /// after a new-object stop": lockstep, 29 scenes x 64 seeds, late 120 -> 70).
   double new_object_replan_delay = 2.0;
+  /// The interrupted path is resumed no earlier either (a person who steps towards the way
+  /// walks on in a blind sector of the cones at rest: the way looked clear after 0.5-1 s and
+  /// the vehicle resumed into them). Off: resumed as soon as it looks clear (tests compare).
+  bool resume_after_new_object_delay = true;
   double obstacle_retry_period = 0.5;  ///< s between tries while blocked (bounded rate)
   /// At rest, a tracked obstacle moving towards the vehicle that will pass
   /// within this (mm beyond the vehicle's radius: the fields' lateral margin +

@@ -443,8 +443,12 @@ void MissionEngine::safety_at_rest(double t) {
   // The last plan from here was one the field would stop (too near to what
   // was detected): away from it first, where a sonar sees the way free.
   if (field_refused_ && back_off(t, here, moving)) return;
-  // 1. The interrupted path is clear again (the person walked on): resume it.
-  if (paused_) {
+  // 1. The interrupted path is clear again (the person walked on): resume it. Not before
+  // the new-object delay after a stop for a newly seen object: a walker stepping towards
+  // the way walks on in a blind sector of the cones at rest, not gone.
+  const bool new_object_wait = hold_for_a_new_object_ && cfg_.resume_after_new_object_delay &&
+                               t - hold_since_ < cfg_.new_object_replan_delay;
+  if (paused_ && !new_object_wait) {
     const Path& path = paused_->traj.path();
     const double s = ref_->at(t).path_position;
     const Vec2 ahead = path.point_at(std::min(path.length(), s + 20.0)) - path.point_at(s);
