@@ -393,76 +393,75 @@ TEST(ObstacleTracks, AMoverWhoseEchoStopsClosingInOrIsLostIsRememberedInItsLastM
   }
 }
 
+namespace {
+
+/// An echo on the front sensor's axis (whole centimetres, a reading every 0.16 s) and the
+/// tracker it feeds: `range` and `t` are the newest reading's.
+struct AxisEcho {
+  explicit AxisEcho(double from) : range(from) {}
+  ObstacleTracker tracker;
+  double range, t = -0.16;
+  /// `n` readings, the range changing at `rate` mm/s (< 0: coming on) from the newest.
+  void readings(int n, double rate) {
+    for (int i = 0; i < n; ++i) {
+      if (t >= 0) range += 0.16 * rate;
+      t += 0.16;
+      tracker.observe({std::round(range / 10.0) * 10.0, 0}, t, 1, {1, 0});
+      tracker.update(t);
+    }
+  }
+  /// No echo for reversed_unseen after the newest: the time then.
+  double unseen() {
+    const double u = t + tracker.config().reversed_unseen + 0.01;
+    tracker.update(u);
+    return u;
+  }
+};
+
+}  // namespace
+
 TEST(ObstacleTracks, AMoverWhoseEchoRecedesAsItPassesBesideIsRememberedComingOn) {
   // A trolley closes in head-on at 300 mm/s on the front sensor's axis until its
   // echo is 1 m away; then, passing beside, the cone sees its flank and the nearest
   // echo recedes at 150 mm/s, then none comes: a track "moving away", whose own
   // extrapolation lets a vehicle at rest 500 mm behind the sensor go. Its last state
   // coming on holds it.
-  ObstacleTracker tracker;
-  const Vec2 axis{1, 0};
-  double t = 0;
-  for (int i = 0; i < 18; ++i, t += 0.16) {
-    tracker.observe({std::round((1900.0 - 300.0 * t) / 10.0) * 10.0, 0}, t, 1, axis);
-    tracker.update(t);
-  }
-  const double last_coming = t - 0.16;
-  const double closest = 1900.0 - 300.0 * last_coming;
-  auto recede = [&] {
-    tracker.observe({std::round((closest + 150.0 * (t - last_coming)) / 10.0) * 10.0, 0}, t, 1,
-                    axis);
-    tracker.update(t);
-    t += 0.16;
-  };
-  for (int i = 0; i < 10; ++i) recede();
+  AxisEcho trolley(1900);
+  trolley.readings(18, -300);
+  const double last_coming = trolley.t;
+  trolley.readings(10, 150);
+  const ObstacleTracker& tracker = trolley.tracker;
   ASSERT_EQ(tracker.moving().size(), 1u);
   EXPECT_GT(tracker.moving()[0].v.x, 100.0);  // the reading: away
-  EXPECT_EQ(approaching(tracker.moving(), {-500, 0}, t, 675, 3.0), nullptr);
+  EXPECT_EQ(approaching(tracker.moving(), {-500, 0}, trolley.t, 675, 3.0), nullptr);
   // Still seen receding, it walks on (a person who crossed): no memory of it coming on.
   EXPECT_TRUE(tracker.out_of_view_movers().empty());
   // No echo for two sonar cycles: out of view, remembered coming on.
-  const double unseen = t - 0.16 + tracker.config().reversed_unseen + 0.01;
-  tracker.update(unseen);
+  const double unseen = trolley.unseen();
   auto ghosts = tracker.out_of_view_movers();
   ASSERT_EQ(ghosts.size(), 1u);
   EXPECT_NEAR(ghosts[0].v.x, -300.0, 60.0);
   EXPECT_LE(ghosts[0].t, last_coming + 0.5);  // where it last came on, not where it receded
   EXPECT_NE(approaching(ghosts, {-500, 0}, unseen, 675, 3.0), nullptr);
   // Bounded: receding echoes do not renew it; lost_memory after it last came on, gone.
-  while (t < ghosts[0].t + tracker.config().lost_memory + 0.2) recede();
-  tracker.update(t + tracker.config().reversed_unseen);
+  while (trolley.t < ghosts[0].t + tracker.config().lost_memory + 0.2) trolley.readings(1, 150);
+  trolley.unseen();
   EXPECT_TRUE(tracker.out_of_view_movers().empty());
-  // A person crossing the cone comes on only while their disc enters it (here 250 mm):
+  // A person crossing the cone comes on only while their disc enters it (here 240 mm):
   // receding, then unseen, they walked on.
-  ObstacleTracker crossing;
-  double c = 0;
-  for (int i = 0; i < 6; ++i, c += 0.16) {
-    crossing.observe({std::round((1500.0 - 300.0 * c) / 10.0) * 10.0, 0}, c, 1, axis);
-    crossing.update(c);
-  }
-  const double nearest = 1500.0 - 300.0 * (c - 0.16);
-  for (int i = 1; i <= 6; ++i, c += 0.16) {
-    crossing.observe({std::round((nearest + 150.0 * 0.16 * i) / 10.0) * 10.0, 0}, c, 1, axis);
-    crossing.update(c);
-  }
-  ASSERT_EQ(crossing.moving().size(), 1u);
-  crossing.update(c + crossing.config().reversed_unseen);
-  EXPECT_TRUE(crossing.out_of_view_movers().empty());
+  AxisEcho crossing(1500);
+  crossing.readings(6, -300);
+  crossing.readings(6, 150);
+  crossing.unseen();
+  ASSERT_EQ(crossing.tracker.moving().size(), 1u);
+  EXPECT_TRUE(crossing.tracker.out_of_view_movers().empty());
   // A reading away faster than any coming on is the motion itself (a walker who turned
   // back): it is followed, not held against.
-  ObstacleTracker back;
-  double u = 0;
-  for (int i = 0; i < 10; ++i, u += 0.16) {
-    back.observe({std::round((1900.0 - 200.0 * u) / 10.0) * 10.0, 0}, u, 1, axis);
-    back.update(u);
-  }
-  const double turned = 1900.0 - 200.0 * (u - 0.16);
-  for (int i = 1; i <= 12; ++i, u += 0.16) {
-    back.observe({std::round((turned + 600.0 * 0.16 * i) / 10.0) * 10.0, 0}, u, 1, axis);
-    back.update(u);
-  }
-  back.update(u + back.config().reversed_unseen);
-  EXPECT_TRUE(back.out_of_view_movers().empty());
+  AxisEcho back(1900);
+  back.readings(10, -200);
+  back.readings(12, 600);
+  back.unseen();
+  EXPECT_TRUE(back.tracker.out_of_view_movers().empty());
 }
 
 TEST(ObstacleTracks, APersonStandingThenWalkingAtTheSensorHasItsSpeedAfterTwoSteps) {
