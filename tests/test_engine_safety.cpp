@@ -603,7 +603,8 @@ TEST(EngineSafety, ABoxPutDownCloseAheadIsLeftWithoutLivelockOrContact) {
     // trajectory was to take, the straight line's time-optimal L / v + v / a (the box came
     // later), and the time it stood for the box (one mission: the session's count).
     const auto& m = *r.l.engine.state().mission;
-    EXPECT_NEAR(m.planned_duration_s, r.planned(), 0.05) << ctx;
+    ASSERT_TRUE(m.planned_duration_s) << ctx;
+    EXPECT_NEAR(*m.planned_duration_s, r.planned(), 0.05) << ctx;
     EXPECT_GT(m.blocked_s, 0.5) << ctx;
     EXPECT_DOUBLE_EQ(m.blocked_s, r.l.engine.state().safety.blocked_s) << ctx;
   }
@@ -758,13 +759,16 @@ TEST(EngineSafety, AMoverSeenMovingOnlyBrieflyIsStillRememberedOutOfView) {
 // A box put down square on the way while the front sensor is dead (the rear one looks
 // ahead): both ways round it are equally long, and each replan (its picture grows as the
 // cones see more of it) took the shorter of the moment, so the vehicle swerved one way,
-// then braked and swerved the other (seed 12: left at 12 s, right at 15 s, left again from
-// 17 s, 4 s lost). The exact planner charges a first segment against the current motion
-// the way lost reversing it (PlannerOptions::charge_start_motion): the detour keeps its
-// side. Seeds 1-64 late by the scene's bound: 9 without, 5 with (12, 36, 40, 52 closed).
+// then braked and swerved the other (front-dies-box seed 12: left at 12 s, right at 15 s,
+// left again from 17 s, 4 s lost). The exact planner charges a first segment against the
+// current motion the way lost reversing it (PlannerOptions::charge_start_motion): the detour
+// keeps its side. Judged on two boxes in a slalom, where each detour's picture grows the
+// same way: seeds 1-48 late by the scene's bound 47 without, 10 with. (front-dies-box, where
+// it showed first, no longer tells since the resume after a new-object stop waits: 8 of 64
+// late either way.)
 TEST(EngineSafety, ADetourKeepsItsSideWhileThePictureOfTheBoxGrows) {
   closes_the_gap(
-      load_source_scene("tests/scenes/dynamic-holdout/front-dies-box.yaml"), {12, 40, 52},
+      load_source_scene("tests/scenes/dynamic-holdout/two-boxes.yaml"), {1, 3, 4},
       [](service::EngineConfig& cfg, bool on) { cfg.planner.charge_start_motion = on; },
       Gap{true, 0.0});
 }

@@ -398,7 +398,7 @@ namespace {
 /// An echo on the front sensor's axis (whole centimetres, a reading every 0.16 s) and the
 /// tracker it feeds: `range` and `t` are the newest reading's.
 struct AxisEcho {
-  explicit AxisEcho(double from) : range(from) {}
+  explicit AxisEcho(double from, TrackConfig cfg = {}) : tracker(cfg), range(from) {}
   ObstacleTracker tracker;
   double range, t = -0.16;
   /// `n` readings, the range changing at `rate` mm/s (< 0: coming on) from the newest.
@@ -455,13 +455,22 @@ TEST(ObstacleTracks, AMoverWhoseEchoRecedesAsItPassesBesideIsRememberedComingOn)
   crossing.unseen();
   ASSERT_EQ(crossing.tracker.moving().size(), 1u);
   EXPECT_TRUE(crossing.tracker.out_of_view_movers().empty());
-  // A reading away faster than any coming on is the motion itself (a walker who turned
-  // back): it is followed, not held against.
+  // A reading away faster than any coming on is the motion itself (a walker who came on
+  // 600 mm and turned back): it is followed, not held against.
   AxisEcho back(1900);
-  back.readings(10, -200);
+  back.readings(20, -200);
   back.readings(12, 600);
   back.unseen();
   EXPECT_TRUE(back.tracker.out_of_view_movers().empty());
+  // Without the rule (TrackConfig::hold_reversed) the trolley, receding and unseen, holds
+  // nothing: the vehicle resumed into it.
+  TrackConfig before;
+  before.hold_reversed = false;
+  AxisEcho released(1900, before);
+  released.readings(18, -300);
+  released.readings(10, 150);
+  released.unseen();
+  EXPECT_TRUE(released.tracker.out_of_view_movers().empty());
 }
 
 TEST(ObstacleTracks, APersonStandingThenWalkingAtTheSensorHasItsSpeedAfterTwoSteps) {

@@ -78,7 +78,7 @@ int print_summary(const service::SessionMetrics& m) {
         truth ? mm.true_final_position_error_mm : mi.final_position_error_mm,
         truth ? mm.true_final_heading_error_rad : mi.final_heading_error_rad,
         truth ? " (true)" : " (est.)", mm.rms_tracking_error_mm, mm.max_tracking_error_mm,
-        mi.ended_t - mi.started_t, mi.planned_duration_s, mi.blocked_s);
+        mi.ended_t - mi.started_t, mi.planned_duration_s.value_or(0.0), mi.blocked_s);
   }
   fmt::print(
       "  session    {:.1f} s, {} reached, {} failed, {} cancelled; min clearance {:.1f} mm{}; loop "

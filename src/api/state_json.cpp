@@ -57,26 +57,27 @@ void add_safety(json& j, const service::SafetyInfo& s) {
 
 json to_json(const service::MissionInfo& m) {
   json via = points(m.via);
-  return {{"id", m.id},
-          {"status", service::mission_status_name(m.status)},
-          {"end_reason", m.end_reason},
-          {"goal", pose(m.goal)},
-          {"via", via},
-          {"progress", m.progress},
-          {"eta_s", m.eta_s},
-          {"started_t", m.started_t},
-          {"ended_t", m.ended() ? json(m.ended_t) : json(nullptr)},
-          {"replans", m.replans},
-          {"planned_duration_s", m.planned_duration_s},
-          {"blocked_s", m.blocked_s},
-          {"docking",
-           {{"phase", m.docking},
-            {"position_tolerance_mm", m.position_tolerance_mm},
-            {"heading_tolerance_rad", m.heading_tolerance_rad},
-            {"bound_mm", m.docking.empty() ? json(nullptr) : json(m.docking_bound_mm)},
-            {"bound_rad", m.docking.empty() ? json(nullptr) : json(m.docking_bound_rad)},
-            {"samples", m.docking_samples},
-            {"corrections", m.docking_moves}}}};
+  return {
+      {"id", m.id},
+      {"status", service::mission_status_name(m.status)},
+      {"end_reason", m.end_reason},
+      {"goal", pose(m.goal)},
+      {"via", via},
+      {"progress", m.progress},
+      {"eta_s", m.eta_s},
+      {"started_t", m.started_t},
+      {"ended_t", m.ended() ? json(m.ended_t) : json(nullptr)},
+      {"replans", m.replans},
+      {"planned_duration_s", m.planned_duration_s ? json(*m.planned_duration_s) : json(nullptr)},
+      {"blocked_s", m.blocked_s},
+      {"docking",
+       {{"phase", m.docking},
+        {"position_tolerance_mm", m.position_tolerance_mm},
+        {"heading_tolerance_rad", m.heading_tolerance_rad},
+        {"bound_mm", m.docking.empty() ? json(nullptr) : json(m.docking_bound_mm)},
+        {"bound_rad", m.docking.empty() ? json(nullptr) : json(m.docking_bound_rad)},
+        {"samples", m.docking_samples},
+        {"corrections", m.docking_moves}}}};
 }
 
 json to_json(const service::ServiceState& s) {

@@ -230,10 +230,11 @@ bool ObstacleTracker::travelled(const Track& k) const {
 }
 
 bool ObstacleTracker::reversed(const Track& k) const {
-  // Came on: along its fastest velocity (the echo's point also slides across the axis
-  // with the cone and with a body crossing it).
+  // Came on: its fastest velocity against the sensor's axis, and that far along it (the echo's
+  // point also slides across the axis with the cone and with a body crossing it).
   const double along = k.moving_v.norm();
   return cfg_.hold_reversed && k.moved && along > 0 && k.v.dot(k.moving_v) < 0 &&
+         k.moving_v.dot(rotate({1.0, 0.0}, k.last.sensor.phi)) < 0 &&
          (k.moving_p - k.moving_from).dot(k.moving_v) / along >= cfg_.reversed_min_travel;
 }
 

@@ -71,20 +71,23 @@ struct TrackConfig {
   /// (`mecanum sim`, a person standing 1.1 m beside the way: 9 of 16 runs hit with
   /// the full slide, 1 of 16 with half).
   double watched_slide_share = 0.5;
-  /// A track that came on over reversed_min_travel (along its fastest velocity) and now
-  /// reads slower in the other direction: that reading is no moving state of its own, and
-  /// once no echo has come for reversed_unseen the track is remembered in its last state
-  /// coming on (out_of_view_movers). Mostly a body passing beside the vehicle: leaving the
-  /// cone, its nearest echo recedes along its flank, then none comes (head-on trolleys at
-  /// 250 mm/s came on 680-730 mm, read 200 mm/s away from the vehicle at rest they were
-  /// about to pass, and it resumed into them 0.65-0.9 s later). A person crossing a cone
-  /// reads the same but comes on only while their disc enters it (~280 mm): their reversal
-  /// is walking on (held for as coming on, a crossing cost its vehicle 3-5 s more). Off:
-  /// such a track counts as moving away (the rule before; tests compare with it).
+  /// A track that came on towards its sensor over reversed_min_travel (along its fastest
+  /// velocity) and now reads slower in the other direction: that reading is no moving state
+  /// of its own, and once no echo has come for reversed_unseen the track is remembered in
+  /// its last state coming on (out_of_view_movers). Mostly a body passing beside the vehicle:
+  /// leaving the cone, its nearest echo recedes along its flank, then none comes (head-on trolleys
+  /// at 250 mm/s came on 680-730 mm, read 200 mm/s away from the vehicle at rest they were about to
+  /// pass, and it resumed into them 0.65-0.9 s later). A person crossing a cone reads the same but
+  /// comes on only while their disc enters it (~280 mm): their reversal is walking on (held for as
+  /// coming on, a crossing cost its vehicle 3-5 s more). Off: such a track counts as moving away
+  /// (the rule before; tests compare with it).
   bool hold_reversed = true;
   double reversed_min_travel = 400.0;  ///< mm
-  double reversed_unseen = 0.35;       ///< s: two sonar cycles (0.16 s) without its echo
-  int min_updates = 3;                 ///< echoes before a track's velocity is trusted
+  /// s from its newest echo's capture to the latest update (ObstacleTracker::update): the
+  /// next echo of a body still in the cone is taken 0.16 s later (one sonar cycle) and
+  /// reaches the host up to ~0.2 s after that (the report's age, the 0.1 s poll).
+  double reversed_unseen = 0.5;
+  int min_updates = 3;  ///< echoes before a track's velocity is trusted
   /// A range jump between two echoes of one track that the cone's own move
   /// can explain (docs/safety.md "A different part of a standing object") is
   /// no motion until the next echo confirms it. Off: every range change is
@@ -218,7 +221,7 @@ class ObstacleTracker {
   [[nodiscard]] bool reversed(const Track& k) const;
   std::vector<Track> tracks_;
   std::vector<Track> lost_;
-  double now_ = -1e300;  ///< s, the latest update
+  double now_ = -1e300;  ///< s, the latest update's time (what "no echo since" counts to)
 };
 
 }  // namespace mecanum::safety

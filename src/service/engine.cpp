@@ -435,10 +435,8 @@ void MissionEngine::apply_plan(double t) {
   trajectory_samples_.clear();
   mode_ = Mode::kMoving;
   mission_->status = MissionStatus::kActive;
-  if (mission_->total_length <= 0) {
-    mission_->total_length = ref_->traj.path().length();
-    mission_->planned_duration_s = ref_->traj.duration();
-  }
+  if (mission_->total_length <= 0) mission_->total_length = ref_->traj.path().length();
+  if (!mission_->planned_duration_s) mission_->planned_duration_s = ref_->traj.duration();
   for (const auto& w : o.warnings) event(fmt::format("mission {}: {}", mission_->id, w), t);
   event(fmt::format("mission {}: path of {:.0f} mm, {:.1f} s (planned in {:.1f} ms)", mission_->id,
                     ref_->traj.path().length(), ref_->traj.duration(), o.compute_ms),

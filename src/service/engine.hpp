@@ -544,6 +544,7 @@ class MissionEngine {
   bool detour_optional_ = false;
   double hold_since_ = 0, next_obstacle_try_t_ = 0, next_slow_t_ = 0;
   bool hold_for_a_new_object_ = false;  ///< the hold began with a new-object stop
+  double new_object_stop_t_ = 0;        ///< s: when the latest stop for a newly seen object came
   double stuck_since_ = -1;             ///< first protective stop without progress since (-1: none)
   double stuck_togo_ = 0;               ///< mm from the next target (via point, goal) then
   std::size_t stuck_via_ = 0;           ///< via points passed then

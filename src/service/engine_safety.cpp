@@ -348,6 +348,7 @@ void MissionEngine::safety_hold(double t, const std::string& why, bool new_objec
   obstacle_hold_ = true;
   hold_since_ = t;
   hold_for_a_new_object_ = new_object;
+  if (new_object) new_object_stop_t_ = t;
   // Held while docking: docking starts afresh (and its timeout with it) once the way is
   // clear; the hold's own bound is the blocked timeout (was: not_settled after a hold
   // for a false "approaching" track of a box the turning cones swept across).
@@ -444,11 +445,12 @@ void MissionEngine::safety_at_rest(double t) {
   // was detected): away from it first, where a sonar sees the way free.
   if (field_refused_ && back_off(t, here, moving)) return;
   // 1. The interrupted path is clear again (the person walked on): resume it. Not before
-  // the new-object delay after a stop for a newly seen object: a walker stepping towards
-  // the way walks on in a blind sector of the cones at rest, not gone.
+  // the new-object delay after a stop for a newly seen object (from that stop: holds at rest
+  // since have their own reasons): a walker stepping towards the way walks on in a blind
+  // sector of the cones at rest, not gone.
   const bool new_object_wait = hold_for_a_new_object_ && cfg_.resume_after_new_object_delay &&
-                               t - hold_since_ < cfg_.new_object_replan_delay;
-  if (paused_ && !new_object_wait) {
+                               t - new_object_stop_t_ < cfg_.new_object_replan_delay;
+  if (paused_) {
     const Path& path = paused_->traj.path();
     const double s = ref_->at(t).path_position;
     const Vec2 ahead = path.point_at(std::min(path.length(), s + 20.0)) - path.point_at(s);
@@ -471,7 +473,7 @@ void MissionEngine::safety_at_rest(double t) {
     } else {
       clear = true;  // at the end of the path: only the final turn is left
     }
-    if (clear) {
+    if (clear && !new_object_wait) {
       // Planned afresh from rest at full speed (the interrupted trajectory
       // may carry a slow-down's cap); an obstacle plan: failing it is "blocked".
       event(fmt::format("mission {}: the way is clear again: resuming", mission_->id), t);

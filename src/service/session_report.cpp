@@ -183,7 +183,7 @@ nlohmann::json to_json(const SessionMetrics& m) {
                         {"started_t", mi.started_t},
                         {"ended_t", mi.ended_t},
                         {"duration_s", mi.ended_t - mi.started_t},
-                        {"planned_duration_s", mi.planned_duration_s},
+                        {"planned_duration_s", num(mi.planned_duration_s.value_or(NAN))},
                         {"blocked_s", mi.blocked_s},
                         {"replans", mi.replans},
                         {"final_position_error_mm", mi.final_position_error_mm},

@@ -73,10 +73,12 @@ struct MissionInfo {
   /// front ends that report waypoints, e.g. VDA 5050's nodeStates).
   std::size_t via_passed = 0;
   double total_length = 0;  ///< mm of the mission's first path (progress is measured against it)
-  /// s the mission's first trajectory takes (what it was planned to take before anything
-  /// detected on the way), and the time it has stood still for obstacles since: a mission
-  /// that took planned + blocked + a few seconds lost only its detours and restarts.
-  double planned_duration_s = 0, blocked_s = 0;
+  /// s the mission's first trajectory takes (none before it has one; later plans around
+  /// obstacles detected on the way leave it), and the time it has stood still for
+  /// obstacles: a mission that took planned + blocked + a few seconds lost only its
+  /// detours and restarts.
+  std::optional<double> planned_duration_s;
+  double blocked_s = 0;
   /// Set when the mission ended: true pose error is not known here (only the estimate).
   double final_position_error_mm = 0, final_heading_error_rad = 0;
   /// Goal tolerances of this mission (mm, rad): the 95 % bound docking must reach.
