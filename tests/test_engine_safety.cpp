@@ -97,6 +97,14 @@ struct SafetyRun {
     const double L = (scene.goal.position() - scene.start.position()).norm();
     return L / scene.limits.v + scene.limits.v / scene.limits.a;
   }
+  /// Starts the loop, submits `req` now and runs until it ends (bounded by `limit` s);
+  /// false when the engine refused it.
+  [[nodiscard]] bool drive(const service::MissionRequest& req, double limit) {
+    l.start();
+    if (!l.engine.submit(req, l.sim.now()).ok()) return false;
+    until_ended(limit);
+    return true;
+  }
   /// Runs until the mission ends (bounded).
   void until_ended(double limit) {
     for (double t = 0; t < limit; t += 0.5) {
@@ -176,9 +184,7 @@ TEST(EngineSafety, ABoxPutDownOnThePathIsDrivenAroundWithoutContact) {
     Scene scene = open_hall();
     scene.dynamic_obstacles.push_back(box(-300, -200, 100, 200, 4.0, 1e9));
     SafetyRun r(scene, seed);
-    r.l.start();
-    ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
-    r.until_ended(80);
+    ASSERT_TRUE(r.drive({scene.goal, {}}, 80));
     const auto& st = r.l.engine.state();
     EXPECT_GT(r.moving_clearance(), 0.0) << "seed " << seed;
     EXPECT_TRUE(r.reached()) << "seed " << seed << ": " << st.mission->end_reason;
@@ -217,9 +223,7 @@ TEST(EngineSafety, AVehicleStoppedForAPersonStaysAtRestWhileHeld) {
     person.path = {{300, -1400, 5.0}, {300, 1400, 10.6}};
     scene.dynamic_obstacles.push_back(person);
     SafetyRun r(scene, seed);
-    r.l.start();
-    ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
-    r.until_ended(80);
+    ASSERT_TRUE(r.drive({scene.goal, {}}, 80));
     // Within each protective stop, from the first tick the true vehicle is at rest on.
     double fastest_at_rest = 0;
     bool at_rest = false;
@@ -280,9 +284,7 @@ void run_crossings(std::vector<Crossing> cases, const service::EngineConfig& cfg
                      {c.x, -c.side * 1400, t_meet + 1400.0 / c.speed}};
       scene.dynamic_obstacles.push_back(person);
       SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
-      r.l.start();
-      ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
-      r.until_ended(80);
+      ASSERT_TRUE(r.drive({scene.goal, {}}, 80));
       // The simulator's contact check: it latches a contact faster than 20 mm/s (the
       // logged speed is already zero then).
       const bool hit = r.moving_clearance() <= 0.0 || r.l.sim.world().vehicle().collided();
@@ -342,9 +344,7 @@ TEST(EngineSafety, ACorridorBlockedForAWhileIsWaitedForOrDrivenAround) {
     Scene scene = open_hall();
     scene.dynamic_obstacles.push_back(box(-600, -1600, -400, 1600, 4.0, 14.0));
     SafetyRun r(scene, seed);
-    r.l.start();
-    ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
-    r.until_ended(80);
+    ASSERT_TRUE(r.drive({scene.goal, {}}, 80));
     EXPECT_GT(r.moving_clearance(), 0.0) << "seed " << seed << "\n" << r.events();
     EXPECT_TRUE(r.reached()) << "seed " << seed << "\n" << r.events();
     // The wall stands from 4 s to 14 s: the way was blocked for 10 s.
@@ -360,9 +360,7 @@ TEST(EngineSafety, AnObstacleApproachingHeadOnStopsTheVehicleFirst) {
     cart.path = {{2500, 0, 3.0}, {300, 0, 10.0}, {300, 0, 14.0}, {300, 1400, 20.0}};
     scene.dynamic_obstacles.push_back(cart);
     SafetyRun r(scene, seed);
-    r.l.start();
-    ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
-    r.until_ended(90);
+    ASSERT_TRUE(r.drive({scene.goal, {}}, 90));
     EXPECT_GT(r.moving_clearance(), 0.0) << "seed " << seed << "\n" << r.events();
     EXPECT_TRUE(r.reached()) << "seed " << seed << "\n" << r.events();
     EXPECT_GE(r.l.engine.state().safety.protective_stops + r.l.engine.state().safety.slowdowns, 1);
@@ -376,9 +374,7 @@ TEST(EngineSafety, AWayThatNeverOpensEndsBlockedAtRest) {
   service::EngineConfig cfg;
   cfg.blocked_timeout = 8.0;
   SafetyRun r(scene, 2, cfg);
-  r.l.start();
-  ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
-  r.until_ended(60);
+  ASSERT_TRUE(r.drive({scene.goal, {}}, 60));
   const auto& st = r.l.engine.state();
   ASSERT_TRUE(st.mission && st.mission->ended()) << r.events();
   EXPECT_EQ(st.mission->status, service::MissionStatus::kFailed);
@@ -399,9 +395,7 @@ TEST(EngineSafety, ASonarThatDiesStopsTravelInItsDirection) {
   for (SonarMount& m : scene.sonars)
     if (m.address == 0x12) m.fail_at = 6.0;  // the front sensor
   SafetyRun r(scene, 3, cfg);
-  r.l.start();
-  ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
-  r.until_ended(60);
+  ASSERT_TRUE(r.drive({scene.goal, {}}, 60));
   const auto& st = r.l.engine.state();
   ASSERT_TRUE(st.mission && st.mission->ended());
   EXPECT_EQ(st.mission->status, service::MissionStatus::kFailed);
@@ -444,9 +438,7 @@ TEST(EngineSafety, ADeadSideSonarTurnsTheSwingTowardsItsSide) {
     // MECANUM_COMPARE_SWEEP=1: the normal swing regardless (to compare).
     cfg.heading_sweep.follow_dead_sensors = !compare;
     SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
-    r.l.start();
-    ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
-    r.until_ended(90);
+    ASSERT_TRUE(r.drive({scene.goal, {}}, 90));
     const std::string ctx = fmt::format("seed {}\n{}", seed, r.events());
     EXPECT_GT(r.moving_clearance(), 0.0) << ctx;
     EXPECT_FALSE(r.l.sim.world().vehicle().collided()) << ctx;
@@ -592,9 +584,7 @@ TEST(EngineSafety, ABoxPutDownCloseAheadIsLeftWithoutLivelockOrContact) {
     service::EngineConfig cfg;
     cfg.blocked_timeout = 30.0;
     SafetyRun r(*loaded, static_cast<std::uint64_t>(seed), cfg);
-    r.l.start();
-    ASSERT_TRUE(r.l.engine.submit({loaded->goal, {}}, r.l.sim.now()).ok());
-    r.until_ended(120);
+    ASSERT_TRUE(r.drive({loaded->goal, {}}, 120));
     const std::string ctx = fmt::format("seed {}\n{}", seed, r.events());
     EXPECT_TRUE(r.reached()) << ctx;
     EXPECT_GT(r.moving_clearance(), 0.0) << ctx;
@@ -641,9 +631,7 @@ void closes_the_gap(const Scene& scene, std::vector<int> seeds,
       cfg.blocked_timeout = 30.0;
       rule(cfg, on);
       SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
-      r.l.start();
-      ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
-      r.until_ended(120);
+      ASSERT_TRUE(r.drive({scene.goal, {}}, 120));
       const bool late = gap.time && !(r.reached() && r.in_time_by_the_scene(gap.scene_blocked));
       failed += r.l.sim.world().vehicle().collided() || late ? 1 : 0;
       if (sweep_env)
@@ -786,9 +774,7 @@ TEST(EngineSafety, AWayThatNeverOpensEndsBlockedWithoutWanderingAlongTheWall) {
     service::EngineConfig cfg;
     cfg.blocked_timeout = 30.0;
     SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
-    r.l.start();
-    ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
-    r.until_ended(200);
+    ASSERT_TRUE(r.drive({scene.goal, {}}, 200));
     const auto& m = r.l.engine.state().mission;
     ASSERT_TRUE(m && m->ended()) << "seed " << seed << "\n" << r.events();
     EXPECT_EQ(m->status, service::MissionStatus::kFailed) << seed;
@@ -810,9 +796,7 @@ TEST(EngineSafety, ARoundTripStoppedOnTheWayOutAndBackIsNotBlocked) {
     service::EngineConfig cfg;
     cfg.blocked_timeout = 20.0;
     SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
-    r.l.start();
-    ASSERT_TRUE(r.l.engine.submit({scene.goal, {{2000, 0}}}, r.l.sim.now()).ok());
-    r.until_ended(150);
+    ASSERT_TRUE(r.drive({scene.goal, {{2000, 0}}}, 150));
     const auto& st = r.l.engine.state();
     const std::string ctx = fmt::format("seed {}\n{}", seed, r.events());
     ASSERT_TRUE(st.mission && st.mission->ended()) << ctx;
@@ -881,9 +865,7 @@ TEST(EngineSafety, EveryDynamicSceneGivesTheJudgedOutcome) {
       // MECANUM_COMPARE_OUT_OF_VIEW=1: a mover out of view at its fastest velocity only.
       if (std::getenv("MECANUM_COMPARE_OUT_OF_VIEW")) cfg.out_of_view_slow_share = 0;
       SafetyRun r(scene, static_cast<std::uint64_t>(seed), cfg);
-      r.l.start();
-      ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
-      r.until_ended(120);
+      ASSERT_TRUE(r.drive({scene.goal, {}}, 120));
       const auto& st = r.l.engine.state();
       ASSERT_TRUE(st.mission && st.mission->ended()) << scene.name << " seed " << seed;
       const double clearance = r.moving_clearance();
