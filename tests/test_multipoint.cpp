@@ -115,6 +115,57 @@ TEST(Multipoint, NoStopAtBlendedViaPoints) {
   EXPECT_NEAR(closest, 150 * (std::sqrt(2.0) - 1), 0.5);
 }
 
+// A via point's own bound (e.g. a VDA 5050 node's allowedDeviationXY) holds on its corner
+// alone, the lower of it and the common blend tolerance; from rest and from a moving start
+// (the online planner's rest of the path), with arcs and with clothoids (jerk limits).
+TEST(Multipoint, AViaPointsOwnToleranceBoundsItsCornerAlone) {
+  std::mt19937_64 rng(5050);
+  std::uniform_real_distribution<double> pos(-2000, 2000), u(0, 1);
+  int bounded_corners = 0;
+  for (int i = 0; i < 300; ++i) {
+    TrajectoryRequest r;
+    r.from = {pos(rng), pos(rng), 0};
+    r.to = {pos(rng), pos(rng), 0};
+    r.via = random_polyline(rng, 1 + i % 5);
+    r.blend_radius = 100 + 500 * u(rng);
+    r.blend_tolerance = i % 3 == 0 ? 0.0 : 10 + 60 * u(rng);
+    if (i % 4 == 1) r.limits.jerk = 300 + 1000 * u(rng);
+    for (std::size_t k = 0; k < r.via.size(); ++k)
+      r.via_tolerance.push_back(k % 2 == 0 ? 1 + 20 * u(rng) : 0.0);
+    if (i % 5 == 2) {  // moving at the start, towards the first via point
+      const Vec2 d = r.via.front() - r.from.position();
+      const Vec2 v = d * (0.5 * r.limits.v / d.norm());
+      r.initial_velocity = {v.x, v.y, 0};
+    }
+    auto tr = plan_trajectory(r);
+    ASSERT_TRUE(tr) << i << ": " << tr.error();
+    const Path& path = tr->path();
+    for (std::size_t k = 0; k < r.via.size(); ++k) {
+      const double own = r.via_tolerance[k];
+      const double bound = own > 0 && r.blend_tolerance > 0 ? std::min(own, r.blend_tolerance)
+                                                            : std::max(own, r.blend_tolerance);
+      if (bound <= 0) continue;
+      double closest = 1e9;  // 400 samples per element: a sharp corner's arc is ~1 mm long
+      for (const PathElement& e : path.elements())
+        for (int j = 0; j <= 400; ++j)
+          closest = std::min(closest, (e.point_at(e.length * j / 400) - r.via[k]).norm());
+      ASSERT_LE(closest, bound + 1e-5) << "case " << i << " via " << k;
+      bounded_corners += own > 0 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(bounded_corners, 300);
+  // Checked: one bound per via point, each finite and >= 0.
+  TrajectoryRequest bad{{0, 0, 0}, {{1000, 0}, {1000, 1000}}, {0, 1000, 0}, {}};
+  bad.via_tolerance = {5.0};
+  EXPECT_FALSE(plan_trajectory(bad));
+  bad.via_tolerance = {5.0, -1.0};
+  EXPECT_FALSE(plan_trajectory(bad));
+  bad.via_tolerance = {5.0, NAN};
+  EXPECT_FALSE(plan_trajectory(bad));
+  bad.via_tolerance = {5.0, 0.0};
+  EXPECT_TRUE(plan_trajectory(bad));
+}
+
 TEST(Multipoint, SharpCornersStopWhenBlendIsZero) {
   TrajectoryRequest r{{0, 0, 0}, {{1000, 0}}, {1000, 1000, 0}, {}};
   r.blend_radius = 0;

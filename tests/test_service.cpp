@@ -235,13 +235,25 @@ TEST(Service, BadMissionsAreRefusedAndChangeNothing) {
   ASSERT_TRUE(r.ok());
   ASSERT_TRUE(rig.wait_for([](const service::ServiceState& s) { return s.speed > 100; }, 30));
   using K = service::CommandResult::Kind;
-  const std::vector<std::pair<service::MissionRequest, std::string>> bad{
+  std::vector<std::pair<service::MissionRequest, std::string>> bad{
       {to({5000, 0, 0}), "goal"},                   // outside the workspace
       {to({-100, -500, 0}), "goal"},                // inside the wall
       {to({1000, -200, 0}), "goal"},                // inside pillar 2
       {to({0, 1200, NAN}), "goal"},                 // not finite
       {to({0, 1200, 0}, {{-1100, 300}}), "via[0]"}  // via inside pillar 1
   };
+  // One deviation per via point, each finite and >= 0; one speed cap per leg.
+  for (const auto& [devs, field] :
+       std::vector<std::pair<std::vector<double>, std::string>>{{{10.0, 10.0}, "via_deviation"},
+                                                                {{-1.0}, "via_deviation[0]"},
+                                                                {{NAN}, "via_deviation[0]"}}) {
+    service::MissionRequest m = to({0, 1200, 0}, {{-1600, 900}});
+    m.via_deviation = devs;
+    bad.push_back({m, field});
+  }
+  service::MissionRequest legs = to({0, 1200, 0}, {{-1600, 900}});
+  legs.leg_speed = {100.0};
+  bad.push_back({legs, "leg_speed"});
   for (const auto& [req, field] : bad) {
     const auto a = rig.svc().submit(req);
     EXPECT_EQ(a.kind, K::kInvalid) << field;

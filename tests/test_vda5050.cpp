@@ -439,6 +439,17 @@ TEST_P(Vda, ThreeNodeOrderIsDrivenNodeByNodeToItsLastNode) {
   EXPECT_EQ(last_nodes, (std::vector<std::string>{"n0", "n2", "n4"}));
   EXPECT_EQ(fleet_->state()["lastNodeSequenceId"], 4);
   EXPECT_TRUE(fleet_->state()["edgeStates"].empty());
+  // n2, a quarter-turn corner passed at speed, is traversed within its allowedDeviationXY
+  // (0.01 m; the scene's blend tolerance alone cuts 30 mm): the true vehicle's closest approach.
+  double nearest_n2 = 1e9, slowest_n2 = 1e9;
+  for (const auto& t : rig_->truth()) {
+    const double d = (t.pose.position() - Vec2{-900, -1100}).norm();
+    nearest_n2 = std::min(nearest_n2, d);
+    if (d < 50) slowest_n2 = std::min(slowest_n2, true_speed(t));
+  }
+  EXPECT_LE(nearest_n2, 10.0) << "mm from n2";
+  EXPECT_GT(slowest_n2, 20.0) << "mm/s at n2: passed, not stopped at";
+  RecordProperty("closest_to_n2_um", static_cast<int>(1000 * nearest_n2));
   // Within the order's allowedDeviationXY (0.01 m) and allowedDeviationTheta (0.02 rad): true pose.
   expect_at(-0.9, -0.5, 1.5708, 0.01, 0.02, "n4");
   const auto& pos = fleet_->state()[v3() ? "mobileRobotPosition" : "agvPosition"];
@@ -655,6 +666,27 @@ TEST_P(Vda, BrokenOrUnreachableOrdersAreRejectedWithoutMotion) {
     for (const auto& r : e.value("errorReferences", json::array()))
       names_node = names_node || (r["referenceKey"] == "nodeId" && r["referenceValue"] == "n2");
   EXPECT_TRUE(names_node);
+  // A tolerance tighter than the vehicle's 5 mm, on the decision point or on a node passed at
+  // speed: refused, naming the node.
+  for (const std::string at : {"n2", "n4"}) {
+    json nodes = {node("n0", 0, -1.6, -1.1), node("n2", 2, -0.9, -1.1), node("n4", 4, -0.9, -0.5)};
+    for (auto& n : nodes)
+      if (n["nodeId"] == at)
+        n["nodePosition"]["allowedDeviationXY"] =
+            v3() ? json{{"a", 0.002}, {"b", 0.002}, {"theta", 0.0}} : json(0.002);
+    fleet_->send("order", order("tight-" + at, 0, nodes,
+                                {edge("e1", 1, "n0", "n2"), edge("e3", 3, "n2", "n4")}));
+    ASSERT_TRUE(fleet_->wait_state(
+        [&](const json& s) {
+          for (const auto& e : s["errors"])
+            if (e["errorType"] == err("unsupportedActionError", "UNSUPPORTED_PARAMETER"))
+              for (const auto& r : e.value("errorReferences", json::array()))
+                if (r["referenceKey"] == "nodeId" && r["referenceValue"] == at) return true;
+          return false;
+        },
+        5))
+        << at;
+  }
   EXPECT_EQ(fleet_->state()["orderId"], "");  // none accepted
   const double rs = rig_->state()->t;
   ASSERT_TRUE(rig_->wait_for([&](const service::ServiceState& s) { return s.t > rs + 0.5; }, 5));

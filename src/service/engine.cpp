@@ -335,6 +335,9 @@ void MissionEngine::request_plan(double t, const TrajectoryState& from, double h
   if (!mission_->leg_speed.empty())
     job.leg_speed.assign(mission_->leg_speed.begin() + static_cast<std::ptrdiff_t>(passed),
                          mission_->leg_speed.end());
+  if (!mission_->via_deviation.empty())
+    job.via_deviation.assign(mission_->via_deviation.begin() + static_cast<std::ptrdiff_t>(passed),
+                             mission_->via_deviation.end());
   plan_ticket_ = job.ticket;
   plan_handover_ = handover_t;
   plan_requested_t_ = t;
@@ -503,6 +506,13 @@ std::pair<std::string, std::string> MissionEngine::validate(const MissionRequest
   for (std::size_t i = 0; i < req.leg_speed.size(); ++i)
     if (!std::isfinite(req.leg_speed[i]) || req.leg_speed[i] < 0)
       return {fmt::format("leg_speed[{}]", i), "must be a finite speed >= 0 (0: no cap)"};
+  if (!req.via_deviation.empty() && req.via_deviation.size() != req.via.size())
+    return {"via_deviation", fmt::format("needs {} entries (one per via point), got {}",
+                                         req.via.size(), req.via_deviation.size())};
+  for (std::size_t i = 0; i < req.via_deviation.size(); ++i)
+    if (!std::isfinite(req.via_deviation[i]) || req.via_deviation[i] < 0)
+      return {fmt::format("via_deviation[{}]", i),
+              "must be a finite distance >= 0 mm (0: the scene's blend tolerance)"};
   return {};
 }
 
@@ -529,6 +539,7 @@ CommandResult MissionEngine::submit(const MissionRequest& req, double t) {
   m.goal = req.goal;
   m.via = req.via;
   m.leg_speed = req.leg_speed;
+  m.via_deviation = req.via_deviation;
   m.started_t = t;
   m.position_tolerance_mm = req.position_tolerance.value_or(cfg_.position_tolerance);
   m.heading_tolerance_rad = req.heading_tolerance.value_or(cfg_.heading_tolerance);

@@ -221,6 +221,11 @@ struct MissionRequest {
   /// Optional speed cap (mm/s) per leg start -> via[0] -> ... -> goal: empty = none, else
   /// via.size() + 1 entries, each > 0 or 0 = no cap on that leg (e.g. VDA 5050's edge maxSpeed).
   std::vector<double> leg_speed{};
+  /// Optional bound (mm) per via point of how far the vehicle may pass it: empty = none, else
+  /// via.size() entries, each > 0 or 0 = the scene's blend_tolerance (e.g. VDA 5050's
+  /// allowedDeviationXY of a node passed at speed). The corner's blend keeps within it less the
+  /// tracking allowance; the lower of it and blend_tolerance holds.
+  std::vector<double> via_deviation{};
   /// The mission's own goal tolerances (e.g. VDA 5050 allowedDeviationXY/Theta);
   /// unset: EngineConfig's.
   std::optional<double> position_tolerance{}, heading_tolerance{};

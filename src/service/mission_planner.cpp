@@ -65,8 +65,10 @@ PlanOutcome MissionPlanner::operator()(const PlanJob& job, const TerminationCond
   };
   const TerminationCondition until(past_deadline);
   if (job.max_time > 0) opts.max_time = std::min(opts.max_time, 0.5 * job.max_time);
-  // A leg's speed cap holds on every polyline segment the planner made of it.
+  // A leg's speed cap holds on every polyline segment the planner made of it; a via
+  // point's deviation bounds its own corner's blend.
   std::vector<double> segment_speed;
+  std::vector<double> via_tolerance;  // per point of out.path (0: the scene's)
   for (std::size_t i = 0; i + 1 < stops.size(); ++i) {
     PlanningProblem problem{space, stops[i], stops[i + 1]};
     if (i == 0) {  // from a moving state: a detour that keeps to its side (planner.hpp)
@@ -80,6 +82,10 @@ PlanOutcome MissionPlanner::operator()(const PlanJob& job, const TerminationCond
       return done();
     }
     out.path.insert(out.path.end(), leg.path.begin() + 1, leg.path.end());
+    via_tolerance.resize(out.path.size(), 0.0);
+    if (i < job.via_deviation.size() && job.via_deviation[i] > 0)
+      // Less what tracking adds to the reference's cut, never 0 ("the scene's").
+      via_tolerance.back() = std::max(0.5, job.via_deviation[i] - kTrackingAllowance);
     const double cap = i < job.leg_speed.size() && job.leg_speed[i] > 0
                            ? std::min(job.leg_speed[i], scene->limits.v)
                            : scene->limits.v;
@@ -89,6 +95,8 @@ PlanOutcome MissionPlanner::operator()(const PlanJob& job, const TerminationCond
       job.from.pose, {out.path.begin() + 1, out.path.end() - 1}, job.goal, scene->limits};
   req.blend_radius = scene->blend_radius;
   req.blend_tolerance = scene->blend_tolerance;
+  if (!job.via_deviation.empty())
+    req.via_tolerance.assign(via_tolerance.begin() + 1, via_tolerance.end() - 1);
   req.initial_velocity = job.from.velocity;
   // The mission's per-leg caps and a warning field's slow-down: the lower one holds.
   if (!job.leg_speed.empty() || job.speed_cap > 0) {

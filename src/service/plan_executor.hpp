@@ -30,6 +30,7 @@ struct PlanJob {
   Pose2 goal;
   std::vector<Vec2> via;
   std::vector<double> leg_speed{};  ///< mm/s per leg from -> via... -> goal (0: none); empty = none
+  std::vector<double> via_deviation{};  ///< mm per via point (0: the scene's); empty = none
   /// mm/s on every segment (0: the scene's limit): a warning field's slow-down.
   double speed_cap = 0;
   /// s of planner budget (0: the options'): replanning around detected

@@ -64,9 +64,10 @@ struct MissionInfo {
   std::string end_reason;  ///< for ended missions: "reached", "cancelled", "failed: <fault>"
   Pose2 goal;
   std::vector<Vec2> via;
-  std::vector<double> leg_speed{};  ///< mm/s per leg (0: none); empty = no caps
-  double progress = 0.0;            ///< 0..1 along the current path
-  double eta_s = 0.0;               ///< s until the reference ends (0 when paused or ended)
+  std::vector<double> leg_speed{};      ///< mm/s per leg (0: none); empty = no caps
+  std::vector<double> via_deviation{};  ///< mm per via point (0: the scene's); empty = none
+  double progress = 0.0;                ///< 0..1 along the current path
+  double eta_s = 0.0;                   ///< s until the reference ends (0 when paused or ended)
   double started_t = 0, ended_t = 0;
   int replans = 0;
   /// Via points the reference has passed, in order (per-node progress for

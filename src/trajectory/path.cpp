@@ -51,7 +51,8 @@ Vec2 PathElement::curved_tangent_at(double ds) const {
 }
 
 Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, BlendShape shape,
-                           double tolerance, std::span<const double> segment_caps) {
+                           double tolerance, std::span<const double> segment_caps,
+                           std::span<const double> corner_tolerance) {
   using R = Result<Path>;
   if (points.empty()) return R::fail("a path needs at least one point");
   if (!(blend_radius >= 0.0) || !std::isfinite(blend_radius))
@@ -63,6 +64,18 @@ Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, Bl
                                points.size() - 1));
   for (double c : segment_caps)
     if (!(c > 0.0)) return R::fail(fmt::format("segment speed cap must be > 0 mm/s (got {})", c));
+  if (!corner_tolerance.empty() && corner_tolerance.size() != points.size())
+    return R::fail(fmt::format("{} corner tolerances given for {} points", corner_tolerance.size(),
+                               points.size()));
+  for (double c : corner_tolerance)
+    if (!(c >= 0.0) || !std::isfinite(c))
+      return R::fail(fmt::format("corner tolerance must be >= 0 mm (got {})", c));
+  // The bound at input point i: the lower positive one of its own and the common one.
+  auto bound_of = [&](std::size_t i) {
+    const double own = corner_tolerance.empty() ? 0.0 : corner_tolerance[i];
+    if (own > 0.0 && tolerance > 0.0) return std::min(own, tolerance);
+    return own > 0.0 ? own : tolerance;
+  };
   auto cap_of = [&](std::size_t seg) {
     return segment_caps.empty() ? std::numeric_limits<double>::infinity() : segment_caps[seg];
   };
@@ -83,12 +96,16 @@ Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, Bl
   }
   std::vector<Vec2> pts;
   std::vector<double> caps;  // caps[i]: segment pts[i] -> pts[i+1] (the input segment ending there)
+  std::vector<double> bounds;  // bounds[i]: pts[i]'s blend bound (a dropped duplicate's counts)
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Vec2& p = points[i];
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) return R::fail("path point is not finite");
     if (pts.empty() || (p - pts.back()).norm() > 1e-9) {
       if (!pts.empty()) caps.push_back(cap_of(i - 1));
       pts.push_back(p);
+      bounds.push_back(bound_of(i));
+    } else if (const double b = bound_of(i); b > 0.0) {
+      bounds.back() = bounds.back() > 0.0 ? std::min(bounds.back(), b) : b;
     }
   }
   path.start_ = pts.front();
@@ -118,8 +135,8 @@ Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, Bl
     }
     const double t_max = 0.5 * std::min(seg_len[k - 1], seg_len[k]);
     double radius = blend_radius;
-    if (tolerance > 0.0)
-      radius = std::min(radius, tolerance / (1.0 / std::cos(std::abs(delta) / 2) - 1.0));
+    if (bounds[k] > 0.0)
+      radius = std::min(radius, bounds[k] / (1.0 / std::cos(std::abs(delta) / 2) - 1.0));
     footprint[k] = std::min(radius * std::tan(std::abs(delta) / 2), t_max);
   }
 

@@ -95,9 +95,14 @@ class Path {
   /// `segment_caps` (empty, or one per segment points[i] -> points[i+1]):
   /// the speed cap of each segment's line; a blend takes the lower cap of its
   /// two segments.
+  ///
+  /// `corner_tolerance` (empty, or one per point, mm >= 0): point i's own bound
+  /// of how far its blend passes it, the lower of it and `tolerance` holding
+  /// (0: `tolerance` alone); e.g. a VDA 5050 node's allowedDeviationXY.
   static Result<Path> through(std::span<const Vec2> points, double blend_radius,
                               BlendShape shape = BlendShape::kArc, double tolerance = 0.0,
-                              std::span<const double> segment_caps = {});
+                              std::span<const double> segment_caps = {},
+                              std::span<const double> corner_tolerance = {});
 
   /// `lead` (elements starting at `start`, tangent-continuous, s0 ignored)
   /// followed by `rest`, which must start where the lead ends; `cusp`: the

@@ -360,15 +360,24 @@ class OnlinePlanner {
   [[nodiscard]] Result<Path> rest_from(Vec2 p, bool skip_first) const {
     std::vector<Vec2> pts{p};
     std::vector<double> caps;
+    std::vector<double> bounds{0.0};
     if (!req_.via.empty()) {
       pts.insert(pts.end(), req_.via.begin(), req_.via.end());
-      if (skip_first) pts.erase(pts.begin() + 1);
+      for (std::size_t i = 0; i < req_.via.size(); ++i)
+        bounds.push_back(req_.via_tolerance.empty() ? 0.0 : req_.via_tolerance[i]);
+      if (skip_first) {
+        pts.erase(pts.begin() + 1);
+        bounds.erase(bounds.begin() + 1);
+      }
     }
-    if (!skip_first || !req_.via.empty()) pts.push_back(req_.to.position());
+    if (!skip_first || !req_.via.empty()) {
+      pts.push_back(req_.to.position());
+      bounds.push_back(0.0);
+    }
     if (!req_.segment_speed.empty())
       caps.assign(req_.segment_speed.begin() + (skip_first ? 1 : 0), req_.segment_speed.end());
     if (caps.size() + 1 != pts.size()) caps.clear();
-    return Path::through(pts, req_.blend_radius, shape_, req_.blend_tolerance, caps);
+    return Path::through(pts, req_.blend_radius, shape_, req_.blend_tolerance, caps, bounds);
   }
 
   /// Lead-in line from the start to S (length ramp_length(w)).
@@ -900,6 +909,14 @@ std::string validate(const TrajectoryRequest& req) {
     for (double c : req.segment_speed)
       if (!(c > 0.0)) return fmt::format("segment speed cap must be > 0 mm/s (got {})", c);
   }
+  if (!req.via_tolerance.empty()) {
+    if (req.via_tolerance.size() != req.via.size())
+      return fmt::format("{} via tolerances given for {} via points", req.via_tolerance.size(),
+                         req.via.size());
+    for (double c : req.via_tolerance)
+      if (!(c >= 0.0) || !std::isfinite(c))
+        return fmt::format("via tolerance must be >= 0 mm (got {})", c);
+  }
   return {};
 }
 
@@ -930,17 +947,23 @@ Result<Trajectory> plan_trajectory(const TrajectoryRequest& req) {
     traj.t_translation_ = traj.s_.duration();
   } else {
     std::vector<Vec2> points;
+    std::vector<double> bounds;
     if (!req.via.empty()) {
       points.reserve(req.via.size() + 2);
       points.push_back(req.from.position());
       points.insert(points.end(), req.via.begin(), req.via.end());
       points.push_back(req.to.position());
+      if (!req.via_tolerance.empty()) {
+        bounds.push_back(0.0);
+        bounds.insert(bounds.end(), req.via_tolerance.begin(), req.via_tolerance.end());
+        bounds.push_back(0.0);
+      }
     }
     const Vec2 ends[2] = {req.from.position(), req.to.position()};
     auto path = req.via.empty() ? Path::through(ends, req.blend_radius, shape, req.blend_tolerance,
                                                 req.segment_speed)
                                 : Path::through(points, req.blend_radius, shape,
-                                                req.blend_tolerance, req.segment_speed);
+                                                req.blend_tolerance, req.segment_speed, bounds);
     if (!path) return R::fail(path.error());
     traj.path_ = std::move(*path);
     straight = traj.path_.elements().size() <= 1;

@@ -74,6 +74,9 @@ struct TrajectoryRequest {
   /// empty = none. Blends take the lower cap of their two segments; a moving
   /// start faster than the first cap is braked down on the lead-in.
   std::vector<double> segment_speed{};
+  /// Optional bound (mm, >= 0) per via point of how far its corner's blend passes it, the
+  /// lower of it and blend_tolerance holding (0: blend_tolerance alone); empty = none.
+  std::vector<double> via_tolerance{};
 };
 
 class Trajectory {

@@ -207,19 +207,19 @@ void VdaAdapter::on_order(const std::string& payload) {
     more.push_back({"orderUpdateId", std::to_string(o.update_id)});
     return more;
   };
-  // The decision point's tolerance, and the heading tolerance of every base node with a theta
-  // (the vehicle arrives at those with that heading), must be ones the engine can meet.
-  const OrderNode& goal = o.nodes[o.base_nodes - 1];
+  // Every base node's tolerances must be ones the engine can meet: the position one (the
+  // decision point's when docking, the others' when passed at speed), and the heading one of
+  // those with a theta (the vehicle arrives at those with that heading).
   const double tol_m = m_from_mm(5.0);
-  if (goal.deviation_xy && *goal.deviation_xy > 0 && *goal.deviation_xy < tol_m) {
-    add_error({w_.unsupported, "WARNING",
-               fmt::format("node '{}': allowedDeviationXY {} m is below the vehicle's {} m",
-                           goal.id, *goal.deviation_xy, tol_m),
-               ref({{"nodeId", goal.id}})});
-    return;
-  }
   for (std::size_t i = 0; i < o.base_nodes; ++i) {
     const OrderNode& n = o.nodes[i];
+    if (n.deviation_xy && *n.deviation_xy > 0 && *n.deviation_xy < tol_m) {
+      add_error({w_.unsupported, "WARNING",
+                 fmt::format("node '{}': allowedDeviationXY {} m is below the vehicle's {} m", n.id,
+                             *n.deviation_xy, tol_m),
+                 ref({{"nodeId", n.id}})});
+      return;
+    }
     if (n.theta && n.deviation_theta && *n.deviation_theta > 0 && *n.deviation_theta < 0.01) {
       add_error(
           {w_.unsupported, "WARNING",
@@ -330,7 +330,7 @@ void VdaAdapter::on_order(const std::string& payload) {
   const auto prev_last_base = last_base_;
   order_id_ = o.order_id;
   update_id_ = o.update_id;
-  last_base_ = goal;
+  last_base_ = o.nodes[o.base_nodes - 1];
   if (auto err = drive_base(s)) {
     // Refused by the engine (unreachable node, E-stop...): nothing changes, no motion.
     nodes_ = std::move(old_nodes);
@@ -399,8 +399,16 @@ std::optional<VdaError> VdaAdapter::drive_base(const service::ServiceState& s) {
     if (goal.theta && turns(*ns[*last_theta_via], *goal.theta)) end = *last_theta_via + 1;
   }
   service::MissionRequest req;
-  for (std::size_t i = 0; i + 1 < end; ++i)
+  // A node passed at speed is traversed within its allowedDeviationXY: its corner's blend
+  // keeps within it (none given: the vehicle's own, the scene's blend_tolerance).
+  bool bounded = false;
+  for (std::size_t i = 0; i + 1 < end; ++i) {
     req.via.push_back({mm_from_m(ns[i]->x), mm_from_m(ns[i]->y)});
+    const double dev = ns[i]->deviation_xy.value_or(0.0);
+    bounded = bounded || dev > 0;
+    req.via_deviation.push_back(dev > 0 ? mm_from_m(dev) : 0.0);
+  }
+  if (!bounded) req.via_deviation.clear();
   const OrderNode* g = ns[end - 1];
   req.goal = world_from_map(g->x, g->y, g->theta.value_or(keep));
   // Edge maxSpeed caps the leg that ends at the edge's end node (the edge before it).
