@@ -730,6 +730,20 @@ TEST(EngineSafety, APersonCrossingAfterANewObjectStopIsWaitedFor) {
       Gap{true, 2.0 * 475.0 / 400.0});
 }
 
+// A mover seen moving only briefly (less than lost_min_travel) before it left every cone is
+// remembered while it still moved at its last echo (TrackConfig::brief_lost_memory): a head-on
+// trolley seen for 0.37 s by the front cone of a vehicle stopped beside its way was forgotten
+// 2.5 s later, still beside the vehicle, which resumed into it (head-on seed 39); a slow person
+// crossing likewise (crossing-slow seed 7). Lockstep 42 scenes, seeds 1-64: in contact 15 -> 13;
+// 65-128: 34 -> 33 (docs/safety.md "Obstacles out of view").
+TEST(EngineSafety, AMoverSeenOnlyBrieflyIsRememberedUntilItHasPassed) {
+  for (const auto& [file, seed] : {std::pair{"scenes/dynamic/head-on.yaml", 39},
+                                   std::pair{"scenes/dynamic/crossing-slow.yaml", 7}})
+    closes_the_gap(load_source_scene(file), {seed}, [](service::EngineConfig& cfg, bool on) {
+      if (!on) cfg.obstacle_layer.tracks.brief_lost_memory = 0;
+    });
+}
+
 // A trolley that stood, starts moving and is seen moving only briefly before it leaves
 // every cone is remembered out of view all the same (TrackConfig::lost_min_travel 100 mm;
 // 400 forgot such a track, and the vehicle drove on or resumed into the trolley). Seeds

@@ -410,6 +410,8 @@ struct AxisEcho {
       tracker.update(t);
     }
   }
+  /// The tracker updated at `when` (no echo since the newest).
+  void update(double when) { tracker.update(when); }
   /// No echo for reversed_unseen after the newest: the time then.
   double unseen() {
     const double u = t + tracker.config().reversed_unseen + 0.01;
@@ -419,6 +421,40 @@ struct AxisEcho {
 };
 
 }  // namespace
+
+TEST(ObstacleTracks, AMoverSeenOnlyBrieflyThatLeavesEveryConeWhileMovingIsRemembered) {
+  // A trolley coming on at 250 mm/s is seen by one cone for four readings (0.48 s) before it
+  // passes into a blind sector: moving at its last echo, but less than lost_min_travel since
+  // its track first moved. Still beside a vehicle stopped 1 m behind the sensor when the
+  // track's lifetime ends: it must not be forgotten then (head-on seed 39 resumed into it).
+  AxisEcho trolley(900);
+  trolley.readings(4, -250);
+  const ObstacleTracker& tracker = trolley.tracker;
+  ASSERT_EQ(tracker.moving().size(), 1u);
+  const Track seen = tracker.moving()[0];
+  EXPECT_LT((seen.moving_p - seen.moving_from).norm(), tracker.config().lost_min_travel);
+  const double last = trolley.t;
+  // Lost: remembered in its last moving state, which comes on towards the vehicle.
+  trolley.update(last + tracker.config().lifetime + 0.1);
+  EXPECT_TRUE(tracker.tracks().empty());
+  const auto ghosts = tracker.out_of_view_movers();
+  ASSERT_EQ(ghosts.size(), 1u);
+  EXPECT_LT(ghosts[0].v.x, -150.0);
+  EXPECT_NE(approaching(ghosts, {-1000, 0}, last + tracker.config().lifetime + 0.1, 675, 3.0),
+            nullptr);
+  // For brief_lost_memory after its last echo, not lost_memory: a few echoes' velocity.
+  trolley.update(last + tracker.config().brief_lost_memory - 0.1);
+  EXPECT_EQ(tracker.out_of_view_movers().size(), 1u);
+  trolley.update(last + tracker.config().brief_lost_memory + 0.1);
+  EXPECT_TRUE(tracker.out_of_view_movers().empty());
+  // One that stood again before it was lost (a standing object's jump): forgotten.
+  AxisEcho box(1400);
+  box.readings(4, -250);
+  box.readings(12, 0);
+  ASSERT_TRUE(box.tracker.moving().empty());
+  box.update(box.t + box.tracker.config().lifetime + 0.1);
+  EXPECT_TRUE(box.tracker.out_of_view_movers().empty());
+}
 
 TEST(ObstacleTracks, AMoverWhoseEchoRecedesAsItPassesBesideIsRememberedComingOn) {
   // A trolley closes in head-on at 300 mm/s on the front sensor's axis until its

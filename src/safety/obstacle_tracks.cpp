@@ -192,10 +192,14 @@ void ObstacleTracker::update(double t) {
     k.moving_p = k.p;
     k.moving_t = k.t;
   }
-  std::erase_if(lost_, [&](const Track& k) { return t - k.moving_t > cfg_.lost_memory; });
+  auto memory = [&](const Track& k) {
+    return travelled(k) ? cfg_.lost_memory : cfg_.brief_lost_memory;
+  };
+  std::erase_if(lost_, [&](const Track& k) { return t - k.moving_t > memory(k); });
   std::erase_if(tracks_, [&](const Track& k) {
     if (t - k.t <= cfg_.lifetime) return false;
-    if (travelled(k) && t - k.moving_t <= cfg_.lost_memory) {
+    // Gone unseen after it travelled, or while it still moved (however briefly seen).
+    if ((travelled(k) || is_moving(k)) && t - k.moving_t <= memory(k)) {
       // Bounded: the oldest lost one makes room.
       if (lost_.size() >= cfg_.max_tracks)
         lost_.erase(std::min_element(

@@ -56,6 +56,15 @@ struct TrackConfig {
   /// lockstep 29 scenes x 64 seeds, in contact 28 -> 21; standing cases remembered
   /// as a mover 116 -> 213 of 400, which cost the box scenes no measurable time).
   double lost_min_travel = 100.0;
+  /// s a track is remembered that was still moving at its last echo but travelled less than
+  /// lost_min_travel: a body seen moving only briefly before it left every cone. A head-on
+  /// trolley seen over 0.37 s (92 mm) by the front cone of a vehicle stopped beside its way
+  /// was forgotten 2.5 s later, still beside the vehicle: it resumed into it (head-on seed 39).
+  /// Shorter than lost_memory: a few echoes give a rough velocity, along the axis only (it
+  /// points at the vehicle rather than past it), so the extrapolation holds a vehicle at rest
+  /// until the bound; 8 s cost the lockstep sweep's crossings 1.5-3.7 s a run, 5 s 1.2-2.8 s,
+  /// with the same contacts (docs/safety.md "Obstacles out of view").
+  double brief_lost_memory = 5.0;
   /// mm/s: slower tracks count as standing: the filter's residual noise, and the
   /// apparent range rate of a standing wall seen obliquely while the cone sweeps along it.
   double min_moving_speed = 120.0;
