@@ -31,12 +31,17 @@ class Console {
  public:
   explicit Console(std::string name) : name_(std::move(name)), tty_(isatty(STDOUT_FILENO) != 0) {}
   void update(const service::ServiceState& s) {
+    bool printed = false;
     for (const auto& e : s.events) {
       if (e.seq <= seen_) continue;
       seen_ = e.seq;
       clear_line();
       fmt::print("  [{:7.2f} s] {}\n", e.t, e.text);
+      printed = true;
     }
+    // As they happen also into a pipe or a file (| tee, a test waiting for a line): stdout is
+    // fully buffered there, and the events came out only at exit.
+    if (printed) std::fflush(stdout);
     if (!tty_) return;
     const auto now = std::chrono::steady_clock::now();
     if (now < next_line_) return;  // a live line 10 times a second is plenty

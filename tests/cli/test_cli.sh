@@ -211,7 +211,8 @@ grep -q "API *http://127.0.0.1:" "$tmp/out" && pass=$((pass + 1)) || { echo "FAI
 expect_line demo-log-header "$tmp/report/log.csv" 1 "t,mode,mission,x_true,y_true,phi_true,x_est,y_est,phi_est,x_ref,y_ref,phi_ref,vx_cmd,vy_cmd,omega_cmd,sonar0,sonar1,sonar2,sonar3,safety,x_tracker,y_tracker,phi_tracker,t_telemetry,vx_ramped,vy_ramped,omega_ramped,wheel_1,wheel_2,wheel_3,wheel_4,x_odometry,y_odometry,phi_odometry"
 
 # sim-world as a real process: addresses printed, the tracker answers, the pty exists.
-"$bin" sim-world --scene "$src/scenes/demo-hall.yaml" --port 0 --duration 15 --link "$tmp/vehicle" >"$tmp/sw.out" 2>&1 &
+# --duration bounds a stray process (killed below); long enough for the sanitizers under load.
+"$bin" sim-world --scene "$src/scenes/demo-hall.yaml" --port 0 --duration 60 --link "$tmp/vehicle" >"$tmp/sw.out" 2>&1 &
 sw=$!
 for _ in $(seq 50); do grep -q '^serial:' "$tmp/sw.out" && break; sleep 0.1; done
 port=$(sed -n 's|^tracker: http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$tmp/sw.out")
