@@ -744,6 +744,16 @@ TEST(EngineSafety, AMoverSeenOnlyBrieflyIsRememberedUntilItHasPassed) {
     });
 }
 
+// A resume from rest whose way starts in a blind sector, with something detected in the
+// corridor ahead, looks first (EngineConfig::look_before_resuming): after a sidestep the
+// vehicle stood 16 mm from a box's face that lay in the gap between the front and the right
+// cone, and resumed into it at 67 mm/s (box-late-left seed 40; lockstep 42 scenes x seeds 1-64:
+// in contact 13 -> 12, +133 s in all; docs/safety.md "Look before resuming").
+TEST(EngineSafety, AResumeIntoABlindSectorNearSomethingDetectedLooksFirst) {
+  closes_the_gap(load_source_scene("tests/scenes/dynamic-holdout/box-late-left.yaml"), {40},
+                 [](service::EngineConfig& cfg, bool on) { cfg.look_before_resuming = on; });
+}
+
 // A trolley that stood, starts moving and is seen moving only briefly before it leaves
 // every cone is remembered out of view all the same (TrackConfig::lost_min_travel 100 mm;
 // 400 forgot such a track, and the vehicle drove on or resumed into the trolley). Seeds

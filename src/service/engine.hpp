@@ -25,6 +25,7 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -132,7 +133,17 @@ struct EngineConfig {
   /// walks on in a blind sector of the cones at rest: the way looked clear after 0.5-1 s and
   /// the vehicle resumed into them). Off: resumed as soon as it looks clear (tests compare).
   bool resume_after_new_object_delay = true;
-  double obstacle_retry_period = 0.5;  ///< s between tries while blocked (bounded rate)
+  /// A resume from rest whose way starts in a blind sector (outside every live cone) while
+  /// something detected lies within look_reach of the outline looks first: the heading turns at
+  /// rest (at most look_max_turn) so that the nearest live cone looks along the way, and the way
+  /// is judged again turn_lead after the turn (a sonar round and the report's latency). At rest
+  /// the swing is none, and the blind-sector rule lets a start go at up to ~150 mm/s (what stops
+  /// within blind_sensed_distance): a box's face 16 mm ahead, in the gap between the front and
+  /// the right cone, was resumed into (box-late-left seed 40). Off: resumed unseen (tests compare).
+  bool look_before_resuming = true;
+  double look_reach = 700.0;                    ///< mm beyond the outline
+  double look_max_turn = std::numbers::pi / 4;  ///< rad
+  double obstacle_retry_period = 0.5;           ///< s between tries while blocked (bounded rate)
   /// At rest, a tracked obstacle moving towards the vehicle that will pass
   /// within this (mm beyond the vehicle's radius: the fields' lateral margin +
   /// a person's radius + the track's error) during the next horizon (s: the
@@ -519,6 +530,12 @@ class MissionEngine {
   [[nodiscard]] bool a_sensor_has_failed() const;
   /// The movers out of view lately (near surface and far side), for the at-rest hold.
   [[nodiscard]] std::vector<safety::Track> out_of_view_bodies() const;
+  /// Before resuming along `way` (world) from `here` at rest: when it starts in a blind sector
+  /// near something detected, turns the heading so that a live cone looks along it and returns
+  /// true (judged again once the turn settled: EngineConfig::look_before_resuming).
+  bool look_along(double t, const Pose2& here, Vec2 way);
+  /// The heading back to where it was before a look (look_along), as the way is decided.
+  void look_back(double t);
   std::optional<safety::ObstacleLayer> layer_;
   safety::PoseHistory pose_history_;
   bool sonar_reports_ = false;  ///< the firmware reports sonars (0.3.0)
@@ -549,6 +566,8 @@ class MissionEngine {
   bool detour_optional_ = false;
   double hold_since_ = 0, next_obstacle_try_t_ = 0, next_slow_t_ = 0;
   bool hold_for_a_new_object_ = false;  ///< the hold began with a new-object stop
+  double looked_t_ = -1e300;            ///< s: when the latest look before resuming settles
+  std::optional<double> look_from_;     ///< the turn before the look (rad), while it lasts
   double new_object_stop_t_ = 0;        ///< s: when the latest stop for a newly seen object came
   double stuck_since_ = -1;             ///< first protective stop without progress since (-1: none)
   double stuck_togo_ = 0;               ///< mm from the next target (via point, goal) then

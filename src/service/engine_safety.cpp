@@ -473,7 +473,9 @@ void MissionEngine::safety_at_rest(double t) {
     } else {
       clear = true;  // at the end of the path: only the final turn is left
     }
+    if (clear && !new_object_wait && look_along(t, here, ahead)) return;
     if (clear && !new_object_wait) {
+      look_back(t);
       // Planned afresh from rest at full speed (the interrupted trajectory
       // may carry a slow-down's cap); an obstacle plan: failing it is "blocked".
       event(fmt::format("mission {}: the way is clear again: resuming", mission_->id), t);
@@ -503,7 +505,58 @@ void MissionEngine::safety_at_rest(double t) {
   // goes where they walk.
   const double delay =
       hold_for_a_new_object_ ? cfg_.new_object_replan_delay : cfg_.obstacle_replan_delay;
-  if (t - hold_since_ >= delay) replan_around_obstacles(t, false);
+  if (t - hold_since_ >= delay) {
+    look_back(t);
+    replan_around_obstacles(t, false);
+  }
+}
+
+bool MissionEngine::look_along(double t, const Pose2& here, Vec2 way) {
+  if (!cfg_.look_before_resuming || t < looked_t_) return t < looked_t_;
+  const std::vector<safety::SonarView>& views = layer_->views();
+  const double alpha = wrap_angle(way.angle() - estimator_.pose_at(t).phi);  // vehicle frame
+  const safety::SonarView* best = nullptr;
+  for (const safety::SonarView& v : views) {
+    if (!v.sees()) continue;
+    if (std::abs(angle_diff(alpha, v.mount.mount.phi)) <= 0.5 * v.mount.fov) return false;  // seen
+    if (!best || std::abs(angle_diff(alpha, v.mount.mount.phi)) <
+                     std::abs(angle_diff(alpha, best->mount.mount.phi)))
+      best = &v;
+  }
+  if (!best) return false;
+  const double delta = angle_diff(alpha, best->mount.mount.phi);
+  if (std::abs(delta) > cfg_.look_max_turn) return false;
+  // Only with something detected in the corridor the way starts along (within look_reach of
+  // the outline): in the open a blind start meets what the cones see coming.
+  const Vec2 u = way / way.norm();
+  auto near = [&](const safety::ObstaclePoint& q) {
+    const Vec2 d = q.p - here.position();
+    const double along = d.dot(u);
+    return along >= 0 && along <= scene_.vehicle_radius + cfg_.look_reach &&
+           std::abs(d.cross(u)) <= scene_.vehicle_radius + scene_.safety_margin;
+  };
+  const std::vector<safety::ObstaclePoint> points = standing_points(t);
+  if (std::none_of(points.begin(), points.end(), near) &&
+      std::none_of(layer_->unseen().begin(), layer_->unseen().end(), near))
+    return false;
+  // The heading turns by delta: the way then lies on that cone's axis. Back once the way is
+  // decided (look_back): the swing covers the gaps when moving, and looks added up.
+  if (!look_from_) look_from_ = turned(t);
+  turn_ = turn_from_now(turned(t) + delta, t);
+  sweep_seeing_ = ~0u;  // the swing's shape is chosen again for the turned cones
+  looked_t_ = turn_.end() + cfg_.turn_lead;
+  next_obstacle_try_t_ = looked_t_;
+  event(fmt::format("mission {}: the way on starts where no sonar looks: the heading turns {:+.0f} "
+                    "deg at rest to look first",
+                    mission_->id, delta * 180.0 / std::numbers::pi),
+        t);
+  return true;
+}
+
+void MissionEngine::look_back(double t) {
+  if (!look_from_) return;
+  turn_ = turn_from_now(*look_from_, t);
+  look_from_.reset();
 }
 
 std::string MissionEngine::needs_a_blind_sonar(const Trajectory& traj, double t0,
