@@ -52,6 +52,18 @@ std::vector<Vec2> random_polyline(std::mt19937_64& rng, int via) {
   return pts;
 }
 
+/// From and to at heading 0 (translation alone sets the time), `via` random via points, a
+/// blend radius in [radius, radius + spread).
+TrajectoryRequest random_request(std::mt19937_64& rng, int via, double radius, double spread) {
+  std::uniform_real_distribution<double> pos(-2000, 2000), u(0, 1);
+  TrajectoryRequest r;
+  r.from = {pos(rng), pos(rng), 0};
+  r.to = {pos(rng), pos(rng), 0};
+  r.via = random_polyline(rng, via);
+  r.blend_radius = radius + spread * u(rng);
+  return r;
+}
+
 }  // namespace
 
 TEST(Multipoint, BlendsKeepVelocityContinuousAndLimitsHold) {
@@ -120,14 +132,10 @@ TEST(Multipoint, NoStopAtBlendedViaPoints) {
 // (the online planner's rest of the path), with arcs and with clothoids (jerk limits).
 TEST(Multipoint, AViaPointsOwnToleranceBoundsItsCornerAlone) {
   std::mt19937_64 rng(5050);
-  std::uniform_real_distribution<double> pos(-2000, 2000), u(0, 1);
+  std::uniform_real_distribution<double> u(0, 1);
   int bounded_corners = 0;
   for (int i = 0; i < 300; ++i) {
-    TrajectoryRequest r;
-    r.from = {pos(rng), pos(rng), 0};
-    r.to = {pos(rng), pos(rng), 0};
-    r.via = random_polyline(rng, 1 + i % 5);
-    r.blend_radius = 100 + 500 * u(rng);
+    TrajectoryRequest r = random_request(rng, 1 + i % 5, 100, 500);
     r.blend_tolerance = i % 3 == 0 ? 0.0 : 10 + 60 * u(rng);
     if (i % 4 == 1) r.limits.jerk = 300 + 1000 * u(rng);
     for (std::size_t k = 0; k < r.via.size(); ++k)
@@ -180,14 +188,9 @@ TEST(Multipoint, SharpCornersStopWhenBlendIsZero) {
 
 TEST(Multipoint, TimeOptimalWithinOnePercentOfNumericReference) {
   std::mt19937_64 rng(99);
-  std::uniform_real_distribution<double> pos(-2000, 2000), u(0, 1);
   double worst = 0;
   for (int i = 0; i < 60; ++i) {
-    TrajectoryRequest r;
-    r.from = {pos(rng), pos(rng), 0};
-    r.to = {pos(rng), pos(rng), 0};  // no rotation: translation alone sets the time
-    r.via = random_polyline(rng, 1 + i % 10);
-    r.blend_radius = 50 + 300 * u(rng);
+    TrajectoryRequest r = random_request(rng, 1 + i % 10, 50, 300);
     auto tr = plan_trajectory(r);
     ASSERT_TRUE(tr) << tr.error();
     const double ref = numeric_min_time(tr->path(), r.limits.v, r.limits.a);

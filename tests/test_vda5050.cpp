@@ -455,8 +455,12 @@ TEST_P(Vda, ThreeNodeOrderIsDrivenNodeByNodeToItsLastNode) {
   const auto& pos = fleet_->state()[v3() ? "mobileRobotPosition" : "agvPosition"];
   EXPECT_NEAR(pos["x"].get<double>(), -0.9, 0.01);
   EXPECT_NEAR(pos["y"].get<double>(), -0.5, 0.01);
-  // A new order is accepted once idle (here: starting where it stands).
-  fleet_->send("order", order("o2", 0, {node("n4", 0, -0.9, -0.5), node("n6", 2, -1.6, -0.5)},
+  // A new order is accepted once idle (here: starting where it stands; that node is traversed
+  // at once, so a tolerance below the vehicle's is no reason to refuse it).
+  json start = node("n4", 0, -0.9, -0.5);
+  start["nodePosition"]["allowedDeviationXY"] =
+      v3() ? json{{"a", 0.002}, {"b", 0.002}, {"theta", 0.0}} : json(0.002);
+  fleet_->send("order", order("o2", 0, {start, node("n6", 2, -1.6, -0.5)},
                               {edge("e5", 1, "n4", "n6")}));
   ASSERT_TRUE(fleet_->wait_state(
       [&](const json& s) { return s["orderId"] == "o2" && idle_at(s, "n6"); }, 30));

@@ -167,7 +167,11 @@ std::string MissionEngine::tick(const TickInput& in) {
     }
   }
   // No mission drives: the next plan starts from the heading as it is.
-  if (mode_ != Mode::kMoving && mode_ != Mode::kPaused && mode_ != Mode::kStopping) turn_ = {};
+  if (mode_ != Mode::kMoving && mode_ != Mode::kPaused && mode_ != Mode::kStopping) {
+    turn_ = {};
+    look_from_.reset();  // a look's turn ends with it
+    looked_t_ = -1e300;
+  }
   if (mode_ == Mode::kFault || mode_ == Mode::kEstop) {
     cmd = {};
   } else {
@@ -453,6 +457,7 @@ void MissionEngine::stop_along_path(double t, double brake_a) {
 }
 
 void MissionEngine::start_resume(double t) {
+  look_back(t);  // an operator's pause during a look: on with the heading as before it
   if (!paused_ || !ref_) {
     request_plan(t, rest_state(planned_pose(t)), -1);
     return;
@@ -534,6 +539,8 @@ CommandResult MissionEngine::submit(const MissionRequest& req, double t) {
   if (mission_ && !mission_->ended())
     end_mission(MissionStatus::kCancelled,
                 fmt::format("cancelled: replaced by mission {}", next_id_), t);
+  look_back(t);  // a look of the mission replaced: the heading as before it
+  looked_t_ = -1e300;
   MissionInfo m;
   m.id = next_id_++;
   m.goal = req.goal;

@@ -568,6 +568,7 @@ class MissionEngine {
   bool hold_for_a_new_object_ = false;  ///< the hold began with a new-object stop
   double looked_t_ = -1e300;            ///< s: when the latest look before resuming settles
   std::optional<double> look_from_;     ///< the turn before the look (rad), while it lasts
+  bool looked_this_hold_ = false;       ///< a look was made since the latest stop
   double new_object_stop_t_ = 0;        ///< s: when the latest stop for a newly seen object came
   double stuck_since_ = -1;             ///< first protective stop without progress since (-1: none)
   double stuck_togo_ = 0;               ///< mm from the next target (via point, goal) then

@@ -347,6 +347,7 @@ void MissionEngine::safety_hold(double t, const std::string& why, bool new_objec
   obstacle_plan_ = false;
   obstacle_hold_ = true;
   hold_since_ = t;
+  looked_this_hold_ = false;
   hold_for_a_new_object_ = new_object;
   if (new_object) new_object_stop_t_ = t;
   // Held while docking: docking starts afresh (and its timeout with it) once the way is
@@ -496,6 +497,7 @@ void MissionEngine::safety_at_rest(double t) {
     // A sensor does not come back by waiting for it like a person walking past: a
     // plan from rest at once (it may turn the heading, turn_towards_a_seeing_sonar).
     if (sensor_failed) {
+      look_back(t);
       replan_around_obstacles(t, false);
       return;
     }
@@ -512,7 +514,9 @@ void MissionEngine::safety_at_rest(double t) {
 }
 
 bool MissionEngine::look_along(double t, const Pose2& here, Vec2 way) {
-  if (!cfg_.look_before_resuming || t < looked_t_) return t < looked_t_;
+  if (t < looked_t_) return true;  // the look settles
+  // Once per hold: turned back, the way is blind again, and it was seen.
+  if (!cfg_.look_before_resuming || looked_this_hold_ || !(way.norm() > 1e-9)) return false;
   const std::vector<safety::SonarView>& views = layer_->views();
   const double alpha = wrap_angle(way.angle() - estimator_.pose_at(t).phi);  // vehicle frame
   const safety::SonarView* best = nullptr;
@@ -542,6 +546,7 @@ bool MissionEngine::look_along(double t, const Pose2& here, Vec2 way) {
   // The heading turns by delta: the way then lies on that cone's axis. Back once the way is
   // decided (look_back): the swing covers the gaps when moving, and looks added up.
   if (!look_from_) look_from_ = turned(t);
+  looked_this_hold_ = true;
   turn_ = turn_from_now(turned(t) + delta, t);
   sweep_seeing_ = ~0u;  // the swing's shape is chosen again for the turned cones
   looked_t_ = turn_.end() + cfg_.turn_lead;

@@ -210,10 +210,18 @@ void VdaAdapter::on_order(const std::string& payload) {
   // Every base node's tolerances must be ones the engine can meet: the position one (the
   // decision point's when docking, the others' when passed at speed), and the heading one of
   // those with a theta (the vehicle arrives at those with that heading).
+  // Not the first node when it is not driven to: an update's stitching node (the current
+  // order's), or where the vehicle stands (traversed at once, below).
   const double tol_m = m_from_mm(5.0);
+  const OrderNode& first = o.nodes.front();
+  const bool first_driven =
+      o.order_id != order_id_ &&
+      (Vec2{mm_from_m(first.x), mm_from_m(first.y)} - s.pose.position()).norm() >
+          mm_from_m(cfg_.first_node_radius);
   for (std::size_t i = 0; i < o.base_nodes; ++i) {
     const OrderNode& n = o.nodes[i];
-    if (n.deviation_xy && *n.deviation_xy > 0 && *n.deviation_xy < tol_m) {
+    if ((i > 0 || first_driven) && n.deviation_xy && *n.deviation_xy > 0 &&
+        *n.deviation_xy < tol_m) {
       add_error({w_.unsupported, "WARNING",
                  fmt::format("node '{}': allowedDeviationXY {} m is below the vehicle's {} m", n.id,
                              *n.deviation_xy, tol_m),
