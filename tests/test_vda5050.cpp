@@ -460,8 +460,8 @@ TEST_P(Vda, ThreeNodeOrderIsDrivenNodeByNodeToItsLastNode) {
   json start = node("n4", 0, -0.9, -0.5);
   start["nodePosition"]["allowedDeviationXY"] =
       v3() ? json{{"a", 0.002}, {"b", 0.002}, {"theta", 0.0}} : json(0.002);
-  fleet_->send("order", order("o2", 0, {start, node("n6", 2, -1.6, -0.5)},
-                              {edge("e5", 1, "n4", "n6")}));
+  fleet_->send("order",
+               order("o2", 0, {start, node("n6", 2, -1.6, -0.5)}, {edge("e5", 1, "n4", "n6")}));
   ASSERT_TRUE(fleet_->wait_state(
       [&](const json& s) { return s["orderId"] == "o2" && idle_at(s, "n6"); }, 30));
   expect_at(-1.6, -0.5, 1.5708, 0.01, 0.02, "n6");
