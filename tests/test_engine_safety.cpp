@@ -750,8 +750,27 @@ TEST(EngineSafety, AMoverSeenOnlyBrieflyIsRememberedUntilItHasPassed) {
 // cone, and resumed into it at 67 mm/s (box-late-left seed 40; lockstep 42 scenes x seeds 1-64:
 // in contact 13 -> 12, +133 s in all; docs/safety.md "Look before resuming").
 TEST(EngineSafety, AResumeIntoABlindSectorNearSomethingDetectedLooksFirst) {
-  closes_the_gap(load_source_scene("tests/scenes/dynamic-holdout/box-late-left.yaml"), {40},
+  const Scene scene = load_source_scene("tests/scenes/dynamic-holdout/box-late-left.yaml");
+  closes_the_gap(scene, {40},
                  [](service::EngineConfig& cfg, bool on) { cfg.look_before_resuming = on; });
+  // While the heading turns at rest to look, the vehicle rotates: "driving" (VDA 5050's
+  // "driving and/or rotating"), held at rest otherwise.
+  SafetyRun r(scene, 40);
+  r.l.start();
+  ASSERT_TRUE(r.l.engine.submit({scene.goal, {}}, r.l.sim.now()).ok());
+  double look_t = -1;
+  for (double t = 0; t < 60 && look_t < 0; t += 0.05) {
+    r.run(0.05);
+    if (r.events().find("to look first") != std::string::npos) look_t = r.l.sim.now();
+  }
+  ASSERT_GT(look_t, 0) << r.events();
+  bool rotating_driving = false;
+  for (double t = 0; t < 0.5; t += 0.05) {
+    r.run(0.05);
+    const auto& st = r.l.engine.state();
+    rotating_driving = rotating_driving || (st.driving && st.speed < 20.0);
+  }
+  EXPECT_TRUE(rotating_driving) << r.events();
 }
 
 // A trolley that stood, starts moving and is seen moving only briefly before it leaves

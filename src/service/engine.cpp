@@ -824,9 +824,10 @@ void MissionEngine::publish(double t, const Twist2& command) {
     mission_->via_passed = mission_->via.size();
   // Driving (VDA 5050: "driving and/or rotating"): commanded to move, unless held at rest by
   // the obstacle protection or a pause once braked (the hold's corrections of the tracker's
-  // noise, a few mm/s, are not driving).
+  // noise, a few mm/s, are not driving); a turn of the heading at rest (a look before
+  // resuming, a turn towards a sonar that sees) is rotating.
   s.driving = (mode_ == Mode::kMoving || mode_ == Mode::kPaused || mode_ == Mode::kStopping) &&
-              !held_at_rest(t) &&
+              (!held_at_rest(t) || t < turn_.end()) &&
               (command.linear().norm() > 1.0 || std::abs(command.omega) > 0.005);
   s.mission = mission_;
   s.path = path_;
