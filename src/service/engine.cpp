@@ -170,7 +170,6 @@ std::string MissionEngine::tick(const TickInput& in) {
   if (mode_ != Mode::kMoving && mode_ != Mode::kPaused && mode_ != Mode::kStopping) {
     turn_ = {};
     look_from_.reset();  // a look's turn ends with it
-    looked_t_ = -1e300;
   }
   if (mode_ == Mode::kFault || mode_ == Mode::kEstop) {
     cmd = {};
@@ -325,6 +324,8 @@ Pose2 MissionEngine::planned_pose(double t) const {
 
 void MissionEngine::request_plan(double t, const TrajectoryState& from, double handover_t,
                                  double speed_cap, double max_time) {
+  // Every way out of a hold plans (resume, detour, a new mission): a look's turn ends here.
+  look_back(t);
   PlanJob job;
   job.speed_cap = speed_cap;
   job.max_time = max_time;
@@ -457,7 +458,7 @@ void MissionEngine::stop_along_path(double t, double brake_a) {
 }
 
 void MissionEngine::start_resume(double t) {
-  look_back(t);  // an operator's pause during a look: on with the heading as before it
+  look_back(t);  // an operator's pause during a look (resume_along plans nothing)
   if (!paused_ || !ref_) {
     request_plan(t, rest_state(planned_pose(t)), -1);
     return;
@@ -539,8 +540,6 @@ CommandResult MissionEngine::submit(const MissionRequest& req, double t) {
   if (mission_ && !mission_->ended())
     end_mission(MissionStatus::kCancelled,
                 fmt::format("cancelled: replaced by mission {}", next_id_), t);
-  look_back(t);  // a look of the mission replaced: the heading as before it
-  looked_t_ = -1e300;
   MissionInfo m;
   m.id = next_id_++;
   m.goal = req.goal;

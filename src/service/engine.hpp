@@ -534,7 +534,8 @@ class MissionEngine {
   /// near something detected, turns the heading so that a live cone looks along it and returns
   /// true (judged again once the turn settled: EngineConfig::look_before_resuming).
   bool look_along(double t, const Pose2& here, Vec2 way);
-  /// The heading back to where it was before a look (look_along), as the way is decided.
+  /// The heading back to where it was before a look (look_along): with every plan requested
+  /// (the way is decided) and an operator's resume.
   void look_back(double t);
   std::optional<safety::ObstacleLayer> layer_;
   safety::PoseHistory pose_history_;
@@ -566,7 +567,6 @@ class MissionEngine {
   bool detour_optional_ = false;
   double hold_since_ = 0, next_obstacle_try_t_ = 0, next_slow_t_ = 0;
   bool hold_for_a_new_object_ = false;  ///< the hold began with a new-object stop
-  double looked_t_ = -1e300;            ///< s: when the latest look before resuming settles
   std::optional<double> look_from_;     ///< the turn before the look (rad), while it lasts
   bool looked_this_hold_ = false;       ///< a look was made since the latest stop
   double new_object_stop_t_ = 0;        ///< s: when the latest stop for a newly seen object came

@@ -476,7 +476,6 @@ void MissionEngine::safety_at_rest(double t) {
     }
     if (clear && !new_object_wait && look_along(t, here, ahead)) return;
     if (clear && !new_object_wait) {
-      look_back(t);
       // Planned afresh from rest at full speed (the interrupted trajectory
       // may carry a slow-down's cap); an obstacle plan: failing it is "blocked".
       event(fmt::format("mission {}: the way is clear again: resuming", mission_->id), t);
@@ -497,7 +496,6 @@ void MissionEngine::safety_at_rest(double t) {
     // A sensor does not come back by waiting for it like a person walking past: a
     // plan from rest at once (it may turn the heading, turn_towards_a_seeing_sonar).
     if (sensor_failed) {
-      look_back(t);
       replan_around_obstacles(t, false);
       return;
     }
@@ -507,14 +505,11 @@ void MissionEngine::safety_at_rest(double t) {
   // goes where they walk.
   const double delay =
       hold_for_a_new_object_ ? cfg_.new_object_replan_delay : cfg_.obstacle_replan_delay;
-  if (t - hold_since_ >= delay) {
-    look_back(t);
-    replan_around_obstacles(t, false);
-  }
+  if (t - hold_since_ >= delay) replan_around_obstacles(t, false);
 }
 
 bool MissionEngine::look_along(double t, const Pose2& here, Vec2 way) {
-  if (t < looked_t_) return true;  // the look settles
+  if (look_from_ && t < turn_.end() + cfg_.turn_lead) return true;  // the look settles
   // Once per hold: turned back, the way is blind again, and it was seen.
   if (!cfg_.look_before_resuming || looked_this_hold_ || !(way.norm() > 1e-9)) return false;
   const std::vector<safety::SonarView>& views = layer_->views();
@@ -544,13 +539,13 @@ bool MissionEngine::look_along(double t, const Pose2& here, Vec2 way) {
       std::none_of(layer_->unseen().begin(), layer_->unseen().end(), near))
     return false;
   // The heading turns by delta: the way then lies on that cone's axis. Back once the way is
-  // decided (look_back): the swing covers the gaps when moving, and looks added up.
+  // decided (look_back, as the next plan is requested): the swing covers the gaps when
+  // moving, and looks added up.
   if (!look_from_) look_from_ = turned(t);
   looked_this_hold_ = true;
   turn_ = turn_from_now(turned(t) + delta, t);
   sweep_seeing_ = ~0u;  // the swing's shape is chosen again for the turned cones
-  looked_t_ = turn_.end() + cfg_.turn_lead;
-  next_obstacle_try_t_ = looked_t_;
+  next_obstacle_try_t_ = turn_.end() + cfg_.turn_lead;
   event(fmt::format("mission {}: the way on starts where no sonar looks: the heading turns {:+.0f} "
                     "deg at rest to look first",
                     mission_->id, delta * 180.0 / std::numbers::pi),

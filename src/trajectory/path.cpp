@@ -70,11 +70,11 @@ Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, Bl
   for (double c : corner_tolerance)
     if (!(c >= 0.0) || !std::isfinite(c))
       return R::fail(fmt::format("corner tolerance must be >= 0 mm (got {})", c));
-  // The bound at input point i: the lower positive one of its own and the common one.
+  // Bounds combine as the lower positive one (0: none).
+  auto tighter = [](double a, double b) { return a > 0.0 && b > 0.0 ? std::min(a, b) : a + b; };
+  // The bound at input point i: its own and the common one.
   auto bound_of = [&](std::size_t i) {
-    const double own = corner_tolerance.empty() ? 0.0 : corner_tolerance[i];
-    if (own > 0.0 && tolerance > 0.0) return std::min(own, tolerance);
-    return own > 0.0 ? own : tolerance;
+    return tighter(corner_tolerance.empty() ? 0.0 : corner_tolerance[i], tolerance);
   };
   auto cap_of = [&](std::size_t seg) {
     return segment_caps.empty() ? std::numeric_limits<double>::infinity() : segment_caps[seg];
@@ -104,8 +104,8 @@ Result<Path> Path::through(std::span<const Vec2> points, double blend_radius, Bl
       if (!pts.empty()) caps.push_back(cap_of(i - 1));
       pts.push_back(p);
       bounds.push_back(bound_of(i));
-    } else if (const double b = bound_of(i); b > 0.0) {
-      bounds.back() = bounds.back() > 0.0 ? std::min(bounds.back(), b) : b;
+    } else {
+      bounds.back() = tighter(bounds.back(), bound_of(i));
     }
   }
   path.start_ = pts.front();

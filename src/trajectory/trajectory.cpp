@@ -26,6 +26,13 @@ using LeadElements = std::array<PathElement, 7>;
 /// braked down at the limits. More is a request error.
 constexpr double kOverLimit = 0.01;
 
+/// One blend bound per point of from -> via... -> to (mm; 0: blend_tolerance alone).
+std::vector<double> point_bounds(const TrajectoryRequest& req) {
+  std::vector<double> b(req.via.size() + 2, 0.0);
+  std::copy(req.via_tolerance.begin(), req.via_tolerance.end(), b.begin() + 1);
+  return b;
+}
+
 bool finite(const Pose2& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.phi);
 }
@@ -360,20 +367,16 @@ class OnlinePlanner {
   [[nodiscard]] Result<Path> rest_from(Vec2 p, bool skip_first) const {
     std::vector<Vec2> pts{p};
     std::vector<double> caps;
-    std::vector<double> bounds{0.0};
+    std::vector<double> bounds = point_bounds(req_);  // p stands for from
     if (!req_.via.empty()) {
       pts.insert(pts.end(), req_.via.begin(), req_.via.end());
-      for (std::size_t i = 0; i < req_.via.size(); ++i)
-        bounds.push_back(req_.via_tolerance.empty() ? 0.0 : req_.via_tolerance[i]);
       if (skip_first) {
         pts.erase(pts.begin() + 1);
         bounds.erase(bounds.begin() + 1);
       }
     }
-    if (!skip_first || !req_.via.empty()) {
-      pts.push_back(req_.to.position());
-      bounds.push_back(0.0);
-    }
+    if (!skip_first || !req_.via.empty()) pts.push_back(req_.to.position());
+    bounds.resize(pts.size());
     if (!req_.segment_speed.empty())
       caps.assign(req_.segment_speed.begin() + (skip_first ? 1 : 0), req_.segment_speed.end());
     if (caps.size() + 1 != pts.size()) caps.clear();
@@ -947,23 +950,18 @@ Result<Trajectory> plan_trajectory(const TrajectoryRequest& req) {
     traj.t_translation_ = traj.s_.duration();
   } else {
     std::vector<Vec2> points;
-    std::vector<double> bounds;
     if (!req.via.empty()) {
       points.reserve(req.via.size() + 2);
       points.push_back(req.from.position());
       points.insert(points.end(), req.via.begin(), req.via.end());
       points.push_back(req.to.position());
-      if (!req.via_tolerance.empty()) {
-        bounds.push_back(0.0);
-        bounds.insert(bounds.end(), req.via_tolerance.begin(), req.via_tolerance.end());
-        bounds.push_back(0.0);
-      }
     }
     const Vec2 ends[2] = {req.from.position(), req.to.position()};
-    auto path = req.via.empty() ? Path::through(ends, req.blend_radius, shape, req.blend_tolerance,
-                                                req.segment_speed)
-                                : Path::through(points, req.blend_radius, shape,
-                                                req.blend_tolerance, req.segment_speed, bounds);
+    auto path =
+        req.via.empty()
+            ? Path::through(ends, req.blend_radius, shape, req.blend_tolerance, req.segment_speed)
+            : Path::through(points, req.blend_radius, shape, req.blend_tolerance, req.segment_speed,
+                            point_bounds(req));
     if (!path) return R::fail(path.error());
     traj.path_ = std::move(*path);
     straight = traj.path_.elements().size() <= 1;
